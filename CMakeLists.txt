@@ -1,0 +1,35 @@
+cmake_minimum_required(VERSION 3.25)
+project(capsim VERSION 0.1.0 DESCRIPTION "Co-simulation of liquid-filled elastic capsules in shear flow"
+        LANGUAGES C CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+    set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(CAPSIM_WERROR "Treat compiler warnings as errors (CI and ./capsim test turn this on)" OFF)
+option(CAPSIM_NATIVE "Tune the executables for this machine's processor (-march=native)" OFF)
+option(CAPSIM_BUILD_TESTS "Build the Catch2 tests" ON)
+option(CAPSIM_BUILD_BENCH "Build the benchmarks in bench/" ON)
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(CapsimModule)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+
+# Modules, in dependency order. A module is a folder with include/capsim/<module>/, src/ and its own
+# CMakeLists.txt that declares the target capsim::<module> through capsim_add_module().
+set(CAPSIM_MODULES core)
+foreach(module IN LISTS CAPSIM_MODULES)
+    add_subdirectory(${module})
+endforeach()
+
+if(CAPSIM_BUILD_TESTS)
+    enable_testing()
+    add_subdirectory(tests)
+endif()

@@ -1,0 +1,56 @@
+# Shared build rules: one library target per module, thin apps, unit tests registered with CTest.
+
+# Compiler options every capsim target gets (linked PRIVATE, so nothing leaks to users of the libraries).
+add_library(capsim_options INTERFACE)
+target_compile_options(capsim_options INTERFACE
+    $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Woverloaded-virtual
+                                   -Wnull-dereference -Wdouble-promotion -Wimplicit-fallthrough
+                                   -fmacro-prefix-map=${PROJECT_SOURCE_DIR}/=>)
+if(CAPSIM_WERROR)
+    target_compile_options(capsim_options INTERFACE $<$<CXX_COMPILER_ID:GNU,Clang>:-Werror>)
+endif()
+if(CAPSIM_NATIVE)
+    target_compile_options(capsim_options INTERFACE $<$<CXX_COMPILER_ID:GNU,Clang>:-march=native>)
+endif()
+
+# capsim_add_module(NAME SOURCES ... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
+# Declares the library capsim_<NAME> with the alias capsim::<NAME>; its public headers live in
+# <module>/include/capsim/<NAME>/.
+function(capsim_add_module name)
+    cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+    add_library(capsim_${name} ${ARG_SOURCES})
+    add_library(capsim::${name} ALIAS capsim_${name})
+    target_include_directories(capsim_${name} PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
+    target_link_libraries(capsim_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE capsim_options ${ARG_PRIVATE_DEPS})
+    set_target_properties(capsim_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endfunction()
+
+# capsim_add_app(TARGET SOURCES ... DEPS ...): a thin executable over module libraries, built into bin/.
+function(capsim_add_app target)
+    cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+    add_executable(${target} ${ARG_SOURCES})
+    target_link_libraries(${target} PRIVATE capsim_options ${ARG_DEPS})
+    set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
+endfunction()
+
+# capsim_add_unit_test(TARGET SOURCES ... DEPS ... [LABELS ...]): a Catch2 executable whose test cases are
+# registered one by one with CTest (label "unit" unless LABELS says otherwise).
+function(capsim_add_unit_test target)
+    cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;LABELS" ${ARGN})
+    if(NOT ARG_LABELS)
+        set(ARG_LABELS unit)
+    endif()
+    add_executable(${target} ${ARG_SOURCES})
+    target_link_libraries(${target} PRIVATE capsim_options Catch2::Catch2WithMain ${ARG_DEPS})
+    set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/tests")
+    catch_discover_tests(${target} TEST_PREFIX "${target}:" PROPERTIES LABELS "${ARG_LABELS}"
+                         WORKING_DIRECTORY "${CMAKE_BINARY_DIR}")
+endfunction()
+
+# capsim_add_bench(TARGET SOURCES ... DEPS ...): a benchmark executable built into bench/ (never a test).
+function(capsim_add_bench target)
+    cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+    add_executable(${target} ${ARG_SOURCES})
+    target_link_libraries(${target} PRIVATE capsim_options ${ARG_DEPS})
+    set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bench")
+endfunction()

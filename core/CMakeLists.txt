@@ -1,0 +1,2 @@
+capsim_add_module(core
+    SOURCES src/error.cpp src/names.cpp)

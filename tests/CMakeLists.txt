@@ -1,0 +1,17 @@
+find_package(Catch2 REQUIRED)
+include(Catch)
+
+# Unit tests, one folder per module (only for the modules this tree has).
+foreach(module IN LISTS CAPSIM_MODULES)
+    if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/unit/${module}/CMakeLists.txt")
+        add_subdirectory(unit/${module})
+    endif()
+endforeach()
+
+# The committed .clang-format is the style: a test fails when a tracked C++ file differs from it.
+find_program(CLANG_FORMAT_EXECUTABLE NAMES clang-format clang-format-14)
+if(CLANG_FORMAT_EXECUTABLE)
+    add_test(NAME format COMMAND "${PROJECT_SOURCE_DIR}/tools/check-format.sh" "${CLANG_FORMAT_EXECUTABLE}"
+             WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
+    set_tests_properties(format PROPERTIES LABELS "unit" SKIP_RETURN_CODE 77)
+endif()
