@@ -1,0 +1,80 @@
+#pragma once
+// One end of a capsim connection: the coupler binds one Endpoint per participant, each participant
+// connects one. Every receive has a deadline; a peer that disconnects (its process exited or was killed)
+// or stays silent past the deadline is reported by name; heartbeats from a busy peer extend the deadline.
+// ZeroMQ stays behind this header (pimpl): only capsim::protocol includes it.
+
+#include "capsim/core/error.hpp"
+#include "capsim/protocol/message.hpp"
+
+#include <chrono>
+#include <memory>
+#include <string>
+#include <string_view>
+
+namespace capsim::protocol {
+
+/// The peer died, went silent, broke the protocol, or reported an error.
+class PeerError : public capsim::Error {
+public:
+    using capsim::Error::Error;
+};
+
+/// SIGINT or SIGTERM arrived while waiting (see capsim/core/stop_signal.hpp).
+class StopRequested : public capsim::Error {
+public:
+    using capsim::Error::Error;
+};
+
+struct EndpointOptions {
+    /// How long a receive waits for the peer's next message (heartbeats restart the wait).
+    std::chrono::milliseconds receive_timeout{30'000};
+    /// keep_alive() sends a heartbeat when nothing was sent for this long; also ZeroMQ's own (ZMTP)
+    /// heartbeat interval, which detects a frozen or unreachable peer process.
+    std::chrono::milliseconds heartbeat_interval{1'000};
+    /// A connection whose ZMTP heartbeats go unanswered this long is closed and counts as lost.
+    std::chrono::milliseconds connection_timeout{5'000};
+    /// Larger incoming messages are refused by ZeroMQ before they are read.
+    std::int64_t max_message_bytes = std::int64_t{1} << 30;
+};
+
+class Endpoint {
+public:
+    /// Coupler side: binds `address` (ipc://path or tcp://host:port, port * for any) for the participant
+    /// playing `peer_role`. Only one peer may connect.
+    static Endpoint bind(const std::string& address, std::string peer_role,
+                         const EndpointOptions& options = {});
+    /// Participant side: connects to the coupler at `address`; `peer_role` names the coupler in messages.
+    static Endpoint connect(const std::string& address, std::string peer_role,
+                            const EndpointOptions& options = {});
+
+    Endpoint(Endpoint&&) noexcept;
+    Endpoint& operator=(Endpoint&&) noexcept;
+    ~Endpoint();
+
+    /// The address as bound (a wildcard tcp port resolved) or as connected to.
+    const std::string& address() const;
+    const std::string& peer_role() const;
+    const EndpointOptions& options() const;
+
+    /// Sends `message`; throws PeerError when the peer is gone or the message cannot leave in time.
+    void send(const Message& message);
+
+    /// The peer's next message other than a heartbeat. `awaited` completes the sentence of a timeout:
+    /// "<peer> sent nothing for <awaited> in 30 s". Throws PeerError (silence, disconnect, malformed
+    /// message) or StopRequested (a stop signal arrived).
+    Message receive(std::string_view awaited);
+    /// The same with a deadline other than options().receive_timeout.
+    Message receive(std::string_view awaited, std::chrono::milliseconds timeout);
+
+    /// Sends a heartbeat for `step` when nothing was sent for heartbeat_interval; cheap to call often
+    /// from long computations and output writing.
+    void keep_alive(std::int64_t step);
+
+private:
+    struct Impl;
+    explicit Endpoint(std::unique_ptr<Impl> impl);
+    std::unique_ptr<Impl> impl_;
+};
+
+} // namespace capsim::protocol

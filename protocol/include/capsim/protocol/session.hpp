@@ -1,0 +1,111 @@
+#pragma once
+// The protocol's lifecycle on both sides (PROTOCOL.md §4-§6):
+//
+//   participant                         coupler
+//     hello(identity, conventions) ---->  checks version, role, conventions
+//                                  <----  setup(parameters, arrays)
+//     ready(node_count, hash)      ---->  checks what the participant understood
+//     ... for each step n:         <----  step(n, t, arrays)
+//     step_reply(n, t, arrays)     ---->  checks the echo of n and t
+//     ... heartbeats whenever busy ---->
+//                                  <----  output / checkpoint / restore   -> ack | error
+//                                  <----  shutdown                        -> ack, exit 0
+//                                  <----  abort(reason)                   -> exit non-zero
+//
+// CouplerLink is the coupler's side of one participant; serve() runs a Participant's side.
+
+#include "capsim/protocol/endpoint.hpp"
+#include "capsim/protocol/message.hpp"
+
+#include <string>
+#include <vector>
+
+namespace capsim::protocol {
+
+/// The conventions in which node arrays travel (PROTOCOL.md §5): positions and velocities in units of
+/// the fine lattice (dx, dt), forces as nodal forces F_n = -dW/dX_n exerted by the membrane on the fluid.
+struct Conventions {
+    double dx = 1.0;
+    double dt = 1.0;
+    double rho0 = 1.0;
+    std::string force = "nodal_force_on_fluid";
+    std::string kernel = "cosine4"; ///< the immersed-boundary kernel (eq. 6); "none" for roles without one
+};
+
+/// Who a participant is, as it says in its hello.
+struct ParticipantIdentity {
+    std::string role;                      ///< "membrane" or "fluid"
+    std::string solver;                    ///< e.g. "capsim-fluid"
+    std::string version;                   ///< the solver's version
+    std::vector<std::string> capabilities; ///< e.g. "output", "checkpoint"
+    Conventions conventions;
+};
+
+Message make_hello(const ParticipantIdentity& identity);
+ParticipantIdentity read_hello(const Message& hello);
+
+/// Throws capsim::Error naming the first convention that differs, with both values.
+void verify_conventions(const Conventions& expected, const Conventions& declared,
+                        const std::string& peer_role);
+
+/// The coupler's connection to one participant.
+class CouplerLink {
+public:
+    CouplerLink(Endpoint endpoint, std::string role);
+
+    const std::string& role() const { return role_; }
+    const ParticipantIdentity& identity() const { return identity_; }
+    Endpoint& endpoint() { return endpoint_; }
+
+    /// Waits for the hello and checks role and conventions; a mismatch aborts the participant with the
+    /// same message and throws it.
+    const ParticipantIdentity& await_hello(const Conventions& expected);
+
+    /// Sends setup (which must carry node_count and topology_hash) and waits for ready, which must echo
+    /// both; returns ready.
+    Message setup(const Message& setup);
+
+    /// Sends a step request and returns the participant's step_reply, checked to echo step and time.
+    /// An error reply throws PeerError with the participant's code and text.
+    Message step(const Message& request);
+
+    /// Sends a control request (output, checkpoint, restore) and waits for its ack.
+    Message control(const Message& request);
+
+    /// Asks the participant to finish; waits briefly for its ack. Never throws.
+    void shutdown() noexcept;
+    /// Tells the participant to stop now with `reason`. Never throws, never waits.
+    void abort(const std::string& reason) noexcept;
+
+private:
+    Message await_reply(const Message& request, MessageType expected);
+
+    Endpoint endpoint_;
+    std::string role_;
+    ParticipantIdentity identity_;
+};
+
+/// What a solver process implements to take part; serve() calls it.
+class Participant {
+public:
+    virtual ~Participant() = default;
+    virtual ParticipantIdentity identity() const = 0;
+    /// Builds the solver from setup; returns the ready message (serve() adds node_count/topology_hash
+    /// checks only through what this returns).
+    virtual Message setup(const Message& setup) = 0;
+    /// Computes one step; `reply` is a step_reply with the request's step and time, to be filled.
+    virtual void step(const Message& request, Message& reply, Endpoint& endpoint) = 0;
+    /// Control requests; the default refuses them (the coupler then stops with the reason).
+    virtual void control(const Message& request, Message& ack, Endpoint& endpoint);
+};
+
+/// Exit statuses of serve().
+inline constexpr int exit_shutdown = 0;
+inline constexpr int exit_failure = 2;
+
+/// Runs the participant's side of the protocol on `endpoint` until shutdown (returns 0), abort, a lost
+/// coupler or an error (returns exit_failure after reporting), or a stop signal (returns 128 + signal).
+/// Messages for the log go to std::cerr.
+int serve(Endpoint& endpoint, Participant& participant);
+
+} // namespace capsim::protocol

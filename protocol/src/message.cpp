@@ -1,0 +1,233 @@
+#include "capsim/protocol/message.hpp"
+
+#include "capsim/core/error.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cstring>
+#include <limits>
+
+namespace capsim::protocol {
+
+namespace {
+
+constexpr std::size_t max_array_name_length = 15; // the header's name field is 16 bytes, NUL-padded
+
+void verify_array_name(const std::string& name) {
+    CAPSIM_VERIFY(!name.empty() && name.size() <= max_array_name_length,
+                  "array name '" << name << "' must have 1 to " << max_array_name_length << " characters");
+    CAPSIM_VERIFY(std::all_of(name.begin(), name.end(), [](char c) { return c > ' ' && c < 127; }),
+                  "array name '" << name << "' must be printable ASCII without spaces");
+}
+
+void verify_shape(const std::string& name, std::size_t size, std::uint32_t rows, std::uint32_t cols) {
+    CAPSIM_VERIFY(std::size_t{rows} * cols == size, "array '" << name << "' has " << size
+                                                              << " values, not rows x cols = " << rows
+                                                              << " x " << cols);
+}
+
+std::uint32_t checked_rows(const std::string& name, std::size_t size, std::uint32_t cols) {
+    CAPSIM_VERIFY(cols > 0 && size % cols == 0, "array '" << name << "' has " << size
+                                                          << " values, not a multiple of " << cols
+                                                          << " columns");
+    const std::size_t rows = size / cols;
+    CAPSIM_VERIFY(rows <= std::numeric_limits<std::uint32_t>::max(),
+                  "array '" << name << "' has too many rows (" << rows << ")");
+    return static_cast<std::uint32_t>(rows);
+}
+
+} // namespace
+
+std::string to_string(MessageType type) {
+    switch (type) {
+    case MessageType::hello:
+        return "hello";
+    case MessageType::setup:
+        return "setup";
+    case MessageType::ready:
+        return "ready";
+    case MessageType::step:
+        return "step";
+    case MessageType::step_reply:
+        return "step_reply";
+    case MessageType::heartbeat:
+        return "heartbeat";
+    case MessageType::error:
+        return "error";
+    case MessageType::shutdown:
+        return "shutdown";
+    case MessageType::abort:
+        return "abort";
+    case MessageType::output:
+        return "output";
+    case MessageType::checkpoint:
+        return "checkpoint";
+    case MessageType::restore:
+        return "restore";
+    case MessageType::ack:
+        return "ack";
+    }
+    return "unknown(" + std::to_string(static_cast<unsigned>(type)) + ")";
+}
+
+bool is_known_message_type(std::uint16_t value) noexcept {
+    return value >= 1 && value <= 13;
+}
+
+bool is_valid_attribute_key(std::string_view key) noexcept {
+    return !key.empty() && key.size() <= 64 && std::all_of(key.begin(), key.end(), [](char c) {
+        return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
+               c == '.' || c == '-';
+    });
+}
+
+// ---- Array ----------------------------------------------------------------------------------------------
+
+Array::Array(std::string name, std::vector<double> values, std::uint32_t rows, std::uint32_t cols)
+    : name_(std::move(name))
+    , values_(std::move(values))
+    , rows_(rows)
+    , cols_(cols) {
+    verify_array_name(name_);
+    verify_shape(name_, std::get<0>(values_).size(), rows_, cols_);
+}
+
+Array::Array(std::string name, std::vector<std::int32_t> values, std::uint32_t rows, std::uint32_t cols)
+    : name_(std::move(name))
+    , values_(std::move(values))
+    , rows_(rows)
+    , cols_(cols) {
+    verify_array_name(name_);
+    verify_shape(name_, std::get<1>(values_).size(), rows_, cols_);
+}
+
+Dtype Array::dtype() const {
+    return values_.index() == 0 ? Dtype::float64 : Dtype::int32;
+}
+
+std::size_t Array::byte_size() const {
+    return size() * (dtype() == Dtype::float64 ? 8 : 4);
+}
+
+std::span<const double> Array::f64() const {
+    const auto* values = std::get_if<0>(&values_);
+    CAPSIM_VERIFY(values != nullptr, "array '" << name_ << "' holds int32 values, float64 expected");
+    return *values;
+}
+
+std::span<const std::int32_t> Array::i32() const {
+    const auto* values = std::get_if<1>(&values_);
+    CAPSIM_VERIFY(values != nullptr, "array '" << name_ << "' holds float64 values, int32 expected");
+    return *values;
+}
+
+std::span<const std::byte> Array::bytes() const {
+    return std::visit([](const auto& v) { return std::as_bytes(std::span(v)); }, values_);
+}
+
+// ---- Message --------------------------------------------------------------------------------------------
+
+Message::Message(MessageType type, std::int64_t step, double time)
+    : type_(type)
+    , step_(step)
+    , time_(time) {}
+
+Message& Message::set(std::string key, std::string value) {
+    CAPSIM_VERIFY(is_valid_attribute_key(key), "attribute key '" << key << "' must be 1 to 64 characters of "
+                                                                 << "[A-Za-z0-9_.-]");
+    CAPSIM_VERIFY(value.find_first_of("\n\r") == std::string::npos,
+                  "attribute '" << key << "' must be one line of text");
+    for (auto& [k, v] : attributes_) {
+        if (k == key) {
+            v = std::move(value);
+            return *this;
+        }
+    }
+    attributes_.emplace_back(std::move(key), std::move(value));
+    return *this;
+}
+
+Message& Message::set(std::string key, double value) {
+    char buffer[32];
+    const auto result = std::to_chars(buffer, buffer + sizeof buffer, value, std::chars_format::general, 17);
+    return set(std::move(key), std::string(buffer, result.ptr));
+}
+
+Message& Message::set(std::string key, std::int64_t value) {
+    return set(std::move(key), std::to_string(value));
+}
+
+bool Message::has(std::string_view key) const {
+    return std::any_of(attributes_.begin(), attributes_.end(),
+                       [&](const auto& kv) { return kv.first == key; });
+}
+
+const std::string& Message::text(std::string_view key) const {
+    for (const auto& [k, v] : attributes_) {
+        if (k == key) {
+            return v;
+        }
+    }
+    fail(describe() + " has no attribute '" + std::string(key) + "'");
+}
+
+double Message::number(std::string_view key) const {
+    const std::string& value = text(key);
+    double result = 0.0;
+    const auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), result);
+    CAPSIM_VERIFY(ec == std::errc{} && end == value.data() + value.size(),
+                  "attribute '" << key << "' of " << describe() << " is '" << value << "', not a number");
+    return result;
+}
+
+std::int64_t Message::integer(std::string_view key) const {
+    const std::string& value = text(key);
+    std::int64_t result = 0;
+    const auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), result);
+    CAPSIM_VERIFY(ec == std::errc{} && end == value.data() + value.size(),
+                  "attribute '" << key << "' of " << describe() << " is '" << value << "', not an integer");
+    return result;
+}
+
+Message& Message::add(Array array) {
+    CAPSIM_VERIFY(!has_array(array.name()), describe() << " already has an array '" << array.name() << "'");
+    arrays_.push_back(std::move(array));
+    return *this;
+}
+
+Message& Message::add_f64(std::string name, std::span<const double> values, std::uint32_t cols) {
+    const auto rows = checked_rows(name, values.size(), cols);
+    return add(Array(std::move(name), std::vector<double>(values.begin(), values.end()), rows, cols));
+}
+
+Message& Message::add_i32(std::string name, std::span<const std::int32_t> values, std::uint32_t cols) {
+    const auto rows = checked_rows(name, values.size(), cols);
+    return add(Array(std::move(name), std::vector<std::int32_t>(values.begin(), values.end()), rows, cols));
+}
+
+bool Message::has_array(std::string_view name) const {
+    return std::any_of(arrays_.begin(), arrays_.end(), [&](const Array& a) { return a.name() == name; });
+}
+
+const Array& Message::array(std::string_view name) const {
+    for (const auto& a : arrays_) {
+        if (a.name() == name) {
+            return a;
+        }
+    }
+    fail(describe() + " has no array '" + std::string(name) + "'");
+}
+
+std::span<const double> Message::f64(std::string_view name, std::size_t rows, std::size_t cols) const {
+    const Array& a = array(name);
+    CAPSIM_VERIFY(a.rows() == rows && a.cols() == cols, "array '" << name << "' of " << describe() << " is "
+                                                                  << a.rows() << " x " << a.cols()
+                                                                  << ", expected " << rows << " x " << cols);
+    return a.f64();
+}
+
+std::string Message::describe() const {
+    return to_string(type_) + " (step " + std::to_string(step_) + ")";
+}
+
+} // namespace capsim::protocol

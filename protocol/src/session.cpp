@@ -1,0 +1,302 @@
+#include "capsim/protocol/session.hpp"
+
+#include "capsim/core/stop_signal.hpp"
+
+#include <cmath>
+#include <iostream>
+#include <sstream>
+
+namespace capsim::protocol {
+
+namespace {
+
+constexpr std::chrono::milliseconds shutdown_wait{2'000};
+
+std::string join(const std::vector<std::string>& items) {
+    std::string out;
+    for (const auto& item : items) {
+        out += (out.empty() ? "" : ",") + item;
+    }
+    return out;
+}
+
+std::vector<std::string> split(const std::string& text) {
+    std::vector<std::string> out;
+    std::stringstream stream(text);
+    for (std::string item; std::getline(stream, item, ',');) {
+        if (!item.empty()) {
+            out.push_back(item);
+        }
+    }
+    return out;
+}
+
+bool same_number(double a, double b) {
+    return std::abs(a - b) <= 1e-12 * std::max(std::abs(a), std::abs(b));
+}
+
+Message error_message(const Message& about, const std::string& code, const std::string& text) {
+    Message reply(MessageType::error, about.step(), about.time());
+    reply.set("code", code).set("text", text);
+    return reply;
+}
+
+} // namespace
+
+Message make_hello(const ParticipantIdentity& identity) {
+    Message hello(MessageType::hello);
+    hello.set("role", identity.role)
+        .set("solver", identity.solver)
+        .set("solver_version", identity.version)
+        .set("capabilities", join(identity.capabilities))
+        .set("units.dx", identity.conventions.dx)
+        .set("units.dt", identity.conventions.dt)
+        .set("units.rho0", identity.conventions.rho0)
+        .set("force_convention", identity.conventions.force)
+        .set("ib_kernel", identity.conventions.kernel);
+    return hello;
+}
+
+ParticipantIdentity read_hello(const Message& hello) {
+    CAPSIM_VERIFY(hello.type() == MessageType::hello, "expected a hello, got " << hello.describe());
+    ParticipantIdentity identity;
+    identity.role = hello.text("role");
+    identity.solver = hello.text("solver");
+    identity.version = hello.text("solver_version");
+    identity.capabilities = split(hello.has("capabilities") ? hello.text("capabilities") : "");
+    identity.conventions.dx = hello.number("units.dx");
+    identity.conventions.dt = hello.number("units.dt");
+    identity.conventions.rho0 = hello.number("units.rho0");
+    identity.conventions.force = hello.text("force_convention");
+    identity.conventions.kernel = hello.text("ib_kernel");
+    return identity;
+}
+
+void verify_conventions(const Conventions& expected, const Conventions& declared,
+                        const std::string& peer_role) {
+    const auto number = [&](const char* name, const char* meaning, double want, double got) {
+        CAPSIM_VERIFY(same_number(want, got), "units mismatch with the "
+                                                  << peer_role << ": the coupler expects " << name << " = "
+                                                  << want << " (" << meaning << "), the " << peer_role
+                                                  << " declares " << name << " = " << got);
+    };
+    number("units.dx", "fine lattice spacing", expected.dx, declared.dx);
+    number("units.dt", "fine time step", expected.dt, declared.dt);
+    number("units.rho0", "reference density", expected.rho0, declared.rho0);
+    CAPSIM_VERIFY(expected.force == declared.force, "force convention mismatch with the "
+                                                        << peer_role << ": the coupler expects '"
+                                                        << expected.force << "', the " << peer_role
+                                                        << " declares '" << declared.force << "'");
+    CAPSIM_VERIFY(expected.kernel == declared.kernel, "immersed-boundary kernel mismatch with the "
+                                                          << peer_role << ": the coupler expects '"
+                                                          << expected.kernel << "', the " << peer_role
+                                                          << " declares '" << declared.kernel << "'");
+}
+
+// ---- coupler side ---------------------------------------------------------------------------------------
+
+CouplerLink::CouplerLink(Endpoint endpoint, std::string role)
+    : endpoint_(std::move(endpoint))
+    , role_(std::move(role)) {}
+
+const ParticipantIdentity& CouplerLink::await_hello(const Conventions& expected) {
+    const Message hello = endpoint_.receive("its hello");
+    try {
+        identity_ = read_hello(hello);
+        CAPSIM_VERIFY(identity_.role == role_, "the process at the " << role_ << " endpoint says it is a '"
+                                                                     << identity_.role << "', not a '"
+                                                                     << role_ << "'");
+        verify_conventions(expected, identity_.conventions, role_);
+    } catch (const capsim::Error& e) {
+        abort(e.what());
+        throw PeerError(e.what());
+    }
+    return identity_;
+}
+
+Message CouplerLink::setup(const Message& setup) {
+    CAPSIM_VERIFY(setup.type() == MessageType::setup, "CouplerLink::setup needs a setup message");
+    endpoint_.send(setup);
+    Message ready = await_reply(setup, MessageType::ready);
+    for (const char* key : {"node_count", "topology_hash"}) {
+        const std::string& ours = setup.text(key);
+        const std::string theirs = ready.has(key) ? ready.text(key) : std::string("(none)");
+        if (ours != theirs) {
+            const std::string what = std::string(key) == "node_count" ? "node count" : "mesh topology hash";
+            const std::string reason = what + " mismatch: the coupler has " + key + " = " + ours + ", the " +
+                                       role_ + " reports " + key + " = " + theirs;
+            abort(reason);
+            throw PeerError(reason);
+        }
+    }
+    return ready;
+}
+
+Message CouplerLink::step(const Message& request) {
+    endpoint_.send(request);
+    return await_reply(request, MessageType::step_reply);
+}
+
+Message CouplerLink::control(const Message& request) {
+    endpoint_.send(request);
+    return await_reply(request, MessageType::ack);
+}
+
+Message CouplerLink::await_reply(const Message& request, MessageType expected) {
+    const std::string awaited = request.type() == MessageType::step ? "step " + std::to_string(request.step())
+                                                                    : "its reply to " + request.describe();
+    Message reply = endpoint_.receive(awaited);
+    if (reply.type() == MessageType::error) {
+        const std::string code = reply.has("code") ? reply.text("code") : "unknown";
+        const std::string text = reply.has("text") ? reply.text("text") : "(no text)";
+        throw PeerError(role_ + " reported an error (" + code + ") at " + request.describe() + ": " + text);
+    }
+    if (reply.type() != expected) {
+        throw PeerError(role_ + " answered " + request.describe() + " with " + reply.describe() +
+                        ", expected " + to_string(expected));
+    }
+    if (reply.step() != request.step() || reply.time() != request.time()) {
+        std::ostringstream text;
+        text.precision(17);
+        text << role_ << " answered out of order: its " << to_string(reply.type()) << " is for step "
+             << reply.step() << " (time " << reply.time() << "), the request was step " << request.step()
+             << " (time " << request.time() << ")";
+        throw PeerError(text.str());
+    }
+    return reply;
+}
+
+void CouplerLink::shutdown() noexcept {
+    try {
+        const Message request(MessageType::shutdown);
+        endpoint_.send(request);
+        (void)endpoint_.receive("its ack of shutdown", shutdown_wait);
+    } catch (...) { // a participant that is already gone needs no shutdown
+    }
+}
+
+void CouplerLink::abort(const std::string& reason) noexcept {
+    try {
+        Message request(MessageType::abort);
+        request.set("reason", reason);
+        endpoint_.send(request);
+    } catch (...) { // best effort: the peer may be gone
+    }
+}
+
+// ---- participant side -----------------------------------------------------------------------------------
+
+void Participant::control(const Message& request, Message& /*ack*/, Endpoint& /*endpoint*/) {
+    fail(identity().solver + " does not support " + to_string(request.type()));
+}
+
+namespace {
+
+/// After an error reply the participant waits for the coupler's abort (or shutdown), then exits.
+int wait_for_end(Endpoint& endpoint, const std::string& role) {
+    try {
+        while (true) {
+            const Message m = endpoint.receive("the coupler's abort after an error");
+            if (m.type() == MessageType::abort || m.type() == MessageType::shutdown) {
+                return exit_failure;
+            }
+        }
+    } catch (const capsim::Error& e) {
+        std::cerr << role << ": " << e.what() << '\n';
+    }
+    return exit_failure;
+}
+
+} // namespace
+
+int serve(Endpoint& endpoint, Participant& participant) {
+    const ParticipantIdentity identity = participant.identity();
+    const std::string& role = identity.role;
+    try {
+        endpoint.send(make_hello(identity));
+        const Message setup = endpoint.receive("the setup");
+        if (setup.type() == MessageType::abort) {
+            std::cerr << role << ": the coupler aborted the run: "
+                      << (setup.has("reason") ? setup.text("reason") : "(no reason)") << '\n';
+            return exit_failure;
+        }
+        if (setup.type() != MessageType::setup) {
+            endpoint.send(error_message(setup, "protocol", "expected setup, got " + setup.describe()));
+            return wait_for_end(endpoint, role);
+        }
+        try {
+            endpoint.send(participant.setup(setup));
+        } catch (const PeerError&) {
+            throw;
+        } catch (const capsim::Error& e) {
+            std::cerr << role << ": setup failed: " << e.what() << '\n';
+            endpoint.send(error_message(setup, "setup_failed", e.what()));
+            return wait_for_end(endpoint, role);
+        }
+        std::int64_t expected_step = setup.has("start_step") ? setup.integer("start_step") : 0;
+        while (true) {
+            const Message request = endpoint.receive("the next request");
+            switch (request.type()) {
+            case MessageType::step: {
+                if (request.step() != expected_step) {
+                    endpoint.send(error_message(request, "out_of_order",
+                                                "step " + std::to_string(request.step()) +
+                                                    " requested, step " + std::to_string(expected_step) +
+                                                    " expected"));
+                    return wait_for_end(endpoint, role);
+                }
+                Message reply(MessageType::step_reply, request.step(), request.time());
+                try {
+                    participant.step(request, reply, endpoint);
+                } catch (const PeerError&) {
+                    throw;
+                } catch (const capsim::Error& e) {
+                    std::cerr << role << ": " << request.describe() << " failed: " << e.what() << '\n';
+                    endpoint.send(error_message(request, "step_failed", e.what()));
+                    return wait_for_end(endpoint, role);
+                }
+                endpoint.send(reply);
+                ++expected_step;
+                break;
+            }
+            case MessageType::output:
+            case MessageType::checkpoint:
+            case MessageType::restore: {
+                Message ack(MessageType::ack, request.step(), request.time());
+                try {
+                    participant.control(request, ack, endpoint);
+                } catch (const PeerError&) {
+                    throw;
+                } catch (const capsim::Error& e) {
+                    std::cerr << role << ": " << request.describe() << " failed: " << e.what() << '\n';
+                    endpoint.send(error_message(request, "control_failed", e.what()));
+                    return wait_for_end(endpoint, role);
+                }
+                endpoint.send(ack);
+                if (request.type() == MessageType::restore) {
+                    expected_step = request.step();
+                }
+                break;
+            }
+            case MessageType::shutdown:
+                endpoint.send(Message(MessageType::ack, request.step(), request.time()));
+                return exit_shutdown;
+            case MessageType::abort:
+                std::cerr << role << ": the coupler aborted the run: "
+                          << (request.has("reason") ? request.text("reason") : "(no reason)") << '\n';
+                return exit_failure;
+            default:
+                endpoint.send(error_message(request, "protocol", "unexpected " + request.describe()));
+                return wait_for_end(endpoint, role);
+            }
+        }
+    } catch (const StopRequested& e) {
+        std::cerr << role << ": " << e.what() << '\n';
+        return 128 + stop_signal();
+    } catch (const capsim::Error& e) {
+        std::cerr << role << ": " << e.what() << '\n';
+        return exit_failure;
+    }
+}
+
+} // namespace capsim::protocol

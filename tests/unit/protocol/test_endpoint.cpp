@@ -1,0 +1,188 @@
+// Hermetic transport tests (after cppzmq's own): loopback tcp with a wildcard port read back, and ipc in a
+// private temporary folder. Peers that must act while the test waits run in a thread with their own socket.
+#include "capsim/core/stop_signal.hpp"
+#include "capsim/protocol/codec.hpp"
+#include "capsim/protocol/endpoint.hpp"
+
+#include <catch2/catch.hpp>
+#include <zmq.hpp>
+
+#include <chrono>
+#include <csignal>
+#include <filesystem>
+#include <future>
+#include <thread>
+
+using namespace capsim::protocol;
+using namespace std::chrono_literals;
+
+namespace {
+
+struct TempDir {
+    std::filesystem::path path;
+    TempDir() {
+        char pattern[] = "/tmp/capsim-test-XXXXXX";
+        path = mkdtemp(pattern);
+    }
+    ~TempDir() { std::filesystem::remove_all(path); }
+};
+
+EndpointOptions quick(std::chrono::milliseconds timeout) {
+    EndpointOptions options;
+    options.receive_timeout = timeout;
+    options.heartbeat_interval = 100ms;
+    options.connection_timeout = 1000ms;
+    return options;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+Message positions_message(std::int64_t step) {
+    Message m(MessageType::step, step, static_cast<double>(step));
+    const std::vector<double> x{0.0, 1.0, 2.0};
+    m.add_f64("positions", x, 3);
+    return m;
+}
+
+} // namespace
+
+TEST_CASE("messages cross loopback tcp (wildcard port read back) and ipc both ways") {
+    TempDir dir;
+    const std::string transport = GENERATE(as<std::string>{}, "tcp", "ipc");
+    const std::string address = transport == "tcp" ? std::string("tcp://127.0.0.1:*")
+                                                   : "ipc://" + (dir.path / "membrane.sock").string();
+    Endpoint coupler = Endpoint::bind(address, "membrane", quick(5000ms));
+    if (address.rfind("tcp", 0) == 0) {
+        CHECK(coupler.address().find('*') == std::string::npos);
+    }
+    Endpoint membrane = Endpoint::connect(coupler.address(), "coupler", quick(5000ms));
+    membrane.send(Message(MessageType::hello));
+    CHECK(coupler.receive("its hello").type() == MessageType::hello);
+    coupler.send(positions_message(7));
+    const Message got = membrane.receive("step 7");
+    CHECK(got.step() == 7);
+    CHECK(got.f64("positions", 1, 3)[2] == 2.0);
+}
+
+TEST_CASE("a silent peer is named, with what was awaited, after the deadline") {
+    Endpoint coupler = Endpoint::bind("tcp://127.0.0.1:*", "membrane", quick(300ms));
+    Endpoint membrane = Endpoint::connect(coupler.address(), "coupler", quick(300ms));
+    membrane.send(Message(MessageType::hello));
+    (void)coupler.receive("its hello");
+    const auto start = std::chrono::steady_clock::now();
+    CHECK_THROWS_WITH(coupler.receive("step 1234"),
+                      Catch::Contains("membrane sent nothing for step 1234 in 0.3 s"));
+    const double waited = seconds_since(start);
+    CHECK(waited >= 0.29);
+    CHECK(waited < 2.0); // the deadline, plus scheduling slack on a loaded 2-core machine
+}
+
+TEST_CASE("a peer that never connected is reported as such") {
+    Endpoint coupler = Endpoint::bind("tcp://127.0.0.1:*", "fluid", quick(200ms));
+    CHECK_THROWS_WITH(coupler.receive("its hello"),
+                      Catch::Contains("fluid sent nothing for its hello in 0.2 s "
+                                      "(it never connected)"));
+}
+
+TEST_CASE("heartbeats from a busy peer extend the deadline") {
+    Endpoint coupler = Endpoint::bind("tcp://127.0.0.1:*", "fluid", quick(300ms));
+    auto busy = std::async(std::launch::async, [address = coupler.address()] {
+        Endpoint fluid = Endpoint::connect(address, "coupler", quick(300ms));
+        const auto start = std::chrono::steady_clock::now();
+        while (seconds_since(start) < 1.0) { // three deadlines long
+            fluid.keep_alive(5);
+            std::this_thread::sleep_for(20ms);
+        }
+        fluid.send(Message(MessageType::step_reply, 5, 5.0));
+        std::this_thread::sleep_for(200ms);
+    });
+    const Message reply = coupler.receive("step 5");
+    busy.get(); // rethrows what the peer thread threw
+    CHECK(reply.type() == MessageType::step_reply);
+}
+
+TEST_CASE("a peer whose process goes away is detected at once, not at the deadline") {
+    Endpoint coupler = Endpoint::bind("tcp://127.0.0.1:*", "membrane", quick(20'000ms));
+    {
+        Endpoint membrane = Endpoint::connect(coupler.address(), "coupler", quick(20'000ms));
+        membrane.send(Message(MessageType::hello));
+        (void)coupler.receive("its hello");
+    } // the membrane's socket closes, as when its process dies
+    const auto start = std::chrono::steady_clock::now();
+    CHECK_THROWS_WITH(coupler.receive("step 3"),
+                      Catch::Contains("membrane disconnected while waiting for step 3"));
+    CHECK(seconds_since(start) < 3.0); // far below the 20 s deadline
+    CHECK_THROWS_WITH(coupler.send(positions_message(3)), Catch::Contains("cannot send step (step 3)"));
+}
+
+TEST_CASE("the coupler's disconnect is seen by a waiting participant") {
+    auto coupler = std::make_unique<Endpoint>(Endpoint::bind("tcp://127.0.0.1:*", "fluid", quick(20'000ms)));
+    Endpoint fluid = Endpoint::connect(coupler->address(), "coupler", quick(20'000ms));
+    fluid.send(Message(MessageType::hello));
+    (void)coupler->receive("its hello");
+    coupler.reset();
+    CHECK_THROWS_WITH(fluid.receive("the next request"), Catch::Contains("coupler disconnected"));
+}
+
+TEST_CASE("a second process connecting to a participant's endpoint is refused") {
+    Endpoint coupler = Endpoint::bind("tcp://127.0.0.1:*", "membrane", quick(2000ms));
+    Endpoint first = Endpoint::connect(coupler.address(), "coupler", quick(2000ms));
+    Endpoint second = Endpoint::connect(coupler.address(), "coupler", quick(2000ms));
+    first.send(Message(MessageType::hello));
+    second.send(Message(MessageType::hello));
+    std::this_thread::sleep_for(200ms);
+    CHECK_THROWS_WITH(
+        [&] {
+            for (int i = 0; i < 3; ++i) {
+                (void)coupler.receive("its hello");
+            }
+        }(),
+        Catch::Contains("a second process connected to the membrane endpoint"));
+}
+
+TEST_CASE("an oversized message is refused by the transport") {
+    EndpointOptions small = quick(3000ms);
+    small.max_message_bytes = 1000;
+    Endpoint coupler = Endpoint::bind("tcp://127.0.0.1:*", "fluid", small);
+    Endpoint fluid = Endpoint::connect(coupler.address(), "coupler", quick(3000ms));
+    fluid.send(Message(MessageType::hello));
+    (void)coupler.receive("its hello");
+    Message big(MessageType::step_reply, 0, 0.0);
+    big.add_f64("velocities", std::vector<double>(3000, 1.0), 3);
+    fluid.send(big);
+    CHECK_THROWS_WITH(coupler.receive("step 0"), Catch::Contains("fluid disconnected"));
+}
+
+TEST_CASE("a raw ZeroMQ peer of another protocol version is refused with both versions") {
+    Endpoint coupler = Endpoint::bind("tcp://127.0.0.1:*", "membrane", quick(3000ms));
+    zmq::context_t context;
+    zmq::socket_t raw(context, zmq::socket_type::dealer);
+    raw.set(zmq::sockopt::linger, 0);
+    raw.connect(coupler.address());
+    auto frames = encode(Message(MessageType::hello));
+    const std::uint16_t version = 2;
+    std::memcpy(frames[0].data() + 4, &version, sizeof version);
+    raw.send(zmq::buffer(frames[0]), zmq::send_flags::sndmore);
+    raw.send(zmq::buffer(frames[1]), zmq::send_flags::none);
+    CHECK_THROWS_WITH(coupler.receive("its hello"),
+                      Catch::Contains("membrane sent a message this program cannot read") &&
+                          Catch::Contains("version 2, this program speaks version 1"));
+}
+
+TEST_CASE("an ipc path longer than the system allows is refused before binding") {
+    const std::string address = "ipc:///tmp/" + std::string(200, 'x') + ".sock";
+    CHECK_THROWS_WITH(Endpoint::bind(address, "fluid"), Catch::Contains("the system allows at most 107"));
+    CHECK_THROWS_WITH(Endpoint::bind("udp://127.0.0.1:5", "fluid"),
+                      Catch::Contains("must start with ipc:// or tcp://"));
+}
+
+TEST_CASE("a stop request ends a wait at once") {
+    Endpoint coupler = Endpoint::bind("tcp://127.0.0.1:*", "fluid", quick(10'000ms));
+    capsim::request_stop(SIGINT);
+    const auto start = std::chrono::steady_clock::now();
+    CHECK_THROWS_AS(coupler.receive("its hello"), StopRequested);
+    capsim::clear_stop_request();
+    CHECK(seconds_since(start) < 1.0);
+}

@@ -1,0 +1,177 @@
+// The handshake and the step loop of both sides, in one process: the participant runs serve() in a thread
+// over real ZeroMQ sockets (loopback tcp); the test plays the coupler through CouplerLink.
+#include "capsim/protocol/session.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <future>
+#include <thread>
+
+using namespace capsim::protocol;
+using namespace std::chrono_literals;
+
+namespace {
+
+EndpointOptions quick() {
+    EndpointOptions options;
+    options.receive_timeout = 3000ms;
+    options.heartbeat_interval = 100ms;
+    options.connection_timeout = 1000ms;
+    return options;
+}
+
+/// A participant that doubles its input and can be told to misbehave.
+class Doubler : public Participant {
+public:
+    Conventions conventions;
+    std::int64_t reported_nodes = -1; // -1: echo the setup's node count
+    bool fail_at_step_2 = false;
+
+    ParticipantIdentity identity() const override {
+        return {"membrane", "doubler", "1.0", {"output"}, conventions};
+    }
+    Message setup(const Message& setup) override {
+        Message ready(MessageType::ready);
+        ready.set("node_count", reported_nodes < 0 ? setup.integer("node_count") : reported_nodes)
+            .set("topology_hash", setup.text("topology_hash"));
+        return ready;
+    }
+    void step(const Message& request, Message& reply, Endpoint&) override {
+        if (fail_at_step_2 && request.step() == 2) {
+            capsim::fail("inverted element 17 at step 2");
+        }
+        const auto x = request.f64("positions", 2, 3);
+        std::vector<double> f(x.begin(), x.end());
+        for (double& v : f) {
+            v *= 2.0;
+        }
+        reply.add_f64("forces", f, 3);
+    }
+    void control(const Message& request, Message& ack, Endpoint& endpoint) override {
+        if (request.type() != MessageType::output) {
+            Participant::control(request, ack, endpoint); // refuses
+        }
+        ack.set("wrote", request.text("path"));
+    }
+};
+
+Message setup_message() {
+    Message setup(MessageType::setup);
+    setup.set("node_count", 2).set("topology_hash", "abc123");
+    return setup;
+}
+
+Message step_request(std::int64_t n) {
+    Message m(MessageType::step, n, static_cast<double>(n));
+    const std::vector<double> x{1, 2, 3, 4, 5, 6};
+    m.add_f64("positions", x, 3);
+    return m;
+}
+
+struct Session {
+    CouplerLink link;
+    std::future<int> participant_exit;
+
+    explicit Session(Doubler& participant)
+        : link(Endpoint::bind("tcp://127.0.0.1:*", "membrane", quick()), "membrane") {
+        participant_exit =
+            std::async(std::launch::async, [address = link.endpoint().address(), &participant] {
+                Endpoint endpoint = Endpoint::connect(address, "coupler", quick());
+                return serve(endpoint, participant);
+            });
+    }
+    int exit_status() { return participant_exit.get(); }
+};
+
+} // namespace
+
+TEST_CASE("handshake, steps, a control request and shutdown") {
+    Doubler doubler;
+    Session s(doubler);
+    const auto& identity = s.link.await_hello(Conventions{});
+    CHECK(identity.solver == "doubler");
+    CHECK(identity.capabilities == std::vector<std::string>{"output"});
+    s.link.setup(setup_message());
+    for (int n = 0; n < 3; ++n) {
+        const Message reply = s.link.step(step_request(n));
+        CHECK(reply.f64("forces", 2, 3)[5] == 12.0);
+    }
+    Message output(MessageType::output, 3, 3.0);
+    output.set("path", "vtk/");
+    CHECK(s.link.control(output).text("wrote") == "vtk/");
+    s.link.shutdown();
+    CHECK(s.exit_status() == exit_shutdown);
+}
+
+TEST_CASE("a participant with other units is refused with both values, and stops too") {
+    Doubler doubler;
+    doubler.conventions.dx = 0.5;
+    Session s(doubler);
+    CHECK_THROWS_WITH(
+        s.link.await_hello(Conventions{}),
+        Catch::Contains("units mismatch with the membrane: the coupler expects units.dx = 1 (fine "
+                        "lattice spacing), the membrane declares units.dx = 0.5"));
+    CHECK(s.exit_status() == exit_failure);
+}
+
+TEST_CASE("another force convention or kernel is refused with both names") {
+    Doubler doubler;
+    doubler.conventions.force = "force_density_on_membrane";
+    Session s(doubler);
+    CHECK_THROWS_WITH(s.link.await_hello(Conventions{}),
+                      Catch::Contains("expects 'nodal_force_on_fluid', the membrane declares "
+                                      "'force_density_on_membrane'"));
+    CHECK(s.exit_status() == exit_failure);
+}
+
+TEST_CASE("a node count mismatch in ready is refused with both counts") {
+    Doubler doubler;
+    doubler.reported_nodes = 642;
+    Session s(doubler);
+    s.link.await_hello(Conventions{});
+    CHECK_THROWS_WITH(
+        s.link.setup(setup_message()),
+        Catch::Contains("node count mismatch: the coupler has node_count = 2, the membrane reports "
+                        "node_count = 642"));
+    CHECK(s.exit_status() == exit_failure);
+}
+
+TEST_CASE("a step out of order is an error on both sides") {
+    Doubler doubler;
+    Session s(doubler);
+    s.link.await_hello(Conventions{});
+    s.link.setup(setup_message());
+    s.link.step(step_request(0));
+    CHECK_THROWS_WITH(s.link.step(step_request(5)),
+                      Catch::Contains("membrane reported an error (out_of_order)") &&
+                          Catch::Contains("step 5 requested, step 1 expected"));
+    s.link.abort("test over");
+    CHECK(s.exit_status() == exit_failure);
+}
+
+TEST_CASE("a participant's failure reaches the coupler as its code and text") {
+    Doubler doubler;
+    doubler.fail_at_step_2 = true;
+    Session s(doubler);
+    s.link.await_hello(Conventions{});
+    s.link.setup(setup_message());
+    s.link.step(step_request(0));
+    s.link.step(step_request(1));
+    CHECK_THROWS_WITH(s.link.step(step_request(2)),
+                      Catch::Contains("membrane reported an error (step_failed) at "
+                                      "step (step 2): inverted element 17 at step 2"));
+    s.link.abort("membrane failed");
+    CHECK(s.exit_status() == exit_failure);
+}
+
+TEST_CASE("a control request the participant does not support is an error with the reason") {
+    Doubler doubler;
+    Session s(doubler);
+    s.link.await_hello(Conventions{});
+    s.link.setup(setup_message());
+    Message checkpoint(MessageType::checkpoint, 0, 0.0);
+    checkpoint.set("path", "checkpoint/");
+    CHECK_THROWS_WITH(s.link.control(checkpoint), Catch::Contains("doubler does not support checkpoint"));
+    s.link.abort("done");
+    CHECK(s.exit_status() == exit_failure);
+}
