@@ -8,7 +8,8 @@ TEST_CASE("edit distance counts single-character edits") {
     CHECK(capsim::edit_distance("", "") == 0);
     CHECK(capsim::edit_distance("abc", "") == 3);
     CHECK(capsim::edit_distance("kitten", "sitting") == 3);
-    CHECK(capsim::edit_distance("tau", "tua") == 2);
+    CHECK(capsim::edit_distance("tau", "tua") == 1); // a transposition
+    CHECK(capsim::edit_distance("abcd", "badc") == 2);
 }
 
 TEST_CASE("the closest name is suggested only when it is a plausible typo") {

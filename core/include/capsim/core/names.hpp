@@ -8,7 +8,8 @@
 
 namespace capsim {
 
-/// Levenshtein distance between two strings (insertions, deletions and substitutions cost 1).
+/// Edit distance between two strings: insertions, deletions, substitutions and transpositions of two
+/// adjacent characters cost 1 each (optimal string alignment).
 std::size_t edit_distance(std::string_view a, std::string_view b);
 
 /// The candidate closest to `name` by edit distance, or "" when none is close enough to be a plausible

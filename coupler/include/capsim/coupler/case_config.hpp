@@ -1,0 +1,77 @@
+#pragma once
+// A case as validated structs (config flows one way: case file -> these -> constructors). Every key, its
+// type, default, range and meaning is declared once, in case_schema.cpp; case_reference() prints them.
+// The defaults are the member initialisers below.
+
+#include <string>
+
+namespace capsim::coupler {
+
+struct CapsuleConfig {
+    std::string shape = "sphere";          ///< sphere | oblate | mesh (mesh_file)
+    double aspect_ratio = 1.0;             ///< b/a of the oblate spheroid (seed eq. 3)
+    std::string law = "neo-hookean";       ///< neo-hookean (eq. 1) | skalak (eq. 2)
+    double C = 0.0;                        ///< Skalak's area-dilation ratio
+    double G = 0.05;                       ///< capillary number G = mu k a / E
+    std::string mesh_base = "icosahedron"; ///< octahedron | icosahedron, each face split into 4^level
+    int mesh_level = 3;
+    std::string mesh_file; ///< a closed .off surface in units of a, for shape = "mesh"
+};
+
+struct FlowConfig {
+    double Re = 0.05;    ///< k a^2 / nu
+    double kt_end = 4.0; ///< dimensionless end time
+    double box = 10.0;   ///< side of the cubic box in units of a
+};
+
+struct NumericsConfig {
+    double radius = 8.0;              ///< a / dx_f
+    double tau = 1.0;                 ///< BGK relaxation time of the fine grid
+    std::string integrator = "euler"; ///< euler (eq. 4) | adams-bashforth-2
+    int fluid_threads = 0;            ///< 0: the fluid's OpenMP default
+    int membrane_threads = 0;
+};
+
+struct OutputConfig {
+    int diagnostics_every = 10;     ///< steps between diagnostic rows
+    int flush_every = 200;          ///< steps between flushes of diagnostics.h5/.csv
+    double surface_every_kt = 0.5;  ///< membrane .vtp interval in kt; 0: never
+    double fluid_every_kt = 0.0;    ///< fluid .vti interval in kt; 0: never
+    double progress_interval = 1.0; ///< seconds between progress lines
+};
+
+struct TransportConfig {
+    std::string kind = "ipc";       ///< ipc | tcp
+    std::string host = "127.0.0.1"; ///< tcp: the address the coupler binds
+    int port = 0;                   ///< tcp: membrane at port, fluid at port + 1; 0: any free ports
+    double receive_timeout = 30.0;  ///< seconds a receive waits for a peer
+};
+
+struct RoleConfig {
+    std::string command; ///< the program that plays the role; empty: capsim's own
+};
+
+struct CaseConfig {
+    std::string path; ///< the case file, for messages
+    std::string name; ///< [case] name; default: the file's stem
+    CapsuleConfig capsule;
+    FlowConfig flow;
+    NumericsConfig numerics;
+    OutputConfig output;
+    TransportConfig transport;
+    RoleConfig membrane;
+    RoleConfig fluid;
+};
+
+/// Reads and validates a case file. Every problem (unknown key, wrong type, out-of-range or unknown
+/// value, inconsistent combination) is reported at once in one capsim::Error naming the file, the line,
+/// the key, the closest known key and the allowed values.
+CaseConfig read_case_file(const std::string& path);
+
+/// The same for text in memory; `path` is only used in messages and for the default name.
+CaseConfig parse_case(const std::string& text, const std::string& path);
+
+/// The reference of every key (Markdown), generated from the declarations.
+std::string case_reference();
+
+} // namespace capsim::coupler

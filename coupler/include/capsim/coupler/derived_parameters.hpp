@@ -1,0 +1,41 @@
+#pragma once
+// The numbers that follow from a case (DESIGN §3), printed at start-up and stored with the run, with
+// warnings for combinations known to be inaccurate or unstable (after OpenLB's unit-converter report).
+// Fine lattice units throughout: dx_f = dt_f = 1, rho0 = 1.
+
+#include "capsim/coupler/case_config.hpp"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace capsim::coupler {
+
+struct DerivedParameters {
+    double radius = 0;          ///< a, in fine lattice spacings
+    int nx = 0, ny = 0, nz = 0; ///< lattice nodes of the box; walls at z = 0 and z = nz
+    double nu = 0;              ///< kinematic viscosity (tau - 1/2) / 3 (seed eq. 12)
+    double shear_rate = 0;      ///< k = Re nu / a^2, per fine time step
+    double modulus_E = 0;       ///< E = rho0 nu k a / G, force per length
+    double wall_speed = 0;      ///< k nz / 2: the walls move at -/+ this
+    double max_mach = 0;        ///< wall_speed / c_s, the largest velocity of the undisturbed flow
+    double Re = 0;
+    double G = 0;
+    std::int64_t steps = 0;         ///< fine time steps to reach kt_end
+    std::int64_t surface_every = 0; ///< steps between membrane .vtp files (0: never)
+    std::int64_t fluid_every = 0;   ///< steps between fluid .vti files (0: never)
+    std::size_t node_count = 0;     ///< membrane nodes (from the mesh level; a mesh file's own count)
+    std::size_t triangle_count = 0;
+    double mean_edge = 0;          ///< estimated mean membrane edge length, in lattice spacings
+    double fluid_memory_bytes = 0; ///< populations (two copies) plus macroscopic fields
+    std::vector<std::string> warnings;
+};
+
+/// The derived numbers of `config`; `node_count`/`triangle_count` come from the mesh that will be used.
+DerivedParameters derive_parameters(const CaseConfig& config, std::size_t node_count,
+                                    std::size_t triangle_count);
+
+/// The start-up report: one "name = value (meaning)" line each, then the warnings.
+std::string describe(const DerivedParameters& derived);
+
+} // namespace capsim::coupler

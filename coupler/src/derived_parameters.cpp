@@ -1,0 +1,117 @@
+#include "capsim/coupler/derived_parameters.hpp"
+
+#include "capsim/core/error.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+namespace capsim::coupler {
+
+namespace {
+
+constexpr double sound_speed = 0.57735026918962576; // c_s = 1/sqrt(3) in lattice units
+
+std::int64_t steps_for(double kt, double shear_rate) {
+    return kt <= 0.0 ? 0 : std::max<std::int64_t>(1, std::llround(kt / shear_rate));
+}
+
+} // namespace
+
+DerivedParameters derive_parameters(const CaseConfig& c, std::size_t node_count, std::size_t triangle_count) {
+    DerivedParameters d;
+    d.radius = c.numerics.radius;
+    d.nx = d.ny = d.nz = static_cast<int>(std::lround(c.flow.box * d.radius));
+    d.nu = (c.numerics.tau - 0.5) / 3.0;
+    d.Re = c.flow.Re;
+    d.G = c.capsule.G;
+    d.shear_rate = d.Re * d.nu / (d.radius * d.radius);
+    d.modulus_E = d.nu * d.shear_rate * d.radius / d.G; // mu = rho0 nu with rho0 = 1
+    d.wall_speed = d.shear_rate * d.nz / 2.0;
+    d.max_mach = d.wall_speed / sound_speed;
+    d.steps = steps_for(c.flow.kt_end, d.shear_rate);
+    d.surface_every = steps_for(c.output.surface_every_kt, d.shear_rate);
+    d.fluid_every = steps_for(c.output.fluid_every_kt, d.shear_rate);
+    d.node_count = node_count;
+    d.triangle_count = triangle_count;
+    CAPSIM_VERIFY(triangle_count > 0, "the capsule mesh has no triangles");
+    // Equilateral triangles tiling a sphere of area 4 pi a^2: A_t = sqrt(3)/4 h^2.
+    const double triangle_area =
+        4.0 * std::numbers::pi * d.radius * d.radius / static_cast<double>(triangle_count);
+    d.mean_edge = std::sqrt(4.0 * triangle_area / std::sqrt(3.0));
+    const double cells = static_cast<double>(d.nx) * d.ny * d.nz;
+    d.fluid_memory_bytes = cells * (2 * 19 + 7) * sizeof(double);
+
+    auto warn = [&](const std::string& text) { d.warnings.push_back(text); };
+    std::ostringstream w;
+    if (d.max_mach > 0.1) {
+        w << "the walls move at Mach " << d.max_mach
+          << ": compressibility errors grow as Ma^2; lower flow.Re "
+          << "or raise numerics.tau";
+        warn(w.str());
+        w.str("");
+    }
+    if (c.numerics.tau < 0.6) {
+        w << "numerics.tau = " << c.numerics.tau
+          << " is close to 1/2, where BGK becomes unstable; use 0.8 to 1.5";
+        warn(w.str());
+        w.str("");
+    }
+    if (d.Re > 0.1) {
+        w << "flow.Re = " << d.Re
+          << " > 0.1: inertia is no longer negligible (the paper assumes Stokes flow)";
+        warn(w.str());
+        w.str("");
+    }
+    if (c.flow.box < 6.0) {
+        w << "flow.box = " << c.flow.box << ": the walls are " << c.flow.box / 2 - 1
+          << " a from the capsule and confine it (the paper uses 10 a)";
+        warn(w.str());
+        w.str("");
+    }
+    // A capsule stretched to twice its radius must keep the kernel's 2 cells, plus one, from the walls.
+    if (d.nz / 2.0 - 2.0 * d.radius < 3.0) {
+        w << "the capsule may reach the walls when it deforms: only " << d.nz / 2.0 - d.radius
+          << " lattice spacings separate the undeformed capsule from a wall";
+        warn(w.str());
+        w.str("");
+    }
+    if (d.radius < 6.0) {
+        w << "numerics.radius = " << d.radius << ": the kernel spans 4 spacings, so expect errors of several "
+          << "per cent in D (the paper uses 12)";
+        warn(w.str());
+        w.str("");
+    }
+    if (d.mean_edge > 1.0) {
+        w << "membrane edges (about " << d.mean_edge
+          << " spacings) are longer than the lattice spacing: fluid "
+          << "leaks through the membrane; raise capsule.mesh_level";
+        warn(w.str());
+        w.str("");
+    }
+    return d;
+}
+
+std::string describe(const DerivedParameters& d) {
+    std::ostringstream out;
+    out.precision(6);
+    out << "  a        = " << d.radius << " lattice spacings (capsule radius)\n"
+        << "  box      = " << d.nx << " x " << d.ny << " x " << d.nz << " nodes ("
+        << static_cast<double>(d.nx) * d.ny * d.nz / 1e6 << " million), walls at z = 0 and z = " << d.nz
+        << "\n"
+        << "  nu       = " << d.nu << " (tau - 1/2)/3\n"
+        << "  k        = " << d.shear_rate << " per step (Re nu / a^2)\n"
+        << "  E        = " << d.modulus_E << " (rho0 nu k a / G)\n"
+        << "  Re       = " << d.Re << ", G = " << d.G << "\n"
+        << "  walls    = +/- " << d.wall_speed << " (Mach " << d.max_mach << ")\n"
+        << "  steps    = " << d.steps << "\n"
+        << "  membrane = " << d.node_count << " nodes, " << d.triangle_count << " triangles, mean edge about "
+        << d.mean_edge << " spacings\n"
+        << "  memory   = " << d.fluid_memory_bytes / (1 << 20) << " MiB for the fluid\n";
+    for (const auto& warning : d.warnings) {
+        out << "  warning: " << warning << "\n";
+    }
+    return out.str();
+}
+
+} // namespace capsim::coupler

@@ -1,0 +1,1 @@
+capsim_add_unit_test(test_coupler_case SOURCES test_case_file.cpp test_derived_parameters.cpp DEPS capsim::coupler)

@@ -1,0 +1,133 @@
+#include "capsim/core/error.hpp"
+#include "capsim/coupler/case_config.hpp"
+
+#include <catch2/catch.hpp>
+
+using capsim::coupler::parse_case;
+
+TEST_CASE("a complete case file sets every section") {
+    const auto c = parse_case(R"(
+[case]
+name = "oblate-test"
+[capsule]
+shape = "oblate"
+aspect_ratio = 0.6666666666666666
+law = "skalak"
+C = 100
+G = 0.2
+mesh_base = "octahedron"
+mesh_level = 5
+[flow]
+Re = 0.05
+kt_end = 20
+box = 10
+[numerics]
+radius = 12
+tau = 1.0
+integrator = "adams-bashforth-2"
+[output]
+diagnostics_every = 5
+surface_every_kt = 1.0
+[transport]
+kind = "tcp"
+port = 5600
+receive_timeout = 10
+[membrane]
+command = "python3 my_membrane.py"
+)",
+                              "cases/x.toml");
+    CHECK(c.name == "oblate-test");
+    CHECK(c.capsule.shape == "oblate");
+    CHECK(c.capsule.aspect_ratio == Approx(2.0 / 3.0));
+    CHECK(c.capsule.C == 100.0); // an integer is accepted for a number
+    CHECK(c.capsule.mesh_level == 5);
+    CHECK(c.numerics.radius == 12.0);
+    CHECK(c.numerics.integrator == "adams-bashforth-2");
+    CHECK(c.output.diagnostics_every == 5);
+    CHECK(c.transport.kind == "tcp");
+    CHECK(c.transport.port == 5600);
+    CHECK(c.membrane.command == "python3 my_membrane.py");
+    CHECK(c.fluid.command.empty());
+}
+
+TEST_CASE("defaults apply and the name defaults to the file's stem") {
+    const auto c = parse_case("", "cases/sphere-nh-G0.05.toml");
+    CHECK(c.name == "sphere-nh-G0.05");
+    CHECK(c.capsule.law == "neo-hookean");
+    CHECK(c.transport.kind == "ipc");
+    CHECK(c.transport.receive_timeout == 30.0);
+}
+
+TEST_CASE("an unknown key is refused with the file, the line and the closest key") {
+    CHECK_THROWS_WITH(
+        parse_case("[capsule]\nG = 0.1\nlwa = \"skalak\"\n", "c.toml"),
+        Catch::Contains("case file c.toml: 1 problem\n  line 3: unknown key 'capsule.lwa'; did you "
+                        "mean 'capsule.law'?") &&
+            Catch::Contains("keys of [capsule]: shape, aspect_ratio, law, C, G"));
+}
+
+TEST_CASE("a key in the wrong table says where it belongs") {
+    CHECK_THROWS_WITH(parse_case("[flow]\nG = 0.1\n", "c.toml"),
+                      Catch::Contains("line 2: unknown key 'flow.G'") &&
+                          Catch::Contains("'G' belongs in [capsule]"));
+    CHECK_THROWS_WITH(parse_case("tau = 1.0\n", "c.toml"),
+                      Catch::Contains("line 1: key 'tau' outside any table; did you mean 'numerics.tau'"));
+    CHECK_THROWS_WITH(parse_case("[capsul]\nG = 0.1\n", "c.toml"),
+                      Catch::Contains("unknown table 'capsul'; did you mean 'capsule'?"));
+}
+
+TEST_CASE("a wrong type is refused with the expected type") {
+    CHECK_THROWS_WITH(parse_case("[capsule]\nG = \"0.1\"\n", "c.toml"),
+                      Catch::Contains("line 2: 'capsule.G' must be a number, not string"));
+    CHECK_THROWS_WITH(parse_case("[capsule]\nmesh_level = 3.5\n", "c.toml"),
+                      Catch::Contains("'capsule.mesh_level' must be an integer, not floating"));
+}
+
+TEST_CASE("an out-of-range value is refused with the allowed range") {
+    CHECK_THROWS_WITH(parse_case("[numerics]\ntau = 0.5\n", "c.toml"),
+                      Catch::Contains("line 2: 'numerics.tau' = 0.5 is out of range; allowed: (0.5, 10]"));
+    CHECK_THROWS_WITH(parse_case("[capsule]\nG = -1\n", "c.toml"),
+                      Catch::Contains("'capsule.G' = -1 is out of range; allowed: (0, 10]"));
+    CHECK_THROWS_WITH(parse_case("[flow]\nRe = nan\n", "c.toml"),
+                      Catch::Contains("'flow.Re' must be finite"));
+}
+
+TEST_CASE("an unknown choice is refused with the closest and the allowed values") {
+    CHECK_THROWS_WITH(
+        parse_case("[capsule]\nlaw = \"skalac\"\n", "c.toml"),
+        Catch::Contains("'capsule.law': unknown value 'skalac'; did you mean 'skalak'? allowed: "
+                        "neo-hookean, skalak"));
+}
+
+TEST_CASE("every problem is reported at once, in line order") {
+    try {
+        parse_case("[numerics]\ntau = 0.1\n[capsule]\nG = 20\nfoo = 1\n", "c.toml");
+        FAIL("accepted");
+    } catch (const capsim::Error& e) {
+        const std::string what = e.what();
+        CHECK_THAT(what, Catch::Contains("3 problems"));
+        CHECK(what.find("line 2") < what.find("line 4"));
+        CHECK(what.find("line 4") < what.find("line 5"));
+    }
+}
+
+TEST_CASE("inconsistent combinations are refused") {
+    CHECK_THROWS_WITH(parse_case("[capsule]\naspect_ratio = 0.5\n", "c.toml"),
+                      Catch::Contains("'capsule.aspect_ratio' = 0.5 needs capsule.shape = \"oblate\""));
+    CHECK_THROWS_WITH(parse_case("[capsule]\nC = 10\n", "c.toml"),
+                      Catch::Contains("'capsule.C' applies to law = \"skalak\" only"));
+    CHECK_THROWS_WITH(parse_case("[capsule]\nshape = \"mesh\"\n", "c.toml"),
+                      Catch::Contains("needs 'capsule.mesh_file'"));
+}
+
+TEST_CASE("a TOML syntax error names the file") {
+    CHECK_THROWS_WITH(parse_case("[capsule\nG = 1\n", "bad.toml"),
+                      Catch::Contains("case file bad.toml is not valid TOML"));
+}
+
+TEST_CASE("the reference lists every key with its default and range") {
+    const std::string ref = capsim::coupler::case_reference();
+    CHECK_THAT(ref, Catch::Contains("| `numerics.tau` | number | `1` | (0.5, 10] |"));
+    CHECK_THAT(ref,
+               Catch::Contains("| `capsule.law` | string | `\"neo-hookean\"` | neo-hookean \\| skalak |"));
+}
