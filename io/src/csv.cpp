@@ -1,0 +1,148 @@
+#include "atomic_file.hpp"
+#include "time_series_support.hpp"
+
+#include "capsim/core/error.hpp"
+#include "capsim/core/names.hpp"
+#include "capsim/io/time_series.hpp"
+
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fcntl.h>
+#include <filesystem>
+#include <iostream>
+#include <unistd.h>
+
+namespace capsim::io {
+
+namespace {
+
+std::string header_line(std::span<const std::string> columns) {
+    return join_names(columns, ",") + "\n";
+}
+
+void append_row_text(std::string& text, std::span<const double> row) {
+    char number[32];
+    for (std::size_t c = 0; c < row.size(); ++c) {
+        std::snprintf(number, sizeof number, "%.17g", row[c]);
+        if (c > 0) {
+            text += ',';
+        }
+        text += number;
+    }
+    text += '\n';
+}
+
+std::vector<std::string> split(const std::string& line) {
+    std::vector<std::string> parts;
+    std::size_t start = 0;
+    while (true) {
+        const std::size_t comma = line.find(',', start);
+        parts.push_back(line.substr(start, comma - start));
+        if (comma == std::string::npos) {
+            return parts;
+        }
+        start = comma + 1;
+    }
+}
+
+} // namespace
+
+CsvTimeSeries::CsvTimeSeries(const std::string& path, std::vector<std::string> columns,
+                             std::optional<double> keep_rows_up_to)
+    : path_(path)
+    , columns_(std::move(columns)) {
+    verify_columns(columns_, "CSV time series '" + path_ + "'");
+    // The file is first made complete (header and any kept rows) under a temporary name and renamed into
+    // place, so a restart that dies here leaves the previous file untouched.
+    std::string initial = header_line(columns_);
+    if (keep_rows_up_to && std::filesystem::exists(path_)) {
+        const TimeSeriesTable kept = detail::kept_rows(read_csv_time_series(path_), columns_,
+                                                       *keep_rows_up_to, "CSV time series '" + path_ + "'");
+        for (std::size_t r = 0; r < kept.row_count(); ++r) {
+            append_row_text(initial, kept.row(r));
+        }
+    }
+    detail::write_file_atomically(path_, initial);
+    fd_ = ::open(path_.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
+    const int error = errno;
+    CAPSIM_VERIFY(fd_ >= 0,
+                  "cannot open CSV time series '" << path_ << "' to append: " << std::strerror(error));
+}
+
+CsvTimeSeries::~CsvTimeSeries() {
+    try {
+        close();
+    } catch (const std::exception& e) {
+        std::cerr << "capsim: closing CSV time series '" << path_ << "' failed: " << e.what() << '\n';
+    }
+}
+
+void CsvTimeSeries::append(std::span<const double> row) {
+    CAPSIM_VERIFY(fd_ >= 0, "append to CSV time series '" << path_ << "' after close()");
+    detail::verify_row(row, columns_, "CSV", path_);
+    append_row_text(pending_, row);
+}
+
+void CsvTimeSeries::flush() {
+    CAPSIM_VERIFY(fd_ >= 0, "flush of CSV time series '" << path_ << "' after close()");
+    std::string_view rest = pending_;
+    while (!rest.empty()) {
+        const ssize_t written = ::write(fd_, rest.data(), rest.size());
+        if (written < 0 && errno == EINTR) {
+            continue;
+        }
+        const int error = errno;
+        CAPSIM_VERIFY(written >= 0,
+                      "cannot write CSV time series '" << path_ << "': " << std::strerror(error));
+        rest.remove_prefix(static_cast<std::size_t>(written));
+    }
+    pending_.clear();
+}
+
+void CsvTimeSeries::close() {
+    if (fd_ < 0) {
+        return;
+    }
+    flush();
+    const int result = ::close(fd_);
+    const int error = errno;
+    fd_ = -1;
+    CAPSIM_VERIFY(result == 0, "cannot close CSV time series '" << path_ << "': " << std::strerror(error));
+}
+
+TimeSeriesTable read_csv_time_series(const std::string& path) {
+    const std::string text = detail::read_file(path, "CSV time series");
+    const std::string where = "CSV time series '" + path + "'";
+    const std::size_t header_end = text.find('\n');
+    CAPSIM_VERIFY(header_end != std::string::npos, where << " has no complete header line");
+    TimeSeriesTable table;
+    table.columns = split(text.substr(0, header_end));
+    verify_columns(table.columns, where);
+    table.values.resize(table.columns.size());
+
+    std::size_t line_number = 1;
+    for (std::size_t start = header_end + 1; start < text.size(); ++line_number) {
+        const std::size_t end = text.find('\n', start);
+        if (end == std::string::npos) {
+            break; // the unfinished last line of a writer killed mid-write
+        }
+        const std::vector<std::string> fields = split(text.substr(start, end - start));
+        CAPSIM_VERIFY(fields.size() == table.columns.size(),
+                      where << " line " << line_number + 1 << " has " << fields.size()
+                            << " values; the header has " << table.columns.size() << " columns");
+        for (std::size_t c = 0; c < fields.size(); ++c) {
+            char* parsed_end = nullptr;
+            const double value = std::strtod(fields[c].c_str(), &parsed_end);
+            CAPSIM_VERIFY(!fields[c].empty() && *parsed_end == '\0',
+                          where << " line " << line_number + 1 << " column '" << table.columns[c] << "': '"
+                                << fields[c] << "' is not a number");
+            table.values[c].push_back(value);
+        }
+        start = end + 1;
+    }
+    return table;
+}
+
+} // namespace capsim::io

@@ -1,0 +1,282 @@
+#include "swmr_file.hpp"
+
+#include "atomic_file.hpp"
+
+#include "capsim/core/error.hpp"
+
+#include <filesystem>
+#include <iostream>
+#include <limits>
+#include <numeric>
+
+namespace capsim::io::detail {
+
+namespace {
+
+// Chunks of about 8 KiB (at least one row): small enough that a flush after every few steps rewrites
+// little of the last, partly filled chunk, large enough to keep the chunk index short.
+constexpr std::size_t chunk_bytes = 8192;
+
+std::string shape_text(std::span<const hsize_t> shape) {
+    std::string text = "(";
+    for (std::size_t i = 0; i < shape.size(); ++i) {
+        text += (i > 0 ? ", " : "") + std::to_string(shape[i]);
+    }
+    return text + ")";
+}
+
+/// A link-creation property list that creates missing parent groups.
+Hid parents_created() {
+    Hid lcpl = owned(H5Pcreate(H5P_LINK_CREATE), H5Pclose, "make a link-creation property list");
+    check_status(H5Pset_create_intermediate_group(lcpl.get(), 1), "ask for parent groups to be created");
+    return lcpl;
+}
+
+/// A group- or file-creation property list whose group tracks and indexes the creation order of its
+/// links, so readers list columns in the order they were made.
+Hid creation_order_tracked(hid_t property_class) {
+    Hid plist = owned(H5Pcreate(property_class), H5Pclose, "make a creation property list");
+    check_status(H5Pset_link_creation_order(plist.get(), H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED),
+                 "track the creation order of links");
+    return plist;
+}
+
+} // namespace
+
+SwmrFile::SwmrFile(std::string path, Existing existing)
+    : path_(std::move(path))
+    , building_path_(temporary_path(path_)) {
+    if (existing == Existing::remove) {
+        std::error_code error;
+        std::filesystem::remove(path_, error);
+        CAPSIM_VERIFY(!error, "cannot replace the HDF5 file '" << path_ << "': " << error.message());
+    }
+    QuietHdf5 quiet;
+    const Hid fcpl = creation_order_tracked(H5P_FILE_CREATE);
+    const Hid fapl = owned(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "make a file-access property list");
+    // SWMR needs the newest file format.
+    check_status(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_LATEST, H5F_LIBVER_LATEST),
+                 "select the latest file format");
+    file_ = owned(H5Fcreate(building_path_.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()), H5Fclose,
+                  "create '" + building_path_ + "' (built there before it becomes '" + path_ + "')");
+}
+
+SwmrFile::~SwmrFile() {
+    try {
+        close();
+    } catch (const std::exception& e) {
+        std::cerr << "capsim: closing the HDF5 file '" << path_ << "' failed: " << e.what() << '\n';
+    }
+}
+
+void SwmrFile::verify_open(const std::string& what) const {
+    CAPSIM_VERIFY(file_.valid(), "cannot " << what << " in the HDF5 file " << where() << ": it is closed");
+}
+
+void SwmrFile::verify_setup_phase(const std::string& what) const {
+    verify_open(what);
+    CAPSIM_VERIFY(!swmr_, "cannot " << what << " in the HDF5 file " << where()
+                                    << " after its first flush(): the file is in SWMR mode since then, which "
+                                       "takes no new groups, datasets or attributes; create them before the "
+                                       "first flush()");
+}
+
+void SwmrFile::create_group(const std::string& group) {
+    verify_setup_phase("create the group '" + group + "'");
+    QuietHdf5 quiet;
+    const Hid lcpl = parents_created();
+    const Hid gcpl = creation_order_tracked(H5P_GROUP_CREATE);
+    owned(H5Gcreate2(file_.get(), group.c_str(), lcpl.get(), gcpl.get(), H5P_DEFAULT), H5Gclose,
+          "create the group '" + group + "' in " + where());
+}
+
+void SwmrFile::write_array(const std::string& dataset, std::span<const std::size_t> shape, const void* values,
+                           std::size_t count, hid_t memory_type, hid_t file_type) {
+    verify_setup_phase("write the array '" + dataset + "'");
+    const std::vector<hsize_t> dims(shape.begin(), shape.end());
+    const std::size_t expected =
+        std::accumulate(shape.begin(), shape.end(), std::size_t{1}, std::multiplies<>());
+    CAPSIM_VERIFY(count == expected, "array '" << dataset << "' for " << where() << " has " << count
+                                               << " values; its shape " << shape_text(dims) << " holds "
+                                               << expected);
+    QuietHdf5 quiet;
+    const Hid space = dims.empty()
+                          ? owned(H5Screate(H5S_SCALAR), H5Sclose, "make a scalar dataspace")
+                          : owned(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
+                                  H5Sclose, "make the dataspace of '" + dataset + "'");
+    const Hid lcpl = parents_created();
+    const Hid data = owned(H5Dcreate2(file_.get(), dataset.c_str(), file_type, space.get(), lcpl.get(),
+                                      H5P_DEFAULT, H5P_DEFAULT),
+                           H5Dclose, "create the dataset '" + dataset + "' in " + where());
+    if (count > 0) {
+        check_status(H5Dwrite(data.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values),
+                     "write the dataset '" + dataset + "' in " + where());
+    }
+}
+
+namespace {
+
+/// Opens `object` and creates its attribute `key` (replacing an old one) of `type`, scalar.
+Hid fresh_attribute(hid_t file, const std::string& object, const std::string& key, hid_t type,
+                    const std::string& where) {
+    const Hid target = owned(H5Oopen(file, object.c_str(), H5P_DEFAULT), H5Oclose,
+                             "open '" + object + "' in " + where + " to set its attribute '" + key + "'");
+    if (check_status(H5Aexists(target.get(), key.c_str()), "look up the attribute '" + key + "'") > 0) {
+        check_status(H5Adelete(target.get(), key.c_str()), "replace the attribute '" + key + "'");
+    }
+    const Hid space = owned(H5Screate(H5S_SCALAR), H5Sclose, "make a scalar dataspace");
+    return owned(H5Acreate2(target.get(), key.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
+                 "create the attribute '" + key + "' of '" + object + "' in " + where);
+}
+
+} // namespace
+
+void SwmrFile::set_attribute(const std::string& object, const std::string& key, double value) {
+    verify_setup_phase("set the attribute '" + key + "'");
+    QuietHdf5 quiet;
+    const Hid attribute = fresh_attribute(file_.get(), object, key, H5T_IEEE_F64LE, where());
+    check_status(H5Awrite(attribute.get(), H5T_NATIVE_DOUBLE, &value), "write the attribute '" + key + "'");
+}
+
+void SwmrFile::set_attribute(const std::string& object, const std::string& key, const std::string& value) {
+    verify_setup_phase("set the attribute '" + key + "'");
+    QuietHdf5 quiet;
+    // A variable-length UTF-8 string: h5py reads it as a Python str.
+    const Hid type = owned(H5Tcopy(H5T_C_S1), H5Tclose, "make a string type");
+    check_status(H5Tset_size(type.get(), H5T_VARIABLE), "make a variable-length string type");
+    check_status(H5Tset_cset(type.get(), H5T_CSET_UTF8), "make a UTF-8 string type");
+    const Hid attribute = fresh_attribute(file_.get(), object, key, type.get(), where());
+    const char* text = value.c_str();
+    check_status(H5Awrite(attribute.get(), type.get(), &text), "write the attribute '" + key + "'");
+}
+
+std::size_t SwmrFile::create_extendable(const std::string& dataset, std::vector<std::size_t> row_shape) {
+    verify_setup_phase("create the dataset '" + dataset + "'");
+    Extendable extendable;
+    extendable.name = dataset;
+    extendable.row_shape.assign(row_shape.begin(), row_shape.end());
+    extendable.row_size =
+        std::accumulate(row_shape.begin(), row_shape.end(), std::size_t{1}, std::multiplies<>());
+    CAPSIM_VERIFY(extendable.row_size > 0, "extendable dataset '" << dataset << "' for " << where()
+                                                                  << " has the empty row shape "
+                                                                  << shape_text(extendable.row_shape));
+    std::vector<hsize_t> dims{0};
+    std::vector<hsize_t> max_dims{H5S_UNLIMITED};
+    std::vector<hsize_t> chunk{std::max<hsize_t>(1, chunk_bytes / (sizeof(double) * extendable.row_size))};
+    for (const hsize_t extent : extendable.row_shape) {
+        dims.push_back(extent);
+        max_dims.push_back(extent);
+        chunk.push_back(extent);
+    }
+    QuietHdf5 quiet;
+    const Hid space = owned(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), max_dims.data()),
+                            H5Sclose, "make the dataspace of '" + dataset + "'");
+    const Hid dcpl = owned(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, "make a dataset-creation property list");
+    check_status(H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()),
+                 "set the chunk shape");
+    // NaN marks rows that a flush cut short by a crash extended but did not fill.
+    const double fill = std::numeric_limits<double>::quiet_NaN();
+    check_status(H5Pset_fill_value(dcpl.get(), H5T_NATIVE_DOUBLE, &fill), "set the fill value");
+    const Hid lcpl = parents_created();
+    extendable.dataset = owned(H5Dcreate2(file_.get(), dataset.c_str(), H5T_IEEE_F64LE, space.get(),
+                                          lcpl.get(), dcpl.get(), H5P_DEFAULT),
+                               H5Dclose, "create the dataset '" + dataset + "' in " + where());
+    extendables_.push_back(std::move(extendable));
+    return extendables_.size() - 1;
+}
+
+void SwmrFile::append(std::size_t dataset, std::span<const double> row) {
+    CAPSIM_ASSERT(dataset < extendables_.size());
+    Extendable& extendable = extendables_[dataset];
+    CAPSIM_VERIFY(file_.valid(), "cannot append to '" << extendable.name << "' in the HDF5 file " << where()
+                                                      << ": it is closed");
+    CAPSIM_VERIFY(row.size() == extendable.row_size,
+                  "a row of " << row.size() << " values appended to '" << extendable.name << "' in "
+                              << where() << ", whose rows have the shape " << shape_text(extendable.row_shape)
+                              << " = " << extendable.row_size << " values");
+    extendable.pending.insert(extendable.pending.end(), row.begin(), row.end());
+}
+
+void SwmrFile::write_pending(Extendable& extendable) {
+    if (extendable.pending.empty()) {
+        return;
+    }
+    const hsize_t new_rows = extendable.pending.size() / extendable.row_size;
+    std::vector<hsize_t> dims{extendable.rows_written + new_rows};
+    std::vector<hsize_t> start{extendable.rows_written};
+    std::vector<hsize_t> count{new_rows};
+    for (const hsize_t extent : extendable.row_shape) {
+        dims.push_back(extent);
+        start.push_back(0);
+        count.push_back(extent);
+    }
+    const std::string what = " '" + extendable.name + "' in " + where();
+    check_status(H5Dset_extent(extendable.dataset.get(), dims.data()), "extend" + what);
+    const Hid file_space =
+        owned(H5Dget_space(extendable.dataset.get()), H5Sclose, "get the dataspace of" + what);
+    check_status(
+        H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr),
+        "select the new rows of" + what);
+    const Hid memory_space = owned(H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr),
+                                   H5Sclose, "make the memory dataspace for" + what);
+    check_status(H5Dwrite(extendable.dataset.get(), H5T_NATIVE_DOUBLE, memory_space.get(), file_space.get(),
+                          H5P_DEFAULT, extendable.pending.data()),
+                 "write rows to" + what);
+    extendable.rows_written += new_rows;
+    extendable.pending.clear();
+}
+
+void SwmrFile::flush_file() {
+    check_status(H5Fflush(file_.get(), H5F_SCOPE_GLOBAL), "flush " + where());
+}
+
+void SwmrFile::flush() {
+    verify_open("flush");
+    QuietHdf5 quiet;
+    if (!swmr_) {
+        check_status(H5Fstart_swmr_write(file_.get()), "switch " + where() + " to SWMR writing");
+        swmr_ = true;
+    }
+    for (std::size_t d = 1; d < extendables_.size(); ++d) {
+        write_pending(extendables_[d]);
+    }
+    flush_file();
+    if (!extendables_.empty() && !extendables_.front().pending.empty()) {
+        write_pending(extendables_.front());
+        flush_file();
+    }
+    if (!building_path_.empty()) {
+        rename_file(building_path_, path_);
+        building_path_.clear();
+    }
+}
+
+void SwmrFile::abandon() noexcept {
+    {
+        QuietHdf5 quiet;
+        for (auto& extendable : extendables_) {
+            extendable.dataset.reset();
+        }
+        file_.reset();
+    }
+    if (!building_path_.empty()) {
+        std::error_code ignored;
+        std::filesystem::remove(building_path_, ignored);
+    }
+}
+
+void SwmrFile::close() {
+    if (!file_.valid()) {
+        return;
+    }
+    flush();
+    QuietHdf5 quiet;
+    bool closed = true;
+    for (auto& extendable : extendables_) {
+        closed = extendable.dataset.reset() && closed;
+    }
+    closed = file_.reset() && closed;
+    CAPSIM_VERIFY(closed, "HDF5 could not close " << where() << ": " << hdf5_error_text());
+}
+
+} // namespace capsim::io::detail

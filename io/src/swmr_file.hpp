@@ -1,0 +1,69 @@
+#pragma once
+// The HDF5 writer behind Hdf5TimeSeries and Hdf5Recorder: an HDF5 file in the "latest" format built under
+// a temporary name (set-up phase), switched to SWMR writing and renamed into place at the first flush
+// (append phase). See capsim/io/hdf5.hpp for what this guarantees.
+
+#include "hdf5_support.hpp"
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace capsim::io::detail {
+
+class SwmrFile {
+public:
+    /// What to do with a file already at `path` until the first flush replaces it.
+    enum class Existing { remove, keep_until_first_flush };
+
+    SwmrFile(std::string path, Existing existing);
+    ~SwmrFile();
+    SwmrFile(const SwmrFile&) = delete;
+    SwmrFile& operator=(const SwmrFile&) = delete;
+
+    // Set-up phase.
+    void create_group(const std::string& group);
+    void write_array(const std::string& dataset, std::span<const std::size_t> shape, const void* values,
+                     std::size_t count, hid_t memory_type, hid_t file_type);
+    void set_attribute(const std::string& object, const std::string& key, double value);
+    void set_attribute(const std::string& object, const std::string& key, const std::string& value);
+    /// Returns the index that append() takes.
+    std::size_t create_extendable(const std::string& dataset, std::vector<std::size_t> row_shape);
+
+    // Either phase.
+    void append(std::size_t dataset, std::span<const double> row);
+    /// Writes the buffered rows: every extendable dataset but the first, an HDF5 flush, then the first
+    /// one and another flush (so the first one's length counts complete rows).
+    void flush();
+    void close();
+    /// Closes without flushing and removes the file still being built: for a writer whose set-up failed.
+    void abandon() noexcept;
+
+    const std::string& path() const { return path_; }
+    std::size_t row_size(std::size_t dataset) const { return extendables_[dataset].row_size; }
+
+private:
+    struct Extendable {
+        std::string name;
+        Hid dataset;
+        std::vector<hsize_t> row_shape;
+        std::size_t row_size = 1;
+        hsize_t rows_written = 0;
+        std::vector<double> pending;
+    };
+
+    void verify_setup_phase(const std::string& what) const;
+    void verify_open(const std::string& what) const;
+    void write_pending(Extendable& extendable);
+    void flush_file();
+    std::string where() const { return "'" + path_ + "'"; }
+
+    std::string path_;
+    std::string building_path_;
+    Hid file_;
+    bool swmr_ = false;
+    std::vector<Extendable> extendables_;
+};
+
+} // namespace capsim::io::detail
