@@ -40,9 +40,6 @@ public:
     /// Closes without flushing and removes the file still being built: for a writer whose set-up failed.
     void abandon() noexcept;
 
-    const std::string& path() const { return path_; }
-    std::size_t row_size(std::size_t dataset) const { return extendables_[dataset].row_size; }
-
 private:
     struct Extendable {
         std::string name;

@@ -74,6 +74,17 @@ TEST_CASE("a surface written as .vtp reads back through vtkXMLPolyDataReader unc
               std::vector<double>(cell_fields[f].values.begin(), cell_fields[f].values.end()));
     }
     CHECK(capsim::io::find_field(surface.cell_fields, "area_change", "cell field").count() == 8);
+
+    // What was read can be written again (a tool converting files): the second copy is identical.
+    std::vector<FieldView> again_points;
+    for (const auto& field : surface.point_fields) {
+        again_points.push_back(field.view());
+    }
+    const std::string copy = dir.file("copy.vtp");
+    capsim::io::write_surface_vtp(copy, surface.nodes, surface.triangles, again_points, {});
+    const auto copied = capsim::io::read_surface_vtp(copy);
+    CHECK(copied.nodes == mesh.nodes);
+    CHECK(copied.point_fields[1].values == force);
     CHECK_THROWS_WITH(
         capsim::io::find_field(surface.point_fields, "forces", "point field"),
         Catch::StartsWith("unknown point field 'forces'; did you mean 'force'? allowed: velocity, force"));
