@@ -1,0 +1,43 @@
+// Neo-Hookean membrane of Ramanujan & Pozrikidis (paper eq. 1):
+//   W = (E/6) [I1 - log(I2 + 1) + (1/2) log^2(I2 + 1)],  I1 = l1^2 + l2^2 - 2,  I2 + 1 = (l1 l2)^2.
+// With J = l1 l2, log(I2 + 1) = 2 log J, so W = (E/6) [l1^2 + l2^2 - 2 - 2 log J + 2 log^2 J] and
+//   dW/dl1 = (E/3) [l1 - (1 - 2 log J) / l1],  and symmetrically for l2.
+// Linearised: T1 = (4 e1 + 2 e2) E/3, so G_s = E/3 and K_s = E = 3 G_s.
+
+#include "laws.hpp"
+
+#include "capsim/core/error.hpp"
+
+#include <cmath>
+
+namespace capsim::membrane::detail {
+namespace {
+
+class NeoHookean final : public MembraneLaw {
+public:
+    explicit NeoHookean(const LawParameters& p)
+        : MembraneLaw(p)
+        , e_(p.E) {}
+    std::string_view name() const override { return "neo-hookean"; }
+    StrainEnergyDensity energy_density(double l1, double l2) const override {
+        const double log_j = std::log(l1 * l2);
+        const double a = 1.0 - 2.0 * log_j;
+        return {e_ / 6.0 * (l1 * l1 + l2 * l2 - 2.0 - 2.0 * log_j * (1.0 - log_j)), e_ / 3.0 * (l1 - a / l1),
+                e_ / 3.0 * (l2 - a / l2)};
+    }
+    double shear_modulus() const override { return e_ / 3.0; }
+    double area_modulus() const override { return e_; }
+
+private:
+    double e_;
+};
+
+} // namespace
+
+std::unique_ptr<MembraneLaw> make_neo_hookean(const LawParameters& parameters) {
+    CAPSIM_VERIFY(parameters.C == 0.0, "membrane law 'neo-hookean' has no area ratio: 'C' must be 0, got "
+                                           << parameters.C << " (did you mean the law 'skalak'?)");
+    return std::make_unique<NeoHookean>(parameters);
+}
+
+} // namespace capsim::membrane::detail

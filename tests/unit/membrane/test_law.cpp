@@ -1,0 +1,74 @@
+// Membrane laws: eqs. 1-2, their derivatives, the factory and the refusal of bad parameters.
+
+#include "capsim/core/error.hpp"
+#include "capsim/membrane/law.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+using namespace capsim::membrane;
+using Catch::Matchers::Contains;
+
+TEST_CASE("the factory knows the two laws of the paper by name") {
+    CHECK(law_names() == std::vector<std::string>{"neo-hookean", "skalak"});
+    CHECK(make_law("neo-hookean", {.E = 2.0})->name() == "neo-hookean");
+    const auto skalak = make_law("skalak", {.E = 2.0, .C = 100.0});
+    CHECK(skalak->name() == "skalak");
+    CHECK(skalak->parameters().C == 100.0);
+}
+
+TEST_CASE("the laws evaluate eqs. 1 and 2 at a known state") {
+    // Direct evaluation of the paper's formulas in terms of the invariants, at l1 = 1.3, l2 = 0.8.
+    const double l1 = 1.3, l2 = 0.8, e = 1.7, c = 10.0;
+    const double i1 = l1 * l1 + l2 * l2 - 2.0;
+    const double i2 = l1 * l1 * l2 * l2 - 1.0;
+    const double nh = e / 6.0 * (i1 - std::log(i2 + 1.0) + 0.5 * std::pow(std::log(i2 + 1.0), 2));
+    const double sk = e / 4.0 * (0.5 * i1 * i1 + i1 - i2) + c * e / 8.0 * i2 * i2;
+    // Rounding of a few operations: 1e-14 relative.
+    CHECK(make_law("neo-hookean", {.E = e})->energy_density(l1, l2).W == Approx(nh).epsilon(1e-14));
+    CHECK(make_law("skalak", {.E = e, .C = c})->energy_density(l1, l2).W == Approx(sk).epsilon(1e-14));
+}
+
+TEST_CASE("law derivatives equal the finite-difference slopes of W, and W is symmetric and zero at rest") {
+    const auto law = GENERATE(as<std::string>{}, "neo-hookean", "skalak");
+    const auto m = make_law(law, {.E = 1.0, .C = law == "skalak" ? 5.0 : 0.0});
+    CHECK(m->energy_density(1.0, 1.0).W == 0.0);
+    CHECK(m->energy_density(1.0, 1.0).dW_dlambda1 == Approx(0.0).margin(1e-15));
+    for (const auto& [l1, l2] : {std::pair{1.2, 0.9}, std::pair{2.0, 0.6}, std::pair{0.8, 0.7}}) {
+        const StrainEnergyDensity w = m->energy_density(l1, l2);
+        const StrainEnergyDensity swapped = m->energy_density(l2, l1);
+        CHECK(swapped.W == Approx(w.W).epsilon(1e-14));
+        CHECK(swapped.dW_dlambda1 == Approx(w.dW_dlambda2).epsilon(1e-14));
+        // Central differences with h = 1e-5: truncation h^2 W'''/6 ~ 1e-10 and round-off eps W / h ~ 1e-11,
+        // both far below the 1e-8 relative tolerance.
+        const double h = 1e-5;
+        const double d1 = (m->energy_density(l1 + h, l2).W - m->energy_density(l1 - h, l2).W) / (2.0 * h);
+        const double d2 = (m->energy_density(l1, l2 + h).W - m->energy_density(l1, l2 - h).W) / (2.0 * h);
+        CHECK(w.dW_dlambda1 == Approx(d1).epsilon(1e-8));
+        CHECK(w.dW_dlambda2 == Approx(d2).epsilon(1e-8));
+    }
+}
+
+TEST_CASE("the linearised moduli follow from the paper's E: G_s = E/3 (NH), E/2 (SK)") {
+    const auto nh = make_law("neo-hookean", {.E = 3.0});
+    CHECK(nh->shear_modulus() == 1.0);
+    CHECK(nh->area_modulus() == 3.0);
+    const auto sk = make_law("skalak", {.E = 2.0, .C = 100.0});
+    CHECK(sk->shear_modulus() == 1.0);
+    CHECK(sk->area_modulus() == 201.0);
+}
+
+TEST_CASE("unknown law names and bad parameters are refused naming the key") {
+    CHECK_THROWS_WITH(
+        make_law("skalac", {.E = 1.0}),
+        Contains("unknown membrane law 'skalac'; did you mean 'skalak'? allowed: neo-hookean, skalak"));
+    CHECK_THROWS_WITH(make_law("mooney", {.E = 1.0}), Contains("unknown membrane law 'mooney'; allowed:"));
+    CHECK_THROWS_WITH(make_law("neo-hookean", {.E = -1.0}),
+                      Contains("modulus 'E' must be finite and > 0, got -1"));
+    CHECK_THROWS_WITH(make_law("skalak", {.E = 0.0}), Contains("'E'"));
+    CHECK_THROWS_WITH(make_law("skalak", {.E = NAN}), Contains("'E'"));
+    CHECK_THROWS_WITH(make_law("skalak", {.E = 1.0, .C = -2.0}),
+                      Contains("area ratio 'C' must be finite and >= 0"));
+    CHECK_THROWS_WITH(make_law("neo-hookean", {.E = 1.0, .C = 10.0}), Contains("'C' must be 0"));
+}
