@@ -2,6 +2,8 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 capsim_add_module(membrane
-    SOURCES src/law.cpp src/neo_hookean.cpp src/skalak.cpp
+    SOURCES src/mesh_generation.cpp src/mesh_checks.cpp src/mesh_io.cpp
+            src/law.cpp src/neo_hookean.cpp src/skalak.cpp
+            src/fem.cpp src/diagnostics.cpp
     PUBLIC_DEPS capsim::core
     PRIVATE_DEPS Eigen3::Eigen OpenMP::OpenMP_CXX)

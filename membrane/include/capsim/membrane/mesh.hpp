@@ -1,0 +1,65 @@
+#pragma once
+// Triangulated capsule surfaces: generation (paper Sect. II B, eq. 3), validation, hashing and file I/O.
+//
+// Conventions (shared by every capsim module): `nodes` holds 3N doubles, node-major (x0 y0 z0 x1 ...);
+// `triangles` holds 3T node indices, each triangle counter-clockwise seen from outside, so that the
+// right-hand rule gives the outward normal.
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace capsim::membrane {
+
+struct TriangleMesh {
+    std::vector<double> nodes;           ///< 3N coordinates, node-major
+    std::vector<std::int32_t> triangles; ///< 3T node indices, counter-clockwise seen from outside
+    std::size_t node_count() const { return nodes.size() / 3; }
+    std::size_t triangle_count() const { return triangles.size() / 3; }
+};
+
+/// The regular polyhedron whose faces are subdivided: octahedron (8 * 4^n triangles, 4 * 4^n + 2 nodes)
+/// or icosahedron (20 * 4^n triangles, 10 * 4^n + 2 nodes).
+enum class BasePolyhedron { octahedron, icosahedron };
+
+/// Sphere of `radius` centred at the origin: each face of the base polyhedron is split into four by its
+/// edge midpoints `subdivision_level` times, the new nodes being projected radially onto the sphere after
+/// each split (Ramanujan & Pozrikidis 1998). The paper's mesh is octahedron, level 5: 8192 triangles,
+/// 4098 nodes. Level in [0, 10].
+TriangleMesh make_sphere(BasePolyhedron base, int subdivision_level, double radius);
+
+/// Oblate spheroid by eq. 3: the sphere of radius a = `equivalent_radius` mapped by
+/// x -> R x, y -> R y, z -> (b/a) R z with R = (b/a)^(-1/3), so that the exact spheroid has the volume
+/// (4/3) pi a^3 of the sphere (semi-axes R a, R a, (b/a) R a). The symmetry axis is z, the shear-gradient
+/// direction. `aspect_ratio` = b/a in (0, 1]. Because the map is linear with determinant 1, the mesh
+/// encloses exactly the volume of the sphere mesh it came from.
+TriangleMesh make_oblate_spheroid(BasePolyhedron base, int subdivision_level, double equivalent_radius,
+                                  double aspect_ratio);
+
+/// Biconcave red-blood-cell shape of Evans & Fung (1972), symmetry axis z:
+/// z = +-(1/2) R0 sqrt(1 - r^2) (c0 + c1 r^2 + c2 r^4), r = rho / R0, with c0 = 0.2072, c1 = 2.0026,
+/// c2 = -1.1228; obtained by mapping the unit-sphere mesh (x, y) -> R0 (x, y), z -> that height.
+/// `radius` = R0.
+TriangleMesh make_biconcave_cell(BasePolyhedron base, int subdivision_level, double radius);
+
+/// Throws capsim::Error unless the mesh is a closed, connected, consistently and outward-oriented
+/// triangulated surface of genus 0: 3N finite coordinates, indices in range, no degenerate triangle
+/// (twice its area below 1e-10 times its longest edge squared), every edge shared by exactly two triangles
+/// that traverse it in opposite directions, every node used, Euler characteristic N - E + T = 2, positive
+/// enclosed volume. The message names the offending triangle, edge or node.
+void verify_closed_surface(const TriangleMesh& mesh);
+
+/// Stable 64-bit FNV-1a hash of the topology, for the protocol handshake: the bytes hashed are the node
+/// count as a little-endian int32 followed by the 3T triangle indices as little-endian int32. Positions
+/// do not enter.
+std::uint64_t topology_hash(const TriangleMesh& mesh);
+
+/// Reads a triangle mesh from a plain-text Object File Format (.off) file and validates it with
+/// verify_closed_surface(); errors name the file and the line.
+TriangleMesh read_mesh(const std::string& path);
+
+/// Writes the mesh as plain-text .off with 17 significant digits (positions round-trip exactly).
+void write_mesh(const std::string& path, const TriangleMesh& mesh);
+
+} // namespace capsim::membrane

@@ -1,0 +1,267 @@
+// Flat-triangle finite-element membrane forces (see fem.hpp for the formulation).
+
+#include "capsim/membrane/fem.hpp"
+
+#include "capsim/core/error.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <limits>
+
+namespace capsim::membrane {
+namespace {
+
+using detail::ReferenceElement;
+
+/// The deformation of one element: the columns of F (3x2), C = F^T F, and the principal stretches.
+struct Kinematics {
+    double f0[3], f1[3];
+    double c00, c01, c11;
+    double half_difference, radius; ///< d = (c00 - c11)/2, r = sqrt(d^2 + c01^2) = (lambda1^2 - lambda2^2)/2
+    double lambda1, lambda2;
+    bool valid; ///< false for a collapsed (lambda2 <= 1e-10 lambda1) or non-finite deformed triangle
+};
+
+inline Kinematics kinematics(const ReferenceElement& e, const double* x) {
+    const double* x0 = x + 3 * e.node[0];
+    const double* x1 = x + 3 * e.node[1];
+    const double* x2 = x + 3 * e.node[2];
+    Kinematics k;
+    for (int d = 0; d < 3; ++d) {
+        const double d1 = x1[d] - x0[d];
+        const double d2 = x2[d] - x0[d];
+        k.f0[d] = d1 * e.inv00;
+        k.f1[d] = d1 * e.inv01 + d2 * e.inv11;
+    }
+    k.c00 = k.f0[0] * k.f0[0] + k.f0[1] * k.f0[1] + k.f0[2] * k.f0[2];
+    k.c01 = k.f0[0] * k.f1[0] + k.f0[1] * k.f1[1] + k.f0[2] * k.f1[2];
+    k.c11 = k.f1[0] * k.f1[0] + k.f1[1] * k.f1[1] + k.f1[2] * k.f1[2];
+    // J = lambda1 lambda2 = |F0 x F1| (the area ratio), free of the cancellation in c00 c11 - c01^2.
+    const double n0 = k.f0[1] * k.f1[2] - k.f0[2] * k.f1[1];
+    const double n1 = k.f0[2] * k.f1[0] - k.f0[0] * k.f1[2];
+    const double n2 = k.f0[0] * k.f1[1] - k.f0[1] * k.f1[0];
+    const double j = std::sqrt(n0 * n0 + n1 * n1 + n2 * n2);
+    k.half_difference = 0.5 * (k.c00 - k.c11);
+    k.radius = std::sqrt(k.half_difference * k.half_difference + k.c01 * k.c01);
+    const double lambda1_squared = 0.5 * (k.c00 + k.c11) + k.radius;
+    k.lambda1 = std::sqrt(lambda1_squared);
+    k.lambda2 = j / k.lambda1;
+    // J carries a round-off of a few eps lambda1^2: below 1e-10 lambda1^2 (lambda2 / lambda1 < 1e-10) the
+    // triangle has collapsed onto a segment or a point and its stretches are noise. NaN fails too.
+    k.valid = j > 1e-10 * lambda1_squared && lambda1_squared < std::numeric_limits<double>::infinity();
+    return k;
+}
+
+/// The second Piola-Kirchhoff tension S = S1 v1 v1^T + S2 (I - v1 v1^T) in the reference plane.
+/// v1, the eigenvector of C for lambda1^2, is taken as (d + r, c01) when d >= 0 and (c01, r - d) otherwise:
+/// the entry d + r (or r - d) is then >= r, free of cancellation, so v1 is accurate however close lambda1
+/// and lambda2 are. When they are equal (r = 0) S is isotropic and v1 does not matter.
+struct Stress {
+    double s00, s01, s11;
+};
+
+inline Stress second_piola_kirchhoff(const Kinematics& k, double s1, double s2) {
+    const double d = k.half_difference;
+    const double r = k.radius;
+    const double vx = d >= 0.0 ? d + r : k.c01;
+    const double vy = d >= 0.0 ? k.c01 : r - d;
+    const double norm2 = vx * vx + vy * vy;
+    const double w = norm2 > 0.0 ? (s1 - s2) / norm2 : 0.0;
+    return {s2 + w * vx * vx, w * vx * vy, s2 + w * vy * vy};
+}
+
+void verify_deformed(const ReferenceElement& e, const Kinematics& k) {
+    CAPSIM_VERIFY(k.valid, "membrane element " << e.index << " (nodes " << e.node[0] << ", " << e.node[1]
+                                               << ", " << e.node[2]
+                                               << ") is degenerate or not finite in the deformed "
+                                                  "configuration: lambda1 = "
+                                               << k.lambda1 << ", lambda2 = " << k.lambda2);
+}
+
+/// Energy of all elements and, when `forces` is not null, the nodal forces added into it. Elements of one
+/// colour share no node, so the threads of one colour never write the same node.
+double evaluate(std::span<const ReferenceElement> elements, std::span<const std::size_t> colour_begin,
+                const MembraneLaw& law, const double* x, double* forces) {
+    double energy = 0.0;
+    std::int64_t bad = -1; // the first position in `elements` of a degenerate element, if any
+    const bool parallel = elements.size() >= 2048;
+#pragma omp parallel if (parallel) reduction(+ : energy)
+    for (std::size_t c = 0; c + 1 < colour_begin.size(); ++c) {
+        const auto begin = static_cast<std::int64_t>(colour_begin[c]);
+        const auto end = static_cast<std::int64_t>(colour_begin[c + 1]);
+#pragma omp for schedule(static)
+        for (std::int64_t i = begin; i < end; ++i) {
+            const ReferenceElement& e = elements[static_cast<std::size_t>(i)];
+            const Kinematics k = kinematics(e, x);
+            if (!k.valid) [[unlikely]] {
+#pragma omp critical(capsim_membrane_degenerate)
+                bad = bad < 0 ? i : std::min(bad, i);
+                continue;
+            }
+            const StrainEnergyDensity w = law.energy_density(k.lambda1, k.lambda2);
+            energy += e.area * w.W;
+            if (forces == nullptr) {
+                continue;
+            }
+            const Stress s = second_piola_kirchhoff(k, w.dW_dlambda1 / k.lambda1, w.dW_dlambda2 / k.lambda2);
+            // f_1 = -A0 P grad N_1, f_2 = -A0 P grad N_2, f_0 = -(f_1 + f_2), P = F S.
+            double* f0 = forces + 3 * e.node[0];
+            double* f1 = forces + 3 * e.node[1];
+            double* f2 = forces + 3 * e.node[2];
+            for (int d = 0; d < 3; ++d) {
+                const double p0 = k.f0[d] * s.s00 + k.f1[d] * s.s01;
+                const double p1 = k.f0[d] * s.s01 + k.f1[d] * s.s11;
+                const double g1 = -e.area * (p0 * e.inv00 + p1 * e.inv01);
+                const double g2 = -e.area * (p1 * e.inv11);
+                f1[d] += g1;
+                f2[d] += g2;
+                f0[d] -= g1 + g2;
+            }
+        }
+    }
+    if (bad >= 0) {
+        const ReferenceElement& e = elements[static_cast<std::size_t>(bad)];
+        verify_deformed(e, kinematics(e, x));
+    }
+    return energy;
+}
+
+ReferenceElement reference_element(const TriangleMesh& mesh, std::size_t t) {
+    ReferenceElement e{static_cast<std::int32_t>(t), {}, 0.0, 0.0, 0.0, 0.0};
+    double edge1[3], edge2[3];
+    for (int k = 0; k < 3; ++k) {
+        e.node[k] = mesh.triangles[3 * t + k];
+    }
+    for (int d = 0; d < 3; ++d) {
+        edge1[d] = mesh.nodes[3 * e.node[1] + d] - mesh.nodes[3 * e.node[0] + d];
+        edge2[d] = mesh.nodes[3 * e.node[2] + d] - mesh.nodes[3 * e.node[0] + d];
+    }
+    // Local frame: x' along edge 1, y' in the plane of the triangle towards node 2.
+    const double l = std::sqrt(edge1[0] * edge1[0] + edge1[1] * edge1[1] + edge1[2] * edge1[2]);
+    const double p = (edge1[0] * edge2[0] + edge1[1] * edge2[1] + edge1[2] * edge2[2]) / l;
+    const double n0 = edge1[1] * edge2[2] - edge1[2] * edge2[1];
+    const double n1 = edge1[2] * edge2[0] - edge1[0] * edge2[2];
+    const double n2 = edge1[0] * edge2[1] - edge1[1] * edge2[0];
+    const double twice_area = std::sqrt(n0 * n0 + n1 * n1 + n2 * n2);
+    const double q = twice_area / l;
+    const double longest2 = std::max({l * l, p * p + q * q, (p - l) * (p - l) + q * q});
+    CAPSIM_VERIFY(twice_area > 1e-10 * longest2, "membrane reference triangle "
+                                                     << t << " (nodes " << e.node[0] << ", " << e.node[1]
+                                                     << ", " << e.node[2] << ") is degenerate: area "
+                                                     << 0.5 * twice_area);
+    e.area = 0.5 * twice_area;
+    e.inv00 = 1.0 / l;
+    e.inv01 = -p / (l * q);
+    e.inv11 = 1.0 / q;
+    return e;
+}
+
+/// Greedy colouring: each element takes the lowest colour not yet taken by an element sharing one of its
+/// nodes. Returns the colour of each element.
+std::vector<int> colour_elements(const TriangleMesh& mesh) {
+    std::vector<std::uint64_t> taken(mesh.node_count(), 0); // bit c: some element of the node has colour c
+    std::vector<int> colour(mesh.triangle_count());
+    for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
+        const std::int32_t* v = &mesh.triangles[3 * t];
+        const std::uint64_t used = taken[v[0]] | taken[v[1]] | taken[v[2]];
+        CAPSIM_VERIFY(used != ~std::uint64_t{0}, "membrane element " << t << ": its nodes have more than 64 "
+                                                                     << "colours of neighbouring elements "
+                                                                     << "(a node of very high valence)");
+        colour[t] = std::countr_one(used);
+        for (int k = 0; k < 3; ++k) {
+            taken[v[k]] |= std::uint64_t{1} << colour[t];
+        }
+    }
+    return colour;
+}
+
+} // namespace
+
+FiniteElementMembrane::FiniteElementMembrane(const TriangleMesh& reference,
+                                             std::shared_ptr<const MembraneLaw> law)
+    : reference_(reference)
+    , law_(std::move(law)) {
+    CAPSIM_VERIFY(law_ != nullptr, "membrane finite elements need a law, got none");
+    CAPSIM_VERIFY(reference_.nodes.size() % 3 == 0 && reference_.triangles.size() % 3 == 0 &&
+                      !reference_.triangles.empty(),
+                  "membrane reference mesh needs 3N coordinates and 3T > 0 indices, got "
+                      << reference_.nodes.size() << " and " << reference_.triangles.size());
+    const auto n = static_cast<std::int64_t>(reference_.node_count());
+    for (std::size_t i = 0; i < reference_.triangles.size(); ++i) {
+        CAPSIM_VERIFY(reference_.triangles[i] >= 0 && reference_.triangles[i] < n,
+                      "membrane triangle " << i / 3 << " refers to node " << reference_.triangles[i]
+                                           << ", outside [0, " << n << ")");
+    }
+    const std::vector<int> colour = colour_elements(reference_);
+    const int colours = colour.empty() ? 0 : *std::max_element(colour.begin(), colour.end()) + 1;
+    colour_begin_.assign(static_cast<std::size_t>(colours) + 1, 0);
+    for (const int c : colour) {
+        ++colour_begin_[static_cast<std::size_t>(c) + 1];
+    }
+    for (std::size_t c = 1; c < colour_begin_.size(); ++c) {
+        colour_begin_[c] += colour_begin_[c - 1];
+    }
+    elements_.resize(reference_.triangle_count());
+    reference_area_.resize(reference_.triangle_count());
+    std::vector<std::size_t> next(colour_begin_.begin(), colour_begin_.end() - 1);
+    for (std::size_t t = 0; t < reference_.triangle_count(); ++t) {
+        const ReferenceElement e = reference_element(reference_, t);
+        reference_area_[t] = e.area;
+        elements_[next[static_cast<std::size_t>(colour[t])]++] = e;
+    }
+}
+
+void FiniteElementMembrane::verify_positions(std::span<const double> positions) const {
+    CAPSIM_VERIFY(positions.size() == 3 * node_count(), "membrane positions have "
+                                                            << positions.size() << " values, expected 3 x "
+                                                            << node_count() << " nodes");
+}
+
+void FiniteElementMembrane::verify_per_element(std::span<const double> values, const char* what) const {
+    CAPSIM_VERIFY(values.size() == element_count(), "membrane " << what << " array has " << values.size()
+                                                                << " values, expected one per element ("
+                                                                << element_count() << ")");
+}
+
+double FiniteElementMembrane::compute_forces(std::span<const double> positions,
+                                             std::span<double> forces) const {
+    verify_positions(positions);
+    CAPSIM_VERIFY(forces.size() == positions.size(),
+                  "membrane forces array has " << forces.size() << " values, expected " << positions.size());
+    std::fill(forces.begin(), forces.end(), 0.0);
+    return evaluate(elements_, colour_begin_, *law_, positions.data(), forces.data());
+}
+
+double FiniteElementMembrane::energy(std::span<const double> positions) const {
+    verify_positions(positions);
+    return evaluate(elements_, colour_begin_, *law_, positions.data(), nullptr);
+}
+
+void FiniteElementMembrane::element_stretches(std::span<const double> positions, std::span<double> lambda1,
+                                              std::span<double> lambda2) const {
+    verify_positions(positions);
+    verify_per_element(lambda1, "lambda1");
+    verify_per_element(lambda2, "lambda2");
+    for (const ReferenceElement& e : elements_) {
+        const Kinematics k = kinematics(e, positions.data());
+        lambda1[static_cast<std::size_t>(e.index)] = k.lambda1;
+        lambda2[static_cast<std::size_t>(e.index)] = k.lambda2;
+    }
+}
+
+void FiniteElementMembrane::element_tensions(std::span<const double> positions, std::span<double> tension1,
+                                             std::span<double> tension2) const {
+    verify_positions(positions);
+    verify_per_element(tension1, "tension1");
+    verify_per_element(tension2, "tension2");
+    for (const ReferenceElement& e : elements_) {
+        const Kinematics k = kinematics(e, positions.data());
+        verify_deformed(e, k);
+        const StrainEnergyDensity w = law_->energy_density(k.lambda1, k.lambda2);
+        tension1[static_cast<std::size_t>(e.index)] = w.dW_dlambda1 / k.lambda2;
+        tension2[static_cast<std::size_t>(e.index)] = w.dW_dlambda2 / k.lambda1;
+    }
+}
+
+} // namespace capsim::membrane

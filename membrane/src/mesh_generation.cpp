@@ -1,0 +1,167 @@
+// Sphere, oblate spheroid (eq. 3) and biconcave meshes by subdivision of a regular polyhedron.
+
+#include "capsim/core/error.hpp"
+#include "capsim/membrane/mesh.hpp"
+
+#include <Eigen/Dense>
+
+#include <array>
+#include <cmath>
+#include <unordered_map>
+
+namespace capsim::membrane {
+namespace {
+
+using Vec3 = Eigen::Vector3d;
+
+Vec3 node(const TriangleMesh& mesh, std::int32_t i) {
+    return {mesh.nodes[3 * i], mesh.nodes[3 * i + 1], mesh.nodes[3 * i + 2]};
+}
+
+std::int32_t add_node(TriangleMesh& mesh, const Vec3& x) {
+    const auto index = static_cast<std::int32_t>(mesh.node_count());
+    mesh.nodes.insert(mesh.nodes.end(), {x.x(), x.y(), x.z()});
+    return index;
+}
+
+/// The base polyhedron with unit circumradius. The faces are found rather than tabulated: they are the
+/// triples of vertices that are pairwise at the edge length, oriented so that the normal points away
+/// from the centre.
+TriangleMesh base_polyhedron(BasePolyhedron base) {
+    TriangleMesh mesh;
+    double edge_length = 0.0;
+    if (base == BasePolyhedron::octahedron) {
+        for (int axis = 0; axis < 3; ++axis) {
+            for (const double sign : {1.0, -1.0}) {
+                Vec3 x = Vec3::Zero();
+                x[axis] = sign;
+                add_node(mesh, x);
+            }
+        }
+        edge_length = std::sqrt(2.0);
+    } else {
+        // (0, +-1, +-phi) and its cyclic permutations.
+        const double phi = (1.0 + std::sqrt(5.0)) / 2.0;
+        for (int shift = 0; shift < 3; ++shift) {
+            for (const double s1 : {1.0, -1.0}) {
+                for (const double s2 : {1.0, -1.0}) {
+                    Vec3 x;
+                    x[shift] = 0.0;
+                    x[(shift + 1) % 3] = s1;
+                    x[(shift + 2) % 3] = s2 * phi;
+                    add_node(mesh, x.normalized());
+                }
+            }
+        }
+        edge_length = 2.0 / std::sqrt(1.0 + phi * phi);
+    }
+    const auto n = static_cast<std::int32_t>(mesh.node_count());
+    const auto is_edge = [&](std::int32_t a, std::int32_t b) {
+        return std::abs((node(mesh, a) - node(mesh, b)).norm() - edge_length) < 1e-9;
+    };
+    for (std::int32_t a = 0; a < n; ++a) {
+        for (std::int32_t b = a + 1; b < n; ++b) {
+            for (std::int32_t c = b + 1; c < n; ++c) {
+                if (!is_edge(a, b) || !is_edge(b, c) || !is_edge(a, c)) {
+                    continue;
+                }
+                const Vec3 normal = (node(mesh, b) - node(mesh, a)).cross(node(mesh, c) - node(mesh, a));
+                const bool outward = normal.dot(node(mesh, a)) > 0.0;
+                mesh.triangles.insert(mesh.triangles.end(), {a, outward ? b : c, outward ? c : b});
+            }
+        }
+    }
+    return mesh;
+}
+
+/// Splits every triangle into four through its edge midpoints, which are projected onto the unit sphere.
+/// Orientation is inherited: the four children traverse their edges in the parent's sense.
+TriangleMesh subdivide_on_unit_sphere(const TriangleMesh& mesh) {
+    TriangleMesh fine;
+    fine.nodes = mesh.nodes;
+    fine.triangles.reserve(4 * mesh.triangles.size());
+    std::unordered_map<std::uint64_t, std::int32_t> midpoints;
+    const auto midpoint = [&](std::int32_t a, std::int32_t b) {
+        const auto lo = static_cast<std::uint64_t>(std::min(a, b));
+        const auto hi = static_cast<std::uint64_t>(std::max(a, b));
+        const auto [it, inserted] = midpoints.try_emplace((lo << 32) | hi, 0);
+        if (inserted) {
+            it->second = add_node(fine, (node(mesh, a) + node(mesh, b)).normalized());
+        }
+        return it->second;
+    };
+    for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
+        const std::int32_t a = mesh.triangles[3 * t];
+        const std::int32_t b = mesh.triangles[3 * t + 1];
+        const std::int32_t c = mesh.triangles[3 * t + 2];
+        const std::int32_t ab = midpoint(a, b);
+        const std::int32_t bc = midpoint(b, c);
+        const std::int32_t ca = midpoint(c, a);
+        fine.triangles.insert(fine.triangles.end(), {a, ab, ca, ab, b, bc, ca, bc, c, ab, bc, ca});
+    }
+    return fine;
+}
+
+TriangleMesh make_unit_sphere(BasePolyhedron base, int subdivision_level) {
+    CAPSIM_VERIFY(subdivision_level >= 0 && subdivision_level <= 10,
+                  "mesh subdivision level " << subdivision_level
+                                            << " is out of range [0, 10] (level 5 of the octahedron is the "
+                                               "paper's 8192-triangle mesh)");
+    TriangleMesh mesh = base_polyhedron(base);
+    for (int level = 0; level < subdivision_level; ++level) {
+        mesh = subdivide_on_unit_sphere(mesh);
+    }
+    return mesh;
+}
+
+void verify_length(double value, const char* what) {
+    CAPSIM_VERIFY(std::isfinite(value) && value > 0.0, what << " must be finite and > 0, got " << value);
+}
+
+} // namespace
+
+TriangleMesh make_sphere(BasePolyhedron base, int subdivision_level, double radius) {
+    verify_length(radius, "sphere radius");
+    TriangleMesh mesh = make_unit_sphere(base, subdivision_level);
+    for (double& x : mesh.nodes) {
+        x *= radius;
+    }
+    return mesh;
+}
+
+TriangleMesh make_oblate_spheroid(BasePolyhedron base, int subdivision_level, double equivalent_radius,
+                                  double aspect_ratio) {
+    verify_length(equivalent_radius, "oblate spheroid equivalent radius a");
+    CAPSIM_VERIFY(std::isfinite(aspect_ratio) && aspect_ratio > 0.0 && aspect_ratio <= 1.0,
+                  "oblate spheroid aspect ratio b/a must be in (0, 1], got " << aspect_ratio);
+    TriangleMesh mesh = make_sphere(base, subdivision_level, equivalent_radius);
+    // Eq. 3; the volume of the spheroid is (4/3) pi (R a)^3 (b/a), equal to (4/3) pi a^3 for this R.
+    const double r = std::cbrt(1.0 / aspect_ratio);
+    for (std::size_t i = 0; i < mesh.node_count(); ++i) {
+        mesh.nodes[3 * i] *= r;
+        mesh.nodes[3 * i + 1] *= r;
+        mesh.nodes[3 * i + 2] *= aspect_ratio * r;
+    }
+    return mesh;
+}
+
+TriangleMesh make_biconcave_cell(BasePolyhedron base, int subdivision_level, double radius) {
+    verify_length(radius, "biconcave cell radius R0");
+    TriangleMesh mesh = make_unit_sphere(base, subdivision_level);
+    constexpr double c0 = 0.2072;
+    constexpr double c1 = 2.0026;
+    constexpr double c2 = -1.1228;
+    for (std::size_t i = 0; i < mesh.node_count(); ++i) {
+        const double x = mesh.nodes[3 * i];
+        const double y = mesh.nodes[3 * i + 1];
+        const double z = mesh.nodes[3 * i + 2];
+        // On the unit sphere sqrt(1 - r^2) = |z|, so the height keeps the sign of z.
+        const double r2 = x * x + y * y;
+        mesh.nodes[3 * i] = radius * x;
+        mesh.nodes[3 * i + 1] = radius * y;
+        mesh.nodes[3 * i + 2] = 0.5 * radius * z * (c0 + c1 * r2 + c2 * r2 * r2);
+    }
+    return mesh;
+}
+
+} // namespace capsim::membrane

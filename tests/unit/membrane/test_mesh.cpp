@@ -1,0 +1,227 @@
+// Capsule meshes: counts, topology, orientation, the volume of eq. 3, hashing, and refusal of bad meshes.
+
+#include "membrane_test_support.hpp"
+
+#include "capsim/core/error.hpp"
+#include "capsim/membrane/diagnostics.hpp"
+#include "capsim/membrane/mesh.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <numbers>
+#include <set>
+
+using namespace capsim::membrane;
+using capsim::membrane::test::node_of;
+using capsim::membrane::test::Vec3;
+using Catch::Matchers::Contains;
+
+namespace {
+
+std::size_t edge_count(const TriangleMesh& mesh) {
+    std::set<std::pair<int, int>> edges;
+    for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
+        for (int k = 0; k < 3; ++k) {
+            const int a = mesh.triangles[3 * t + k];
+            const int b = mesh.triangles[3 * t + (k + 1) % 3];
+            edges.insert({std::min(a, b), std::max(a, b)});
+        }
+    }
+    return edges.size();
+}
+
+} // namespace
+
+TEST_CASE("subdivided spheres have 4^n times the base triangles and Euler characteristic 2") {
+    const auto [base, triangles0] =
+        GENERATE(std::pair{BasePolyhedron::octahedron, 8}, std::pair{BasePolyhedron::icosahedron, 20});
+    const int level = GENERATE(0, 1, 2, 3, 4);
+    const TriangleMesh mesh = make_sphere(base, level, 1.0);
+    const std::size_t t = static_cast<std::size_t>(triangles0) << (2 * level);
+    CHECK(mesh.triangle_count() == t);
+    CHECK(mesh.node_count() == t / 2 + 2);
+    // Counted independently of verify_closed_surface(): E = 3T/2 when every edge has two triangles.
+    CHECK(edge_count(mesh) == 3 * t / 2);
+    CHECK(static_cast<long>(mesh.node_count()) - static_cast<long>(edge_count(mesh)) +
+              static_cast<long>(mesh.triangle_count()) ==
+          2);
+    CHECK_NOTHROW(verify_closed_surface(mesh));
+}
+
+TEST_CASE("the paper's mesh: octahedron level 5 has 4098 nodes and 8192 triangles") {
+    const TriangleMesh mesh = make_sphere(BasePolyhedron::octahedron, 5, 12.0);
+    CHECK(mesh.node_count() == 4098);
+    CHECK(mesh.triangle_count() == 8192);
+    CHECK_NOTHROW(verify_closed_surface(mesh));
+}
+
+TEST_CASE("sphere nodes lie on the sphere and every triangle faces outward") {
+    const auto base = GENERATE(BasePolyhedron::octahedron, BasePolyhedron::icosahedron);
+    const double radius = 2.5;
+    const TriangleMesh mesh = make_sphere(base, 3, radius);
+    for (std::size_t i = 0; i < mesh.node_count(); ++i) {
+        CHECK(node_of(mesh.nodes, i).norm() ==
+              Approx(radius).epsilon(1e-14)); // round-off of one normalisation
+    }
+    // Outward: the right-hand normal of each triangle points away from the centre (for a convex surface
+    // about the origin, n . centroid > 0), a local check independent of the volume sign.
+    for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
+        const Vec3 a = node_of(mesh.nodes, mesh.triangles[3 * t]);
+        const Vec3 b = node_of(mesh.nodes, mesh.triangles[3 * t + 1]);
+        const Vec3 c = node_of(mesh.nodes, mesh.triangles[3 * t + 2]);
+        REQUIRE((b - a).cross(c - a).dot(a + b + c) > 0.0);
+    }
+}
+
+TEST_CASE("sphere volume converges to (4/3) pi a^3 at second order") {
+    // An inscribed polyhedron misses a volume O(h^2) relative, h the edge length, which halves per level:
+    // the error must fall by about 4 per level. Measured for the octahedron: -2.3e-2 (level 3),
+    // -5.9e-3 (4), -1.47e-3 (5, the paper's mesh).
+    const double exact = 4.0 / 3.0 * std::numbers::pi;
+    double previous = 0.0;
+    for (int level = 2; level <= 5; ++level) {
+        const TriangleMesh mesh = make_sphere(BasePolyhedron::octahedron, level, 1.0);
+        const double error = enclosed_volume(mesh.nodes, mesh.triangles) / exact - 1.0;
+        CHECK(error < 0.0); // inscribed
+        if (level > 2) {
+            CHECK(previous / error == Approx(4.0).margin(0.2)); // the ratio tends to 4 (3.82 at level 3)
+        }
+        previous = error;
+    }
+    CHECK(std::abs(previous) < 1.5e-3);
+}
+
+TEST_CASE("oblate spheroids by eq. 3 keep the volume of the sphere of radius a") {
+    const double a = 12.0;
+    const double ratio = GENERATE(0.9, 2.0 / 3.0, 0.5); // the paper's 10:9, 3:2 and 2:1
+    const auto base = GENERATE(BasePolyhedron::octahedron, BasePolyhedron::icosahedron);
+    const TriangleMesh sphere = make_sphere(base, 4, a);
+    const TriangleMesh oblate = make_oblate_spheroid(base, 4, a, ratio);
+    CHECK_NOTHROW(verify_closed_surface(oblate));
+    const double r = std::cbrt(1.0 / ratio);
+    double max_xy = 0.0, max_z = 0.0;
+    for (std::size_t i = 0; i < oblate.node_count(); ++i) {
+        max_xy = std::max(max_xy, std::hypot(oblate.nodes[3 * i], oblate.nodes[3 * i + 1]));
+        max_z = std::max(max_z, std::abs(oblate.nodes[3 * i + 2]));
+    }
+    // The poles and the equator nodes of the base polyhedron are on the axes: semi-axes R a and (b/a) R a.
+    CHECK(max_xy == Approx(r * a).epsilon(1e-14));
+    CHECK(max_z == Approx(ratio * r * a).epsilon(1e-14));
+    // Eq. 3 is linear with determinant R^3 b/a = 1: the polyhedron keeps the sphere mesh's volume exactly
+    // (to round-off of the sums, 1e-13)...
+    const double v_sphere = enclosed_volume(sphere.nodes, sphere.triangles);
+    const double v_oblate = enclosed_volume(oblate.nodes, oblate.triangles);
+    CHECK(v_oblate == Approx(v_sphere).epsilon(1e-13));
+    // ... which is (4/3) pi a^3 within the inscribed-polyhedron error of level 4 (5.9e-3 octahedron,
+    // 2.2e-3 icosahedron; bound 6.5e-3).
+    CHECK(v_oblate == Approx(4.0 / 3.0 * std::numbers::pi * a * a * a).epsilon(6.5e-3));
+}
+
+TEST_CASE("the Evans-Fung biconcave cell is closed and encloses its analytic volume") {
+    const double r0 = 3.91;
+    const TriangleMesh cell = make_biconcave_cell(BasePolyhedron::icosahedron, 4, r0);
+    CHECK_NOTHROW(verify_closed_surface(cell));
+    // V = 4 pi R0^3 int_0^1 z(r)/R0 r dr = pi R0^3 int_0^1 sqrt(u) (c0 + c1 (1-u) + c2 (1-u)^2) du.
+    const double c0 = 0.2072, c1 = 2.0026, c2 = -1.1228;
+    const double integral =
+        c0 * 2.0 / 3.0 + c1 * (2.0 / 3.0 - 2.0 / 5.0) + c2 * (2.0 / 3.0 - 4.0 / 5.0 + 2.0 / 7.0);
+    const double exact = std::numbers::pi * r0 * r0 * r0 * integral;
+    // Inscribed-polyhedron error at level 4 (measured 2.2e-3), bound 3e-3.
+    CHECK(enclosed_volume(cell.nodes, cell.triangles) == Approx(exact).epsilon(3e-3));
+    CHECK(enclosed_volume(cell.nodes, cell.triangles) < exact);
+}
+
+TEST_CASE("the topology hash is FNV-1a over the node count and the triangles") {
+    const TriangleMesh box = test::make_box(1.0, 2.0, 3.0);
+    // Reference values from an independent Python implementation of FNV-1a 64 over
+    // struct.pack('<i...', 8, *triangles): the hash must not change across platforms or versions.
+    CHECK(topology_hash(box) == 0x0174ce8d9b1f736dull);
+    TriangleMesh moved = box;
+    moved.nodes[0] += 0.5;
+    CHECK(topology_hash(moved) == topology_hash(box)); // positions do not enter
+    TriangleMesh renumbered = box;
+    renumbered.triangles[5] = 7;
+    CHECK(topology_hash(renumbered) == 0x3345a25cc3485ccbull);
+    TriangleMesh more_nodes = box;
+    more_nodes.nodes.insert(more_nodes.nodes.end(), {0.0, 0.0, 0.0});
+    CHECK(topology_hash(more_nodes) == 0xafe09eab1dbe777cull);
+}
+
+TEST_CASE("bad meshes are refused with the edge, triangle or node named") {
+    const TriangleMesh good = make_sphere(BasePolyhedron::octahedron, 1, 1.0);
+    REQUIRE_NOTHROW(verify_closed_surface(good));
+
+    SECTION("an open mesh names the edge with one triangle") {
+        TriangleMesh open = good;
+        open.triangles.resize(open.triangles.size() - 3);
+        CHECK_THROWS_WITH(verify_closed_surface(open),
+                          Contains("belongs only to triangle") && Contains("open"));
+    }
+    SECTION("one flipped triangle is an inconsistent orientation") {
+        TriangleMesh flipped = good;
+        std::swap(flipped.triangles[3 * 7 + 1], flipped.triangles[3 * 7 + 2]);
+        CHECK_THROWS_WITH(verify_closed_surface(flipped),
+                          Contains("same direction by triangles") && Contains("inconsistent orientation"));
+    }
+    SECTION("all triangles flipped is an inward mesh") {
+        TriangleMesh inward = good;
+        for (std::size_t t = 0; t < inward.triangle_count(); ++t) {
+            std::swap(inward.triangles[3 * t + 1], inward.triangles[3 * t + 2]);
+        }
+        CHECK_THROWS_WITH(verify_closed_surface(inward), Contains("oriented inward"));
+    }
+    SECTION("a degenerate triangle is named") {
+        TriangleMesh degenerate = make_sphere(BasePolyhedron::octahedron, 0, 1.0);
+        // Node 4 (+z) moved to the midpoint of nodes 0 (+x) and 2 (+y): their common face is flat.
+        for (int d = 0; d < 3; ++d) {
+            degenerate.nodes[3 * 4 + d] = 0.5 * (degenerate.nodes[d] + degenerate.nodes[3 * 2 + d]);
+        }
+        CHECK_THROWS_WITH(verify_closed_surface(degenerate),
+                          Contains("is degenerate") && Contains("triangle"));
+    }
+    SECTION("an index out of range, an unused node, two capsules") {
+        TriangleMesh bad_index = good;
+        bad_index.triangles[4] = 99;
+        CHECK_THROWS_WITH(verify_closed_surface(bad_index), Contains("triangle 1 refers to node 99"));
+        TriangleMesh unused = good;
+        unused.nodes.insert(unused.nodes.end(), {5.0, 5.0, 5.0});
+        CHECK_THROWS_WITH(verify_closed_surface(unused), Contains("node 18 belongs to no triangle"));
+        TriangleMesh two = good;
+        const auto offset = static_cast<std::int32_t>(good.node_count());
+        for (std::size_t i = 0; i < good.node_count(); ++i) {
+            two.nodes.insert(two.nodes.end(),
+                             {good.nodes[3 * i] + 3.0, good.nodes[3 * i + 1], good.nodes[3 * i + 2]});
+        }
+        for (const std::int32_t v : good.triangles) {
+            two.triangles.push_back(v + offset);
+        }
+        CHECK_THROWS_WITH(verify_closed_surface(two), Contains("not connected"));
+    }
+    SECTION("a closed torus has Euler characteristic 0") {
+        TriangleMesh torus;
+        const int nu = 12, nv = 6;
+        for (int j = 0; j < nv; ++j) {
+            for (int i = 0; i < nu; ++i) {
+                const double u = 2.0 * std::numbers::pi * i / nu, v = 2.0 * std::numbers::pi * j / nv;
+                torus.nodes.insert(torus.nodes.end(), {(3.0 + std::cos(v)) * std::cos(u),
+                                                       (3.0 + std::cos(v)) * std::sin(u), std::sin(v)});
+            }
+        }
+        const auto id = [&](int i, int j) { return static_cast<std::int32_t>(i % nu + (j % nv) * nu); };
+        for (int j = 0; j < nv; ++j) {
+            for (int i = 0; i < nu; ++i) {
+                torus.triangles.insert(torus.triangles.end(), {id(i, j), id(i + 1, j), id(i + 1, j + 1),
+                                                               id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+            }
+        }
+        CHECK_THROWS_WITH(verify_closed_surface(torus),
+                          Contains("Euler characteristic") && Contains("= 0, not 2"));
+    }
+    SECTION("generation parameters out of range name the parameter") {
+        CHECK_THROWS_WITH(make_sphere(BasePolyhedron::octahedron, 11, 1.0), Contains("subdivision level 11"));
+        CHECK_THROWS_WITH(make_sphere(BasePolyhedron::octahedron, 2, -1.0), Contains("sphere radius"));
+        CHECK_THROWS_WITH(make_oblate_spheroid(BasePolyhedron::octahedron, 2, 1.0, 1.5),
+                          Contains("aspect ratio b/a must be in (0, 1], got 1.5"));
+    }
+}
