@@ -5,9 +5,9 @@
 #include "capsim/core/error.hpp"
 
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <limits>
+#include <memory>
 
 namespace capsim::membrane {
 namespace {
@@ -79,44 +79,67 @@ void verify_deformed(const ReferenceElement& e, const Kinematics& k) {
                                                << k.lambda1 << ", lambda2 = " << k.lambda2);
 }
 
-/// Energy of all elements and, when `forces` is not null, the nodal forces added into it. Elements of one
-/// colour share no node, so the threads of one colour never write the same node.
-double evaluate(std::span<const ReferenceElement> elements, std::span<const std::size_t> colour_begin,
-                const MembraneLaw& law, const double* x, double* forces) {
+/// Energy of all elements and, when `forces` is not null, the nodal forces. Each element writes its three
+/// nodal forces to its own slots of `element_forces` (9 per element); then each node sums its slots in a
+/// fixed order (`node_slots`, CSR by node), so the forces do not depend on the thread count.
+double evaluate(std::span<const ReferenceElement> elements, std::span<const std::int32_t> slot_begin,
+                std::span<const std::int32_t> node_slots, const MembraneLaw& law, const double* x,
+                double* forces) {
     double energy = 0.0;
-    std::int64_t bad = -1; // the first position in `elements` of a degenerate element, if any
+    std::int64_t bad = -1; // the first degenerate element, if any
+    const auto element_count = static_cast<std::int64_t>(elements.size());
+    const auto node_count = static_cast<std::int64_t>(slot_begin.size()) - 1;
+    const bool with_forces = forces != nullptr;
+    // Scratch, not zeroed (every slot is written below): 72 bytes per element.
+    const auto element_forces =
+        std::make_unique_for_overwrite<double[]>(with_forces ? 9 * elements.size() : 0);
+    double* out = element_forces.get();
     const bool parallel = elements.size() >= 2048;
-#pragma omp parallel if (parallel) reduction(+ : energy)
-    for (std::size_t c = 0; c + 1 < colour_begin.size(); ++c) {
-        const auto begin = static_cast<std::int64_t>(colour_begin[c]);
-        const auto end = static_cast<std::int64_t>(colour_begin[c + 1]);
-#pragma omp for schedule(static)
-        for (std::int64_t i = begin; i < end; ++i) {
+#pragma omp parallel if (parallel)
+    {
+#pragma omp for schedule(static) reduction(+ : energy)
+        for (std::int64_t i = 0; i < element_count; ++i) {
             const ReferenceElement& e = elements[static_cast<std::size_t>(i)];
             const Kinematics k = kinematics(e, x);
             if (!k.valid) [[unlikely]] {
 #pragma omp critical(capsim_membrane_degenerate)
                 bad = bad < 0 ? i : std::min(bad, i);
+                if (with_forces) {
+                    std::fill_n(out + 9 * i, 9, 0.0);
+                }
                 continue;
             }
             const StrainEnergyDensity w = law.energy_density(k.lambda1, k.lambda2);
             energy += e.area * w.W;
-            if (forces == nullptr) {
+            if (!with_forces) {
                 continue;
             }
             const Stress s = second_piola_kirchhoff(k, w.dW_dlambda1 / k.lambda1, w.dW_dlambda2 / k.lambda2);
             // f_1 = -A0 P grad N_1, f_2 = -A0 P grad N_2, f_0 = -(f_1 + f_2), P = F S.
-            double* f0 = forces + 3 * e.node[0];
-            double* f1 = forces + 3 * e.node[1];
-            double* f2 = forces + 3 * e.node[2];
+            double* f = out + 9 * i;
             for (int d = 0; d < 3; ++d) {
                 const double p0 = k.f0[d] * s.s00 + k.f1[d] * s.s01;
                 const double p1 = k.f0[d] * s.s01 + k.f1[d] * s.s11;
                 const double g1 = -e.area * (p0 * e.inv00 + p1 * e.inv01);
                 const double g2 = -e.area * (p1 * e.inv11);
-                f1[d] += g1;
-                f2[d] += g2;
-                f0[d] -= g1 + g2;
+                f[3 + d] = g1;
+                f[6 + d] = g2;
+                f[d] = -(g1 + g2);
+            }
+        }
+        if (with_forces) {
+#pragma omp for schedule(static)
+            for (std::int64_t n = 0; n < node_count; ++n) {
+                double sum[3] = {0.0, 0.0, 0.0};
+                for (std::int32_t j = slot_begin[n]; j < slot_begin[n + 1]; ++j) {
+                    const double* f = out + node_slots[j];
+                    sum[0] += f[0];
+                    sum[1] += f[1];
+                    sum[2] += f[2];
+                }
+                forces[3 * n] = sum[0];
+                forces[3 * n + 1] = sum[1];
+                forces[3 * n + 2] = sum[2];
             }
         }
     }
@@ -157,25 +180,6 @@ ReferenceElement reference_element(const TriangleMesh& mesh, std::size_t t) {
     return e;
 }
 
-/// Greedy colouring: each element takes the lowest colour not yet taken by an element sharing one of its
-/// nodes. Returns the colour of each element.
-std::vector<int> colour_elements(const TriangleMesh& mesh) {
-    std::vector<std::uint64_t> taken(mesh.node_count(), 0); // bit c: some element of the node has colour c
-    std::vector<int> colour(mesh.triangle_count());
-    for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
-        const std::int32_t* v = &mesh.triangles[3 * t];
-        const std::uint64_t used = taken[v[0]] | taken[v[1]] | taken[v[2]];
-        CAPSIM_VERIFY(used != ~std::uint64_t{0}, "membrane element " << t << ": its nodes have more than 64 "
-                                                                     << "colours of neighbouring elements "
-                                                                     << "(a node of very high valence)");
-        colour[t] = std::countr_one(used);
-        for (int k = 0; k < 3; ++k) {
-            taken[v[k]] |= std::uint64_t{1} << colour[t];
-        }
-    }
-    return colour;
-}
-
 } // namespace
 
 FiniteElementMembrane::FiniteElementMembrane(const TriangleMesh& reference,
@@ -193,22 +197,26 @@ FiniteElementMembrane::FiniteElementMembrane(const TriangleMesh& reference,
                       "membrane triangle " << i / 3 << " refers to node " << reference_.triangles[i]
                                            << ", outside [0, " << n << ")");
     }
-    const std::vector<int> colour = colour_elements(reference_);
-    const int colours = colour.empty() ? 0 : *std::max_element(colour.begin(), colour.end()) + 1;
-    colour_begin_.assign(static_cast<std::size_t>(colours) + 1, 0);
-    for (const int c : colour) {
-        ++colour_begin_[static_cast<std::size_t>(c) + 1];
-    }
-    for (std::size_t c = 1; c < colour_begin_.size(); ++c) {
-        colour_begin_[c] += colour_begin_[c - 1];
-    }
     elements_.resize(reference_.triangle_count());
     reference_area_.resize(reference_.triangle_count());
-    std::vector<std::size_t> next(colour_begin_.begin(), colour_begin_.end() - 1);
+    slot_begin_.assign(reference_.node_count() + 1, 0);
     for (std::size_t t = 0; t < reference_.triangle_count(); ++t) {
-        const ReferenceElement e = reference_element(reference_, t);
-        reference_area_[t] = e.area;
-        elements_[next[static_cast<std::size_t>(colour[t])]++] = e;
+        elements_[t] = reference_element(reference_, t);
+        reference_area_[t] = elements_[t].area;
+        for (int k = 0; k < 3; ++k) {
+            ++slot_begin_[static_cast<std::size_t>(elements_[t].node[k]) + 1];
+        }
+    }
+    for (std::size_t i = 1; i < slot_begin_.size(); ++i) {
+        slot_begin_[i] += slot_begin_[i - 1];
+    }
+    node_slots_.resize(reference_.triangles.size());
+    std::vector<std::int32_t> next(slot_begin_.begin(), slot_begin_.end() - 1);
+    for (std::size_t t = 0; t < reference_.triangle_count(); ++t) {
+        for (int k = 0; k < 3; ++k) {
+            node_slots_[next[static_cast<std::size_t>(elements_[t].node[k])]++] =
+                static_cast<std::int32_t>(9 * t + 3 * k);
+        }
     }
 }
 
@@ -229,13 +237,12 @@ double FiniteElementMembrane::compute_forces(std::span<const double> positions,
     verify_positions(positions);
     CAPSIM_VERIFY(forces.size() == positions.size(),
                   "membrane forces array has " << forces.size() << " values, expected " << positions.size());
-    std::fill(forces.begin(), forces.end(), 0.0);
-    return evaluate(elements_, colour_begin_, *law_, positions.data(), forces.data());
+    return evaluate(elements_, slot_begin_, node_slots_, *law_, positions.data(), forces.data());
 }
 
 double FiniteElementMembrane::energy(std::span<const double> positions) const {
     verify_positions(positions);
-    return evaluate(elements_, colour_begin_, *law_, positions.data(), nullptr);
+    return evaluate(elements_, slot_begin_, node_slots_, *law_, positions.data(), nullptr);
 }
 
 void FiniteElementMembrane::element_stretches(std::span<const double> positions, std::span<double> lambda1,

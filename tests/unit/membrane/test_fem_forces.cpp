@@ -125,9 +125,9 @@ TEST_CASE("energy is invariant and forces rotate under a rigid motion") {
 }
 
 TEST_CASE("forces are the same bits on one and two threads") {
-    // The paper's mesh takes the OpenMP path. Elements of one colour share no node, and the colours are
-    // visited in a fixed order, so every nodal sum is added in the same order whatever the thread count:
-    // the forces must agree exactly. The energy is a reduction whose order does depend on the threads.
+    // The paper's mesh takes the OpenMP path. Each element writes its own force slots and each node adds
+    // its slots in a fixed order, so every nodal sum is the same whatever the thread count: the forces
+    // must agree exactly. The energy is a reduction whose order does depend on the threads.
     const TriangleMesh mesh = make_sphere(BasePolyhedron::octahedron, 5, 12.0);
     const FiniteElementMembrane membrane(mesh, law_named("skalak"));
     const std::vector<double> x = randomly_deformed(mesh.nodes, 0.2, 11u);

@@ -11,7 +11,8 @@
 // A0 W(lambda1, lambda2) (A0 the reference area) and, by virtual work, the nodal forces are
 //   f_i = -A0 P grad N_i,   P = F S,   S = S1 v1 v1^T + S2 v2 v2^T,   S_k = (1/lambda_k) dW/dlambda_k,
 // v_k the unit principal directions in the reference plane. Nodal forces are summed over the elements
-// of each node.
+// of each node: every element writes its three forces to its own slots, then every node adds its slots
+// in a fixed order (a node -> element incidence list), which is race-free and thread-count independent.
 //
 // Sign and units: the forces are F = -dW_total/dX, the force the membrane exerts at each node (on the
 // fluid, in the immersed-boundary coupling), in the units of E * length; W_total in E * length^2.
@@ -46,9 +47,9 @@ public:
 
     /// Writes F = -dW_total/dX into `forces` (3N) for the node positions `positions` (3N) and returns
     /// W_total. Throws capsim::Error naming the first element whose deformed triangle has collapsed
-    /// (lambda2 <= 1e-10 lambda1, its area lost in round-off) or is not finite. Uses OpenMP over element
-    /// colours on large meshes; the result does not depend on the thread count except in the last bits of
-    /// W_total. Safe to call concurrently.
+    /// (lambda2 <= 1e-10 lambda1, its area lost in round-off) or is not finite. Uses OpenMP on meshes of
+    /// 2048 elements or more; the forces do not depend on the thread count (each node sums its element
+    /// contributions in a fixed order), W_total only in its last bits. Safe to call concurrently.
     double compute_forces(std::span<const double> positions, std::span<double> forces) const;
 
     /// W_total alone (the same sum as compute_forces).
@@ -75,9 +76,12 @@ private:
 
     TriangleMesh reference_;
     std::shared_ptr<const MembraneLaw> law_;
-    std::vector<detail::ReferenceElement> elements_; ///< grouped by colour
-    std::vector<std::size_t> colour_begin_; ///< colour c is elements_[colour_begin_[c], colour_begin_[c + 1])
-    std::vector<double> reference_area_;    ///< per element, in mesh order
+    std::vector<detail::ReferenceElement> elements_;
+    std::vector<std::int32_t>
+        slot_begin_; ///< node n's force slots: node_slots_[slot_begin_[n], slot_begin_[n+1])
+    std::vector<std::int32_t>
+        node_slots_;                     ///< offsets 9 e + 3 k of (element e, corner k) in the element forces
+    std::vector<double> reference_area_; ///< per element, in mesh order
 };
 
 } // namespace capsim::membrane
