@@ -33,3 +33,7 @@ if(CAPSIM_BUILD_TESTS)
     enable_testing()
     add_subdirectory(tests)
 endif()
+
+if(CAPSIM_BUILD_BENCH)
+    add_subdirectory(bench)
+endif()

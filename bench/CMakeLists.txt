@@ -1,0 +1,4 @@
+# Benchmarks (never tests): each prints its figures beside their goals. ./capsim bench <name> runs one.
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+
+capsim_add_bench(bench_membrane SOURCES bench_membrane.cpp DEPS capsim::membrane OpenMP::OpenMP_CXX)
