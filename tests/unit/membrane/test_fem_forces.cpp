@@ -50,10 +50,13 @@ TEST_CASE("forces equal minus the gradient of the total energy (central differen
     std::vector<double> forces(x.size());
     const double energy = membrane.compute_forces(x, forces);
     CHECK(energy == Approx(membrane.energy(x)).epsilon(1e-15));
-    // Step h = 1e-5 (lengths are O(1)): the truncation error of central differences is h^2 |W'''|/6
-    // ~ 1e-11, the round-off eps |W_total| / h ~ 1e-12 with W_total ~ 0.1; both are 1e-9 or less of the
-    // largest force (~1e-2), well inside the 1e-6 tolerance, which would not hide a wrong term.
-    const double h = 1e-5;
+    // Step h: the relative error of central differences is c h^2 (truncation) + r / h (round-off of the
+    // energy difference). On these meshes (unit radius, edges 0.2-0.5) c ~ 47 (measured: 4.7e-7 at
+    // h = 1e-4, 4.7e-9 at 1e-5) and r ~ 2.8e-16 (2.8e-9 at h = 1e-7); the sum is smallest near
+    // h = (r / 2c)^(1/3) ~ 2e-6, where the measured error is at most 1.8e-10 over these cases: the 1e-6
+    // tolerance leaves a wide margin yet fails for any wrong term (a 10% error in one stress component
+    // gives ~1e-2).
+    const double h = 2e-6;
     std::vector<double> difference(x.size());
     for (std::size_t k = 0; k < x.size(); ++k) {
         const double saved = x[k];
