@@ -1,1 +1,5 @@
+# Benchmarks (never tests): each prints its figures beside their goals. ./capsim bench <name> runs one.
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+
+capsim_add_bench(bench_membrane SOURCES bench_membrane.cpp DEPS capsim::membrane OpenMP::OpenMP_CXX)
 capsim_add_bench(bench_io SOURCES bench_io.cpp DEPS capsim::io)
