@@ -37,7 +37,3 @@ if(CAPSIM_BUILD_TESTS)
     enable_testing()
     add_subdirectory(tests)
 endif()
-
-if(CAPSIM_BUILD_BENCH)
-    add_subdirectory(bench)
-endif()
