@@ -3,7 +3,9 @@
 #include <catch2/catch.hpp>
 
 namespace {
-void check_tau(double tau) { CAPSIM_VERIFY(tau > 0.5, "tau = " << tau << " must be greater than 1/2"); }
+void check_tau(double tau) {
+    CAPSIM_VERIFY(tau > 0.5, "tau = " << tau << " must be greater than 1/2");
+}
 } // namespace
 
 TEST_CASE("CAPSIM_VERIFY throws capsim::Error with the values at full precision and the place") {
