@@ -24,7 +24,7 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 # Modules, in dependency order. A module is a folder with include/capsim/<module>/, src/ and its own
 # CMakeLists.txt that declares the target capsim::<module> through capsim_add_module().
-set(CAPSIM_MODULES core)
+set(CAPSIM_MODULES core fluid)
 foreach(module IN LISTS CAPSIM_MODULES)
     add_subdirectory(${module})
 endforeach()
@@ -32,4 +32,7 @@ endforeach()
 if(CAPSIM_BUILD_TESTS)
     enable_testing()
     add_subdirectory(tests)
+endif()
+if(CAPSIM_BUILD_BENCH)
+    add_subdirectory(bench)
 endif()

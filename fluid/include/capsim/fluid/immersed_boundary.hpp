@@ -1,0 +1,78 @@
+#pragma once
+// The immersed-boundary operators of eqs. 5-7 on one block: the smoothed delta function, the per-node stencil
+// (computed once per step and shared by spreading and interpolation), spreading of nodal forces into the
+// block's force density and interpolation of the block's velocity at the nodes.
+//
+// With the 1-D kernel phi (eq. 6) and r measured in block spacings h, the 3-D weight of cell x for node X is
+// w(x, X) = phi(r_x) phi(r_y) phi(r_z) (eq. 7) and
+//   spreading:      f(x) += sum_n F_n w(x, X_n) / h^3      (F_n nodal forces, f a force density)
+//   interpolation:  U_n   = sum_x u(x) w(x, X_n),
+// so the two are adjoint: h^3 sum_x f(x) . u(x) = sum_n F_n . U_n. Node arrays are node-major, 3N long.
+//
+// Kernels. eq. 6 is the cosine kernel phi(r) = (1 + cos(pi r / 2)) / 4, |r| <= 2. It sums to one over the
+// four nodes it reaches, but its first moment does not vanish: along each axis, in spacings,
+//   sum_x (X - x) phi = m1(a) = (4a - 2 + 2 cos(pi a / 2) - 2 sin(pi a / 2)) / 4,
+// with a the offset of X from the node below it, in [0, 1). m1 is zero at a = 0 and 1/2 and reaches about
+// 0.021 (a = 0.21): a linear velocity field is interpolated as if the node sat at X - m1 h.
+// Peskin's 4-point kernel (Peskin, Acta Numerica 2002) has the same support and both moment conditions.
+
+#include "capsim/fluid/block.hpp"
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace capsim::fluid {
+
+enum class DeltaKernel {
+    cosine,  ///< eq. 6 of the seed paper
+    peskin4, ///< Peskin's 4-point kernel: zero first moment, exact for linear fields
+};
+
+/// "cosine" or "peskin4".
+std::string delta_kernel_name(DeltaKernel kernel);
+/// Inverse of delta_kernel_name; an unknown name throws with the allowed names.
+DeltaKernel delta_kernel_from_name(std::string_view name);
+
+/// Half-width of both kernels' support in block spacings.
+inline constexpr double kernel_half_width = 2.0;
+
+/// phi(r) of eq. 6 (r in block spacings).
+double cosine_delta(double r);
+/// Peskin's 4-point phi(r).
+double peskin4_delta(double r);
+double delta(DeltaKernel kernel, double r);
+
+/// Cells and 1-D weights a node reaches: the cells are (ix[a], iy[b], iz[c]) with periodic wrap applied,
+/// and the weight of that cell is wx[a] wy[b] wz[c].
+struct NodeStencil {
+    std::array<std::int32_t, 4> ix{}, iy{}, iz{};
+    std::array<double, 4> wx{}, wy{}, wz{};
+};
+
+/// Stencils of the nodes at `positions` (3N, node-major, fine-lattice coordinates). Throws capsim::Error
+/// naming the node and its position when it is not finite, lies outside the block along a periodic axis,
+/// or is closer than kernel_half_width spacings to a non-periodic face (a wall).
+void compute_stencils(const BlockGeometry& geometry, const BlockFaces& faces, DeltaKernel kernel,
+                      std::span<const double> positions, std::vector<NodeStencil>& stencils, int threads = 0);
+
+/// Adds the nodal forces (3N) into the force density field (SoA, 3 * cells). No atomics: each thread owns a
+/// slab of z-planes and adds, in node order, only into its own cells, so the result does not depend on the
+/// number of threads. Throws capsim::Error naming the node when a force is not finite.
+void spread_forces(const BlockGeometry& geometry, std::span<const NodeStencil> stencils,
+                   std::span<const double> forces, std::span<double> force_density, int threads = 0);
+
+/// Sets the force density to zero on every cell the stencils reach (to clear last step's spreading without
+/// touching the whole field).
+void clear_stencil_cells(const BlockGeometry& geometry, std::span<const NodeStencil> stencils,
+                         std::span<double> force_density, int threads = 0);
+
+/// Interpolates the velocity field (SoA, 3 * cells) at the nodes into `velocities` (3N).
+void interpolate_velocity(const BlockGeometry& geometry, std::span<const NodeStencil> stencils,
+                          std::span<const double> velocity_field, std::span<double> velocities,
+                          int threads = 0);
+
+} // namespace capsim::fluid

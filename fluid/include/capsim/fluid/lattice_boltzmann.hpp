@@ -1,0 +1,84 @@
+#pragma once
+// Lattice Boltzmann kernels on one block: the fused pull-scheme stream-collide step of eq. 8 with the BGK
+// equilibrium (eqs. 10-11) and Guo's forcing term (eq. 13), the velocity of eq. 14, the initial state, and
+// the whole-block sums that health checks and tests use. Stateless functions over structure-of-arrays data,
+// OpenMP-parallel with a static schedule over the rows (j, k) of the block, no I/O.
+//
+// Time levels. The stored populations are post-collision: f*(t). One collide_stream call
+//   1. streams (pulls) f_i(x, t+1) = f*_i(x - e_i, t), with bounce-back at moving walls:
+//      f_i(x, t+1) = f*_opp(i)(x, t) + 2 w_i rho0 (e_i . u_w) / c_s^2      (halfway, wall on the face plane)
+//   2. takes rho and the velocity of eq. 14 with the force density f of this step,
+//      rho u = sum_i e_i f_i + f/2,
+//   3. relaxes to E_i(rho, u) and adds Guo's F_i (eq. 13, in Guo's form (e_i - u)/c_s^2 + (e_i.u) e_i/c_s^4),
+// and writes f*(t+1). The velocity it writes is therefore u(t+1) under the force of the same step: the
+// velocity the immersed boundary interpolates at the positions the force was spread from.
+
+#include "capsim/fluid/block.hpp"
+
+#include <array>
+#include <cstdint>
+#include <functional>
+
+namespace capsim::fluid {
+
+/// Raw arrays of one collide_stream step (see Block for the layouts).
+struct CollideStreamArrays {
+    const double* source = nullptr; ///< f*(t), 19 arrays, population_stride apart
+    double* destination = nullptr;  ///< f*(t+1), same layout, must not overlap source
+    std::int64_t population_stride = 0;
+    int population_row = 0;        ///< padded row length (multiple of 8)
+    const double* force = nullptr; ///< force density, SoA 3 * cells; nullptr: no forcing
+    double* velocity = nullptr;    ///< velocity of eq. 14 out, SoA 3 * cells; nullptr: not written
+};
+
+struct KernelOptions {
+    int threads = 0;              ///< 0: OpenMP default
+    bool streaming_stores = true; ///< non-temporal stores for the destination (blocks larger than cache)
+};
+
+/// Whole-block figures gathered by the step at no extra memory traffic.
+struct StepSummary {
+    double mass = 0.0;               ///< sum of rho over the block
+    double max_speed2 = 0.0;         ///< max |u|^2
+    std::int64_t max_speed_row = -1; ///< row j + ny k holding the max (the cell is found from velocity)
+    std::int64_t nonfinite_row = -1; ///< first row with a NaN/Inf density or velocity, -1 if none
+};
+
+/// One fused stream-collide step (eq. 8) with Guo forcing on a block described by geometry and faces.
+StepSummary collide_stream(const BlockGeometry& geometry, const BlockFaces& faces, double tau,
+                           const CollideStreamArrays& arrays, const KernelOptions& options);
+
+/// The same on a Block: reads its force (when with_force), writes its velocity, swaps its populations.
+/// Streaming stores are used when the two population sets exceed streaming_store_threshold_bytes.
+StepSummary collide_stream(Block& block, bool with_force = true);
+
+/// Population sets (both copies) larger than this go to memory with non-temporal stores; below it they
+/// stay in cache and normal stores are faster.
+inline constexpr double streaming_store_threshold_bytes = 64.0 * (1 << 20);
+
+/// Local state used to initialise a block. velocity_gradient[a][b] = d u_a / d x_b in fine-lattice units.
+struct FlowState {
+    double density = 1.0;
+    std::array<double, 3> velocity{0.0, 0.0, 0.0};
+    std::array<std::array<double, 3>, 3> velocity_gradient{};
+};
+
+/// Sets the block to the post-collision state of the given flow: E_i(rho, u) + (1 - 1/tau) f_i^neq with the
+/// Chapman-Enskog non-equilibrium part f_i^neq = -tau w_i rho (e_i e_i - c_s^2 I) : grad u / c_s^2 (in block
+/// units, grad u scaled by the spacing), so that the first step starts smooth. Sets the velocity field to u
+/// and the force field to zero.
+void initialize_flow(Block& block,
+                     const std::function<FlowState(const std::array<double, 3>& position)>& state);
+
+/// Recomputes the block's velocity field (eq. 14) from its populations and force field: since collision
+/// and Guo's term give sum_i e_i f*_i = rho u + f/2, u = (sum_i e_i f*_i - f/2) / rho.
+void compute_velocity(Block& block);
+
+/// Mass, max speed and the NaN scan of the block's current populations and velocity field.
+StepSummary summarize(const Block& block);
+
+/// Total momentum sum_x sum_i e_i f*_i of the current populations (grows by the total force each step in a
+/// periodic block).
+std::array<double, 3> population_momentum(const Block& block);
+
+} // namespace capsim::fluid

@@ -1,0 +1,85 @@
+#pragma once
+// The fluid of one capsim run on a single block: the paper's shear flow between two moving walls with the
+// immersed boundary, as the fluid process calls it once per coupling step (DESIGN.md section 2, step 4).
+//
+// Box [0, nx] x [0, ny] x [0, nz] in fine-lattice units (spacing 1, dt 1, rho0 1), periodic in x and y,
+// walls on z = 0 and z = nz moving with (-k nz/2, 0, 0) and (+k nz/2, 0, 0): the undisturbed flow is
+// u = (k (z - nz/2), 0, 0).
+
+#include "capsim/fluid/block.hpp"
+#include "capsim/fluid/immersed_boundary.hpp"
+#include "capsim/fluid/lattice_boltzmann.hpp"
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace capsim::fluid {
+
+struct ShearFlowConfig {
+    int nx = 0, ny = 0, nz = 0;
+    double tau = 0.0;
+    double shear_rate = 0.0; ///< k, per fine step
+    int threads = 0;         ///< 0: OpenMP default
+    DeltaKernel kernel = DeltaKernel::cosine;
+};
+
+/// Throws capsim::Error naming the field and its value unless the configuration is usable: tau > 1/2,
+/// every extent at least 4 (the 4-point kernel: a node needs 2 spacings to each wall and 4 distinct cells
+/// along each periodic axis), a finite shear rate whose wall speed keeps the Mach number below 0.5.
+void validate(const ShearFlowConfig& config);
+
+struct FluidHealth {
+    double total_mass = 0.0;
+    double relative_mass_drift = 0.0; ///< (mass - initial mass) / initial mass
+    double max_mach = 0.0;            ///< max |u| / c_s
+    std::array<int, 3> max_mach_cell{0, 0, 0};
+    std::array<double, 3> max_mach_position{0.0, 0.0, 0.0};
+};
+
+class ShearFlowSolver {
+public:
+    /// Validates the configuration and starts from the linear shear with its non-equilibrium part.
+    explicit ShearFlowSolver(const ShearFlowConfig& config);
+
+    /// One coupling step: spreads the nodal forces F (3N) at the positions X (3N) with the delta kernel
+    /// (eqs. 5-7), one fused stream-collide step with Guo forcing (eqs. 8-14), then interpolates the
+    /// velocity of eq. 14 at X into U (3N) with the same stencils. Throws capsim::Error naming the node for
+    /// a node too close to a wall or outside the block or a non-finite force, and naming the cell for a
+    /// NaN/Inf density or velocity (after which the solver must not be advanced).
+    void advance(std::span<const double> X, std::span<const double> F, std::span<double> U);
+
+    FluidHealth health() const;
+    /// Completed advance() calls.
+    std::int64_t step() const { return step_; }
+
+    const ShearFlowConfig& config() const { return config_; }
+    const Block& block() const { return block_; }
+    double wall_speed() const { return config_.shear_rate * config_.nz / 2.0; }
+
+    // Plain arrays for output and checkpoints. Cell index i + nx (j + ny k).
+    /// Density sum_i f_i per cell (nx ny nz).
+    std::vector<double> density() const { return block_.density(); }
+    /// Velocity of eq. 14 (with the half force) of the last step, SoA: component c at [c * cells + cell].
+    std::span<const double> velocity() const { return block_.velocity(); }
+    /// Force density spread in the last step, SoA like velocity().
+    std::span<const double> force() const { return block_.force(); }
+    /// Post-collision populations, q-major: [q * cells + cell] (19 * cells).
+    std::vector<double> populations() const { return block_.copy_populations(); }
+    /// Continues from a checkpoint: the step count, populations() and force() as saved. The velocity field
+    /// is recomputed from them; the next advance() clears the whole force field before spreading.
+    void restore(std::int64_t step, std::span<const double> populations, std::span<const double> force);
+
+private:
+    ShearFlowConfig config_;
+    Block block_;
+    std::vector<NodeStencil> stencils_;
+    std::vector<NodeStencil> previous_stencils_;
+    bool force_field_dirty_ = false; // set by restore(): the cells to clear are not known
+    std::int64_t step_ = 0;
+    double initial_mass_ = 0.0;
+    StepSummary last_;
+};
+
+} // namespace capsim::fluid

@@ -1,0 +1,203 @@
+#include "capsim/fluid/block.hpp"
+
+#include "capsim/core/error.hpp"
+#include "capsim/fluid/lattice.hpp"
+
+#include <cmath>
+#include <cstdlib>
+#include <new>
+#include <omp.h>
+
+#ifdef __linux__
+#include <sys/mman.h>
+#endif
+
+namespace capsim::fluid {
+
+namespace {
+
+constexpr std::size_t huge_page = std::size_t{2} << 20;
+
+/// Zero-filled-later storage aligned to 2 MiB (so the kernel may ask for transparent huge pages: the 2x19
+/// population streams otherwise cost one TLB entry per 4 KiB each) and never touched here: the caller
+/// first-touches it with the kernel's schedule.
+detail::AlignedArray allocate(std::int64_t count) {
+    const std::size_t bytes =
+        (static_cast<std::size_t>(count) * sizeof(double) + huge_page - 1) / huge_page * huge_page;
+    void* p = std::aligned_alloc(huge_page, bytes);
+    if (p == nullptr) {
+        throw std::bad_alloc();
+    }
+#ifdef MADV_HUGEPAGE
+    madvise(p, bytes, MADV_HUGEPAGE); // advice only: failure just means 4 KiB pages
+#endif
+    return detail::AlignedArray(static_cast<double*>(p));
+}
+
+int resolve_threads(int threads) {
+    return threads > 0 ? threads : omp_get_max_threads();
+}
+
+} // namespace
+
+void detail::FreeAligned::operator()(double* p) const noexcept {
+    std::free(p);
+}
+
+std::string face_name(FaceSide side) {
+    static const char* const names[] = {"x_low", "x_high", "y_low", "y_high", "z_low", "z_high"};
+    return names[static_cast<int>(side)];
+}
+
+BlockFaces periodic_faces() {
+    return BlockFaces{};
+}
+
+BlockFaces shear_faces(const std::array<double, 3>& lower_wall_velocity,
+                       const std::array<double, 3>& upper_wall_velocity) {
+    BlockFaces faces{};
+    faces[static_cast<int>(FaceSide::z_low)] = {FaceKind::moving_wall, lower_wall_velocity};
+    faces[static_cast<int>(FaceSide::z_high)] = {FaceKind::moving_wall, upper_wall_velocity};
+    return faces;
+}
+
+std::array<int, 3> BlockGeometry::cell_of_index(std::int64_t n) const {
+    const int i = static_cast<int>(n % extent[0]);
+    const std::int64_t row = n / extent[0];
+    return {i, static_cast<int>(row % extent[1]), static_cast<int>(row / extent[1])};
+}
+
+void validate_block(const BlockGeometry& geometry, const BlockFaces& faces) {
+    static const char axis_name[] = "xyz";
+    for (int a = 0; a < 3; ++a) {
+        CAPSIM_VERIFY(geometry.extent[a] >= 1, "block extent along " << axis_name[a] << " is "
+                                                                     << geometry.extent[a]
+                                                                     << "; it must be at least 1 node");
+        CAPSIM_VERIFY(std::isfinite(geometry.origin[a]),
+                      "block origin along " << axis_name[a] << " is " << geometry.origin[a]);
+        const Face& low = faces[2 * a];
+        const Face& high = faces[2 * a + 1];
+        CAPSIM_VERIFY((low.kind == FaceKind::periodic) == (high.kind == FaceKind::periodic),
+                      "faces " << face_name(static_cast<FaceSide>(2 * a)) << " and "
+                               << face_name(static_cast<FaceSide>(2 * a + 1))
+                               << " must both be periodic or both not");
+        for (int s = 0; s < 2; ++s) {
+            const Face& face = faces[2 * a + s];
+            if (face.kind != FaceKind::moving_wall) {
+                continue;
+            }
+            for (int c = 0; c < 3; ++c) {
+                CAPSIM_VERIFY(std::isfinite(face.wall_velocity[c]),
+                              "wall velocity of face " << face_name(static_cast<FaceSide>(2 * a + s))
+                                                       << " has component " << axis_name[c] << " = "
+                                                       << face.wall_velocity[c]);
+            }
+            CAPSIM_VERIFY(face.wall_velocity[a] == 0.0, "wall velocity of face "
+                                                            << face_name(static_cast<FaceSide>(2 * a + s))
+                                                            << " has the normal component " << axis_name[a]
+                                                            << " = " << face.wall_velocity[a]
+                                                            << "; a moving wall must move in its own plane");
+        }
+    }
+    CAPSIM_VERIFY(geometry.spacing > 0.0 && std::isfinite(geometry.spacing),
+                  "block spacing is " << geometry.spacing << "; it must be positive");
+}
+
+Block::Block(const BlockGeometry& geometry, const BlockFaces& faces, double tau, int threads)
+    : geometry_(geometry)
+    , faces_(faces)
+    , tau_(tau)
+    , threads_(resolve_threads(threads)) {
+    validate_block(geometry, faces);
+    CAPSIM_VERIFY(tau > 0.5 && std::isfinite(tau),
+                  "relaxation time tau = " << tau << " must be greater than 1/2 (nu = (tau - 1/2)/3 > 0)");
+    CAPSIM_VERIFY(threads >= 0, "threads = " << threads << " must be 0 (OpenMP default) or positive");
+    const int nx = geometry.extent[0];
+    const std::int64_t rows = static_cast<std::int64_t>(geometry.extent[1]) * geometry.extent[2];
+    population_row_ = (nx + 7) / 8 * 8;
+    // Successive population arrays start 3 cache lines apart modulo 4 KiB, so the 19 source and 19
+    // destination streams of one node do not all fall into the same L1 set.
+    const std::int64_t padded = population_row_ * rows;
+    population_stride_ = (padded + 511) / 512 * 512 + 24;
+    const std::int64_t set = d3q19::Q * population_stride_;
+    population_storage_ = allocate(2 * set + 8);
+    current_ = population_storage_.get();
+    next_ = current_ + set + 8;
+    force_ = allocate(3 * cells());
+    velocity_ = allocate(3 * cells());
+
+    // First touch with the kernel's static schedule over rows (j, k).
+    const std::int64_t n = cells();
+    double* const cur = current_;
+    double* const nxt = next_;
+    double* const frc = force_.get();
+    double* const vel = velocity_.get();
+    const std::int64_t stride = population_stride_;
+    const int prow = population_row_;
+#pragma omp parallel for schedule(static) num_threads(threads_)
+    for (std::int64_t r = 0; r < rows; ++r) {
+        for (int q = 0; q < d3q19::Q; ++q) {
+            for (int i = 0; i < prow; ++i) {
+                cur[q * stride + r * prow + i] = 0.0;
+                nxt[q * stride + r * prow + i] = 0.0;
+            }
+        }
+        for (int c = 0; c < 3; ++c) {
+            for (int i = 0; i < nx; ++i) {
+                frc[c * n + r * nx + i] = 0.0;
+                vel[c * n + r * nx + i] = 0.0;
+            }
+        }
+    }
+}
+
+void Block::swap_populations() {
+    std::swap(current_, next_);
+}
+
+std::vector<double> Block::copy_populations() const {
+    const int nx = geometry_.extent[0];
+    const std::int64_t rows = static_cast<std::int64_t>(geometry_.extent[1]) * geometry_.extent[2];
+    const std::int64_t n = cells();
+    std::vector<double> out(static_cast<std::size_t>(d3q19::Q * n));
+    for (int q = 0; q < d3q19::Q; ++q) {
+        for (std::int64_t r = 0; r < rows; ++r) {
+            for (int i = 0; i < nx; ++i) {
+                out[q * n + r * nx + i] = current_[q * population_stride_ + r * population_row_ + i];
+            }
+        }
+    }
+    return out;
+}
+
+void Block::restore_populations(std::span<const double> populations) {
+    const std::int64_t n = cells();
+    CAPSIM_VERIFY(static_cast<std::int64_t>(populations.size()) == d3q19::Q * n,
+                  "populations to restore have " << populations.size() << " values; the block needs 19 * "
+                                                 << n << " = " << d3q19::Q * n);
+    const int nx = geometry_.extent[0];
+    const std::int64_t rows = static_cast<std::int64_t>(geometry_.extent[1]) * geometry_.extent[2];
+    for (int q = 0; q < d3q19::Q; ++q) {
+        for (std::int64_t r = 0; r < rows; ++r) {
+            for (int i = 0; i < nx; ++i) {
+                current_[q * population_stride_ + r * population_row_ + i] = populations[q * n + r * nx + i];
+            }
+        }
+    }
+}
+
+std::vector<double> Block::density() const {
+    const int nx = geometry_.extent[0];
+    const std::int64_t rows = static_cast<std::int64_t>(geometry_.extent[1]) * geometry_.extent[2];
+    std::vector<double> rho(static_cast<std::size_t>(cells()), 0.0);
+    for (int q = 0; q < d3q19::Q; ++q) {
+        for (std::int64_t r = 0; r < rows; ++r) {
+            for (int i = 0; i < nx; ++i) {
+                rho[r * nx + i] += current_[q * population_stride_ + r * population_row_ + i];
+            }
+        }
+    }
+    return rho;
+}
+
+} // namespace capsim::fluid

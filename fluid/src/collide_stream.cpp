@@ -1,0 +1,356 @@
+// The fused pull-scheme stream-collide step (eq. 8) with Guo forcing (eq. 13).
+//
+// Each thread takes a contiguous range of rows (j, k) (OpenMP static schedule, the same that first-touched
+// the memory) and works through each row in chunks of at most `chunk` nodes, in three phases:
+//   1. gather: the 19 source streams are copied (shifted by -e_i, wrapped at periodic faces, bounced back at
+//      walls) into an L1-resident buffer, with software prefetch of the same streams some rows ahead;
+//   2. collide: a vectorised loop over the chunk computes rho, u (eq. 14), E_i and Guo's term;
+//   3. store: the chunk goes to the destination with non-temporal stores (no read-for-ownership).
+// The traffic per node is the 19 source and 19 destination populations, plus the force (3 reads) and the
+// velocity (3 writes) when asked for.
+
+#include "capsim/core/error.hpp"
+#include "capsim/fluid/lattice.hpp"
+#include "capsim/fluid/lattice_boltzmann.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <omp.h>
+
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
+
+namespace capsim::fluid {
+
+namespace {
+
+using d3q19::e;
+using d3q19::opposite;
+using d3q19::Q;
+using d3q19::w;
+
+constexpr int chunk = 64;
+constexpr int prefetch_rows = 2; // how many rows ahead the source streams are prefetched
+
+struct alignas(64) ChunkBuffers {
+    double in[Q][chunk];
+    double out[Q][chunk];
+    double velocity[3][chunk];
+};
+
+struct Step {
+    int nx, ny, nz;
+    int prow;
+    std::int64_t stride;
+    std::int64_t cells;
+    const double* src;
+    double* dst;
+    const double* force;
+    double* velocity;
+    double omega;        // 1/tau
+    double force_factor; // 1 - 1/(2 tau)
+    std::array<bool, 3> periodic;
+    bool streaming;
+    // Moving-wall term 2 w_i rho0 (e_i . u_w) / c_s^2 per face and velocity (rho0 = 1: for a tangential
+    // wall the terms of one node sum to zero, so mass stays exact whatever the local density).
+    std::array<std::array<double, Q>, 6> wall_term;
+};
+
+struct RowStats {
+    double mass = 0.0;
+    double max_speed2 = 0.0;
+    double sum_speed2 = 0.0; // NaN/Inf in any velocity makes this non-finite
+};
+
+/// Source index along an axis with n nodes for a population leaving index s; sets `wall` to the face when
+/// it comes in through a wall.
+inline int source_index(int s, int n, bool periodic, int low_face, int& wall) {
+    if (s < 0) {
+        if (periodic) {
+            return s + n;
+        }
+        wall = low_face;
+    } else if (s >= n) {
+        if (periodic) {
+            return s - n;
+        }
+        wall = low_face + 1;
+    }
+    return s;
+}
+
+void gather(const Step& st, int j, int k, int i0, int i1, double (*in)[chunk]) {
+    const std::int64_t here = (j + static_cast<std::int64_t>(st.ny) * k) * st.prow;
+    for (int q = 0; q < Q; ++q) {
+        double* b = in[q];
+        int wall = -1;
+        const int js = source_index(j - e[q][1], st.ny, st.periodic[1], 2, wall);
+        const int ks = source_index(k - e[q][2], st.nz, st.periodic[2], 4, wall);
+        if (wall >= 0) { // bounced back at a y or z wall: the opposite population of this very node
+            const double* s = st.src + opposite[q] * st.stride + here;
+            const double add = st.wall_term[wall][q];
+            for (int i = i0; i < i1; ++i) {
+                b[i - i0] = s[i] + add;
+            }
+            continue;
+        }
+        const double* s = st.src + q * st.stride + (js + static_cast<std::int64_t>(st.ny) * ks) * st.prow;
+        const int ex = e[q][0];
+        int lo = i0;
+        int hi = i1;
+        if (ex == 1 && i0 == 0) {
+            b[0] =
+                st.periodic[0] ? s[st.nx - 1] : st.src[opposite[q] * st.stride + here] + st.wall_term[0][q];
+            lo = 1;
+        }
+        if (ex == -1 && i1 == st.nx) {
+            b[st.nx - 1 - i0] = st.periodic[0]
+                                    ? s[0]
+                                    : st.src[opposite[q] * st.stride + here + st.nx - 1] + st.wall_term[1][q];
+            hi = st.nx - 1;
+        }
+        for (int i = lo; i < hi; ++i) {
+            b[i - i0] = s[i - ex];
+        }
+        // The same stream some rows ahead (prefetch never faults, so no bound check is needed; the address
+        // is formed as an integer so that no out-of-range pointer is computed).
+        const std::uintptr_t ahead = reinterpret_cast<std::uintptr_t>(s + i0) +
+                                     sizeof(double) * static_cast<std::uintptr_t>(prefetch_rows * st.prow);
+        for (int i = 0; i < i1 - i0; i += 8) {
+            __builtin_prefetch(reinterpret_cast<const void*>(ahead + sizeof(double) * i), 0, 0);
+        }
+    }
+}
+
+/// BGK relaxation with Guo's term for the pair (q, opposite q) of weight wq, given eu = e_q . u and
+/// eF = e_q . f (the opposite velocity has -eu and -eF).
+inline void relax_pair(double fq, double fo, double& out_q, double& out_o, double wq, double rho, double eu,
+                       double eF, double usq, double uF, double omega, double force_factor) {
+    const double sym = wq * rho * (1.0 + 4.5 * eu * eu - 1.5 * usq);
+    const double anti = 3.0 * wq * rho * eu;
+    const double source_sym = force_factor * wq * (9.0 * eu * eF - 3.0 * uF);
+    const double source_anti = force_factor * wq * 3.0 * eF;
+    out_q = fq + omega * (sym + anti - fq) + source_sym + source_anti;
+    out_o = fo + omega * (sym - anti - fo) + source_sym - source_anti;
+}
+
+template <bool with_force, bool with_velocity>
+RowStats collide(const Step& st, const double (*in)[chunk], double (*out)[chunk], double (*vel)[chunk],
+                 std::int64_t field, int width) {
+    const double* fx = with_force ? st.force + field : nullptr;
+    const double* fy = with_force ? st.force + st.cells + field : nullptr;
+    const double* fz = with_force ? st.force + 2 * st.cells + field : nullptr;
+    const double omega = st.omega;
+    const double ff = st.force_factor;
+    double mass = 0.0;
+    double sum2 = 0.0;
+    double max2 = 0.0;
+#pragma omp simd reduction(+ : mass, sum2) reduction(max : max2)
+    for (int i = 0; i < width; ++i) {
+        double f[Q];
+        for (int q = 0; q < Q; ++q) {
+            f[q] = in[q][i];
+        }
+        const double rho = f[0] + f[1] + f[2] + f[3] + f[4] + f[5] + f[6] + f[7] + f[8] + f[9] + f[10] +
+                           f[11] + f[12] + f[13] + f[14] + f[15] + f[16] + f[17] + f[18];
+        const double jx = f[1] - f[2] + f[7] + f[8] - f[9] - f[10] + f[11] - f[12] + f[13] - f[14];
+        const double jy = f[3] - f[4] + f[7] - f[8] + f[9] - f[10] + f[15] + f[16] - f[17] - f[18];
+        const double jz = f[5] - f[6] + f[11] + f[12] - f[13] - f[14] + f[15] - f[16] + f[17] - f[18];
+        const double Fx = with_force ? fx[i] : 0.0;
+        const double Fy = with_force ? fy[i] : 0.0;
+        const double Fz = with_force ? fz[i] : 0.0;
+        const double inv = 1.0 / rho;
+        const double ux = (jx + 0.5 * Fx) * inv; // eq. 14
+        const double uy = (jy + 0.5 * Fy) * inv;
+        const double uz = (jz + 0.5 * Fz) * inv;
+        const double usq = ux * ux + uy * uy + uz * uz;
+        const double uF = ux * Fx + uy * Fy + uz * Fz;
+        const double w0 = w[0];
+        out[0][i] = f[0] + omega * (w0 * rho * (1.0 - 1.5 * usq) - f[0]) - ff * w0 * 3.0 * uF;
+        const double ws = w[1];
+        const double wd = w[7];
+        relax_pair(f[1], f[2], out[1][i], out[2][i], ws, rho, ux, Fx, usq, uF, omega, ff);
+        relax_pair(f[3], f[4], out[3][i], out[4][i], ws, rho, uy, Fy, usq, uF, omega, ff);
+        relax_pair(f[5], f[6], out[5][i], out[6][i], ws, rho, uz, Fz, usq, uF, omega, ff);
+        relax_pair(f[7], f[10], out[7][i], out[10][i], wd, rho, ux + uy, Fx + Fy, usq, uF, omega, ff);
+        relax_pair(f[8], f[9], out[8][i], out[9][i], wd, rho, ux - uy, Fx - Fy, usq, uF, omega, ff);
+        relax_pair(f[11], f[14], out[11][i], out[14][i], wd, rho, ux + uz, Fx + Fz, usq, uF, omega, ff);
+        relax_pair(f[13], f[12], out[13][i], out[12][i], wd, rho, ux - uz, Fx - Fz, usq, uF, omega, ff);
+        relax_pair(f[15], f[18], out[15][i], out[18][i], wd, rho, uy + uz, Fy + Fz, usq, uF, omega, ff);
+        relax_pair(f[16], f[17], out[16][i], out[17][i], wd, rho, uy - uz, Fy - Fz, usq, uF, omega, ff);
+        if constexpr (with_velocity) {
+            vel[0][i] = ux;
+            vel[1][i] = uy;
+            vel[2][i] = uz;
+        }
+        mass += rho;
+        sum2 += usq;
+        max2 = std::max(max2, usq);
+    }
+    return {mass, max2, sum2};
+}
+
+/// Copies n doubles; with `streaming`, the 64-byte aligned middle goes out with non-temporal stores.
+void store(double* dst, const double* src, int n, bool streaming) {
+    int i = 0;
+#if defined(__AVX512F__) || defined(__AVX__) || defined(__SSE2__)
+    if (streaming) {
+        while (i < n && (reinterpret_cast<std::uintptr_t>(dst + i) & 63) != 0) {
+            dst[i] = src[i];
+            ++i;
+        }
+        for (; i + 8 <= n; i += 8) {
+#if defined(__AVX512F__)
+            _mm512_stream_pd(dst + i, _mm512_loadu_pd(src + i));
+#elif defined(__AVX__)
+            _mm256_stream_pd(dst + i, _mm256_loadu_pd(src + i));
+            _mm256_stream_pd(dst + i + 4, _mm256_loadu_pd(src + i + 4));
+#else
+            for (int h = 0; h < 8; h += 2) {
+                _mm_stream_pd(dst + i + h, _mm_loadu_pd(src + i + h));
+            }
+#endif
+        }
+    }
+#else
+    (void)streaming;
+#endif
+    if (i < n) {
+        std::memcpy(dst + i, src + i, sizeof(double) * static_cast<std::size_t>(n - i));
+    }
+}
+
+template <bool with_force, bool with_velocity>
+StepSummary run(const Step& st, int threads) {
+    const std::int64_t rows = static_cast<std::int64_t>(st.ny) * st.nz;
+    StepSummary total;
+    total.nonfinite_row = std::numeric_limits<std::int64_t>::max();
+#pragma omp parallel num_threads(threads)
+    {
+        ChunkBuffers buffers{};
+        double mass = 0.0;
+        double max2 = -1.0;
+        std::int64_t max_row = -1;
+        std::int64_t bad_row = std::numeric_limits<std::int64_t>::max();
+#pragma omp for schedule(static)
+        for (std::int64_t r = 0; r < rows; ++r) {
+            const int j = static_cast<int>(r % st.ny);
+            const int k = static_cast<int>(r / st.ny);
+            RowStats row;
+            for (int i0 = 0; i0 < st.nx; i0 += chunk) {
+                const int i1 = std::min(i0 + chunk, st.nx);
+                const int width = i1 - i0;
+                gather(st, j, k, i0, i1, buffers.in);
+                const RowStats part = collide<with_force, with_velocity>(
+                    st, buffers.in, buffers.out, buffers.velocity, r * st.nx + i0, width);
+                row.mass += part.mass;
+                row.sum_speed2 += part.sum_speed2;
+                row.max_speed2 = std::max(row.max_speed2, part.max_speed2);
+                // Whole padded lines: the padding past nx gets stale buffer values that nobody reads.
+                const int padded = std::min(i0 + chunk, st.prow) - i0;
+                for (int q = 0; q < Q; ++q) {
+                    store(st.dst + q * st.stride + r * st.prow + i0, buffers.out[q], padded, st.streaming);
+                }
+                if constexpr (with_velocity) {
+                    for (int c = 0; c < 3; ++c) {
+                        store(st.velocity + c * st.cells + r * st.nx + i0, buffers.velocity[c], width,
+                              st.streaming);
+                    }
+                }
+            }
+            mass += row.mass;
+            if (!std::isfinite(row.mass + row.sum_speed2)) {
+                bad_row = std::min(bad_row, r);
+            }
+            if (row.max_speed2 > max2) {
+                max2 = row.max_speed2;
+                max_row = r;
+            }
+        }
+#if defined(__SSE2__)
+        _mm_sfence(); // order the non-temporal stores before the barrier that ends the step
+#endif
+#pragma omp critical(capsim_fluid_step_summary)
+        {
+            total.mass += mass;
+            if (max2 > total.max_speed2 || total.max_speed_row < 0) {
+                if (max_row >= 0) {
+                    total.max_speed2 = max2;
+                    total.max_speed_row = max_row;
+                }
+            }
+            total.nonfinite_row = std::min(total.nonfinite_row, bad_row);
+        }
+    }
+    if (total.nonfinite_row == std::numeric_limits<std::int64_t>::max()) {
+        total.nonfinite_row = -1;
+    }
+    return total;
+}
+
+} // namespace
+
+StepSummary collide_stream(const BlockGeometry& geometry, const BlockFaces& faces, double tau,
+                           const CollideStreamArrays& arrays, const KernelOptions& options) {
+    CAPSIM_VERIFY(tau > 0.5, "relaxation time tau = " << tau << " must be greater than 1/2");
+    CAPSIM_VERIFY(arrays.source != nullptr && arrays.destination != nullptr &&
+                      arrays.source != arrays.destination,
+                  "collide_stream needs distinct source and destination populations");
+    CAPSIM_VERIFY(arrays.population_row >= geometry.extent[0] && arrays.population_row % 8 == 0,
+                  "population row " << arrays.population_row
+                                    << " must be a multiple of 8 and at least nx = " << geometry.extent[0]);
+    Step st{};
+    st.nx = geometry.extent[0];
+    st.ny = geometry.extent[1];
+    st.nz = geometry.extent[2];
+    st.prow = arrays.population_row;
+    st.stride = arrays.population_stride;
+    st.cells = geometry.cells();
+    st.src = arrays.source;
+    st.dst = arrays.destination;
+    st.force = arrays.force;
+    st.velocity = arrays.velocity;
+    st.omega = 1.0 / tau;
+    st.force_factor = 1.0 - 0.5 / tau;
+    st.streaming = options.streaming_stores;
+    for (int a = 0; a < 3; ++a) {
+        st.periodic[a] = faces[2 * a].kind == FaceKind::periodic;
+    }
+    for (int face = 0; face < 6; ++face) {
+        const auto& uw = faces[face].wall_velocity;
+        for (int q = 0; q < Q; ++q) {
+            st.wall_term[face][q] =
+                faces[face].kind == FaceKind::moving_wall
+                    ? 2.0 * w[q] * (e[q][0] * uw[0] + e[q][1] * uw[1] + e[q][2] * uw[2]) / d3q19::cs2
+                    : 0.0;
+        }
+    }
+    const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
+    if (arrays.force != nullptr) {
+        return arrays.velocity != nullptr ? run<true, true>(st, threads) : run<true, false>(st, threads);
+    }
+    return arrays.velocity != nullptr ? run<false, true>(st, threads) : run<false, false>(st, threads);
+}
+
+StepSummary collide_stream(Block& block, bool with_force) {
+    CollideStreamArrays arrays;
+    arrays.source = block.populations();
+    arrays.destination = block.next_populations();
+    arrays.population_stride = block.population_stride();
+    arrays.population_row = block.population_row();
+    arrays.force = with_force ? block.force().data() : nullptr;
+    arrays.velocity = block.velocity().data();
+    KernelOptions options;
+    options.threads = block.threads();
+    options.streaming_stores = 2.0 * Q * static_cast<double>(block.population_stride()) * sizeof(double) >
+                               streaming_store_threshold_bytes;
+    const StepSummary summary = collide_stream(block.geometry(), block.faces(), block.tau(), arrays, options);
+    block.swap_populations();
+    return summary;
+}
+
+} // namespace capsim::fluid

@@ -1,0 +1,298 @@
+#include "capsim/fluid/immersed_boundary.hpp"
+
+#include "capsim/core/error.hpp"
+#include "capsim/core/names.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <omp.h>
+
+namespace capsim::fluid {
+
+namespace {
+
+int resolve_threads(int threads) {
+    return threads > 0 ? threads : omp_get_max_threads();
+}
+
+const char axis_name[] = "xyz";
+
+/// The four 1-D weights phi(a + 1), phi(a), phi(a - 1), phi(a - 2) for the fractional offset a in [0, 1).
+std::array<double, 4> axis_weights(DeltaKernel kernel, double a) {
+    if (kernel == DeltaKernel::cosine) {
+        // cos(pi (a + 1) / 2) = -sin(pi a / 2), cos(pi (a - 1) / 2) = sin(pi a / 2), cos(pi (a - 2) / 2) =
+        // -cos(pi a / 2): one sine and one cosine per axis instead of four cosines.
+        const double s = std::sin(0.5 * std::numbers::pi * a);
+        const double c = std::cos(0.5 * std::numbers::pi * a);
+        return {0.25 * (1.0 - s), 0.25 * (1.0 + c), 0.25 * (1.0 + s), 0.25 * (1.0 - c)};
+    }
+    return {peskin4_delta(a + 1.0), peskin4_delta(a), peskin4_delta(a - 1.0), peskin4_delta(a - 2.0)};
+}
+
+/// Why node n cannot be placed; only called once a node has been found invalid.
+[[noreturn]] void refuse_node(const BlockGeometry& g, const BlockFaces& faces, std::span<const double> x,
+                              std::int64_t n) {
+    const double* p = x.data() + 3 * n;
+    for (int a = 0; a < 3; ++a) {
+        CAPSIM_VERIFY(std::isfinite(p[a]), "immersed-boundary node " << n << " has position (" << p[0] << ", "
+                                                                     << p[1] << ", " << p[2] << ")");
+    }
+    for (int a = 0; a < 3; ++a) {
+        const double t = (p[a] - g.origin[a]) / g.spacing;
+        const double lo = g.origin[a];
+        const double hi = g.origin[a] + g.extent[a] * g.spacing;
+        if (faces[2 * a].kind == FaceKind::periodic) {
+            CAPSIM_VERIFY(t >= 0.0 && t < g.extent[a],
+                          "immersed-boundary node " << n << " at (" << p[0] << ", " << p[1] << ", " << p[2]
+                                                    << ") is outside the block: " << axis_name[a]
+                                                    << " must lie in [" << lo << ", " << hi << ")");
+        } else {
+            const bool low = t < kernel_half_width;
+            CAPSIM_VERIFY(t >= kernel_half_width && t <= g.extent[a] - kernel_half_width,
+                          "immersed-boundary node "
+                              << n << " at (" << p[0] << ", " << p[1] << ", " << p[2] << ") is "
+                              << (low ? t : g.extent[a] - t) << " spacings from the face "
+                              << face_name(static_cast<FaceSide>(2 * a + (low ? 0 : 1))) << " ("
+                              << axis_name[a] << " = " << (low ? lo : hi)
+                              << ") of the block; the kernel reaches 2 spacings, so nodes must keep "
+                                 "at least that distance ("
+                              << axis_name[a] << " in [" << lo + kernel_half_width * g.spacing << ", "
+                              << hi - kernel_half_width * g.spacing << "])");
+        }
+    }
+    fail("immersed-boundary node " + std::to_string(n) + " was refused for no reason found");
+}
+
+/// z-plane ranges owned by each thread, balanced by the number of stencils whose middle plane falls in them.
+std::vector<int> plane_partition(const BlockGeometry& g, std::span<const NodeStencil> stencils, int threads) {
+    const int nz = g.extent[2];
+    std::vector<std::int64_t> count(nz + 1, 0);
+    for (const NodeStencil& s : stencils) {
+        ++count[s.iz[1] + 1];
+    }
+    for (int k = 0; k < nz; ++k) {
+        count[k + 1] += count[k];
+    }
+    std::vector<int> bounds(static_cast<std::size_t>(std::max(threads, 1)) + 1, nz);
+    bounds.front() = 0;
+    const auto total = static_cast<double>(stencils.size());
+    for (int t = 1; t < threads; ++t) {
+        const auto target = static_cast<std::int64_t>(std::ceil(total * t / threads));
+        bounds[t] = static_cast<int>(std::lower_bound(count.begin(), count.end(), target) - count.begin());
+        bounds[t] = std::clamp(bounds[t], bounds[t - 1], nz);
+    }
+    return bounds;
+}
+
+/// Calls visit(cell_row, weight_yz, stencil_node, s) for every (y, z) row of every stencil that lies in the
+/// calling thread's planes; threads own disjoint planes, so visits of different threads touch different
+/// cells.
+template <class Visit>
+void for_owned_rows(const BlockGeometry& g, std::span<const NodeStencil> stencils, int threads, Visit visit) {
+    const std::vector<int> bounds = plane_partition(g, stencils, threads);
+    const std::int64_t nx = g.extent[0];
+    const std::int64_t ny = g.extent[1];
+    const auto nodes = static_cast<std::int64_t>(stencils.size());
+#pragma omp parallel num_threads(threads)
+    {
+        const int t = omp_get_thread_num();
+        const int lo = bounds[t];
+        const int hi = bounds[t + 1];
+        for (std::int64_t n = 0; n < nodes && lo < hi; ++n) {
+            const NodeStencil& s = stencils[n];
+            for (int c = 0; c < 4; ++c) {
+                if (s.iz[c] < lo || s.iz[c] >= hi) {
+                    continue;
+                }
+                for (int b = 0; b < 4; ++b) {
+                    visit((s.iy[b] + ny * s.iz[c]) * nx, s.wy[b] * s.wz[c], n, s);
+                }
+            }
+        }
+    }
+}
+
+} // namespace
+
+std::string delta_kernel_name(DeltaKernel kernel) {
+    return kernel == DeltaKernel::cosine ? "cosine" : "peskin4";
+}
+
+DeltaKernel delta_kernel_from_name(std::string_view name) {
+    const std::vector<std::string> allowed = {"cosine", "peskin4"};
+    if (name == allowed[0]) {
+        return DeltaKernel::cosine;
+    }
+    if (name == allowed[1]) {
+        return DeltaKernel::peskin4;
+    }
+    fail(unknown_name_message("delta kernel", name, allowed));
+}
+
+double cosine_delta(double r) {
+    const double x = std::abs(r);
+    return x <= 2.0 ? 0.25 * (1.0 + std::cos(0.5 * std::numbers::pi * x)) : 0.0;
+}
+
+double peskin4_delta(double r) {
+    const double x = std::abs(r);
+    if (x <= 1.0) {
+        return (3.0 - 2.0 * x + std::sqrt(1.0 + 4.0 * x - 4.0 * x * x)) / 8.0;
+    }
+    if (x <= 2.0) {
+        return (5.0 - 2.0 * x - std::sqrt(std::max(0.0, -7.0 + 12.0 * x - 4.0 * x * x))) / 8.0;
+    }
+    return 0.0;
+}
+
+double delta(DeltaKernel kernel, double r) {
+    return kernel == DeltaKernel::cosine ? cosine_delta(r) : peskin4_delta(r);
+}
+
+void compute_stencils(const BlockGeometry& g, const BlockFaces& faces, DeltaKernel kernel,
+                      std::span<const double> positions, std::vector<NodeStencil>& stencils, int threads) {
+    CAPSIM_VERIFY(positions.size() % 3 == 0, "node positions have "
+                                                 << positions.size()
+                                                 << " values, not a multiple of 3 (x y z per node)");
+    const auto nodes = static_cast<std::int64_t>(positions.size() / 3);
+    stencils.resize(static_cast<std::size_t>(nodes));
+    std::array<bool, 3> periodic{};
+    std::array<double, 3> lowest{};
+    std::array<double, 3> highest{};
+    for (int a = 0; a < 3; ++a) {
+        periodic[a] = faces[2 * a].kind == FaceKind::periodic;
+        lowest[a] = periodic[a] ? 0.0 : kernel_half_width;
+        highest[a] = periodic[a] ? g.extent[a] : g.extent[a] - kernel_half_width;
+    }
+    std::int64_t bad = std::numeric_limits<std::int64_t>::max();
+#pragma omp parallel for schedule(static) num_threads(resolve_threads(threads)) reduction(min : bad)
+    for (std::int64_t n = 0; n < nodes; ++n) {
+        NodeStencil& s = stencils[n];
+        for (int a = 0; a < 3; ++a) {
+            const double t = (positions[3 * n + a] - g.origin[a]) / g.spacing;
+            // Periodic axes take [0, n) (half-open, so that a node maps to one place); walls take the closed
+            // range 2 spacings in. NaN fails both comparisons.
+            const bool inside =
+                periodic[a] ? (t >= lowest[a] && t < highest[a]) : (t >= lowest[a] && t <= highest[a]);
+            if (!inside) {
+                bad = std::min(bad, n);
+                break;
+            }
+            const double sn = t - 0.5; // position in node indices
+            const double fl = std::floor(sn);
+            const auto base = static_cast<int>(fl) - 1;
+            const std::array<double, 4> wgt = axis_weights(kernel, sn - fl);
+            std::array<std::int32_t, 4>& idx = a == 0 ? s.ix : (a == 1 ? s.iy : s.iz);
+            std::array<double, 4>& wa = a == 0 ? s.wx : (a == 1 ? s.wy : s.wz);
+            for (int m = 0; m < 4; ++m) {
+                int i = base + m;
+                if (periodic[a]) {
+                    i = (i % g.extent[a] + g.extent[a]) % g.extent[a];
+                }
+                idx[m] = i;
+                wa[m] = wgt[m];
+            }
+        }
+    }
+    if (bad != std::numeric_limits<std::int64_t>::max()) {
+        refuse_node(g, faces, positions, bad);
+    }
+}
+
+void spread_forces(const BlockGeometry& g, std::span<const NodeStencil> stencils,
+                   std::span<const double> forces, std::span<double> force_density, int threads) {
+    const std::int64_t cells = g.cells();
+    CAPSIM_VERIFY(forces.size() == 3 * stencils.size(),
+                  "nodal forces have " << forces.size() << " values; 3 * " << stencils.size()
+                                       << " nodes need " << 3 * stencils.size());
+    CAPSIM_VERIFY(static_cast<std::int64_t>(force_density.size()) == 3 * cells,
+                  "force density field has " << force_density.size() << " values; the block needs 3 * "
+                                             << cells);
+    for (std::size_t n = 0; n < stencils.size(); ++n) {
+        const double* F = forces.data() + 3 * n;
+        CAPSIM_VERIFY(std::isfinite(F[0]) && std::isfinite(F[1]) && std::isfinite(F[2]),
+                      "nodal force on immersed-boundary node " << n << " is (" << F[0] << ", " << F[1] << ", "
+                                                               << F[2] << ")");
+    }
+    const double inv_volume = 1.0 / (g.spacing * g.spacing * g.spacing);
+    double* const fx = force_density.data();
+    double* const fy = fx + cells;
+    double* const fz = fy + cells;
+    for_owned_rows(g, stencils, resolve_threads(threads),
+                   [&](std::int64_t row, double wyz, std::int64_t n, const NodeStencil& s) {
+                       const double w = wyz * inv_volume;
+                       const double Fx = forces[3 * n] * w;
+                       const double Fy = forces[3 * n + 1] * w;
+                       const double Fz = forces[3 * n + 2] * w;
+                       for (int a = 0; a < 4; ++a) {
+                           const std::int64_t cell = row + s.ix[a];
+                           fx[cell] += Fx * s.wx[a];
+                           fy[cell] += Fy * s.wx[a];
+                           fz[cell] += Fz * s.wx[a];
+                       }
+                   });
+}
+
+void clear_stencil_cells(const BlockGeometry& g, std::span<const NodeStencil> stencils,
+                         std::span<double> force_density, int threads) {
+    const std::int64_t cells = g.cells();
+    CAPSIM_VERIFY(static_cast<std::int64_t>(force_density.size()) == 3 * cells,
+                  "force density field has " << force_density.size() << " values; the block needs 3 * "
+                                             << cells);
+    double* const f = force_density.data();
+    for_owned_rows(g, stencils, resolve_threads(threads),
+                   [&](std::int64_t row, double, std::int64_t, const NodeStencil& s) {
+                       for (int a = 0; a < 4; ++a) {
+                           f[row + s.ix[a]] = 0.0;
+                           f[cells + row + s.ix[a]] = 0.0;
+                           f[2 * cells + row + s.ix[a]] = 0.0;
+                       }
+                   });
+}
+
+void interpolate_velocity(const BlockGeometry& g, std::span<const NodeStencil> stencils,
+                          std::span<const double> velocity_field, std::span<double> velocities, int threads) {
+    const std::int64_t cells = g.cells();
+    CAPSIM_VERIFY(static_cast<std::int64_t>(velocity_field.size()) == 3 * cells,
+                  "velocity field has " << velocity_field.size() << " values; the block needs 3 * " << cells);
+    CAPSIM_VERIFY(velocities.size() == 3 * stencils.size(),
+                  "node velocities have room for " << velocities.size() << " values; 3 * " << stencils.size()
+                                                   << " nodes need " << 3 * stencils.size());
+    const std::int64_t nx = g.extent[0];
+    const std::int64_t ny = g.extent[1];
+    const double* const ux = velocity_field.data();
+    const double* const uy = ux + cells;
+    const double* const uz = uy + cells;
+    const auto nodes = static_cast<std::int64_t>(stencils.size());
+#pragma omp parallel for schedule(static) num_threads(resolve_threads(threads))
+    for (std::int64_t n = 0; n < nodes; ++n) {
+        const NodeStencil& s = stencils[n];
+        double Ux = 0.0;
+        double Uy = 0.0;
+        double Uz = 0.0;
+        for (int c = 0; c < 4; ++c) {
+            for (int b = 0; b < 4; ++b) {
+                const std::int64_t row = (s.iy[b] + ny * s.iz[c]) * nx;
+                const double wyz = s.wy[b] * s.wz[c];
+                double rx = 0.0;
+                double ry = 0.0;
+                double rz = 0.0;
+                for (int a = 0; a < 4; ++a) {
+                    rx += s.wx[a] * ux[row + s.ix[a]];
+                    ry += s.wx[a] * uy[row + s.ix[a]];
+                    rz += s.wx[a] * uz[row + s.ix[a]];
+                }
+                Ux += wyz * rx;
+                Uy += wyz * ry;
+                Uz += wyz * rz;
+            }
+        }
+        velocities[3 * n] = Ux;
+        velocities[3 * n + 1] = Uy;
+        velocities[3 * n + 2] = Uz;
+    }
+}
+
+} // namespace capsim::fluid

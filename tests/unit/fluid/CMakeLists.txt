@@ -1,0 +1,3 @@
+capsim_add_unit_test(test_fluid
+    SOURCES test_lattice.cpp test_flows.cpp test_immersed_boundary.cpp test_shear_flow.cpp
+    DEPS capsim::fluid)

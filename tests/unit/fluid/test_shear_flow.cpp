@@ -1,0 +1,152 @@
+// The fluid solver the fluid process calls: start, shear flow at rest, bad input, health, checkpoints.
+
+#include "capsim/core/error.hpp"
+#include "capsim/fluid/shear_flow.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+using namespace capsim::fluid;
+
+namespace {
+
+ShearFlowConfig small_config() {
+    ShearFlowConfig c;
+    c.nx = 8;
+    c.ny = 6;
+    c.nz = 12;
+    c.tau = 0.9;
+    c.shear_rate = 0.002;
+    c.threads = 1; // tiny box: one thread (fork/join would dominate on a loaded machine)
+    return c;
+}
+
+double cosine_first_moment(double a) {
+    const double h = 0.5 * std::numbers::pi * a;
+    return 0.25 * (4.0 * a - 2.0 + 2.0 * std::cos(h) - 2.0 * std::sin(h));
+}
+
+} // namespace
+
+TEST_CASE("The solver starts from the linear shear and keeps it; nodes move with it") {
+    ShearFlowConfig c = small_config();
+    c.kernel = GENERATE(DeltaKernel::cosine, DeltaKernel::peskin4);
+    ShearFlowSolver solver(c);
+    const auto& g = solver.block().geometry();
+    const auto n = solver.block().cells();
+    const auto check_profile = [&](double tol) {
+        for (std::int64_t cell = 0; cell < n; ++cell) {
+            const auto ijk = g.cell_of_index(cell);
+            const double z = ijk[2] + 0.5;
+            CHECK(std::abs(solver.velocity()[cell] - c.shear_rate * (z - c.nz / 2.0)) <= tol);
+            CHECK(std::abs(solver.velocity()[n + cell]) <= tol);
+            CHECK(std::abs(solver.velocity()[2 * n + cell]) <= tol);
+        }
+    };
+    check_profile(1e-17); // the initial field is set exactly (1e-17: the rounding of k (z - nz/2))
+    // Force-free nodes anywhere in the allowed region.
+    const std::vector<double> X = {0.2, 0.1, 2.0, 4.3, 2.7, 6.1, 7.9, 5.99, 10.0, 3.0, 3.0, 3.9};
+    const std::vector<double> F(X.size(), 0.0);
+    std::vector<double> U(X.size());
+    for (int s = 0; s < 200; ++s) {
+        solver.advance(X, F, U);
+    }
+    CHECK(solver.step() == 200);
+    // The linear profile is the steady state of the walls; the start contains its non-equilibrium part, so
+    // it stays put to round-off (relative to the wall speed 0.012: 1e-10 is the Couette bar).
+    check_profile(1e-10 * solver.wall_speed());
+    for (std::size_t node = 0; node < X.size() / 3; ++node) {
+        const double z = X[3 * node + 2];
+        const double s = z - 0.5;
+        const double shift = c.kernel == DeltaKernel::cosine ? -cosine_first_moment(s - std::floor(s)) : 0.0;
+        CHECK(U[3 * node] == Approx(c.shear_rate * (z + shift - c.nz / 2.0)).margin(1e-12));
+        CHECK(U[3 * node + 1] == Approx(0.0).margin(1e-12));
+        CHECK(U[3 * node + 2] == Approx(0.0).margin(1e-12));
+    }
+    const FluidHealth h = solver.health();
+    CHECK(h.total_mass == Approx(static_cast<double>(n)).epsilon(1e-12));
+    CHECK(std::abs(h.relative_mass_drift) < 1e-13);
+    // Fastest cells: the layers next to the walls, |u| = k (nz/2 - 1/2).
+    CHECK(h.max_mach == Approx(c.shear_rate * (c.nz / 2.0 - 0.5) * std::sqrt(3.0)).epsilon(1e-9));
+    CHECK((h.max_mach_cell[2] == 0 || h.max_mach_cell[2] == c.nz - 1));
+    CHECK(h.max_mach_position[2] == h.max_mach_cell[2] + 0.5);
+}
+
+TEST_CASE("Bad solver input is refused with the quantity named") {
+    ShearFlowConfig c = small_config();
+    c.tau = 0.5;
+    CHECK_THROWS_WITH(ShearFlowSolver(c), Catch::Contains("tau = 0.5 must be greater than 1/2"));
+    c = small_config();
+    c.ny = 3;
+    CHECK_THROWS_WITH(ShearFlowSolver(c),
+                      Catch::Contains("ny = 3 is too small for the 4-point delta kernel"));
+    c = small_config();
+    c.shear_rate = 0.2;
+    CHECK_THROWS_WITH(ShearFlowSolver(c), Catch::Contains("wall speed |k| nz / 2 = 1.2"));
+    ShearFlowSolver solver(small_config());
+    std::vector<double> X = {4, 3, 6, 4, 3, 7};
+    std::vector<double> F = {0, 0, 0, std::nan(""), 0, 0};
+    std::vector<double> U(6);
+    CHECK_THROWS_WITH(solver.advance(X, F, U), Catch::Contains("node 1 is (nan, 0, 0)"));
+    X[5] = 11.0;
+    F[3] = 0.0;
+    CHECK_THROWS_WITH(solver.advance(X, F, U), Catch::Contains("node 1 at (4, 3, 11)") &&
+                                                   Catch::Contains("1 spacings from the face z_high"));
+    std::vector<double> U_short(3);
+    CHECK_THROWS_WITH(solver.advance(X, F, U_short), Catch::Contains("all three must be 3 per node"));
+}
+
+TEST_CASE("A diverging step is reported with the cell, its position and values") {
+    ShearFlowSolver solver(small_config());
+    // A finite but absurd force: the velocity stays finite, its square overflows in the equilibrium.
+    const std::vector<double> X = {4.5, 3.5, 6.5};
+    const std::vector<double> F = {1e300, 0, 0};
+    std::vector<double> U(3);
+    CHECK_THROWS_WITH(solver.advance(X, F, U),
+                      Catch::Contains("fluid diverged at step 1: cell (3, 2, 5) at (3.5, 2.5, 5.5)"));
+}
+
+TEST_CASE("Restoring populations and force continues the run exactly; threads do not change the result") {
+    ShearFlowConfig c = small_config();
+    c.threads = 1;
+    ShearFlowSolver a(c);
+    c.threads = 2;
+    ShearFlowSolver b(c);
+    std::mt19937 rng(4);
+    std::uniform_real_distribution<double> f(-1e-4, 1e-4);
+    std::vector<double> X = {3.1, 2.2, 5.3, 4.9, 3.3, 6.2, 1.2, 5.1, 7.7, 6.4, 0.3, 4.4};
+    std::vector<double> F(X.size());
+    std::vector<double> Ua(X.size());
+    std::vector<double> Ub(X.size());
+    const auto step_both = [&](ShearFlowSolver& s1, ShearFlowSolver& s2) {
+        for (double& v : F) {
+            v = f(rng);
+        }
+        s1.advance(X, F, Ua);
+        s2.advance(X, F, Ub);
+        for (std::size_t i = 0; i < X.size(); ++i) {
+            X[i] += (i % 3 == 0) ? Ua[i] : 0.0; // let the nodes drift a little
+        }
+    };
+    for (int s = 0; s < 10; ++s) {
+        step_both(a, b);
+        CHECK(Ua == Ub); // 1 and 2 threads: bitwise the same
+    }
+    ShearFlowSolver restored(small_config());
+    restored.restore(a.step(), a.populations(), a.force());
+    CHECK(restored.step() == 10);
+    for (std::size_t i = 0; i < a.velocity().size(); ++i) {
+        REQUIRE(restored.velocity()[i] == Approx(a.velocity()[i]).margin(1e-17));
+    }
+    for (int s = 0; s < 10; ++s) {
+        step_both(a, restored);
+        CHECK(Ua == Ub);
+    }
+    CHECK(restored.populations() == a.populations());
+    std::vector<double> broken = a.populations();
+    broken[5 * a.block().cells() + 17] = std::nan("");
+    CHECK_THROWS_WITH(restored.restore(0, broken, a.force()), Catch::Contains("NaN/Inf"));
+}
