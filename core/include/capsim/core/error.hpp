@@ -18,7 +18,8 @@ namespace capsim {
 /// offending values and the place in the source where it was detected.
 class Error : public std::runtime_error {
 public:
-    explicit Error(const std::string& message) : std::runtime_error(message) {}
+    explicit Error(const std::string& message)
+        : std::runtime_error(message) {}
 };
 
 namespace detail {
@@ -53,8 +54,8 @@ private:
 #define CAPSIM_VERIFY(cond, message)                                                                         \
     do {                                                                                                     \
         if (!(cond)) [[unlikely]] {                                                                          \
-            ::capsim::detail::throw_error((::capsim::detail::MessageStream{} << message).str(),             \
-                                          std::source_location::current());                                 \
+            ::capsim::detail::throw_error((::capsim::detail::MessageStream{} << message).str(),              \
+                                          std::source_location::current());                                  \
         }                                                                                                    \
     } while (false)
 
