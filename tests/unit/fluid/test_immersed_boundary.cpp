@@ -51,8 +51,7 @@ TEST_CASE("The cosine kernel is eq. 6 and Peskin's kernel its 4-point formula") 
     CHECK_THROWS_WITH(delta_kernel_from_name("cosin"), Catch::Contains("did you mean 'cosine'"));
 }
 
-TEST_CASE(
-    "Stencil weights sum to one; their first moment is zero for peskin4 and m1(a) for the cosine kernel") {
+TEST_CASE("Stencil weights sum to one, with first moment zero for peskin4 and m1(a) for the cosine kernel") {
     const auto kernel = GENERATE(DeltaKernel::cosine, DeltaKernel::peskin4);
     const BlockGeometry g{
         {12, 10, 14}, {-3.0, 1.0, 2.0}, 2.0}; // a coarse-like block: spacing 2, offset origin
@@ -107,7 +106,7 @@ TEST_CASE(
     }
 }
 
-TEST_CASE("Spreading conserves the total force; interpolation is adjoint to it") {
+TEST_CASE("Spreading conserves the total force and interpolation is adjoint to it") {
     const auto kernel = GENERATE(DeltaKernel::cosine, DeltaKernel::peskin4);
     const double spacing = GENERATE(1.0, 2.0);
     const BlockGeometry g{{9, 8, 12}, {1.0, -2.0, 0.5}, spacing};

@@ -31,7 +31,7 @@ double cosine_first_moment(double a) {
 
 } // namespace
 
-TEST_CASE("The solver starts from the linear shear and keeps it; nodes move with it") {
+TEST_CASE("The solver starts from the linear shear and keeps it, and nodes move with it") {
     ShearFlowConfig c = small_config();
     c.kernel = GENERATE(DeltaKernel::cosine, DeltaKernel::peskin4);
     ShearFlowSolver solver(c);
@@ -109,7 +109,7 @@ TEST_CASE("A diverging step is reported with the cell, its position and values")
                       Catch::Contains("fluid diverged at step 1: cell (3, 2, 5) at (3.5, 2.5, 5.5)"));
 }
 
-TEST_CASE("Restoring populations and force continues the run exactly; threads do not change the result") {
+TEST_CASE("Restoring populations and force continues the run exactly, and threads do not change the result") {
     ShearFlowConfig c = small_config();
     c.threads = 1;
     ShearFlowSolver a(c);
