@@ -1,1 +1,177 @@
-int main() {}
+// Lattice Boltzmann throughput against the memory roofline (issue 3, item 5).
+//
+// For periodic boxes of 64^3 and 128^3 and the paper's block sizes (60^3 coarse, 48^3 fine), at 1 and 2
+// threads, it measures million lattice updates per second (MLUPS) of collide_stream and compares them with
+// a STREAM-like copy bandwidth measured in the same run:
+//   roofline ratio = MLUPS * bytes moved per update / copy bandwidth.
+// Bytes per update: 19 populations read + 19 written (8 bytes each) = 304 for the bare step; the step the
+// solver runs also reads the force density (3 doubles) and writes the velocity (3 doubles): 352.
+// Goal: ratio >= 0.8 at 2 threads.
+
+#include "capsim/fluid/block.hpp"
+#include "capsim/fluid/lattice_boltzmann.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <omp.h>
+#include <string>
+#include <vector>
+
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
+
+using namespace capsim::fluid;
+
+namespace {
+
+double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+
+std::string load_average() {
+    std::ifstream in("/proc/loadavg");
+    std::string a, b, c;
+    in >> a >> b >> c;
+    return a + " " + b + " " + c;
+}
+
+// STREAM "copy" b[i] = a[i], counted as 16 bytes per element like STREAM does. `streaming`: non-temporal
+// stores (no read-for-ownership of b), the store kind the lattice Boltzmann step uses for large blocks.
+__attribute__((optimize("no-tree-loop-distribute-patterns"))) // keep it a loop, not a memcpy call
+double copy_bandwidth(int threads, bool streaming) {
+    const std::int64_t n = std::int64_t{1} << 25; // 256 MiB per array: far beyond any cache
+    auto* a = static_cast<double*>(std::aligned_alloc(64, n * sizeof(double)));
+    auto* b = static_cast<double*>(std::aligned_alloc(64, n * sizeof(double)));
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (std::int64_t i = 0; i < n; ++i) {
+        a[i] = 1.0;
+        b[i] = 0.0;
+    }
+    double best = 1e30;
+    for (int rep = 0; rep < 6; ++rep) {
+        const double t0 = now();
+        if (streaming) {
+#pragma omp parallel num_threads(threads)
+            {
+                const std::int64_t per = n / omp_get_num_threads() / 8 * 8;
+                const std::int64_t lo = per * omp_get_thread_num();
+                const std::int64_t hi = omp_get_thread_num() == omp_get_num_threads() - 1 ? n : lo + per;
+                for (std::int64_t i = lo; i < hi; i += 8) {
+#if defined(__AVX512F__)
+                    _mm512_stream_pd(b + i, _mm512_load_pd(a + i));
+#elif defined(__AVX__)
+                    _mm256_stream_pd(b + i, _mm256_load_pd(a + i));
+                    _mm256_stream_pd(b + i + 4, _mm256_load_pd(a + i + 4));
+#else
+                    for (int h = 0; h < 8; ++h) {
+                        b[i + h] = a[i + h];
+                    }
+#endif
+                }
+#if defined(__SSE2__)
+                _mm_sfence();
+#endif
+            }
+        } else {
+#pragma omp parallel for schedule(static) num_threads(threads)
+            for (std::int64_t i = 0; i < n; ++i) {
+                b[i] = a[i];
+            }
+        }
+        best = std::min(best, now() - t0);
+    }
+    const volatile double sink = b[n / 2];
+    (void)sink;
+    std::free(a);
+    std::free(b);
+    return 16.0 * static_cast<double>(n) / best / 1e9;
+}
+
+struct Measurement {
+    double mlups;
+    int steps;
+};
+
+Measurement measure(Block& block, bool coupled, bool streaming) {
+    CollideStreamArrays arrays;
+    arrays.population_stride = block.population_stride();
+    arrays.population_row = block.population_row();
+    arrays.force = coupled ? block.force().data() : nullptr;
+    arrays.velocity = coupled ? block.velocity().data() : nullptr;
+    KernelOptions options;
+    options.threads = block.threads();
+    options.streaming_stores = streaming;
+    const auto step = [&] {
+        arrays.source = block.populations();
+        arrays.destination = block.next_populations();
+        collide_stream(block.geometry(), block.faces(), block.tau(), arrays, options);
+        block.swap_populations();
+    };
+    step();
+    step(); // warm-up: pages mapped, caches and TLB in steady state
+    int steps = 0;
+    const double t0 = now();
+    double t = t0;
+    while (steps < 3 || t - t0 < 0.4) {
+        step();
+        ++steps;
+        t = now();
+    }
+    return {static_cast<double>(block.cells()) * steps / (t - t0) / 1e6, steps};
+}
+
+} // namespace
+
+int main() {
+    std::printf("bench_lbm: D3Q19 collide_stream (pull scheme, Guo forcing) against the copy bandwidth\n");
+    std::printf("load average at start: %s (other work on the machine lowers every figure)\n",
+                load_average().c_str());
+    const int max_threads = std::min(2, omp_get_max_threads());
+    double bandwidth[3] = {0, 0, 0};
+    for (int t = 1; t <= max_threads; ++t) {
+        const double plain = copy_bandwidth(t, false);
+        const double nt = copy_bandwidth(t, true);
+        bandwidth[t] = std::max(plain, nt);
+        std::printf("copy bandwidth, %d thread(s): %.1f GB/s with normal stores, %.1f GB/s with non-temporal "
+                    "stores; the ratios below use the larger\n",
+                    t, plain, nt);
+    }
+    std::printf("\n%-6s %-7s %-8s %12s %7s %12s %7s\n", "box", "threads", "stores", "MLUPS(352B)", "ratio",
+                "MLUPS(304B)", "ratio");
+    double worst_goal_ratio = 1e30;
+    const int sizes[] = {64, 128, 60, 48};
+    for (const int size : sizes) {
+        for (int t = 1; t <= max_threads; ++t) {
+            Block block({{size, size, size}, {0, 0, 0}, 1.0}, periodic_faces(), 0.8, t);
+            initialize_flow(block, [](const std::array<double, 3>& x) {
+                FlowState s;
+                s.velocity = {0.01 * std::sin(0.1 * x[2]), 0.0, 0.005 * std::cos(0.1 * x[0])};
+                return s;
+            });
+            std::fill(block.force().begin(), block.force().end(), 1e-7);
+            const bool default_streaming =
+                2.0 * 19 * static_cast<double>(block.population_stride()) * sizeof(double) >
+                streaming_store_threshold_bytes;
+            for (const bool streaming : {true, false}) {
+                const Measurement coupled = measure(block, true, streaming);
+                const Measurement bare = measure(block, false, streaming);
+                const double r_coupled = coupled.mlups * 352e-3 / bandwidth[t];
+                const double r_bare = bare.mlups * 304e-3 / bandwidth[t];
+                const bool is_default = streaming == default_streaming;
+                std::printf("%-6s %-7d %-8s %12.1f %7.2f %12.1f %7.2f%s\n", (std::to_string(size) + "^3").c_str(),
+                            t, streaming ? "NT" : "normal", coupled.mlups, r_coupled, bare.mlups, r_bare,
+                            is_default ? "   <- used by the solver" : "");
+                if (is_default && t == 2) {
+                    worst_goal_ratio = std::min(worst_goal_ratio, r_coupled);
+                }
+            }
+        }
+    }
+    std::printf("\nroofline ratio at 2 threads, solver's step (352 B/update), worst box: %.2f   goal >= 0.80: %s\n",
+                worst_goal_ratio, worst_goal_ratio >= 0.8 ? "met" : "NOT MET");
+    std::printf("load average at end: %s\n", load_average().c_str());
+    return 0;
+}

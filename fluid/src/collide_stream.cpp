@@ -126,40 +126,40 @@ void gather(const Step& st, int j, int k, int i0, int i1, double (*in)[chunk]) {
     }
 }
 
-/// BGK relaxation with Guo's term for the pair (q, opposite q) of weight wq, given eu = e_q . u and
-/// eF = e_q . f (the opposite velocity has -eu and -eF).
-inline void relax_pair(double fq, double fo, double& out_q, double& out_o, double wq, double rho, double eu,
-                       double eF, double usq, double uF, double omega, double force_factor) {
+/// BGK relaxation with Guo's term for the pair (q, opposite q) of weight wq at chunk slot i, given
+/// eu = e_q . u and eF = e_q . f (the opposite velocity has -eu and -eF).
+inline void relax_pair(const double* __restrict in, double* __restrict out, int q, int o, int i, double wq,
+                       double rho, double eu, double eF, double usq, double uF, double omega,
+                       double force_factor) {
+    const double fq = in[q * chunk + i];
+    const double fo = in[o * chunk + i];
     const double sym = wq * rho * (1.0 + 4.5 * eu * eu - 1.5 * usq);
     const double anti = 3.0 * wq * rho * eu;
     const double source_sym = force_factor * wq * (9.0 * eu * eF - 3.0 * uF);
     const double source_anti = force_factor * wq * 3.0 * eF;
-    out_q = fq + omega * (sym + anti - fq) + source_sym + source_anti;
-    out_o = fo + omega * (sym - anti - fo) + source_sym - source_anti;
+    out[q * chunk + i] = fq + omega * (sym + anti - fq) + source_sym + source_anti;
+    out[o * chunk + i] = fo + omega * (sym - anti - fo) + source_sym - source_anti;
 }
 
+/// Collision of one chunk: `in` and `out` are [Q][chunk] buffers, `fx`.. the force rows (unused without
+/// force), `vel` a [3][chunk] buffer. A separate, non-inlined function with restrict pointers so that the
+/// compiler vectorises it over the chunk.
 template <bool with_force, bool with_velocity>
-RowStats collide(const Step& st, const double (*in)[chunk], double (*out)[chunk], double (*vel)[chunk],
-                 std::int64_t field, int width) {
-    const double* fx = with_force ? st.force + field : nullptr;
-    const double* fy = with_force ? st.force + st.cells + field : nullptr;
-    const double* fz = with_force ? st.force + 2 * st.cells + field : nullptr;
-    const double omega = st.omega;
-    const double ff = st.force_factor;
+__attribute__((noinline)) RowStats collide(const double* __restrict in, double* __restrict out,
+                                           double* __restrict vel, const double* __restrict fx,
+                                           const double* __restrict fy, const double* __restrict fz,
+                                           int width, double omega, double ff) {
     double mass = 0.0;
     double sum2 = 0.0;
     double max2 = 0.0;
 #pragma omp simd reduction(+ : mass, sum2) reduction(max : max2)
     for (int i = 0; i < width; ++i) {
-        double f[Q];
-        for (int q = 0; q < Q; ++q) {
-            f[q] = in[q][i];
-        }
-        const double rho = f[0] + f[1] + f[2] + f[3] + f[4] + f[5] + f[6] + f[7] + f[8] + f[9] + f[10] +
-                           f[11] + f[12] + f[13] + f[14] + f[15] + f[16] + f[17] + f[18];
-        const double jx = f[1] - f[2] + f[7] + f[8] - f[9] - f[10] + f[11] - f[12] + f[13] - f[14];
-        const double jy = f[3] - f[4] + f[7] - f[8] + f[9] - f[10] + f[15] + f[16] - f[17] - f[18];
-        const double jz = f[5] - f[6] + f[11] + f[12] - f[13] - f[14] + f[15] - f[16] + f[17] - f[18];
+        const auto f = [&](int q) { return in[q * chunk + i]; };
+        const double rho = f(0) + f(1) + f(2) + f(3) + f(4) + f(5) + f(6) + f(7) + f(8) + f(9) + f(10) +
+                           f(11) + f(12) + f(13) + f(14) + f(15) + f(16) + f(17) + f(18);
+        const double jx = f(1) - f(2) + f(7) + f(8) - f(9) - f(10) + f(11) - f(12) + f(13) - f(14);
+        const double jy = f(3) - f(4) + f(7) - f(8) + f(9) - f(10) + f(15) + f(16) - f(17) - f(18);
+        const double jz = f(5) - f(6) + f(11) + f(12) - f(13) - f(14) + f(15) - f(16) + f(17) - f(18);
         const double Fx = with_force ? fx[i] : 0.0;
         const double Fy = with_force ? fy[i] : 0.0;
         const double Fz = with_force ? fz[i] : 0.0;
@@ -170,26 +170,26 @@ RowStats collide(const Step& st, const double (*in)[chunk], double (*out)[chunk]
         const double usq = ux * ux + uy * uy + uz * uz;
         const double uF = ux * Fx + uy * Fy + uz * Fz;
         const double w0 = w[0];
-        out[0][i] = f[0] + omega * (w0 * rho * (1.0 - 1.5 * usq) - f[0]) - ff * w0 * 3.0 * uF;
+        out[i] = f(0) + omega * (w0 * rho * (1.0 - 1.5 * usq) - f(0)) - ff * w0 * 3.0 * uF;
         const double ws = w[1];
         const double wd = w[7];
-        relax_pair(f[1], f[2], out[1][i], out[2][i], ws, rho, ux, Fx, usq, uF, omega, ff);
-        relax_pair(f[3], f[4], out[3][i], out[4][i], ws, rho, uy, Fy, usq, uF, omega, ff);
-        relax_pair(f[5], f[6], out[5][i], out[6][i], ws, rho, uz, Fz, usq, uF, omega, ff);
-        relax_pair(f[7], f[10], out[7][i], out[10][i], wd, rho, ux + uy, Fx + Fy, usq, uF, omega, ff);
-        relax_pair(f[8], f[9], out[8][i], out[9][i], wd, rho, ux - uy, Fx - Fy, usq, uF, omega, ff);
-        relax_pair(f[11], f[14], out[11][i], out[14][i], wd, rho, ux + uz, Fx + Fz, usq, uF, omega, ff);
-        relax_pair(f[13], f[12], out[13][i], out[12][i], wd, rho, ux - uz, Fx - Fz, usq, uF, omega, ff);
-        relax_pair(f[15], f[18], out[15][i], out[18][i], wd, rho, uy + uz, Fy + Fz, usq, uF, omega, ff);
-        relax_pair(f[16], f[17], out[16][i], out[17][i], wd, rho, uy - uz, Fy - Fz, usq, uF, omega, ff);
+        relax_pair(in, out, 1, 2, i, ws, rho, ux, Fx, usq, uF, omega, ff);
+        relax_pair(in, out, 3, 4, i, ws, rho, uy, Fy, usq, uF, omega, ff);
+        relax_pair(in, out, 5, 6, i, ws, rho, uz, Fz, usq, uF, omega, ff);
+        relax_pair(in, out, 7, 10, i, wd, rho, ux + uy, Fx + Fy, usq, uF, omega, ff);
+        relax_pair(in, out, 8, 9, i, wd, rho, ux - uy, Fx - Fy, usq, uF, omega, ff);
+        relax_pair(in, out, 11, 14, i, wd, rho, ux + uz, Fx + Fz, usq, uF, omega, ff);
+        relax_pair(in, out, 13, 12, i, wd, rho, ux - uz, Fx - Fz, usq, uF, omega, ff);
+        relax_pair(in, out, 15, 18, i, wd, rho, uy + uz, Fy + Fz, usq, uF, omega, ff);
+        relax_pair(in, out, 16, 17, i, wd, rho, uy - uz, Fy - Fz, usq, uF, omega, ff);
         if constexpr (with_velocity) {
-            vel[0][i] = ux;
-            vel[1][i] = uy;
-            vel[2][i] = uz;
+            vel[i] = ux;
+            vel[chunk + i] = uy;
+            vel[2 * chunk + i] = uz;
         }
         mass += rho;
         sum2 += usq;
-        max2 = std::max(max2, usq);
+        max2 = usq > max2 ? usq : max2;
     }
     return {mass, max2, sum2};
 }
@@ -245,8 +245,13 @@ StepSummary run(const Step& st, int threads) {
                 const int i1 = std::min(i0 + chunk, st.nx);
                 const int width = i1 - i0;
                 gather(st, j, k, i0, i1, buffers.in);
+                const std::int64_t field = r * st.nx + i0;
+                const double* fx = with_force ? st.force + field : nullptr;
+                const double* fy = with_force ? st.force + st.cells + field : nullptr;
+                const double* fz = with_force ? st.force + 2 * st.cells + field : nullptr;
                 const RowStats part = collide<with_force, with_velocity>(
-                    st, buffers.in, buffers.out, buffers.velocity, r * st.nx + i0, width);
+                    &buffers.in[0][0], &buffers.out[0][0], &buffers.velocity[0][0], fx, fy, fz, width,
+                    st.omega, st.force_factor);
                 row.mass += part.mass;
                 row.sum_speed2 += part.sum_speed2;
                 row.max_speed2 = std::max(row.max_speed2, part.max_speed2);
