@@ -29,7 +29,9 @@ using namespace capsim::fluid;
 
 namespace {
 
-double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+double now() {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
 
 std::string load_average() {
     std::ifstream in("/proc/loadavg");
@@ -41,7 +43,8 @@ std::string load_average() {
 // STREAM "copy" b[i] = a[i], counted as 16 bytes per element like STREAM does. `streaming`: non-temporal
 // stores (no read-for-ownership of b), the store kind the lattice Boltzmann step uses for large blocks.
 __attribute__((optimize("no-tree-loop-distribute-patterns"))) // keep it a loop, not a memcpy call
-double copy_bandwidth(int threads, bool streaming) {
+double
+copy_bandwidth(int threads, bool streaming) {
     const std::int64_t n = std::int64_t{1} << 25; // 256 MiB per array: far beyond any cache
     auto* a = static_cast<double*>(std::aligned_alloc(64, n * sizeof(double)));
     auto* b = static_cast<double*>(std::aligned_alloc(64, n * sizeof(double)));
@@ -161,8 +164,9 @@ int main() {
                 const double r_coupled = coupled.mlups * 352e-3 / bandwidth[t];
                 const double r_bare = bare.mlups * 304e-3 / bandwidth[t];
                 const bool is_default = streaming == default_streaming;
-                std::printf("%-6s %-7d %-8s %12.1f %7.2f %12.1f %7.2f%s\n", (std::to_string(size) + "^3").c_str(),
-                            t, streaming ? "NT" : "normal", coupled.mlups, r_coupled, bare.mlups, r_bare,
+                std::printf("%-6s %-7d %-8s %12.1f %7.2f %12.1f %7.2f%s\n",
+                            (std::to_string(size) + "^3").c_str(), t, streaming ? "NT" : "normal",
+                            coupled.mlups, r_coupled, bare.mlups, r_bare,
                             is_default ? "   <- used by the solver" : "");
                 if (is_default && t == 2) {
                     worst_goal_ratio = std::min(worst_goal_ratio, r_coupled);
@@ -170,8 +174,9 @@ int main() {
             }
         }
     }
-    std::printf("\nroofline ratio at 2 threads, solver's step (352 B/update), worst box: %.2f   goal >= 0.80: %s\n",
-                worst_goal_ratio, worst_goal_ratio >= 0.8 ? "met" : "NOT MET");
+    std::printf(
+        "\nroofline ratio at 2 threads, solver's step (352 B/update), worst box: %.2f   goal >= 0.80: %s\n",
+        worst_goal_ratio, worst_goal_ratio >= 0.8 ? "met" : "NOT MET");
     std::printf("load average at end: %s\n", load_average().c_str());
     return 0;
 }

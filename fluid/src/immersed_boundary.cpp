@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numbers>
 #include <omp.h>
@@ -17,15 +18,57 @@ int resolve_threads(int threads) {
     return threads > 0 ? threads : omp_get_max_threads();
 }
 
+// Four neighbouring cells of a stencil row as one vector (GCC/Clang vector extension: AVX when available,
+// pairs of SSE2 operations otherwise). memcpy keeps the unaligned loads and stores well defined.
+using Vec4 = double __attribute__((vector_size(32)));
+
+inline Vec4 load4(const double* p) {
+    Vec4 v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+}
+
+inline void store4(double* p, Vec4 v) {
+    std::memcpy(p, &v, sizeof v);
+}
+
+inline double sum4(Vec4 v) {
+    return (v[0] + v[1]) + (v[2] + v[3]);
+}
+
 const char axis_name[] = "xyz";
+
+/// sin(pi a / 2) and cos(pi a / 2) for a in [0, 1), from Taylor polynomials on |x| <= pi/4 around the
+/// midpoint a = 1/2 (truncation below 5e-17): the library calls would cost more than the rest of the stencil.
+void sin_cos_half_pi(double a, double& s, double& c) {
+    const double x = 0.5 * std::numbers::pi * (a - 0.5);
+    const double y = x * x;
+    const double sx =
+        x * (1.0 + y * (-1.0 / 6 +
+                        y * (1.0 / 120 +
+                             y * (-1.0 / 5040 +
+                                  y * (1.0 / 362880 + y * (-1.0 / 39916800 + y * (1.0 / 6227020800.0 -
+                                                                                  y / 1307674368000.0)))))));
+    const double cx =
+        1.0 +
+        y * (-0.5 + y * (1.0 / 24 +
+                         y * (-1.0 / 720 +
+                              y * (1.0 / 40320 + y * (-1.0 / 3628800 +
+                                                      y * (1.0 / 479001600 + y * (-1.0 / 87178291200.0 +
+                                                                                  y / 20922789888000.0)))))));
+    // pi a / 2 = pi/4 + x
+    s = std::numbers::sqrt2 * 0.5 * (sx + cx);
+    c = std::numbers::sqrt2 * 0.5 * (cx - sx);
+}
 
 /// The four 1-D weights phi(a + 1), phi(a), phi(a - 1), phi(a - 2) for the fractional offset a in [0, 1).
 std::array<double, 4> axis_weights(DeltaKernel kernel, double a) {
     if (kernel == DeltaKernel::cosine) {
         // cos(pi (a + 1) / 2) = -sin(pi a / 2), cos(pi (a - 1) / 2) = sin(pi a / 2), cos(pi (a - 2) / 2) =
         // -cos(pi a / 2): one sine and one cosine per axis instead of four cosines.
-        const double s = std::sin(0.5 * std::numbers::pi * a);
-        const double c = std::cos(0.5 * std::numbers::pi * a);
+        double s = 0.0;
+        double c = 0.0;
+        sin_cos_half_pi(a, s, c);
         return {0.25 * (1.0 - s), 0.25 * (1.0 + c), 0.25 * (1.0 + s), 0.25 * (1.0 - c)};
     }
     return {peskin4_delta(a + 1.0), peskin4_delta(a), peskin4_delta(a - 1.0), peskin4_delta(a - 2.0)};
@@ -226,6 +269,16 @@ void spread_forces(const BlockGeometry& g, std::span<const NodeStencil> stencils
                        const double Fx = forces[3 * n] * w;
                        const double Fy = forces[3 * n + 1] * w;
                        const double Fz = forces[3 * n + 2] * w;
+                       if (s.ix[3] == s.ix[0] + 3) { // no wrap: four neighbouring cells as one vector
+                           const Vec4 wx = load4(s.wx.data());
+                           double* p = fx + row + s.ix[0];
+                           store4(p, load4(p) + Fx * wx);
+                           p = fy + row + s.ix[0];
+                           store4(p, load4(p) + Fy * wx);
+                           p = fz + row + s.ix[0];
+                           store4(p, load4(p) + Fz * wx);
+                           return;
+                       }
                        for (int a = 0; a < 4; ++a) {
                            const std::int64_t cell = row + s.ix[a];
                            fx[cell] += Fx * s.wx[a];
@@ -235,21 +288,40 @@ void spread_forces(const BlockGeometry& g, std::span<const NodeStencil> stencils
                    });
 }
 
-void clear_stencil_cells(const BlockGeometry& g, std::span<const NodeStencil> stencils,
-                         std::span<double> force_density, int threads) {
+void clear_stencil_region(const BlockGeometry& g, std::span<const NodeStencil> stencils,
+                          std::span<double> force_density, int threads) {
     const std::int64_t cells = g.cells();
     CAPSIM_VERIFY(static_cast<std::int64_t>(force_density.size()) == 3 * cells,
                   "force density field has " << force_density.size() << " values; the block needs 3 * "
                                              << cells);
+    if (stencils.empty()) {
+        return;
+    }
+    std::array<int, 3> lo{g.extent[0], g.extent[1], g.extent[2]};
+    std::array<int, 3> hi{-1, -1, -1};
+    for (const NodeStencil& s : stencils) {
+        for (int m = 0; m < 4; ++m) {
+            lo[0] = std::min(lo[0], s.ix[m]);
+            hi[0] = std::max(hi[0], s.ix[m]);
+            lo[1] = std::min(lo[1], s.iy[m]);
+            hi[1] = std::max(hi[1], s.iy[m]);
+            lo[2] = std::min(lo[2], s.iz[m]);
+            hi[2] = std::max(hi[2], s.iz[m]);
+        }
+    }
     double* const f = force_density.data();
-    for_owned_rows(g, stencils, resolve_threads(threads),
-                   [&](std::int64_t row, double, std::int64_t, const NodeStencil& s) {
-                       for (int a = 0; a < 4; ++a) {
-                           f[row + s.ix[a]] = 0.0;
-                           f[cells + row + s.ix[a]] = 0.0;
-                           f[2 * cells + row + s.ix[a]] = 0.0;
-                       }
-                   });
+    const std::int64_t nx = g.extent[0];
+    const std::int64_t ny = g.extent[1];
+    const std::size_t width = static_cast<std::size_t>(hi[0] - lo[0] + 1);
+#pragma omp parallel for collapse(2) schedule(static) num_threads(resolve_threads(threads))
+    for (int k = lo[2]; k <= hi[2]; ++k) {
+        for (int j = lo[1]; j <= hi[1]; ++j) {
+            const std::int64_t row = (j + ny * k) * nx + lo[0];
+            for (int c = 0; c < 3; ++c) {
+                std::fill_n(f + c * cells + row, width, 0.0);
+            }
+        }
+    }
 }
 
 void interpolate_velocity(const BlockGeometry& g, std::span<const NodeStencil> stencils,
@@ -269,6 +341,7 @@ void interpolate_velocity(const BlockGeometry& g, std::span<const NodeStencil> s
 #pragma omp parallel for schedule(static) num_threads(resolve_threads(threads))
     for (std::int64_t n = 0; n < nodes; ++n) {
         const NodeStencil& s = stencils[n];
+        const bool contiguous = s.ix[3] == s.ix[0] + 3;
         double Ux = 0.0;
         double Uy = 0.0;
         double Uz = 0.0;
@@ -279,10 +352,17 @@ void interpolate_velocity(const BlockGeometry& g, std::span<const NodeStencil> s
                 double rx = 0.0;
                 double ry = 0.0;
                 double rz = 0.0;
-                for (int a = 0; a < 4; ++a) {
-                    rx += s.wx[a] * ux[row + s.ix[a]];
-                    ry += s.wx[a] * uy[row + s.ix[a]];
-                    rz += s.wx[a] * uz[row + s.ix[a]];
+                if (contiguous) { // no wrap: four neighbouring cells as one vector
+                    const Vec4 wx = load4(s.wx.data());
+                    rx = sum4(wx * load4(ux + row + s.ix[0]));
+                    ry = sum4(wx * load4(uy + row + s.ix[0]));
+                    rz = sum4(wx * load4(uz + row + s.ix[0]));
+                } else {
+                    for (int a = 0; a < 4; ++a) {
+                        rx += s.wx[a] * ux[row + s.ix[a]];
+                        ry += s.wx[a] * uy[row + s.ix[a]];
+                        rz += s.wx[a] * uz[row + s.ix[a]];
+                    }
                 }
                 Ux += wyz * rx;
                 Uy += wyz * ry;

@@ -74,7 +74,7 @@ void ShearFlowSolver::advance(std::span<const double> X, std::span<const double>
         std::fill(block_.force().begin(), block_.force().end(), 0.0);
         force_field_dirty_ = false;
     } else {
-        clear_stencil_cells(g, previous_stencils_, block_.force(), threads);
+        clear_stencil_region(g, previous_stencils_, block_.force(), threads);
     }
     spread_forces(g, stencils_, F, block_.force(), threads);
     last_ = collide_stream(block_, true);

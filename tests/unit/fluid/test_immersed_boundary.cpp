@@ -230,7 +230,7 @@ TEST_CASE("Spreading wraps across periodic faces and does not depend on the numb
     }
     // phi(0.8) + phi(1.8) of eq. 6 (distances from x = 0.3 to the nodes at -0.5 and -1.5).
     CHECK(wrapped == Approx(cosine_delta(0.8) + cosine_delta(1.8)).epsilon(1e-14));
-    clear_stencil_cells(g, stencils, field);
+    clear_stencil_region(g, stencils, field);
     CHECK(std::all_of(field.begin(), field.end(), [](double v) { return v == 0.0; }));
 }
 

@@ -65,10 +65,11 @@ void compute_stencils(const BlockGeometry& geometry, const BlockFaces& faces, De
 void spread_forces(const BlockGeometry& geometry, std::span<const NodeStencil> stencils,
                    std::span<const double> forces, std::span<double> force_density, int threads = 0);
 
-/// Sets the force density to zero on every cell the stencils reach (to clear last step's spreading without
-/// touching the whole field).
-void clear_stencil_cells(const BlockGeometry& geometry, std::span<const NodeStencil> stencils,
-                         std::span<double> force_density, int threads = 0);
+/// Sets the force density to zero on the bounding box of the cells the stencils reach (on a periodic axis
+/// where a stencil wraps, the box spans the axis): last step's spreading is cleared without touching the
+/// whole field.
+void clear_stencil_region(const BlockGeometry& geometry, std::span<const NodeStencil> stencils,
+                          std::span<double> force_density, int threads = 0);
 
 /// Interpolates the velocity field (SoA, 3 * cells) at the nodes into `velocities` (3N).
 void interpolate_velocity(const BlockGeometry& geometry, std::span<const NodeStencil> stencils,
