@@ -34,7 +34,9 @@ using d3q19::Q;
 using d3q19::w;
 
 constexpr int chunk = 64;
-constexpr int prefetch_rows = 2; // how many rows ahead the source streams are prefetched
+// How far ahead (in doubles, 4 KiB) each source stream is prefetched: far enough to cover the memory latency
+// at one core's bandwidth, near enough for 19 streams to stay within L1/L2 (measured best of 1-16 KiB).
+constexpr int prefetch_distance = 512;
 
 struct alignas(64) ChunkBuffers {
     double in[Q][chunk];
@@ -83,6 +85,15 @@ inline int source_index(int s, int n, bool periodic, int low_face, int& wall) {
     return s;
 }
 
+/// Prefetches `width` doubles prefetch_distance further along a stream (prefetch never faults, so no bound
+/// check is needed; the address is formed as an integer so that no out-of-range pointer is computed).
+inline void prefetch_stream(const double* p, int width) {
+    const std::uintptr_t ahead = reinterpret_cast<std::uintptr_t>(p) + sizeof(double) * prefetch_distance;
+    for (int i = 0; i < width; i += 8) {
+        __builtin_prefetch(reinterpret_cast<const void*>(ahead + sizeof(double) * i), 0, 0);
+    }
+}
+
 void gather(const Step& st, int j, int k, int i0, int i1, double (*in)[chunk]) {
     const std::int64_t here = (j + static_cast<std::int64_t>(st.ny) * k) * st.prow;
     for (int q = 0; q < Q; ++q) {
@@ -116,13 +127,7 @@ void gather(const Step& st, int j, int k, int i0, int i1, double (*in)[chunk]) {
         for (int i = lo; i < hi; ++i) {
             b[i - i0] = s[i - ex];
         }
-        // The same stream some rows ahead (prefetch never faults, so no bound check is needed; the address
-        // is formed as an integer so that no out-of-range pointer is computed).
-        const std::uintptr_t ahead = reinterpret_cast<std::uintptr_t>(s + i0) +
-                                     sizeof(double) * static_cast<std::uintptr_t>(prefetch_rows * st.prow);
-        for (int i = 0; i < i1 - i0; i += 8) {
-            __builtin_prefetch(reinterpret_cast<const void*>(ahead + sizeof(double) * i), 0, 0);
-        }
+        prefetch_stream(s + i0, i1 - i0);
     }
 }
 

@@ -54,7 +54,7 @@ StepSummary collide_stream(Block& block, bool with_force = true);
 
 /// Population sets (both copies) larger than this go to memory with non-temporal stores; below it they
 /// stay in cache and normal stores are faster.
-inline constexpr double streaming_store_threshold_bytes = 64.0 * (1 << 20);
+inline constexpr double streaming_store_threshold_bytes = 4.0 * (1 << 20);
 
 /// Local state used to initialise a block. velocity_gradient[a][b] = d u_a / d x_b in fine-lattice units.
 struct FlowState {
