@@ -3,7 +3,7 @@
 // Each thread takes a contiguous range of rows (j, k) (OpenMP static schedule, the same that first-touched
 // the memory) and works through each row in chunks of at most `chunk` nodes, in three phases:
 //   1. gather: the 19 source streams are copied (shifted by -e_i, wrapped at periodic faces, bounced back at
-//      walls) into an L1-resident buffer, with software prefetch of the same streams some rows ahead;
+//      walls) into an L1-resident buffer, with software prefetch of the same streams 4 KiB ahead;
 //   2. collide: a vectorised loop over the chunk computes rho, u (eq. 14), E_i and Guo's term;
 //   3. store: the chunk goes to the destination with non-temporal stores (no read-for-ownership).
 // The traffic per node is the 19 source and 19 destination populations, plus the force (3 reads) and the
