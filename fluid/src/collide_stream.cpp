@@ -199,35 +199,90 @@ __attribute__((noinline)) RowStats collide(const double* __restrict in, double* 
     return {mass, max2, sum2};
 }
 
-/// Copies n doubles; with `streaming`, the 64-byte aligned middle goes out with non-temporal stores.
-void store(double* dst, const double* src, int n, bool streaming) {
-    int i = 0;
-#if defined(__AVX512F__) || defined(__AVX__) || defined(__SSE2__)
-    if (streaming) {
-        while (i < n && (reinterpret_cast<std::uintptr_t>(dst + i) & 63) != 0) {
-            dst[i] = src[i];
-            ++i;
-        }
-        for (; i + 8 <= n; i += 8) {
+/// One 64-byte line from src (any alignment) to dst (64-byte aligned) with a non-temporal store.
+inline void stream_line(double* dst, const double* src) {
 #if defined(__AVX512F__)
-            _mm512_stream_pd(dst + i, _mm512_loadu_pd(src + i));
+    _mm512_stream_pd(dst, _mm512_loadu_pd(src));
 #elif defined(__AVX__)
-            _mm256_stream_pd(dst + i, _mm256_loadu_pd(src + i));
-            _mm256_stream_pd(dst + i + 4, _mm256_loadu_pd(src + i + 4));
-#else
-            for (int h = 0; h < 8; h += 2) {
-                _mm_stream_pd(dst + i + h, _mm_loadu_pd(src + i + h));
-            }
-#endif
-        }
+    _mm256_stream_pd(dst, _mm256_loadu_pd(src));
+    _mm256_stream_pd(dst + 4, _mm256_loadu_pd(src + 4));
+#elif defined(__SSE2__)
+    for (int h = 0; h < 8; h += 2) {
+        _mm_stream_pd(dst + h, _mm_loadu_pd(src + h));
     }
 #else
-    (void)streaming;
+    std::memcpy(dst, src, 64);
 #endif
+}
+
+inline bool line_aligned(const double* p) {
+    return (reinterpret_cast<std::uintptr_t>(p) & 63) == 0;
+}
+
+/// Copies n doubles to a 64-byte aligned destination (a padded population row); with `streaming`, whole
+/// lines go out with non-temporal stores.
+void store(double* dst, const double* src, int n, bool streaming) {
+    int i = 0;
+    if (streaming) {
+        for (; i + 8 <= n; i += 8) {
+            stream_line(dst + i, src + i);
+        }
+    }
     if (i < n) {
         std::memcpy(dst + i, src + i, sizeof(double) * static_cast<std::size_t>(n - i));
     }
 }
+
+/// Writes a range of doubles that arrives in contiguous pieces (one thread's rows of a velocity component,
+/// whose rows are not padded), every whole 64-byte line with a non-temporal store: the partial line at the
+/// end of a piece is held back until the next piece completes it. Only the first and last partial lines of
+/// the range, which a neighbouring thread may share, get normal stores (finish() writes the last).
+class LineWriter {
+public:
+    void append(double* dst, const double* src, int n, bool streaming) {
+        if (!streaming) {
+            std::memcpy(dst, src, sizeof(double) * static_cast<std::size_t>(n));
+            return;
+        }
+        int i = 0;
+        if (held_ > 0 && dst != line_ + held_) {
+            finish(); // not a continuation (never happens with the static schedule): start afresh
+        }
+        if (held_ > 0) {
+            while (held_ < 8 && i < n) {
+                pending_[held_++] = src[i++];
+            }
+            if (held_ < 8) {
+                return;
+            }
+            stream_line(line_, pending_);
+            held_ = 0;
+        } else {
+            for (; i < n && !line_aligned(dst + i); ++i) {
+                dst[i] = src[i];
+            }
+        }
+        for (; i + 8 <= n; i += 8) {
+            stream_line(dst + i, src + i);
+        }
+        if (i < n) {
+            line_ = dst + i;
+            held_ = n - i;
+            std::memcpy(pending_, src + i, sizeof(double) * static_cast<std::size_t>(held_));
+        }
+    }
+    void finish() {
+        if (held_ > 0) {
+            std::memcpy(line_, pending_, sizeof(double) * static_cast<std::size_t>(held_));
+        }
+        held_ = 0;
+    }
+
+private:
+    double* line_ = nullptr;
+    int held_ = 0;
+    double pending_[8] = {};
+};
 
 template <bool with_force, bool with_velocity>
 StepSummary run(const Step& st, int threads) {
@@ -237,6 +292,7 @@ StepSummary run(const Step& st, int threads) {
 #pragma omp parallel num_threads(threads)
     {
         ChunkBuffers buffers{};
+        LineWriter velocity_writer[3];
         double mass = 0.0;
         double max2 = -1.0;
         std::int64_t max_row = -1;
@@ -267,8 +323,8 @@ StepSummary run(const Step& st, int threads) {
                 }
                 if constexpr (with_velocity) {
                     for (int c = 0; c < 3; ++c) {
-                        store(st.velocity + c * st.cells + r * st.nx + i0, buffers.velocity[c], width,
-                              st.streaming);
+                        velocity_writer[c].append(st.velocity + c * st.cells + r * st.nx + i0,
+                                                  buffers.velocity[c], width, st.streaming);
                     }
                 }
             }
@@ -280,6 +336,9 @@ StepSummary run(const Step& st, int threads) {
                 max2 = row.max_speed2;
                 max_row = r;
             }
+        }
+        for (LineWriter& writer : velocity_writer) {
+            writer.finish();
         }
 #if defined(__SSE2__)
         _mm_sfence(); // order the non-temporal stores before the barrier that ends the step

@@ -206,3 +206,43 @@ TEST_CASE("The fluid's momentum grows by the total spread force each step (perio
         }
     }
 }
+
+TEST_CASE("Streaming and normal stores, 1 and 2 threads, give bitwise the same step") {
+    // nx = 13: rows are neither padded in the velocity field nor line-aligned, the case where the
+    // non-temporal writer holds partial lines back across rows and threads.
+    const BlockGeometry g{{13, 5, 7}, {0, 0, 0}, 1.0};
+    const BlockFaces faces = shear_faces({-0.02, 0, 0}, {0.02, 0.01, 0});
+    std::vector<std::vector<double>> populations;
+    std::vector<std::vector<double>> velocities;
+    for (const int threads : {1, 2}) {
+        for (const bool streaming : {false, true}) {
+            Block block(g, faces, 0.7, threads);
+            initialize_flow(block, [](const std::array<double, 3>& x) {
+                FlowState s;
+                s.density = 1.0 + 0.01 * std::sin(x[0] + 2 * x[1]);
+                s.velocity = {0.01 * std::cos(x[2]), 0.005 * std::sin(x[0]), 0.0};
+                return s;
+            });
+            for (std::int64_t c = 0; c < block.cells(); ++c) {
+                block.force()[c] = 1e-5 * static_cast<double>(c % 7);
+            }
+            CollideStreamArrays arrays;
+            arrays.population_stride = block.population_stride();
+            arrays.population_row = block.population_row();
+            arrays.force = block.force().data();
+            arrays.velocity = block.velocity().data();
+            for (int step = 0; step < 3; ++step) {
+                arrays.source = block.populations();
+                arrays.destination = block.next_populations();
+                collide_stream(g, faces, 0.7, arrays, KernelOptions{threads, streaming});
+                block.swap_populations();
+            }
+            populations.push_back(block.copy_populations());
+            velocities.emplace_back(block.velocity().begin(), block.velocity().end());
+        }
+    }
+    for (std::size_t v = 1; v < populations.size(); ++v) {
+        CHECK(populations[v] == populations[0]);
+        CHECK(velocities[v] == velocities[0]);
+    }
+}
