@@ -1,5 +1,7 @@
 capsim_add_module(fluid
     SOURCES src/block.cpp src/collide_stream.cpp src/lattice_boltzmann.cpp src/immersed_boundary.cpp
-            src/shear_flow.cpp
-    PUBLIC_DEPS capsim::core
-    PRIVATE_DEPS OpenMP::OpenMP_CXX)
+            src/shear_flow.cpp src/participant.cpp
+    PUBLIC_DEPS capsim::core capsim::protocol
+    PRIVATE_DEPS capsim::io OpenMP::OpenMP_CXX)
+
+capsim_add_app(capsim-fluid SOURCES app/main.cpp DEPS capsim::fluid)

@@ -1,0 +1,65 @@
+// capsim-coupler: owns the membrane nodes and the time loop of a run (DESIGN §2).
+//   capsim-coupler --case FILE --run-dir DIR
+//   capsim-coupler --case-reference          prints every case-file key
+//   capsim-coupler --check FILE              validates a case file and prints its derived numbers
+#include "capsim/core/error.hpp"
+#include "capsim/core/stop_signal.hpp"
+#include "capsim/coupler/capsule_setup.hpp"
+#include "capsim/coupler/case_config.hpp"
+#include "capsim/coupler/coupler_run.hpp"
+#include "capsim/coupler/derived_parameters.hpp"
+
+#include <filesystem>
+#include <iostream>
+#include <string>
+
+namespace {
+
+int usage(const char* why) {
+    std::cerr << "capsim-coupler: " << why << "\n"
+              << "usage: capsim-coupler --case FILE --run-dir DIR | --check FILE | --case-reference\n";
+    return 64;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    std::string case_path, run_dir, check_path;
+    for (int i = 1; i < argc; ++i) {
+        const std::string arg = argv[i];
+        auto value = [&](std::string& into) {
+            if (i + 1 >= argc) {
+                return false;
+            }
+            into = argv[++i];
+            return true;
+        };
+        if (arg == "--case-reference") {
+            std::cout << capsim::coupler::case_reference();
+            return 0;
+        }
+        if (!((arg == "--case" && value(case_path)) || (arg == "--run-dir" && value(run_dir)) ||
+              (arg == "--check" && value(check_path)))) {
+            return usage(("unknown or incomplete argument '" + arg + "'").c_str());
+        }
+    }
+    try {
+        if (!check_path.empty()) {
+            const auto config = capsim::coupler::read_case_file(check_path);
+            const auto unit = capsim::coupler::make_unit_capsule(config);
+            std::cout << capsim::coupler::describe(
+                capsim::coupler::derive_parameters(config, unit.node_count(), unit.triangle_count()));
+            return 0;
+        }
+        if (case_path.empty() || run_dir.empty()) {
+            return usage("--case and --run-dir are required");
+        }
+        capsim::install_stop_signal_handler();
+        CAPSIM_VERIFY(std::filesystem::is_directory(run_dir), "run folder " << run_dir << " does not exist");
+        capsim::coupler::CouplerRun run(capsim::coupler::read_case_file(case_path), run_dir);
+        return run.run();
+    } catch (const std::exception& e) {
+        std::cerr << "capsim-coupler: " << e.what() << '\n';
+        return 2;
+    }
+}

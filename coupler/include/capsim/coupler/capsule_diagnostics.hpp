@@ -1,0 +1,59 @@
+#pragma once
+// The per-step figures of the capsule (DESIGN §5): Taylor deformation D_xz and inclination theta in the
+// shear plane, from the equivalent ellipsoid and from the profile y = y_centroid; area and volume change;
+// energy; maximum stretch; centroid. theta is unwrapped in time so that a tumbling capsule's angle keeps
+// decreasing past -pi/2 instead of jumping by pi.
+
+#include "capsim/membrane/fem.hpp"
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace capsim::coupler {
+
+struct DiagnosticRow {
+    std::int64_t step = 0;
+    double kt = 0;
+    double taylor_D = 0;    ///< from the equivalent ellipsoid
+    double inclination = 0; ///< theta of the ellipsoid's long axis to +x, unwrapped, radians
+    double profile_D = 0;   ///< from the shear-plane cross-section
+    double profile_inclination = 0;
+    double area_change = 0;           ///< A / A0 - 1 of the whole membrane
+    double max_area_change = 0;       ///< largest |element area change|
+    double volume_change = 0;         ///< V / V0 - 1
+    double energy = 0;                ///< W_total from the membrane, lattice units
+    double max_stretch = 0;           ///< largest principal stretch of any element
+    std::array<double, 3> centroid{}; ///< of the enclosed volume, lattice units
+    double max_mach = 0;              ///< from the fluid
+    double mass_drift = 0;            ///< from the fluid
+
+    /// Column names in the order of values().
+    static std::vector<std::string> columns();
+    std::vector<double> values() const;
+};
+
+/// Keeps the reference shape and the unwrapping state between rows.
+class CapsuleDiagnostics {
+public:
+    explicit CapsuleDiagnostics(const membrane::FiniteElementMembrane& reference);
+
+    /// The geometric figures at positions x (energy, max_mach and mass_drift are left for the caller).
+    DiagnosticRow measure(std::int64_t step, double kt, std::span<const double> x);
+
+private:
+    const membrane::FiniteElementMembrane& membrane_;
+    double reference_area_;
+    double reference_volume_;
+    std::vector<double> element_change_;
+    bool first_ = true;
+    double last_inclination_ = 0;
+    double last_profile_inclination_ = 0;
+};
+
+/// The angle theta + m pi nearest to `previous` (an inclination is defined modulo pi).
+double unwrap_inclination(double theta, double previous);
+
+} // namespace capsim::coupler

@@ -1,0 +1,31 @@
+#pragma once
+// From a validated case to what the coupler hands out in the handshake: the reference mesh placed in the
+// box, and the setup messages of the membrane and the fluid (protocol/PROTOCOL.md §6-§7).
+
+#include "capsim/coupler/case_config.hpp"
+#include "capsim/coupler/derived_parameters.hpp"
+#include "capsim/membrane/mesh.hpp"
+#include "capsim/protocol/message.hpp"
+#include "capsim/protocol/session.hpp"
+
+namespace capsim::coupler {
+
+/// The unstressed capsule of `config` in units of a, centred at the origin (sphere, oblate spheroid of
+/// eq. 3, or the mesh file), validated as a closed outward-oriented surface.
+membrane::TriangleMesh make_unit_capsule(const CaseConfig& config);
+
+/// `unit` scaled by a and moved to the centre of the box of `derived`, in fine lattice units.
+membrane::TriangleMesh place_in_box(const membrane::TriangleMesh& unit, const DerivedParameters& derived);
+
+/// The conventions the coupler expects of each role.
+protocol::Conventions expected_conventions(const std::string& role);
+
+/// "0123456789abcdef": the topology hash as sent in setup and echoed in ready.
+std::string topology_hash_text(const membrane::TriangleMesh& mesh);
+
+protocol::Message membrane_setup(const CaseConfig& config, const DerivedParameters& derived,
+                                 const membrane::TriangleMesh& reference, std::int64_t start_step);
+protocol::Message fluid_setup(const CaseConfig& config, const DerivedParameters& derived,
+                              const membrane::TriangleMesh& reference, std::int64_t start_step);
+
+} // namespace capsim::coupler

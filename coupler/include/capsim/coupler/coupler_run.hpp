@@ -1,0 +1,35 @@
+#pragma once
+// The coupler's whole run (DESIGN §2): bind one endpoint per participant, hand out their setup, then for
+// each fine time step n
+//   1. membrane <- X^n;  F^n, energy -> coupler
+//   2. fluid <- X^n, F^n;  U^n, health -> coupler
+//   3. diagnostics, outputs;  X^{n+1} = X^n + dt U^n (eq. 4, or Adams-Bashforth 2)
+// and stop everything cleanly at the end, on a signal, or when anything fails.
+
+#include "capsim/coupler/case_config.hpp"
+
+#include <filesystem>
+#include <memory>
+
+namespace capsim::coupler {
+
+class CouplerRun {
+public:
+    /// Prepares the run of `config` in `run_dir` (which must exist): derives the numbers, builds the mesh.
+    /// Throws capsim::Error for a case that cannot run.
+    CouplerRun(CaseConfig config, std::filesystem::path run_dir);
+    ~CouplerRun();
+    CouplerRun(const CouplerRun&) = delete;
+    CouplerRun& operator=(const CouplerRun&) = delete;
+
+    /// Runs to kt_end. Returns the process exit status: 0 when done, 2 after a failure (reported on
+    /// stderr, the participants aborted), 128 + signal after SIGINT/SIGTERM. Outputs are flushed in
+    /// every case.
+    int run();
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+} // namespace capsim::coupler

@@ -1,0 +1,41 @@
+#pragma once
+// Time integrators of the membrane nodes, dX/dt = u(X) (seed eq. 4), chosen by name (after MFEM's
+// ODESolver::Select). The time step is one fine lattice step, dt = 1.
+
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace capsim::coupler {
+
+class NodeIntegrator {
+public:
+    virtual ~NodeIntegrator() = default;
+    virtual std::string_view name() const = 0;
+    /// X^{n+1} from X^n (in place) and the node velocities U^n interpolated at X^n.
+    virtual void advance(std::span<double> positions, std::span<const double> velocities) = 0;
+};
+
+/// Explicit Euler, X^{n+1} = X^n + dt U^n: the paper's update (eq. 4), first order in time.
+class ExplicitEuler final : public NodeIntegrator {
+public:
+    std::string_view name() const override { return "euler"; }
+    void advance(std::span<double> positions, std::span<const double> velocities) override;
+};
+
+/// Second-order Adams-Bashforth, X^{n+1} = X^n + dt (3/2 U^n - 1/2 U^{n-1}); the first step is Euler.
+class AdamsBashforth2 final : public NodeIntegrator {
+public:
+    std::string_view name() const override { return "adams-bashforth-2"; }
+    void advance(std::span<double> positions, std::span<const double> velocities) override;
+
+private:
+    std::vector<double> previous_;
+};
+
+/// The integrator called `name` ("euler", "adams-bashforth-2"); refuses other names with the allowed ones.
+std::unique_ptr<NodeIntegrator> make_integrator(std::string_view name);
+
+} // namespace capsim::coupler

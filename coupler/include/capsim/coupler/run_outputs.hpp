@@ -1,0 +1,57 @@
+#pragma once
+// What a run leaves in its folder besides the logs (DESIGN §6): diagnostics.h5 and diagnostics.csv (the
+// same rows), the membrane surface as vtk/membrane_<step>.vtp with vtk/membrane.pvd, and the fluid block
+// series vtk/fluid.pvd over the .vti files the fluid writes. Each file stays readable after a crash: the
+// diagnostics up to the last flush, the .pvd series up to the last file written.
+
+#include "capsim/coupler/capsule_diagnostics.hpp"
+#include "capsim/io/hdf5.hpp"
+#include "capsim/io/pvd.hpp"
+#include "capsim/io/time_series.hpp"
+
+#include <filesystem>
+#include <memory>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace capsim::coupler {
+
+class RunOutputs {
+public:
+    /// Creates vtk/ and the writers in `run_dir`; `attributes` are stored in diagnostics.h5.
+    RunOutputs(const std::filesystem::path& run_dir,
+               const std::vector<std::pair<std::string, double>>& numbers,
+               const std::vector<std::pair<std::string, std::string>>& texts);
+
+    void append(const DiagnosticRow& row);
+    void flush();
+    /// Flushes and closes the diagnostics; safe to call more than once.
+    void close();
+
+    /// Writes vtk/membrane_<step>.vtp (positions, velocity and force per node; tensions and area change
+    /// per element where given) and adds it to vtk/membrane.pvd at time kt.
+    void write_surface(std::int64_t step, double kt, std::span<const double> positions,
+                       std::span<const std::int32_t> triangles, std::span<const double> velocities,
+                       std::span<const double> forces, std::span<const double> tensions,
+                       std::span<const double> area_change);
+
+    /// The path the fluid should write its block to for `step` (vtk/fluid_<step>.vti).
+    std::filesystem::path fluid_file(std::int64_t step) const;
+    /// Adds a file the fluid wrote to vtk/fluid.pvd at time kt.
+    void add_fluid_file(double kt, const std::filesystem::path& file);
+
+    const std::filesystem::path& run_dir() const { return run_dir_; }
+
+private:
+    std::filesystem::path run_dir_;
+    std::filesystem::path vtk_dir_;
+    io::Hdf5TimeSeries h5_;
+    io::CsvTimeSeries csv_;
+    io::PvdSeries surface_series_;
+    std::unique_ptr<io::PvdSeries> fluid_series_;
+    bool closed_ = false;
+};
+
+} // namespace capsim::coupler

@@ -1,0 +1,82 @@
+#include "capsim/coupler/capsule_setup.hpp"
+
+#include "capsim/core/error.hpp"
+
+#include <cstdio>
+
+namespace capsim::coupler {
+
+namespace {
+membrane::BasePolyhedron base_of(const std::string& name) {
+    return name == "octahedron" ? membrane::BasePolyhedron::octahedron
+                                : membrane::BasePolyhedron::icosahedron;
+}
+} // namespace
+
+membrane::TriangleMesh make_unit_capsule(const CaseConfig& config) {
+    const auto& c = config.capsule;
+    membrane::TriangleMesh mesh;
+    if (c.shape == "sphere") {
+        mesh = membrane::make_sphere(base_of(c.mesh_base), c.mesh_level, 1.0);
+    } else if (c.shape == "oblate") {
+        mesh = membrane::make_oblate_spheroid(base_of(c.mesh_base), c.mesh_level, 1.0, c.aspect_ratio);
+    } else {
+        mesh = membrane::read_mesh(c.mesh_file);
+    }
+    membrane::verify_closed_surface(mesh);
+    return mesh;
+}
+
+membrane::TriangleMesh place_in_box(const membrane::TriangleMesh& unit, const DerivedParameters& derived) {
+    membrane::TriangleMesh placed = unit;
+    const double centre[3] = {derived.nx / 2.0, derived.ny / 2.0, derived.nz / 2.0};
+    for (std::size_t i = 0; i < placed.nodes.size(); ++i) {
+        placed.nodes[i] = centre[i % 3] + derived.radius * unit.nodes[i];
+    }
+    return placed;
+}
+
+protocol::Conventions expected_conventions(const std::string& role) {
+    protocol::Conventions conventions;
+    conventions.kernel = role == "fluid" ? "cosine4" : "none";
+    return conventions;
+}
+
+std::string topology_hash_text(const membrane::TriangleMesh& mesh) {
+    char text[17];
+    std::snprintf(text, sizeof text, "%016llx",
+                  static_cast<unsigned long long>(membrane::topology_hash(mesh)));
+    return text;
+}
+
+protocol::Message membrane_setup(const CaseConfig& config, const DerivedParameters& derived,
+                                 const membrane::TriangleMesh& reference, std::int64_t start_step) {
+    protocol::Message setup(protocol::MessageType::setup, start_step, static_cast<double>(start_step));
+    setup.set("node_count", static_cast<std::int64_t>(reference.node_count()))
+        .set("topology_hash", topology_hash_text(reference))
+        .set("law", config.capsule.law)
+        .set("modulus_E", derived.modulus_E)
+        .set("area_ratio_C", config.capsule.C)
+        .set("start_step", start_step)
+        .set("threads", config.numerics.membrane_threads);
+    setup.add_f64("reference_nodes", reference.nodes, 3);
+    setup.add_i32("triangles", reference.triangles, 3);
+    return setup;
+}
+
+protocol::Message fluid_setup(const CaseConfig& config, const DerivedParameters& derived,
+                              const membrane::TriangleMesh& reference, std::int64_t start_step) {
+    protocol::Message setup(protocol::MessageType::setup, start_step, static_cast<double>(start_step));
+    setup.set("node_count", static_cast<std::int64_t>(reference.node_count()))
+        .set("topology_hash", topology_hash_text(reference))
+        .set("nx", derived.nx)
+        .set("ny", derived.ny)
+        .set("nz", derived.nz)
+        .set("tau", config.numerics.tau)
+        .set("shear_rate", derived.shear_rate)
+        .set("start_step", start_step)
+        .set("threads", config.numerics.fluid_threads);
+    return setup;
+}
+
+} // namespace capsim::coupler

@@ -1,0 +1,87 @@
+#include "capsim/coupler/run_outputs.hpp"
+
+#include "capsim/io/vtk.hpp"
+
+#include <cstdio>
+#include <iostream>
+
+namespace capsim::coupler {
+
+namespace {
+
+std::string numbered(const char* stem, std::int64_t step, const char* extension) {
+    char name[64];
+    std::snprintf(name, sizeof name, "%s_%08lld.%s", stem, static_cast<long long>(step), extension);
+    return name;
+}
+
+std::filesystem::path make_vtk_dir(const std::filesystem::path& run_dir) {
+    const auto vtk = run_dir / "vtk";
+    std::filesystem::create_directories(vtk);
+    return vtk;
+}
+
+} // namespace
+
+RunOutputs::RunOutputs(const std::filesystem::path& run_dir,
+                       const std::vector<std::pair<std::string, double>>& numbers,
+                       const std::vector<std::pair<std::string, std::string>>& texts)
+    : run_dir_(run_dir)
+    , vtk_dir_(make_vtk_dir(run_dir))
+    , h5_((run_dir / "diagnostics.h5").string(), DiagnosticRow::columns())
+    , csv_((run_dir / "diagnostics.csv").string(), DiagnosticRow::columns())
+    , surface_series_((vtk_dir_ / "membrane.pvd").string()) {
+    for (const auto& [key, value] : numbers) {
+        h5_.set_attribute(key, value);
+    }
+    for (const auto& [key, value] : texts) {
+        h5_.set_attribute(key, value);
+    }
+}
+
+void RunOutputs::append(const DiagnosticRow& row) {
+    const auto values = row.values();
+    h5_.append(values);
+    csv_.append(values);
+}
+
+void RunOutputs::flush() {
+    h5_.flush();
+    csv_.flush();
+}
+
+void RunOutputs::close() {
+    if (closed_) {
+        return;
+    }
+    closed_ = true;
+    h5_.close();
+    csv_.close();
+}
+
+void RunOutputs::write_surface(std::int64_t step, double kt, std::span<const double> positions,
+                               std::span<const std::int32_t> triangles, std::span<const double> velocities,
+                               std::span<const double> forces, std::span<const double> tensions,
+                               std::span<const double> area_change) {
+    const std::string name = numbered("membrane", step, "vtp");
+    const io::FieldView point_fields[] = {{"velocity", 3, velocities}, {"force", 3, forces}};
+    std::vector<io::FieldView> cell_fields{{"area_change", 1, area_change}};
+    if (!tensions.empty()) {
+        cell_fields.push_back({"tension", 2, tensions});
+    }
+    io::write_surface_vtp((vtk_dir_ / name).string(), positions, triangles, point_fields, cell_fields);
+    surface_series_.add(kt, name);
+}
+
+std::filesystem::path RunOutputs::fluid_file(std::int64_t step) const {
+    return vtk_dir_ / numbered("fluid", step, "vti");
+}
+
+void RunOutputs::add_fluid_file(double kt, const std::filesystem::path& file) {
+    if (!fluid_series_) {
+        fluid_series_ = std::make_unique<io::PvdSeries>((vtk_dir_ / "fluid.pvd").string());
+    }
+    fluid_series_->add(kt, std::filesystem::relative(file, vtk_dir_).string());
+}
+
+} // namespace capsim::coupler

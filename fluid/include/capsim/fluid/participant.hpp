@@ -1,0 +1,36 @@
+#pragma once
+// The fluid's side of the capsim protocol (protocol/PROTOCOL.md §7): builds the shear-flow solver from the
+// setup message alone; each step spreads the coupler's nodal forces at its positions, advances one fine
+// time step and answers with the fluid velocity interpolated at the same positions. Serves `output`
+// by writing the block as a VTK image (.vti).
+
+#include "capsim/fluid/shear_flow.hpp"
+#include "capsim/protocol/session.hpp"
+
+#include <memory>
+#include <vector>
+
+namespace capsim::fluid {
+
+class FluidParticipant final : public protocol::Participant {
+public:
+    protocol::ParticipantIdentity identity() const override;
+    protocol::Message setup(const protocol::Message& setup) override;
+    /// velocities (N x 3), max_mach, mass_drift, compute_seconds.
+    void step(const protocol::Message& request, protocol::Message& reply,
+              protocol::Endpoint& endpoint) override;
+    /// output: writes density, velocity and force of the block to the request's `path` (.vti).
+    void control(const protocol::Message& request, protocol::Message& ack,
+                 protocol::Endpoint& endpoint) override;
+
+private:
+    std::unique_ptr<ShearFlowSolver> solver_;
+    std::size_t node_count_ = 0;
+    std::vector<double> velocities_;
+};
+
+/// Writes the solver's block to `path` (.vti): density, velocity (eq. 14) and force density per node,
+/// node (i, j, k) at (i + 1/2, j + 1/2, k + 1/2).
+void write_block_vti(const ShearFlowSolver& solver, const std::string& path);
+
+} // namespace capsim::fluid

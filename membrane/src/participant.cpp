@@ -1,0 +1,70 @@
+#include "capsim/membrane/participant.hpp"
+
+#include "capsim/core/error.hpp"
+#include "capsim/membrane/law.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <omp.h>
+
+namespace capsim::membrane {
+
+protocol::ParticipantIdentity MembraneParticipant::identity() const {
+    protocol::ParticipantIdentity id;
+    id.role = "membrane";
+    id.solver = "capsim-membrane";
+    id.version = "0.1.0";
+    id.conventions.kernel = "none";
+    return id;
+}
+
+protocol::Message MembraneParticipant::setup(const protocol::Message& setup) {
+    const auto& nodes = setup.array("reference_nodes");
+    const auto& triangles = setup.array("triangles");
+    CAPSIM_VERIFY(nodes.cols() == 3 && triangles.cols() == 3,
+                  "reference_nodes must be N x 3 and triangles T x 3, got "
+                      << nodes.rows() << " x " << nodes.cols() << " and " << triangles.rows() << " x "
+                      << triangles.cols());
+    TriangleMesh mesh;
+    mesh.nodes.assign(nodes.f64().begin(), nodes.f64().end());
+    mesh.triangles.assign(triangles.i32().begin(), triangles.i32().end());
+    verify_closed_surface(mesh);
+    if (const auto threads = setup.has("threads") ? setup.integer("threads") : 0; threads > 0) {
+        omp_set_num_threads(static_cast<int>(threads));
+    }
+    LawParameters parameters{setup.number("modulus_E"),
+                             setup.has("area_ratio_C") ? setup.number("area_ratio_C") : 0.0};
+    membrane_ = std::make_unique<FiniteElementMembrane>(mesh, make_law(setup.text("law"), parameters));
+    forces_.assign(mesh.nodes.size(), 0.0);
+    tension1_.assign(mesh.triangle_count(), 0.0);
+    tension2_.assign(mesh.triangle_count(), 0.0);
+    tensions_.assign(2 * mesh.triangle_count(), 0.0);
+
+    char hash[17];
+    std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(topology_hash(mesh)));
+    protocol::Message ready(protocol::MessageType::ready, setup.step(), setup.time());
+    ready.set("node_count", static_cast<std::int64_t>(mesh.node_count()))
+        .set("topology_hash", std::string(hash));
+    return ready;
+}
+
+void MembraneParticipant::step(const protocol::Message& request, protocol::Message& reply,
+                               protocol::Endpoint&) {
+    CAPSIM_VERIFY(membrane_ != nullptr, "step before setup");
+    const auto start = std::chrono::steady_clock::now();
+    const auto positions = request.f64("positions", membrane_->node_count(), 3);
+    const double energy = membrane_->compute_forces(positions, forces_);
+    reply.add_f64("forces", forces_, 3).set("energy", energy);
+    if (request.has("tensions") && request.integer("tensions") == 1) {
+        membrane_->element_tensions(positions, tension1_, tension2_);
+        for (std::size_t e = 0; e < tension1_.size(); ++e) {
+            tensions_[2 * e] = tension1_[e];
+            tensions_[2 * e + 1] = tension2_[e];
+        }
+        reply.add_f64("tensions", tensions_, 2);
+    }
+    reply.set("compute_seconds",
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+}
+
+} // namespace capsim::membrane

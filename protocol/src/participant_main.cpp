@@ -1,0 +1,54 @@
+#include "capsim/protocol/participant_main.hpp"
+
+#include "capsim/core/stop_signal.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <iostream>
+#include <string>
+
+namespace capsim::protocol {
+
+int participant_main(int argc, const char* const* argv, std::string_view program, Participant& participant) {
+    // The reason comes in pieces, printed one after the other (concatenating them trips a false
+    // -Wrestrict of GCC 12 at -O3).
+    const auto usage = [&](std::string_view why, std::string_view what = {}, std::string_view rest = {}) {
+        std::cerr << program << ": " << why << what << rest << "\nusage: " << program
+                  << " --endpoint ADDRESS [--receive-timeout SECONDS]\n";
+        return 64;
+    };
+    std::string endpoint;
+    double timeout = 30.0;
+    for (int i = 1; i < argc; i += 2) {
+        const std::string_view arg = argv[i];
+        if (i + 1 >= argc) {
+            return usage("'", arg, "' needs a value");
+        }
+        const std::string_view value = argv[i + 1];
+        if (arg == "--endpoint") {
+            endpoint = value;
+        } else if (arg == "--receive-timeout") {
+            const auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), timeout);
+            if (ec != std::errc{} || end != value.data() + value.size() || !(timeout > 0)) {
+                return usage("--receive-timeout needs a positive number of seconds, not '", value, "'");
+            }
+        } else {
+            return usage("unknown argument '", arg, "'");
+        }
+    }
+    if (endpoint.empty()) {
+        return usage("--endpoint is required");
+    }
+    install_stop_signal_handler();
+    try {
+        EndpointOptions options;
+        options.receive_timeout = std::chrono::milliseconds(std::llround(timeout * 1000));
+        Endpoint link = Endpoint::connect(endpoint, "coupler", options);
+        return serve(link, participant);
+    } catch (const std::exception& e) {
+        std::cerr << program << ": " << e.what() << '\n';
+        return exit_failure;
+    }
+}
+
+} // namespace capsim::protocol

@@ -1,0 +1,184 @@
+# shellcheck shell=bash
+# ./capsim run [CASE]: starts the three processes of a case and follows them (sourced by ./capsim).
+#
+# 1. makes the run folder runs/<case>-<time>[-k]/ (mode 0700; mkdir is atomic, so two runs started in the
+#    same second get different folders) with the case file as run;
+# 2. starts capsim-coupler, which validates the case, prints the derived numbers, binds one endpoint per
+#    participant and writes launch/<role> (the address, the command of the case file if any, the receive
+#    timeout);
+# 3. starts each participant with --endpoint ADDRESS and a log of its own, <role>.log;
+# 4. follows them: when one exits non-zero, or a participant exits before the coupler, the others get
+#    up to 3 s to stop by themselves (they notice the lost connection), then SIGTERM, then SIGKILL at 5 s;
+#    the launcher exits non-zero naming the process and its log. Ctrl-C (SIGINT) or SIGTERM asks the
+#    coupler to flush and stop the participants, with the same 5 s bound.
+
+declare -A run_pids=()
+run_dir=""
+interrupted=0
+
+# True while process $1 runs; an exited child not yet waited for (a zombie) counts as ended.
+alive() {
+    local state
+    state=$(sed -n 's/^.*) \(.\).*$/\1/p' "/proc/$1/stat" 2>/dev/null) || return 1
+    [ -n "$state" ] && [ "$state" != Z ]
+}
+
+# Stops the processes still running: `grace` seconds to exit by themselves, then SIGTERM, SIGKILL at 5 s.
+stop_all() {
+    local grace=$1 t=0 role
+    while [ "$t" -lt 50 ]; do
+        local any=0
+        for role in "${!run_pids[@]}"; do
+            if alive "${run_pids[$role]}"; then any=1; fi
+        done
+        [ "$any" = 1 ] || return 0
+        if [ "$t" -eq $((grace * 10)) ]; then
+            for role in "${!run_pids[@]}"; do
+                alive "${run_pids[$role]}" && kill -TERM "${run_pids[$role]}" 2>/dev/null
+            done
+        fi
+        sleep 0.1
+        t=$((t + 1))
+    done
+    for role in "${!run_pids[@]}"; do
+        if alive "${run_pids[$role]}"; then
+            say "$role did not stop within 5 s: killed"
+            kill -KILL "${run_pids[$role]}" 2>/dev/null
+        fi
+    done
+}
+
+describe_status() {
+    local status=$1
+    if [ "$status" -gt 128 ]; then
+        local sig
+        sig=$(kill -l $((status - 128)) 2>/dev/null || echo "?")
+        echo "status $status (killed by signal $((status - 128)), SIG$sig)"
+    else
+        echo "status $status"
+    fi
+}
+
+# Sets wait_result to the exit status of `role` if it ends within `seconds` (and forgets it), else to
+# "running". (Not a $(...) function: a subshell cannot wait for the launcher's children.)
+wait_result=""
+wait_exit() {
+    local role=$1 seconds=$2 t=0 pid=${run_pids[$1]} status=0
+    while alive "$pid" && [ "$t" -lt $((seconds * 10)) ]; do
+        sleep 0.1
+        t=$((t + 1))
+    done
+    if alive "$pid"; then
+        wait_result=running
+        return 0
+    fi
+    wait "$pid" || status=$?
+    unset "run_pids[$role]"
+    wait_result=$status
+}
+
+on_stop_signal() {
+    interrupted=1
+    if [ -n "${run_pids[coupler]:-}" ] && alive "${run_pids[coupler]}"; then
+        kill -TERM "${run_pids[coupler]}" 2>/dev/null
+    fi
+}
+
+start_participant() {
+    local role=$1 bin=$2 file="$run_dir/launch/$1" endpoint command timeout
+    { read -r endpoint; read -r command; read -r timeout || true; } <"$file"
+    [ -n "$command" ] || command="$bin/capsim-$role --receive-timeout $timeout"
+    echo "$command --endpoint $endpoint" >"$run_dir/$role.command"
+    # The command is the case file's: words split as a shell would, the endpoint appended.
+    bash -c "exec $command --endpoint \"\$1\"" "$role" "$endpoint" >"$run_dir/$role.log" 2>&1 &
+    run_pids[$role]=$!
+    echo "${run_pids[$role]}" >"$run_dir/$role.pid"
+}
+
+cmd_run() {
+    local case_file=${1:-"$root/cases/default.toml"}
+    [ -f "$case_file" ] || die "no case file '$case_file'"
+    build
+    local bin="$build_dir/bin"
+    local runs=${CAPSIM_RUNS_DIR:-"$root/runs"}
+    mkdir -p "$runs"
+    local name stamp k=1
+    name=$(basename "$case_file" .toml)
+    stamp=$(date +%Y%m%d-%H%M%S)
+    run_dir="$runs/$name-$stamp"
+    until mkdir -m 700 "$run_dir" 2>/dev/null; do
+        k=$((k + 1))
+        run_dir="$runs/$name-$stamp-$k"
+        [ "$k" -lt 1000 ] || die "cannot make a run folder in $runs"
+    done
+    cp "$case_file" "$run_dir/case.toml"
+    say "run folder $run_dir"
+
+    trap on_stop_signal INT TERM
+    "$bin/capsim-coupler" --case "$case_file" --run-dir "$run_dir" > >(tee "$run_dir/coupler.log") 2>&1 &
+    run_pids[coupler]=$!
+    echo "${run_pids[coupler]}" >"$run_dir/coupler.pid"
+
+    # The coupler writes launch/<role> once it has bound the endpoint (a bad case stops it before).
+    local role waited=0
+    for role in membrane fluid; do
+        while [ ! -s "$run_dir/launch/$role" ]; do
+            if ! alive "${run_pids[coupler]}" || [ "$interrupted" = 1 ]; then
+                local status=0
+                wait "${run_pids[coupler]}" || status=$?
+                [ "$interrupted" = 1 ] && { say "interrupted before the run started"; return 130; }
+                say "capsim-coupler exited with $(describe_status "$status") before starting the run; see $run_dir/coupler.log"
+                return "$(( status == 0 ? 1 : status ))"
+            fi
+            sleep 0.05
+            waited=$((waited + 1))
+            if [ "$waited" -gt 1200 ]; then
+                say "capsim-coupler wrote no endpoint for the $role in 60 s; stopping"
+                stop_all 0
+                return 1
+            fi
+        done
+        start_participant "$role" "$bin"
+    done
+
+    # Follow: the first process to end decides what happens.
+    local first="" status=0 exited
+    while [ -z "$first" ]; do
+        exited=""
+        status=0
+        wait -n -p exited "${run_pids[@]}" || status=$?
+        [ -n "$exited" ] || continue # a trapped signal interrupted the wait
+        for role in "${!run_pids[@]}"; do
+            if [ "${run_pids[$role]}" = "$exited" ]; then first=$role; fi
+        done
+    done
+    unset "run_pids[$first]" # reaped: its number may be reused, so never signal it again
+
+    # A participant acknowledges the coupler's shutdown and may end a moment before the coupler does.
+    if [ "$first" != coupler ] && [ "$status" = 0 ] && [ "$interrupted" = 0 ]; then
+        wait_exit coupler 5
+        if [ "$wait_result" != running ]; then
+            first=coupler
+            status=$wait_result
+        fi
+    fi
+
+    if [ "$first" = coupler ] && [ "$status" = 0 ]; then
+        stop_all 5
+        say "run finished; outputs in $run_dir"
+        return 0
+    fi
+    if [ "$interrupted" = 1 ]; then
+        stop_all 3
+        say "interrupted; outputs in $run_dir"
+        return 130
+    fi
+    stop_all 3
+    if [ "$status" = 0 ]; then
+        say "$first exited before the run finished; see $run_dir/$first.log"
+        return 1
+    fi
+    say "$first exited with $(describe_status "$status"); see $run_dir/$first.log"
+    tail -n 5 "$run_dir/$first.log" 2>/dev/null | sed 's/^/  | /' >&2
+    return "$status"
+}
