@@ -3,6 +3,7 @@
 //   capsim-coupler --case-reference          prints every case-file key
 //   capsim-coupler --check FILE              validates a case file and prints its derived numbers
 #include "capsim/core/error.hpp"
+#include "capsim/core/process.hpp"
 #include "capsim/core/stop_signal.hpp"
 #include "capsim/coupler/capsule_setup.hpp"
 #include "capsim/coupler/case_config.hpp"
@@ -55,6 +56,7 @@ int main(int argc, char** argv) {
             return usage("--case and --run-dir are required");
         }
         capsim::install_stop_signal_handler();
+        capsim::keep_freed_memory();
         CAPSIM_VERIFY(std::filesystem::is_directory(run_dir), "run folder " << run_dir << " does not exist");
         capsim::coupler::CouplerRun run(capsim::coupler::read_case_file(case_path), run_dir);
         return run.run();

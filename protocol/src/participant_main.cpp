@@ -1,5 +1,6 @@
 #include "capsim/protocol/participant_main.hpp"
 
+#include "capsim/core/process.hpp"
 #include "capsim/core/stop_signal.hpp"
 
 #include <charconv>
@@ -40,6 +41,7 @@ int participant_main(int argc, const char* const* argv, std::string_view program
         return usage("--endpoint is required");
     }
     install_stop_signal_handler();
+    keep_freed_memory();
     try {
         EndpointOptions options;
         options.receive_timeout = std::chrono::milliseconds(std::llround(timeout * 1000));

@@ -1,0 +1,146 @@
+// Round-trip cost of one coupling exchange over the real transports: a forked echo participant answers
+// step requests carrying N x 3 positions and N x 3 forces with N x 3 velocities, as the fluid does.
+// Prints the median round trip per node count and transport beside a bare ZeroMQ ping-pong of the same
+// bytes between two processes (the floor set by the transport and the scheduler), and the budget the
+// coupler needs: an exchange under 15% of a coupling step (issue 4).
+#include "capsim/core/process.hpp"
+#include "capsim/protocol/session.hpp"
+
+#include <zmq.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <vector>
+
+using namespace capsim::protocol;
+
+namespace {
+
+class Echo final : public Participant {
+public:
+    ParticipantIdentity identity() const override { return {"fluid", "echo", "1", {}, Conventions{}}; }
+    Message setup(const Message& setup) override {
+        nodes_ = static_cast<std::size_t>(setup.integer("node_count"));
+        Message ready(MessageType::ready);
+        ready.set("node_count", static_cast<std::int64_t>(nodes_))
+            .set("topology_hash", setup.text("topology_hash"));
+        return ready;
+    }
+    void step(const Message& request, Message& reply, Endpoint&) override {
+        reply.add_f64("velocities", request.f64("positions", nodes_, 3), 3);
+    }
+
+private:
+    std::size_t nodes_ = 0;
+};
+
+double median(std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+}
+
+const char* self = nullptr;
+
+/// The echo participant runs in a new process image (ZeroMQ contexts do not survive fork()).
+double round_trip(const std::string& address, std::size_t nodes) {
+    CouplerLink link(Endpoint::bind(address, "fluid"), "fluid");
+    const pid_t child = fork();
+    if (child == 0) {
+        execl(self, self, "--echo", link.endpoint().address().c_str(), static_cast<char*>(nullptr));
+        _exit(127);
+    }
+    link.await_hello(Conventions{});
+    Message setup(MessageType::setup);
+    setup.set("node_count", static_cast<std::int64_t>(nodes)).set("topology_hash", "0");
+    link.setup(setup);
+    const std::vector<double> x(3 * nodes, 1.0);
+    std::vector<double> times;
+    for (int n = 0; n < 2000; ++n) {
+        Message request(MessageType::step, n, n);
+        request.add_f64("positions", x, 3).add_f64("forces", x, 3);
+        const auto start = std::chrono::steady_clock::now();
+        (void)link.step(request);
+        times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    }
+    link.shutdown();
+    waitpid(child, nullptr, 0);
+    return median(times);
+}
+
+/// The same bytes with bare ZeroMQ: one frame out (2 N x 3 doubles), one frame back (N x 3).
+double bare_round_trip(const std::string& address, std::size_t nodes) {
+    zmq::context_t context;
+    zmq::socket_t socket(context, zmq::socket_type::dealer);
+    socket.set(zmq::sockopt::linger, 0);
+    socket.bind(address);
+    const std::string bound = socket.get(zmq::sockopt::last_endpoint);
+    const pid_t child = fork();
+    if (child == 0) {
+        execl(self, self, "--bare-echo", bound.c_str(), static_cast<char*>(nullptr));
+        _exit(127);
+    }
+    const std::vector<double> x(6 * nodes, 1.0);
+    std::vector<double> times;
+    for (int n = 0; n < 2001; ++n) {
+        const auto start = std::chrono::steady_clock::now();
+        socket.send(zmq::buffer(x), zmq::send_flags::none);
+        zmq::message_t reply;
+        (void)socket.recv(reply);
+        times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    }
+    socket.send(zmq::str_buffer(""), zmq::send_flags::none); // an empty frame ends the echo
+    waitpid(child, nullptr, 0);
+    return median(times);
+}
+
+int bare_echo(const char* address) {
+    zmq::context_t context;
+    zmq::socket_t socket(context, zmq::socket_type::dealer);
+    socket.set(zmq::sockopt::linger, 0);
+    socket.connect(address);
+    while (true) {
+        zmq::message_t request;
+        (void)socket.recv(request);
+        if (request.size() == 0) {
+            return 0;
+        }
+        zmq::message_t reply(request.size() / 2);
+        std::memcpy(reply.data(), request.data(), reply.size());
+        socket.send(reply, zmq::send_flags::none);
+    }
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    self = argv[0];
+    capsim::keep_freed_memory(); // as the capsim executables do
+    if (argc == 3 && std::string(argv[1]) == "--echo") {
+        Echo echo;
+        Endpoint endpoint = Endpoint::connect(argv[2], "coupler");
+        return serve(endpoint, echo);
+    }
+    if (argc == 3 && std::string(argv[1]) == "--bare-echo") {
+        return bare_echo(argv[2]);
+    }
+    char dir[] = "/tmp/capsim-bench-XXXXXX";
+    const std::string folder = mkdtemp(dir);
+    std::printf("coupling round trip (request: positions + forces, reply: velocities), median of 2000\n");
+    std::fflush(stdout);
+    for (std::size_t nodes : {642u, 2562u, 4098u}) {
+        const double ipc = round_trip("ipc://" + folder + "/bench.sock", nodes);
+        const double tcp = round_trip("tcp://127.0.0.1:*", nodes);
+        const double bare = bare_round_trip("ipc://" + folder + "/bare.sock", nodes);
+        std::printf("  N = %5zu  ipc %6.1f us  tcp %6.1f us  bare ZeroMQ ipc %6.1f us  capsim/bare %.2f\n",
+                    nodes, ipc * 1e6, tcp * 1e6, bare * 1e6, ipc / bare);
+    }
+    std::printf(
+        "goal: a step's two round trips under 15%% of the step (the default case's fluid step is about\n"
+        "2 ms, so about 150 us each); capsim/bare near 1 means the protocol adds little to the transport\n");
+    std::filesystem::remove_all(folder);
+}

@@ -1,0 +1,13 @@
+#pragma once
+// Process-wide settings that capsim's executables apply once at start (never the libraries by themselves).
+
+namespace capsim {
+
+/// Keeps freed heap memory in the process instead of returning it to the system at once. Every coupling
+/// step allocates and frees message buffers of N x 3 doubles (100 KB for the paper's 4098 nodes); with
+/// glibc's defaults such buffers are mapped and unmapped each time, and the page faults of touching them
+/// afresh cost about 2 ms per round trip on the 2-core development machines (bench_protocol: 2.1 ms
+/// instead of 0.26 ms for N = 4098). Raises the mmap threshold to 32 MiB and the trim threshold to 256 MiB.
+void keep_freed_memory();
+
+} // namespace capsim
