@@ -15,3 +15,5 @@ if(CLANG_FORMAT_EXECUTABLE)
              WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
     set_tests_properties(format PROPERTIES LABELS "unit" SKIP_RETURN_CODE 77)
 endif()
+
+add_subdirectory(integration)

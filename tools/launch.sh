@@ -147,7 +147,7 @@ cmd_run() {
         exited=""
         status=0
         wait -n -p exited "${run_pids[@]}" || status=$?
-        [ -n "$exited" ] || continue # a trapped signal interrupted the wait
+        [ -n "${exited:-}" ] || continue # a trapped signal interrupted the wait
         for role in "${!run_pids[@]}"; do
             if [ "${run_pids[$role]}" = "$exited" ]; then first=$role; fi
         done

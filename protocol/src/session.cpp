@@ -11,6 +11,9 @@ namespace capsim::protocol {
 namespace {
 
 constexpr std::chrono::milliseconds shutdown_wait{2'000};
+// The coupler waits this long for the ack of an abort: sockets have linger 0, so a message still queued
+// when the coupler exits would be lost, and the participant would not learn why the run stopped.
+constexpr std::chrono::milliseconds abort_wait{1'000};
 
 std::string join(const std::vector<std::string>& items) {
     std::string out;
@@ -167,6 +170,10 @@ Message CouplerLink::await_reply(const Message& request, MessageType expected) {
 }
 
 void CouplerLink::shutdown() noexcept {
+    if (ended_) {
+        return;
+    }
+    ended_ = true;
     try {
         const Message request(MessageType::shutdown);
         endpoint_.send(request);
@@ -176,10 +183,15 @@ void CouplerLink::shutdown() noexcept {
 }
 
 void CouplerLink::abort(const std::string& reason) noexcept {
+    if (ended_) {
+        return;
+    }
+    ended_ = true;
     try {
         Message request(MessageType::abort);
         request.set("reason", reason);
         endpoint_.send(request);
+        (void)endpoint_.receive("its ack of abort", abort_wait);
     } catch (...) { // best effort: the peer may be gone
     }
 }
@@ -192,12 +204,27 @@ void Participant::control(const Message& request, Message& /*ack*/, Endpoint& /*
 
 namespace {
 
+/// Acknowledges an abort (so that the coupler may exit) and reports its reason; returns exit_failure.
+int acknowledge_abort(Endpoint& endpoint, const Message& abort, const std::string& role) {
+    std::cerr << role << ": the coupler aborted the run: "
+              << (abort.has("reason") ? abort.text("reason") : "(no reason)") << '\n';
+    try {
+        endpoint.send(Message(MessageType::ack, abort.step(), abort.time()));
+    } catch (const capsim::Error&) { // the coupler may be gone already
+    }
+    return exit_failure;
+}
+
 /// After an error reply the participant waits for the coupler's abort (or shutdown), then exits.
 int wait_for_end(Endpoint& endpoint, const std::string& role) {
     try {
         while (true) {
             const Message m = endpoint.receive("the coupler's abort after an error");
-            if (m.type() == MessageType::abort || m.type() == MessageType::shutdown) {
+            if (m.type() == MessageType::abort) {
+                return acknowledge_abort(endpoint, m, role);
+            }
+            if (m.type() == MessageType::shutdown) {
+                endpoint.send(Message(MessageType::ack, m.step(), m.time()));
                 return exit_failure;
             }
         }
@@ -216,9 +243,7 @@ int serve(Endpoint& endpoint, Participant& participant) {
         endpoint.send(make_hello(identity));
         const Message setup = endpoint.receive("the setup");
         if (setup.type() == MessageType::abort) {
-            std::cerr << role << ": the coupler aborted the run: "
-                      << (setup.has("reason") ? setup.text("reason") : "(no reason)") << '\n';
-            return exit_failure;
+            return acknowledge_abort(endpoint, setup, role);
         }
         if (setup.type() != MessageType::setup) {
             endpoint.send(error_message(setup, "protocol", "expected setup, got " + setup.describe()));
@@ -282,9 +307,7 @@ int serve(Endpoint& endpoint, Participant& participant) {
                 endpoint.send(Message(MessageType::ack, request.step(), request.time()));
                 return exit_shutdown;
             case MessageType::abort:
-                std::cerr << role << ": the coupler aborted the run: "
-                          << (request.has("reason") ? request.text("reason") : "(no reason)") << '\n';
-                return exit_failure;
+                return acknowledge_abort(endpoint, request, role);
             default:
                 endpoint.send(error_message(request, "protocol", "unexpected " + request.describe()));
                 return wait_for_end(endpoint, role);

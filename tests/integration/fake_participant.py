@@ -96,6 +96,7 @@ def main():
     mtype, step, t, attrs, arrays = receive(sock)
     if mtype == "abort":
         print("fake participant: aborted:", attrs.get("reason"), flush=True)
+        send(sock, "ack", step, t)
         return 2
     assert mtype == "setup", mtype
     nodes = arrays["reference_nodes"]
@@ -123,6 +124,7 @@ def main():
             return 0
         elif mtype == "abort":
             print("fake participant: aborted:", attrs.get("reason"), flush=True)
+            send(sock, "ack", step, t)
             return 2
         else:
             send(sock, "error", step, t, {"code": "protocol", "text": f"unexpected {mtype}"})

@@ -10,7 +10,7 @@
 //     ... heartbeats whenever busy ---->
 //                                  <----  output / checkpoint / restore   -> ack | error
 //                                  <----  shutdown                        -> ack, exit 0
-//                                  <----  abort(reason)                   -> exit non-zero
+//                                  <----  abort(reason)                   -> ack, exit non-zero
 //
 // CouplerLink is the coupler's side of one participant; serve() runs a Participant's side.
 
@@ -72,9 +72,11 @@ public:
     /// Sends a control request (output, checkpoint, restore) and waits for its ack.
     Message control(const Message& request);
 
-    /// Asks the participant to finish; waits briefly for its ack. Never throws.
+    /// Asks the participant to finish; waits up to 2 s for its ack. Never throws. After shutdown() or
+    /// abort(), both do nothing.
     void shutdown() noexcept;
-    /// Tells the participant to stop now with `reason`. Never throws, never waits.
+    /// Tells the participant to stop now with `reason`; waits up to 1 s for its ack (the sockets have
+    /// linger 0: the wait is what makes sure the reason is delivered). Never throws.
     void abort(const std::string& reason) noexcept;
 
 private:
@@ -83,6 +85,7 @@ private:
     Endpoint endpoint_;
     std::string role_;
     ParticipantIdentity identity_;
+    bool ended_ = false;
 };
 
 /// What a solver process implements to take part; serve() calls it.

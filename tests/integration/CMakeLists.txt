@@ -1,0 +1,13 @@
+# Integration tests: the real executables started by ./capsim run, over real sockets (run_tests.py).
+# They need Debian's python3 with h5py, numpy and pyzmq (the launcher installs them).
+set(CAPSIM_PYTHON /usr/bin/python3)
+set(integration_tests
+    tiny_ipc tiny_tcp swap_membrane bad_case
+    refuse_version refuse_node_count refuse_units participant_error
+    kill_membrane kill_fluid interrupt two_runs)
+foreach(name IN LISTS integration_tests)
+    add_test(NAME integration:${name}
+             COMMAND ${CAPSIM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/run_tests.py ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}
+                     ${name})
+    set_tests_properties(integration:${name} PROPERTIES LABELS integration TIMEOUT 240)
+endforeach()

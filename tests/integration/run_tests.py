@@ -1,0 +1,342 @@
+#!/usr/bin/python3
+"""Integration tests: the real capsim executables, started by the real launcher (./capsim run), over real
+ZeroMQ sockets, writing real HDF5 and VTK files. CTest runs one test per invocation:
+
+    run_tests.py SOURCE_DIR BUILD_DIR TEST_NAME
+
+Each test gets its own runs folder under the build tree, so tests may run in parallel.
+"""
+import csv
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+import xml.etree.ElementTree as ET
+
+import h5py
+
+SOURCE, BUILD, NAME = sys.argv[1], sys.argv[2], sys.argv[3]
+HERE = os.path.join(SOURCE, "tests", "integration")
+TINY = os.path.join(HERE, "cases", "tiny.toml")
+FAKE = os.path.join(HERE, "fake_participant.py")
+STOP_WITHIN = 5.0  # seconds: the issue's bound for every process to stop after a failure or Ctrl-C
+
+
+class Failure(Exception):
+    pass
+
+
+def check(condition, message):
+    if not condition:
+        raise Failure(message)
+
+
+def make_case(runs, extra="", base=TINY, name="tiny"):
+    """A case file: the tiny case with `extra` TOML appended (later keys of a table win by merging)."""
+    text = open(base).read()
+    path = os.path.join(runs, name + ".toml")
+    with open(path, "w") as f:
+        f.write(merge_toml(text, extra))
+    return path
+
+
+def merge_toml(text, extra):
+    """Appends the keys of `extra` to the tables of `text` (adding tables that are missing)."""
+    tables = {}
+    order = []
+    current = None
+    for line in (text + "\n" + extra).splitlines():
+        m = re.match(r"^\[(\w+)\]\s*$", line)
+        if m:
+            current = m.group(1)
+            if current not in tables:
+                tables[current] = {}
+                order.append(current)
+            continue
+        m = re.match(r"^(\w+)\s*=\s*(.+)$", line)
+        if m and current:
+            tables[current][m.group(1)] = m.group(2)
+    return "\n".join(f"[{t}]\n" + "".join(f"{k} = {v}\n" for k, v in tables[t].items()) for t in order)
+
+
+def launcher_env(runs):
+    env = dict(os.environ)
+    env.update({"CAPSIM_BUILD_DIR": BUILD, "CAPSIM_NO_BUILD": "1", "CAPSIM_RUNS_DIR": runs})
+    return env
+
+
+def start(case, runs):
+    """Starts ./capsim run CASE in a session of its own (like a terminal's foreground job)."""
+    return subprocess.Popen([os.path.join(SOURCE, "capsim"), "run", case], env=launcher_env(runs),
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+
+
+def run(case, runs, timeout=120):
+    p = start(case, runs)
+    try:
+        out, err = p.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        os.killpg(p.pid, signal.SIGKILL)
+        raise Failure(f"./capsim run {case} did not finish in {timeout} s")
+    return p.returncode, out, err
+
+
+def started(runs):
+    """True once the run folder exists and the launcher has started the fluid."""
+    folders = [d for d in os.listdir(runs) if os.path.isdir(os.path.join(runs, d))]
+    return len(folders) == 1 and os.path.exists(os.path.join(runs, folders[0], "fluid.pid"))
+
+
+def run_folder(runs):
+    folders = [os.path.join(runs, d) for d in os.listdir(runs) if os.path.isdir(os.path.join(runs, d))]
+    check(len(folders) == 1, f"expected one run folder in {runs}, found {folders}")
+    return folders[0]
+
+
+def read_log(folder, role):
+    path = os.path.join(folder, role + ".log")
+    return open(path).read() if os.path.exists(path) else ""
+
+
+def pids(folder):
+    out = {}
+    for role in ("coupler", "membrane", "fluid"):
+        path = os.path.join(folder, role + ".pid")
+        if os.path.exists(path):
+            out[role] = int(open(path).read())
+    return out
+
+
+def running(pid):
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except FileNotFoundError:
+        return False
+
+
+def wait_for(predicate, timeout, what):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if predicate():
+            return
+        time.sleep(0.05)
+    raise Failure(f"timed out after {timeout} s waiting for {what}")
+
+
+def diagnostics(folder):
+    """The diagnostics as h5py reads them (columns in creation order) and the CSV rows."""
+    with h5py.File(os.path.join(folder, "diagnostics.h5"), "r") as f:
+        names = list(f["/"])
+        h5 = {name: f[name][()] for name in names}
+        attrs = dict(f.attrs)
+    with open(os.path.join(folder, "diagnostics.csv")) as f:
+        rows = list(csv.DictReader(f))
+    return h5, rows, attrs
+
+
+def check_series(pvd):
+    """A .pvd parses and names only files that exist."""
+    root = ET.parse(pvd).getroot()
+    files = [d.get("file") for d in root.iter("DataSet")]
+    for name in files:
+        path = os.path.join(os.path.dirname(pvd), name)
+        check(os.path.exists(path), f"{pvd} names {name}, which does not exist")
+        head = open(path, "rb").read(200)
+        check(b"<VTKFile" in head, f"{path} is not a VTK XML file")
+    return files
+
+
+def check_complete_run(folder, steps_expected=None):
+    h5, rows, attrs = diagnostics(folder)
+    steps = h5["step"]
+    check(len(steps) == len(rows), f"h5 has {len(steps)} rows, csv {len(rows)}")
+    check(len(steps) > 2, "too few diagnostic rows")
+    check(steps[0] == 0 and all(b > a for a, b in zip(steps, steps[1:])), "steps do not increase from 0")
+    if steps_expected is not None:
+        check(int(steps[-1]) == steps_expected - 1, f"last row is step {steps[-1]}, expected {steps_expected - 1}")
+    check(abs(h5["volume_change"][-1]) < 0.01, f"volume drifted by {h5['volume_change'][-1]}")
+    check(h5["D"][-1] > 0.01, f"the capsule did not deform (D = {h5['D'][-1]})")
+    surfaces = check_series(os.path.join(folder, "vtk", "membrane.pvd"))
+    check(len(surfaces) >= 2, "fewer than two membrane files")
+    return h5, attrs
+
+
+# ---- the tests --------------------------------------------------------------------------------------------
+
+def test_tiny_ipc(runs):
+    code, out, err = run(make_case(runs), runs)
+    check(code == 0, f"exit {code}\n{out}\n{err}")
+    folder = run_folder(runs)
+    h5, attrs = check_complete_run(folder, steps_expected=int(attrs_steps(folder)))
+    check("final: kt" in out and "small-deformation theory" in out, "no final report:\n" + out)
+    check("time per step" in out, "no timing report")
+    check(check_series(os.path.join(folder, "vtk", "fluid.pvd")), "no fluid files")
+    check(attrs["node_count"] == 162, f"node_count attribute {attrs['node_count']}")
+    check(os.path.exists(os.path.join(folder, "case.toml")), "the case as run is missing")
+    endpoint = open(os.path.join(folder, "launch", "membrane")).readline().strip()
+    check(endpoint.startswith("ipc://" + folder), f"membrane endpoint {endpoint} is not in the run folder")
+    check(oct(os.stat(folder).st_mode & 0o777) == "0o700", "run folder is not private")
+
+
+def attrs_steps(folder):
+    with h5py.File(os.path.join(folder, "diagnostics.h5"), "r") as f:
+        return f.attrs["steps"]
+
+
+def test_tiny_tcp(runs):
+    code, out, err = run(make_case(runs, '[transport]\nkind = "tcp"\nport = 0\n'), runs)
+    check(code == 0, f"exit {code}\n{out}\n{err}")
+    folder = run_folder(runs)
+    check_complete_run(folder)
+    for role in ("membrane", "fluid"):
+        endpoint = open(os.path.join(folder, "launch", role)).readline().strip()
+        check(re.match(r"^tcp://127\.0\.0\.1:\d+$", endpoint), f"{role} endpoint {endpoint}")
+
+
+def refused(runs, extra, expect_coupler, expect_participant=None, role="membrane"):
+    start_time = time.monotonic()
+    code, out, err = run(make_case(runs, extra), runs, timeout=60)
+    took = time.monotonic() - start_time
+    folder = run_folder(runs)
+    check(code != 0, "a mismatched participant was accepted")
+    log = read_log(folder, "coupler")
+    check(expect_coupler in log, f"coupler log lacks '{expect_coupler}':\n{log}")
+    if expect_participant:
+        plog = read_log(folder, role)
+        check(expect_participant in plog, f"{role} log lacks '{expect_participant}':\n{plog}")
+    check(took < 30, f"refusal took {took:.1f} s")
+    for role_name, pid in pids(folder).items():
+        check(not running(pid), f"{role_name} still runs after the refusal")
+
+
+def test_refuse_version(runs):
+    refused(runs, f'[membrane]\ncommand = "/usr/bin/python3 {FAKE} --mode bad-version"\n',
+            "the peer speaks capsim protocol version 2, this program speaks version 1",
+            "the peer speaks capsim protocol version 2")
+
+
+def test_refuse_node_count(runs):
+    text = "node count mismatch: the coupler has node_count = 162, the membrane reports node_count = 163"
+    refused(runs, f'[membrane]\ncommand = "/usr/bin/python3 {FAKE} --mode bad-node-count"\n', text, text)
+
+
+def test_refuse_units(runs):
+    text = ("units mismatch with the fluid: the coupler expects units.dx = 1 (fine lattice spacing), "
+            "the fluid declares units.dx = 0.5")
+    refused(runs, f'[fluid]\ncommand = "/usr/bin/python3 {FAKE} --role fluid --mode bad-units"\n', text, text,
+            role="fluid")
+
+
+def test_participant_error(runs):
+    refused(runs, f'[membrane]\ncommand = "/usr/bin/python3 {FAKE} --mode fail-at-step --step 7"\n',
+            "membrane reported an error (step_failed) at step (step 7): spring network torn at step 7",
+            "spring network torn at step 7")
+
+
+def test_swap_membrane(runs):
+    code, out, err = run(make_case(runs, f'[membrane]\ncommand = "/usr/bin/python3 {FAKE}"\n'), runs)
+    check(code == 0, f"exit {code}\n{out}\n{err}")
+    folder = run_folder(runs)
+    check("fake-participant" in out, "the coupler did not name the swapped membrane")
+    check_complete_run(folder)
+
+
+def test_bad_case(runs):
+    case = make_case(runs, "[capsule]\nlwa = \"skalak\"\n")
+    code, out, err = run(case, runs, timeout=30)
+    check(code != 0, "a case with an unknown key ran")
+    log = read_log(run_folder(runs), "coupler")
+    check("unknown key 'capsule.lwa'; did you mean 'capsule.law'?" in log and case in log,
+          f"the refusal does not name the key, the suggestion and the file:\n{log}")
+
+
+def kill_participant(runs, role):
+    case = make_case(runs, "[flow]\nkt_end = 40\n[output]\nflush_every = 10\n")
+    p = start(case, runs)
+    wait_for(lambda: started(runs), 30, "the participants to start")
+    folder = run_folder(runs)
+    csv_path = os.path.join(folder, "diagnostics.csv")
+    wait_for(lambda: os.path.exists(csv_path) and len(open(csv_path).readlines()) > 40, 60, "diagnostic rows")
+    procs = pids(folder)
+    os.kill(procs[role], signal.SIGKILL)
+    killed_at = time.monotonic()
+    wait_for(lambda: not any(running(pid) for pid in procs.values()), STOP_WITHIN,
+             f"every process to stop after kill -9 of the {role}")
+    stopped = time.monotonic() - killed_at
+    out, err = p.communicate(timeout=STOP_WITHIN)
+    check(p.returncode != 0, f"./capsim run exited 0 after the {role} was killed")
+    check(f"{role} exited with status 137 (killed by signal 9" in err and f"{role}.log" in err,
+          f"the launcher does not name the dead {role} and its log:\n{err}")
+    h5, rows, _ = diagnostics(folder)  # a plain h5py open: the coupler closed the file
+    steps = h5["step"]
+    check(len(steps) >= 40, f"only {len(steps)} rows survived")
+    every = int(steps[1] - steps[0])
+    check(all(int(b - a) == every for a, b in zip(steps, steps[1:])), "rows are missing in diagnostics.h5")
+    check([int(float(r["step"])) for r in rows] == [int(s) for s in steps], "h5 and csv rows differ")
+    check("disconnected" in read_log(folder, "coupler"), "the coupler does not say the peer disconnected")
+    print(f"all processes stopped {stopped:.2f} s after kill -9 of the {role}; {len(steps)} rows kept")
+
+
+def test_kill_membrane(runs):
+    kill_participant(runs, "membrane")
+
+
+def test_kill_fluid(runs):
+    kill_participant(runs, "fluid")
+
+
+def test_interrupt(runs):
+    p = start(make_case(runs, "[flow]\nkt_end = 40\n"), runs)
+    wait_for(lambda: started(runs), 30, "the participants to start")
+    folder = run_folder(runs)
+    csv_path = os.path.join(folder, "diagnostics.csv")
+    wait_for(lambda: os.path.exists(csv_path) and len(open(csv_path).readlines()) > 20, 60, "diagnostic rows")
+    procs = pids(folder)
+    os.killpg(p.pid, signal.SIGINT)  # what Ctrl-C in a terminal does: the whole foreground group
+    sent = time.monotonic()
+    wait_for(lambda: not any(running(pid) for pid in procs.values()), STOP_WITHIN,
+             "every process to stop after Ctrl-C")
+    stopped = time.monotonic() - sent
+    out, err = p.communicate(timeout=STOP_WITHIN)
+    check(p.returncode == 130, f"./capsim run exited {p.returncode} after Ctrl-C, expected 130\n{out}\n{err}")
+    h5, rows, _ = diagnostics(folder)
+    check(len(h5["step"]) == len(rows) and len(rows) > 20, "diagnostics incomplete after Ctrl-C")
+    check_series(os.path.join(folder, "vtk", "membrane.pvd"))
+    print(f"all processes stopped {stopped:.2f} s after Ctrl-C; {len(rows)} rows kept")
+
+
+def test_two_runs(runs):
+    case = make_case(runs)
+    a, b = start(case, runs), start(case, runs)
+    outs = [p.communicate(timeout=120) for p in (a, b)]
+    check(a.returncode == 0 and b.returncode == 0, f"exits {a.returncode}, {b.returncode}: {outs}")
+    folders = sorted(os.path.join(runs, d) for d in os.listdir(runs) if os.path.isdir(os.path.join(runs, d)))
+    check(len(folders) == 2, f"expected two run folders, found {folders}")
+    endpoints = {open(os.path.join(f, "launch", "membrane")).readline() for f in folders}
+    check(len(endpoints) == 2, "the two runs shared an endpoint")
+    for f in folders:
+        check_complete_run(f)
+
+
+def main():
+    test = globals().get("test_" + NAME)
+    if test is None:
+        sys.exit(f"unknown integration test '{NAME}'")
+    runs = tempfile.mkdtemp(prefix=f"capsim-it-{NAME}-", dir=BUILD)
+    try:
+        test(runs)
+    except Failure as e:
+        print(f"FAILED {NAME}: {e}\n(run folders kept in {runs})")
+        return 1
+    shutil.rmtree(runs, ignore_errors=True)
+    print(f"passed {NAME}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
