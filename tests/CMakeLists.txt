@@ -17,3 +17,9 @@ if(CLANG_FORMAT_EXECUTABLE)
 endif()
 
 add_subdirectory(integration)
+
+# The case-file reference in docs/ is generated from the key declarations and must stay in step.
+add_test(NAME docs:case_reference
+         COMMAND "${PROJECT_SOURCE_DIR}/tools/check-case-reference.sh" $<TARGET_FILE:capsim-coupler>
+                 "${PROJECT_SOURCE_DIR}/docs/case-file.md")
+set_tests_properties(docs:case_reference PROPERTIES LABELS unit)

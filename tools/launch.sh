@@ -89,8 +89,11 @@ start_participant() {
     { read -r endpoint; read -r command; read -r timeout || true; } <"$file"
     [ -n "$command" ] || command="$bin/capsim-$role --receive-timeout $timeout"
     echo "$command --endpoint $endpoint" >"$run_dir/$role.command"
-    # The command is the case file's: words split as a shell would, the endpoint appended.
-    bash -c "exec $command --endpoint \"\$1\"" "$role" "$endpoint" >"$run_dir/$role.log" 2>&1 &
+    # The command is the case file's: words split as a shell would, the endpoint appended. The membrane
+    # and the fluid take turns on the same cores, so idle OpenMP threads must sleep instead of spinning
+    # (GOMP spins for a while by default, stealing the other process's cores).
+    OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE} \
+        bash -c "exec $command --endpoint \"\$1\"" "$role" "$endpoint" >"$run_dir/$role.log" 2>&1 &
     run_pids[$role]=$!
     echo "${run_pids[$role]}" >"$run_dir/$role.pid"
 }
@@ -115,7 +118,8 @@ cmd_run() {
     say "run folder $run_dir"
 
     trap on_stop_signal INT TERM
-    "$bin/capsim-coupler" --case "$case_file" --run-dir "$run_dir" > >(tee "$run_dir/coupler.log") 2>&1 &
+    OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE} \
+        "$bin/capsim-coupler" --case "$case_file" --run-dir "$run_dir" > >(tee "$run_dir/coupler.log") 2>&1 &
     run_pids[coupler]=$!
     echo "${run_pids[coupler]}" >"$run_dir/coupler.pid"
 

@@ -29,6 +29,10 @@ namespace {
 using Clock = std::chrono::steady_clock;
 namespace fs = std::filesystem;
 
+/// BGK's compressibility error grows as Ma^2; past this the run is stopped (DESIGN §7 guards). Healthy
+/// capsule runs stay near the wall Mach number, a few hundredths.
+constexpr double max_mach_allowed = 0.3;
+
 double seconds_between(Clock::time_point a, Clock::time_point b) {
     return std::chrono::duration<double>(b - a).count();
 }
@@ -247,6 +251,14 @@ int CouplerRun::Impl::run() {
             const auto t2 = Clock::now();
             const auto U = from_fluid.f64("velocities", N, 3);
             verify_finite(U, "the fluid velocity", n);
+            if (from_fluid.has("max_mach")) {
+                const double mach = from_fluid.number("max_mach");
+                CAPSIM_VERIFY(mach <= max_mach_allowed,
+                              "the fluid's Mach number reached " << mach << " at step " << n << " (limit "
+                                                                 << max_mach_allowed
+                                                                 << "): the lattice Boltzmann solution is no "
+                                                                    "longer valid; lower flow.Re or capsule.G");
+            }
 
             const double membrane_compute =
                 from_membrane.has("compute_seconds") ? from_membrane.number("compute_seconds") : 0.0;
