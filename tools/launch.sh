@@ -8,7 +8,7 @@
 #    timeout);
 # 3. starts each participant with --endpoint ADDRESS and a log of its own, <role>.log;
 # 4. follows them: when one exits non-zero, or a participant exits before the coupler, the others get
-#    up to 3 s to stop by themselves (they notice the lost connection), then SIGTERM, then SIGKILL at 5 s;
+#    up to 3 s to stop by themselves (they notice the lost connection), then SIGTERM, then SIGKILL at 4.5 s;
 #    the launcher exits non-zero naming the process and its log. Ctrl-C (SIGINT) or SIGTERM asks the
 #    coupler to flush and stop the participants, with the same 5 s bound.
 
@@ -23,10 +23,11 @@ alive() {
     [ -n "$state" ] && [ "$state" != Z ]
 }
 
-# Stops the processes still running: `grace` seconds to exit by themselves, then SIGTERM, SIGKILL at 5 s.
+# Stops the processes still running: `grace` seconds to exit by themselves, then SIGTERM (with SIGCONT, for a
+# stopped process), SIGKILL at 4.5 s, so that everything is gone within the 5 s the launcher promises.
 stop_all() {
     local grace=$1 t=0 role
-    while [ "$t" -lt 50 ]; do
+    while [ "$t" -lt 45 ]; do
         local any=0
         for role in "${!run_pids[@]}"; do
             if alive "${run_pids[$role]}"; then any=1; fi
@@ -34,7 +35,10 @@ stop_all() {
         [ "$any" = 1 ] || return 0
         if [ "$t" -eq $((grace * 10)) ]; then
             for role in "${!run_pids[@]}"; do
-                alive "${run_pids[$role]}" && kill -TERM "${run_pids[$role]}" 2>/dev/null
+                if alive "${run_pids[$role]}"; then
+                    kill -TERM "${run_pids[$role]}" 2>/dev/null
+                    kill -CONT "${run_pids[$role]}" 2>/dev/null
+                fi
             done
         fi
         sleep 0.1
@@ -42,7 +46,7 @@ stop_all() {
     done
     for role in "${!run_pids[@]}"; do
         if alive "${run_pids[$role]}"; then
-            say "$role did not stop within 5 s: killed"
+            say "$role did not stop within 4.5 s: killed"
             kill -KILL "${run_pids[$role]}" 2>/dev/null
         fi
     done

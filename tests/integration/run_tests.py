@@ -290,6 +290,31 @@ def test_kill_fluid(runs):
     kill_participant(runs, "fluid")
 
 
+def test_stuck_membrane(runs):
+    """A participant that stops answering (SIGSTOP: its process and ZeroMQ's I/O thread frozen) is found by
+    the transport's heartbeats within their 5 s timeout, and every process stops within 5 s after that."""
+    p = start(make_case(runs, "[flow]\nkt_end = 40\n"), runs)
+    wait_for(lambda: started(runs), 30, "the participants to start")
+    folder = run_folder(runs)
+    csv_path = os.path.join(folder, "diagnostics.csv")
+    wait_for(lambda: os.path.exists(csv_path) and len(open(csv_path).readlines()) > 20, 60, "diagnostic rows")
+    procs = pids(folder)
+    os.kill(procs["membrane"], signal.SIGSTOP)
+    frozen_at = time.monotonic()
+    detection = 5.0 + 2.0  # ZMTP heartbeat timeout, plus the heartbeat interval and scheduling slack
+    wait_for(lambda: not running(procs["coupler"]), detection, "the coupler to notice the frozen membrane")
+    noticed = time.monotonic() - frozen_at
+    wait_for(lambda: not any(running(pid) for pid in procs.values()), STOP_WITHIN, "every process to stop")
+    out, err = p.communicate(timeout=STOP_WITHIN)
+    check(p.returncode != 0, "./capsim run exited 0 with a frozen membrane")
+    log = read_log(folder, "coupler")
+    check("membrane disconnected while waiting for step" in log and "stopped answering" in log,
+          f"the coupler does not name the frozen membrane:\n{log}")
+    h5, rows, _ = diagnostics(folder)
+    check(len(h5["step"]) == len(rows) and len(rows) > 20, "diagnostics incomplete")
+    print(f"the coupler noticed the frozen membrane after {noticed:.1f} s")
+
+
 def test_interrupt(runs):
     p = start(make_case(runs, "[flow]\nkt_end = 40\n"), runs)
     wait_for(lambda: started(runs), 30, "the participants to start")
