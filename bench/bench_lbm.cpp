@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <memory>
 #include <omp.h>
 #include <string>
 #include <vector>
@@ -98,6 +99,7 @@ struct Measurement {
     int steps;
 };
 
+/// MLUPS of collide_stream on the block (with the force and velocity arrays when `coupled`).
 Measurement measure(Block& block, bool coupled, bool streaming) {
     CollideStreamArrays arrays;
     arrays.population_stride = block.population_stride();
@@ -118,7 +120,7 @@ Measurement measure(Block& block, bool coupled, bool streaming) {
     int steps = 0;
     const double t0 = now();
     double t = t0;
-    while (steps < 3 || t - t0 < 0.4) {
+    while (steps < 3 || t - t0 < 0.25) {
         step();
         ++steps;
         t = now();
@@ -133,44 +135,72 @@ int main() {
     std::printf("load average at start: %s (other work on the machine lowers every figure)\n",
                 load_average().c_str());
     const int max_threads = std::min(2, omp_get_max_threads());
-    double bandwidth[3] = {0, 0, 0};
-    for (int t = 1; t <= max_threads; ++t) {
-        const double plain = copy_bandwidth(t, false);
-        const double nt = copy_bandwidth(t, true);
-        bandwidth[t] = std::max(plain, nt);
-        std::printf("copy bandwidth, %d thread(s): %.1f GB/s with normal stores, %.1f GB/s with non-temporal "
-                    "stores; the ratios below use the larger\n",
-                    t, plain, nt);
-    }
-    std::printf("\n%-6s %-7s %-8s %12s %7s %12s %7s\n", "box", "threads", "stores", "MLUPS(352B)", "ratio",
-                "MLUPS(304B)", "ratio");
-    double worst_goal_ratio = 1e30;
     const int sizes[] = {64, 128, 60, 48};
+    struct Case {
+        int size;
+        int threads;
+        std::unique_ptr<Block> block;
+        bool default_streaming;
+        double mlups[2][2] = {{0, 0}, {0, 0}}; // [streaming][coupled], best over the rounds
+    };
+    std::vector<Case> cases;
     for (const int size : sizes) {
         for (int t = 1; t <= max_threads; ++t) {
-            Block block({{size, size, size}, {0, 0, 0}, 1.0}, periodic_faces(), 0.8, t);
-            initialize_flow(block, [](const std::array<double, 3>& x) {
+            auto block = std::make_unique<Block>(BlockGeometry{{size, size, size}, {0, 0, 0}, 1.0},
+                                                 periodic_faces(), 0.8, t);
+            initialize_flow(*block, [](const std::array<double, 3>& x) {
                 FlowState s;
                 s.velocity = {0.01 * std::sin(0.1 * x[2]), 0.0, 0.005 * std::cos(0.1 * x[0])};
                 return s;
             });
-            std::fill(block.force().begin(), block.force().end(), 1e-7);
-            const bool default_streaming =
-                2.0 * 19 * static_cast<double>(block.population_stride()) * sizeof(double) >
+            std::fill(block->force().begin(), block->force().end(), 1e-7);
+            const bool streaming =
+                2.0 * 19 * static_cast<double>(block->population_stride()) * sizeof(double) >
                 streaming_store_threshold_bytes;
-            for (const bool streaming : {true, false}) {
-                const Measurement coupled = measure(block, true, streaming);
-                const Measurement bare = measure(block, false, streaming);
-                const double r_coupled = coupled.mlups * 352e-3 / bandwidth[t];
-                const double r_bare = bare.mlups * 304e-3 / bandwidth[t];
-                const bool is_default = streaming == default_streaming;
-                std::printf("%-6s %-7d %-8s %12.1f %7.2f %12.1f %7.2f%s\n",
-                            (std::to_string(size) + "^3").c_str(), t, streaming ? "NT" : "normal",
-                            coupled.mlups, r_coupled, bare.mlups, r_bare,
-                            is_default ? "   <- used by the solver" : "");
-                if (is_default && t == 2) {
-                    worst_goal_ratio = std::min(worst_goal_ratio, r_coupled);
+            cases.push_back({size, t, std::move(block), streaming});
+        }
+    }
+    // Rounds that interleave the copy and the lattice Boltzmann measurements; the best of each is kept
+    // (other work can only lower a figure), so a busy moment does not bias the ratio one way.
+    const int rounds = 3;
+    double copy_plain[3] = {0, 0, 0};
+    double copy_nt[3] = {0, 0, 0};
+    for (int round = 0; round < rounds; ++round) {
+        for (int t = 1; t <= max_threads; ++t) {
+            copy_plain[t] = std::max(copy_plain[t], copy_bandwidth(t, false));
+            copy_nt[t] = std::max(copy_nt[t], copy_bandwidth(t, true));
+        }
+        for (Case& c : cases) {
+            for (const int streaming : {1, 0}) {
+                for (const int coupled : {1, 0}) {
+                    c.mlups[streaming][coupled] = std::max(
+                        c.mlups[streaming][coupled], measure(*c.block, coupled != 0, streaming != 0).mlups);
                 }
+            }
+        }
+    }
+    double bandwidth[3] = {0, 0, 0};
+    for (int t = 1; t <= max_threads; ++t) {
+        bandwidth[t] = std::max(copy_plain[t], copy_nt[t]);
+        std::printf("copy bandwidth, %d thread(s): %.1f GB/s with normal stores, %.1f GB/s with non-temporal "
+                    "stores; the ratios below use the larger\n",
+                    t, copy_plain[t], copy_nt[t]);
+    }
+    std::printf("(best of %d rounds for every figure)\n", rounds);
+    std::printf("\n%-6s %-7s %-8s %12s %7s %12s %7s\n", "box", "threads", "stores", "MLUPS(352B)", "ratio",
+                "MLUPS(304B)", "ratio");
+    double worst_goal_ratio = 1e30;
+    for (const Case& c : cases) {
+        for (const int streaming : {1, 0}) {
+            const double r_coupled = c.mlups[streaming][1] * 352e-3 / bandwidth[c.threads];
+            const double r_bare = c.mlups[streaming][0] * 304e-3 / bandwidth[c.threads];
+            const bool is_default = (streaming != 0) == c.default_streaming;
+            std::printf("%-6s %-7d %-8s %12.1f %7.2f %12.1f %7.2f%s\n",
+                        (std::to_string(c.size) + "^3").c_str(), c.threads, streaming != 0 ? "NT" : "normal",
+                        c.mlups[streaming][1], r_coupled, c.mlups[streaming][0], r_bare,
+                        is_default ? "   <- used by the solver" : "");
+            if (is_default && c.threads == 2) {
+                worst_goal_ratio = std::min(worst_goal_ratio, r_coupled);
             }
         }
     }

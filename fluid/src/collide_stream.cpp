@@ -94,7 +94,12 @@ inline void prefetch_stream(const double* p, int width) {
     }
 }
 
-void gather(const Step& st, int j, int k, int i0, int i1, double (*in)[chunk]) {
+/// Stream (pull) the chunk [i0, i1) of row (j, k) into `in`, in whole lines: `padded` (a multiple of 8, up
+/// to the padded row end) values per velocity, copied in 8-double blocks. The reads past the row that the
+/// shift by -e_x makes (one value before or after) stay inside the allocation (rows are padded and arrays
+/// are spaced), and the two values they give at the x faces are then replaced by the wrapped or bounced-back
+/// ones; slots past i1 are never used.
+void gather(const Step& st, int j, int k, int i0, int i1, int padded, double (*in)[chunk]) {
     const std::int64_t here = (j + static_cast<std::int64_t>(st.ny) * k) * st.prow;
     for (int q = 0; q < Q; ++q) {
         double* b = in[q];
@@ -102,53 +107,67 @@ void gather(const Step& st, int j, int k, int i0, int i1, double (*in)[chunk]) {
         const int js = source_index(j - e[q][1], st.ny, st.periodic[1], 2, wall);
         const int ks = source_index(k - e[q][2], st.nz, st.periodic[2], 4, wall);
         if (wall >= 0) { // bounced back at a y or z wall: the opposite population of this very node
-            const double* s = st.src + opposite[q] * st.stride + here;
+            const double* s = st.src + opposite[q] * st.stride + here + i0;
             const double add = st.wall_term[wall][q];
-            for (int i = i0; i < i1; ++i) {
-                b[i - i0] = s[i] + add;
+            for (int i = 0; i < padded; ++i) {
+                b[i] = s[i] + add;
             }
             continue;
         }
         const double* s = st.src + q * st.stride + (js + static_cast<std::int64_t>(st.ny) * ks) * st.prow;
         const int ex = e[q][0];
-        int lo = i0;
-        int hi = i1;
+        for (int i = 0; i < padded; i += 8) {
+            std::memcpy(b + i, s + i0 - ex + i, 8 * sizeof(double));
+        }
         if (ex == 1 && i0 == 0) {
             b[0] =
                 st.periodic[0] ? s[st.nx - 1] : st.src[opposite[q] * st.stride + here] + st.wall_term[0][q];
-            lo = 1;
         }
         if (ex == -1 && i1 == st.nx) {
             b[st.nx - 1 - i0] = st.periodic[0]
                                     ? s[0]
                                     : st.src[opposite[q] * st.stride + here + st.nx - 1] + st.wall_term[1][q];
-            hi = st.nx - 1;
         }
-        for (int i = lo; i < hi; ++i) {
-            b[i - i0] = s[i - ex];
-        }
-        prefetch_stream(s + i0, i1 - i0);
+        prefetch_stream(s + i0, padded);
     }
 }
 
-/// BGK relaxation with Guo's term for the pair (q, opposite q) of weight wq at chunk slot i, given
-/// eu = e_q . u and eF = e_q . f (the opposite velocity has -eu and -eF).
-inline void relax_pair(const double* __restrict in, double* __restrict out, int q, int o, int i, double wq,
-                       double rho, double eu, double eF, double usq, double uF, double omega,
-                       double force_factor) {
-    const double fq = in[q * chunk + i];
-    const double fo = in[o * chunk + i];
-    const double sym = wq * rho * (1.0 + 4.5 * eu * eu - 1.5 * usq);
-    const double anti = 3.0 * wq * rho * eu;
-    const double source_sym = force_factor * wq * (9.0 * eu * eF - 3.0 * uF);
-    const double source_anti = force_factor * wq * 3.0 * eF;
-    out[q * chunk + i] = fq + omega * (sym + anti - fq) + source_sym + source_anti;
-    out[o * chunk + i] = fo + omega * (sym - anti - fo) + source_sym - source_anti;
+/// Per-node constants of one weight class (w_i rho etc.) for relax_pair.
+struct ClassTerms {
+    double e0; // w rho (1 - 1.5 u.u)
+    double e2; // 4.5 w rho
+    double e1; // 3 w rho
+    double s0; // -3 (1 - 1/(2 tau)) w u.f
+    double s2; // 9 (1 - 1/(2 tau)) w
+    double s1; // 3 (1 - 1/(2 tau)) w
+};
+
+/// BGK relaxation (eq. 8) to E_i (eq. 11) with Guo's term F_i (eq. 13) for the pair (q, opposite q), given
+/// eu = e_q . u and eF = e_q . f (the opposite velocity has -eu and -eF). The even and odd parts in e_q:
+///   E_q = w rho (1 - 1.5 u.u + 4.5 eu^2) +- 3 w rho eu,
+///   F_q = (1 - 1/(2 tau)) w (9 eu eF - 3 u.f) +- 3 (1 - 1/(2 tau)) w eF,
+///   f*_q = f_q + omega (E_q - f_q) + F_q   (this form keeps the mass to round-off per step).
+template <bool with_force>
+inline void relax_pair(double fq, double fo, double& out_q, double& out_o, const ClassTerms& t, double eu,
+                       double eF, double omega) {
+    const double even = t.e0 + t.e2 * eu * eu;
+    const double odd = t.e1 * eu;
+    if constexpr (with_force) {
+        const double s_even = t.s0 + t.s2 * eu * eF;
+        const double s_odd = t.s1 * eF;
+        out_q = fq + omega * ((even + odd) - fq) + (s_even + s_odd);
+        out_o = fo + omega * ((even - odd) - fo) + (s_even - s_odd);
+    } else {
+        (void)eF;
+        out_q = fq + omega * ((even + odd) - fq);
+        out_o = fo + omega * ((even - odd) - fo);
+    }
 }
 
 /// Collision of one chunk: `in` and `out` are [Q][chunk] buffers, `fx`.. the force rows (unused without
 /// force), `vel` a [3][chunk] buffer. A separate, non-inlined function with restrict pointers so that the
-/// compiler vectorises it over the chunk.
+/// compiler vectorises it over the chunk (inlined into the parallel region, GCC 12 left it scalar). Sums
+/// are written as balanced trees to keep the dependency chains short.
 template <bool with_force, bool with_velocity>
 __attribute__((noinline)) RowStats collide(const double* __restrict in, double* __restrict out,
                                            double* __restrict vel, const double* __restrict fx,
@@ -160,33 +179,51 @@ __attribute__((noinline)) RowStats collide(const double* __restrict in, double* 
 #pragma omp simd reduction(+ : mass, sum2) reduction(max : max2)
     for (int i = 0; i < width; ++i) {
         const auto f = [&](int q) { return in[q * chunk + i]; };
-        const double rho = f(0) + f(1) + f(2) + f(3) + f(4) + f(5) + f(6) + f(7) + f(8) + f(9) + f(10) +
-                           f(11) + f(12) + f(13) + f(14) + f(15) + f(16) + f(17) + f(18);
-        const double jx = f(1) - f(2) + f(7) + f(8) - f(9) - f(10) + f(11) - f(12) + f(13) - f(14);
-        const double jy = f(3) - f(4) + f(7) - f(8) + f(9) - f(10) + f(15) + f(16) - f(17) - f(18);
-        const double jz = f(5) - f(6) + f(11) + f(12) - f(13) - f(14) + f(15) - f(16) + f(17) - f(18);
+        const double rho = ((f(0) + (f(1) + f(2))) + ((f(3) + f(4)) + (f(5) + f(6)))) +
+                           (((f(7) + f(8)) + (f(9) + f(10))) + ((f(11) + f(12)) + (f(13) + f(14)))) +
+                           ((f(15) + f(16)) + (f(17) + f(18)));
+        const double d7_10 = f(7) - f(10);
+        const double d8_9 = f(8) - f(9);
+        const double d11_14 = f(11) - f(14);
+        const double d13_12 = f(13) - f(12);
+        const double d15_18 = f(15) - f(18);
+        const double d16_17 = f(16) - f(17);
+        const double jx = (f(1) - f(2)) + ((d7_10 + d8_9) + (d11_14 + d13_12));
+        const double jy = (f(3) - f(4)) + ((d7_10 - d8_9) + (d15_18 + d16_17));
+        const double jz = (f(5) - f(6)) + ((d11_14 - d13_12) + (d15_18 - d16_17));
         const double Fx = with_force ? fx[i] : 0.0;
         const double Fy = with_force ? fy[i] : 0.0;
         const double Fz = with_force ? fz[i] : 0.0;
         const double inv = 1.0 / rho;
-        const double ux = (jx + 0.5 * Fx) * inv; // eq. 14
-        const double uy = (jy + 0.5 * Fy) * inv;
-        const double uz = (jz + 0.5 * Fz) * inv;
+        double ux = jx * inv;
+        double uy = jy * inv;
+        double uz = jz * inv;
+        if constexpr (with_force) { // eq. 14: rho u = sum_i e_i f_i + f/2
+            ux = (jx + 0.5 * Fx) * inv;
+            uy = (jy + 0.5 * Fy) * inv;
+            uz = (jz + 0.5 * Fz) * inv;
+        }
         const double usq = ux * ux + uy * uy + uz * uz;
-        const double uF = ux * Fx + uy * Fy + uz * Fz;
-        const double w0 = w[0];
-        out[i] = f(0) + omega * (w0 * rho * (1.0 - 1.5 * usq) - f(0)) - ff * w0 * 3.0 * uF;
-        const double ws = w[1];
-        const double wd = w[7];
-        relax_pair(in, out, 1, 2, i, ws, rho, ux, Fx, usq, uF, omega, ff);
-        relax_pair(in, out, 3, 4, i, ws, rho, uy, Fy, usq, uF, omega, ff);
-        relax_pair(in, out, 5, 6, i, ws, rho, uz, Fz, usq, uF, omega, ff);
-        relax_pair(in, out, 7, 10, i, wd, rho, ux + uy, Fx + Fy, usq, uF, omega, ff);
-        relax_pair(in, out, 8, 9, i, wd, rho, ux - uy, Fx - Fy, usq, uF, omega, ff);
-        relax_pair(in, out, 11, 14, i, wd, rho, ux + uz, Fx + Fz, usq, uF, omega, ff);
-        relax_pair(in, out, 13, 12, i, wd, rho, ux - uz, Fx - Fz, usq, uF, omega, ff);
-        relax_pair(in, out, 15, 18, i, wd, rho, uy + uz, Fy + Fz, usq, uF, omega, ff);
-        relax_pair(in, out, 16, 17, i, wd, rho, uy - uz, Fy - Fz, usq, uF, omega, ff);
+        const double uF = with_force ? ux * Fx + uy * Fy + uz * Fz : 0.0;
+        const double c0 = 1.0 - 1.5 * usq;
+        const auto terms = [&](double wq) {
+            const double wr = wq * rho;
+            return ClassTerms{wr * c0, 4.5 * wr, 3.0 * wr, -3.0 * ff * wq * uF, 9.0 * ff * wq, 3.0 * ff * wq};
+        };
+        const ClassTerms face = terms(w[1]);
+        const ClassTerms edge = terms(w[7]);
+        const ClassTerms rest = terms(w[0]);
+        out[i] = with_force ? f(0) + omega * (rest.e0 - f(0)) + rest.s0 : f(0) + omega * (rest.e0 - f(0));
+        const auto o = [&](int q) -> double& { return out[q * chunk + i]; };
+        relax_pair<with_force>(f(1), f(2), o(1), o(2), face, ux, Fx, omega);
+        relax_pair<with_force>(f(3), f(4), o(3), o(4), face, uy, Fy, omega);
+        relax_pair<with_force>(f(5), f(6), o(5), o(6), face, uz, Fz, omega);
+        relax_pair<with_force>(f(7), f(10), o(7), o(10), edge, ux + uy, Fx + Fy, omega);
+        relax_pair<with_force>(f(8), f(9), o(8), o(9), edge, ux - uy, Fx - Fy, omega);
+        relax_pair<with_force>(f(11), f(14), o(11), o(14), edge, ux + uz, Fx + Fz, omega);
+        relax_pair<with_force>(f(13), f(12), o(13), o(12), edge, ux - uz, Fx - Fz, omega);
+        relax_pair<with_force>(f(15), f(18), o(15), o(18), edge, uy + uz, Fy + Fz, omega);
+        relax_pair<with_force>(f(16), f(17), o(16), o(17), edge, uy - uz, Fy - Fz, omega);
         if constexpr (with_velocity) {
             vel[i] = ux;
             vel[chunk + i] = uy;
@@ -305,7 +342,9 @@ StepSummary run(const Step& st, int threads) {
             for (int i0 = 0; i0 < st.nx; i0 += chunk) {
                 const int i1 = std::min(i0 + chunk, st.nx);
                 const int width = i1 - i0;
-                gather(st, j, k, i0, i1, buffers.in);
+                // Whole padded lines: the padding past nx gets stale buffer values that nobody reads.
+                const int padded = std::min(i0 + chunk, st.prow) - i0;
+                gather(st, j, k, i0, i1, padded, buffers.in);
                 const std::int64_t field = r * st.nx + i0;
                 const double* fx = with_force ? st.force + field : nullptr;
                 const double* fy = with_force ? st.force + st.cells + field : nullptr;
@@ -316,8 +355,6 @@ StepSummary run(const Step& st, int threads) {
                 row.mass += part.mass;
                 row.sum_speed2 += part.sum_speed2;
                 row.max_speed2 = std::max(row.max_speed2, part.max_speed2);
-                // Whole padded lines: the padding past nx gets stale buffer values that nobody reads.
-                const int padded = std::min(i0 + chunk, st.prow) - i0;
                 for (int q = 0; q < Q; ++q) {
                     store(st.dst + q * st.stride + r * st.prow + i0, buffers.out[q], padded, st.streaming);
                 }

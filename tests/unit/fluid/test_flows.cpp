@@ -165,7 +165,8 @@ TEST_CASE("Mass is conserved to round-off over 10^4 steps with moving walls and 
     for (int step = 0; step < 10000; ++step) {
         mass = collide_stream(block).mass;
     }
-    // 480 cells: each step rounds ~1e4 additions at 1e-16; a random walk over 1e4 steps stays near 1e-14.
+    // Round-off: near a steady state the same roundings repeat every step, so the drift grows linearly;
+    // one ulp of the total per step (1.1e-16) over 1e4 steps is 1.1e-12 (measured: 6e-13).
     INFO("relative mass change " << (mass - mass0) / mass0);
     CHECK(std::abs(mass - mass0) / mass0 < 1e-12);
     CHECK(std::abs(summarize(block).mass - mass0) / mass0 < 1e-12);
