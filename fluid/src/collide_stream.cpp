@@ -34,8 +34,8 @@ using d3q19::Q;
 using d3q19::w;
 
 constexpr int chunk = 64;
-// How far ahead (in doubles, 4 KiB) each source stream is prefetched: far enough to cover the memory latency
-// at one core's bandwidth, near enough for 19 streams to stay within L1/L2 (measured best of 1-16 KiB).
+// How far ahead (in doubles: 4 KiB) each source stream is prefetched. Without prefetch the step ran at half
+// speed; distances of 2 to 16 KiB measured alike within the noise of this machine.
 constexpr int prefetch_distance = 512;
 
 struct alignas(64) ChunkBuffers {
@@ -409,6 +409,14 @@ StepSummary collide_stream(const BlockGeometry& geometry, const BlockFaces& face
     CAPSIM_VERIFY(arrays.population_row >= geometry.extent[0] && arrays.population_row % 8 == 0,
                   "population row " << arrays.population_row
                                     << " must be a multiple of 8 and at least nx = " << geometry.extent[0]);
+    const std::int64_t padded_rows =
+        static_cast<std::int64_t>(arrays.population_row) * geometry.extent[1] * geometry.extent[2];
+    CAPSIM_VERIFY(arrays.population_stride > padded_rows && arrays.population_stride % 8 == 0,
+                  "population stride " << arrays.population_stride << " must be a multiple of 8 above "
+                                       << padded_rows << " (the pull reads one value past a row)");
+    CAPSIM_VERIFY(!options.streaming_stores ||
+                      (reinterpret_cast<std::uintptr_t>(arrays.destination) & 63) == 0,
+                  "streaming stores need a 64-byte aligned destination");
     Step st{};
     st.nx = geometry.extent[0];
     st.ny = geometry.extent[1];

@@ -21,7 +21,9 @@
 
 namespace capsim::fluid {
 
-/// Raw arrays of one collide_stream step (see Block for the layouts).
+/// Raw arrays of one collide_stream step (see Block for the layouts). The 19 arrays of a set lie
+/// population_stride apart in one allocation, with population_stride > population_row ny nz: the pull reads
+/// one value before and after a row (then replaces the two at the x faces), which must stay inside it.
 struct CollideStreamArrays {
     const double* source = nullptr; ///< f*(t), 19 arrays, population_stride apart
     double* destination = nullptr;  ///< f*(t+1), same layout, must not overlap source
