@@ -9,6 +9,7 @@
 // Goal: ratio >= 0.8 at 2 threads.
 
 #include "capsim/fluid/block.hpp"
+#include "capsim/fluid/lattice.hpp"
 #include "capsim/fluid/lattice_boltzmann.hpp"
 
 #include <algorithm>
@@ -16,6 +17,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <memory>
 #include <omp.h>
@@ -128,6 +130,54 @@ Measurement measure(Block& block, bool coupled, bool streaming) {
     return {static_cast<double>(block.cells()) * steps / (t - t0) / 1e6, steps};
 }
 
+/// The lattice Boltzmann step's memory access without its arithmetic: every population array is copied
+/// from the source set, shifted by -e_i like the pull, into the destination set with non-temporal stores
+/// (304 bytes per node). Its rate is the ceiling of the 19-in, 19-out stream pattern on this machine.
+double pull_copy_mlups(Block& block) {
+    const auto& g = block.geometry();
+    const int ny = g.extent[1];
+    const int nz = g.extent[2];
+    const int prow = block.population_row();
+    const std::int64_t stride = block.population_stride();
+    const auto sweep = [&] {
+        const double* src = block.populations();
+        double* dst = block.next_populations();
+#pragma omp parallel for schedule(static) num_threads(block.threads())
+        for (std::int64_t r = 0; r < static_cast<std::int64_t>(ny) * nz; ++r) {
+            const int j = static_cast<int>(r % ny);
+            const int k = static_cast<int>(r / ny);
+            for (int q = 0; q < 19; ++q) {
+                const int js = (j - d3q19::e[q][1] + ny) % ny;
+                const int ks = (k - d3q19::e[q][2] + nz) % nz;
+                const double* s =
+                    src + q * stride + (js + static_cast<std::int64_t>(ny) * ks) * prow - d3q19::e[q][0];
+                double* d = dst + q * stride + r * prow;
+                for (int i = 0; i < prow; i += 8) {
+                    // the kernel's software prefetch (4 KiB ahead), so that this is a fair ceiling
+                    __builtin_prefetch(
+                        reinterpret_cast<const void*>(reinterpret_cast<std::uintptr_t>(s + i) + 4096), 0, 0);
+#if defined(__AVX512F__)
+                    _mm512_stream_pd(d + i, _mm512_loadu_pd(s + i));
+#else
+                    std::memcpy(d + i, s + i, 8 * sizeof(double));
+#endif
+                }
+            }
+        }
+        block.swap_populations();
+    };
+    sweep();
+    int sweeps = 0;
+    const double t0 = now();
+    double t = t0;
+    while (sweeps < 3 || t - t0 < 0.25) {
+        sweep();
+        ++sweeps;
+        t = now();
+    }
+    return static_cast<double>(block.cells()) * sweeps / (t - t0) / 1e6;
+}
+
 } // namespace
 
 int main() {
@@ -142,6 +192,7 @@ int main() {
         std::unique_ptr<Block> block;
         bool default_streaming;
         double mlups[2][2] = {{0, 0}, {0, 0}}; // [streaming][coupled], best over the rounds
+        double pull_copy = 0.0;                // MLUPS of the access pattern alone
     };
     std::vector<Case> cases;
     for (const int size : sizes) {
@@ -171,6 +222,7 @@ int main() {
             copy_nt[t] = std::max(copy_nt[t], copy_bandwidth(t, true));
         }
         for (Case& c : cases) {
+            c.pull_copy = std::max(c.pull_copy, pull_copy_mlups(*c.block));
             for (const int streaming : {1, 0}) {
                 for (const int coupled : {1, 0}) {
                     c.mlups[streaming][coupled] = std::max(
@@ -203,6 +255,16 @@ int main() {
                 worst_goal_ratio = std::min(worst_goal_ratio, r_coupled);
             }
         }
+    }
+    std::printf(
+        "\nThe same memory access without the arithmetic (19 shifted streams in, 19 out, non-temporal):\n");
+    std::printf("%-6s %-7s %12s %9s %7s %22s\n", "box", "threads", "MLUPS(304B)", "GB/s", "ratio",
+                "bare step / this copy");
+    for (const Case& c : cases) {
+        const double gbs = c.pull_copy * 304e-3;
+        std::printf("%-6s %-7d %12.1f %9.1f %7.2f %22.2f\n", (std::to_string(c.size) + "^3").c_str(),
+                    c.threads, c.pull_copy, gbs, gbs / bandwidth[c.threads],
+                    c.mlups[c.default_streaming ? 1 : 0][0] / c.pull_copy);
     }
     std::printf(
         "\nroofline ratio at 2 threads, solver's step (352 B/update), worst box: %.2f   goal >= 0.80: %s\n",
