@@ -1,5 +1,7 @@
 #include "capsim/fluid/block.hpp"
 
+#include "row_partition.hpp"
+
 #include "capsim/core/error.hpp"
 #include "capsim/fluid/lattice.hpp"
 
@@ -126,7 +128,7 @@ Block::Block(const BlockGeometry& geometry, const BlockFaces& faces, double tau,
     force_ = allocate(3 * cells());
     velocity_ = allocate(3 * cells());
 
-    // First touch with the kernel's static schedule over rows (j, k).
+    // First touch with the kernel's split of the rows (j, k) among the threads.
     const std::int64_t n = cells();
     double* const cur = current_;
     double* const nxt = next_;
@@ -134,18 +136,21 @@ Block::Block(const BlockGeometry& geometry, const BlockFaces& faces, double tau,
     double* const vel = velocity_.get();
     const std::int64_t stride = population_stride_;
     const int prow = population_row_;
-#pragma omp parallel for schedule(static) num_threads(threads_)
-    for (std::int64_t r = 0; r < rows; ++r) {
-        for (int q = 0; q < d3q19::Q; ++q) {
-            for (int i = 0; i < prow; ++i) {
-                cur[q * stride + r * prow + i] = 0.0;
-                nxt[q * stride + r * prow + i] = 0.0;
+#pragma omp parallel num_threads(threads_)
+    {
+        const auto [begin, end] = detail::row_range(rows, omp_get_num_threads(), omp_get_thread_num());
+        for (std::int64_t r = begin; r < end; ++r) {
+            for (int q = 0; q < d3q19::Q; ++q) {
+                for (int i = 0; i < prow; ++i) {
+                    cur[q * stride + r * prow + i] = 0.0;
+                    nxt[q * stride + r * prow + i] = 0.0;
+                }
             }
-        }
-        for (int c = 0; c < 3; ++c) {
-            for (int i = 0; i < nx; ++i) {
-                frc[c * n + r * nx + i] = 0.0;
-                vel[c * n + r * nx + i] = 0.0;
+            for (int c = 0; c < 3; ++c) {
+                for (int i = 0; i < nx; ++i) {
+                    frc[c * n + r * nx + i] = 0.0;
+                    vel[c * n + r * nx + i] = 0.0;
+                }
             }
         }
     }

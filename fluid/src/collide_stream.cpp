@@ -1,13 +1,16 @@
 // The fused pull-scheme stream-collide step (eq. 8) with Guo forcing (eq. 13).
 //
-// Each thread takes a contiguous range of rows (j, k) (OpenMP static schedule, the same that first-touched
-// the memory) and works through each row in chunks of at most `chunk` nodes, in three phases:
+// Each thread takes a contiguous range of rows (j, k) (the split that first-touched the memory, see
+// row_partition.hpp) and works through each row in chunks of at most `chunk` nodes, in three phases:
 //   1. gather: the 19 source streams are copied (shifted by -e_i, wrapped at periodic faces, bounced back at
 //      walls) into an L1-resident buffer, with software prefetch of the same streams 4 KiB ahead;
 //   2. collide: a vectorised loop over the chunk computes rho, u (eq. 14), E_i and Guo's term;
-//   3. store: the chunk goes to the destination with non-temporal stores (no read-for-ownership).
+//   3. store: the chunk goes to the destination with non-temporal stores (no read-for-ownership),
+//      interleaved velocity by velocity with the gather of the next chunk.
 // The traffic per node is the 19 source and 19 destination populations, plus the force (3 reads) and the
 // velocity (3 writes) when asked for.
+
+#include "row_partition.hpp"
 
 #include "capsim/core/error.hpp"
 #include "capsim/fluid/lattice.hpp"
@@ -94,42 +97,37 @@ inline void prefetch_stream(const double* p, int width) {
     }
 }
 
-/// Stream (pull) the chunk [i0, i1) of row (j, k) into `in`, in whole lines: `padded` (a multiple of 8, up
-/// to the padded row end) values per velocity, copied in 8-double blocks. The reads past the row that the
-/// shift by -e_x makes (one value before or after) stay inside the allocation (rows are padded and arrays
+/// Streams (pulls) velocity q of the chunk [i0, i1) of row (j, k) into `b`, in whole lines: `padded` (a
+/// multiple of 8, up to the padded row end) values, copied in 8-double blocks. The reads past the row that
+/// the shift by -e_x makes (one value before or after) stay inside the allocation (rows are padded and arrays
 /// are spaced), and the two values they give at the x faces are then replaced by the wrapped or bounced-back
 /// ones; slots past i1 are never used.
-void gather(const Step& st, int j, int k, int i0, int i1, int padded, double (*in)[chunk]) {
+void gather(const Step& st, int j, int k, int i0, int i1, int padded, int q, double* b) {
     const std::int64_t here = (j + static_cast<std::int64_t>(st.ny) * k) * st.prow;
-    for (int q = 0; q < Q; ++q) {
-        double* b = in[q];
-        int wall = -1;
-        const int js = source_index(j - e[q][1], st.ny, st.periodic[1], 2, wall);
-        const int ks = source_index(k - e[q][2], st.nz, st.periodic[2], 4, wall);
-        if (wall >= 0) { // bounced back at a y or z wall: the opposite population of this very node
-            const double* s = st.src + opposite[q] * st.stride + here + i0;
-            const double add = st.wall_term[wall][q];
-            for (int i = 0; i < padded; ++i) {
-                b[i] = s[i] + add;
-            }
-            continue;
+    int wall = -1;
+    const int js = source_index(j - e[q][1], st.ny, st.periodic[1], 2, wall);
+    const int ks = source_index(k - e[q][2], st.nz, st.periodic[2], 4, wall);
+    if (wall >= 0) { // bounced back at a y or z wall: the opposite population of this very node
+        const double* s = st.src + opposite[q] * st.stride + here + i0;
+        const double add = st.wall_term[wall][q];
+        for (int i = 0; i < padded; ++i) {
+            b[i] = s[i] + add;
         }
-        const double* s = st.src + q * st.stride + (js + static_cast<std::int64_t>(st.ny) * ks) * st.prow;
-        const int ex = e[q][0];
-        for (int i = 0; i < padded; i += 8) {
-            std::memcpy(b + i, s + i0 - ex + i, 8 * sizeof(double));
-        }
-        if (ex == 1 && i0 == 0) {
-            b[0] =
-                st.periodic[0] ? s[st.nx - 1] : st.src[opposite[q] * st.stride + here] + st.wall_term[0][q];
-        }
-        if (ex == -1 && i1 == st.nx) {
-            b[st.nx - 1 - i0] = st.periodic[0]
-                                    ? s[0]
-                                    : st.src[opposite[q] * st.stride + here + st.nx - 1] + st.wall_term[1][q];
-        }
-        prefetch_stream(s + i0, padded);
+        return;
     }
+    const double* s = st.src + q * st.stride + (js + static_cast<std::int64_t>(st.ny) * ks) * st.prow;
+    const int ex = e[q][0];
+    for (int i = 0; i < padded; i += 8) {
+        std::memcpy(b + i, s + i0 - ex + i, 8 * sizeof(double));
+    }
+    if (ex == 1 && i0 == 0) {
+        b[0] = st.periodic[0] ? s[st.nx - 1] : st.src[opposite[q] * st.stride + here] + st.wall_term[0][q];
+    }
+    if (ex == -1 && i1 == st.nx) {
+        b[st.nx - 1 - i0] =
+            st.periodic[0] ? s[0] : st.src[opposite[q] * st.stride + here + st.nx - 1] + st.wall_term[1][q];
+    }
+    prefetch_stream(s + i0, padded);
 }
 
 /// Per-node constants of one weight class (w_i rho etc.) for relax_pair.
@@ -334,45 +332,62 @@ StepSummary run(const Step& st, int threads) {
         double max2 = -1.0;
         std::int64_t max_row = -1;
         std::int64_t bad_row = std::numeric_limits<std::int64_t>::max();
-#pragma omp for schedule(static)
-        for (std::int64_t r = 0; r < rows; ++r) {
-            const int j = static_cast<int>(r % st.ny);
-            const int k = static_cast<int>(r / st.ny);
-            RowStats row;
-            for (int i0 = 0; i0 < st.nx; i0 += chunk) {
-                const int i1 = std::min(i0 + chunk, st.nx);
-                const int width = i1 - i0;
-                // Whole padded lines: the padding past nx gets stale buffer values that nobody reads.
-                const int padded = std::min(i0 + chunk, st.prow) - i0;
-                gather(st, j, k, i0, i1, padded, buffers.in);
-                const std::int64_t field = r * st.nx + i0;
-                const double* fx = with_force ? st.force + field : nullptr;
-                const double* fy = with_force ? st.force + st.cells + field : nullptr;
-                const double* fz = with_force ? st.force + 2 * st.cells + field : nullptr;
-                const RowStats part = collide<with_force, with_velocity>(
-                    &buffers.in[0][0], &buffers.out[0][0], &buffers.velocity[0][0], fx, fy, fz, width,
-                    st.omega, st.force_factor);
-                row.mass += part.mass;
-                row.sum_speed2 += part.sum_speed2;
-                row.max_speed2 = std::max(row.max_speed2, part.max_speed2);
-                for (int q = 0; q < Q; ++q) {
-                    store(st.dst + q * st.stride + r * st.prow + i0, buffers.out[q], padded, st.streaming);
+        // The thread's chunks in order, software-pipelined: while the results of one chunk go out, velocity
+        // by velocity, the sources of the next come in, so that reads and writes keep the memory busy
+        // together instead of in turns.
+        const auto [r_begin, r_end] = detail::row_range(rows, omp_get_num_threads(), omp_get_thread_num());
+        struct Chunk {
+            std::int64_t r;
+            int j, k, i0, i1, padded;
+        };
+        const auto chunk_at = [&st](std::int64_t r, int i0) {
+            const int i1 = std::min(i0 + chunk, st.nx);
+            // Whole padded lines: the padding past nx gets stale buffer values that nobody reads.
+            const int padded = std::min(i0 + chunk, st.prow) - i0;
+            return Chunk{r, static_cast<int>(r % st.ny), static_cast<int>(r / st.ny), i0, i1, padded};
+        };
+        RowStats row;
+        Chunk cur = chunk_at(r_begin, 0);
+        for (int q = 0; q < Q && r_begin < r_end; ++q) {
+            gather(st, cur.j, cur.k, cur.i0, cur.i1, cur.padded, q, buffers.in[q]);
+        }
+        while (cur.r < r_end) {
+            const std::int64_t field = cur.r * st.nx + cur.i0;
+            const RowStats part = collide<with_force, with_velocity>(
+                &buffers.in[0][0], &buffers.out[0][0], &buffers.velocity[0][0],
+                with_force ? st.force + field : nullptr, with_force ? st.force + st.cells + field : nullptr,
+                with_force ? st.force + 2 * st.cells + field : nullptr, cur.i1 - cur.i0, st.omega,
+                st.force_factor);
+            row.mass += part.mass;
+            row.sum_speed2 += part.sum_speed2;
+            row.max_speed2 = std::max(row.max_speed2, part.max_speed2);
+            const Chunk next = cur.i1 < st.nx ? chunk_at(cur.r, cur.i1) : chunk_at(cur.r + 1, 0);
+            const bool more = next.r < r_end;
+            for (int q = 0; q < Q; ++q) {
+                store(st.dst + q * st.stride + cur.r * st.prow + cur.i0, buffers.out[q], cur.padded,
+                      st.streaming);
+                if (more) {
+                    gather(st, next.j, next.k, next.i0, next.i1, next.padded, q, buffers.in[q]);
                 }
-                if constexpr (with_velocity) {
-                    for (int c = 0; c < 3; ++c) {
-                        velocity_writer[c].append(st.velocity + c * st.cells + r * st.nx + i0,
-                                                  buffers.velocity[c], width, st.streaming);
-                    }
+            }
+            if constexpr (with_velocity) {
+                for (int c = 0; c < 3; ++c) {
+                    velocity_writer[c].append(st.velocity + c * st.cells + field, buffers.velocity[c],
+                                              cur.i1 - cur.i0, st.streaming);
                 }
             }
-            mass += row.mass;
-            if (!std::isfinite(row.mass + row.sum_speed2)) {
-                bad_row = std::min(bad_row, r);
+            if (cur.i1 == st.nx) { // end of the row
+                mass += row.mass;
+                if (!std::isfinite(row.mass + row.sum_speed2)) {
+                    bad_row = std::min(bad_row, cur.r);
+                }
+                if (row.max_speed2 > max2) {
+                    max2 = row.max_speed2;
+                    max_row = cur.r;
+                }
+                row = RowStats{};
             }
-            if (row.max_speed2 > max2) {
-                max2 = row.max_speed2;
-                max_row = r;
-            }
+            cur = next;
         }
         for (LineWriter& writer : velocity_writer) {
             writer.finish();
