@@ -3,6 +3,7 @@
 
 #include "capsim/fluid/block.hpp"
 #include "capsim/fluid/immersed_boundary.hpp"
+#include "capsim/fluid/lattice.hpp"
 #include "capsim/fluid/lattice_boltzmann.hpp"
 
 #include <catch2/catch.hpp>
@@ -245,5 +246,58 @@ TEST_CASE("Streaming and normal stores, 1 and 2 threads, give bitwise the same s
     for (std::size_t v = 1; v < populations.size(); ++v) {
         CHECK(populations[v] == populations[0]);
         CHECK(velocities[v] == velocities[0]);
+    }
+}
+
+TEST_CASE("One step on a uniform block is eq. 8 with the equilibrium of eq. 11, Guo's term and eq. 14") {
+    // A uniform state streams onto itself, so one step is the collision alone, computed here directly.
+    const double tau = 0.85;
+    const std::array<double, 3> F{2e-4, -1e-4, 3e-4};
+    std::array<double, d3q19::Q> f{};
+    for (int q = 0; q < d3q19::Q; ++q) {
+        f[q] = d3q19::w[q] * (1.0 + 0.05 * std::sin(1.0 + q)); // away from equilibrium
+    }
+    Block block({{9, 8, 10}, {0, 0, 0}, 1.0}, periodic_faces(), tau, 1);
+    std::vector<double> populations(static_cast<std::size_t>(d3q19::Q * block.cells()));
+    for (int q = 0; q < d3q19::Q; ++q) {
+        std::fill_n(populations.begin() + q * block.cells(), block.cells(), f[q]);
+    }
+    block.restore_populations(populations);
+    for (int a = 0; a < 3; ++a) {
+        std::fill_n(block.force().begin() + a * block.cells(), block.cells(), F[a]);
+    }
+    collide_stream(block);
+
+    double rho = 0.0;
+    std::array<double, 3> u{};
+    for (int q = 0; q < d3q19::Q; ++q) {
+        rho += f[q];
+        for (int a = 0; a < 3; ++a) {
+            u[a] += d3q19::e[q][a] * f[q];
+        }
+    }
+    for (int a = 0; a < 3; ++a) {
+        u[a] = (u[a] + 0.5 * F[a]) / rho; // eq. 14
+    }
+    const auto after = block.copy_populations();
+    for (int q = 0; q < d3q19::Q; ++q) {
+        double eu = 0.0;
+        double eF = 0.0;
+        double uF = 0.0;
+        for (int a = 0; a < 3; ++a) {
+            eu += d3q19::e[q][a] * u[a];
+            eF += d3q19::e[q][a] * F[a];
+            uF += u[a] * F[a];
+        }
+        // Guo et al. (2002): (1 - 1/(2 tau)) w_i [(e_i - u)/c_s^2 + (e_i . u) e_i / c_s^4] . f
+        const double guo = (1.0 - 0.5 / tau) * d3q19::w[q] * (3.0 * (eF - uF) + 9.0 * eu * eF);
+        const double expected = f[q] - (f[q] - d3q19::equilibrium(q, rho, u)) / tau + guo;
+        for (std::int64_t c = 0; c < block.cells(); c += 37) {
+            CHECK(after[q * block.cells() + c] ==
+                  Approx(expected).margin(4e-16)); // a few ulps of values <= 1/3
+        }
+    }
+    for (int a = 0; a < 3; ++a) {
+        CHECK(block.velocity()[a * block.cells() + 5] == Approx(u[a]).margin(1e-17));
     }
 }
