@@ -281,7 +281,7 @@ public:
         }
         int i = 0;
         if (held_ > 0 && dst != line_ + held_) {
-            finish(); // not a continuation (never happens with the static schedule): start afresh
+            finish(); // not a continuation (never happens within one thread's rows): start afresh
         }
         if (held_ > 0) {
             while (held_ < 8 && i < n) {

@@ -82,7 +82,7 @@ using AlignedArray = std::unique_ptr<double[], FreeAligned>;
 
 /// The state of one block: two population sets (current and scratch for the pull-scheme collide-stream),
 /// the force density f of eq. 13 and the velocity of eq. 14. Memory is first touched by the same OpenMP
-/// static schedule over rows that collide_stream uses.
+/// split of the rows among the threads that collide_stream uses.
 class Block {
 public:
     /// `threads` = 0: the OpenMP default. Throws capsim::Error for an invalid block or tau <= 1/2.

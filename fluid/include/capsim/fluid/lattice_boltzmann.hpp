@@ -2,7 +2,7 @@
 // Lattice Boltzmann kernels on one block: the fused pull-scheme stream-collide step of eq. 8 with the BGK
 // equilibrium (eqs. 10-11) and Guo's forcing term (eq. 13), the velocity of eq. 14, the initial state, and
 // the whole-block sums that health checks and tests use. Stateless functions over structure-of-arrays data,
-// OpenMP-parallel with a static schedule over the rows (j, k) of the block, no I/O.
+// OpenMP-parallel over contiguous ranges of the rows (j, k) of the block, no I/O.
 //
 // Time levels. The stored populations are post-collision: f*(t). One collide_stream call
 //   1. streams (pulls) f_i(x, t+1) = f*_i(x - e_i, t), with bounce-back at moving walls:
