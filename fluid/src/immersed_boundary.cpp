@@ -10,6 +10,10 @@
 #include <numbers>
 #include <omp.h>
 
+// Without AVX, GCC notes (-Wpsabi) that passing the 32-byte Vec4 by value has another ABI. Only functions
+// and lambdas with internal linkage here take or return it, so no such call crosses a compiled boundary.
+#pragma GCC diagnostic ignored "-Wpsabi"
+
 namespace capsim::fluid {
 
 namespace {
@@ -28,11 +32,11 @@ inline Vec4 load4(const double* p) {
     return v;
 }
 
-inline void store4(double* p, Vec4 v) {
+inline void store4(double* p, const Vec4& v) {
     std::memcpy(p, &v, sizeof v);
 }
 
-inline double sum4(Vec4 v) {
+inline double sum4(const Vec4& v) {
     return (v[0] + v[1]) + (v[2] + v[3]);
 }
 
