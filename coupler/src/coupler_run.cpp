@@ -253,11 +253,11 @@ int CouplerRun::Impl::run() {
             verify_finite(U, "the fluid velocity", n);
             if (from_fluid.has("max_mach")) {
                 const double mach = from_fluid.number("max_mach");
-                CAPSIM_VERIFY(mach <= max_mach_allowed,
-                              "the fluid's Mach number reached " << mach << " at step " << n << " (limit "
-                                                                 << max_mach_allowed
-                                                                 << "): the lattice Boltzmann solution is no "
-                                                                    "longer valid; lower flow.Re or capsule.G");
+                CAPSIM_VERIFY(mach <= max_mach_allowed, "the fluid's Mach number reached "
+                                                            << mach << " at step " << n << " (limit "
+                                                            << max_mach_allowed
+                                                            << "): the lattice Boltzmann solution is no "
+                                                               "longer valid; lower flow.Re or capsule.G");
             }
 
             const double membrane_compute =
