@@ -1,0 +1,68 @@
+#!/usr/bin/python3
+"""The figures of a finished run, from its diagnostics.h5 (Debian's python3-h5py and numpy):
+
+    tools/analyze_run.py RUN_FOLDER [--json]
+
+- steady D and theta: means over the last quarter of the run, with their relative change across that
+  quarter (a steady tank-treading capsule changes by well under 1%);
+- the early slope dD/d(kt), fitted over 0 < kt <= 0.2 (small-deformation theory: 1/2), and theta at the
+  first rows (theory: 45 degrees as kt -> 0);
+- the largest |volume change| and the largest area change over the run;
+- small-deformation theory for a sphere: D = 25 G / 4 (neo-Hookean), D = G (5/2)(2 + 3C)/(1 + 2C) (Skalak).
+"""
+import json
+import math
+import sys
+
+import h5py
+import numpy as np
+
+
+def load(folder):
+    with h5py.File(f"{folder}/diagnostics.h5", "r", swmr=True) as f:
+        data = {name: f[name][()] for name in f["/"]}
+        attrs = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()}
+    return data, attrs
+
+
+def figures(folder):
+    d, attrs = load(folder)
+    kt, D, theta = d["kt"], d["D"], d["theta"]
+    last = kt >= 0.75 * kt[-1]
+    early = (kt > 0) & (kt <= 0.2)
+    slope = float(np.polyfit(kt[early], D[early], 1)[0]) if early.sum() >= 3 else float("nan")
+    first = np.nonzero(kt > 0)[0][:3]
+    G = float(attrs["G"])
+    C = float(attrs.get("C", 0.0))
+    theory = G * 2.5 * (2 + 3 * C) / (1 + 2 * C) if attrs.get("law") == "skalak" else 6.25 * G
+    out = {
+        "kt_end": float(kt[-1]),
+        "G": G,
+        "law": attrs.get("law"),
+        "steady_D": float(D[last].mean()),
+        "steady_D_change": float((D[last][-1] - D[last][0]) / D[last].mean()),
+        "steady_theta_deg": float(np.degrees(theta[last].mean())),
+        "early_slope": slope,
+        "early_theta_deg": float(np.degrees(theta[first].mean())) if len(first) else float("nan"),
+        "max_volume_change": float(np.abs(d["volume_change"]).max()),
+        "max_area_change": float(d["area_change"].max()),
+        "max_element_area_change": float(d["max_area_change"].max()),
+        "small_deformation_D": theory,
+    }
+    out["steady_D_over_theory"] = out["steady_D"] / theory
+    return out
+
+
+def main():
+    if len(sys.argv) < 2:
+        sys.exit(__doc__)
+    result = figures(sys.argv[1])
+    if "--json" in sys.argv:
+        print(json.dumps(result, indent=1))
+        return
+    for key, value in result.items():
+        print(f"{key:24s} {value:.6g}" if isinstance(value, float) else f"{key:24s} {value}")
+
+
+if __name__ == "__main__":
+    main()
