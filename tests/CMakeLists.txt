@@ -23,3 +23,4 @@ add_test(NAME docs:case_reference
          COMMAND "${PROJECT_SOURCE_DIR}/tools/check-case-reference.sh" $<TARGET_FILE:capsim-coupler>
                  "${PROJECT_SOURCE_DIR}/docs/case-file.md")
 set_tests_properties(docs:case_reference PROPERTIES LABELS unit)
+add_subdirectory(regression)

@@ -5,8 +5,9 @@
 
 - steady D and theta: means over the last quarter of the run, with their relative change across that
   quarter (a steady tank-treading capsule changes by well under 1%);
-- the early slope dD/d(kt), fitted over 0 < kt <= 0.2 (small-deformation theory: 1/2), and theta at the
-  first rows (theory: 45 degrees as kt -> 0);
+- the initial slope dD/d(kt), fitted over 0 < kt <= 0.03 (theory: 1/2 as kt -> 0, for any G), the mean
+  slope over 0 < kt <= 0.2 (below 1/2 where the capsule nears its steady shape that early, as at small
+  G), and theta at the first rows (theory: 45 degrees as kt -> 0);
 - the largest |volume change| and the largest area change over the run;
 - small-deformation theory for a sphere: D = 25 G / 4 (neo-Hookean), D = G (5/2)(2 + 3C)/(1 + 2C) (Skalak).
 """
@@ -29,8 +30,10 @@ def figures(folder):
     d, attrs = load(folder)
     kt, D, theta = d["kt"], d["D"], d["theta"]
     last = kt >= 0.75 * kt[-1]
-    early = (kt > 0) & (kt <= 0.2)
-    slope = float(np.polyfit(kt[early], D[early], 1)[0]) if early.sum() >= 3 else float("nan")
+    def slope(upto):
+        rows = (kt > 0) & (kt <= upto)
+        return float(np.polyfit(kt[rows], D[rows], 1)[0]) if rows.sum() >= 3 else float("nan")
+
     first = np.nonzero(kt > 0)[0][:3]
     G = float(attrs["G"])
     C = float(attrs.get("C", 0.0))
@@ -42,7 +45,8 @@ def figures(folder):
         "steady_D": float(D[last].mean()),
         "steady_D_change": float((D[last][-1] - D[last][0]) / D[last].mean()),
         "steady_theta_deg": float(np.degrees(theta[last].mean())),
-        "early_slope": slope,
+        "initial_slope": slope(0.03),
+        "early_slope": slope(0.2),
         "early_theta_deg": float(np.degrees(theta[first].mean())) if len(first) else float("nan"),
         "max_volume_change": float(np.abs(d["volume_change"]).max()),
         "max_area_change": float(d["area_change"].max()),

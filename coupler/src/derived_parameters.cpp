@@ -42,52 +42,41 @@ DerivedParameters derive_parameters(const CaseConfig& c, std::size_t node_count,
     const double cells = static_cast<double>(d.nx) * d.ny * d.nz;
     d.fluid_memory_bytes = cells * (2 * 19 + 7) * sizeof(double);
 
-    auto warn = [&](const std::string& text) { d.warnings.push_back(text); };
-    std::ostringstream w;
+    // Each warning is one sentence built from streamed pieces.
+    const auto warn = [&](auto&&... pieces) {
+        std::ostringstream text;
+        (text << ... << pieces);
+        d.warnings.push_back(text.str());
+    };
     if (d.max_mach > 0.1) {
-        w << "the walls move at Mach " << d.max_mach
-          << ": compressibility errors grow as Ma^2; lower flow.Re "
-          << "or raise numerics.tau";
-        warn(w.str());
-        w.str("");
+        warn("the walls move at Mach ", d.max_mach,
+             ": compressibility errors grow as Ma^2; lower flow.Re or raise ", "numerics.tau");
     }
     if (c.numerics.tau < 0.6) {
-        w << "numerics.tau = " << c.numerics.tau
-          << " is close to 1/2, where BGK becomes unstable; use 0.8 to 1.5";
-        warn(w.str());
-        w.str("");
+        warn("numerics.tau = ", c.numerics.tau,
+             " is close to 1/2, where BGK becomes unstable; use 0.8 to 1.5");
     }
     if (d.Re > 0.1) {
-        w << "flow.Re = " << d.Re
-          << " > 0.1: inertia is no longer negligible (the paper assumes Stokes flow)";
-        warn(w.str());
-        w.str("");
+        warn("flow.Re = ", d.Re, " > 0.1: inertia is no longer negligible (the paper assumes Stokes flow)");
     }
     if (c.flow.box < 6.0) {
-        w << "flow.box = " << c.flow.box << ": the walls are " << c.flow.box / 2 - 1
-          << " a from the capsule and confine it (the paper uses 10 a)";
-        warn(w.str());
-        w.str("");
+        warn("flow.box = ", c.flow.box, ": the walls are ", c.flow.box / 2 - 1,
+             " a from the capsule and confine it (the paper uses 10 a)");
     }
     // A capsule stretched to twice its radius must keep the kernel's 2 cells, plus one, from the walls.
     if (d.nz / 2.0 - 2.0 * d.radius < 3.0) {
-        w << "the capsule may reach the walls when it deforms: only " << d.nz / 2.0 - d.radius
-          << " lattice spacings separate the undeformed capsule from a wall";
-        warn(w.str());
-        w.str("");
+        warn("the capsule may reach the walls when it deforms: only ", d.nz / 2.0 - d.radius,
+             " lattice spacings separate the undeformed capsule from a wall");
     }
     if (d.radius < 6.0) {
-        w << "numerics.radius = " << d.radius << ": the kernel spans 4 spacings, so expect errors of several "
-          << "per cent in D (the paper uses 12)";
-        warn(w.str());
-        w.str("");
+        warn("numerics.radius = ", d.radius,
+             ": the kernel spans 4 spacings, so expect errors of several per cent ",
+             "in D (the paper uses 12)");
     }
     if (d.mean_edge > 1.0) {
-        w << "membrane edges (about " << d.mean_edge
-          << " spacings) are longer than the lattice spacing: fluid "
-          << "leaks through the membrane; raise capsule.mesh_level";
-        warn(w.str());
-        w.str("");
+        warn("membrane edges (about ", d.mean_edge,
+             " spacings) are longer than the lattice spacing: fluid leaks ",
+             "through the membrane; raise capsule.mesh_level");
     }
     return d;
 }

@@ -255,14 +255,19 @@ def test_bad_case(runs):
           f"the refusal does not name the key, the suggestion and the file:\n{log}")
 
 
-def kill_participant(runs, role):
-    case = make_case(runs, "[flow]\nkt_end = 40\n[output]\nflush_every = 10\n")
-    p = start(case, runs)
+def start_long_run(runs, extra, rows):
+    """Starts a long tiny case and waits until `rows` diagnostic rows are on disk; returns the launcher's
+    process, the run folder, the CSV path and the pids of the three processes."""
+    p = start(make_case(runs, "[flow]\nkt_end = 40\n" + extra), runs)
     wait_for(lambda: started(runs), 30, "the participants to start")
     folder = run_folder(runs)
     csv_path = os.path.join(folder, "diagnostics.csv")
-    wait_for(lambda: os.path.exists(csv_path) and len(open(csv_path).readlines()) > 40, 60, "diagnostic rows")
-    procs = pids(folder)
+    wait_for(lambda: os.path.exists(csv_path) and len(open(csv_path).readlines()) > rows, 60, "diagnostic rows")
+    return p, folder, pids(folder)
+
+
+def kill_participant(runs, role):
+    p, folder, procs = start_long_run(runs, "[output]\nflush_every = 10\n", 40)
     os.kill(procs[role], signal.SIGKILL)
     killed_at = time.monotonic()
     wait_for(lambda: not any(running(pid) for pid in procs.values()), STOP_WITHIN,
@@ -293,12 +298,7 @@ def test_kill_fluid(runs):
 def test_stuck_membrane(runs):
     """A participant that stops answering (SIGSTOP: its process and ZeroMQ's I/O thread frozen) is found by
     the transport's heartbeats within their 5 s timeout, and every process stops within 5 s after that."""
-    p = start(make_case(runs, "[flow]\nkt_end = 40\n"), runs)
-    wait_for(lambda: started(runs), 30, "the participants to start")
-    folder = run_folder(runs)
-    csv_path = os.path.join(folder, "diagnostics.csv")
-    wait_for(lambda: os.path.exists(csv_path) and len(open(csv_path).readlines()) > 20, 60, "diagnostic rows")
-    procs = pids(folder)
+    p, folder, procs = start_long_run(runs, "", 20)
     os.kill(procs["membrane"], signal.SIGSTOP)
     frozen_at = time.monotonic()
     detection = 5.0 + 2.0  # ZMTP heartbeat timeout, plus the heartbeat interval and scheduling slack
@@ -316,12 +316,7 @@ def test_stuck_membrane(runs):
 
 
 def test_interrupt(runs):
-    p = start(make_case(runs, "[flow]\nkt_end = 40\n"), runs)
-    wait_for(lambda: started(runs), 30, "the participants to start")
-    folder = run_folder(runs)
-    csv_path = os.path.join(folder, "diagnostics.csv")
-    wait_for(lambda: os.path.exists(csv_path) and len(open(csv_path).readlines()) > 20, 60, "diagnostic rows")
-    procs = pids(folder)
+    p, folder, procs = start_long_run(runs, "", 20)
     os.killpg(p.pid, signal.SIGINT)  # what Ctrl-C in a terminal does: the whole foreground group
     sent = time.monotonic()
     wait_for(lambda: not any(running(pid) for pid in procs.values()), STOP_WITHIN,

@@ -1,0 +1,26 @@
+# Physics regressions: short runs of the real executables checked against theory (label "regression",
+# in every ./capsim test), and the acceptance runs of the sphere cases (label "long": ./capsim test --long,
+# about 2 and 4 minutes on 2 cores).
+set(run_case ${CMAKE_CURRENT_SOURCE_DIR}/run_case.py)
+
+function(capsim_add_physics_test name labels case)
+    add_test(NAME regression:${name} COMMAND /usr/bin/python3 ${run_case} ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}
+                                             ${case} ${ARGN})
+    set_tests_properties(regression:${name} PROPERTIES LABELS "${labels}" TIMEOUT 1800)
+endfunction()
+
+# Small-deformation theory at kt -> 0 (Barthes-Biesel & Rallison): dD/d(kt) = 1/2 and theta = 45 deg for
+# any G. The runs give 0.500 to 0.503 over kt <= 0.03 at a/dx = 6 to 12; the band +-0.03 leaves room for
+# the resolution, not for a wrong strain rate (a 10% error in k or in the velocity moves it by 0.05).
+# theta at the first rows is 44.85 deg (it already turns towards the flow); the band is 44 to 46.
+# Volume: the immersed boundary leaks a little; 0.2% over this short run is ten times what is measured.
+capsim_add_physics_test(early_sphere regression tests/regression/cases/early-sphere.toml
+    initial_slope=0.47:0.53 early_theta_deg=44:46 max_volume_change=0:0.002)
+
+# Issue 4's acceptance, on one block with a/dx = 8 and 2562 nodes. G = 0.0125: steady D within 8% of
+# 25 G / 4 (small-deformation theory); G = 0.2: steady D within 10% of 0.50 (boundary-element value,
+# Ramanujan & Pozrikidis 1998); volume drift at most 1% in both.
+capsim_add_physics_test(sphere_nh_G0.0125 long cases/sphere-nh-G0.0125.toml
+    steady_D_over_theory=0.92:1.08 initial_slope=0.45:0.55 early_theta_deg=44:46 max_volume_change=0:0.01)
+capsim_add_physics_test(sphere_nh_G0.2 long cases/sphere-nh-G0.2.toml
+    steady_D=0.45:0.55 steady_D_change=-0.01:0.01 max_volume_change=0:0.01)
