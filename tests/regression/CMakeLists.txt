@@ -17,10 +17,12 @@ endfunction()
 capsim_add_physics_test(early_sphere regression tests/regression/cases/early-sphere.toml
     initial_slope=0.47:0.53 early_theta_deg=44:46 max_volume_change=0:0.002)
 
-# Issue 4's acceptance, on one block with a/dx = 8 and 2562 nodes. G = 0.0125: steady D within 8% of
-# 25 G / 4 (small-deformation theory); G = 0.2: steady D within 10% of 0.50 (boundary-element value,
-# Ramanujan & Pozrikidis 1998); volume drift at most 1% in both.
+# Issue 4's acceptance on one block. G = 0.0125 at the paper's a/dx = 12 with 4098 nodes (the case file of
+# cases/; about 7 minutes): steady D within 8% of 25 G / 4 (small-deformation theory; measured 6.0%; at
+# a/dx = 8 it is 8.1%). G = 0.2 at a/dx = 8 with 2562 nodes (about 4 minutes): steady D within 10% of 0.50,
+# the boundary-element value (Ramanujan & Pozrikidis 1998; measured 0.502), and steady to 1% over the last
+# quarter of the run. Volume drift at most 1% in both (measured below 0.05%).
 capsim_add_physics_test(sphere_nh_G0.0125 long cases/sphere-nh-G0.0125.toml
     steady_D_over_theory=0.92:1.08 initial_slope=0.45:0.55 early_theta_deg=44:46 max_volume_change=0:0.01)
-capsim_add_physics_test(sphere_nh_G0.2 long cases/sphere-nh-G0.2.toml
+capsim_add_physics_test(sphere_nh_G0.2 long tests/regression/cases/sphere-nh-G0.2-a8.toml
     steady_D=0.45:0.55 steady_D_change=-0.01:0.01 max_volume_change=0:0.01)
