@@ -149,8 +149,9 @@ cmd_run() {
         start_participant "$role" "$bin"
     done
 
-    # Follow: the first process to end decides what happens.
+    # Follow: wait for the first process to end.
     local first="" status=0 exited
+    declare -A ended=()
     while [ -z "$first" ]; do
         exited=""
         status=0
@@ -160,18 +161,28 @@ cmd_run() {
             if [ "${run_pids[$role]}" = "$exited" ]; then first=$role; fi
         done
     done
+    ended[$first]=$status
     unset "run_pids[$first]" # reaped: its number may be reused, so never signal it again
 
-    # A participant acknowledges the coupler's shutdown and may end a moment before the coupler does.
-    if [ "$first" != coupler ] && [ "$status" = 0 ] && [ "$interrupted" = 0 ]; then
+    # A peer's death makes the others exit within moments: collect who else ended in the next 0.5 s, so
+    # that the process that failed first is named, not the coupler that reported it. A participant that
+    # acknowledged the coupler's shutdown may also end a moment before the coupler.
+    local t
+    for t in 1 2 3 4 5; do
+        for role in "${!run_pids[@]}"; do
+            if ! alive "${run_pids[$role]}"; then
+                wait_exit "$role" 0
+                ended[$role]=$wait_result
+            fi
+        done
+        sleep 0.1
+    done
+    if [ "$first" != coupler ] && [ "$status" = 0 ] && [ "$interrupted" = 0 ] && [ -z "${ended[coupler]:-}" ]; then
         wait_exit coupler 5
-        if [ "$wait_result" != running ]; then
-            first=coupler
-            status=$wait_result
-        fi
+        [ "$wait_result" = running ] || ended[coupler]=$wait_result
     fi
 
-    if [ "$first" = coupler ] && [ "$status" = 0 ]; then
+    if [ "${ended[coupler]:-}" = 0 ]; then
         stop_all 5
         say "run finished; outputs in $run_dir"
         return 0
@@ -182,11 +193,19 @@ cmd_run() {
         return 130
     fi
     stop_all 3
+    # The culprit: a participant killed by a signal; else the coupler, if it failed (its log says why);
+    # else whoever ended first.
+    local culprit=$first
+    if [ -n "${ended[coupler]:-}" ] && [ "${ended[coupler]}" != 0 ]; then culprit=coupler; fi
+    for role in membrane fluid; do
+        if [ -n "${ended[$role]:-}" ] && [ "${ended[$role]}" -gt 128 ]; then culprit=$role; break; fi
+    done
+    status=${ended[$culprit]}
     if [ "$status" = 0 ]; then
-        say "$first exited before the run finished; see $run_dir/$first.log"
+        say "$culprit exited before the run finished; see $run_dir/$culprit.log"
         return 1
     fi
-    say "$first exited with $(describe_status "$status"); see $run_dir/$first.log"
-    tail -n 5 "$run_dir/$first.log" 2>/dev/null | sed 's/^/  | /' >&2
+    say "$culprit exited with $(describe_status "$status"); see $run_dir/$culprit.log"
+    tail -n 5 "$run_dir/$culprit.log" 2>/dev/null | sed 's/^/  | /' >&2
     return "$status"
 }

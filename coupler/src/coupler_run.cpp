@@ -176,6 +176,30 @@ struct CouplerRun::Impl {
     }
 
     int run();
+
+private:
+    /// The replies of one coupling step; F and U view into them.
+    struct Exchange {
+        protocol::Message from_membrane;
+        protocol::Message from_fluid;
+        std::span<const double> F;
+        std::span<const double> U;
+    };
+
+    void handshake(protocol::CouplerLink& membrane, protocol::CouplerLink& fluid);
+    Exchange exchange(std::int64_t n, bool tensions, protocol::CouplerLink& membrane,
+                      protocol::CouplerLink& fluid);
+    void record(std::int64_t n, const Exchange& step, bool surface_due, protocol::CouplerLink& fluid);
+    int finish(std::int64_t n, const std::string& failure, std::span<protocol::CouplerLink* const> links);
+
+    // State of the run, made by run() and handshake().
+    std::optional<RunOutputs> outputs_;
+    std::optional<CapsuleDiagnostics> diagnostics_;
+    std::vector<double> X_;
+    std::vector<double> area_change_;
+    std::optional<DiagnosticRow> last_row_;
+    StepTimes times_;
+    bool fluid_output_ = false;
 };
 
 CouplerRun::CouplerRun(CaseConfig config, fs::path run_dir)
@@ -199,112 +223,32 @@ int CouplerRun::Impl::run() {
         std::chrono::milliseconds(std::llround(config.transport.receive_timeout * 1000));
     auto membrane = bind("membrane", options, config.membrane.command);
     auto fluid = bind("fluid", options, config.fluid.command);
-    protocol::CouplerLink* links[] = {&membrane, &fluid};
+    protocol::CouplerLink* const links[] = {&membrane, &fluid};
 
-    std::optional<RunOutputs> outputs;
-    StepTimes times;
-    std::optional<DiagnosticRow> last_row;
     std::int64_t n = 0;
-    const std::size_t N = reference.node_count();
     std::string failure;
     try {
-        membrane.await_hello(expected_conventions("membrane"));
-        fluid.await_hello(expected_conventions("fluid"));
-        membrane.setup(membrane_setup(config, derived, reference, 0));
-        fluid.setup(fluid_setup(config, derived, reference, 0));
-        std::cout << "membrane: " << membrane.identity().solver << " " << membrane.identity().version
-                  << "; fluid: " << fluid.identity().solver << " " << fluid.identity().version << "\n";
-        outputs.emplace(run_dir, numbers(), texts(membrane.identity(), fluid.identity()));
-
-        std::vector<double> X = reference.nodes;
-        std::vector<double> area_change(reference.triangle_count());
-        CapsuleDiagnostics diagnostics(*fem);
+        handshake(membrane, fluid);
         Progress progress(derived.steps, static_cast<double>(derived.nx) * derived.ny * derived.nz,
                           config.output.progress_interval);
-        const bool fluid_output =
-            derived.fluid_every > 0 &&
-            std::find(fluid.identity().capabilities.begin(), fluid.identity().capabilities.end(), "output") !=
-                fluid.identity().capabilities.end();
         for (n = 0; n < derived.steps; ++n) {
             if (stop_requested()) {
                 throw protocol::StopRequested("stop signal at step " + std::to_string(n));
             }
-            const auto t0 = Clock::now();
-            const double time = static_cast<double>(n);
-            const double kt = static_cast<double>(n) * derived.shear_rate;
             const bool last = n + 1 == derived.steps;
             const bool surface_due = derived.surface_every > 0 && (n % derived.surface_every == 0 || last);
-
-            protocol::Message to_membrane(protocol::MessageType::step, n, time);
-            to_membrane.add_f64("positions", X, 3);
-            if (surface_due) {
-                to_membrane.set("tensions", 1);
-            }
-            const protocol::Message from_membrane = membrane.step(to_membrane);
-            const auto t1 = Clock::now();
-            const auto F = from_membrane.f64("forces", N, 3);
-            verify_finite(F, "the membrane force", n);
-
-            protocol::Message to_fluid(protocol::MessageType::step, n, time);
-            to_fluid.add_f64("positions", X, 3).add_f64("forces", F, 3);
-            const protocol::Message from_fluid = fluid.step(to_fluid);
-            const auto t2 = Clock::now();
-            const auto U = from_fluid.f64("velocities", N, 3);
-            verify_finite(U, "the fluid velocity", n);
-            if (from_fluid.has("max_mach")) {
-                const double mach = from_fluid.number("max_mach");
-                CAPSIM_VERIFY(mach <= max_mach_allowed, "the fluid's Mach number reached "
-                                                            << mach << " at step " << n << " (limit "
-                                                            << max_mach_allowed
-                                                            << "): the lattice Boltzmann solution is no "
-                                                               "longer valid; lower flow.Re or capsule.G");
-            }
-
-            const double membrane_compute =
-                from_membrane.has("compute_seconds") ? from_membrane.number("compute_seconds") : 0.0;
-            const double fluid_compute =
-                from_fluid.has("compute_seconds") ? from_fluid.number("compute_seconds") : 0.0;
-            times.membrane += membrane_compute;
-            times.fluid += fluid_compute;
-            times.exchange +=
-                seconds_between(t0, t1) - membrane_compute + seconds_between(t1, t2) - fluid_compute;
-
-            if (n % config.output.diagnostics_every == 0 || last) {
-                DiagnosticRow row = diagnostics.measure(n, kt, X);
-                row.energy = from_membrane.has("energy") ? from_membrane.number("energy") : std::nan("");
-                row.max_mach = from_fluid.has("max_mach") ? from_fluid.number("max_mach") : std::nan("");
-                row.mass_drift =
-                    from_fluid.has("mass_drift") ? from_fluid.number("mass_drift") : std::nan("");
-                outputs->append(row);
-                last_row = row;
-            }
-            if (n % config.output.flush_every == 0) {
-                outputs->flush();
-            }
-            if (surface_due) {
-                membrane::element_area_changes(reference.nodes, X, reference.triangles, area_change);
-                const std::span<const double> tensions =
-                    from_membrane.has_array("tensions")
-                        ? from_membrane.f64("tensions", reference.triangle_count(), 2)
-                        : std::span<const double>{};
-                outputs->write_surface(n, kt, X, reference.triangles, U, F, tensions, area_change);
-            }
-            if (fluid_output && ((n + 1) % derived.fluid_every == 0 || last)) {
-                const auto file = outputs->fluid_file(n + 1);
-                protocol::Message request(protocol::MessageType::output, n + 1, time + 1.0);
-                request.set("path", file.string());
-                fluid.control(request);
-                outputs->add_fluid_file(static_cast<double>(n + 1) * derived.shear_rate, file);
-            }
-            integrator->advance(X, U);
-            verify_finite(X, "the position", n + 1);
+            const Exchange step = exchange(n, surface_due, membrane, fluid);
+            const auto t_replied = Clock::now();
+            record(n, step, surface_due, fluid);
+            integrator->advance(X_, step.U);
+            verify_finite(X_, "the position", n + 1);
             for (auto* link : links) {
                 link->endpoint().keep_alive(n);
             }
-            times.coupler += seconds_between(t2, Clock::now());
-            ++times.steps;
-            if (last_row) {
-                progress.update(n + 1, last_row->kt, last_row->taylor_D, last_row->inclination);
+            times_.coupler += seconds_between(t_replied, Clock::now());
+            ++times_.steps;
+            if (last_row_) {
+                progress.update(n + 1, last_row_->kt, last_row_->taylor_D, last_row_->inclination);
             }
         }
     } catch (const protocol::StopRequested&) {
@@ -312,10 +256,108 @@ int CouplerRun::Impl::run() {
     } catch (const std::exception& e) {
         failure = e.what();
     }
+    return finish(n, failure, links);
+}
+
+void CouplerRun::Impl::handshake(protocol::CouplerLink& membrane, protocol::CouplerLink& fluid) {
+    membrane.await_hello(expected_conventions("membrane"));
+    fluid.await_hello(expected_conventions("fluid"));
+    membrane.setup(membrane_setup(config, derived, reference, 0));
+    fluid.setup(fluid_setup(config, derived, reference, 0));
+    std::cout << "membrane: " << membrane.identity().solver << " " << membrane.identity().version
+              << "; fluid: " << fluid.identity().solver << " " << fluid.identity().version << "\n";
+    outputs_.emplace(run_dir, numbers(), texts(membrane.identity(), fluid.identity()));
+    diagnostics_.emplace(*fem);
+    X_ = reference.nodes;
+    area_change_.assign(reference.triangle_count(), 0.0);
+    const auto& capabilities = fluid.identity().capabilities;
+    fluid_output_ = derived.fluid_every > 0 &&
+                    std::find(capabilities.begin(), capabilities.end(), "output") != capabilities.end();
+}
+
+CouplerRun::Impl::Exchange CouplerRun::Impl::exchange(std::int64_t n, bool tensions,
+                                                      protocol::CouplerLink& membrane,
+                                                      protocol::CouplerLink& fluid) {
+    const std::size_t N = reference.node_count();
+    const double time = static_cast<double>(n);
+    Exchange step;
+    const auto t0 = Clock::now();
+    protocol::Message to_membrane(protocol::MessageType::step, n, time);
+    to_membrane.add_f64("positions", X_, 3);
+    if (tensions) {
+        to_membrane.set("tensions", 1);
+    }
+    step.from_membrane = membrane.step(to_membrane);
+    const auto t1 = Clock::now();
+    step.F = step.from_membrane.f64("forces", N, 3);
+    verify_finite(step.F, "the membrane force", n);
+
+    protocol::Message to_fluid(protocol::MessageType::step, n, time);
+    to_fluid.add_f64("positions", X_, 3).add_f64("forces", step.F, 3);
+    step.from_fluid = fluid.step(to_fluid);
+    const auto t2 = Clock::now();
+    step.U = step.from_fluid.f64("velocities", N, 3);
+    verify_finite(step.U, "the fluid velocity", n);
+    if (step.from_fluid.has("max_mach")) {
+        const double mach = step.from_fluid.number("max_mach");
+        CAPSIM_VERIFY(mach <= max_mach_allowed,
+                      "the fluid's Mach number reached "
+                          << mach << " at step " << n << " (limit " << max_mach_allowed
+                          << "): the lattice Boltzmann solution is no longer valid; "
+                             "lower flow.Re or capsule.G");
+    }
+    const auto compute = [](const protocol::Message& reply) {
+        return reply.has("compute_seconds") ? reply.number("compute_seconds") : 0.0;
+    };
+    times_.membrane += compute(step.from_membrane);
+    times_.fluid += compute(step.from_fluid);
+    times_.exchange += seconds_between(t0, t1) - compute(step.from_membrane) + seconds_between(t1, t2) -
+                       compute(step.from_fluid);
+    return step;
+}
+
+void CouplerRun::Impl::record(std::int64_t n, const Exchange& step, bool surface_due,
+                              protocol::CouplerLink& fluid) {
+    const double kt = static_cast<double>(n) * derived.shear_rate;
+    const bool last = n + 1 == derived.steps;
+    const auto attribute = [](const protocol::Message& reply, const char* key) {
+        return reply.has(key) ? reply.number(key) : std::nan("");
+    };
+    if (n % config.output.diagnostics_every == 0 || last) {
+        DiagnosticRow row = diagnostics_->measure(n, kt, X_);
+        row.energy = attribute(step.from_membrane, "energy");
+        row.max_mach = attribute(step.from_fluid, "max_mach");
+        row.mass_drift = attribute(step.from_fluid, "mass_drift");
+        outputs_->append(row);
+        last_row_ = row;
+    }
+    if (n % config.output.flush_every == 0) {
+        outputs_->flush();
+    }
+    if (surface_due) {
+        membrane::element_area_changes(reference.nodes, X_, reference.triangles, area_change_);
+        const std::span<const double> tensions =
+            step.from_membrane.has_array("tensions")
+                ? step.from_membrane.f64("tensions", reference.triangle_count(), 2)
+                : std::span<const double>{};
+        outputs_->write_surface(n, kt, X_, reference.triangles, step.U, step.F, tensions, area_change_);
+    }
+    if (fluid_output_ && ((n + 1) % derived.fluid_every == 0 || last)) {
+        // The fluid's state after step n belongs to time n + 1.
+        const auto file = outputs_->fluid_file(n + 1);
+        protocol::Message request(protocol::MessageType::output, n + 1, static_cast<double>(n + 1));
+        request.set("path", file.string());
+        fluid.control(request);
+        outputs_->add_fluid_file(static_cast<double>(n + 1) * derived.shear_rate, file);
+    }
+}
+
+int CouplerRun::Impl::finish(std::int64_t n, const std::string& failure,
+                             std::span<protocol::CouplerLink* const> links) {
     const bool interrupted = stop_requested();
-    if (outputs) {
+    if (outputs_) {
         try {
-            outputs->close();
+            outputs_->close();
         } catch (const std::exception& e) {
             std::cerr << "capsim-coupler: closing the diagnostics failed: " << e.what() << '\n';
         }
@@ -338,14 +380,14 @@ int CouplerRun::Impl::run() {
     for (auto* link : links) {
         link->shutdown();
     }
-    std::cout << times.report() << '\n';
-    write_text(run_dir / "timing.txt", times.report() + "\n");
-    if (last_row) {
+    std::cout << times_.report() << '\n';
+    write_text(run_dir / "timing.txt", times_.report() + "\n");
+    if (last_row_) {
         char text[256];
         std::snprintf(text, sizeof text,
                       "final: kt = %.4f, D = %.4f (ellipsoid), %.4f (profile); theta = %.2f deg",
-                      last_row->kt, last_row->taylor_D, last_row->profile_D,
-                      last_row->inclination * 180.0 / std::numbers::pi);
+                      last_row_->kt, last_row_->taylor_D, last_row_->profile_D,
+                      last_row_->inclination * 180.0 / std::numbers::pi);
         std::cout << text << '\n';
         if (const auto theory = theory_line(config); !theory.empty()) {
             std::cout << theory << '\n';
