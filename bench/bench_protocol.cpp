@@ -2,7 +2,7 @@
 // step requests carrying N x 3 positions and N x 3 forces with N x 3 velocities, as the fluid does.
 // Prints the median round trip per node count and transport beside a bare ZeroMQ ping-pong of the same
 // bytes between two processes (the floor set by the transport and the scheduler), and the budget the
-// coupler needs: an exchange under 15% of a coupling step (issue 4).
+// coupler needs: the two exchanges of a coupling step under 15% of the step (issue 4).
 #include "capsim/core/process.hpp"
 #include "capsim/protocol/session.hpp"
 
@@ -140,7 +140,8 @@ int main(int argc, char** argv) {
                     nodes, ipc * 1e6, tcp * 1e6, bare * 1e6, ipc / bare);
     }
     std::printf(
-        "goal: a step's two round trips under 15%% of the step (the default case's fluid step is about\n"
-        "2 ms, so about 150 us each); capsim/bare near 1 means the protocol adds little to the transport\n");
+        "goal: a step's two round trips under 15%% of the step (the default case, 2562 nodes, takes about\n"
+        "5.5 ms a step here: under 0.4 ms each); capsim/bare near 1 means the protocol adds little to the\n"
+        "transport itself\n");
     std::filesystem::remove_all(folder);
 }
