@@ -3,6 +3,8 @@
 // spacings, octahedral mesh of 4098 nodes) at the centre of the paper's 48^3 fine block.
 // Goal: interpolation + spreading <= 0.5 ms at 2 threads.
 
+#include "bench_util.hpp"
+
 #include "capsim/fluid/block.hpp"
 #include "capsim/fluid/immersed_boundary.hpp"
 
@@ -10,7 +12,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <numbers>
 #include <omp.h>
 #include <string>
@@ -18,25 +19,9 @@
 
 using namespace capsim::fluid;
 
-namespace {
-
-double now() {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-std::string load_average() {
-    std::ifstream in("/proc/loadavg");
-    std::string a, b, c;
-    in >> a >> b >> c;
-    return a + " " + b + " " + c;
-}
-
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v[v.size() / 2];
-}
-
-} // namespace
+using capsim::bench::load_average;
+using capsim::bench::median;
+using capsim::bench::now;
 
 int main() {
     std::printf("bench_ibm: immersed boundary on the fine block, 4098 nodes, sphere of radius 12 in 48^3\n");

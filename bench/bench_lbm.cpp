@@ -8,6 +8,8 @@
 // solver runs also reads the force density (3 doubles) and writes the velocity (3 doubles): 352.
 // Goal: ratio >= 0.8 at 2 threads.
 
+#include "bench_util.hpp"
+
 #include "capsim/fluid/block.hpp"
 #include "capsim/fluid/lattice.hpp"
 #include "capsim/fluid/lattice_boltzmann.hpp"
@@ -18,7 +20,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
 #include <memory>
 #include <omp.h>
 #include <string>
@@ -32,16 +33,8 @@ using namespace capsim::fluid;
 
 namespace {
 
-double now() {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-std::string load_average() {
-    std::ifstream in("/proc/loadavg");
-    std::string a, b, c;
-    in >> a >> b >> c;
-    return a + " " + b + " " + c;
-}
+using capsim::bench::load_average;
+using capsim::bench::now;
 
 // STREAM "copy" b[i] = a[i], counted as 16 bytes per element like STREAM does. `streaming`: non-temporal
 // stores (no read-for-ownership of b), the store kind the lattice Boltzmann step uses for large blocks.

@@ -3,6 +3,8 @@
 // Prints the median round trip per node count and transport beside a bare ZeroMQ ping-pong of the same
 // bytes between two processes (the floor set by the transport and the scheduler), and the budget the
 // coupler needs: the two exchanges of a coupling step under 15% of the step (issue 4).
+#include "bench_util.hpp"
+
 #include "capsim/core/process.hpp"
 #include "capsim/protocol/session.hpp"
 
@@ -21,6 +23,8 @@ using namespace capsim::protocol;
 
 namespace {
 
+using capsim::bench::median;
+
 class Echo final : public Participant {
 public:
     ParticipantIdentity identity() const override { return {"fluid", "echo", "1", {}, Conventions{}}; }
@@ -38,11 +42,6 @@ public:
 private:
     std::size_t nodes_ = 0;
 };
-
-double median(std::vector<double> v) {
-    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-    return v[v.size() / 2];
-}
 
 const char* self = nullptr;
 
