@@ -2,8 +2,6 @@
 
 #include "capsim/core/error.hpp"
 
-#include <cstdio>
-
 namespace capsim::coupler {
 
 namespace {
@@ -42,18 +40,11 @@ protocol::Conventions expected_conventions(const std::string& role) {
     return conventions;
 }
 
-std::string topology_hash_text(const membrane::TriangleMesh& mesh) {
-    char text[17];
-    std::snprintf(text, sizeof text, "%016llx",
-                  static_cast<unsigned long long>(membrane::topology_hash(mesh)));
-    return text;
-}
-
 protocol::Message membrane_setup(const CaseConfig& config, const DerivedParameters& derived,
                                  const membrane::TriangleMesh& reference, std::int64_t start_step) {
     protocol::Message setup(protocol::MessageType::setup, start_step, static_cast<double>(start_step));
     setup.set("node_count", static_cast<std::int64_t>(reference.node_count()))
-        .set("topology_hash", topology_hash_text(reference))
+        .set("topology_hash", membrane::topology_hash_text(reference))
         .set("law", config.capsule.law)
         .set("modulus_E", derived.modulus_E)
         .set("area_ratio_C", config.capsule.C)
@@ -68,7 +59,7 @@ protocol::Message fluid_setup(const CaseConfig& config, const DerivedParameters&
                               const membrane::TriangleMesh& reference, std::int64_t start_step) {
     protocol::Message setup(protocol::MessageType::setup, start_step, static_cast<double>(start_step));
     setup.set("node_count", static_cast<std::int64_t>(reference.node_count()))
-        .set("topology_hash", topology_hash_text(reference))
+        .set("topology_hash", membrane::topology_hash_text(reference))
         .set("nx", derived.nx)
         .set("ny", derived.ny)
         .set("nz", derived.nz)

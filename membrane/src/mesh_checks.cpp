@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <numeric>
 
 namespace capsim::membrane {
@@ -162,6 +163,12 @@ std::uint64_t topology_hash(const TriangleMesh& mesh) {
         mix(index);
     }
     return hash;
+}
+
+std::string topology_hash_text(const TriangleMesh& mesh) {
+    char text[17];
+    std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(topology_hash(mesh)));
+    return text;
 }
 
 } // namespace capsim::membrane

@@ -4,7 +4,6 @@
 #include "capsim/membrane/law.hpp"
 
 #include <chrono>
-#include <cstdio>
 #include <omp.h>
 
 namespace capsim::membrane {
@@ -40,11 +39,9 @@ protocol::Message MembraneParticipant::setup(const protocol::Message& setup) {
     tension2_.assign(mesh.triangle_count(), 0.0);
     tensions_.assign(2 * mesh.triangle_count(), 0.0);
 
-    char hash[17];
-    std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(topology_hash(mesh)));
     protocol::Message ready(protocol::MessageType::ready, setup.step(), setup.time());
     ready.set("node_count", static_cast<std::int64_t>(mesh.node_count()))
-        .set("topology_hash", std::string(hash));
+        .set("topology_hash", topology_hash_text(mesh));
     return ready;
 }
 

@@ -20,9 +20,6 @@ membrane::TriangleMesh place_in_box(const membrane::TriangleMesh& unit, const De
 /// The conventions the coupler expects of each role.
 protocol::Conventions expected_conventions(const std::string& role);
 
-/// "0123456789abcdef": the topology hash as sent in setup and echoed in ready.
-std::string topology_hash_text(const membrane::TriangleMesh& mesh);
-
 protocol::Message membrane_setup(const CaseConfig& config, const DerivedParameters& derived,
                                  const membrane::TriangleMesh& reference, std::int64_t start_step);
 protocol::Message fluid_setup(const CaseConfig& config, const DerivedParameters& derived,

@@ -55,6 +55,9 @@ void verify_closed_surface(const TriangleMesh& mesh);
 /// do not enter.
 std::uint64_t topology_hash(const TriangleMesh& mesh);
 
+/// topology_hash() as 16 lower-case hex digits, the form the protocol's setup and ready messages carry.
+std::string topology_hash_text(const TriangleMesh& mesh);
+
 /// Reads a triangle mesh from a plain-text Object File Format (.off) file and validates it with
 /// verify_closed_surface(); errors name the file and the line.
 TriangleMesh read_mesh(const std::string& path);
