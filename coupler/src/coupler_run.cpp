@@ -37,16 +37,14 @@ double seconds_between(Clock::time_point a, Clock::time_point b) {
     return std::chrono::duration<double>(b - a).count();
 }
 
-/// The address the coupler binds for `role`, and the one a participant connects to.
-std::pair<std::string, std::string> endpoint_for(const TransportConfig& t, const fs::path& run_dir,
-                                                 const std::string& role) {
+/// The address the coupler binds for `role` (connect_address() gives the participants' side).
+std::string bind_address(const TransportConfig& t, const fs::path& run_dir, const std::string& role) {
     if (t.kind == "ipc") {
-        const std::string address = "ipc://" + (run_dir / "ipc" / (role + ".sock")).string();
-        return {address, address};
+        return "ipc://" + (run_dir / "ipc" / (role + ".sock")).string();
     }
     const int offset = role == "membrane" ? 0 : 1;
     const std::string port = t.port == 0 ? "*" : std::to_string(t.port + offset);
-    return {"tcp://" + t.host + ":" + port, ""};
+    return "tcp://" + t.host + ":" + port;
 }
 
 std::string connect_address(const std::string& bound) {
@@ -162,8 +160,8 @@ struct CouplerRun::Impl {
 
     protocol::CouplerLink bind(const std::string& role, const protocol::EndpointOptions& options,
                                const std::string& command) {
-        const auto [bind_at, _] = endpoint_for(config.transport, run_dir, role);
-        protocol::Endpoint endpoint = protocol::Endpoint::bind(bind_at, role, options);
+        protocol::Endpoint endpoint =
+            protocol::Endpoint::bind(bind_address(config.transport, run_dir, role), role, options);
         // The launcher starts the participants from these files: the address, the case's command (empty:
         // capsim's own), and the receive timeout in seconds (passed to capsim's own participants).
         fs::create_directories(run_dir / "launch");
