@@ -239,6 +239,21 @@ int wait_for_end(Endpoint& endpoint, const std::string& role) {
 int serve(Endpoint& endpoint, Participant& participant) {
     const ParticipantIdentity identity = participant.identity();
     const std::string& role = identity.role;
+    // Runs the participant's work for `request`; a capsim::Error of its own is logged and answered with
+    // an error reply of `code` (false returned). A lost coupler (PeerError) is not the participant's
+    // failure: it ends serve() below.
+    const auto attempt = [&](const Message& request, const char* code, const auto& work) {
+        try {
+            work();
+            return true;
+        } catch (const PeerError&) {
+            throw;
+        } catch (const capsim::Error& e) {
+            std::cerr << role << ": " << request.describe() << " failed: " << e.what() << '\n';
+            endpoint.send(error_message(request, code, e.what()));
+            return false;
+        }
+    };
     try {
         endpoint.send(make_hello(identity));
         const Message setup = endpoint.receive("the setup");
@@ -249,15 +264,11 @@ int serve(Endpoint& endpoint, Participant& participant) {
             endpoint.send(error_message(setup, "protocol", "expected setup, got " + setup.describe()));
             return wait_for_end(endpoint, role);
         }
-        try {
-            endpoint.send(participant.setup(setup));
-        } catch (const PeerError&) {
-            throw;
-        } catch (const capsim::Error& e) {
-            std::cerr << role << ": setup failed: " << e.what() << '\n';
-            endpoint.send(error_message(setup, "setup_failed", e.what()));
+        Message ready;
+        if (!attempt(setup, "setup_failed", [&] { ready = participant.setup(setup); })) {
             return wait_for_end(endpoint, role);
         }
+        endpoint.send(ready);
         std::int64_t expected_step = setup.has("start_step") ? setup.integer("start_step") : 0;
         while (true) {
             const Message request = endpoint.receive("the next request");
@@ -271,13 +282,7 @@ int serve(Endpoint& endpoint, Participant& participant) {
                     return wait_for_end(endpoint, role);
                 }
                 Message reply(MessageType::step_reply, request.step(), request.time());
-                try {
-                    participant.step(request, reply, endpoint);
-                } catch (const PeerError&) {
-                    throw;
-                } catch (const capsim::Error& e) {
-                    std::cerr << role << ": " << request.describe() << " failed: " << e.what() << '\n';
-                    endpoint.send(error_message(request, "step_failed", e.what()));
+                if (!attempt(request, "step_failed", [&] { participant.step(request, reply, endpoint); })) {
                     return wait_for_end(endpoint, role);
                 }
                 endpoint.send(reply);
@@ -288,13 +293,8 @@ int serve(Endpoint& endpoint, Participant& participant) {
             case MessageType::checkpoint:
             case MessageType::restore: {
                 Message ack(MessageType::ack, request.step(), request.time());
-                try {
-                    participant.control(request, ack, endpoint);
-                } catch (const PeerError&) {
-                    throw;
-                } catch (const capsim::Error& e) {
-                    std::cerr << role << ": " << request.describe() << " failed: " << e.what() << '\n';
-                    endpoint.send(error_message(request, "control_failed", e.what()));
+                if (!attempt(request, "control_failed",
+                             [&] { participant.control(request, ack, endpoint); })) {
                     return wait_for_end(endpoint, role);
                 }
                 endpoint.send(ack);
