@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <new>
 #include <omp.h>
 
@@ -83,6 +84,11 @@ void validate_block(const BlockGeometry& geometry, const BlockFaces& faces) {
                       "faces " << face_name(static_cast<FaceSide>(2 * a)) << " and "
                                << face_name(static_cast<FaceSide>(2 * a + 1))
                                << " must both be periodic or both not");
+        CAPSIM_VERIFY((low.kind != FaceKind::interface && high.kind != FaceKind::interface) ||
+                          geometry.extent[a] >= 3,
+                      "block extent along " << axis_name[a] << " is " << geometry.extent[a]
+                                            << "; a block with an interface face needs at least 3 nodes "
+                                               "along that axis (ghost layers and one node they feed)");
         for (int s = 0; s < 2; ++s) {
             const Face& face = faces[2 * a + s];
             if (face.kind != FaceKind::moving_wall) {
@@ -154,6 +160,10 @@ Block::Block(const BlockGeometry& geometry, const BlockFaces& faces, double tau,
             }
         }
     }
+}
+
+void Block::duplicate_populations() {
+    std::memcpy(next_, current_, sizeof(double) * static_cast<std::size_t>(d3q19::Q * population_stride_));
 }
 
 void Block::swap_populations() {

@@ -56,9 +56,9 @@ struct Step {
     double* dst;
     const double* force;
     double* velocity;
-    double omega;        // 1/tau
-    double force_factor; // 1 - 1/(2 tau)
-    std::array<bool, 3> periodic;
+    double omega;                  // 1/tau
+    double force_factor;           // 1 - 1/(2 tau)
+    std::array<bool, 6> wall_face; // moving_wall faces (bounce-back); the others wrap
     bool streaming;
     // Moving-wall term 2 w_i rho0 (e_i . u_w) / c_s^2 per face and velocity (rho0 = 1: for a tangential
     // wall the terms of one node sum to zero, so mass stays exact whatever the local density).
@@ -72,15 +72,16 @@ struct RowStats {
 };
 
 /// Source index along an axis with n nodes for a population leaving index s; sets `wall` to the face when
-/// it comes in through a wall.
-inline int source_index(int s, int n, bool periodic, int low_face, int& wall) {
+/// it comes in through a wall. Periodic and interface faces wrap: on an interface face the wrapped value only
+/// reaches the ghost layer, which is refilled before it is read.
+inline int source_index(int s, int n, const std::array<bool, 6>& wall_face, int low_face, int& wall) {
     if (s < 0) {
-        if (periodic) {
+        if (!wall_face[low_face]) {
             return s + n;
         }
         wall = low_face;
     } else if (s >= n) {
-        if (periodic) {
+        if (!wall_face[low_face + 1]) {
             return s - n;
         }
         wall = low_face + 1;
@@ -105,8 +106,8 @@ inline void prefetch_stream(const double* p, int width) {
 void gather(const Step& st, int j, int k, int i0, int i1, int padded, int q, double* b) {
     const std::int64_t here = (j + static_cast<std::int64_t>(st.ny) * k) * st.prow;
     int wall = -1;
-    const int js = source_index(j - e[q][1], st.ny, st.periodic[1], 2, wall);
-    const int ks = source_index(k - e[q][2], st.nz, st.periodic[2], 4, wall);
+    const int js = source_index(j - e[q][1], st.ny, st.wall_face, 2, wall);
+    const int ks = source_index(k - e[q][2], st.nz, st.wall_face, 4, wall);
     if (wall >= 0) { // bounced back at a y or z wall: the opposite population of this very node
         const double* s = st.src + opposite[q] * st.stride + here + i0;
         const double add = st.wall_term[wall][q];
@@ -121,11 +122,11 @@ void gather(const Step& st, int j, int k, int i0, int i1, int padded, int q, dou
         std::memcpy(b + i, s + i0 - ex + i, 8 * sizeof(double));
     }
     if (ex == 1 && i0 == 0) {
-        b[0] = st.periodic[0] ? s[st.nx - 1] : st.src[opposite[q] * st.stride + here] + st.wall_term[0][q];
+        b[0] = !st.wall_face[0] ? s[st.nx - 1] : st.src[opposite[q] * st.stride + here] + st.wall_term[0][q];
     }
     if (ex == -1 && i1 == st.nx) {
         b[st.nx - 1 - i0] =
-            st.periodic[0] ? s[0] : st.src[opposite[q] * st.stride + here + st.nx - 1] + st.wall_term[1][q];
+            !st.wall_face[1] ? s[0] : st.src[opposite[q] * st.stride + here + st.nx - 1] + st.wall_term[1][q];
     }
     prefetch_stream(s + i0, padded);
 }
@@ -446,8 +447,8 @@ StepSummary collide_stream(const BlockGeometry& geometry, const BlockFaces& face
     st.omega = 1.0 / tau;
     st.force_factor = 1.0 - 0.5 / tau;
     st.streaming = options.streaming_stores;
-    for (int a = 0; a < 3; ++a) {
-        st.periodic[a] = faces[2 * a].kind == FaceKind::periodic;
+    for (int face = 0; face < 6; ++face) {
+        st.wall_face[face] = faces[face].kind == FaceKind::moving_wall;
     }
     for (int face = 0; face < 6; ++face) {
         const auto& uw = faces[face].wall_velocity;

@@ -78,6 +78,12 @@ std::array<double, 4> axis_weights(DeltaKernel kernel, double a) {
     return {peskin4_delta(a + 1.0), peskin4_delta(a), peskin4_delta(a - 1.0), peskin4_delta(a - 2.0)};
 }
 
+/// Depth, in spacings from the block face, of the plane a node must keep the kernel's half-width from: 0 for
+/// a wall, 1/2 for an interface face (the plane of its ghost layer, half a spacing inside the block box).
+double ghost_depth(const Face& face) {
+    return face.kind == FaceKind::interface ? 0.5 : 0.0;
+}
+
 /// Why node n cannot be placed; only called once a node has been found invalid.
 [[noreturn]] void refuse_node(const BlockGeometry& g, const BlockFaces& faces, std::span<const double> x,
                               std::int64_t n) {
@@ -96,17 +102,25 @@ std::array<double, 4> axis_weights(DeltaKernel kernel, double a) {
                                                     << ") is outside the block: " << axis_name[a]
                                                     << " must lie in [" << lo << ", " << hi << ")");
         } else {
-            const bool low = t < kernel_half_width;
-            CAPSIM_VERIFY(t >= kernel_half_width && t <= g.extent[a] - kernel_half_width,
+            // The edge a node must keep kernel_half_width from: a wall's plane, or the plane of the ghost
+            // layer of an interface face (the kernel must not reach the nodes that the interface fills).
+            const double lo_edge = ghost_depth(faces[2 * a]);
+            const double hi_edge = g.extent[a] - ghost_depth(faces[2 * a + 1]);
+            const bool low = t - lo_edge < hi_edge - t;
+            const FaceSide side = static_cast<FaceSide>(2 * a + (low ? 0 : 1));
+            const bool interface = faces[static_cast<int>(side)].kind == FaceKind::interface;
+            const double edge = g.origin[a] + (low ? lo_edge : hi_edge) * g.spacing;
+            CAPSIM_VERIFY(t >= lo_edge + kernel_half_width && t <= hi_edge - kernel_half_width,
                           "immersed-boundary node "
                               << n << " at (" << p[0] << ", " << p[1] << ", " << p[2] << ") is "
-                              << (low ? t : g.extent[a] - t) << " spacings from the face "
-                              << face_name(static_cast<FaceSide>(2 * a + (low ? 0 : 1))) << " ("
-                              << axis_name[a] << " = " << (low ? lo : hi)
+                              << (low ? t - lo_edge : hi_edge - t) << " spacings from "
+                              << (interface ? "the interface layer of face " : "the face ") << face_name(side)
+                              << " (" << axis_name[a] << " = " << edge
                               << ") of the block; the kernel reaches 2 spacings, so nodes must keep "
                                  "at least that distance ("
-                              << axis_name[a] << " in [" << lo + kernel_half_width * g.spacing << ", "
-                              << hi - kernel_half_width * g.spacing << "])");
+                              << axis_name[a] << " in [" << lo + (lo_edge + kernel_half_width) * g.spacing
+                              << ", " << hi - (g.extent[a] - hi_edge + kernel_half_width) * g.spacing
+                              << "])");
         }
     }
     fail("immersed-boundary node " + std::to_string(n) + " was refused for no reason found");
@@ -210,8 +224,9 @@ void compute_stencils(const BlockGeometry& g, const BlockFaces& faces, DeltaKern
     std::array<double, 3> highest{};
     for (int a = 0; a < 3; ++a) {
         periodic[a] = faces[2 * a].kind == FaceKind::periodic;
-        lowest[a] = periodic[a] ? 0.0 : kernel_half_width;
-        highest[a] = periodic[a] ? g.extent[a] : g.extent[a] - kernel_half_width;
+        lowest[a] = periodic[a] ? 0.0 : kernel_half_width + ghost_depth(faces[2 * a]);
+        highest[a] =
+            periodic[a] ? g.extent[a] : g.extent[a] - kernel_half_width - ghost_depth(faces[2 * a + 1]);
     }
     std::int64_t bad = std::numeric_limits<std::int64_t>::max();
 #pragma omp parallel for schedule(static) num_threads(resolve_threads(threads)) reduction(min : bad)

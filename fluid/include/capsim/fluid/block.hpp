@@ -33,6 +33,11 @@ std::string face_name(FaceSide side);
 enum class FaceKind {
     periodic,    ///< they come from the opposite face (both faces of the axis must be periodic)
     moving_wall, ///< halfway bounce-back with the moving-wall term (wall on the face plane)
+    /// The outermost layer of nodes on this face is a ghost layer: its post-collision populations are
+    /// supplied from outside the block before every step (by the coarse block through the refinement
+    /// interface, or later by a neighbouring block of a domain decomposition). The step pulls from it like
+    /// from any node; what the step itself computes on the ghost layer is overwritten by the next fill.
+    interface,
 };
 
 struct Face {
@@ -70,7 +75,8 @@ struct BlockGeometry {
 };
 
 /// Throws capsim::Error unless the geometry and the faces make a valid block: positive extents and spacing,
-/// periodic faces in pairs, wall velocities finite and tangential.
+/// periodic faces in pairs, wall velocities finite and tangential, at least 3 nodes along an axis with an
+/// interface face (a ghost layer and a node that it feeds).
 void validate_block(const BlockGeometry& geometry, const BlockFaces& faces);
 
 namespace detail {
@@ -109,7 +115,13 @@ public:
     double* populations() { return current_; }
     /// Scratch set that collide_stream writes into before swap_populations().
     double* next_populations() { return next_; }
+    /// After a step, the scratch set still holds the populations that step pulled from, f*(t - 1) (until the
+    /// next step overwrites it): the pre-collision state of time t is their pull (the refinement interface
+    /// takes its non-equilibrium parts from there, which works for every tau, tau = 1 included).
+    const double* previous_populations() const { return next_; }
     void swap_populations();
+    /// Copies the current set into the scratch set, so that previous_populations() holds a steady start.
+    void duplicate_populations();
 
     /// Force density f (eq. 5, 13), SoA, 3 * cells.
     std::span<double> force() { return {force_.get(), static_cast<std::size_t>(3 * cells())}; }

@@ -1,0 +1,156 @@
+#pragma once
+// The two-level lattice of the seed paper (Sect. II C): a coarse block of spacing 2 over the whole box and a
+// fine block of spacing 1 in the refinement box, joined by the multiblock interface of Yu, Mei & Shyy (2002)
+// and Yu & Girimaji (2006), after Dupuis & Chopard (2003). docs/fluid.md ("Two grids") derives what is
+// stated here and says why the nodes are laid out this way.
+//
+// Layout (fine-lattice units). The coarse block is cell-centred like every block: its nodes sit at the odd
+// coordinates 1, 3, 5, ... The refinement box [lower, upper] has even bounds (faces of coarse cells). The
+// fine block's nodes sit at the integers lower + 1, ..., upper - 1, so that every other fine node coincides
+// with a coarse node (the vertex-centred interface the scheme is written for). Its outermost layer, on the
+// coarse node planes lower + 1 and upper - 1, is a ghost layer (FaceKind::interface): its post-collision
+// populations are built from the coarse block before every fine step. The coarse nodes strictly inside
+// (lower + 3 ... upper - 3) are covered: they take the fine block's state after every coarse step.
+//
+// Scaling between the levels (same viscosity, same velocity numbers, dt_c = 2 dt_f):
+//   tau_f = 1/2 + 2 (tau_c - 1/2),
+//   f_neq,f = (tau_f / (2 tau_c)) f_neq,c   for the pre-collision non-equilibrium part f - E(rho, u),
+// since by Chapman-Enskog f_neq = -tau dt w rho Q : grad u / c_s^2 in each level's own units.
+//
+// Time. One coarse step spans two fine steps. The coarse interface planes are kept at the last three coarse
+// times T - 2, T, T + 2; the ghost layer at the fine time T + 1 is their quadratic interpolation in time
+// (-1/8, 3/4, 3/8), at T + 2 the newest plane itself. In a plane, fine ghost nodes between coarse nodes get
+// the centred cubic (-1/16, 9/16, 9/16, -1/16) along each axis that needs it.
+
+#include "capsim/fluid/block.hpp"
+#include "capsim/fluid/lattice.hpp"
+#include "capsim/fluid/lattice_boltzmann.hpp"
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace capsim::fluid {
+
+/// The refinement box in fine-lattice units; every bound even (a face of the coarse cells).
+struct RefinementBox {
+    std::array<int, 3> lower{0, 0, 0};
+    std::array<int, 3> upper{0, 0, 0};
+};
+
+/// "[lx, ux] x [ly, uy] x [lz, uz]" for messages.
+std::string describe(const RefinementBox& box);
+
+/// Throws capsim::Error naming both boxes unless `box` is a usable refinement of the coarse domain
+/// [0, extent] (fine-lattice units): even bounds, at least 8 fine spacings (4 coarse cells) along every axis,
+/// and one coarse cell of coarse-only flow between it and every face of the domain (walls included).
+void validate_refinement(const RefinementBox& box, const std::array<int, 3>& domain_extent);
+
+/// tau_f = 1/2 + 2 (tau_c - 1/2) for a spacing ratio of 2 (same viscosity in physical units).
+double fine_tau(double tau_coarse);
+/// tau_c = 1/2 + (tau_f - 1/2) / 2.
+double coarse_tau(double tau_fine);
+/// Factor from the coarse to the fine pre-collision non-equilibrium part: tau_f / (2 tau_c).
+double coarse_to_fine_nonequilibrium(double tau_coarse, double tau_fine);
+
+/// Geometry of the fine block of a refinement box: nodes at the integers lower + 1 ... upper - 1.
+BlockGeometry fine_block_geometry(const RefinementBox& box);
+
+/// The state the interface carries for a node, pre-collision: rho, the velocity of eq. 14 and the
+/// non-equilibrium part f_i - E_i(rho, u) of every population.
+struct InterfaceState {
+    static constexpr int size = 4 + d3q19::Q;
+    std::array<double, size> v{}; ///< rho, ux, uy, uz, neq_0 ... neq_18
+};
+
+/// The state of pre-collision populations f (19) under the force density `force` (block units).
+InterfaceState interface_state(const double* f, const std::array<double, 3>& force);
+
+/// Post-collision populations of a node of relaxation time tau from a state whose non-equilibrium part is
+/// multiplied by `neq_scale`: E_i + (1 - 1/tau) neq_scale neq_i + Guo's F_i (eq. 13) under `force`.
+void post_collision_populations(const InterfaceState& state, double neq_scale, double tau,
+                                const std::array<double, 3>& force, double* out);
+
+/// The 19 pre-collision populations of node (i, j, k) of `block`: the pull of the population set `set`
+/// (the block's layout) with the block's face rules (periodic and interface faces wrap, walls bounce back).
+void pull_node(const Block& block, const double* set, int i, int j, int k, double* out);
+
+/// Wall-clock seconds spent in the interface (plane states, ghost fill, restriction) since construction.
+struct InterfaceTimes {
+    double coarse_step = 0.0;
+    double fine_step = 0.0;
+    double interface = 0.0;
+};
+
+/// Coarse block over the domain and fine block in the refinement box, advanced one fine step at a time.
+class TwoLevelLattice {
+public:
+    /// `coarse` is the coarse block's geometry (spacing 2) and faces; `tau_fine` the fine relaxation time.
+    /// Throws capsim::Error for an invalid box (validate_refinement) or blocks.
+    TwoLevelLattice(const BlockGeometry& coarse, const BlockFaces& coarse_faces, double tau_fine,
+                    const RefinementBox& box, int threads = 0);
+
+    /// Sets both blocks to the post-collision state of the flow (initialize_flow) and the interface
+    /// history to that state.
+    void initialize(const std::function<FlowState(const std::array<double, 3>& position)>& state);
+
+    /// One fine step. On an even fine step the coarse block first advances one coarse step (its covered
+    /// nodes hold the fine state of the present time) and the interface planes of the new coarse time are
+    /// taken; then the fine block steps (reading its force field when fine_force) and its ghost layer is
+    /// filled for the new fine time. On an odd step the fine block steps, its ghost layer takes the newest
+    /// coarse planes, and the covered coarse nodes take the fine state. The coarse block reads its own force
+    /// field when coarse_force (a body force over the whole box; zero for a capsule). Returns the fine
+    /// block's summary (the coarse one is in coarse_summary()).
+    StepSummary advance(bool fine_force, bool coarse_force = false);
+
+    Block& coarse() { return coarse_; }
+    const Block& coarse() const { return coarse_; }
+    Block& fine() { return fine_; }
+    const Block& fine() const { return fine_; }
+    const RefinementBox& box() const { return box_; }
+    std::int64_t fine_steps() const { return fine_steps_; }
+    const StepSummary& coarse_summary() const { return coarse_summary_; }
+
+    /// Mass and momentum sum_i (1, e_i) f*_i of the whole box, meaningful after an odd fine step (both
+    /// blocks at the same time): fine nodes (volume 1) outside the ghost layer, coarse nodes (volume 8) times
+    /// the part of their cell that the fine nodes do not cover. A sweep over both blocks.
+    struct Totals {
+        double mass = 0.0;
+        std::array<double, 3> momentum{0.0, 0.0, 0.0};
+    };
+    Totals totals() const;
+
+    /// True for a coarse node (i, j, k) whose cell lies inside the fine block's nodes (covered: it takes the
+    /// fine state).
+    bool covered(int i, int j, int k) const;
+
+    const InterfaceTimes& times() const { return times_; }
+
+private:
+    struct Plane {
+        int normal = 0, a = 1, b = 2; // axes: normal, first and second in-plane
+        int coarse_normal = 0;        // coarse index of the plane along its normal
+        int fine_normal = 0;          // fine index of the ghost layer along the normal
+        int na = 0, nb = 0;           // coarse nodes in the plane, one beyond the box on each side
+        std::array<std::vector<double>, 3> levels; // T - 2, T, T + 2: na nb states, InterfaceState::size each
+    };
+
+    void take_planes();              // the newest coarse interface planes (after a coarse step)
+    void fill_ghosts(bool midpoint); // the fine ghost layer at T + 1 (midpoint) or T + 2
+    void restrict_to_coarse();       // the covered coarse nodes from the fine block
+
+    RefinementBox box_;
+    Block coarse_;
+    Block fine_;
+    int threads_;
+    std::array<int, 3> cell_lower_{}; // first coarse cell of the box
+    std::array<int, 3> cell_upper_{}; // one past the last
+    std::vector<Plane> planes_;
+    std::int64_t fine_steps_ = 0;
+    StepSummary coarse_summary_;
+    InterfaceTimes times_;
+};
+
+} // namespace capsim::fluid

@@ -1,0 +1,455 @@
+// The two-level lattice and its Yu-Girimaji interface (see refinement.hpp for the layout, the scaling and
+// the time levels; docs/fluid.md "Two grids" for the derivation).
+
+#include "capsim/fluid/refinement.hpp"
+
+#include "capsim/core/error.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <omp.h>
+#include <sstream>
+
+namespace capsim::fluid {
+
+using d3q19::e;
+using d3q19::opposite;
+using d3q19::Q;
+using d3q19::w;
+
+namespace {
+
+constexpr int S = InterfaceState::size;
+
+// Centred cubic interpolation to the midpoint of the middle two of four equally spaced values.
+constexpr std::array<double, 4> cubic_midpoint = {-1.0 / 16, 9.0 / 16, 9.0 / 16, -1.0 / 16};
+// Quadratic interpolation in time through T - 2, T, T + 2, evaluated at T + 1.
+constexpr std::array<double, 3> quadratic_midtime = {-1.0 / 8, 3.0 / 4, 3.0 / 8};
+
+const char axis_name[] = "xyz";
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+std::array<double, 3> force_at(const Block& block, std::int64_t cell) {
+    const auto f = block.force();
+    const std::int64_t n = block.cells();
+    return {f[cell], f[n + cell], f[2 * n + cell]};
+}
+
+void write_node(Block& block, int i, int j, int k, const double* populations, const InterfaceState& s) {
+    const std::int64_t p = block.population_index(i, j, k);
+    const std::int64_t stride = block.population_stride();
+    double* f = block.populations();
+    for (int q = 0; q < Q; ++q) {
+        f[q * stride + p] = populations[q];
+    }
+    const std::int64_t c = block.geometry().cell_index(i, j, k);
+    auto u = block.velocity();
+    for (int a = 0; a < 3; ++a) {
+        u[a * block.cells() + c] = s.v[1 + a];
+    }
+}
+
+} // namespace
+
+std::string describe(const RefinementBox& box) {
+    std::ostringstream out;
+    for (int a = 0; a < 3; ++a) {
+        out << (a ? " x " : "") << "[" << box.lower[a] << ", " << box.upper[a] << "]";
+    }
+    return out.str();
+}
+
+void validate_refinement(const RefinementBox& box, const std::array<int, 3>& extent) {
+    std::ostringstream domain;
+    domain << "[0, " << extent[0] << "] x [0, " << extent[1] << "] x [0, " << extent[2] << "]";
+    for (int a = 0; a < 3; ++a) {
+        const char x = axis_name[a];
+        CAPSIM_VERIFY(box.lower[a] % 2 == 0 && box.upper[a] % 2 == 0,
+                      "refinement box " << describe(box)
+                                        << " is not aligned with the coarse grid of the domain "
+                                        << domain.str() << ": its bounds along " << x
+                                        << " must be faces of the coarse cells (even in fine spacings)");
+        CAPSIM_VERIFY(box.upper[a] - box.lower[a] >= 8,
+                      "refinement box " << describe(box) << " spans " << box.upper[a] - box.lower[a]
+                                        << " fine spacings along " << x
+                                        << "; it needs at least 8 (4 coarse cells) inside the domain "
+                                        << domain.str());
+        CAPSIM_VERIFY(box.lower[a] >= 2 && box.upper[a] <= extent[a] - 2,
+                      "refinement box " << describe(box) << " does not fit inside the domain " << domain.str()
+                                        << " with one coarse cell (2 fine spacings) to spare along " << x
+                                        << ": " << x << " must stay in [2, " << extent[a] - 2
+                                        << "] (the interface needs coarse nodes outside it, and must not "
+                                           "touch a wall)");
+    }
+}
+
+double fine_tau(double tau_coarse) {
+    return 0.5 + 2.0 * (tau_coarse - 0.5);
+}
+
+double coarse_tau(double tau_fine) {
+    return 0.5 + 0.5 * (tau_fine - 0.5);
+}
+
+double coarse_to_fine_nonequilibrium(double tau_coarse, double tau_fine) {
+    return tau_fine / (2.0 * tau_coarse);
+}
+
+BlockGeometry fine_block_geometry(const RefinementBox& box) {
+    BlockGeometry g;
+    for (int a = 0; a < 3; ++a) {
+        g.extent[a] = box.upper[a] - box.lower[a] - 1;
+        g.origin[a] = box.lower[a] + 0.5;
+    }
+    g.spacing = 1.0;
+    return g;
+}
+
+InterfaceState interface_state(const double* f, const std::array<double, 3>& force) {
+    InterfaceState s;
+    double rho = 0.0;
+    std::array<double, 3> j{0.0, 0.0, 0.0};
+    for (int q = 0; q < Q; ++q) {
+        rho += f[q];
+        for (int a = 0; a < 3; ++a) {
+            j[a] += e[q][a] * f[q];
+        }
+    }
+    const std::array<double, 3> u = {(j[0] + 0.5 * force[0]) / rho, (j[1] + 0.5 * force[1]) / rho,
+                                     (j[2] + 0.5 * force[2]) / rho};
+    s.v[0] = rho;
+    for (int a = 0; a < 3; ++a) {
+        s.v[1 + a] = u[a];
+    }
+    for (int q = 0; q < Q; ++q) {
+        s.v[4 + q] = f[q] - d3q19::equilibrium(q, rho, u);
+    }
+    return s;
+}
+
+void post_collision_populations(const InterfaceState& s, double neq_scale, double tau,
+                                const std::array<double, 3>& force, double* out) {
+    const double rho = s.v[0];
+    const std::array<double, 3> u = {s.v[1], s.v[2], s.v[3]};
+    const double relax = (1.0 - 1.0 / tau) * neq_scale;
+    const double ff = 1.0 - 0.5 / tau;
+    const double uF = u[0] * force[0] + u[1] * force[1] + u[2] * force[2];
+    for (int q = 0; q < Q; ++q) {
+        const double eu = e[q][0] * u[0] + e[q][1] * u[1] + e[q][2] * u[2];
+        const double eF = e[q][0] * force[0] + e[q][1] * force[1] + e[q][2] * force[2];
+        // Guo's term (eq. 13 in Guo's form): (1 - 1/(2 tau)) w [3 (e - u) + 9 (e.u) e] . f
+        const double guo = ff * w[q] * (3.0 * (eF - uF) + 9.0 * eu * eF);
+        out[q] = d3q19::equilibrium(q, rho, u) + relax * s.v[4 + q] + guo;
+    }
+}
+
+void pull_node(const Block& block, const double* set, int i, int j, int k, double* out) {
+    const BlockGeometry& g = block.geometry();
+    const BlockFaces& faces = block.faces();
+    const std::int64_t stride = block.population_stride();
+    const int here[3] = {i, j, k};
+    for (int q = 0; q < Q; ++q) {
+        int src[3];
+        int wall = -1;
+        for (int a = 0; a < 3; ++a) {
+            int s = here[a] - e[q][a];
+            const int n = g.extent[a];
+            const int face = s < 0 ? 2 * a : (s >= n ? 2 * a + 1 : -1);
+            if (face >= 0 && faces[face].kind == FaceKind::moving_wall) {
+                wall = face;
+            } else if (face >= 0) {
+                s = (s + n) % n;
+            }
+            src[a] = s;
+        }
+        if (wall >= 0) { // halfway bounce-back with the moving-wall term (rho0 = 1)
+            const auto& uw = faces[wall].wall_velocity;
+            const double term =
+                2.0 * w[q] * (e[q][0] * uw[0] + e[q][1] * uw[1] + e[q][2] * uw[2]) / d3q19::cs2;
+            out[q] = set[opposite[q] * stride + block.population_index(i, j, k)] + term;
+        } else {
+            out[q] = set[q * stride + block.population_index(src[0], src[1], src[2])];
+        }
+    }
+}
+
+namespace {
+
+BlockFaces interface_faces() {
+    BlockFaces faces;
+    for (Face& f : faces) {
+        f.kind = FaceKind::interface;
+    }
+    return faces;
+}
+
+const RefinementBox& validated(const RefinementBox& box, const BlockGeometry& coarse) {
+    CAPSIM_VERIFY(coarse.spacing == 2.0 && coarse.origin == (std::array<double, 3>{0.0, 0.0, 0.0}),
+                  "the coarse block of a two-level lattice has spacing 2 and origin 0 (got spacing "
+                      << coarse.spacing << ")");
+    validate_refinement(box, {2 * coarse.extent[0], 2 * coarse.extent[1], 2 * coarse.extent[2]});
+    return box;
+}
+
+} // namespace
+
+TwoLevelLattice::TwoLevelLattice(const BlockGeometry& coarse, const BlockFaces& coarse_faces, double tau_fine,
+                                 const RefinementBox& box, int threads)
+    : box_(validated(box, coarse))
+    , coarse_(coarse, coarse_faces, coarse_tau(tau_fine), threads)
+    , fine_(fine_block_geometry(box), interface_faces(), tau_fine, threads)
+    , threads_(threads) {
+    for (int a = 0; a < 3; ++a) {
+        cell_lower_[a] = box.lower[a] / 2;
+        cell_upper_[a] = box.upper[a] / 2;
+    }
+    for (int normal = 0; normal < 3; ++normal) {
+        for (int side = 0; side < 2; ++side) {
+            Plane p;
+            p.normal = normal;
+            p.a = normal == 0 ? 1 : 0;
+            p.b = normal == 2 ? 1 : 2;
+            p.coarse_normal = side == 0 ? cell_lower_[normal] : cell_upper_[normal] - 1;
+            p.fine_normal = side == 0 ? 0 : fine_.geometry().extent[normal] - 1;
+            p.na = cell_upper_[p.a] - cell_lower_[p.a] + 2;
+            p.nb = cell_upper_[p.b] - cell_lower_[p.b] + 2;
+            for (auto& level : p.levels) {
+                level.assign(static_cast<std::size_t>(p.na) * p.nb * S, 0.0);
+            }
+            planes_.push_back(std::move(p));
+        }
+    }
+}
+
+bool TwoLevelLattice::covered(int i, int j, int k) const {
+    const int c[3] = {i, j, k};
+    for (int a = 0; a < 3; ++a) {
+        if (c[a] <= cell_lower_[a] || c[a] >= cell_upper_[a] - 1) {
+            return false;
+        }
+    }
+    return true;
+}
+
+void TwoLevelLattice::initialize(const std::function<FlowState(const std::array<double, 3>&)>& state) {
+    initialize_flow(coarse_, state);
+    initialize_flow(fine_, state);
+    coarse_.duplicate_populations();
+    fine_.duplicate_populations();
+    take_planes();
+    for (Plane& p : planes_) {
+        p.levels[0] = p.levels[2];
+        p.levels[1] = p.levels[2];
+    }
+    coarse_summary_ = summarize(coarse_);
+    fine_steps_ = 0;
+}
+
+void TwoLevelLattice::take_planes() {
+    // The pre-collision state of the present coarse time: the pull of the set the last coarse step read.
+    const double* previous = coarse_.previous_populations();
+    const BlockGeometry& g = coarse_.geometry();
+    for (Plane& p : planes_) {
+        std::swap(p.levels[0], p.levels[1]);
+        std::swap(p.levels[1], p.levels[2]);
+        double* out = p.levels[2].data();
+        const int a0 = cell_lower_[p.a] - 1;
+        const int b0 = cell_lower_[p.b] - 1;
+#pragma omp parallel for schedule(static) num_threads(threads_ > 0 ? threads_ : omp_get_max_threads())
+        for (int ib = 0; ib < p.nb; ++ib) {
+            double f[Q];
+            for (int ia = 0; ia < p.na; ++ia) {
+                int c[3];
+                c[p.normal] = p.coarse_normal;
+                c[p.a] = a0 + ia;
+                c[p.b] = b0 + ib;
+                pull_node(coarse_, previous, c[0], c[1], c[2], f);
+                const InterfaceState s =
+                    interface_state(f, force_at(coarse_, g.cell_index(c[0], c[1], c[2])));
+                std::copy(s.v.begin(), s.v.end(), out + (static_cast<std::size_t>(ib) * p.na + ia) * S);
+            }
+        }
+    }
+}
+
+void TwoLevelLattice::fill_ghosts(bool midpoint) {
+    const BlockGeometry& fg = fine_.geometry();
+    const int threads = threads_ > 0 ? threads_ : omp_get_max_threads();
+    const double scale = coarse_to_fine_nonequilibrium(coarse_.tau(), fine_.tau());
+    std::vector<double> now;
+    std::vector<double> along_a;
+    for (const Plane& p : planes_) {
+        // The plane at the fine time: T + 2 as it is, T + 1 quadratic in time.
+        const std::size_t values = static_cast<std::size_t>(p.na) * p.nb * S;
+        now.resize(values);
+        if (midpoint) {
+            for (std::size_t v = 0; v < values; ++v) {
+                now[v] = quadratic_midtime[0] * p.levels[0][v] + quadratic_midtime[1] * p.levels[1][v] +
+                         quadratic_midtime[2] * p.levels[2][v];
+            }
+        } else {
+            std::copy(p.levels[2].begin(), p.levels[2].end(), now.begin());
+        }
+        // Along the first in-plane axis: fine index i even sits on coarse node i/2 + 1 of the plane's rows,
+        // odd lies midway between (i - 1)/2 + 1 and the next (cubic through the two nodes either side).
+        const int nfa = fg.extent[p.a];
+        const int nfb = fg.extent[p.b];
+        along_a.assign(static_cast<std::size_t>(nfa) * p.nb * S, 0.0);
+#pragma omp parallel for schedule(static) num_threads(threads)
+        for (int ib = 0; ib < p.nb; ++ib) {
+            for (int i = 0; i < nfa; ++i) {
+                double* out = along_a.data() + (static_cast<std::size_t>(ib) * nfa + i) * S;
+                const double* row = now.data() + static_cast<std::size_t>(ib) * p.na * S;
+                if (i % 2 == 0) {
+                    std::copy(row + (i / 2 + 1) * S, row + (i / 2 + 2) * S, out);
+                } else {
+                    const int d0 = (i - 1) / 2; // first of the four
+                    for (int v = 0; v < S; ++v) {
+                        out[v] = cubic_midpoint[0] * row[d0 * S + v] +
+                                 cubic_midpoint[1] * row[(d0 + 1) * S + v] +
+                                 cubic_midpoint[2] * row[(d0 + 2) * S + v] +
+                                 cubic_midpoint[3] * row[(d0 + 3) * S + v];
+                    }
+                }
+            }
+        }
+        // Along the second in-plane axis, then the fine post-collision populations of the ghost node.
+#pragma omp parallel for schedule(static) num_threads(threads)
+        for (int jb = 0; jb < nfb; ++jb) {
+            InterfaceState s;
+            double f[Q];
+            for (int i = 0; i < nfa; ++i) {
+                const auto at = [&](int d) {
+                    return along_a.data() + (static_cast<std::size_t>(d) * nfa + i) * S;
+                };
+                if (jb % 2 == 0) {
+                    std::copy(at(jb / 2 + 1), at(jb / 2 + 1) + S, s.v.begin());
+                } else {
+                    const int d0 = (jb - 1) / 2;
+                    const double *r0 = at(d0), *r1 = at(d0 + 1), *r2 = at(d0 + 2), *r3 = at(d0 + 3);
+                    for (int v = 0; v < S; ++v) {
+                        s.v[v] = cubic_midpoint[0] * r0[v] + cubic_midpoint[1] * r1[v] +
+                                 cubic_midpoint[2] * r2[v] + cubic_midpoint[3] * r3[v];
+                    }
+                }
+                int c[3];
+                c[p.normal] = p.fine_normal;
+                c[p.a] = i;
+                c[p.b] = jb;
+                post_collision_populations(s, scale, fine_.tau(),
+                                           force_at(fine_, fg.cell_index(c[0], c[1], c[2])), f);
+                write_node(fine_, c[0], c[1], c[2], f, s);
+            }
+        }
+    }
+}
+
+void TwoLevelLattice::restrict_to_coarse() {
+    const BlockGeometry& cg = coarse_.geometry();
+    const double scale = 1.0 / coarse_to_fine_nonequilibrium(coarse_.tau(), fine_.tau());
+    const double* previous = fine_.previous_populations();
+    const int threads = threads_ > 0 ? threads_ : omp_get_max_threads();
+    const int k0 = cell_lower_[2] + 1;
+    const int k1 = cell_upper_[2] - 1;
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (int k = k0; k < k1; ++k) {
+        double f[Q];
+        double out[Q];
+        for (int j = cell_lower_[1] + 1; j < cell_upper_[1] - 1; ++j) {
+            for (int i = cell_lower_[0] + 1; i < cell_upper_[0] - 1; ++i) {
+                const int fi = 2 * (i - cell_lower_[0]);
+                const int fj = 2 * (j - cell_lower_[1]);
+                const int fk = 2 * (k - cell_lower_[2]);
+                pull_node(fine_, previous, fi, fj, fk, f);
+                const InterfaceState s =
+                    interface_state(f, force_at(fine_, fine_.geometry().cell_index(fi, fj, fk)));
+                post_collision_populations(s, scale, coarse_.tau(), force_at(coarse_, cg.cell_index(i, j, k)),
+                                           out);
+                write_node(coarse_, i, j, k, out, s);
+            }
+        }
+    }
+}
+
+StepSummary TwoLevelLattice::advance(bool fine_force, bool coarse_force) {
+    StepSummary summary;
+    if (fine_steps_ % 2 == 0) {
+        auto start = std::chrono::steady_clock::now();
+        coarse_summary_ = collide_stream(coarse_, coarse_force);
+        times_.coarse_step += seconds_since(start);
+        start = std::chrono::steady_clock::now();
+        take_planes();
+        times_.interface += seconds_since(start);
+        start = std::chrono::steady_clock::now();
+        summary = collide_stream(fine_, fine_force);
+        times_.fine_step += seconds_since(start);
+        start = std::chrono::steady_clock::now();
+        fill_ghosts(true);
+        times_.interface += seconds_since(start);
+    } else {
+        auto start = std::chrono::steady_clock::now();
+        summary = collide_stream(fine_, fine_force);
+        times_.fine_step += seconds_since(start);
+        start = std::chrono::steady_clock::now();
+        fill_ghosts(false);
+        restrict_to_coarse();
+        times_.interface += seconds_since(start);
+    }
+    ++fine_steps_;
+    return summary;
+}
+
+namespace {
+
+/// Adds weight * (sum_i f_i, sum_i e_i f_i) of node p of `block` to `t`.
+void add_node(const Block& block, std::int64_t p, double weight, TwoLevelLattice::Totals& t) {
+    const double* f = block.populations();
+    const std::int64_t stride = block.population_stride();
+    for (int q = 0; q < Q; ++q) {
+        const double v = weight * f[q * stride + p];
+        t.mass += v;
+        for (int a = 0; a < 3; ++a) {
+            t.momentum[a] += e[q][a] * v;
+        }
+    }
+}
+
+} // namespace
+
+TwoLevelLattice::Totals TwoLevelLattice::totals() const {
+    Totals t;
+    const BlockGeometry& fg = fine_.geometry();
+    for (int k = 1; k + 1 < fg.extent[2]; ++k) {
+        for (int j = 1; j + 1 < fg.extent[1]; ++j) {
+            for (int i = 1; i + 1 < fg.extent[0]; ++i) {
+                add_node(fine_, fine_.population_index(i, j, k), 1.0, t);
+            }
+        }
+    }
+    // Part of coarse cell [2m, 2m + 2] along an axis covered by the fine nodes' cells [lower + 1.5, upper
+    // - 1.5].
+    const auto covered_part = [this](int a, int m) {
+        const double lo = box_.lower[a] + 1.5;
+        const double hi = box_.upper[a] - 1.5;
+        return std::max(0.0, std::min(2.0 * m + 2.0, hi) - std::max(2.0 * m, lo)) / 2.0;
+    };
+    const BlockGeometry& cg = coarse_.geometry();
+    for (int k = 0; k < cg.extent[2]; ++k) {
+        for (int j = 0; j < cg.extent[1]; ++j) {
+            for (int i = 0; i < cg.extent[0]; ++i) {
+                const double weight =
+                    8.0 * (1.0 - covered_part(0, i) * covered_part(1, j) * covered_part(2, k));
+                if (weight > 0.0) {
+                    add_node(coarse_, coarse_.population_index(i, j, k), weight, t);
+                }
+            }
+        }
+    }
+    return t;
+}
+
+} // namespace capsim::fluid
