@@ -67,6 +67,12 @@ protocol::Message fluid_setup(const CaseConfig& config, const DerivedParameters&
         .set("shear_rate", derived.shear_rate)
         .set("start_step", start_step)
         .set("threads", config.numerics.fluid_threads);
+    if (derived.refined) {
+        const double lo = derived.refinement_lower;
+        const double hi = derived.refinement_upper;
+        const double box[6] = {lo, lo, lo, hi, hi, hi}; // lower corner, upper corner
+        setup.add_f64("refinement_box", box, 3);
+    }
     return setup;
 }
 

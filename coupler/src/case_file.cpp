@@ -18,7 +18,7 @@ namespace capsim::coupler {
 
 namespace {
 
-enum class Kind { number, integer, text };
+enum class Kind { number, integer, text, interval };
 
 struct Range {
     double min;
@@ -55,6 +55,8 @@ constexpr Kind kind_of() {
         return Kind::number;
     } else if constexpr (std::is_same_v<T, int>) {
         return Kind::integer;
+    } else if constexpr (std::is_same_v<T, Interval>) {
+        return Kind::interval;
     } else {
         static_assert(std::is_same_v<T, std::string>);
         return Kind::text;
@@ -72,6 +74,14 @@ std::string format_value(int v) {
 std::string format_value(const std::string& v) {
     return "\"" + v + "\"";
 }
+std::string format_value(const Interval& v) {
+    return v.enabled ? "[" + format_value(v.lower) + ", " + format_value(v.upper) + "]" : "\"none\"";
+}
+
+/// A number of a TOML value already checked to be one.
+double number_of(const toml::value& v) {
+    return v.is_integer() ? static_cast<double>(v.as_integer()) : v.as_floating();
+}
 
 template <class S, class T>
 Key declare(std::string table, std::string name, S CaseConfig::*section, T S::*member, std::string doc,
@@ -83,6 +93,12 @@ Key declare(std::string table, std::string name, S CaseConfig::*section, T S::*m
             (c.*section).*member = v.is_integer() ? static_cast<double>(v.as_integer()) : v.as_floating();
         } else if constexpr (std::is_same_v<T, int>) {
             (c.*section).*member = static_cast<int>(v.as_integer());
+        } else if constexpr (std::is_same_v<T, Interval>) {
+            Interval interval;
+            if (v.is_array()) {
+                interval = {true, number_of(v.as_array().at(0)), number_of(v.as_array().at(1))};
+            }
+            (c.*section).*member = interval;
         } else {
             (c.*section).*member = v.as_string().str;
         }
@@ -127,6 +143,11 @@ const std::vector<Key>& schema() {
         k.push_back(declare("numerics", "tau", &CaseConfig::numerics, &NumericsConfig::tau,
                             "BGK relaxation time of the fine grid; nu = (tau - 1/2) / 3",
                             Range{0.5, 10.0, true, false}));
+        k.push_back(declare("numerics", "refinement", &CaseConfig::numerics, &NumericsConfig::refinement,
+                            "two grids: a fine block over [lower, upper] on every axis, in units of a, and a "
+                            "coarse grid (spacing 2 dx_f) over the box (paper: [3, 7]); \"none\": one "
+                            "grid at the fine spacing",
+                            Range{0.0, 100.0}));
         k.push_back(declare("numerics", "integrator", &CaseConfig::numerics, &NumericsConfig::integrator,
                             "node update: explicit Euler (eq. 4) or second-order Adams-Bashforth", {},
                             {"euler", "adams-bashforth-2"}));
@@ -219,6 +240,8 @@ const char* kind_name(Kind kind) {
         return "an integer";
     case Kind::text:
         return "a string";
+    case Kind::interval:
+        return "an interval [lower, upper] or \"none\"";
     }
     return "?";
 }
@@ -264,6 +287,27 @@ std::string check_value(const Key& key, const toml::value& v) {
         }
         number = static_cast<double>(v.as_integer());
         break;
+    case Kind::interval: {
+        if (v.is_string() && v.as_string().str == "none") {
+            return {};
+        }
+        if (!v.is_array() || v.as_array().size() != 2 ||
+            !std::all_of(v.as_array().begin(), v.as_array().end(),
+                         [](const toml::value& x) { return x.is_integer() || x.is_floating(); })) {
+            return where + " must be [lower, upper] (two numbers) or \"none\", not " + type_name(v);
+        }
+        const double lower = number_of(v.as_array().at(0));
+        const double upper = number_of(v.as_array().at(1));
+        if (!(std::isfinite(lower) && std::isfinite(upper) && lower < upper)) {
+            return where + " = [" + format_value(lower) + ", " + format_value(upper) +
+                   "] must have finite bounds with lower < upper";
+        }
+        if (key.range && !(key.range->contains(lower) && key.range->contains(upper))) {
+            return where + " = [" + format_value(lower) + ", " + format_value(upper) +
+                   "] is out of range; both bounds in " + key.range->text();
+        }
+        return {};
+    }
     case Kind::text:
         if (!v.is_string()) {
             return where + " must be a string, not " + type_name(v);

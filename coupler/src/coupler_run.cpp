@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <numbers>
@@ -227,7 +228,8 @@ int CouplerRun::Impl::run() {
     std::string failure;
     try {
         handshake(membrane, fluid);
-        Progress progress(derived.steps, static_cast<double>(derived.nx) * derived.ny * derived.nz,
+        Progress progress(derived.steps,
+                          derived.fine_cells + derived.coarse_cells / 2.0, // node updates per step
                           config.output.progress_interval);
         for (n = 0; n < derived.steps; ++n) {
             if (stop_requested()) {
@@ -345,8 +347,21 @@ void CouplerRun::Impl::record(std::int64_t n, const Exchange& step, bool surface
         const auto file = outputs_->fluid_file(n + 1);
         protocol::Message request(protocol::MessageType::output, n + 1, static_cast<double>(n + 1));
         request.set("path", file.string());
-        fluid.control(request);
-        outputs_->add_fluid_file(static_cast<double>(n + 1) * derived.shear_rate, file);
+        const protocol::Message ack = fluid.control(request);
+        // The fluid names the files it wrote, coarsest block first, separated by commas.
+        std::vector<std::filesystem::path> files;
+        if (ack.has("files")) {
+            std::istringstream list(ack.text("files"));
+            for (std::string item; std::getline(list, item, ',');) {
+                files.emplace_back(item);
+            }
+        }
+        if (files.empty()) {
+            files.push_back(file);
+        }
+        for (std::size_t b = 0; b < files.size(); ++b) {
+            outputs_->add_fluid_file(static_cast<double>(n + 1) * derived.shear_rate, files[b], b);
+        }
     }
 }
 

@@ -11,9 +11,52 @@ namespace capsim::coupler {
 namespace {
 
 constexpr double sound_speed = 0.57735026918962576; // c_s = 1/sqrt(3) in lattice units
+constexpr double kernel_reach = 2.0;                // half-width of the 4-point kernels, in spacings
 
 std::int64_t steps_for(double kt, double shear_rate) {
     return kt <= 0.0 ? 0 : std::max<std::int64_t>(1, std::llround(kt / shear_rate));
+}
+
+/// The fine block's box in fine spacings, refused (naming both boxes) unless it lies on the coarse grid's
+/// cell faces inside the domain and holds the capsule with room for the kernel.
+void derive_refinement(const CaseConfig& c, DerivedParameters& d) {
+    const double a = d.radius;
+    const auto& r = c.numerics.refinement;
+    std::ostringstream boxes;
+    boxes << "the refinement box [" << r.lower << ", " << r.upper << "] a = [" << r.lower * a << ", "
+          << r.upper * a << "] fine spacings on every axis, in the domain [0, " << d.nx << "]";
+    const double lower = r.lower * a;
+    const double upper = r.upper * a;
+    CAPSIM_VERIFY(d.nx % 2 == 0, boxes.str()
+                                     << ": two grids need an even number of fine spacings across the box "
+                                        "(flow.box * numerics.radius = "
+                                     << d.nx << ")");
+    const auto on_coarse_faces = [](double x) { return std::abs(x - 2.0 * std::round(x / 2.0)) < 1e-9; };
+    CAPSIM_VERIFY(
+        on_coarse_faces(lower) && on_coarse_faces(upper),
+        boxes.str() << " is not aligned with the coarse grid: both bounds times numerics.radius must be "
+                       "even numbers of fine spacings (faces of the coarse cells)");
+    d.refinement_lower = static_cast<int>(std::lround(lower));
+    d.refinement_upper = static_cast<int>(std::lround(upper));
+    CAPSIM_VERIFY(
+        d.refinement_lower >= 2 && d.refinement_upper <= d.nx - 2,
+        boxes.str() << " reaches the walls or the domain's faces: it must keep one coarse cell (2 fine "
+                       "spacings) inside [0, "
+                    << d.nx << "]");
+    // The capsule at the centre, undeformed, plus the kernel's 2 spacings plus 1: the fine block's ghost
+    // layer lies 1 spacing inside the box.
+    const double centre = d.nx / 2.0;
+    const double margin = kernel_reach + 1.0;
+    CAPSIM_VERIFY(centre - a - margin >= d.refinement_lower + 1 &&
+                      centre + a + margin <= d.refinement_upper - 1,
+                  boxes.str() << " is too small for the capsule [" << centre - a << ", " << centre + a
+                              << "] (radius " << a << " at the centre): the box must hold the capsule plus "
+                              << margin + 1 << " fine spacings on every side, i.e. at least ["
+                              << centre - a - margin - 1 << ", " << centre + a + margin + 1 << "]");
+    d.refined = true;
+    d.coarse_cells = static_cast<double>(d.nx / 2) * (d.ny / 2) * (d.nz / 2);
+    const double n = d.refinement_upper - d.refinement_lower - 1;
+    d.fine_cells = n * n * n;
 }
 
 } // namespace
@@ -40,7 +83,11 @@ DerivedParameters derive_parameters(const CaseConfig& c, std::size_t node_count,
         4.0 * std::numbers::pi * d.radius * d.radius / static_cast<double>(triangle_count);
     d.mean_edge = std::sqrt(4.0 * triangle_area / std::sqrt(3.0));
     const double cells = static_cast<double>(d.nx) * d.ny * d.nz;
-    d.fluid_memory_bytes = cells * (2 * 19 + 7) * sizeof(double);
+    d.fine_cells = cells;
+    if (c.numerics.refinement.enabled) {
+        derive_refinement(c, d);
+    }
+    d.fluid_memory_bytes = (d.coarse_cells + d.fine_cells) * (2 * 19 + 7) * sizeof(double);
 
     // Each warning is one sentence built from streamed pieces.
     const auto warn = [&](auto&&... pieces) {
@@ -85,10 +132,18 @@ std::string describe(const DerivedParameters& d) {
     std::ostringstream out;
     out.precision(6);
     out << "  a        = " << d.radius << " lattice spacings (capsule radius)\n"
-        << "  box      = " << d.nx << " x " << d.ny << " x " << d.nz << " nodes ("
-        << static_cast<double>(d.nx) * d.ny * d.nz / 1e6 << " million), walls at z = 0 and z = " << d.nz
-        << "\n"
-        << "  nu       = " << d.nu << " (tau - 1/2)/3\n"
+        << "  box      = " << d.nx << " x " << d.ny << " x " << d.nz
+        << " fine spacings, walls at z = 0 and z = " << d.nz << "\n";
+    if (d.refined) {
+        const int n = d.refinement_upper - d.refinement_lower - 1;
+        out << "  grids    = coarse " << d.nx / 2 << "^3 nodes (spacing 2) + fine " << n << "^3 nodes in ["
+            << d.refinement_lower << ", " << d.refinement_upper << "]^3 ("
+            << (d.coarse_cells + d.fine_cells) / 1e6 << " million)\n";
+    } else {
+        out << "  grid     = " << d.nx << " x " << d.ny << " x " << d.nz << " nodes (" << d.fine_cells / 1e6
+            << " million), one block\n";
+    }
+    out << "  nu       = " << d.nu << " (tau - 1/2)/3\n"
         << "  k        = " << d.shear_rate << " per step (Re nu / a^2)\n"
         << "  E        = " << d.modulus_E << " (rho0 nu k a / G)\n"
         << "  Re       = " << d.Re << ", G = " << d.G << "\n"

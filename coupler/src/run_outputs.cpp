@@ -77,11 +77,18 @@ std::filesystem::path RunOutputs::fluid_file(std::int64_t step) const {
     return vtk_dir_ / numbered("fluid", step, "vti");
 }
 
-void RunOutputs::add_fluid_file(double kt, const std::filesystem::path& file) {
-    if (!fluid_series_) {
-        fluid_series_ = std::make_unique<io::PvdSeries>((vtk_dir_ / "fluid.pvd").string());
+void RunOutputs::add_fluid_file(double kt, const std::filesystem::path& file, std::size_t block) {
+    if (fluid_series_.size() <= block) {
+        fluid_series_.resize(block + 1);
     }
-    fluid_series_->add(kt, std::filesystem::relative(file, vtk_dir_).string());
+    if (!fluid_series_[block]) {
+        // Block 0 (the coarse block, or the only one) in fluid.pvd, the fine block in fluid-fine.pvd.
+        const std::string name = block == 0   ? "fluid.pvd"
+                                 : block == 1 ? "fluid-fine.pvd"
+                                              : "fluid-block" + std::to_string(block) + ".pvd";
+        fluid_series_[block] = std::make_unique<io::PvdSeries>((vtk_dir_ / name).string());
+    }
+    fluid_series_[block]->add(kt, std::filesystem::relative(file, vtk_dir_).string());
 }
 
 } // namespace capsim::coupler

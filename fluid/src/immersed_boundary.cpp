@@ -181,6 +181,10 @@ std::string delta_kernel_name(DeltaKernel kernel) {
     return kernel == DeltaKernel::cosine ? "cosine" : "peskin4";
 }
 
+std::string handshake_kernel_name(DeltaKernel kernel) {
+    return kernel == DeltaKernel::cosine ? "cosine4" : "peskin4";
+}
+
 DeltaKernel delta_kernel_from_name(std::string_view name) {
     const std::vector<std::string> allowed = {"cosine", "peskin4"};
     if (name == allowed[0]) {

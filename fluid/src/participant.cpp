@@ -4,6 +4,7 @@
 #include "capsim/io/vtk.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <string>
 
 namespace capsim::fluid {
@@ -23,18 +24,35 @@ std::vector<double> interleave(std::span<const double> soa, std::size_t cells) {
 
 } // namespace
 
-void write_block_vti(const ShearFlowSolver& solver, const std::string& path) {
-    const auto& config = solver.config();
-    const auto cells = static_cast<std::size_t>(config.nx) * config.ny * config.nz;
-    const std::vector<double> density = solver.density();
-    const std::vector<double> velocity = interleave(solver.velocity(), cells);
-    const std::vector<double> force = interleave(solver.force(), cells);
-    io::ImageGeometry geometry;
-    geometry.dims = {config.nx, config.ny, config.nz};
-    geometry.origin = {0.5, 0.5, 0.5};
-    geometry.spacing = 1.0;
-    const io::FieldView fields[] = {{"density", 1, density}, {"velocity", 3, velocity}, {"force", 3, force}};
-    io::write_image_vti(path, geometry, fields);
+std::string block_file(const std::string& path, std::size_t block) {
+    if (block == 0) {
+        return path;
+    }
+    const auto dot = path.rfind(".vti");
+    const std::string stem = dot == std::string::npos ? path : path.substr(0, dot);
+    return stem + "-fine.vti";
+}
+
+std::vector<std::string> write_block_vti(const ShearFlowSolver& solver, const std::string& path) {
+    std::vector<std::string> files;
+    const std::vector<const Block*> blocks = solver.blocks();
+    for (std::size_t b = 0; b < blocks.size(); ++b) {
+        const Block& block = *blocks[b];
+        const BlockGeometry& g = block.geometry();
+        const auto cells = static_cast<std::size_t>(block.cells());
+        const std::vector<double> density = block.density();
+        const std::vector<double> velocity = interleave(block.velocity(), cells);
+        const std::vector<double> force = interleave(block.force(), cells);
+        io::ImageGeometry geometry;
+        geometry.dims = g.extent;
+        geometry.origin = g.node_position(0, 0, 0);
+        geometry.spacing = g.spacing;
+        const io::FieldView fields[] = {
+            {"density", 1, density}, {"velocity", 3, velocity}, {"force", 3, force}};
+        files.push_back(block_file(path, b));
+        io::write_image_vti(files.back(), geometry, fields);
+    }
+    return files;
 }
 
 protocol::ParticipantIdentity FluidParticipant::identity() const {
@@ -43,7 +61,7 @@ protocol::ParticipantIdentity FluidParticipant::identity() const {
     id.solver = "capsim-fluid";
     id.version = "0.1.0";
     id.capabilities = {"output"};
-    id.conventions.kernel = "cosine4";
+    id.conventions.kernel = handshake_kernel_name(ShearFlowConfig{}.kernel);
     return id;
 }
 
@@ -55,12 +73,35 @@ protocol::Message FluidParticipant::setup(const protocol::Message& setup) {
     config.tau = setup.number("tau");
     config.shear_rate = setup.number("shear_rate");
     config.threads = setup.has("threads") ? static_cast<int>(setup.integer("threads")) : 0;
+    if (setup.has_array("refinement_box")) {
+        const auto box = setup.f64("refinement_box", 2, 3);
+        RefinementBox r;
+        for (int a = 0; a < 3; ++a) {
+            for (int side = 0; side < 2; ++side) {
+                const double v = box[3 * side + a];
+                CAPSIM_VERIFY(v == std::round(v) && std::abs(v) < 1e9,
+                              "setup refinement_box has the bound " << v
+                                                                    << "; bounds are whole fine spacings");
+                (side == 0 ? r.lower : r.upper)[a] = static_cast<int>(v);
+            }
+        }
+        config.refinement = r;
+    }
     solver_ = std::make_unique<ShearFlowSolver>(config);
     node_count_ = static_cast<std::size_t>(setup.integer("node_count"));
     velocities_.assign(3 * node_count_, 0.0);
     protocol::Message ready(protocol::MessageType::ready, setup.step(), setup.time());
     ready.set("node_count", static_cast<std::int64_t>(node_count_))
         .set("topology_hash", setup.text("topology_hash"));
+    // The blocks, coarsest first, one row each: origin of the box (3), node counts (3), spacing.
+    std::vector<double> blocks;
+    for (const Block* b : solver_->blocks()) {
+        const BlockGeometry& g = b->geometry();
+        blocks.insert(blocks.end(), g.origin.begin(), g.origin.end());
+        blocks.insert(blocks.end(), {static_cast<double>(g.extent[0]), static_cast<double>(g.extent[1]),
+                                     static_cast<double>(g.extent[2]), g.spacing});
+    }
+    ready.add_f64("blocks", blocks, 7);
     return ready;
 }
 
@@ -86,9 +127,14 @@ void FluidParticipant::control(const protocol::Message& request, protocol::Messa
     CAPSIM_VERIFY(solver_ != nullptr, "output before setup");
     const std::string& path = request.text("path");
     endpoint.keep_alive(request.step());
-    write_block_vti(*solver_, path);
+    solver_->complete_blocks();
+    const std::vector<std::string> files = write_block_vti(*solver_, path);
     endpoint.keep_alive(request.step());
-    ack.set("files", path);
+    std::string list;
+    for (const auto& file : files) {
+        list += (list.empty() ? "" : ",") + file;
+    }
+    ack.set("files", list);
 }
 
 } // namespace capsim::fluid

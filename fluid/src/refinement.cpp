@@ -134,29 +134,41 @@ InterfaceState interface_state(const double* f, const std::array<double, 3>& for
 void post_collision_populations(const InterfaceState& s, double neq_scale, double tau,
                                 const std::array<double, 3>& force, double* out) {
     const double rho = s.v[0];
-    const std::array<double, 3> u = {s.v[1], s.v[2], s.v[3]};
+    const double ux = s.v[1], uy = s.v[2], uz = s.v[3];
     const double relax = (1.0 - 1.0 / tau) * neq_scale;
     const double ff = 1.0 - 0.5 / tau;
-    const double uF = u[0] * force[0] + u[1] * force[1] + u[2] * force[2];
+    const double uF = ux * force[0] + uy * force[1] + uz * force[2];
+    const double base = 1.0 - 1.5 * (ux * ux + uy * uy + uz * uz);
     for (int q = 0; q < Q; ++q) {
-        const double eu = e[q][0] * u[0] + e[q][1] * u[1] + e[q][2] * u[2];
+        const double eu = e[q][0] * ux + e[q][1] * uy + e[q][2] * uz;
         const double eF = e[q][0] * force[0] + e[q][1] * force[1] + e[q][2] * force[2];
-        // Guo's term (eq. 13 in Guo's form): (1 - 1/(2 tau)) w [3 (e - u) + 9 (e.u) e] . f
+        // E_q (eq. 11) and Guo's term (eq. 13 in Guo's form): (1 - 1/(2 tau)) w [3 (e - u) + 9 (e.u) e] . f
+        const double equilibrium = w[q] * rho * (base + 3.0 * eu + 4.5 * eu * eu);
         const double guo = ff * w[q] * (3.0 * (eF - uF) + 9.0 * eu * eF);
-        out[q] = d3q19::equilibrium(q, rho, u) + relax * s.v[4 + q] + guo;
+        out[q] = equilibrium + relax * s.v[4 + q] + guo;
     }
 }
 
 void pull_node(const Block& block, const double* set, int i, int j, int k, double* out) {
     const BlockGeometry& g = block.geometry();
-    const BlockFaces& faces = block.faces();
     const std::int64_t stride = block.population_stride();
-    const int here[3] = {i, j, k};
+    const std::int64_t here = block.population_index(i, j, k);
+    if (i > 0 && j > 0 && k > 0 && i + 1 < g.extent[0] && j + 1 < g.extent[1] && k + 1 < g.extent[2]) {
+        // Every source is a neighbour inside the block.
+        const std::int64_t row = block.population_row();
+        const std::int64_t plane = row * g.extent[1];
+        for (int q = 0; q < Q; ++q) {
+            out[q] = set[q * stride + here - e[q][0] - row * e[q][1] - plane * e[q][2]];
+        }
+        return;
+    }
+    const BlockFaces& faces = block.faces();
+    const int node[3] = {i, j, k};
     for (int q = 0; q < Q; ++q) {
         int src[3];
         int wall = -1;
         for (int a = 0; a < 3; ++a) {
-            int s = here[a] - e[q][a];
+            int s = node[a] - e[q][a];
             const int n = g.extent[a];
             const int face = s < 0 ? 2 * a : (s >= n ? 2 * a + 1 : -1);
             if (face >= 0 && faces[face].kind == FaceKind::moving_wall) {
@@ -170,7 +182,7 @@ void pull_node(const Block& block, const double* set, int i, int j, int k, doubl
             const auto& uw = faces[wall].wall_velocity;
             const double term =
                 2.0 * w[q] * (e[q][0] * uw[0] + e[q][1] * uw[1] + e[q][2] * uw[2]) / d3q19::cs2;
-            out[q] = set[opposite[q] * stride + block.population_index(i, j, k)] + term;
+            out[q] = set[opposite[q] * stride + here] + term;
         } else {
             out[q] = set[q * stride + block.population_index(src[0], src[1], src[2])];
         }
@@ -247,6 +259,7 @@ void TwoLevelLattice::initialize(const std::function<FlowState(const std::array<
     }
     coarse_summary_ = summarize(coarse_);
     fine_steps_ = 0;
+    coarse_interior_current_ = true;
 }
 
 void TwoLevelLattice::take_planes() {
@@ -348,7 +361,7 @@ void TwoLevelLattice::fill_ghosts(bool midpoint) {
     }
 }
 
-void TwoLevelLattice::restrict_to_coarse() {
+void TwoLevelLattice::restrict_to_coarse(bool whole) {
     const BlockGeometry& cg = coarse_.geometry();
     const double scale = 1.0 / coarse_to_fine_nonequilibrium(coarse_.tau(), fine_.tau());
     const double* previous = fine_.previous_populations();
@@ -359,8 +372,16 @@ void TwoLevelLattice::restrict_to_coarse() {
     for (int k = k0; k < k1; ++k) {
         double f[Q];
         double out[Q];
+        const bool k_shell = k == k0 || k == k1 - 1;
         for (int j = cell_lower_[1] + 1; j < cell_upper_[1] - 1; ++j) {
+            const bool j_shell = k_shell || j == cell_lower_[1] + 1 || j == cell_upper_[1] - 2;
             for (int i = cell_lower_[0] + 1; i < cell_upper_[0] - 1; ++i) {
+                // Only the outermost covered layer is ever read (by the pull of the interface planes); the
+                // rest is taken when asked for (output), the coarse step's values there being discarded.
+                if (!whole && !j_shell && i != cell_lower_[0] + 1 && i != cell_upper_[0] - 2) {
+                    i = cell_upper_[0] - 3;
+                    continue;
+                }
                 const int fi = 2 * (i - cell_lower_[0]);
                 const int fj = 2 * (j - cell_lower_[1]);
                 const int fk = 2 * (k - cell_lower_[2]);
@@ -372,6 +393,13 @@ void TwoLevelLattice::restrict_to_coarse() {
                 write_node(coarse_, i, j, k, out, s);
             }
         }
+    }
+}
+
+void TwoLevelLattice::complete_coarse() {
+    if (fine_steps_ % 2 == 0 && !coarse_interior_current_) {
+        restrict_to_coarse(true);
+        coarse_interior_current_ = true;
     }
 }
 
@@ -396,7 +424,8 @@ StepSummary TwoLevelLattice::advance(bool fine_force, bool coarse_force) {
         times_.fine_step += seconds_since(start);
         start = std::chrono::steady_clock::now();
         fill_ghosts(false);
-        restrict_to_coarse();
+        restrict_to_coarse(false);
+        coarse_interior_current_ = false;
         times_.interface += seconds_since(start);
     }
     ++fine_steps_;

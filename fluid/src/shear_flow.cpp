@@ -46,89 +46,150 @@ void validate(const ShearFlowConfig& c) {
                                           "1 (lower shear_rate or nz, below Mach 0.5)");
     CAPSIM_VERIFY(c.threads >= 0,
                   "fluid threads = " << c.threads << " must be 0 (OpenMP default) or positive");
+    if (c.refinement) {
+        CAPSIM_VERIFY(
+            c.nx % 2 == 0 && c.ny % 2 == 0 && c.nz % 2 == 0,
+            "a fluid with a refinement box needs even extents (the coarse block has half the nodes); got "
+                << c.nx << " x " << c.ny << " x " << c.nz);
+        validate_refinement(*c.refinement, {c.nx, c.ny, c.nz});
+    }
 }
 
 ShearFlowSolver::ShearFlowSolver(const ShearFlowConfig& config)
-    : config_(validated(config))
-    , block_(geometry_of(config), faces_of(config), config.tau, config.threads) {
+    : config_(validated(config)) {
     const double k = config.shear_rate;
     const double middle = config.nz / 2.0;
-    initialize_flow(block_, [k, middle](const std::array<double, 3>& x) {
+    const auto shear = [k, middle](const std::array<double, 3>& x) {
         FlowState s;
         s.velocity = {k * (x[2] - middle), 0.0, 0.0};
         s.velocity_gradient[0][2] = k;
         return s;
-    });
-    last_ = summarize(block_);
-    initial_mass_ = last_.mass;
+    };
+    if (config.refinement) {
+        const BlockGeometry coarse{{config.nx / 2, config.ny / 2, config.nz / 2}, {0.0, 0.0, 0.0}, 2.0};
+        lattice_ = std::make_unique<TwoLevelLattice>(coarse, faces_of(config), config.tau, *config.refinement,
+                                                     config.threads);
+        lattice_->initialize(shear);
+        last_ = summarize(lattice_->fine());
+        initial_mass_ = cached_mass_ = lattice_->totals().mass;
+    } else {
+        single_ = std::make_unique<Block>(geometry_of(config), faces_of(config), config.tau, config.threads);
+        initialize_flow(*single_, shear);
+        last_ = summarize(*single_);
+        initial_mass_ = last_.mass;
+    }
+}
+
+std::vector<const Block*> ShearFlowSolver::blocks() const {
+    if (lattice_) {
+        return {&lattice_->coarse(), &lattice_->fine()};
+    }
+    return {single_.get()};
+}
+
+void ShearFlowSolver::check_finite(const Block& block, const StepSummary& summary) const {
+    if (summary.nonfinite_row < 0) {
+        return;
+    }
+    const BlockGeometry& g = block.geometry();
+    const auto n = block.cells();
+    const int nx = g.extent[0];
+    const std::vector<double> rho = block.density();
+    auto u = block.velocity();
+    const char* which = lattice_ ? (&block == &lattice_->fine() ? "fine block " : "coarse block ") : "";
+    for (int i = 0; i < nx; ++i) {
+        const std::int64_t c = summary.nonfinite_row * nx + i;
+        const bool bad = !std::isfinite(rho[c]) || !std::isfinite(u[c]) || !std::isfinite(u[n + c]) ||
+                         !std::isfinite(u[2 * n + c]);
+        const auto cell = g.cell_of_index(c);
+        const auto p = g.node_position(cell[0], cell[1], cell[2]);
+        CAPSIM_VERIFY(!bad, "fluid diverged at step "
+                                << step_ + 1 << ": " << which << "cell (" << cell[0] << ", " << cell[1]
+                                << ", " << cell[2] << ") at (" << p[0] << ", " << p[1] << ", " << p[2]
+                                << ") has density " << rho[c] << " and velocity (" << u[c] << ", " << u[n + c]
+                                << ", " << u[2 * n + c] << ")");
+    }
+    CAPSIM_VERIFY(false, "fluid diverged at step " << step_ + 1 << " in " << which << "row "
+                                                   << summary.nonfinite_row);
 }
 
 void ShearFlowSolver::advance(std::span<const double> X, std::span<const double> F, std::span<double> U) {
     CAPSIM_VERIFY(X.size() == F.size() && X.size() == U.size(),
                   "advance got " << X.size() << " position, " << F.size() << " force and " << U.size()
                                  << " velocity values; all three must be 3 per node");
-    const BlockGeometry& g = block_.geometry();
-    const int threads = block_.threads();
-    compute_stencils(g, block_.faces(), config_.kernel, X, stencils_, threads);
+    Block& block = ib_block();
+    const BlockGeometry& g = block.geometry();
+    const int threads = block.threads();
+    try {
+        compute_stencils(g, block.faces(), config_.kernel, X, stencils_, threads);
+    } catch (const Error& error) {
+        CAPSIM_VERIFY(false, "at step " << step_ + 1 << ": " << error.what()
+                                        << (lattice_ ? " (the fine block of the refinement box " : "")
+                                        << (lattice_ ? describe(lattice_->box()) + ")" : std::string()));
+    }
     if (force_field_dirty_) {
-        std::fill(block_.force().begin(), block_.force().end(), 0.0);
+        std::fill(block.force().begin(), block.force().end(), 0.0);
         force_field_dirty_ = false;
     } else {
-        clear_stencil_region(g, previous_stencils_, block_.force(), threads);
+        clear_stencil_region(g, previous_stencils_, block.force(), threads);
     }
-    spread_forces(g, stencils_, F, block_.force(), threads);
-    last_ = collide_stream(block_, true);
-    if (last_.nonfinite_row >= 0) {
-        const auto n = block_.cells();
-        const int nx = g.extent[0];
-        const std::vector<double> rho = block_.density();
-        auto u = block_.velocity();
-        for (int i = 0; i < nx; ++i) {
-            const std::int64_t c = last_.nonfinite_row * nx + i;
-            const bool bad = !std::isfinite(rho[c]) || !std::isfinite(u[c]) || !std::isfinite(u[n + c]) ||
-                             !std::isfinite(u[2 * n + c]);
-            const auto cell = g.cell_of_index(c);
-            const auto p = g.node_position(cell[0], cell[1], cell[2]);
-            CAPSIM_VERIFY(!bad, "fluid diverged at step " << step_ + 1 << ": cell (" << cell[0] << ", "
-                                                          << cell[1] << ", " << cell[2] << ") at (" << p[0]
-                                                          << ", " << p[1] << ", " << p[2] << ") has density "
-                                                          << rho[c] << " and velocity (" << u[c] << ", "
-                                                          << u[n + c] << ", " << u[2 * n + c] << ")");
-        }
-        CAPSIM_VERIFY(false, "fluid diverged at step " << step_ + 1 << " in row " << last_.nonfinite_row);
+    spread_forces(g, stencils_, F, block.force(), threads);
+    if (lattice_) {
+        last_ = lattice_->advance(true);
+        check_finite(lattice_->coarse(), lattice_->coarse_summary());
+    } else {
+        last_ = collide_stream(block, true);
     }
-    interpolate_velocity(g, stencils_, block_.velocity(), U, threads);
+    check_finite(block, last_);
+    interpolate_velocity(g, stencils_, block.velocity(), U, threads);
     std::swap(stencils_, previous_stencils_);
     ++step_;
+    // The two-level mass needs a sweep over both blocks (about a step's memory traffic): taken after every
+    // mass_sweep_every-th coarse step, when both blocks are at the same time.
+    constexpr std::int64_t mass_sweep_every = 64;
+    if (lattice_ && step_ % mass_sweep_every == 0) {
+        cached_mass_ = lattice_->totals().mass;
+    }
 }
 
 FluidHealth ShearFlowSolver::health() const {
     FluidHealth h;
-    h.total_mass = last_.mass;
-    h.relative_mass_drift = (last_.mass - initial_mass_) / initial_mass_;
-    const BlockGeometry& g = block_.geometry();
-    const int nx = g.extent[0];
-    const auto n = block_.cells();
-    auto u = block_.velocity();
+    h.total_mass = lattice_ ? cached_mass_ : last_.mass;
+    h.relative_mass_drift = (h.total_mass - initial_mass_) / initial_mass_;
+    // The largest speed of the fine (or only) block and, with two levels, of the coarse block.
+    std::vector<std::pair<const Block*, const StepSummary*>> candidates = {{&block(), &last_}};
+    if (lattice_) {
+        candidates.emplace_back(&lattice_->coarse(), &lattice_->coarse_summary());
+    }
     double best = -1.0;
-    std::int64_t at = 0;
-    for (int i = 0; i < nx && last_.max_speed_row >= 0; ++i) {
-        const std::int64_t c = last_.max_speed_row * nx + i;
-        const double u2 = u[c] * u[c] + u[n + c] * u[n + c] + u[2 * n + c] * u[2 * n + c];
-        if (u2 > best) {
-            best = u2;
-            at = c;
+    for (const auto& [b, summary] : candidates) {
+        const BlockGeometry& g = b->geometry();
+        const int nx = g.extent[0];
+        const auto n = b->cells();
+        auto u = b->velocity();
+        for (int i = 0; i < nx && summary->max_speed_row >= 0; ++i) {
+            const std::int64_t c = summary->max_speed_row * nx + i;
+            const double u2 = u[c] * u[c] + u[n + c] * u[n + c] + u[2 * n + c] * u[2 * n + c];
+            if (u2 > best) {
+                best = u2;
+                h.max_mach_cell = g.cell_of_index(c);
+                h.max_mach_position =
+                    g.node_position(h.max_mach_cell[0], h.max_mach_cell[1], h.max_mach_cell[2]);
+            }
         }
     }
     h.max_mach = std::sqrt(std::max(best, 0.0) / d3q19::cs2);
-    h.max_mach_cell = g.cell_of_index(at);
-    h.max_mach_position = g.node_position(h.max_mach_cell[0], h.max_mach_cell[1], h.max_mach_cell[2]);
     return h;
 }
 
 void ShearFlowSolver::restore(std::int64_t step, std::span<const double> populations,
                               std::span<const double> force) {
     CAPSIM_VERIFY(step >= 0, "restored fluid step " << step << " must not be negative");
+    CAPSIM_VERIFY(!lattice_, "restoring a two-level fluid (refinement box "
+                                 << describe(*config_.refinement)
+                                 << ") is not supported: its checkpoint holds both blocks and the interface "
+                                    "history, which comes with checkpoints");
+    Block& block_ = *single_;
     CAPSIM_VERIFY(force.size() == block_.force().size(), "restored fluid force field has "
                                                              << force.size() << " values; the block needs "
                                                              << block_.force().size());

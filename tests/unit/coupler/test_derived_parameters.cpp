@@ -47,3 +47,29 @@ TEST_CASE("risky combinations are warned about") {
     CHECK(has("expect errors of several per cent"));
     CHECK(has("leaks through the membrane"));
 }
+
+TEST_CASE("the refinement box of the paper and the boxes that are refused, naming both boxes") {
+    CaseConfig c;
+    c.numerics.radius = 12;
+    c.flow.box = 10;
+    c.numerics.refinement = {true, 3.0, 7.0};
+    const auto d = derive_parameters(c, 4098, 8192);
+    CHECK(d.refined);
+    CHECK(d.refinement_lower == 36);
+    CHECK(d.refinement_upper == 84);
+    CHECK(d.coarse_cells == 60.0 * 60 * 60);
+    CHECK(d.fine_cells == 47.0 * 47 * 47);
+    const auto refused = [&](double lower, double upper, double radius, const char* why) {
+        CaseConfig bad = c;
+        bad.numerics.radius = radius;
+        bad.numerics.refinement = {true, lower, upper};
+        CHECK_THROWS_WITH(derive_parameters(bad, 4098, 8192), Catch::Contains("refinement box [") &&
+                                                                  Catch::Contains("in the domain [0, ") &&
+                                                                  Catch::Contains(why));
+    };
+    refused(4.5, 5.5, 12, "too small for the capsule");      // [54, 66] around a capsule [48, 72]
+    refused(3, 7, 7, "not aligned with the coarse grid");    // 21 and 49 fine spacings
+    refused(0, 7, 12, "reaches the walls");                  // touches z = 0
+    refused(3, 10, 12, "reaches the walls");                 // touches z = 120
+    refused(3.1, 7, 10, "not aligned with the coarse grid"); // 31 fine spacings
+}

@@ -24,10 +24,18 @@ struct FlowConfig {
     double box = 10.0;   ///< side of the cubic box in units of a
 };
 
+/// An interval [lower, upper] in units of a, or none.
+struct Interval {
+    bool enabled = false;
+    double lower = 0.0;
+    double upper = 0.0;
+};
+
 struct NumericsConfig {
     double radius = 8.0;              ///< a / dx_f
     double tau = 1.0;                 ///< BGK relaxation time of the fine grid
     std::string integrator = "euler"; ///< euler (eq. 4) | adams-bashforth-2
+    Interval refinement;              ///< fine block [lower, upper]^3 in units of a (paper: [3, 7]); none
     int fluid_threads = 0;            ///< 0: the fluid's OpenMP default
     int membrane_threads = 0;
 };

@@ -28,6 +28,10 @@ struct DerivedParameters {
     std::size_t triangle_count = 0;
     double mean_edge = 0;          ///< estimated mean membrane edge length, in lattice spacings
     double fluid_memory_bytes = 0; ///< populations (two copies) plus macroscopic fields
+    /// Two grids: the fine block's box [lower, upper] on every axis in fine spacings (even); else {0, 0}.
+    bool refined = false;
+    int refinement_lower = 0, refinement_upper = 0;
+    double coarse_cells = 0, fine_cells = 0; ///< nodes of each block (refined); the one block's in fine_cells
     std::vector<std::string> warnings;
 };
 

@@ -39,8 +39,9 @@ public:
 
     /// The path the fluid should write its block to for `step` (vtk/fluid_<step>.vti).
     std::filesystem::path fluid_file(std::int64_t step) const;
-    /// Adds a file the fluid wrote to vtk/fluid.pvd at time kt.
-    void add_fluid_file(double kt, const std::filesystem::path& file);
+    /// Adds a file the fluid wrote for `block` at time kt: block 0 (coarse, or the only one) to
+    /// vtk/fluid.pvd, block 1 (fine) to vtk/fluid-fine.pvd.
+    void add_fluid_file(double kt, const std::filesystem::path& file, std::size_t block = 0);
 
     const std::filesystem::path& run_dir() const { return run_dir_; }
 
@@ -50,7 +51,7 @@ private:
     io::Hdf5TimeSeries h5_;
     io::CsvTimeSeries csv_;
     io::PvdSeries surface_series_;
-    std::unique_ptr<io::PvdSeries> fluid_series_;
+    std::vector<std::unique_ptr<io::PvdSeries>> fluid_series_; // one per block
     bool closed_ = false;
 };
 

@@ -34,6 +34,8 @@ enum class DeltaKernel {
 
 /// "cosine" or "peskin4".
 std::string delta_kernel_name(DeltaKernel kernel);
+/// The kernel's name in the protocol's hello (`ib_kernel`, PROTOCOL.md): "cosine4" (eq. 6), "peskin4".
+std::string handshake_kernel_name(DeltaKernel kernel);
 /// Inverse of delta_kernel_name; an unknown name throws with the allowed names.
 DeltaKernel delta_kernel_from_name(std::string_view name);
 

@@ -8,6 +8,7 @@
 #include "capsim/protocol/session.hpp"
 
 #include <memory>
+#include <string>
 #include <vector>
 
 namespace capsim::fluid {
@@ -29,8 +30,9 @@ private:
     std::vector<double> velocities_;
 };
 
-/// Writes the solver's block to `path` (.vti): density, velocity (eq. 14) and force density per node,
-/// node (i, j, k) at (i + 1/2, j + 1/2, k + 1/2).
-void write_block_vti(const ShearFlowSolver& solver, const std::string& path);
+/// Writes the solver's blocks as VTK images: density, velocity (eq. 14) and force density per node, each
+/// block with its own origin and spacing. The first (coarse, or only) block goes to `path`, the fine block to
+/// `path` with "-fine" before ".vti". Returns the files written, coarsest first.
+std::vector<std::string> write_block_vti(const ShearFlowSolver& solver, const std::string& path);
 
 } // namespace capsim::fluid

@@ -105,6 +105,11 @@ public:
     /// block's summary (the coarse one is in coarse_summary()).
     StepSummary advance(bool fine_force, bool coarse_force = false);
 
+    /// After an odd fine step only the outermost covered coarse layer takes the fine state (the rest is
+    /// never read by the steps); this gives every covered node the fine state, for output. Does nothing
+    /// after an even step (the blocks are then at different times) or when already done.
+    void complete_coarse();
+
     Block& coarse() { return coarse_; }
     const Block& coarse() const { return coarse_; }
     Block& fine() { return fine_; }
@@ -139,7 +144,7 @@ private:
 
     void take_planes();              // the newest coarse interface planes (after a coarse step)
     void fill_ghosts(bool midpoint); // the fine ghost layer at T + 1 (midpoint) or T + 2
-    void restrict_to_coarse();       // the covered coarse nodes from the fine block
+    void restrict_to_coarse(bool whole); // the covered coarse nodes (all, or the layer the planes read)
 
     RefinementBox box_;
     Block coarse_;
@@ -151,6 +156,7 @@ private:
     std::int64_t fine_steps_ = 0;
     StepSummary coarse_summary_;
     InterfaceTimes times_;
+    bool coarse_interior_current_ = true; // every covered coarse node holds the fine state
 };
 
 } // namespace capsim::fluid

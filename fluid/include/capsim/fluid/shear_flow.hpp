@@ -9,9 +9,12 @@
 #include "capsim/fluid/block.hpp"
 #include "capsim/fluid/immersed_boundary.hpp"
 #include "capsim/fluid/lattice_boltzmann.hpp"
+#include "capsim/fluid/refinement.hpp"
 
 #include <array>
 #include <cstdint>
+#include <memory>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -23,11 +26,15 @@ struct ShearFlowConfig {
     double shear_rate = 0.0; ///< k, per fine step
     int threads = 0;         ///< 0: OpenMP default
     DeltaKernel kernel = DeltaKernel::cosine;
+    /// The refinement box (fine-lattice units, even bounds): a coarse block of spacing 2 over the box and a
+    /// fine block in it, the immersed boundary on the fine block (refinement.hpp). None: one fine block.
+    std::optional<RefinementBox> refinement;
 };
 
 /// Throws capsim::Error naming the field and its value unless the configuration is usable: tau > 1/2,
 /// every extent at least 4 (the 4-point kernel: a node needs 2 spacings to each wall and 4 distinct cells
-/// along each periodic axis), a finite shear rate whose wall speed keeps the Mach number below 0.5.
+/// along each periodic axis), a finite shear rate whose wall speed keeps the Mach number below 0.5; with a
+/// refinement box, even extents and a box that validate_refinement accepts.
 void validate(const ShearFlowConfig& config);
 
 struct FluidHealth {
@@ -55,25 +62,42 @@ public:
     std::int64_t step() const { return step_; }
 
     const ShearFlowConfig& config() const { return config_; }
-    const Block& block() const { return block_; }
+    /// The block the immersed boundary works on: the fine block with a refinement box, else the only one.
+    const Block& block() const { return lattice_ ? lattice_->fine() : *single_; }
+    /// Every block, coarsest first (one, or the coarse and the fine block).
+    std::vector<const Block*> blocks() const;
+    /// Gives the covered coarse nodes the fine state (TwoLevelLattice::complete_coarse) before output.
+    void complete_blocks() {
+        if (lattice_) {
+            lattice_->complete_coarse();
+        }
+    }
+    /// The two-level lattice, or nullptr for one block.
+    const TwoLevelLattice* two_level() const { return lattice_.get(); }
     double wall_speed() const { return config_.shear_rate * config_.nz / 2.0; }
 
     // Plain arrays for output and checkpoints. Cell index i + nx (j + ny k).
     /// Density sum_i f_i per cell (nx ny nz).
-    std::vector<double> density() const { return block_.density(); }
+    std::vector<double> density() const { return block().density(); }
     /// Velocity of eq. 14 (with the half force) of the last step, SoA: component c at [c * cells + cell].
-    std::span<const double> velocity() const { return block_.velocity(); }
+    std::span<const double> velocity() const { return block().velocity(); }
     /// Force density spread in the last step, SoA like velocity().
-    std::span<const double> force() const { return block_.force(); }
+    std::span<const double> force() const { return block().force(); }
     /// Post-collision populations, q-major: [q * cells + cell] (19 * cells).
-    std::vector<double> populations() const { return block_.copy_populations(); }
+    std::vector<double> populations() const { return block().copy_populations(); }
     /// Continues from a checkpoint: the step count, populations() and force() as saved. The velocity field
-    /// is recomputed from them; the next advance() clears the whole force field before spreading.
+    /// is recomputed from them; the next advance() clears the whole force field before spreading. One block
+    /// only: a two-level lattice is refused (its checkpoint comes with the checkpoint issue).
     void restore(std::int64_t step, std::span<const double> populations, std::span<const double> force);
 
 private:
+    Block& ib_block() { return lattice_ ? lattice_->fine() : *single_; }
+    void check_finite(const Block& block, const StepSummary& summary) const;
+
     ShearFlowConfig config_;
-    Block block_;
+    std::unique_ptr<Block> single_;
+    std::unique_ptr<TwoLevelLattice> lattice_;
+    double cached_mass_ = 0.0; // two levels: the mass of the last sweep (every mass_sweep_every steps)
     std::vector<NodeStencil> stencils_;
     std::vector<NodeStencil> previous_stencils_;
     bool force_field_dirty_ = false; // set by restore(): the cells to clear are not known

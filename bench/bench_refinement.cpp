@@ -1,0 +1,136 @@
+// The two-level fluid at the paper's size (box 120^3 fine spacings, a = 12: coarse 60^3 nodes of spacing 2,
+// fine block [36, 84]^3 with 47^3 nodes): the bare lattice steps, the same with the Yu-Girimaji interface,
+// and the fluid participant's whole step with the immersed boundary (4098 nodes on the capsule's sphere).
+// Printed per fine step (one coupling step: one fine step, half a coarse step) beside the goals of issue 7.
+
+#include "bench_util.hpp"
+
+#include "capsim/fluid/lattice_boltzmann.hpp"
+#include "capsim/fluid/refinement.hpp"
+#include "capsim/fluid/shear_flow.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <omp.h>
+#include <random>
+#include <vector>
+
+using namespace capsim::fluid;
+
+namespace {
+
+constexpr int box = 120;
+constexpr int steps = 200; // fine steps per measurement (even)
+const RefinementBox refinement{{36, 36, 36}, {84, 84, 84}};
+constexpr double k = 1.157e-4; // the paper's sphere cases: Re = 0.1, tau = 1, a = 12
+
+ShearFlowConfig config(int threads) {
+    ShearFlowConfig c;
+    c.nx = c.ny = c.nz = box;
+    c.tau = 1.0;
+    c.shear_rate = k;
+    c.threads = threads;
+    c.refinement = refinement;
+    return c;
+}
+
+/// 4098 points on the sphere of radius 12 at the centre (a Fibonacci lattice) with small random forces.
+void capsule(std::vector<double>& X, std::vector<double>& F) {
+    const int n = 4098;
+    X.resize(3 * n);
+    F.resize(3 * n);
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> f(-1e-6, 1e-6);
+    for (int i = 0; i < n; ++i) {
+        const double z = 1.0 - 2.0 * (i + 0.5) / n;
+        const double r = std::sqrt(1.0 - z * z);
+        const double phi = i * std::numbers::pi * (3.0 - std::sqrt(5.0));
+        const double p[3] = {r * std::cos(phi), r * std::sin(phi), z};
+        for (int a = 0; a < 3; ++a) {
+            X[3 * i + a] = box / 2.0 + 12.0 * p[a];
+            F[3 * i + a] = f(rng);
+        }
+    }
+}
+
+} // namespace
+
+int main() {
+    std::printf("bench_refinement: two-level fluid at paper size, load average %s\n",
+                capsim::bench::load_average().c_str());
+    const double fine_cells = 47.0 * 47 * 47;
+    const double coarse_cells = 60.0 * 60 * 60;
+    const double updates = fine_cells + coarse_cells / 2.0; // node updates per fine step
+    std::printf("node updates per fine step: %.0f fine + %.0f coarse / 2 = %.0f\n", fine_cells, coarse_cells,
+                updates);
+    for (int threads : {1, 2}) {
+        const ShearFlowConfig c = config(threads);
+        const BlockGeometry coarse{{60, 60, 60}, {0, 0, 0}, 2.0};
+        TwoLevelLattice lattice(coarse, shear_faces({-k * 60, 0, 0}, {k * 60, 0, 0}), 1.0, refinement,
+                                threads);
+        lattice.initialize([](const std::array<double, 3>&) { return FlowState{}; });
+        {
+            Block single({{60, 60, 60}, {0, 0, 0}, 1.0}, periodic_faces(), 1.0, threads);
+            initialize_flow(single, [](const std::array<double, 3>&) { return FlowState{}; });
+            for (int r = 0; r < 3; ++r) {
+                const double t = capsim::bench::now();
+                for (int s = 0; s < 50; ++s)
+                    collide_stream(single, false);
+                std::printf("single 60^3: %.1f MLUPS\n", 216000.0 * 50 / (capsim::bench::now() - t) / 1e6);
+            }
+            for (int r = 0; r < 3; ++r) {
+                const double t = capsim::bench::now();
+                for (int s = 0; s < 50; ++s)
+                    collide_stream(lattice.coarse(), false);
+                std::printf("coarse 60^3: %.1f MLUPS\n", 216000.0 * 50 / (capsim::bench::now() - t) / 1e6);
+            }
+            for (int r = 0; r < 3; ++r) {
+                const double t = capsim::bench::now();
+                for (int s = 0; s < 50; ++s)
+                    collide_stream(lattice.fine(), false);
+                std::printf("fine 47^3: %.1f MLUPS\n", fine_cells * 50 / (capsim::bench::now() - t) / 1e6);
+            }
+        }
+        // Bare: the same lattice steps without the interface.
+        std::vector<double> bare;
+        for (int round = 0; round < 3; ++round) {
+            const double t0 = capsim::bench::now();
+            for (int s = 0; s < steps; s += 2) {
+                collide_stream(lattice.coarse(), false);
+                collide_stream(lattice.fine(), false);
+                collide_stream(lattice.fine(), false);
+            }
+            bare.push_back((capsim::bench::now() - t0) / steps);
+        }
+        lattice.initialize([](const std::array<double, 3>&) { return FlowState{}; });
+        const InterfaceTimes before = lattice.times();
+        const double t0 = capsim::bench::now();
+        for (int s = 0; s < steps; ++s) {
+            lattice.advance(false);
+        }
+        const double with_interface = (capsim::bench::now() - t0) / steps;
+        const InterfaceTimes& t = lattice.times();
+        const double interface = (t.interface - before.interface) / steps;
+        const double lbm = (t.coarse_step - before.coarse_step + t.fine_step - before.fine_step) / steps;
+
+        ShearFlowSolver solver(c);
+        std::vector<double> X, F;
+        capsule(X, F);
+        std::vector<double> U(X.size(), 0.0);
+        solver.advance(X, F, U);
+        const double t1 = capsim::bench::now();
+        for (int s = 0; s < steps; ++s) {
+            solver.advance(X, F, U);
+        }
+        const double whole = (capsim::bench::now() - t1) / steps;
+        const double b = capsim::bench::median(bare);
+        std::printf("threads %d: bare lattice %.3f ms (%.1f MLUPS); with interface %.3f ms (%.1f MLUPS): "
+                    "lattice %.3f ms + interface %.3f ms = %.1f%% of the lattice (goal <= 15%%); "
+                    "fluid participant's step with the immersed boundary %.3f ms (%.1f MLUPS)\n",
+                    threads, 1e3 * b, updates / b / 1e6, 1e3 * with_interface, updates / with_interface / 1e6,
+                    1e3 * lbm, 1e3 * interface, 100.0 * interface / lbm, 1e3 * whole, updates / whole / 1e6);
+    }
+    std::printf("load average at the end %s\n", capsim::bench::load_average().c_str());
+    return 0;
+}
