@@ -142,8 +142,8 @@ private:
         std::array<std::vector<double>, 3> levels; // T - 2, T, T + 2: na nb states, InterfaceState::size each
     };
 
-    void take_planes();              // the newest coarse interface planes (after a coarse step)
-    void fill_ghosts(bool midpoint); // the fine ghost layer at T + 1 (midpoint) or T + 2
+    void take_planes();                  // the newest coarse interface planes (after a coarse step)
+    void fill_ghosts(bool midpoint);     // the fine ghost layer at T + 1 (midpoint) or T + 2
     void restrict_to_coarse(bool whole); // the covered coarse nodes (all, or the layer the planes read)
 
     RefinementBox box_;
