@@ -183,6 +183,23 @@ def test_tiny_ipc(runs):
     check(oct(os.stat(folder).st_mode & 0o777) == "0o700", "run folder is not private")
 
 
+def test_tiny_two_grids(runs):
+    """The tiny case on two grids: the fine block [4, 20]^3 around the capsule, a coarse grid over the box;
+    the fluid announces both blocks and writes both to VTK, each with its own series."""
+    code, out, err = run(make_case(runs, "[numerics]\nrefinement = [1, 5]\n"), runs)
+    check(code == 0, f"exit {code}\n{out}\n{err}")
+    check("grids    = coarse 12^3 nodes (spacing 2) + fine 15^3 nodes in [4, 20]^3" in out,
+          "no two-grid report:\n" + out)
+    folder = run_folder(runs)
+    check_complete_run(folder, steps_expected=int(attrs_steps(folder)))
+    coarse = check_series(os.path.join(folder, "vtk", "fluid.pvd"))
+    fine = check_series(os.path.join(folder, "vtk", "fluid-fine.pvd"))
+    check(len(coarse) == len(fine) and len(fine) > 0, f"series of {len(coarse)} and {len(fine)} files")
+    head = open(os.path.join(folder, "vtk", fine[-1]), "rb").read(400)
+    check(b'WholeExtent="0 14 0 14 0 14"' in head and b'Spacing="1 1 1"' in head,
+          "the fine block's image is not 15^3 nodes of spacing 1:\n" + head.decode(errors="replace"))
+
+
 def attrs_steps(folder):
     with h5py.File(os.path.join(folder, "diagnostics.h5"), "r") as f:
         return f.attrs["steps"]
