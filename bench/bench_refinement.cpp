@@ -70,28 +70,22 @@ int main() {
         TwoLevelLattice lattice(coarse, shear_faces({-k * 60, 0, 0}, {k * 60, 0, 0}), 1.0, refinement,
                                 threads);
         lattice.initialize([](const std::array<double, 3>&) { return FlowState{}; });
-        {
-            Block single({{60, 60, 60}, {0, 0, 0}, 1.0}, periodic_faces(), 1.0, threads);
-            initialize_flow(single, [](const std::array<double, 3>&) { return FlowState{}; });
+        // Reference: each block alone, and a plain 60^3 periodic block (what this machine's kernel does).
+        const auto block_alone = [](const char* name, Block& block) {
             for (int r = 0; r < 3; ++r) {
                 const double t = capsim::bench::now();
-                for (int s = 0; s < 50; ++s)
-                    collide_stream(single, false);
-                std::printf("single 60^3: %.1f MLUPS\n", 216000.0 * 50 / (capsim::bench::now() - t) / 1e6);
+                for (int s = 0; s < 50; ++s) {
+                    collide_stream(block, false);
+                }
+                std::printf("%s: %.1f MLUPS\n", name,
+                            static_cast<double>(block.cells()) * 50 / (capsim::bench::now() - t) / 1e6);
             }
-            for (int r = 0; r < 3; ++r) {
-                const double t = capsim::bench::now();
-                for (int s = 0; s < 50; ++s)
-                    collide_stream(lattice.coarse(), false);
-                std::printf("coarse 60^3: %.1f MLUPS\n", 216000.0 * 50 / (capsim::bench::now() - t) / 1e6);
-            }
-            for (int r = 0; r < 3; ++r) {
-                const double t = capsim::bench::now();
-                for (int s = 0; s < 50; ++s)
-                    collide_stream(lattice.fine(), false);
-                std::printf("fine 47^3: %.1f MLUPS\n", fine_cells * 50 / (capsim::bench::now() - t) / 1e6);
-            }
-        }
+        };
+        Block single({{60, 60, 60}, {0, 0, 0}, 1.0}, periodic_faces(), 1.0, threads);
+        initialize_flow(single, [](const std::array<double, 3>&) { return FlowState{}; });
+        block_alone("periodic 60^3", single);
+        block_alone("coarse 60^3", lattice.coarse());
+        block_alone("fine 47^3", lattice.fine());
         // Bare: the same lattice steps without the interface.
         std::vector<double> bare;
         for (int round = 0; round < 3; ++round) {

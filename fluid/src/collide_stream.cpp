@@ -454,9 +454,7 @@ StepSummary collide_stream(const BlockGeometry& geometry, const BlockFaces& face
         const auto& uw = faces[face].wall_velocity;
         for (int q = 0; q < Q; ++q) {
             st.wall_term[face][q] =
-                faces[face].kind == FaceKind::moving_wall
-                    ? 2.0 * w[q] * (e[q][0] * uw[0] + e[q][1] * uw[1] + e[q][2] * uw[2]) / d3q19::cs2
-                    : 0.0;
+                faces[face].kind == FaceKind::moving_wall ? d3q19::moving_wall_term(q, uw) : 0.0;
         }
     }
     const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();

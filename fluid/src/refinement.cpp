@@ -8,7 +8,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <omp.h>
 #include <sstream>
 
 namespace capsim::fluid {
@@ -178,11 +177,8 @@ void pull_node(const Block& block, const double* set, int i, int j, int k, doubl
             }
             src[a] = s;
         }
-        if (wall >= 0) { // halfway bounce-back with the moving-wall term (rho0 = 1)
-            const auto& uw = faces[wall].wall_velocity;
-            const double term =
-                2.0 * w[q] * (e[q][0] * uw[0] + e[q][1] * uw[1] + e[q][2] * uw[2]) / d3q19::cs2;
-            out[q] = set[opposite[q] * stride + here] + term;
+        if (wall >= 0) { // halfway bounce-back with the moving-wall term
+            out[q] = set[opposite[q] * stride + here] + d3q19::moving_wall_term(q, faces[wall].wall_velocity);
         } else {
             out[q] = set[q * stride + block.population_index(src[0], src[1], src[2])];
         }
@@ -213,8 +209,7 @@ TwoLevelLattice::TwoLevelLattice(const BlockGeometry& coarse, const BlockFaces& 
                                  const RefinementBox& box, int threads)
     : box_(validated(box, coarse))
     , coarse_(coarse, coarse_faces, coarse_tau(tau_fine), threads)
-    , fine_(fine_block_geometry(box), interface_faces(), tau_fine, threads)
-    , threads_(threads) {
+    , fine_(fine_block_geometry(box), interface_faces(), tau_fine, threads) {
     for (int a = 0; a < 3; ++a) {
         cell_lower_[a] = box.lower[a] / 2;
         cell_upper_[a] = box.upper[a] / 2;
@@ -235,16 +230,6 @@ TwoLevelLattice::TwoLevelLattice(const BlockGeometry& coarse, const BlockFaces& 
             planes_.push_back(std::move(p));
         }
     }
-}
-
-bool TwoLevelLattice::covered(int i, int j, int k) const {
-    const int c[3] = {i, j, k};
-    for (int a = 0; a < 3; ++a) {
-        if (c[a] <= cell_lower_[a] || c[a] >= cell_upper_[a] - 1) {
-            return false;
-        }
-    }
-    return true;
 }
 
 void TwoLevelLattice::initialize(const std::function<FlowState(const std::array<double, 3>&)>& state) {
@@ -272,7 +257,7 @@ void TwoLevelLattice::take_planes() {
         double* out = p.levels[2].data();
         const int a0 = cell_lower_[p.a] - 1;
         const int b0 = cell_lower_[p.b] - 1;
-#pragma omp parallel for schedule(static) num_threads(threads_ > 0 ? threads_ : omp_get_max_threads())
+#pragma omp parallel for schedule(static) num_threads(coarse_.threads())
         for (int ib = 0; ib < p.nb; ++ib) {
             double f[Q];
             for (int ia = 0; ia < p.na; ++ia) {
@@ -291,7 +276,7 @@ void TwoLevelLattice::take_planes() {
 
 void TwoLevelLattice::fill_ghosts(bool midpoint) {
     const BlockGeometry& fg = fine_.geometry();
-    const int threads = threads_ > 0 ? threads_ : omp_get_max_threads();
+    const int threads = fine_.threads();
     const double scale = coarse_to_fine_nonequilibrium(coarse_.tau(), fine_.tau());
     std::vector<double> now;
     std::vector<double> along_a;
@@ -365,7 +350,7 @@ void TwoLevelLattice::restrict_to_coarse(bool whole) {
     const BlockGeometry& cg = coarse_.geometry();
     const double scale = 1.0 / coarse_to_fine_nonequilibrium(coarse_.tau(), fine_.tau());
     const double* previous = fine_.previous_populations();
-    const int threads = threads_ > 0 ? threads_ : omp_get_max_threads();
+    const int threads = fine_.threads();
     const int k0 = cell_lower_[2] + 1;
     const int k1 = cell_upper_[2] - 1;
 #pragma omp parallel for schedule(static) num_threads(threads)
@@ -375,13 +360,13 @@ void TwoLevelLattice::restrict_to_coarse(bool whole) {
         const bool k_shell = k == k0 || k == k1 - 1;
         for (int j = cell_lower_[1] + 1; j < cell_upper_[1] - 1; ++j) {
             const bool j_shell = k_shell || j == cell_lower_[1] + 1 || j == cell_upper_[1] - 2;
-            for (int i = cell_lower_[0] + 1; i < cell_upper_[0] - 1; ++i) {
-                // Only the outermost covered layer is ever read (by the pull of the interface planes); the
-                // rest is taken when asked for (output), the coarse step's values there being discarded.
-                if (!whole && !j_shell && i != cell_lower_[0] + 1 && i != cell_upper_[0] - 2) {
-                    i = cell_upper_[0] - 3;
-                    continue;
-                }
+            // Only the outermost covered layer is ever read (by the pull of the interface planes): inside it
+            // a row takes just its two end nodes, unless the whole interior is asked for (output); the coarse
+            // step's own values at the other covered nodes are never used.
+            const int first = cell_lower_[0] + 1;
+            const int last = cell_upper_[0] - 2;
+            const int stride = whole || j_shell ? 1 : std::max(1, last - first);
+            for (int i = first; i <= last; i += stride) {
                 const int fi = 2 * (i - cell_lower_[0]);
                 const int fj = 2 * (j - cell_lower_[1]);
                 const int fk = 2 * (k - cell_lower_[2]);

@@ -189,14 +189,14 @@ void ShearFlowSolver::restore(std::int64_t step, std::span<const double> populat
                                  << describe(*config_.refinement)
                                  << ") is not supported: its checkpoint holds both blocks and the interface "
                                     "history, which comes with checkpoints");
-    Block& block_ = *single_;
-    CAPSIM_VERIFY(force.size() == block_.force().size(), "restored fluid force field has "
-                                                             << force.size() << " values; the block needs "
-                                                             << block_.force().size());
-    block_.restore_populations(populations);
-    std::copy(force.begin(), force.end(), block_.force().begin());
-    compute_velocity(block_);
-    last_ = summarize(block_);
+    Block& block = *single_;
+    CAPSIM_VERIFY(force.size() == block.force().size(), "restored fluid force field has "
+                                                            << force.size() << " values; the block needs "
+                                                            << block.force().size());
+    block.restore_populations(populations);
+    std::copy(force.begin(), force.end(), block.force().begin());
+    compute_velocity(block);
+    last_ = summarize(block);
     CAPSIM_VERIFY(last_.nonfinite_row < 0, "restored fluid state has a NaN/Inf density or velocity in row "
                                                << last_.nonfinite_row << " (j + ny k)");
     previous_stencils_.clear();

@@ -50,6 +50,13 @@ inline double equilibrium(int i, double rho, const std::array<double, 3>& u) {
     return w[i] * rho * (1.0 + 3.0 * eu + 4.5 * eu * eu - 1.5 * uu);
 }
 
+/// The moving-wall term of halfway bounce-back for velocity i, 2 w_i rho0 (e_i . u_w) / c_s^2 with rho0 = 1
+/// (Ladd 1994): the population that comes back from a wall moving at u_w is f*_opp(i) plus this.
+inline double moving_wall_term(int i, const std::array<double, 3>& wall_velocity) {
+    const auto& uw = wall_velocity;
+    return 2.0 * w[i] * (e[i][0] * uw[0] + e[i][1] * uw[1] + e[i][2] * uw[2]) / cs2;
+}
+
 /// All 19 equilibrium populations.
 inline std::array<double, Q> equilibrium(double rho, const std::array<double, 3>& u) {
     std::array<double, Q> feq{};

@@ -127,10 +127,6 @@ public:
     };
     Totals totals() const;
 
-    /// True for a coarse node (i, j, k) whose cell lies inside the fine block's nodes (covered: it takes the
-    /// fine state).
-    bool covered(int i, int j, int k) const;
-
     const InterfaceTimes& times() const { return times_; }
 
 private:
@@ -149,7 +145,6 @@ private:
     RefinementBox box_;
     Block coarse_;
     Block fine_;
-    int threads_;
     std::array<int, 3> cell_lower_{}; // first coarse cell of the box
     std::array<int, 3> cell_upper_{}; // one past the last
     std::vector<Plane> planes_;
