@@ -38,6 +38,18 @@ std::array<double, 3> force_at(const Block& block, std::int64_t cell) {
     return {f[cell], f[n + cell], f[2 * n + cell]};
 }
 
+/// E_q(rho, u) (eq. 11) + the relaxed non-equilibrium part `neq` + Guo's term (eq. 13 in Guo's form),
+/// (1 - 1/(2 tau)) w [3 (e - u) + 9 (e.u) e] . f with ff = 1 - 1/(2 tau).
+inline double relaxed_population(int q, double rho, const std::array<double, 3>& u, double neq, double ff,
+                                 const std::array<double, 3>& force) {
+    const double eu = e[q][0] * u[0] + e[q][1] * u[1] + e[q][2] * u[2];
+    const double eF = e[q][0] * force[0] + e[q][1] * force[1] + e[q][2] * force[2];
+    const double uF = u[0] * force[0] + u[1] * force[1] + u[2] * force[2];
+    const double base = 1.0 - 1.5 * (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+    return w[q] * rho * (base + 3.0 * eu + 4.5 * eu * eu) + neq +
+           ff * w[q] * (3.0 * (eF - uF) + 9.0 * eu * eF);
+}
+
 void write_node(Block& block, int i, int j, int k, const double* populations, const InterfaceState& s) {
     const std::int64_t p = block.population_index(i, j, k);
     const std::int64_t stride = block.population_stride();
@@ -132,19 +144,11 @@ InterfaceState interface_state(const double* f, const std::array<double, 3>& for
 
 void post_collision_populations(const InterfaceState& s, double neq_scale, double tau,
                                 const std::array<double, 3>& force, double* out) {
-    const double rho = s.v[0];
-    const double ux = s.v[1], uy = s.v[2], uz = s.v[3];
     const double relax = (1.0 - 1.0 / tau) * neq_scale;
     const double ff = 1.0 - 0.5 / tau;
-    const double uF = ux * force[0] + uy * force[1] + uz * force[2];
-    const double base = 1.0 - 1.5 * (ux * ux + uy * uy + uz * uz);
+    const std::array<double, 3> u{s.v[1], s.v[2], s.v[3]};
     for (int q = 0; q < Q; ++q) {
-        const double eu = e[q][0] * ux + e[q][1] * uy + e[q][2] * uz;
-        const double eF = e[q][0] * force[0] + e[q][1] * force[1] + e[q][2] * force[2];
-        // E_q (eq. 11) and Guo's term (eq. 13 in Guo's form): (1 - 1/(2 tau)) w [3 (e - u) + 9 (e.u) e] . f
-        const double equilibrium = w[q] * rho * (base + 3.0 * eu + 4.5 * eu * eu);
-        const double guo = ff * w[q] * (3.0 * (eF - uF) + 9.0 * eu * eF);
-        out[q] = equilibrium + relax * s.v[4 + q] + guo;
+        out[q] = relaxed_population(q, s.v[0], u, relax * s.v[4 + q], ff, force);
     }
 }
 
@@ -222,6 +226,7 @@ TwoLevelLattice::TwoLevelLattice(const BlockGeometry& coarse, const BlockFaces& 
             p.b = normal == 2 ? 1 : 2;
             p.coarse_normal = side == 0 ? cell_lower_[normal] : cell_upper_[normal] - 1;
             p.fine_normal = side == 0 ? 0 : fine_.geometry().extent[normal] - 1;
+            p.inward = side == 0 ? 1 : -1;
             p.na = cell_upper_[p.a] - cell_lower_[p.a] + 2;
             p.nb = cell_upper_[p.b] - cell_lower_[p.b] + 2;
             for (auto& level : p.levels) {
@@ -244,7 +249,7 @@ void TwoLevelLattice::initialize(const std::function<FlowState(const std::array<
     }
     coarse_summary_ = summarize(coarse_);
     fine_steps_ = 0;
-    coarse_interior_current_ = true;
+    complete_ = true;
 }
 
 void TwoLevelLattice::take_planes() {
@@ -274,43 +279,69 @@ void TwoLevelLattice::take_planes() {
     }
 }
 
-void TwoLevelLattice::fill_ghosts(bool midpoint) {
+void TwoLevelLattice::fill_ghosts(bool midpoint, bool all_populations) {
     const BlockGeometry& fg = fine_.geometry();
     const int threads = fine_.threads();
     const double scale = coarse_to_fine_nonequilibrium(coarse_.tau(), fine_.tau());
-    std::vector<double> now;
-    std::vector<double> along_a;
+    const double relax = (1.0 - 1.0 / fine_.tau()) * scale;
+    const double ff = 1.0 - 0.5 / fine_.tau();
+    const std::int64_t stride = fine_.population_stride();
+    double* populations = fine_.populations();
+    auto velocity = fine_.velocity();
+    // Scratch kept between calls: a fresh allocation of this size each fine step is a fresh mapping whose
+    // pages the kernel zeroes.
+    std::vector<double>& now = plane_now_;
+    std::vector<double>& along_a = plane_along_a_;
     for (const Plane& p : planes_) {
-        // The plane at the fine time: T + 2 as it is, T + 1 quadratic in time.
-        const std::size_t values = static_cast<std::size_t>(p.na) * p.nb * S;
-        now.resize(values);
-        if (midpoint) {
-            for (std::size_t v = 0; v < values; ++v) {
-                now[v] = quadratic_midtime[0] * p.levels[0][v] + quadratic_midtime[1] * p.levels[1][v] +
-                         quadratic_midtime[2] * p.levels[2][v];
+        // The components interpolated: rho, u and the non-equilibrium parts of the populations written. A
+        // fine step reads from a ghost node only the 5 populations that point into the block, so only those
+        // are built each step (interpolation is linear per component: the others do not enter them); all 19
+        // for output.
+        int component[S];
+        int population[Q];
+        int n = 4;
+        int written = 0;
+        for (int c = 0; c < 4; ++c) {
+            component[c] = c;
+        }
+        for (int q = 0; q < Q; ++q) {
+            if (all_populations || e[q][p.normal] == p.inward) {
+                component[n++] = 4 + q;
+                population[written++] = q;
             }
-        } else {
-            std::copy(p.levels[2].begin(), p.levels[2].end(), now.begin());
+        }
+        // The plane at the fine time: T + 2 as it is, T + 1 quadratic in time.
+        const std::size_t nodes = static_cast<std::size_t>(p.na) * p.nb;
+        now.resize(nodes * n);
+        for (std::size_t node = 0; node < nodes; ++node) {
+            const double* l0 = p.levels[0].data() + node * S;
+            const double* l1 = p.levels[1].data() + node * S;
+            const double* l2 = p.levels[2].data() + node * S;
+            double* out = now.data() + node * n;
+            for (int c = 0; c < n; ++c) {
+                const int v = component[c];
+                out[c] = midpoint ? quadratic_midtime[0] * l0[v] + quadratic_midtime[1] * l1[v] +
+                                        quadratic_midtime[2] * l2[v]
+                                  : l2[v];
+            }
         }
         // Along the first in-plane axis: fine index i even sits on coarse node i/2 + 1 of the plane's rows,
         // odd lies midway between (i - 1)/2 + 1 and the next (cubic through the two nodes either side).
         const int nfa = fg.extent[p.a];
         const int nfb = fg.extent[p.b];
-        along_a.assign(static_cast<std::size_t>(nfa) * p.nb * S, 0.0);
+        along_a.resize(static_cast<std::size_t>(nfa) * p.nb * n);
 #pragma omp parallel for schedule(static) num_threads(threads)
         for (int ib = 0; ib < p.nb; ++ib) {
+            const double* row = now.data() + static_cast<std::size_t>(ib) * p.na * n;
             for (int i = 0; i < nfa; ++i) {
-                double* out = along_a.data() + (static_cast<std::size_t>(ib) * nfa + i) * S;
-                const double* row = now.data() + static_cast<std::size_t>(ib) * p.na * S;
+                double* out = along_a.data() + (static_cast<std::size_t>(ib) * nfa + i) * n;
                 if (i % 2 == 0) {
-                    std::copy(row + (i / 2 + 1) * S, row + (i / 2 + 2) * S, out);
+                    std::copy(row + (i / 2 + 1) * n, row + (i / 2 + 2) * n, out);
                 } else {
-                    const int d0 = (i - 1) / 2; // first of the four
-                    for (int v = 0; v < S; ++v) {
-                        out[v] = cubic_midpoint[0] * row[d0 * S + v] +
-                                 cubic_midpoint[1] * row[(d0 + 1) * S + v] +
-                                 cubic_midpoint[2] * row[(d0 + 2) * S + v] +
-                                 cubic_midpoint[3] * row[(d0 + 3) * S + v];
+                    const double* r = row + ((i - 1) / 2) * n; // first of the four
+                    for (int c = 0; c < n; ++c) {
+                        out[c] = cubic_midpoint[0] * r[c] + cubic_midpoint[1] * r[n + c] +
+                                 cubic_midpoint[2] * r[2 * n + c] + cubic_midpoint[3] * r[3 * n + c];
                     }
                 }
             }
@@ -318,29 +349,37 @@ void TwoLevelLattice::fill_ghosts(bool midpoint) {
         // Along the second in-plane axis, then the fine post-collision populations of the ghost node.
 #pragma omp parallel for schedule(static) num_threads(threads)
         for (int jb = 0; jb < nfb; ++jb) {
-            InterfaceState s;
-            double f[Q];
+            double s[S];
             for (int i = 0; i < nfa; ++i) {
                 const auto at = [&](int d) {
-                    return along_a.data() + (static_cast<std::size_t>(d) * nfa + i) * S;
+                    return along_a.data() + (static_cast<std::size_t>(d) * nfa + i) * n;
                 };
                 if (jb % 2 == 0) {
-                    std::copy(at(jb / 2 + 1), at(jb / 2 + 1) + S, s.v.begin());
+                    std::copy(at(jb / 2 + 1), at(jb / 2 + 1) + n, s);
                 } else {
                     const int d0 = (jb - 1) / 2;
                     const double *r0 = at(d0), *r1 = at(d0 + 1), *r2 = at(d0 + 2), *r3 = at(d0 + 3);
-                    for (int v = 0; v < S; ++v) {
-                        s.v[v] = cubic_midpoint[0] * r0[v] + cubic_midpoint[1] * r1[v] +
-                                 cubic_midpoint[2] * r2[v] + cubic_midpoint[3] * r3[v];
+                    for (int c = 0; c < n; ++c) {
+                        s[c] = cubic_midpoint[0] * r0[c] + cubic_midpoint[1] * r1[c] +
+                               cubic_midpoint[2] * r2[c] + cubic_midpoint[3] * r3[c];
                     }
                 }
-                int c[3];
-                c[p.normal] = p.fine_normal;
-                c[p.a] = i;
-                c[p.b] = jb;
-                post_collision_populations(s, scale, fine_.tau(),
-                                           force_at(fine_, fg.cell_index(c[0], c[1], c[2])), f);
-                write_node(fine_, c[0], c[1], c[2], f, s);
+                int node[3];
+                node[p.normal] = p.fine_normal;
+                node[p.a] = i;
+                node[p.b] = jb;
+                const std::int64_t cell = fg.cell_index(node[0], node[1], node[2]);
+                const std::int64_t at_node = fine_.population_index(node[0], node[1], node[2]);
+                const std::array<double, 3> u{s[1], s[2], s[3]};
+                const std::array<double, 3> force = force_at(fine_, cell);
+                for (int m = 0; m < written; ++m) {
+                    const int q = population[m];
+                    populations[q * stride + at_node] =
+                        relaxed_population(q, s[0], u, relax * s[4 + m], ff, force);
+                }
+                for (int a = 0; a < 3; ++a) {
+                    velocity[a * fine_.cells() + cell] = u[a];
+                }
             }
         }
     }
@@ -381,10 +420,11 @@ void TwoLevelLattice::restrict_to_coarse(bool whole) {
     }
 }
 
-void TwoLevelLattice::complete_coarse() {
-    if (fine_steps_ % 2 == 0 && !coarse_interior_current_) {
+void TwoLevelLattice::complete() {
+    if (fine_steps_ % 2 == 0 && !complete_) {
         restrict_to_coarse(true);
-        coarse_interior_current_ = true;
+        fill_ghosts(false, true);
+        complete_ = true;
     }
 }
 
@@ -401,16 +441,16 @@ StepSummary TwoLevelLattice::advance(bool fine_force, bool coarse_force) {
         summary = collide_stream(fine_, fine_force);
         times_.fine_step += seconds_since(start);
         start = std::chrono::steady_clock::now();
-        fill_ghosts(true);
+        fill_ghosts(true, false);
         times_.interface += seconds_since(start);
     } else {
         auto start = std::chrono::steady_clock::now();
         summary = collide_stream(fine_, fine_force);
         times_.fine_step += seconds_since(start);
         start = std::chrono::steady_clock::now();
-        fill_ghosts(false);
+        fill_ghosts(false, false);
         restrict_to_coarse(false);
-        coarse_interior_current_ = false;
+        complete_ = false;
         times_.interface += seconds_since(start);
     }
     ++fine_steps_;

@@ -79,7 +79,7 @@ TEST_CASE("A uniform shear flow crosses the interface unchanged") {
         lattice.advance(false);
     }
     INFO("tau_f = " << tau_f);
-    lattice.complete_coarse();
+    lattice.complete();
     CHECK(shear_deviation(lattice.fine(), k, n[2] / 2.0) <= 1e-10 * U);
     CHECK(shear_deviation(lattice.coarse(), k, n[2] / 2.0) <= 1e-10 * U);
 }

@@ -105,10 +105,12 @@ public:
     /// block's summary (the coarse one is in coarse_summary()).
     StepSummary advance(bool fine_force, bool coarse_force = false);
 
-    /// After an odd fine step only the outermost covered coarse layer takes the fine state (the rest is
-    /// never read by the steps); this gives every covered node the fine state, for output. Does nothing
-    /// after an even step (the blocks are then at different times) or when already done.
-    void complete_coarse();
+    /// Between outputs the steps keep only what they read: after an odd fine step only the outermost covered
+    /// coarse layer holds the fine state, and the ghost layer only the 5 populations per node that point into
+    /// the fine block. This gives every covered coarse node the fine state and every ghost node all 19
+    /// populations, for output. Does nothing after an even step (the blocks are then at different times) or
+    /// when already done.
+    void complete();
 
     Block& coarse() { return coarse_; }
     const Block& coarse() const { return coarse_; }
@@ -134,12 +136,14 @@ private:
         int normal = 0, a = 1, b = 2; // axes: normal, first and second in-plane
         int coarse_normal = 0;        // coarse index of the plane along its normal
         int fine_normal = 0;          // fine index of the ghost layer along the normal
+        int inward = 1;               // e_i along the normal of the populations that enter the fine block
         int na = 0, nb = 0;           // coarse nodes in the plane, one beyond the box on each side
         std::array<std::vector<double>, 3> levels; // T - 2, T, T + 2: na nb states, InterfaceState::size each
     };
 
-    void take_planes();                  // the newest coarse interface planes (after a coarse step)
-    void fill_ghosts(bool midpoint);     // the fine ghost layer at T + 1 (midpoint) or T + 2
+    void take_planes(); // the newest coarse interface planes (after a coarse step)
+    // The fine ghost layer at T + 1 (midpoint) or T + 2: the inward populations, or all of them.
+    void fill_ghosts(bool midpoint, bool all_populations);
     void restrict_to_coarse(bool whole); // the covered coarse nodes (all, or the layer the planes read)
 
     RefinementBox box_;
@@ -148,10 +152,12 @@ private:
     std::array<int, 3> cell_lower_{}; // first coarse cell of the box
     std::array<int, 3> cell_upper_{}; // one past the last
     std::vector<Plane> planes_;
+    std::vector<double> plane_now_;     // fill_ghosts: a plane at the fine time
+    std::vector<double> plane_along_a_; // fill_ghosts: the plane refined along its first axis
     std::int64_t fine_steps_ = 0;
     StepSummary coarse_summary_;
     InterfaceTimes times_;
-    bool coarse_interior_current_ = true; // every covered coarse node holds the fine state
+    bool complete_ = true; // every covered coarse node holds the fine state, every ghost node all populations
 };
 
 } // namespace capsim::fluid

@@ -66,10 +66,10 @@ public:
     const Block& block() const { return lattice_ ? lattice_->fine() : *single_; }
     /// Every block, coarsest first (one, or the coarse and the fine block).
     std::vector<const Block*> blocks() const;
-    /// Gives the covered coarse nodes the fine state (TwoLevelLattice::complete_coarse) before output.
+    /// Completes both blocks for output (TwoLevelLattice::complete: covered coarse nodes, ghost layer).
     void complete_blocks() {
         if (lattice_) {
-            lattice_->complete_coarse();
+            lattice_->complete();
         }
     }
     /// The two-level lattice, or nullptr for one block.
