@@ -1,9 +1,14 @@
 // The two-level fluid at the paper's size (box 120^3 fine spacings, a = 12: coarse 60^3 nodes of spacing 2,
 // fine block [36, 84]^3 with 47^3 nodes): the bare lattice steps, the same with the Yu-Girimaji interface,
 // and the fluid participant's whole step with the immersed boundary (4098 nodes on the capsule's sphere).
-// Printed per fine step (one coupling step: one fine step, half a coarse step) beside the goals of issue 7.
+// Printed per fine step (one coupling step: one fine step, half a coarse step) beside the goals of issue 7,
+// with the roofline ratio: MLUPS * bytes per update / the copy bandwidth measured in the same run. Bytes per
+// update: 19 populations read and written and the velocity written (328), and the force read on the fine
+// block when the immersed boundary spreads into it (352). The interface's own traffic is not counted: its
+// time lowers the ratio, as it should.
 
 #include "bench_util.hpp"
+#include "copy_bandwidth.hpp"
 
 #include "capsim/fluid/lattice_boltzmann.hpp"
 #include "capsim/fluid/refinement.hpp"
@@ -64,7 +69,15 @@ int main() {
     const double updates = fine_cells + coarse_cells / 2.0; // node updates per fine step
     std::printf("node updates per fine step: %.0f fine + %.0f coarse / 2 = %.0f\n", fine_cells, coarse_cells,
                 updates);
+    constexpr double bare_bytes = 19 * 16 + 24;
+    const double coupled_bytes = (fine_cells * (bare_bytes + 24) + coarse_cells / 2.0 * bare_bytes) / updates;
     for (int threads : {1, 2}) {
+        const double bandwidth = std::max(capsim::bench::copy_bandwidth(threads, false),
+                                          capsim::bench::copy_bandwidth(threads, true));
+        const auto roofline = [bandwidth](double seconds_per_step, double updates_per_step, double bytes) {
+            return updates_per_step / seconds_per_step * bytes / (bandwidth * 1e9);
+        };
+        std::printf("threads %d: copy bandwidth %.1f GB/s\n", threads, bandwidth);
         const ShearFlowConfig c = config(threads);
         const BlockGeometry coarse{{60, 60, 60}, {0, 0, 0}, 2.0};
         TwoLevelLattice lattice(coarse, shear_faces({-k * 60, 0, 0}, {k * 60, 0, 0}), 1.0, refinement,
@@ -119,11 +132,15 @@ int main() {
         }
         const double whole = (capsim::bench::now() - t1) / steps;
         const double b = capsim::bench::median(bare);
-        std::printf("threads %d: bare lattice %.3f ms (%.1f MLUPS); with interface %.3f ms (%.1f MLUPS): "
-                    "lattice %.3f ms + interface %.3f ms = %.1f%% of the lattice (goal <= 15%%); "
-                    "fluid participant's step with the immersed boundary %.3f ms (%.1f MLUPS)\n",
-                    threads, 1e3 * b, updates / b / 1e6, 1e3 * with_interface, updates / with_interface / 1e6,
-                    1e3 * lbm, 1e3 * interface, 100.0 * interface / lbm, 1e3 * whole, updates / whole / 1e6);
+        std::printf(
+            "threads %d: bare lattice %.3f ms (%.1f MLUPS, roofline ratio %.2f); with interface %.3f ms "
+            "(%.1f MLUPS, ratio %.2f): lattice %.3f ms + interface %.3f ms = %.1f%% of the lattice "
+            "(goal <= 15%%); fluid participant's step with the immersed boundary %.3f ms (%.1f MLUPS, "
+            "ratio %.2f)\n",
+            threads, 1e3 * b, updates / b / 1e6, roofline(b, updates, bare_bytes), 1e3 * with_interface,
+            updates / with_interface / 1e6, roofline(with_interface, updates, bare_bytes), 1e3 * lbm,
+            1e3 * interface, 100.0 * interface / lbm, 1e3 * whole, updates / whole / 1e6,
+            roofline(whole, updates, coupled_bytes));
     }
     std::printf("load average at the end %s\n", capsim::bench::load_average().c_str());
     return 0;

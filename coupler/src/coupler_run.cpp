@@ -71,11 +71,13 @@ void verify_finite(std::span<const double> values, const char* what, std::int64_
 /// each round trip (messages, waiting), and the coupler's own work.
 struct StepTimes {
     double membrane = 0, fluid = 0, exchange = 0, coupler = 0;
+    double fluid_ib = 0, fluid_lattice = 0, fluid_interface = 0; // parts of fluid, where the fluid says
+    bool fluid_parts = false;
     std::int64_t steps = 0;
 
     std::string report() const {
         const double total = membrane + fluid + exchange + coupler;
-        char text[512];
+        char text[768];
         const auto ms = [&](double s) {
             return 1e3 * s / static_cast<double>(std::max<std::int64_t>(steps, 1));
         };
@@ -85,7 +87,17 @@ struct StepTimes {
                       "exchange wait %.3f ms (%.1f%%) + coupler %.3f ms (%.1f%%), over %lld steps",
                       ms(total), ms(membrane), pct(membrane), ms(fluid), pct(fluid), ms(exchange),
                       pct(exchange), ms(coupler), pct(coupler), static_cast<long long>(steps));
-        return text;
+        std::string out = text;
+        if (fluid_parts) {
+            std::snprintf(
+                text, sizeof text,
+                "; fluid = immersed boundary %.3f ms (%.1f%%) + lattice %.3f ms (%.1f%%) + interface "
+                "%.3f ms (%.1f%%) + other %.3f ms",
+                ms(fluid_ib), pct(fluid_ib), ms(fluid_lattice), pct(fluid_lattice), ms(fluid_interface),
+                pct(fluid_interface), ms(fluid - fluid_ib - fluid_lattice - fluid_interface));
+            out += text;
+        }
+        return out;
     }
 };
 
@@ -311,6 +323,13 @@ CouplerRun::Impl::Exchange CouplerRun::Impl::exchange(std::int64_t n, bool tensi
     };
     times_.membrane += compute(step.from_membrane);
     times_.fluid += compute(step.from_fluid);
+    if (step.from_fluid.has("ib_seconds") && step.from_fluid.has("lattice_seconds") &&
+        step.from_fluid.has("interface_seconds")) {
+        times_.fluid_parts = true;
+        times_.fluid_ib += step.from_fluid.number("ib_seconds");
+        times_.fluid_lattice += step.from_fluid.number("lattice_seconds");
+        times_.fluid_interface += step.from_fluid.number("interface_seconds");
+    }
     times_.exchange += seconds_between(t0, t1) - compute(step.from_membrane) + seconds_between(t1, t2) -
                        compute(step.from_fluid);
     return step;

@@ -112,9 +112,13 @@ void FluidParticipant::step(const protocol::Message& request, protocol::Message&
     const auto forces = request.f64("forces", node_count_, 3);
     solver_->advance(positions, forces, velocities_);
     const FluidHealth health = solver_->health();
+    const FluidStepTimes& times = solver_->last_step_times();
     reply.add_f64("velocities", velocities_, 3)
         .set("max_mach", health.max_mach)
         .set("mass_drift", health.relative_mass_drift)
+        .set("ib_seconds", times.immersed_boundary)
+        .set("lattice_seconds", times.lattice)
+        .set("interface_seconds", times.interface)
         .set("compute_seconds",
              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
 }

@@ -252,116 +252,165 @@ void TwoLevelLattice::initialize(const std::function<FlowState(const std::array<
     complete_ = true;
 }
 
+namespace {
+
+/// The plane and the row within it of row `r` of the planes taken one after the other, `rows(p)` rows each.
+template <class Rows>
+std::pair<int, int> plane_row(int r, int planes, const Rows& rows) {
+    int plane = 0;
+    while (plane + 1 < planes && r >= rows(plane)) {
+        r -= rows(plane);
+        ++plane;
+    }
+    return {plane, r};
+}
+
+} // namespace
+
+// Both take_planes and fill_ghosts run in one parallel region over the rows of all six planes: a region per
+// plane and pass costs a wake-up of the threads each (tens of microseconds with OMP_WAIT_POLICY=PASSIVE, the
+// policy of coupled runs), which at a/dx = 8 was as much as the work.
+
 void TwoLevelLattice::take_planes() {
     // The pre-collision state of the present coarse time: the pull of the set the last coarse step read.
     const double* previous = coarse_.previous_populations();
     const BlockGeometry& g = coarse_.geometry();
+    int rows = 0;
     for (Plane& p : planes_) {
         std::swap(p.levels[0], p.levels[1]);
         std::swap(p.levels[1], p.levels[2]);
-        double* out = p.levels[2].data();
-        const int a0 = cell_lower_[p.a] - 1;
-        const int b0 = cell_lower_[p.b] - 1;
+        rows += p.nb;
+    }
+    const int planes = static_cast<int>(planes_.size());
 #pragma omp parallel for schedule(static) num_threads(coarse_.threads())
-        for (int ib = 0; ib < p.nb; ++ib) {
-            double f[Q];
-            for (int ia = 0; ia < p.na; ++ia) {
-                int c[3];
-                c[p.normal] = p.coarse_normal;
-                c[p.a] = a0 + ia;
-                c[p.b] = b0 + ib;
-                pull_node(coarse_, previous, c[0], c[1], c[2], f);
-                const InterfaceState s =
-                    interface_state(f, force_at(coarse_, g.cell_index(c[0], c[1], c[2])));
-                std::copy(s.v.begin(), s.v.end(), out + (static_cast<std::size_t>(ib) * p.na + ia) * S);
-            }
+    for (int r = 0; r < rows; ++r) {
+        const auto [plane, ib] = plane_row(r, planes, [this](int q) { return planes_[q].nb; });
+        Plane& p = planes_[plane];
+        double* out = p.levels[2].data();
+        double f[Q];
+        for (int ia = 0; ia < p.na; ++ia) {
+            int c[3];
+            c[p.normal] = p.coarse_normal;
+            c[p.a] = cell_lower_[p.a] - 1 + ia;
+            c[p.b] = cell_lower_[p.b] - 1 + ib;
+            pull_node(coarse_, previous, c[0], c[1], c[2], f);
+            const InterfaceState st = interface_state(f, force_at(coarse_, g.cell_index(c[0], c[1], c[2])));
+            std::copy(st.v.begin(), st.v.end(), out + (static_cast<std::size_t>(ib) * p.na + ia) * S);
         }
     }
 }
 
 void TwoLevelLattice::fill_ghosts(bool midpoint, bool all_populations) {
     const BlockGeometry& fg = fine_.geometry();
-    const int threads = fine_.threads();
     const double scale = coarse_to_fine_nonequilibrium(coarse_.tau(), fine_.tau());
     const double relax = (1.0 - 1.0 / fine_.tau()) * scale;
     const double ff = 1.0 - 0.5 / fine_.tau();
     const std::int64_t stride = fine_.population_stride();
     double* populations = fine_.populations();
-    auto velocity = fine_.velocity();
-    // Scratch kept between calls: a fresh allocation of this size each fine step is a fresh mapping whose
-    // pages the kernel zeroes.
-    std::vector<double>& now = plane_now_;
-    std::vector<double>& along_a = plane_along_a_;
-    for (const Plane& p : planes_) {
-        // The components interpolated: rho, u and the non-equilibrium parts of the populations written. A
-        // fine step reads from a ghost node only the 5 populations that point into the block, so only those
-        // are built each step (interpolation is linear per component: the others do not enter them); all 19
-        // for output.
+    const auto velocity = fine_.velocity();
+    const int planes = static_cast<int>(planes_.size());
+    // The components interpolated per plane: rho, u and the non-equilibrium parts of the populations written.
+    // A fine step reads from a ghost node only the 5 populations that point into the block, so only those
+    // are built each step (interpolation is linear per component: the others do not enter them); all 19 for
+    // output.
+    struct Components {
+        int n = 4, written = 0;
         int component[S];
         int population[Q];
-        int n = 4;
-        int written = 0;
-        for (int c = 0; c < 4; ++c) {
-            component[c] = c;
+    };
+    std::array<Components, 6> parts;
+    int rows_now = 0, rows_ghost = 0;
+    for (int q = 0; q < planes; ++q) {
+        Plane& p = planes_[q];
+        Components& c = parts[q];
+        for (int v = 0; v < 4; ++v) {
+            c.component[v] = v;
         }
-        for (int q = 0; q < Q; ++q) {
-            if (all_populations || e[q][p.normal] == p.inward) {
-                component[n++] = 4 + q;
-                population[written++] = q;
+        for (int i = 0; i < Q; ++i) {
+            if (all_populations || e[i][p.normal] == p.inward) {
+                c.component[c.n++] = 4 + i;
+                c.population[c.written++] = i;
             }
         }
-        // The plane at the fine time: T + 2 as it is, T + 1 quadratic in time.
-        const std::size_t nodes = static_cast<std::size_t>(p.na) * p.nb;
-        now.resize(nodes * n);
-        for (std::size_t node = 0; node < nodes; ++node) {
-            const double* l0 = p.levels[0].data() + node * S;
-            const double* l1 = p.levels[1].data() + node * S;
-            const double* l2 = p.levels[2].data() + node * S;
-            double* out = now.data() + node * n;
-            for (int c = 0; c < n; ++c) {
-                const int v = component[c];
-                out[c] = midpoint ? quadratic_midtime[0] * l0[v] + quadratic_midtime[1] * l1[v] +
-                                        quadratic_midtime[2] * l2[v]
-                                  : l2[v];
+        p.now.resize(static_cast<std::size_t>(p.na) * p.nb * c.n);
+        p.along_a.resize(static_cast<std::size_t>(fg.extent[p.a]) * p.nb * c.n);
+        rows_now += p.nb;
+        rows_ghost += fg.extent[p.b];
+    }
+    const auto coarse_rows = [this](int q) { return planes_[q].nb; };
+    const auto fine_rows = [this, &fg](int q) { return fg.extent[planes_[q].b]; };
+#pragma omp parallel num_threads(fine_.threads())
+    {
+        // The planes at the fine time: T + 2 as they are, T + 1 quadratic in time; then along the first
+        // in-plane axis: fine index i even sits on coarse node i/2 + 1 of a plane's rows, odd lies midway
+        // between (i - 1)/2 + 1 and the next (cubic through the two nodes either side).
+#pragma omp for schedule(static)
+        for (int r = 0; r < rows_now; ++r) {
+            const auto [plane, ib] = plane_row(r, planes, coarse_rows);
+            Plane& p = planes_[plane];
+            const Components& c = parts[plane];
+            const int n = c.n;
+            double* row = p.now.data() + static_cast<std::size_t>(ib) * p.na * n;
+            for (int ia = 0; ia < p.na; ++ia) {
+                const std::size_t node = static_cast<std::size_t>(ib) * p.na + ia;
+                const double* l0 = p.levels[0].data() + node * S;
+                const double* l1 = p.levels[1].data() + node * S;
+                const double* l2 = p.levels[2].data() + node * S;
+                for (int v = 0; v < n; ++v) {
+                    const int at = c.component[v];
+                    row[ia * n + v] = midpoint
+                                          ? quadratic_midtime[0] * l0[at] + quadratic_midtime[1] * l1[at] +
+                                                quadratic_midtime[2] * l2[at]
+                                          : l2[at];
+                }
             }
-        }
-        // Along the first in-plane axis: fine index i even sits on coarse node i/2 + 1 of the plane's rows,
-        // odd lies midway between (i - 1)/2 + 1 and the next (cubic through the two nodes either side).
-        const int nfa = fg.extent[p.a];
-        const int nfb = fg.extent[p.b];
-        along_a.resize(static_cast<std::size_t>(nfa) * p.nb * n);
-#pragma omp parallel for schedule(static) num_threads(threads)
-        for (int ib = 0; ib < p.nb; ++ib) {
-            const double* row = now.data() + static_cast<std::size_t>(ib) * p.na * n;
+            const int nfa = fg.extent[p.a];
             for (int i = 0; i < nfa; ++i) {
-                double* out = along_a.data() + (static_cast<std::size_t>(ib) * nfa + i) * n;
+                double* out = p.along_a.data() + (static_cast<std::size_t>(ib) * nfa + i) * n;
                 if (i % 2 == 0) {
                     std::copy(row + (i / 2 + 1) * n, row + (i / 2 + 2) * n, out);
                 } else {
-                    const double* r = row + ((i - 1) / 2) * n; // first of the four
-                    for (int c = 0; c < n; ++c) {
-                        out[c] = cubic_midpoint[0] * r[c] + cubic_midpoint[1] * r[n + c] +
-                                 cubic_midpoint[2] * r[2 * n + c] + cubic_midpoint[3] * r[3 * n + c];
+                    const double* d = row + ((i - 1) / 2) * n; // first of the four
+                    for (int v = 0; v < n; ++v) {
+                        out[v] = cubic_midpoint[0] * d[v] + cubic_midpoint[1] * d[n + v] +
+                                 cubic_midpoint[2] * d[2 * n + v] + cubic_midpoint[3] * d[3 * n + v];
                     }
                 }
             }
         }
-        // Along the second in-plane axis, then the fine post-collision populations of the ghost node.
-#pragma omp parallel for schedule(static) num_threads(threads)
-        for (int jb = 0; jb < nfb; ++jb) {
+        // Along the second in-plane axis, then the fine post-collision populations of the ghost node. A node
+        // on the ghost layers of several faces (an edge or a corner of the block) is written by the face of
+        // the lowest normal axis only: the populations of it that reach an owned node point inward through
+        // every one of its faces, so that face's set holds them all.
+#pragma omp for schedule(static)
+        for (int r = 0; r < rows_ghost; ++r) {
+            const auto [plane, jb] = plane_row(r, planes, fine_rows);
+            const Plane& p = planes_[plane];
+            const Components& c = parts[plane];
+            const int n = c.n;
+            const int nfa = fg.extent[p.a];
+            const auto on_face = [&fg](int axis, int index) {
+                return index == 0 || index == fg.extent[axis] - 1;
+            };
+            if (p.b < p.normal && on_face(p.b, jb)) {
+                continue;
+            }
             double s[S];
             for (int i = 0; i < nfa; ++i) {
+                if (p.a < p.normal && on_face(p.a, i)) {
+                    continue;
+                }
                 const auto at = [&](int d) {
-                    return along_a.data() + (static_cast<std::size_t>(d) * nfa + i) * n;
+                    return p.along_a.data() + (static_cast<std::size_t>(d) * nfa + i) * n;
                 };
                 if (jb % 2 == 0) {
                     std::copy(at(jb / 2 + 1), at(jb / 2 + 1) + n, s);
                 } else {
                     const int d0 = (jb - 1) / 2;
                     const double *r0 = at(d0), *r1 = at(d0 + 1), *r2 = at(d0 + 2), *r3 = at(d0 + 3);
-                    for (int c = 0; c < n; ++c) {
-                        s[c] = cubic_midpoint[0] * r0[c] + cubic_midpoint[1] * r1[c] +
-                               cubic_midpoint[2] * r2[c] + cubic_midpoint[3] * r3[c];
+                    for (int v = 0; v < n; ++v) {
+                        s[v] = cubic_midpoint[0] * r0[v] + cubic_midpoint[1] * r1[v] +
+                               cubic_midpoint[2] * r2[v] + cubic_midpoint[3] * r3[v];
                     }
                 }
                 int node[3];
@@ -372,8 +421,8 @@ void TwoLevelLattice::fill_ghosts(bool midpoint, bool all_populations) {
                 const std::int64_t at_node = fine_.population_index(node[0], node[1], node[2]);
                 const std::array<double, 3> u{s[1], s[2], s[3]};
                 const std::array<double, 3> force = force_at(fine_, cell);
-                for (int m = 0; m < written; ++m) {
-                    const int q = population[m];
+                for (int m = 0; m < c.written; ++m) {
+                    const int q = c.population[m];
                     populations[q * stride + at_node] =
                         relaxed_population(q, s[0], u, relax * s[4 + m], ff, force);
                 }

@@ -4,6 +4,7 @@
 #include "capsim/fluid/lattice.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 namespace capsim::fluid {
@@ -120,6 +121,11 @@ void ShearFlowSolver::advance(std::span<const double> X, std::span<const double>
     Block& block = ib_block();
     const BlockGeometry& g = block.geometry();
     const int threads = block.threads();
+    using Clock = std::chrono::steady_clock;
+    const auto seconds = [](Clock::time_point a, Clock::time_point b) {
+        return std::chrono::duration<double>(b - a).count();
+    };
+    const auto t0 = Clock::now();
     try {
         compute_stencils(g, block.faces(), config_.kernel, X, stencils_, threads);
     } catch (const Error& error) {
@@ -134,14 +140,22 @@ void ShearFlowSolver::advance(std::span<const double> X, std::span<const double>
         clear_stencil_region(g, previous_stencils_, block.force(), threads);
     }
     spread_forces(g, stencils_, F, block.force(), threads);
+    const auto t1 = Clock::now();
     if (lattice_) {
+        const InterfaceTimes before = lattice_->times();
         last_ = lattice_->advance(true);
+        const InterfaceTimes& after = lattice_->times();
+        times_.lattice = after.coarse_step - before.coarse_step + after.fine_step - before.fine_step;
+        times_.interface = after.interface - before.interface;
         check_finite(lattice_->coarse(), lattice_->coarse_summary());
     } else {
         last_ = collide_stream(block, true);
+        times_.lattice = seconds(t1, Clock::now());
     }
     check_finite(block, last_);
+    const auto t2 = Clock::now();
     interpolate_velocity(g, stencils_, block.velocity(), U, threads);
+    times_.immersed_boundary = seconds(t0, t1) + seconds(t2, Clock::now());
     std::swap(stencils_, previous_stencils_);
     ++step_;
     // The two-level mass needs a sweep over both blocks (about a step's memory traffic): taken after every

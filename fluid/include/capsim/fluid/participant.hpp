@@ -17,7 +17,8 @@ class FluidParticipant final : public protocol::Participant {
 public:
     protocol::ParticipantIdentity identity() const override;
     protocol::Message setup(const protocol::Message& setup) override;
-    /// velocities (N x 3), max_mach, mass_drift, compute_seconds.
+    /// velocities (N x 3), max_mach, mass_drift, compute_seconds and its parts ib_seconds, lattice_seconds,
+    /// interface_seconds.
     void step(const protocol::Message& request, protocol::Message& reply,
               protocol::Endpoint& endpoint) override;
     /// output: writes density, velocity and force of the block to the request's `path` (.vti).

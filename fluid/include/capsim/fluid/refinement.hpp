@@ -139,6 +139,8 @@ private:
         int inward = 1;               // e_i along the normal of the populations that enter the fine block
         int na = 0, nb = 0;           // coarse nodes in the plane, one beyond the box on each side
         std::array<std::vector<double>, 3> levels; // T - 2, T, T + 2: na nb states, InterfaceState::size each
+        std::vector<double> now;                   // fill_ghosts: the plane at the fine time
+        std::vector<double> along_a;               // fill_ghosts: the plane refined along its first axis
     };
 
     void take_planes(); // the newest coarse interface planes (after a coarse step)
@@ -152,8 +154,6 @@ private:
     std::array<int, 3> cell_lower_{}; // first coarse cell of the box
     std::array<int, 3> cell_upper_{}; // one past the last
     std::vector<Plane> planes_;
-    std::vector<double> plane_now_;     // fill_ghosts: a plane at the fine time
-    std::vector<double> plane_along_a_; // fill_ghosts: the plane refined along its first axis
     std::int64_t fine_steps_ = 0;
     StepSummary coarse_summary_;
     InterfaceTimes times_;

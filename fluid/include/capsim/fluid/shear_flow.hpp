@@ -45,6 +45,15 @@ struct FluidHealth {
     std::array<double, 3> max_mach_position{0.0, 0.0, 0.0};
 };
 
+/// Where the last advance() spent its time, in seconds: the immersed boundary (stencils, clearing,
+/// spreading, interpolation), the lattice's collide-stream steps (both blocks) and the two-level interface
+/// (zero on one block). The rest of a step (checks, the mass sweep) is in none of them.
+struct FluidStepTimes {
+    double immersed_boundary = 0.0;
+    double lattice = 0.0;
+    double interface = 0.0;
+};
+
 class ShearFlowSolver {
 public:
     /// Validates the configuration and starts from the linear shear with its non-equilibrium part.
@@ -58,6 +67,8 @@ public:
     void advance(std::span<const double> X, std::span<const double> F, std::span<double> U);
 
     FluidHealth health() const;
+    /// The time split of the last advance().
+    const FluidStepTimes& last_step_times() const { return times_; }
     /// Completed advance() calls.
     std::int64_t step() const { return step_; }
 
@@ -104,6 +115,7 @@ private:
     std::int64_t step_ = 0;
     double initial_mass_ = 0.0;
     StepSummary last_;
+    FluidStepTimes times_;
 };
 
 } // namespace capsim::fluid
