@@ -36,7 +36,7 @@ membrane::TriangleMesh place_in_box(const membrane::TriangleMesh& unit, const De
 
 protocol::Conventions expected_conventions(const std::string& role) {
     protocol::Conventions conventions;
-    conventions.kernel = role == "fluid" ? "cosine4" : "none";
+    conventions.kernel = role == "fluid" ? std::string(protocol::paper_ib_kernel) : "none";
     return conventions;
 }
 

@@ -177,21 +177,34 @@ void for_owned_rows(const BlockGeometry& g, std::span<const NodeStencil> stencil
 
 } // namespace
 
+namespace {
+
+const DeltaKernelNames& names_of(DeltaKernel kernel) {
+    for (const DeltaKernelNames& k : delta_kernels) {
+        if (k.kernel == kernel) {
+            return k;
+        }
+    }
+    fail("delta kernel " + std::to_string(static_cast<int>(kernel)) + " has no entry in delta_kernels");
+}
+
+} // namespace
+
 std::string delta_kernel_name(DeltaKernel kernel) {
-    return kernel == DeltaKernel::cosine ? "cosine" : "peskin4";
+    return std::string(names_of(kernel).name);
 }
 
 std::string handshake_kernel_name(DeltaKernel kernel) {
-    return kernel == DeltaKernel::cosine ? "cosine4" : "peskin4";
+    return std::string(names_of(kernel).handshake);
 }
 
 DeltaKernel delta_kernel_from_name(std::string_view name) {
-    const std::vector<std::string> allowed = {"cosine", "peskin4"};
-    if (name == allowed[0]) {
-        return DeltaKernel::cosine;
-    }
-    if (name == allowed[1]) {
-        return DeltaKernel::peskin4;
+    std::vector<std::string> allowed;
+    for (const DeltaKernelNames& k : delta_kernels) {
+        if (k.name == name) {
+            return k.kernel;
+        }
+        allowed.emplace_back(k.name);
     }
     fail(unknown_name_message("delta kernel", name, allowed));
 }

@@ -2,6 +2,7 @@
 
 #include "capsim/core/error.hpp"
 #include "capsim/fluid/immersed_boundary.hpp"
+#include "capsim/protocol/session.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -260,4 +261,14 @@ TEST_CASE("Nodes too close to a wall, outside the block or with bad values are r
     const std::vector<double> short_force = {0, 0, 0};
     CHECK_THROWS_WITH(spread_forces(g, stencils, short_force, field),
                       Catch::Contains("nodal forces have 3 values"));
+}
+
+TEST_CASE("Every kernel has its names once, and the paper's kernel is the one the protocol expects") {
+    for (const DeltaKernelNames& k : delta_kernels) {
+        CHECK(delta_kernel_from_name(k.name) == k.kernel);
+        CHECK(delta_kernel_name(k.kernel) == k.name);
+        CHECK(handshake_kernel_name(k.kernel) == k.handshake);
+    }
+    CHECK(handshake_kernel_name(DeltaKernel::cosine) == capsim::protocol::paper_ib_kernel);
+    CHECK(capsim::protocol::Conventions{}.kernel == capsim::protocol::paper_ib_kernel);
 }

@@ -32,9 +32,21 @@ enum class DeltaKernel {
     peskin4, ///< Peskin's 4-point kernel: zero first moment, exact for linear fields
 };
 
+/// The kernels' names, declared once: the name a configuration uses and the name in the protocol's hello
+/// (`ib_kernel`, PROTOCOL.md §5; "cosine4" is protocol::paper_ib_kernel). The functions below read it.
+struct DeltaKernelNames {
+    DeltaKernel kernel;
+    std::string_view name;
+    std::string_view handshake;
+};
+inline constexpr DeltaKernelNames delta_kernels[] = {
+    {DeltaKernel::cosine, "cosine", "cosine4"},
+    {DeltaKernel::peskin4, "peskin4", "peskin4"},
+};
+
 /// "cosine" or "peskin4".
 std::string delta_kernel_name(DeltaKernel kernel);
-/// The kernel's name in the protocol's hello (`ib_kernel`, PROTOCOL.md): "cosine4" (eq. 6), "peskin4".
+/// The kernel's name in the protocol's hello: "cosine4" (eq. 6), "peskin4".
 std::string handshake_kernel_name(DeltaKernel kernel);
 /// Inverse of delta_kernel_name; an unknown name throws with the allowed names.
 DeltaKernel delta_kernel_from_name(std::string_view name);

@@ -18,9 +18,13 @@
 #include "capsim/protocol/message.hpp"
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace capsim::protocol {
+
+/// The `ib_kernel` of the seed paper's immersed boundary (eq. 6), the one a coupler of these cases expects.
+inline constexpr std::string_view paper_ib_kernel = "cosine4";
 
 /// The conventions in which node arrays travel (PROTOCOL.md §5): positions and velocities in units of
 /// the fine lattice (dx, dt), forces as nodal forces F_n = -dW/dX_n exerted by the membrane on the fluid.
@@ -29,7 +33,7 @@ struct Conventions {
     double dt = 1.0;
     double rho0 = 1.0;
     std::string force = "nodal_force_on_fluid";
-    std::string kernel = "cosine4"; ///< the immersed-boundary kernel (eq. 6); "none" for roles without one
+    std::string kernel{paper_ib_kernel}; ///< the immersed-boundary kernel; "none" for roles without one
 };
 
 /// Who a participant is, as it says in its hello.
