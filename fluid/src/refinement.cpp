@@ -282,7 +282,7 @@ void TwoLevelLattice::take_planes() {
         rows += p.nb;
     }
     const int planes = static_cast<int>(planes_.size());
-#pragma omp parallel for schedule(static) num_threads(coarse_.threads())
+#pragma omp parallel for schedule(static, 1) num_threads(coarse_.threads())
     for (int r = 0; r < rows; ++r) {
         const auto [plane, ib] = plane_row(r, planes, [this](int q) { return planes_[q].nb; });
         Plane& p = planes_[plane];
@@ -339,12 +339,17 @@ void TwoLevelLattice::fill_ghosts(bool midpoint, bool all_populations) {
     }
     const auto coarse_rows = [this](int q) { return planes_[q].nb; };
     const auto fine_rows = [this, &fg](int q) { return fg.extent[planes_[q].b]; };
+    std::size_t longest_run = 0;
+    for (int q = 0; q < planes; ++q) {
+        longest_run = std::max(longest_run, static_cast<std::size_t>(fg.extent[planes_[q].a]) * parts[q].n);
+    }
 #pragma omp parallel num_threads(fine_.threads())
     {
+        std::vector<double> line(longest_run); // a ghost row's states
         // The planes at the fine time: T + 2 as they are, T + 1 quadratic in time; then along the first
         // in-plane axis: fine index i even sits on coarse node i/2 + 1 of a plane's rows, odd lies midway
         // between (i - 1)/2 + 1 and the next (cubic through the two nodes either side).
-#pragma omp for schedule(static)
+#pragma omp for schedule(static, 1)
         for (int r = 0; r < rows_now; ++r) {
             const auto [plane, ib] = plane_row(r, planes, coarse_rows);
             Plane& p = planes_[plane];
@@ -382,7 +387,7 @@ void TwoLevelLattice::fill_ghosts(bool midpoint, bool all_populations) {
         // on the ghost layers of several faces (an edge or a corner of the block) is written by the face of
         // the lowest normal axis only: the populations of it that reach an owned node point inward through
         // every one of its faces, so that face's set holds them all.
-#pragma omp for schedule(static)
+#pragma omp for schedule(static, 1)
         for (int r = 0; r < rows_ghost; ++r) {
             const auto [plane, jb] = plane_row(r, planes, fine_rows);
             const Plane& p = planes_[plane];
@@ -395,24 +400,24 @@ void TwoLevelLattice::fill_ghosts(bool midpoint, bool all_populations) {
             if (p.b < p.normal && on_face(p.b, jb)) {
                 continue;
             }
-            double s[S];
+            // The whole row along the second axis at once: for a fixed index along it, the plane refined
+            // along the first axis is one contiguous run of nfa n values.
+            const double* first = p.along_a.data() +
+                                  static_cast<std::size_t>(jb % 2 == 0 ? jb / 2 + 1 : (jb - 1) / 2) * nfa * n;
+            const std::size_t run = static_cast<std::size_t>(nfa) * n;
+            if (jb % 2 == 0) {
+                std::copy(first, first + run, line.begin());
+            } else {
+                for (std::size_t v = 0; v < run; ++v) {
+                    line[v] = cubic_midpoint[0] * first[v] + cubic_midpoint[1] * first[run + v] +
+                              cubic_midpoint[2] * first[2 * run + v] + cubic_midpoint[3] * first[3 * run + v];
+                }
+            }
             for (int i = 0; i < nfa; ++i) {
                 if (p.a < p.normal && on_face(p.a, i)) {
                     continue;
                 }
-                const auto at = [&](int d) {
-                    return p.along_a.data() + (static_cast<std::size_t>(d) * nfa + i) * n;
-                };
-                if (jb % 2 == 0) {
-                    std::copy(at(jb / 2 + 1), at(jb / 2 + 1) + n, s);
-                } else {
-                    const int d0 = (jb - 1) / 2;
-                    const double *r0 = at(d0), *r1 = at(d0 + 1), *r2 = at(d0 + 2), *r3 = at(d0 + 3);
-                    for (int v = 0; v < n; ++v) {
-                        s[v] = cubic_midpoint[0] * r0[v] + cubic_midpoint[1] * r1[v] +
-                               cubic_midpoint[2] * r2[v] + cubic_midpoint[3] * r3[v];
-                    }
-                }
+                const double* s = line.data() + static_cast<std::size_t>(i) * n;
                 int node[3];
                 node[p.normal] = p.fine_normal;
                 node[p.a] = i;
