@@ -377,3 +377,57 @@ TEST_CASE("Two levels converge at second order under grid doubling") {
     CHECK(order_1 >= 1.8);
     CHECK(order_2 >= 1.8);
 }
+
+TEST_CASE("Couette flow started from rest crosses the interface") {
+    // Walls at z = 0 and H = 96 set moving at -U and +U at t = 0 over fluid at rest; the refinement box
+    // spans z in [32, 64]. The profile at t = 0.05 H^2 / nu (2765 fine steps, while the momentum diffusing
+    // from the walls crosses the interface) against the series solution
+    //   u = U (2 z / H - 1) + sum_{n even} (4 U / (n pi)) sin(n pi z / H) exp(-nu (n pi / H)^2 t),
+    // along the column through the box, as in the Poiseuille test: the two levels against a single fine and
+    // a single coarse grid. Outside the box the coarse grid sets the accuracy; the interface may add at most
+    // half of the coarse grid's own error. Measured: two levels 3.07e-4, coarse grid 2.92e-4, fine grid
+    // 2.1e-5 (relative L2).
+    const double tau_f = 1.0;
+    const std::array<int, 3> n{16, 16, 96};
+    const double U = 0.01;
+    const double H = n[2];
+    const double nu = (tau_f - 0.5) / 3.0;
+    const int steps = static_cast<int>(std::lround(0.05 * H * H / nu / 2.0)) * 2;
+    const auto exact = [&](double z) {
+        double u = U * (2.0 * z / H - 1.0);
+        for (int m = 2; m < 400; m += 2) {
+            const double kz = m * std::numbers::pi / H;
+            u += 4.0 * U / (m * std::numbers::pi) * std::sin(kz * z) * std::exp(-nu * kz * kz * steps);
+        }
+        return u;
+    };
+    const auto rest = [](const std::array<double, 3>&) { return FlowState{}; };
+    TwoLevelLattice lattice = sheared(n, RefinementBox{{4, 4, 32}, {12, 12, 64}}, tau_f, U);
+    lattice.initialize(rest);
+    Block fine_only({n, {0.0, 0.0, 0.0}, 1.0}, shear_faces({-U, 0, 0}, {U, 0, 0}), tau_f, 1);
+    Block coarse_only({{n[0] / 2, n[1] / 2, n[2] / 2}, {0.0, 0.0, 0.0}, 2.0},
+                      shear_faces({-U, 0, 0}, {U, 0, 0}), coarse_tau(tau_f), 1);
+    initialize_flow(fine_only, rest);
+    initialize_flow(coarse_only, rest);
+    for (int s = 0; s < steps; ++s) {
+        lattice.advance(false);
+        collide_stream(fine_only, false);
+        if (s % 2 == 0) {
+            collide_stream(coarse_only, false);
+        }
+    }
+    const auto error = [&](const std::vector<std::pair<double, double>>& zu) {
+        double err2 = 0.0, norm = 0.0;
+        for (const auto& [z, u] : zu) {
+            err2 += (u - exact(z)) * (u - exact(z));
+            norm += exact(z) * exact(z);
+        }
+        return std::sqrt(err2 / norm);
+    };
+    const double e_two = error(column(lattice));
+    const double e_fine = error(column(fine_only, 0, n[2]));
+    const double e_coarse = error(column(coarse_only, 0, n[2] / 2));
+    INFO("two levels " << e_two << ", fine grid " << e_fine << ", coarse grid " << e_coarse);
+    CHECK(e_two <= 1.5 * e_coarse);
+    CHECK(e_fine < e_coarse);
+}

@@ -1,0 +1,81 @@
+#!/usr/bin/python3
+"""The grid study of a capsule's steady deformation: runs of one case at several resolutions a/dx, their
+steady D over one window of kt, the observed order of convergence and the extrapolated limit:
+
+    tools/grid_study.py [--window KT0:KT1] RUN_FOLDER ...
+
+Each run's resolution a/dx is read from its derived.txt. D is the mean of the Taylor deformation over
+KT0 <= kt <= KT1 (default 3:4, the last quarter of the grid-study cases; runs that go further are cut to
+the same window so that every resolution is averaged alike). With three or more resolutions the model
+D(h) = D_inf + c h^p, h = 1/(a/dx), is fitted to the three finest: p from the two differences (solved by
+bisection, since the ratios of h need not be equal), then D_inf and c. The changes between successive
+resolutions are printed, so that where D stops changing can be read off whether or not the fit holds.
+"""
+import math
+import re
+import sys
+
+import analyze_run
+
+
+def resolution(folder):
+    with open(f"{folder}/derived.txt") as f:
+        for line in f:
+            m = re.match(r"\s*a\s*=\s*([0-9.]+)", line)
+            if m:
+                return float(m.group(1))
+    sys.exit(f"{folder}/derived.txt has no 'a = ...' line")
+
+
+def window_mean(folder, kt0, kt1):
+    d, _ = analyze_run.load(folder)
+    rows = (d["kt"] >= kt0) & (d["kt"] <= kt1)
+    if rows.sum() < 3:
+        sys.exit(f"{folder}: fewer than 3 diagnostics rows in kt [{kt0}, {kt1}] (the run reached kt "
+                 f"{d['kt'][-1]:.3f})")
+    return float(d["D"][rows].mean())
+
+
+def observed_order(h, D):
+    """p with (D1 - D2) / (D2 - D3) = (h1^p - h2^p) / (h2^p - h3^p), h1 > h2 > h3; None if none in (0, 8)."""
+    target = (D[0] - D[1]) / (D[1] - D[2])
+    f = lambda p: (h[0] ** p - h[1] ** p) / (h[1] ** p - h[2] ** p) - target
+    lo, hi = 1e-3, 8.0
+    if f(lo) * f(hi) > 0:
+        return None
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if f(lo) * f(mid) > 0 else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+def main():
+    args = sys.argv[1:]
+    kt0, kt1 = 3.0, 4.0
+    if args[:1] == ["--window"]:
+        kt0, kt1 = (float(x) for x in args[1].split(":"))
+        args = args[2:]
+    if not args:
+        sys.exit(__doc__)
+    runs = sorted(((resolution(f), window_mean(f, kt0, kt1), f) for f in args))
+    previous = None
+    for a, D, folder in runs:
+        change = f", {100 * (D - previous) / previous:+.2f}% from the last" if previous else ""
+        print(f"a/dx = {a:g}: D = {D:.5f} (mean over kt {kt0:g} .. {kt1:g}){change}  [{folder}]")
+        previous = D
+    if len(runs) >= 3:
+        finest = runs[-3:]
+        h = [1.0 / a for a, _, _ in finest]
+        D = [d for _, d, _ in finest]
+        p = observed_order(h, D)
+        if p is None:
+            print("the three finest do not converge monotonically: no order or limit")
+            return
+        c = (D[1] - D[2]) / (h[1] ** p - h[2] ** p)
+        limit = D[2] - c * h[2] ** p
+        print(f"observed order p = {p:.2f}; extrapolated D = {limit:.5f} "
+              f"(finest run {100 * (D[2] - limit) / limit:+.2f}% from it)")
+
+
+if __name__ == "__main__":
+    main()
