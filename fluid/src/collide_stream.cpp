@@ -56,9 +56,10 @@ struct Step {
     double* dst;
     const double* force;
     double* velocity;
-    double omega;                  // 1/tau
-    double force_factor;           // 1 - 1/(2 tau)
-    std::array<bool, 6> wall_face; // moving_wall faces (bounce-back); the others wrap
+    const std::uint8_t* forced_rows; // nullptr: every row reads the force and writes the velocity
+    double omega;                    // 1/tau
+    double force_factor;             // 1 - 1/(2 tau)
+    std::array<bool, 6> wall_face;   // moving_wall faces (bounce-back); the others wrap
     bool streaming;
     // Moving-wall term 2 w_i rho0 (e_i . u_w) / c_s^2 per face and velocity (rho0 = 1: for a tangential
     // wall the terms of one node sum to zero, so mass stays exact whatever the local density).
@@ -354,11 +355,19 @@ StepSummary run(const Step& st, int threads) {
         }
         while (cur.r < r_end) {
             const std::int64_t field = cur.r * st.nx + cur.i0;
-            const RowStats part = collide<with_force, with_velocity>(
-                &buffers.in[0][0], &buffers.out[0][0], &buffers.velocity[0][0],
-                with_force ? st.force + field : nullptr, with_force ? st.force + st.cells + field : nullptr,
-                with_force ? st.force + 2 * st.cells + field : nullptr, cur.i1 - cur.i0, st.omega,
-                st.force_factor);
+            // Sparse forcing: a row outside forced_rows takes the bare step, which is the forced one with a
+            // zero force to the last bit (every force term is then an added +0.0), and writes no velocity.
+            const bool forced_row = st.forced_rows == nullptr || st.forced_rows[cur.r] != 0;
+            const RowStats part =
+                forced_row
+                    ? collide<with_force, with_velocity>(
+                          &buffers.in[0][0], &buffers.out[0][0], &buffers.velocity[0][0],
+                          with_force ? st.force + field : nullptr,
+                          with_force ? st.force + st.cells + field : nullptr,
+                          with_force ? st.force + 2 * st.cells + field : nullptr, cur.i1 - cur.i0, st.omega,
+                          st.force_factor)
+                    : collide<false, false>(&buffers.in[0][0], &buffers.out[0][0], nullptr, nullptr, nullptr,
+                                            nullptr, cur.i1 - cur.i0, st.omega, st.force_factor);
             row.mass += part.mass;
             row.sum_speed2 += part.sum_speed2;
             row.max_speed2 = std::max(row.max_speed2, part.max_speed2);
@@ -372,7 +381,7 @@ StepSummary run(const Step& st, int threads) {
                 }
             }
             if constexpr (with_velocity) {
-                for (int c = 0; c < 3; ++c) {
+                for (int c = 0; c < 3 && forced_row; ++c) {
                     velocity_writer[c].append(st.velocity + c * st.cells + field, buffers.velocity[c],
                                               cur.i1 - cur.i0, st.streaming);
                 }
@@ -444,6 +453,7 @@ StepSummary collide_stream(const BlockGeometry& geometry, const BlockFaces& face
     st.dst = arrays.destination;
     st.force = arrays.force;
     st.velocity = arrays.velocity;
+    st.forced_rows = arrays.forced_rows;
     st.omega = 1.0 / tau;
     st.force_factor = 1.0 - 0.5 / tau;
     st.streaming = options.streaming_stores;
@@ -464,7 +474,7 @@ StepSummary collide_stream(const BlockGeometry& geometry, const BlockFaces& face
     return arrays.velocity != nullptr ? run<false, true>(st, threads) : run<false, false>(st, threads);
 }
 
-StepSummary collide_stream(Block& block, bool with_force) {
+StepSummary collide_stream(Block& block, bool with_force, const std::uint8_t* forced_rows) {
     CollideStreamArrays arrays;
     arrays.source = block.populations();
     arrays.destination = block.next_populations();
@@ -472,6 +482,7 @@ StepSummary collide_stream(Block& block, bool with_force) {
     arrays.population_row = block.population_row();
     arrays.force = with_force ? block.force().data() : nullptr;
     arrays.velocity = block.velocity().data();
+    arrays.forced_rows = forced_rows;
     KernelOptions options;
     options.threads = block.threads();
     options.streaming_stores = 2.0 * Q * static_cast<double>(block.population_stride()) * sizeof(double) >

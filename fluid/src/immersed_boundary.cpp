@@ -190,6 +190,21 @@ const DeltaKernelNames& names_of(DeltaKernel kernel) {
 
 } // namespace
 
+void mark_stencil_rows(const BlockGeometry& geometry, std::span<const NodeStencil> stencils,
+                       std::span<std::uint8_t> rows) {
+    const std::int64_t ny = geometry.extent[1];
+    CAPSIM_VERIFY(static_cast<std::int64_t>(rows.size()) == ny * geometry.extent[2],
+                  "mark_stencil_rows got " << rows.size() << " row flags for a block of " << ny << " x "
+                                           << geometry.extent[2] << " rows");
+    for (const NodeStencil& s : stencils) {
+        for (int c = 0; c < 4; ++c) {
+            for (int b = 0; b < 4; ++b) {
+                rows[static_cast<std::size_t>(s.iy[b] + ny * s.iz[c])] = 1;
+            }
+        }
+    }
+}
+
 std::string delta_kernel_name(DeltaKernel kernel) {
     return std::string(names_of(kernel).name);
 }

@@ -55,29 +55,39 @@ void initialize_flow(Block& block,
     }
 }
 
+std::array<double, 3> node_velocity(const Block& block, int i, int j, int k) {
+    const std::int64_t n = block.cells();
+    const std::int64_t stride = block.population_stride();
+    const std::int64_t p = block.population_index(i, j, k);
+    const std::int64_t c = block.geometry().cell_index(i, j, k);
+    const double* f = block.populations();
+    const auto force = block.force();
+    double rho = 0.0;
+    std::array<double, 3> m{0.0, 0.0, 0.0};
+    for (int q = 0; q < Q; ++q) {
+        const double fq = f[q * stride + p];
+        rho += fq;
+        for (int a = 0; a < 3; ++a) {
+            m[a] += e[q][a] * fq;
+        }
+    }
+    for (int a = 0; a < 3; ++a) {
+        m[a] = (m[a] - 0.5 * force[a * n + c]) / rho;
+    }
+    return m;
+}
+
 void compute_velocity(Block& block) {
     const BlockGeometry& g = block.geometry();
     const std::int64_t n = block.cells();
-    const std::int64_t stride = block.population_stride();
-    const double* f = block.populations();
     auto velocity = block.velocity();
-    auto force = block.force();
     for (int k = 0; k < g.extent[2]; ++k) {
         for (int j = 0; j < g.extent[1]; ++j) {
             for (int i = 0; i < g.extent[0]; ++i) {
-                const std::int64_t p = block.population_index(i, j, k);
+                const std::array<double, 3> u = node_velocity(block, i, j, k);
                 const std::int64_t c = g.cell_index(i, j, k);
-                double rho = 0.0;
-                std::array<double, 3> m{0.0, 0.0, 0.0};
-                for (int q = 0; q < Q; ++q) {
-                    const double fq = f[q * stride + p];
-                    rho += fq;
-                    for (int a = 0; a < 3; ++a) {
-                        m[a] += e[q][a] * fq;
-                    }
-                }
                 for (int a = 0; a < 3; ++a) {
-                    velocity[a * n + c] = (m[a] - 0.5 * force[a * n + c]) / rho;
+                    velocity[a * n + c] = u[a];
                 }
             }
         }

@@ -475,15 +475,21 @@ void TwoLevelLattice::restrict_to_coarse(bool whole) {
 }
 
 void TwoLevelLattice::complete() {
-    if (fine_steps_ % 2 == 0 && !complete_) {
-        restrict_to_coarse(true);
-        fill_ghosts(false, true);
-        complete_ = true;
+    if (complete_) {
+        return;
     }
+    const bool same_time = fine_steps_ % 2 == 0; // after an odd fine step
+    if (same_time) {
+        restrict_to_coarse(true);
+    }
+    fill_ghosts(!same_time, true);
+    complete_ = true;
 }
 
-StepSummary TwoLevelLattice::advance(bool fine_force, bool coarse_force) {
+StepSummary TwoLevelLattice::advance(bool fine_force, bool coarse_force,
+                                     const std::uint8_t* fine_forced_rows) {
     StepSummary summary;
+    complete_ = false;
     if (fine_steps_ % 2 == 0) {
         auto start = std::chrono::steady_clock::now();
         coarse_summary_ = collide_stream(coarse_, coarse_force);
@@ -492,19 +498,18 @@ StepSummary TwoLevelLattice::advance(bool fine_force, bool coarse_force) {
         take_planes();
         times_.interface += seconds_since(start);
         start = std::chrono::steady_clock::now();
-        summary = collide_stream(fine_, fine_force);
+        summary = collide_stream(fine_, fine_force, fine_forced_rows);
         times_.fine_step += seconds_since(start);
         start = std::chrono::steady_clock::now();
         fill_ghosts(true, false);
         times_.interface += seconds_since(start);
     } else {
         auto start = std::chrono::steady_clock::now();
-        summary = collide_stream(fine_, fine_force);
+        summary = collide_stream(fine_, fine_force, fine_forced_rows);
         times_.fine_step += seconds_since(start);
         start = std::chrono::steady_clock::now();
         fill_ghosts(false, false);
         restrict_to_coarse(false);
-        complete_ = false;
         times_.interface += seconds_since(start);
     }
     ++fine_steps_;

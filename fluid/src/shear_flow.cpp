@@ -140,16 +140,19 @@ void ShearFlowSolver::advance(std::span<const double> X, std::span<const double>
         clear_stencil_region(g, previous_stencils_, block.force(), threads);
     }
     spread_forces(g, stencils_, F, block.force(), threads);
+    // Sparse forcing: only the rows the stencils reach read the force and write the velocity.
+    forced_rows_.assign(static_cast<std::size_t>(g.extent[1]) * g.extent[2], 0);
+    mark_stencil_rows(g, stencils_, forced_rows_);
     const auto t1 = Clock::now();
     if (lattice_) {
         const InterfaceTimes before = lattice_->times();
-        last_ = lattice_->advance(true);
+        last_ = lattice_->advance(true, false, forced_rows_.data());
         const InterfaceTimes& after = lattice_->times();
         times_.lattice = after.coarse_step - before.coarse_step + after.fine_step - before.fine_step;
         times_.interface = after.interface - before.interface;
         check_finite(lattice_->coarse(), lattice_->coarse_summary());
     } else {
-        last_ = collide_stream(block, true);
+        last_ = collide_stream(block, true, forced_rows_.data());
         times_.lattice = seconds(t1, Clock::now());
     }
     check_finite(block, last_);
@@ -166,6 +169,13 @@ void ShearFlowSolver::advance(std::span<const double> X, std::span<const double>
     }
 }
 
+void ShearFlowSolver::complete_blocks() {
+    if (lattice_) {
+        lattice_->complete();
+    }
+    compute_velocity(ib_block());
+}
+
 FluidHealth ShearFlowSolver::health() const {
     FluidHealth h;
     h.total_mass = lattice_ ? cached_mass_ : last_.mass;
@@ -176,19 +186,19 @@ FluidHealth ShearFlowSolver::health() const {
         candidates.emplace_back(&lattice_->coarse(), &lattice_->coarse_summary());
     }
     double best = -1.0;
+    // The step's summary has the largest |u|^2 and its row; the cell is found from the populations (the
+    // velocity field of a row outside the immersed boundary's is not written: sparse forcing).
     for (const auto& [b, summary] : candidates) {
         const BlockGeometry& g = b->geometry();
         const int nx = g.extent[0];
-        const auto n = b->cells();
-        auto u = b->velocity();
         for (int i = 0; i < nx && summary->max_speed_row >= 0; ++i) {
-            const std::int64_t c = summary->max_speed_row * nx + i;
-            const double u2 = u[c] * u[c] + u[n + c] * u[n + c] + u[2 * n + c] * u[2 * n + c];
+            const auto cell = g.cell_of_index(summary->max_speed_row * nx + i);
+            const auto u = node_velocity(*b, cell[0], cell[1], cell[2]);
+            const double u2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
             if (u2 > best) {
                 best = u2;
-                h.max_mach_cell = g.cell_of_index(c);
-                h.max_mach_position =
-                    g.node_position(h.max_mach_cell[0], h.max_mach_cell[1], h.max_mach_cell[2]);
+                h.max_mach_cell = cell;
+                h.max_mach_position = g.node_position(cell[0], cell[1], cell[2]);
             }
         }
     }

@@ -1,10 +1,13 @@
 // The fluid solver the fluid process calls: start, shear flow at rest, bad input, health, checkpoints.
 
 #include "capsim/core/error.hpp"
+#include "capsim/fluid/immersed_boundary.hpp"
+#include "capsim/fluid/lattice_boltzmann.hpp"
 #include "capsim/fluid/shear_flow.hpp"
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -138,6 +141,7 @@ TEST_CASE("Restoring populations and force continues the run exactly, and thread
     ShearFlowSolver restored(small_config());
     restored.restore(a.step(), a.populations(), a.force());
     CHECK(restored.step() == 10);
+    a.complete_blocks(); // the whole velocity field (advance writes it only where the capsule forces)
     for (std::size_t i = 0; i < a.velocity().size(); ++i) {
         REQUIRE(restored.velocity()[i] == Approx(a.velocity()[i]).margin(1e-17));
     }
@@ -149,4 +153,59 @@ TEST_CASE("Restoring populations and force continues the run exactly, and thread
     std::vector<double> broken = a.populations();
     broken[5 * a.block().cells() + 17] = std::nan("");
     CHECK_THROWS_WITH(restored.restore(0, broken, a.force()), Catch::Contains("NaN/Inf"));
+}
+
+TEST_CASE("Sparse forcing gives the populations of the dense path to the last bit") {
+    // Issue 11: the rows the immersed boundary does not reach take the bare step. A capsule-like set of 400
+    // nodes on a sphere of radius 5 in a 24^3 box between moving walls, random forces each step, 1000 steps:
+    // the dense path (every row reads the force and writes the velocity) and the sparse one must agree
+    // bitwise in every population, and in the velocity of every forced row (interpolation reads only those).
+    const BlockGeometry g{{24, 24, 24}, {0.0, 0.0, 0.0}, 1.0};
+    const BlockFaces faces = shear_faces({-0.01, 0, 0}, {0.01, 0, 0});
+    Block dense(g, faces, 0.8, 2), sparse(g, faces, 0.8, 2);
+    const auto rest = [](const std::array<double, 3>&) { return FlowState{}; };
+    initialize_flow(dense, rest);
+    initialize_flow(sparse, rest);
+    const int nodes = 400;
+    std::vector<double> X(3 * nodes), F(3 * nodes);
+    for (int i = 0; i < nodes; ++i) {
+        const double z = 1.0 - 2.0 * (i + 0.5) / nodes;
+        const double r = std::sqrt(1.0 - z * z);
+        const double phi = i * std::numbers::pi * (3.0 - std::sqrt(5.0));
+        const double p[3] = {r * std::cos(phi), r * std::sin(phi), z};
+        for (int a = 0; a < 3; ++a) {
+            X[3 * i + a] = 12.3 + 5.0 * p[a];
+        }
+    }
+    std::vector<NodeStencil> stencils;
+    compute_stencils(g, faces, DeltaKernel::cosine, X, stencils, 1);
+    std::vector<std::uint8_t> rows(static_cast<std::size_t>(g.extent[1]) * g.extent[2], 0);
+    mark_stencil_rows(g, stencils, rows);
+    const auto forced = std::count(rows.begin(), rows.end(), std::uint8_t{1});
+    CHECK(forced > 0);
+    CHECK(forced < static_cast<std::ptrdiff_t>(rows.size())); // some rows take the bare step
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> f(-1e-5, 1e-5);
+    for (int step = 0; step < 1000; ++step) {
+        for (double& v : F) {
+            v = f(rng);
+        }
+        for (Block* b : {&dense, &sparse}) {
+            std::fill(b->force().begin(), b->force().end(), 0.0);
+            spread_forces(g, stencils, F, b->force(), 1);
+        }
+        collide_stream(dense, true);
+        collide_stream(sparse, true, rows.data());
+    }
+    CHECK(dense.copy_populations() == sparse.copy_populations());
+    std::int64_t mismatched = 0;
+    for (std::int64_t c = 0; c < dense.cells(); ++c) {
+        if (rows[static_cast<std::size_t>(c / g.extent[0])] != 0) {
+            for (int a = 0; a < 3; ++a) {
+                mismatched +=
+                    dense.velocity()[a * dense.cells() + c] != sparse.velocity()[a * sparse.cells() + c];
+            }
+        }
+    }
+    CHECK(mismatched == 0);
 }

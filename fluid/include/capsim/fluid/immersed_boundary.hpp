@@ -73,6 +73,11 @@ struct NodeStencil {
 void compute_stencils(const BlockGeometry& geometry, const BlockFaces& faces, DeltaKernel kernel,
                       std::span<const double> positions, std::vector<NodeStencil>& stencils, int threads = 0);
 
+/// Flags, in `rows` (one per row j + ny k of the block), every row that a stencil reaches: the rows where
+/// the force density can be nonzero and the velocity is interpolated (sparse forcing). Does not clear.
+void mark_stencil_rows(const BlockGeometry& geometry, std::span<const NodeStencil> stencils,
+                       std::span<std::uint8_t> rows);
+
 /// Adds the nodal forces (3N) into the force density field (SoA, 3 * cells). No atomics: each thread owns a
 /// slab of z-planes and adds, in node order, only into its own cells, so the result does not depend on the
 /// number of threads. Throws capsim::Error naming the node when a force is not finite.

@@ -31,6 +31,10 @@ struct CollideStreamArrays {
     int population_row = 0;        ///< padded row length (multiple of 8)
     const double* force = nullptr; ///< force density, SoA 3 * cells; nullptr: no forcing
     double* velocity = nullptr;    ///< velocity of eq. 14 out, SoA 3 * cells; nullptr: not written
+    /// Sparse forcing: one flag per row j + ny k; only the rows flagged read the force and write the
+    /// velocity, the others take the bare step (304 bytes per node instead of 352), which gives the same
+    /// populations to the last bit where the force is zero. nullptr: every row.
+    const std::uint8_t* forced_rows = nullptr;
 };
 
 struct KernelOptions {
@@ -50,9 +54,10 @@ struct StepSummary {
 StepSummary collide_stream(const BlockGeometry& geometry, const BlockFaces& faces, double tau,
                            const CollideStreamArrays& arrays, const KernelOptions& options);
 
-/// The same on a Block: reads its force (when with_force), writes its velocity, swaps its populations.
-/// Streaming stores are used when the two population sets exceed streaming_store_threshold_bytes.
-StepSummary collide_stream(Block& block, bool with_force = true);
+/// The same on a Block: reads its force (when with_force), writes its velocity, swaps its populations;
+/// with forced_rows only in those rows (CollideStreamArrays::forced_rows; compute_velocity then gives the
+/// rest). Streaming stores are used when the two population sets exceed streaming_store_threshold_bytes.
+StepSummary collide_stream(Block& block, bool with_force = true, const std::uint8_t* forced_rows = nullptr);
 
 /// Population sets (both copies) larger than this go to memory with non-temporal stores; below it they
 /// stay in cache and normal stores are faster.
@@ -72,8 +77,10 @@ struct FlowState {
 void initialize_flow(Block& block,
                      const std::function<FlowState(const std::array<double, 3>& position)>& state);
 
-/// Recomputes the block's velocity field (eq. 14) from its populations and force field: since collision
-/// and Guo's term give sum_i e_i f*_i = rho u + f/2, u = (sum_i e_i f*_i - f/2) / rho.
+/// The velocity of eq. 14 at node (i, j, k) from the block's post-collision populations and force field:
+/// since collision and Guo's term give sum_i e_i f*_i = rho u + f/2, u = (sum_i e_i f*_i - f/2) / rho.
+std::array<double, 3> node_velocity(const Block& block, int i, int j, int k);
+/// Recomputes the block's whole velocity field with node_velocity.
 void compute_velocity(Block& block);
 
 /// Mass, max speed and the NaN scan of the block's current populations and velocity field.

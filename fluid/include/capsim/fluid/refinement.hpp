@@ -102,14 +102,17 @@ public:
     /// filled for the new fine time. On an odd step the fine block steps, its ghost layer takes the newest
     /// coarse planes, and the covered coarse nodes take the fine state. The coarse block reads its own force
     /// field when coarse_force (a body force over the whole box; zero for a capsule). Returns the fine
-    /// block's summary (the coarse one is in coarse_summary()).
-    StepSummary advance(bool fine_force, bool coarse_force = false);
+    /// block's summary (the coarse one is in coarse_summary()). fine_forced_rows: sparse forcing on the fine
+    /// block (CollideStreamArrays::forced_rows).
+    StepSummary advance(bool fine_force, bool coarse_force = false,
+                        const std::uint8_t* fine_forced_rows = nullptr);
 
     /// Between outputs the steps keep only what they read: after an odd fine step only the outermost covered
     /// coarse layer holds the fine state, and the ghost layer only the 5 populations per node that point into
-    /// the fine block. This gives every covered coarse node the fine state and every ghost node all 19
-    /// populations, for output. Does nothing after an even step (the blocks are then at different times) or
-    /// when already done.
+    /// the fine block. This gives every ghost node all 19 populations and, after an odd fine step (both
+    /// blocks at the same time), every covered coarse node the fine state, for output. After an even step
+    /// the covered coarse nodes keep the coarse block's own values (the fine block is a half coarse step
+    /// behind). Does nothing when already done.
     void complete();
 
     Block& coarse() { return coarse_; }

@@ -77,12 +77,11 @@ public:
     const Block& block() const { return lattice_ ? lattice_->fine() : *single_; }
     /// Every block, coarsest first (one, or the coarse and the fine block).
     std::vector<const Block*> blocks() const;
-    /// Completes both blocks for output (TwoLevelLattice::complete: covered coarse nodes, ghost layer).
-    void complete_blocks() {
-        if (lattice_) {
-            lattice_->complete();
-        }
-    }
+    /// After advance() the velocity field is current only in the rows the immersed boundary reaches (sparse
+    /// forcing), and with two grids the covered coarse nodes and the ghost layer hold only what the steps
+    /// read. This completes every block (TwoLevelLattice::complete, then compute_velocity) for output and
+    /// for velocity().
+    void complete_blocks();
     /// The two-level lattice, or nullptr for one block.
     const TwoLevelLattice* two_level() const { return lattice_.get(); }
     double wall_speed() const { return config_.shear_rate * config_.nz / 2.0; }
@@ -90,7 +89,8 @@ public:
     // Plain arrays for output and checkpoints. Cell index i + nx (j + ny k).
     /// Density sum_i f_i per cell (nx ny nz).
     std::vector<double> density() const { return block().density(); }
-    /// Velocity of eq. 14 (with the half force) of the last step, SoA: component c at [c * cells + cell].
+    /// Velocity of eq. 14 (with the half force) of the last step, SoA: component c at [c * cells + cell];
+    /// everywhere only after complete_blocks().
     std::span<const double> velocity() const { return block().velocity(); }
     /// Force density spread in the last step, SoA like velocity().
     std::span<const double> force() const { return block().force(); }
@@ -111,7 +111,8 @@ private:
     double cached_mass_ = 0.0; // two levels: the mass of the last sweep (every mass_sweep_every steps)
     std::vector<NodeStencil> stencils_;
     std::vector<NodeStencil> previous_stencils_;
-    bool force_field_dirty_ = false; // set by restore(): the cells to clear are not known
+    std::vector<std::uint8_t> forced_rows_; // rows of the immersed-boundary block that the stencils reach
+    bool force_field_dirty_ = false;        // set by restore(): the cells to clear are not known
     std::int64_t step_ = 0;
     double initial_mass_ = 0.0;
     StepSummary last_;
