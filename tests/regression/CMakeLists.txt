@@ -1,6 +1,6 @@
 # Physics regressions: short runs of the real executables checked against theory (label "regression",
 # in every ./capsim test), and the acceptance runs of the sphere cases (label "long": ./capsim test --long,
-# about 2 and 4 minutes on 2 cores; the two-grid comparisons about 3 and 8).
+# about 7 and 4 minutes on 2 cores; the two-grid comparisons about 6 and 14).
 set(run_case ${CMAKE_CURRENT_SOURCE_DIR}/run_case.py)
 
 function(capsim_add_physics_test name labels case)
@@ -28,12 +28,12 @@ capsim_add_physics_test(sphere_nh_G0.2 long tests/regression/cases/sphere-nh-G0.
     steady_D=0.45:0.55 steady_D_change=-0.01:0.01 max_volume_change=0:0.01)
 
 # Issue 7's acceptance of the two grids: the same capsule on the paper's two grids (fine block over [3a, 7a],
-# a/dx_f = 8) and on one grid of the fine spacing, at G = 0.05 (the default case, about 1.5 minutes each)
-# and G = 0.2 (about 4 minutes each): steady D within 1% and theta within 0.5 degrees of the one grid, the
-# issue's bounds. Both grids resolve the capsule alike; what differs is the coarse flow outside [3a, 7a]
-# and the interface, whose effect on D should be well inside 1% (measured +0.03% at G = 0.05).
-capsim_add_physics_test(two_grids_G0.05 long tests/regression/cases/sphere-nh-G0.05-a8-two-grids.toml
-    --against cases/default.toml steady_D_rel=-0.01:0.01 steady_theta_deg_diff=-0.5:0.5)
+# a/dx_f = 8) and on one grid of the fine spacing, at G = 0.05 (the default case, which runs on two grids,
+# against its one-grid form; 1.5 and 4 minutes) and G = 0.2 (3.5 and 10 minutes): steady D within 1% and
+# theta within 0.5 degrees of the one grid, the issue's bounds. Both grids resolve the capsule alike; what
+# differs is the coarse flow outside [3a, 7a] and the interface (measured: D +0.03% and -0.15%).
+capsim_add_physics_test(two_grids_G0.05 long cases/default.toml
+    --against tests/regression/cases/sphere-nh-G0.05-a8.toml steady_D_rel=-0.01:0.01 steady_theta_deg_diff=-0.5:0.5)
 capsim_add_physics_test(two_grids_G0.2 long tests/regression/cases/sphere-nh-G0.2-a8-two-grids.toml
     --against tests/regression/cases/sphere-nh-G0.2-a8.toml steady_D_rel=-0.01:0.01
     steady_theta_deg_diff=-0.5:0.5)
