@@ -2,6 +2,7 @@
 //   capsim-coupler --case FILE --run-dir DIR
 //   capsim-coupler --case-reference          prints every case-file key
 //   capsim-coupler --check FILE              validates a case file and prints its derived numbers
+//   capsim-coupler --motion RUN_DIR          the motion mode of a run from its diagnostics.h5
 #include "capsim/core/error.hpp"
 #include "capsim/core/process.hpp"
 #include "capsim/core/stop_signal.hpp"
@@ -9,6 +10,7 @@
 #include "capsim/coupler/case_config.hpp"
 #include "capsim/coupler/coupler_run.hpp"
 #include "capsim/coupler/derived_parameters.hpp"
+#include "capsim/coupler/motion_mode.hpp"
 
 #include <filesystem>
 #include <iostream>
@@ -18,14 +20,15 @@ namespace {
 
 int usage(const char* why) {
     std::cerr << "capsim-coupler: " << why << "\n"
-              << "usage: capsim-coupler --case FILE --run-dir DIR | --check FILE | --case-reference\n";
+              << "usage: capsim-coupler --case FILE --run-dir DIR | --check FILE | --motion RUN_DIR | "
+                 "--case-reference\n";
     return 64;
 }
 
 } // namespace
 
 int main(int argc, char** argv) {
-    std::string case_path, run_dir, check_path;
+    std::string case_path, run_dir, check_path, motion_dir;
     for (int i = 1; i < argc; ++i) {
         const std::string arg = argv[i];
         auto value = [&](std::string& into) {
@@ -40,11 +43,16 @@ int main(int argc, char** argv) {
             return 0;
         }
         if (!((arg == "--case" && value(case_path)) || (arg == "--run-dir" && value(run_dir)) ||
-              (arg == "--check" && value(check_path)))) {
+              (arg == "--check" && value(check_path)) || (arg == "--motion" && value(motion_dir)))) {
             return usage(("unknown or incomplete argument '" + arg + "'").c_str());
         }
     }
     try {
+        if (!motion_dir.empty()) {
+            std::cout << capsim::coupler::describe(capsim::coupler::classify_run(
+                (std::filesystem::path(motion_dir) / "diagnostics.h5").string()));
+            return 0;
+        }
         if (!check_path.empty()) {
             const auto config = capsim::coupler::read_case_file(check_path);
             const auto unit = capsim::coupler::make_unit_capsule(config);

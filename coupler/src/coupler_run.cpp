@@ -1,11 +1,12 @@
 #include "capsim/coupler/coupler_run.hpp"
-
 #include "capsim/core/error.hpp"
 #include "capsim/core/stop_signal.hpp"
 #include "capsim/coupler/capsule_diagnostics.hpp"
 #include "capsim/coupler/capsule_setup.hpp"
 #include "capsim/coupler/derived_parameters.hpp"
 #include "capsim/coupler/integrator.hpp"
+#include "capsim/coupler/motion_mode.hpp"
+#include "capsim/coupler/motion_mode.hpp"
 #include "capsim/coupler/progress.hpp"
 #include "capsim/coupler/run_outputs.hpp"
 #include "capsim/membrane/diagnostics.hpp"
@@ -424,6 +425,14 @@ int CouplerRun::Impl::finish(std::int64_t n, const std::string& failure,
         if (const auto theory = theory_line(config); !theory.empty()) {
             std::cout << theory << '\n';
         }
+    }
+    // The motion mode of the run (motion_mode.hpp), to motion.txt; a failure here does not fail the run.
+    try {
+        const std::string motion = describe(classify_run((run_dir / "diagnostics.h5").string()));
+        write_text(run_dir / "motion.txt", motion);
+        std::cout << "motion " << motion.substr(0, motion.find('\n')) << " (motion.txt)\n";
+    } catch (const std::exception& e) {
+        std::cerr << "capsim-coupler: no motion mode: " << e.what() << '\n';
     }
     return 0;
 }
