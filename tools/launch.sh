@@ -184,6 +184,9 @@ cmd_run() {
 
     if [ "${ended[coupler]:-}" = 0 ]; then
         stop_all 5
+        # D and theta against kt (a figure is a convenience: a failure to draw it does not fail the run).
+        /usr/bin/python3 "$root/tools/plot_runs.py" -o "$run_dir/plot.png" "$run_dir" >/dev/null 2>"$run_dir/plot.log" ||
+            say "no plot.png (see $run_dir/plot.log)"
         say "run finished; outputs in $run_dir"
         return 0
     fi

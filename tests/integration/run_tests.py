@@ -181,6 +181,32 @@ def test_tiny_ipc(runs):
     endpoint = open(os.path.join(folder, "launch", "membrane")).readline().strip()
     check(endpoint.startswith("ipc://" + folder), f"membrane endpoint {endpoint} is not in the run folder")
     check(oct(os.stat(folder).st_mode & 0o777) == "0o700", "run folder is not private")
+    motion = open(os.path.join(folder, "motion.txt")).read()
+    check(motion.startswith("mode: ") and "note: " in motion, "motion.txt without a mode:\n" + motion)
+    check("motion mode: " in out, "no motion line:\n" + out)
+    check(open(os.path.join(folder, "plot.png"), "rb").read(8) == b"\x89PNG\r\n\x1a\n", "no plot.png")
+
+
+def test_plot_bad_input(runs):
+    """The plot tool and the coupler's --motion name what is wrong with a folder that is not a run, or a
+    run that died before its first diagnostics row."""
+    capsim = os.path.join(SOURCE, "capsim")
+    empty = os.path.join(runs, "not-a-run")
+    os.makedirs(empty)
+    done = subprocess.run([capsim, "plot", empty], capture_output=True, text=True)
+    check(done.returncode != 0 and "is not a run folder" in done.stderr, f"plot of a non-run: {done}")
+    died = os.path.join(runs, "died")
+    os.makedirs(died)
+    with h5py.File(os.path.join(died, "diagnostics.h5"), "w") as f:
+        for name in ("step", "kt", "D", "theta"):
+            f.create_dataset(name, shape=(0,), maxshape=(None,), dtype="f8")
+    done = subprocess.run([capsim, "plot", died], capture_output=True, text=True)
+    check(done.returncode != 0 and "no diagnostics rows" in done.stderr, f"plot of a dead run: {done}")
+    coupler = os.path.join(BUILD, "bin", "capsim-coupler")
+    done = subprocess.run([coupler, "--motion", empty], capture_output=True, text=True)
+    check(done.returncode != 0 and "diagnostics.h5" in done.stderr, f"--motion of a non-run: {done}")
+    done = subprocess.run([coupler, "--motion", died], capture_output=True, text=True)
+    check(done.returncode == 0 and "mode: undetermined" in done.stdout, f"--motion of a dead run: {done}")
 
 
 def test_tiny_two_grids(runs):
