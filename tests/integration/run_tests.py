@@ -187,6 +187,38 @@ def test_tiny_ipc(runs):
     check(open(os.path.join(folder, "plot.png"), "rb").read(8) == b"\x89PNG\r\n\x1a\n", "no plot.png")
 
 
+def test_sweep(runs):
+    """A sweep of three values of G on the tiny case: all run and are tabulated with a figure; the same
+    command again runs nothing; a run whose end was lost (as when a sweep is interrupted) is run again,
+    alone; an unknown key stops the sweep before any run, with the coupler's message."""
+    capsim = os.path.join(SOURCE, "capsim")
+    out = os.path.join(runs, "sweep")
+    env = launcher_env(runs)
+    command = [capsim, "sweep", TINY, "--set", "capsule.G=0.02,0.05,0.1", "--out", out, "--jobs", "2"]
+    done = subprocess.run(command, capture_output=True, text=True, env=env, timeout=200)
+    check(done.returncode == 0, f"sweep exit {done.returncode}:\n{done.stdout}\n{done.stderr}")
+    check("3 runs, 0 finished before, 3 to run" in done.stdout, done.stdout)
+    table = open(os.path.join(out, "sweep.md")).read()
+    for G in ("0.02", "0.05", "0.1"):
+        check(f"| {G} |" in table, f"no row for G = {G}:\n{table}")
+    check(open(os.path.join(out, "sweep.png"), "rb").read(4) == b"\x89PNG", "no sweep.png")
+    with open(os.path.join(out, "sweep.csv")) as f:
+        rows = list(csv.DictReader(f))
+    check(len(rows) == 3 and all(r["mode"] != "not finished" for r in rows), f"csv rows {rows}")
+    again = subprocess.run(command, capture_output=True, text=True, env=env, timeout=60)
+    check(again.returncode == 0 and "3 finished before, 0 to run" in again.stdout, again.stdout + again.stderr)
+    folder = os.path.join(out, rows[1]["folder"])
+    os.remove(os.path.join(folder, "motion.txt"))
+    resumed = subprocess.run(command, capture_output=True, text=True, env=env, timeout=120)
+    check(resumed.returncode == 0 and "2 finished before, 1 to run" in resumed.stdout
+          and "started G=0.05" in resumed.stdout, resumed.stdout + resumed.stderr)
+    bad = subprocess.run([capsim, "sweep", TINY, "--set", "capsule.GG=0.02", "--out", os.path.join(runs, "bad")],
+                         capture_output=True, text=True, env=env, timeout=60)
+    check(bad.returncode != 0 and "unknown key 'capsule.GG'" in bad.stderr and "did you mean 'capsule.G'" in bad.stderr,
+          f"bad key: {bad.stdout}{bad.stderr}")
+    check(not os.path.exists(os.path.join(runs, "bad", "runs")), "a run started despite the refused case")
+
+
 def test_plot_bad_input(runs):
     """The plot tool and the coupler's --motion name what is wrong with a folder that is not a run, or a
     run that died before its first diagnostics row."""

@@ -1,0 +1,228 @@
+#!/usr/bin/python3
+"""Runs a case over every combination of swept values, and tabulates the motion of each run:
+
+    tools/sweep.py CASE --set TABLE.KEY=V1,V2,... [--set ...] [--jobs N] [--out DIR]
+
+Every combination gets its case file (DIR/cases/<tag>.toml: CASE with the swept keys set) and its run
+(DIR/runs/<tag>/<case>-<time>/, by ./capsim run). All case files are checked with capsim-coupler --check
+before the first run, so a wrong key or value stops the sweep at once with the coupler's message. A run
+counts as finished when its folder holds motion.txt and timing.txt (the coupler writes them when the run
+ends well); the sweep skips finished runs, so running the same command again resumes an interrupted sweep
+without redoing them, and a longer list of values only runs the new ones.
+
+The table, DIR/sweep.csv and DIR/sweep.md, has one line per run: the swept values, the motion mode, mean and
+amplitude of D and theta (paper Fig. 9), the period, the flips, the wall time and the run folder. With one
+swept key, DIR/sweep.png shows the means and amplitudes against its values. Values are TOML scalars
+(numbers, true/false, or text); keys that take an array cannot be swept. Defaults: --jobs 1, --out
+sweeps/<case>.
+"""
+import argparse
+import csv
+import itertools
+import os
+import re
+import subprocess
+import sys
+import time
+import tomllib
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+SOURCE = os.path.dirname(HERE)
+
+
+def fail(message):
+    sys.exit(f"sweep: {message}")
+
+
+def parse_value(text):
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def parse_set(text):
+    if "=" not in text or "." not in text.split("=", 1)[0]:
+        fail(f"--set {text}: expected TABLE.KEY=V1,V2,... (e.g. capsule.G=0.0125,0.025)")
+    key, values = text.split("=", 1)
+    table, name = key.split(".", 1)
+    parsed = [parse_value(v.strip()) for v in values.split(",") if v.strip()]
+    if not parsed:
+        fail(f"--set {text}: no values")
+    return (table, name), parsed
+
+
+def toml_value(v):
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, float)):
+        return repr(v)
+    if isinstance(v, list):
+        return "[" + ", ".join(toml_value(x) for x in v) + "]"
+    return '"' + str(v).replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+def write_case(path, case, header):
+    with open(path, "w") as f:
+        f.write(header)
+        for table, keys in case.items():
+            f.write(f"\n[{table}]\n")
+            for key, value in keys.items():
+                f.write(f"{key} = {toml_value(value)}\n")
+
+
+def tag_of(combination):
+    text = "_".join(f"{name}={value}" for (_, name), value in combination)
+    return re.sub(r"[^A-Za-z0-9._=+-]", "-", text)
+
+
+def finished_run(runs_dir):
+    """The newest run folder under runs_dir that ended well, or None."""
+    if not os.path.isdir(runs_dir):
+        return None
+    done = [os.path.join(runs_dir, d) for d in sorted(os.listdir(runs_dir))
+            if all(os.path.isfile(os.path.join(runs_dir, d, f)) for f in ("motion.txt", "timing.txt"))]
+    return done[-1] if done else None
+
+
+def read_motion(folder):
+    fields = {}
+    with open(os.path.join(folder, "motion.txt")) as f:
+        for line in f:
+            if ": " in line:
+                key, value = line.rstrip("\n").split(": ", 1)
+                fields[key] = value
+    numbers = lambda text: [float(x) for x in re.findall(r"-?[0-9.]+(?:e[-+]?[0-9]+)?", text)]
+    D = numbers(fields.get("D", ""))
+    theta = numbers(fields.get("theta", ""))
+    timing = open(os.path.join(folder, "timing.txt")).read()
+    ms = re.search(r"time per step: ([0-9.]+) ms", timing)
+    steps = re.search(r"over ([0-9]+) steps", timing)
+    wall = float(ms.group(1)) * int(steps.group(1)) / 1e3 if ms and steps else float("nan")
+    return {"mode": fields.get("mode", "?"), "mean_D": D[0] if D else float("nan"),
+            "amplitude_D": D[1] if len(D) > 1 else float("nan"),
+            "mean_theta_deg": theta[0] if theta else float("nan"),
+            "amplitude_theta_deg": theta[1] if len(theta) > 1 else float("nan"),
+            "period_kt": float(fields.get("period (kt)", "nan")), "flips": int(fields.get("flips", "0")),
+            "wall_s": wall}
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("case")
+    p.add_argument("--set", action="append", default=[], dest="sets")
+    p.add_argument("--jobs", type=int, default=1)
+    p.add_argument("--out")
+    args = p.parse_args()
+    if not os.path.isfile(args.case):
+        fail(f"no case file '{args.case}'")
+    if not args.sets:
+        fail("nothing to sweep: give --set TABLE.KEY=V1,V2,...")
+    if args.jobs < 1:
+        fail(f"--jobs {args.jobs}: at least 1")
+    with open(args.case, "rb") as f:
+        try:
+            base = tomllib.load(f)
+        except tomllib.TOMLDecodeError as e:
+            fail(f"{args.case}: {e}")
+    sets = [parse_set(s) for s in args.sets]
+    name = os.path.splitext(os.path.basename(args.case))[0]
+    out = args.out or os.path.join(SOURCE, "sweeps", name)
+    os.makedirs(os.path.join(out, "cases"), exist_ok=True)
+    build = os.environ.get("CAPSIM_BUILD_DIR", os.path.join(SOURCE, "build"))
+    coupler = os.path.join(build, "bin", "capsim-coupler")
+
+    # Every case file written and checked before the first run.
+    plan = []
+    for combination in itertools.product(*[[(key, v) for v in values] for key, values in sets]):
+        case = {t: dict(k) for t, k in base.items()}
+        for (table, key), value in combination:
+            case.setdefault(table, {})[key] = value
+        tag = tag_of(combination)
+        path = os.path.join(out, "cases", f"{tag}.toml")
+        header = (f"# {name} with " + ", ".join(f"{t}.{k} = {toml_value(v)}" for (t, k), v in combination) +
+                  f" (tools/sweep.py from {args.case})\n")
+        write_case(path, case, header)
+        check = subprocess.run([coupler, "--check", path], capture_output=True, text=True)
+        if check.returncode != 0:
+            fail(f"the case for {tag} is refused:\n{check.stderr.strip() or check.stdout.strip()}")
+        plan.append((combination, tag, path))
+
+    pending = [(c, t, p) for c, t, p in plan if finished_run(os.path.join(out, "runs", t)) is None]
+    print(f"sweep: {len(plan)} runs, {len(plan) - len(pending)} finished before, {len(pending)} to run "
+          f"({args.jobs} at a time)", flush=True)
+    running = []
+    env = dict(os.environ, CAPSIM_NO_BUILD="1")  # ./capsim sweep built once; parallel builds would collide
+    while pending or running:
+        while pending and len(running) < args.jobs:
+            combination, tag, path = pending.pop(0)
+            runs_dir = os.path.join(out, "runs", tag)
+            os.makedirs(runs_dir, exist_ok=True)
+            log = open(os.path.join(out, f"{tag}.log"), "w")
+            proc = subprocess.Popen([os.path.join(SOURCE, "capsim"), "run", path], stdout=log, stderr=log,
+                                    env=dict(env, CAPSIM_RUNS_DIR=runs_dir))
+            running.append((proc, tag, log, time.monotonic()))
+            print(f"sweep: started {tag}", flush=True)
+        time.sleep(0.2)
+        for entry in list(running):
+            proc, tag, log, start = entry
+            if proc.poll() is not None:
+                log.close()
+                running.remove(entry)
+                state = "finished" if proc.returncode == 0 else f"FAILED (exit {proc.returncode}, see {out}/{tag}.log)"
+                print(f"sweep: {tag} {state} after {time.monotonic() - start:.0f} s", flush=True)
+
+    rows = []
+    for combination, tag, _ in plan:
+        folder = finished_run(os.path.join(out, "runs", tag))
+        row = {f"{t}.{k}": v for (t, k), v in combination}
+        if folder is None:
+            row.update(mode="not finished", folder="")
+        else:
+            row.update(read_motion(folder), folder=os.path.relpath(folder, out))
+        rows.append(row)
+    columns = list(rows[0].keys())
+    for row in rows[1:]:
+        columns += [c for c in row if c not in columns]
+    with open(os.path.join(out, "sweep.csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=columns)
+        w.writeheader()
+        w.writerows(rows)
+    fmt = lambda v: f"{v:.4g}" if isinstance(v, float) else str(v)
+    with open(os.path.join(out, "sweep.md"), "w") as f:
+        f.write("| " + " | ".join(columns) + " |\n| " + " | ".join("---" for _ in columns) + " |\n")
+        for row in rows:
+            f.write("| " + " | ".join(fmt(row.get(c, "")) for c in columns) + " |\n")
+    if len(sets) == 1:
+        figure(out, f"{sets[0][0][0]}.{sets[0][0][1]}", rows)
+    unfinished = sum(1 for r in rows if r["mode"] == "not finished")
+    print(f"sweep: table {out}/sweep.md" + (f"; {unfinished} runs not finished" if unfinished else ""))
+    return 1 if unfinished else 0
+
+
+def figure(out, key, rows):
+    """Mean and amplitude of D and theta against the swept value (paper Fig. 9)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    done = [r for r in rows if r["mode"] != "not finished" and isinstance(r[key], (int, float))]
+    if not done:
+        return
+    x = [r[key] for r in done]
+    fig, (a, b) = plt.subplots(2, 1, sharex=True, figsize=(6.4, 6.0))
+    a.errorbar(x, [r["mean_D"] for r in done], yerr=[r["amplitude_D"] for r in done], fmt="o-", capsize=3)
+    b.errorbar(x, [r["mean_theta_deg"] for r in done], yerr=[r["amplitude_theta_deg"] for r in done], fmt="o-",
+               capsize=3)
+    for r, xi, yi in zip(done, x, [r["mean_D"] for r in done]):
+        a.annotate(r["mode"], (xi, yi), textcoords="offset points", xytext=(4, 4), fontsize=7)
+    a.set_ylabel("D (mean, bars: amplitude)")
+    b.set_ylabel(r"$\theta$ (deg)")
+    b.set_xlabel(key)
+    for ax in (a, b):
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "sweep.png"), dpi=120)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
