@@ -1,4 +1,5 @@
 #include "capsim/coupler/coupler_run.hpp"
+
 #include "capsim/core/error.hpp"
 #include "capsim/core/stop_signal.hpp"
 #include "capsim/coupler/capsule_diagnostics.hpp"
@@ -6,9 +7,9 @@
 #include "capsim/coupler/derived_parameters.hpp"
 #include "capsim/coupler/integrator.hpp"
 #include "capsim/coupler/motion_mode.hpp"
-#include "capsim/coupler/motion_mode.hpp"
 #include "capsim/coupler/progress.hpp"
 #include "capsim/coupler/run_outputs.hpp"
+#include "capsim/io/hdf5.hpp"
 #include "capsim/membrane/diagnostics.hpp"
 #include "capsim/membrane/fem.hpp"
 #include "capsim/membrane/law.hpp"
@@ -241,9 +242,7 @@ int CouplerRun::Impl::run() {
     std::string failure;
     try {
         handshake(membrane, fluid);
-        Progress progress(derived.steps,
-                          derived.fine_cells + derived.coarse_cells / 2.0, // node updates per step
-                          config.output.progress_interval);
+        Progress progress(derived.steps, derived.lattice_updates(), config.output.progress_interval);
         for (n = 0; n < derived.steps; ++n) {
             if (stop_requested()) {
                 throw protocol::StopRequested("stop signal at step " + std::to_string(n));
@@ -426,13 +425,36 @@ int CouplerRun::Impl::finish(std::int64_t n, const std::string& failure,
             std::cout << theory << '\n';
         }
     }
-    // The motion mode of the run (motion_mode.hpp), to motion.txt; a failure here does not fail the run.
+    // The motion mode of the run (motion_mode.hpp) to motion.txt, and the run's summary to summary.txt; a
+    // failure here does not fail the run.
     try {
-        const std::string motion = describe(classify_run((run_dir / "diagnostics.h5").string()));
+        const io::TimeSeriesTable table = io::read_hdf5_time_series((run_dir / "diagnostics.h5").string());
+        const std::string motion =
+            describe(classify_motion(table.column("kt"), table.column("D"), table.column("theta")));
         write_text(run_dir / "motion.txt", motion);
         std::cout << "motion " << motion.substr(0, motion.find('\n')) << " (motion.txt)\n";
+        const auto largest = [&table](const char* column) {
+            double m = 0.0;
+            for (double v : table.column(column)) {
+                m = std::max(m, std::abs(v));
+            }
+            return m;
+        };
+        const double seconds = times_.membrane + times_.fluid + times_.exchange + times_.coupler;
+        char text[512];
+        std::snprintf(
+            text, sizeof text,
+            "largest area change: %.4g (whole membrane), %.4g (one element)\n"
+            "largest |volume change|: %.3g\nlargest mass drift of the fluid: %.3g\n"
+            "wall time of the steps: %.1f s, %.1f MLUPS (%.0f node updates per step)\n",
+            largest("area_change"), largest("max_area_change"), largest("volume_change"),
+            largest("mass_drift"), seconds,
+            seconds > 0 ? static_cast<double>(times_.steps) * derived.lattice_updates() / seconds / 1e6 : 0.0,
+            derived.lattice_updates());
+        write_text(run_dir / "summary.txt",
+                   "case: " + config.name + "\n" + motion + text + times_.report() + "\n");
     } catch (const std::exception& e) {
-        std::cerr << "capsim-coupler: no motion mode: " << e.what() << '\n';
+        std::cerr << "capsim-coupler: no motion mode or summary: " << e.what() << '\n';
     }
     return 0;
 }

@@ -184,6 +184,9 @@ def test_tiny_ipc(runs):
     motion = open(os.path.join(folder, "motion.txt")).read()
     check(motion.startswith("mode: ") and "note: " in motion, "motion.txt without a mode:\n" + motion)
     check("motion mode: " in out, "no motion line:\n" + out)
+    summary = open(os.path.join(folder, "summary.txt")).read()
+    for part in ("case: tiny", "mode: ", "largest area change", "largest |volume change|", "MLUPS", "time per step"):
+        check(part in summary, f"summary.txt has no '{part}':\n{summary}")
     check(open(os.path.join(folder, "plot.png"), "rb").read(8) == b"\x89PNG\r\n\x1a\n", "no plot.png")
 
 

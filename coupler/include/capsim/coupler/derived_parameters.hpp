@@ -32,6 +32,8 @@ struct DerivedParameters {
     bool refined = false;
     int refinement_lower = 0, refinement_upper = 0;
     double coarse_cells = 0, fine_cells = 0; ///< nodes of each block (refined); the one block's in fine_cells
+    /// Node updates per coupling step (one fine step, half a coarse step).
+    double lattice_updates() const { return fine_cells + coarse_cells / 2.0; }
     std::vector<std::string> warnings;
 };
 
