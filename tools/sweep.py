@@ -1,7 +1,9 @@
 #!/usr/bin/python3
-"""Runs a case over every combination of swept values, and tabulates the motion of each run:
+"""Runs a case over every combination of swept values, and tabulates the motion of each run; or bisects
+one key on the motion mode to locate a transition:
 
     tools/sweep.py CASE --set TABLE.KEY=V1,V2,... [--set ...] [--jobs N] [--out DIR]
+    tools/sweep.py CASE --bisect TABLE.KEY=LO:HI --until WIDTH [--out DIR]
 
 Every combination gets its case file (DIR/cases/<tag>.toml: CASE with the swept keys set) and its run
 (DIR/runs/<tag>/<case>-<time>/, by ./capsim run). All case files are checked with capsim-coupler --check
@@ -15,6 +17,12 @@ amplitude of D and theta (paper Fig. 9), the period, the flips, the wall time an
 swept key, DIR/sweep.png shows the means and amplitudes against its values. Values are TOML scalars
 (numbers, true/false, or text); keys that take an array cannot be swept. Defaults: --jobs 1, --out
 sweeps/<case>.
+
+--bisect runs LO and HI, which must end in two different modes, then the midpoint of the bracket, keeping
+the half whose ends differ, until the bracket is narrower than WIDTH; a midpoint with a third mode (an
+intermittent capsule between swinging and tumbling) ends it there. A run whose mode is undetermined (too
+short, still drifting) stops the bisection with its reason: it cannot tell which side it is on. The runs go
+to DIR/bisect.csv and .md, the bracket to DIR/bisect.txt. Finished runs are reused, as in a sweep.
 """
 import argparse
 import csv
@@ -107,96 +115,177 @@ def read_motion(folder):
             "wall_s": wall}
 
 
+class Sweep:
+    """The case files, runs and results of one sweep folder."""
+
+    def __init__(self, case_path, out):
+        with open(case_path, "rb") as f:
+            try:
+                self.base = tomllib.load(f)
+            except tomllib.TOMLDecodeError as e:
+                fail(f"{case_path}: {e}")
+        self.case_path = case_path
+        self.name = os.path.splitext(os.path.basename(case_path))[0]
+        self.out = out or os.path.join(SOURCE, "sweeps", self.name)
+        os.makedirs(os.path.join(self.out, "cases"), exist_ok=True)
+        build = os.environ.get("CAPSIM_BUILD_DIR", os.path.join(SOURCE, "build"))
+        self.coupler = os.path.join(build, "bin", "capsim-coupler")
+        # The program that runs one case file: ./capsim run, or CAPSIM_SWEEP_RUNNER (a wrapper for another
+        # launcher, or a stand-in in the tests); it gets the case file and CAPSIM_RUNS_DIR.
+        runner = os.environ.get("CAPSIM_SWEEP_RUNNER")
+        self.runner = [runner] if runner else [os.path.join(SOURCE, "capsim"), "run"]
+
+    def prepare(self, combination):
+        """Writes and checks the case file of one combination ((table, key), value)...; returns its tag."""
+        case = {t: dict(k) for t, k in self.base.items()}
+        for (table, key), value in combination:
+            case.setdefault(table, {})[key] = value
+        tag = tag_of(combination)
+        path = os.path.join(self.out, "cases", f"{tag}.toml")
+        header = (f"# {self.name} with " + ", ".join(f"{t}.{k} = {toml_value(v)}" for (t, k), v in combination)
+                  + f" (tools/sweep.py from {self.case_path})\n")
+        write_case(path, case, header)
+        check = subprocess.run([self.coupler, "--check", path], capture_output=True, text=True)
+        if check.returncode != 0:
+            fail(f"the case for {tag} is refused:\n{check.stderr.strip() or check.stdout.strip()}")
+        return tag
+
+    def finished(self, tag):
+        return finished_run(os.path.join(self.out, "runs", tag))
+
+    def run(self, tags, jobs):
+        """Runs the tags that have no finished run, `jobs` at a time."""
+        pending = [t for t in tags if self.finished(t) is None]
+        print(f"sweep: {len(tags)} runs, {len(tags) - len(pending)} finished before, {len(pending)} to run "
+              f"({jobs} at a time)", flush=True)
+        running = []
+        env = dict(os.environ, CAPSIM_NO_BUILD="1")  # ./capsim sweep built once; parallel builds would collide
+        while pending or running:
+            while pending and len(running) < jobs:
+                tag = pending.pop(0)
+                runs_dir = os.path.join(self.out, "runs", tag)
+                os.makedirs(runs_dir, exist_ok=True)
+                log = open(os.path.join(self.out, f"{tag}.log"), "w")
+                proc = subprocess.Popen(self.runner + [os.path.join(self.out, "cases", f"{tag}.toml")],
+                                        stdout=log, stderr=log, env=dict(env, CAPSIM_RUNS_DIR=runs_dir))
+                running.append((proc, tag, log, time.monotonic()))
+                print(f"sweep: started {tag}", flush=True)
+            time.sleep(0.2)
+            for entry in list(running):
+                proc, tag, log, start = entry
+                if proc.poll() is not None:
+                    log.close()
+                    running.remove(entry)
+                    state = ("finished" if proc.returncode == 0
+                             else f"FAILED (exit {proc.returncode}, see {self.out}/{tag}.log)")
+                    print(f"sweep: {tag} {state} after {time.monotonic() - start:.0f} s", flush=True)
+
+    def row(self, combination):
+        folder = self.finished(tag_of(combination))
+        row = {f"{t}.{k}": v for (t, k), v in combination}
+        if folder is None:
+            row.update(mode="not finished", folder="")
+        else:
+            row.update(read_motion(folder), folder=os.path.relpath(folder, self.out))
+        return row
+
+    def write_table(self, rows, stem):
+        columns = list(rows[0].keys())
+        for row in rows[1:]:
+            columns += [c for c in row if c not in columns]
+        with open(os.path.join(self.out, f"{stem}.csv"), "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=columns)
+            w.writeheader()
+            w.writerows(rows)
+        fmt = lambda v: f"{v:.4g}" if isinstance(v, float) else str(v)
+        with open(os.path.join(self.out, f"{stem}.md"), "w") as f:
+            f.write("| " + " | ".join(columns) + " |\n| " + " | ".join("---" for _ in columns) + " |\n")
+            for row in rows:
+                f.write("| " + " | ".join(fmt(row.get(c, "")) for c in columns) + " |\n")
+
+
+def bisect(sweep, spec, width, jobs):
+    """Bisects KEY over [LO, HI] on the motion mode until the bracket is narrower than `width`."""
+    if "=" not in spec or ":" not in spec:
+        fail(f"--bisect {spec}: expected TABLE.KEY=LO:HI (e.g. capsule.G=0.0125:0.025)")
+    (table, key), _ = parse_set(spec.split("=")[0] + "=0")
+    lo, hi = (float(x) for x in spec.split("=", 1)[1].split(":"))
+    if not lo < hi:
+        fail(f"--bisect {spec}: LO must be below HI")
+    if not width > 0:
+        fail(f"--until {width}: a width above 0")
+    runs = []
+
+    def mode_at(value):
+        combination = (((table, key), value),)
+        tag = sweep.prepare(combination)
+        sweep.run([tag], jobs)
+        row = sweep.row(combination)
+        runs.append(row)
+        if row["mode"] in ("not finished", "undetermined"):
+            sweep.write_table(runs, "bisect")
+            folder = sweep.finished(tag)
+            why = open(os.path.join(folder, "motion.txt")).read().split("note: ")[-1].strip() if folder else \
+                "the run did not finish"
+            fail(f"the run at {table}.{key} = {value:g} is {row['mode']} ({why}): it cannot steer the bisection")
+        return row["mode"]
+
+    lo_mode, hi_mode = mode_at(lo), mode_at(hi)
+    if lo_mode == hi_mode:
+        sweep.write_table(runs, "bisect")
+        fail(f"both ends are {lo_mode}: no transition between {lo:g} and {hi:g}")
+    third = None
+    while hi - lo > width:
+        mid = float(f"{0.5 * (lo + hi):.6g}")
+        m = mode_at(mid)
+        if m == lo_mode:
+            lo = mid
+        elif m == hi_mode:
+            hi = mid
+        else:
+            third = (mid, m)
+            break
+    sweep.write_table(runs, "bisect")
+    text = (f"{table}.{key}: {lo_mode} at {lo:g}, {hi_mode} at {hi:g} (bracket {hi - lo:.3g})")
+    if third:
+        text += f"; {third[1]} at {third[0]:g} in between"
+    with open(os.path.join(sweep.out, "bisect.txt"), "w") as f:
+        f.write(text + "\n")
+    print(f"sweep: transition {text}; runs in {sweep.out}/bisect.md")
+    return 0
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("case")
     p.add_argument("--set", action="append", default=[], dest="sets")
+    p.add_argument("--bisect")
+    p.add_argument("--until", type=float)
     p.add_argument("--jobs", type=int, default=1)
     p.add_argument("--out")
     args = p.parse_args()
     if not os.path.isfile(args.case):
         fail(f"no case file '{args.case}'")
-    if not args.sets:
-        fail("nothing to sweep: give --set TABLE.KEY=V1,V2,...")
     if args.jobs < 1:
         fail(f"--jobs {args.jobs}: at least 1")
-    with open(args.case, "rb") as f:
-        try:
-            base = tomllib.load(f)
-        except tomllib.TOMLDecodeError as e:
-            fail(f"{args.case}: {e}")
+    sweep = Sweep(args.case, args.out)
+    if args.bisect:
+        if args.sets or args.until is None:
+            fail("--bisect takes --until WIDTH and no --set")
+        return bisect(sweep, args.bisect, args.until, args.jobs)
+    if not args.sets:
+        fail("nothing to sweep: give --set TABLE.KEY=V1,V2,... or --bisect TABLE.KEY=LO:HI --until WIDTH")
     sets = [parse_set(s) for s in args.sets]
-    name = os.path.splitext(os.path.basename(args.case))[0]
-    out = args.out or os.path.join(SOURCE, "sweeps", name)
-    os.makedirs(os.path.join(out, "cases"), exist_ok=True)
-    build = os.environ.get("CAPSIM_BUILD_DIR", os.path.join(SOURCE, "build"))
-    coupler = os.path.join(build, "bin", "capsim-coupler")
-
     # Every case file written and checked before the first run.
-    plan = []
-    for combination in itertools.product(*[[(key, v) for v in values] for key, values in sets]):
-        case = {t: dict(k) for t, k in base.items()}
-        for (table, key), value in combination:
-            case.setdefault(table, {})[key] = value
-        tag = tag_of(combination)
-        path = os.path.join(out, "cases", f"{tag}.toml")
-        header = (f"# {name} with " + ", ".join(f"{t}.{k} = {toml_value(v)}" for (t, k), v in combination) +
-                  f" (tools/sweep.py from {args.case})\n")
-        write_case(path, case, header)
-        check = subprocess.run([coupler, "--check", path], capture_output=True, text=True)
-        if check.returncode != 0:
-            fail(f"the case for {tag} is refused:\n{check.stderr.strip() or check.stdout.strip()}")
-        plan.append((combination, tag, path))
-
-    pending = [(c, t, p) for c, t, p in plan if finished_run(os.path.join(out, "runs", t)) is None]
-    print(f"sweep: {len(plan)} runs, {len(plan) - len(pending)} finished before, {len(pending)} to run "
-          f"({args.jobs} at a time)", flush=True)
-    running = []
-    env = dict(os.environ, CAPSIM_NO_BUILD="1")  # ./capsim sweep built once; parallel builds would collide
-    while pending or running:
-        while pending and len(running) < args.jobs:
-            combination, tag, path = pending.pop(0)
-            runs_dir = os.path.join(out, "runs", tag)
-            os.makedirs(runs_dir, exist_ok=True)
-            log = open(os.path.join(out, f"{tag}.log"), "w")
-            proc = subprocess.Popen([os.path.join(SOURCE, "capsim"), "run", path], stdout=log, stderr=log,
-                                    env=dict(env, CAPSIM_RUNS_DIR=runs_dir))
-            running.append((proc, tag, log, time.monotonic()))
-            print(f"sweep: started {tag}", flush=True)
-        time.sleep(0.2)
-        for entry in list(running):
-            proc, tag, log, start = entry
-            if proc.poll() is not None:
-                log.close()
-                running.remove(entry)
-                state = "finished" if proc.returncode == 0 else f"FAILED (exit {proc.returncode}, see {out}/{tag}.log)"
-                print(f"sweep: {tag} {state} after {time.monotonic() - start:.0f} s", flush=True)
-
-    rows = []
-    for combination, tag, _ in plan:
-        folder = finished_run(os.path.join(out, "runs", tag))
-        row = {f"{t}.{k}": v for (t, k), v in combination}
-        if folder is None:
-            row.update(mode="not finished", folder="")
-        else:
-            row.update(read_motion(folder), folder=os.path.relpath(folder, out))
-        rows.append(row)
-    columns = list(rows[0].keys())
-    for row in rows[1:]:
-        columns += [c for c in row if c not in columns]
-    with open(os.path.join(out, "sweep.csv"), "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=columns)
-        w.writeheader()
-        w.writerows(rows)
-    fmt = lambda v: f"{v:.4g}" if isinstance(v, float) else str(v)
-    with open(os.path.join(out, "sweep.md"), "w") as f:
-        f.write("| " + " | ".join(columns) + " |\n| " + " | ".join("---" for _ in columns) + " |\n")
-        for row in rows:
-            f.write("| " + " | ".join(fmt(row.get(c, "")) for c in columns) + " |\n")
+    plan = list(itertools.product(*[[(key, v) for v in values] for key, values in sets]))
+    tags = [sweep.prepare(c) for c in plan]
+    sweep.run(tags, args.jobs)
+    rows = [sweep.row(c) for c in plan]
+    sweep.write_table(rows, "sweep")
     if len(sets) == 1:
-        figure(out, f"{sets[0][0][0]}.{sets[0][0][1]}", rows)
+        figure(sweep.out, f"{sets[0][0][0]}.{sets[0][0][1]}", rows)
     unfinished = sum(1 for r in rows if r["mode"] == "not finished")
-    print(f"sweep: table {out}/sweep.md" + (f"; {unfinished} runs not finished" if unfinished else ""))
+    print(f"sweep: table {sweep.out}/sweep.md" + (f"; {unfinished} runs not finished" if unfinished else ""))
     return 1 if unfinished else 0
 
 

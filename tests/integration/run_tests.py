@@ -222,6 +222,34 @@ def test_sweep(runs):
     check(not os.path.exists(os.path.join(runs, "bad", "runs")), "a run started despite the refused case")
 
 
+def test_bisect(runs):
+    """Bisection on the motion mode, with a stand-in runner whose mode switches from tumbling to swinging at
+    G = 0.0221: the bracket ends narrower than asked and holds 0.0221, after the number of runs bisection
+    needs; a rerun reuses every run; a third mode in between ends it there; equal ends are refused."""
+    capsim = os.path.join(SOURCE, "capsim")
+    calls = os.path.join(runs, "calls")
+    env = dict(launcher_env(runs), CAPSIM_SWEEP_RUNNER=os.path.join(HERE, "fake_sweep_run.py"), FAKE_CALLS=calls)
+    out = os.path.join(runs, "bisect")
+    command = [capsim, "sweep", TINY, "--bisect", "capsule.G=0.0125:0.025", "--until", "0.002", "--out", out]
+    done = subprocess.run(command, capture_output=True, text=True, env=env, timeout=120)
+    check(done.returncode == 0, f"bisect exit {done.returncode}:\n{done.stdout}\n{done.stderr}")
+    text = open(os.path.join(out, "bisect.txt")).read()
+    m = re.search(r"tumbling at ([0-9.e-]+), swinging at ([0-9.e-]+)", text)
+    check(m is not None, f"no bracket in bisect.txt: {text}")
+    lo, hi = float(m.group(1)), float(m.group(2))
+    check(lo < 0.0221 <= hi and hi - lo <= 0.002, f"bracket [{lo}, {hi}]")
+    runs_made = open(calls).read().split()
+    check(len(runs_made) == 5, f"{len(runs_made)} runs (2 ends and 3 halvings of 0.0125 to below 0.002)")
+    again = subprocess.run(command, capture_output=True, text=True, env=env, timeout=60)
+    check(again.returncode == 0 and len(open(calls).read().split()) == 5, "the rerun ran cases again")
+    third = subprocess.run(command[:-1] + [os.path.join(runs, "third")], capture_output=True, text=True,
+                           env=dict(env, FAKE_INTERMITTENT="0.023:0.024"), timeout=120)
+    check(third.returncode == 0 and "intermittent at 0.0234375 in between" in third.stdout, third.stdout + third.stderr)
+    same = subprocess.run([capsim, "sweep", TINY, "--bisect", "capsule.G=0.03:0.05", "--until", "0.002", "--out",
+                           os.path.join(runs, "same")], capture_output=True, text=True, env=env, timeout=60)
+    check(same.returncode != 0 and "both ends are swinging" in same.stderr, same.stdout + same.stderr)
+
+
 def test_plot_bad_input(runs):
     """The plot tool and the coupler's --motion name what is wrong with a folder that is not a run, or a
     run that died before its first diagnostics row."""
