@@ -3,6 +3,7 @@
 one key on the motion mode to locate a transition:
 
     tools/sweep.py CASE --set TABLE.KEY=V1,V2,... [--set ...] [--jobs N] [--out DIR]
+    tools/sweep.py CASE --set ... --slurm | --table [--out DIR]
     tools/sweep.py CASE --bisect TABLE.KEY=LO:HI --until WIDTH [--out DIR]
 
 Every combination gets its case file (DIR/cases/<tag>.toml: CASE with the swept keys set) and its run
@@ -17,6 +18,9 @@ amplitude of D and theta (paper Fig. 9), the period, the flips, the wall time an
 swept key, DIR/sweep.png shows the means and amplitudes against its values. Values are TOML scalars
 (numbers, true/false, or text); keys that take an array cannot be swept. Defaults: --jobs 1, --out
 sweeps/<case>.
+
+--slurm writes DIR/sweep.slurm instead of running: a Slurm job array with one task per run (a task skips a
+finished run); --table then makes the table and figure from the run folders without running anything.
 
 --bisect runs LO and HI, which must end in two different modes, then the midpoint of the bracket, keeping
 the half whose ends differ, until the bracket is narrower than WIDTH; a midpoint with a third mode (an
@@ -204,6 +208,39 @@ class Sweep:
                 f.write("| " + " | ".join(fmt(row.get(c, "")) for c in columns) + " |\n")
 
 
+def write_slurm(sweep, tags, sets):
+    """A Slurm job-array script for the runs of the sweep, one task per run; the table afterwards with
+    --table from the run folders, wherever the tasks ran."""
+    with open(os.path.join(sweep.out, "tags.txt"), "w") as f:
+        f.write("\n".join(tags) + "\n")
+    runner = " ".join(f'"{x}"' for x in sweep.runner)
+    script = f"""#!/bin/bash
+# Made by tools/sweep.py for {sweep.case_path}: one array task per run of the sweep ({len(tags)} runs).
+#   sbatch {sweep.out}/sweep.slurm
+# then, once the tasks are done: ./capsim sweep {sweep.case_path} {sets} --out {sweep.out} --table
+#SBATCH --job-name=capsim-{sweep.name}
+#SBATCH --array=0-{len(tags) - 1}
+#SBATCH --cpus-per-task=2
+#SBATCH --output={sweep.out}/slurm-%A_%a.log
+set -euo pipefail
+out="{sweep.out}"
+tag=$(sed -n "$((SLURM_ARRAY_TASK_ID + 1))p" "$out/tags.txt")
+[ -n "$tag" ] || {{ echo "no run for task $SLURM_ARRAY_TASK_ID" >&2; exit 1; }}
+for done in "$out/runs/$tag"/*/motion.txt; do
+    [ -f "$done" ] && [ -f "$(dirname "$done")/timing.txt" ] && {{ echo "$tag finished before"; exit 0; }}
+done
+mkdir -p "$out/runs/$tag"
+runner=(${{CAPSIM_SWEEP_RUNNER:-{runner}}})
+CAPSIM_RUNS_DIR="$out/runs/$tag" CAPSIM_NO_BUILD=1 "${{runner[@]}}" "$out/cases/$tag.toml"
+"""
+    path = os.path.join(sweep.out, "sweep.slurm")
+    with open(path, "w") as f:
+        f.write(script)
+    os.chmod(path, 0o755)
+    print(f"sweep: {path} ({len(tags)} array tasks)")
+    return 0
+
+
 def bisect(sweep, spec, width, jobs):
     """Bisects KEY over [LO, HI] on the motion mode until the bracket is narrower than `width`."""
     if "=" not in spec or ":" not in spec:
@@ -263,6 +300,8 @@ def main():
     p.add_argument("--until", type=float)
     p.add_argument("--jobs", type=int, default=1)
     p.add_argument("--out")
+    p.add_argument("--slurm", action="store_true")
+    p.add_argument("--table", action="store_true")
     args = p.parse_args()
     if not os.path.isfile(args.case):
         fail(f"no case file '{args.case}'")
@@ -279,7 +318,10 @@ def main():
     # Every case file written and checked before the first run.
     plan = list(itertools.product(*[[(key, v) for v in values] for key, values in sets]))
     tags = [sweep.prepare(c) for c in plan]
-    sweep.run(tags, args.jobs)
+    if args.slurm:
+        return write_slurm(sweep, tags, " ".join(f"--set {x}" for x in args.sets))
+    if not args.table:
+        sweep.run(tags, args.jobs)
     rows = [sweep.row(c) for c in plan]
     sweep.write_table(rows, "sweep")
     if len(sets) == 1:

@@ -250,6 +250,35 @@ def test_bisect(runs):
     check(same.returncode != 0 and "both ends are swinging" in same.stderr, same.stdout + same.stderr)
 
 
+def test_sweep_slurm(runs):
+    """--slurm writes a job-array script; its body, run here task by task as Slurm would (with the stand-in
+    runner), makes every run; --table then tabulates them without running anything."""
+    capsim = os.path.join(SOURCE, "capsim")
+    calls = os.path.join(runs, "calls")
+    env = dict(launcher_env(runs), CAPSIM_SWEEP_RUNNER=os.path.join(HERE, "fake_sweep_run.py"), FAKE_CALLS=calls)
+    out = os.path.join(runs, "slurm")
+    base = [capsim, "sweep", TINY, "--set", "capsule.G=0.015,0.02,0.03", "--out", out]
+    done = subprocess.run(base + ["--slurm"], capture_output=True, text=True, env=env, timeout=60)
+    script = os.path.join(out, "sweep.slurm")
+    check(done.returncode == 0 and os.path.exists(script), done.stdout + done.stderr)
+    body = open(script).read()
+    check("#SBATCH --array=0-2" in body, body)
+    check(not os.path.exists(calls), "--slurm ran something")
+    for task in range(3):
+        t = subprocess.run(["bash", script], capture_output=True, text=True, timeout=60,
+                           env=dict(env, SLURM_ARRAY_TASK_ID=str(task)))
+        check(t.returncode == 0, f"task {task}: {t.stdout}{t.stderr}")
+    t = subprocess.run(["bash", script], capture_output=True, text=True, timeout=60,
+                       env=dict(env, SLURM_ARRAY_TASK_ID="1"))
+    check(t.returncode == 0 and "finished before" in t.stdout, f"a finished task ran again: {t.stdout}{t.stderr}")
+    check(len(open(calls).read().split()) == 3, "not one run per task")
+    table = subprocess.run(base + ["--table"], capture_output=True, text=True, env=env, timeout=60)
+    check(table.returncode == 0, table.stdout + table.stderr)
+    md = open(os.path.join(out, "sweep.md")).read()
+    check("| 0.015 | tumbling |" in md and "| 0.03 | swinging |" in md, md)
+    check(len(open(calls).read().split()) == 3, "--table ran something")
+
+
 def test_plot_bad_input(runs):
     """The plot tool and the coupler's --motion name what is wrong with a folder that is not a run, or a
     run that died before its first diagnostics row."""
