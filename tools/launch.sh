@@ -36,8 +36,8 @@ stop_all() {
         if [ "$t" -eq $((grace * 10)) ]; then
             for role in "${!run_pids[@]}"; do
                 if alive "${run_pids[$role]}"; then
-                    kill -TERM "${run_pids[$role]}" 2>/dev/null
-                    kill -CONT "${run_pids[$role]}" 2>/dev/null
+                    kill -TERM "${run_pids[$role]}" 2>/dev/null || true
+                    kill -CONT "${run_pids[$role]}" 2>/dev/null || true
                 fi
             done
         fi
@@ -47,7 +47,7 @@ stop_all() {
     for role in "${!run_pids[@]}"; do
         if alive "${run_pids[$role]}"; then
             say "$role did not stop within 4.5 s: killed"
-            kill -KILL "${run_pids[$role]}" 2>/dev/null
+            kill -KILL "${run_pids[$role]}" 2>/dev/null || true
         fi
     done
 }
@@ -84,7 +84,9 @@ wait_exit() {
 on_stop_signal() {
     interrupted=1
     if [ -n "${run_pids[coupler]:-}" ] && alive "${run_pids[coupler]}"; then
-        kill -TERM "${run_pids[coupler]}" 2>/dev/null
+        # It may have ended since the check (it got the Ctrl-C too): a failed kill must not end the launcher
+        # under set -e, which made Ctrl-C exit 1 instead of 130 now and then.
+        kill -TERM "${run_pids[coupler]}" 2>/dev/null || true
     fi
 }
 
@@ -122,8 +124,10 @@ cmd_run() {
     say "run folder $run_dir"
 
     trap on_stop_signal INT TERM
+    # The log writer ignores Ctrl-C and SIGTERM (a terminal sends Ctrl-C to the whole group): it must outlive
+    # the coupler to keep its last lines; killed with the others, it broke the coupler's pipe and lost them.
     OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE} \
-        "$bin/capsim-coupler" --case "$case_file" --run-dir "$run_dir" > >(tee "$run_dir/coupler.log") 2>&1 &
+        "$bin/capsim-coupler" --case "$case_file" --run-dir "$run_dir" > >(trap "" INT TERM HUP; exec tee "$run_dir/coupler.log") 2>&1 &
     run_pids[coupler]=$!
     echo "${run_pids[coupler]}" >"$run_dir/coupler.pid"
 
