@@ -459,6 +459,8 @@ def test_interrupt(runs):
     stopped = time.monotonic() - sent
     out, err = p.communicate(timeout=STOP_WITHIN)
     check(p.returncode == 130, f"./capsim run exited {p.returncode} after Ctrl-C, expected 130\n{out}\n{err}")
+    log = read_log(folder, "coupler")
+    check("interrupted by signal 2" in log, "the coupler's last lines are missing from coupler.log:\n" + log[-2000:])
     h5, rows, _ = diagnostics(folder)
     check(len(h5["step"]) == len(rows) and len(rows) > 20, "diagnostics incomplete after Ctrl-C")
     check_series(os.path.join(folder, "vtk", "membrane.pvd"))
