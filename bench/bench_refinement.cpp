@@ -40,25 +40,6 @@ ShearFlowConfig config(int threads) {
     return c;
 }
 
-/// 4098 points on the sphere of radius 12 at the centre (a Fibonacci lattice) with small random forces.
-void capsule(std::vector<double>& X, std::vector<double>& F) {
-    const int n = 4098;
-    X.resize(3 * n);
-    F.resize(3 * n);
-    std::mt19937 rng(3);
-    std::uniform_real_distribution<double> f(-1e-6, 1e-6);
-    for (int i = 0; i < n; ++i) {
-        const double z = 1.0 - 2.0 * (i + 0.5) / n;
-        const double r = std::sqrt(1.0 - z * z);
-        const double phi = i * std::numbers::pi * (3.0 - std::sqrt(5.0));
-        const double p[3] = {r * std::cos(phi), r * std::sin(phi), z};
-        for (int a = 0; a < 3; ++a) {
-            X[3 * i + a] = box / 2.0 + 12.0 * p[a];
-            F[3 * i + a] = f(rng);
-        }
-    }
-}
-
 } // namespace
 
 int main() {
@@ -123,7 +104,7 @@ int main() {
 
         ShearFlowSolver solver(c);
         std::vector<double> X, F;
-        capsule(X, F);
+        capsim::bench::sphere_nodes(4098, box / 2.0, 12.0, X, F);
         std::vector<double> U(X.size(), 0.0);
         solver.advance(X, F, U);
         const double t1 = capsim::bench::now();

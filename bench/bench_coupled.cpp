@@ -1,0 +1,157 @@
+// The coupled step against the bare lattice (issue 11, item 1), in one run, for the default case (two grids,
+// a/dx_f = 8, 2562 nodes) and the paper's sphere case (two grids, a/dx_f = 12, 4098 nodes), at 2 threads:
+//   - bare: the lattice steps alone (coarse and fine collide-stream, no interface, no forcing);
+//   - fluid: the fluid participant's whole step (ShearFlowSolver::advance: stencils, spreading, both
+//     blocks, the interface, interpolation) with a capsule's nodes and forces;
+//   - coupled: the whole coupling step through the real three processes (./capsim run of the case cut to
+//     about 2000 steps), from the run's timing.txt, with its split.
+// Printed in ms per coupling step and MLUPS, with the ratios coupled / bare (goal <= 1.3) and fluid / bare.
+// The exchange wait is set beside bench_protocol's bare round trip there (run ./capsim bench protocol).
+
+#include "bench_util.hpp"
+
+#include "capsim/fluid/lattice_boltzmann.hpp"
+#include "capsim/fluid/refinement.hpp"
+#include "capsim/fluid/shear_flow.hpp"
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+using namespace capsim::fluid;
+
+namespace {
+
+struct Case {
+    const char* name;
+    int radius;       // a / dx_f
+    const char* mesh; // mesh_base, level
+    int level;
+    int nodes;
+};
+
+constexpr int threads = 2;
+
+double shear_rate(int radius) {
+    return 0.1 * (1.0 / 6.0) / (radius * radius); // Re nu / a^2 with Re = 0.1, tau = 1
+}
+
+ShearFlowConfig fluid_config(const Case& c) {
+    ShearFlowConfig f;
+    f.nx = f.ny = f.nz = 10 * c.radius;
+    f.tau = 1.0;
+    f.shear_rate = shear_rate(c.radius);
+    f.threads = threads;
+    f.refinement =
+        RefinementBox{{3 * c.radius, 3 * c.radius, 3 * c.radius}, {7 * c.radius, 7 * c.radius, 7 * c.radius}};
+    return f;
+}
+
+/// ms per fine step of the two blocks' bare collide-stream (a coarse step every other fine step).
+double bare_step(const Case& c) {
+    const int n = 10 * c.radius;
+    const double U = shear_rate(c.radius) * n / 2.0;
+    TwoLevelLattice lattice({{n / 2, n / 2, n / 2}, {0, 0, 0}, 2.0}, shear_faces({-U, 0, 0}, {U, 0, 0}), 1.0,
+                            *fluid_config(c).refinement, threads);
+    lattice.initialize([](const std::array<double, 3>&) { return FlowState{}; });
+    std::vector<double> rounds;
+    for (int r = 0; r < 3; ++r) {
+        const double t0 = capsim::bench::now();
+        for (int s = 0; s < 200; s += 2) {
+            collide_stream(lattice.coarse(), false);
+            collide_stream(lattice.fine(), false);
+            collide_stream(lattice.fine(), false);
+        }
+        rounds.push_back((capsim::bench::now() - t0) / 200 * 1e3);
+    }
+    return capsim::bench::median(rounds);
+}
+
+/// ms per step of the fluid participant's whole step.
+double fluid_step(const Case& c) {
+    ShearFlowSolver solver(fluid_config(c));
+    std::vector<double> X, F;
+    capsim::bench::sphere_nodes(c.nodes, 5.0 * c.radius, c.radius, X, F);
+    std::vector<double> U(X.size(), 0.0);
+    for (int s = 0; s < 20; ++s) {
+        solver.advance(X, F, U);
+    }
+    const double t0 = capsim::bench::now();
+    for (int s = 0; s < 200; ++s) {
+        solver.advance(X, F, U);
+    }
+    return (capsim::bench::now() - t0) / 200 * 1e3;
+}
+
+/// The coupled run's timing.txt line, or "" when the run failed.
+std::string coupled_run(const Case& c, const std::filesystem::path& dir) {
+    std::filesystem::create_directories(dir);
+    const double k = shear_rate(c.radius);
+    const double kt_end = 2000 * k; // about 2000 coupling steps
+    const auto case_file = dir / (std::string(c.name) + ".toml");
+    std::ofstream(case_file)
+        << "[capsule]\nshape = \"sphere\"\nlaw = \"neo-hookean\"\nG = 0.05\nmesh_base = \"" << c.mesh
+        << "\"\nmesh_level = " << c.level << "\n\n[flow]\nRe = 0.1\nkt_end = " << kt_end
+        << "\nbox = 10\n\n[numerics]\nradius = " << c.radius
+        << "\ntau = 1.0\nrefinement = [3, 7]\n\n[output]\ndiagnostics_every = 100\n"
+           "flush_every = 1000\nsurface_every_kt = 1000\nfluid_every_kt = 1000\n";
+    const std::string command = "CAPSIM_NO_BUILD=1 CAPSIM_BUILD_DIR='" CAPSIM_BENCH_BUILD_DIR
+                                "' CAPSIM_RUNS_DIR='" +
+                                (dir / "runs").string() + "' '" CAPSIM_BENCH_SOURCE_DIR "/capsim' run '" +
+                                case_file.string() + "' > '" + (dir / "run.log").string() + "' 2>&1";
+    if (std::system(command.c_str()) != 0) {
+        return "";
+    }
+    for (const auto& run : std::filesystem::directory_iterator(dir / "runs")) {
+        std::ifstream in(run.path() / "timing.txt");
+        std::string line;
+        if (std::getline(in, line)) {
+            return line;
+        }
+    }
+    return "";
+}
+
+} // namespace
+
+int main() {
+    std::printf("bench_coupled: the coupled step against the bare lattice, %d threads, load average %s\n",
+                threads, capsim::bench::load_average().c_str());
+    const Case cases[] = {{"default", 8, "icosahedron", 4, 2562}, {"paper", 12, "octahedron", 5, 4098}};
+    const auto scratch =
+        std::filesystem::temp_directory_path() / ("capsim-bench-coupled-" + std::to_string(::getpid()));
+    for (const Case& c : cases) {
+        const ShearFlowConfig f = fluid_config(c);
+        const int n = f.nx;
+        const int fine = 4 * c.radius - 1;
+        const double updates =
+            static_cast<double>(fine) * fine * fine + (n / 2.0) * (n / 2.0) * (n / 2.0) / 2.0;
+        const double bare = bare_step(c);
+        const double fluid = fluid_step(c);
+        const std::string timing = coupled_run(c, scratch / c.name);
+        std::smatch m;
+        const std::regex total("time per step: ([0-9.]+) ms");
+        if (!std::regex_search(timing, m, total)) {
+            std::printf("%s: the coupled run failed (see %s)\n", c.name,
+                        (scratch / c.name / "run.log").c_str());
+            continue;
+        }
+        const double coupled = std::stod(m[1]);
+        std::printf(
+            "%s (a/dx_f = %d, %d nodes, %.0f node updates per step): bare lattice %.3f ms (%.1f MLUPS); "
+            "fluid participant %.3f ms (%.1f MLUPS, %.2f x bare); coupled %.3f ms (%.1f MLUPS, %.2f x bare; "
+            "goal <= 1.3: %s)\n  %s\n",
+            c.name, c.radius, c.nodes, updates, bare, updates / bare / 1e3, fluid, updates / fluid / 1e3,
+            fluid / bare, coupled, updates / coupled / 1e3, coupled / bare,
+            coupled / bare <= 1.3 ? "met" : "not met", timing.c_str());
+    }
+    std::filesystem::remove_all(scratch);
+    std::printf("load average at the end %s\n", capsim::bench::load_average().c_str());
+    return 0;
+}
