@@ -81,8 +81,12 @@ wait_exit() {
     wait_result=$status
 }
 
+# The trap of INT, TERM and HUP (a closed terminal), with the signal's number: the launcher then exits with
+# 128 + that number.
+stop_signal_number=0
 on_stop_signal() {
     interrupted=1
+    stop_signal_number=$1
     if [ -n "${run_pids[coupler]:-}" ] && alive "${run_pids[coupler]}"; then
         # It may have ended since the check (it got the Ctrl-C too): a failed kill must not end the launcher
         # under set -e, which made Ctrl-C exit 1 instead of 130 now and then.
@@ -123,7 +127,9 @@ cmd_run() {
     cp "$case_file" "$run_dir/case.toml"
     say "run folder $run_dir"
 
-    trap on_stop_signal INT TERM
+    trap 'on_stop_signal 2' INT
+    trap 'on_stop_signal 15' TERM
+    trap 'on_stop_signal 1' HUP
     # The log writer ignores Ctrl-C and SIGTERM (a terminal sends Ctrl-C to the whole group): it must outlive
     # the coupler to keep its last lines; killed with the others, it broke the coupler's pipe and lost them.
     OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE} \
@@ -138,7 +144,7 @@ cmd_run() {
             if ! alive "${run_pids[coupler]}" || [ "$interrupted" = 1 ]; then
                 local status=0
                 wait "${run_pids[coupler]}" || status=$?
-                [ "$interrupted" = 1 ] && { say "interrupted before the run started"; return 130; }
+                [ "$interrupted" = 1 ] && { say "interrupted before the run started"; return $((128 + stop_signal_number)); }
                 say "capsim-coupler exited with $(describe_status "$status") before starting the run; see $run_dir/coupler.log"
                 return "$(( status == 0 ? 1 : status ))"
             fi
@@ -196,8 +202,8 @@ cmd_run() {
     fi
     if [ "$interrupted" = 1 ]; then
         stop_all 3
-        say "interrupted; outputs in $run_dir"
-        return 130
+        say "interrupted (signal $stop_signal_number); outputs in $run_dir"
+        return $((128 + stop_signal_number))
     fi
     stop_all 3
     # The culprit: a participant killed by a signal; else the coupler, if it failed (its log says why);

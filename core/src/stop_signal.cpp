@@ -21,6 +21,7 @@ void install_stop_signal_handler() {
     action.sa_flags = 0; // no SA_RESTART: a blocking poll returns EINTR and the loop sees the flag
     sigaction(SIGINT, &action, nullptr);
     sigaction(SIGTERM, &action, nullptr);
+    sigaction(SIGHUP, &action, nullptr); // a closed terminal: stop as for SIGTERM, outputs flushed
 }
 
 bool stop_requested() noexcept {

@@ -467,6 +467,20 @@ def test_interrupt(runs):
     print(f"all processes stopped {stopped:.2f} s after Ctrl-C; {len(rows)} rows kept")
 
 
+def test_hangup(runs):
+    """A closed terminal (SIGHUP to the whole foreground group) stops every process like Ctrl-C: within the
+    issue's seconds, outputs readable, the coupler's last lines kept, the launcher's status 128 + 1."""
+    p, folder, procs = start_long_run(runs, "", 20)
+    os.killpg(p.pid, signal.SIGHUP)
+    wait_for(lambda: not any(running(pid) for pid in procs.values()), STOP_WITHIN,
+             "every process to stop after SIGHUP")
+    out, err = p.communicate(timeout=STOP_WITHIN)
+    check(p.returncode == 129, f"./capsim run exited {p.returncode} after SIGHUP, expected 129\n{out}\n{err}")
+    h5, rows, _ = diagnostics(folder)
+    check(len(h5["step"]) == len(rows) and len(rows) > 20, "diagnostics incomplete after SIGHUP")
+    check("interrupted by signal 1" in read_log(folder, "coupler"), "the coupler did not stop on SIGHUP")
+
+
 def test_two_runs(runs):
     case = make_case(runs)
     a, b = start(case, runs), start(case, runs)
