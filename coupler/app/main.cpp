@@ -65,6 +65,7 @@ int main(int argc, char** argv) {
         }
         capsim::install_stop_signal_handler();
         capsim::keep_freed_memory();
+        capsim::stop_when_parent_dies();
         CAPSIM_VERIFY(std::filesystem::is_directory(run_dir), "run folder " << run_dir << " does not exist");
         capsim::coupler::CouplerRun run(capsim::coupler::read_case_file(case_path), run_dir);
         return run.run();

@@ -42,6 +42,7 @@ int participant_main(int argc, const char* const* argv, std::string_view program
     }
     install_stop_signal_handler();
     keep_freed_memory();
+    stop_when_parent_dies();
     try {
         EndpointOptions options;
         options.receive_timeout = std::chrono::milliseconds(std::llround(timeout * 1000));

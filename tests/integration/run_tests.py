@@ -481,6 +481,18 @@ def test_hangup(runs):
     check("interrupted by signal 1" in read_log(folder, "coupler"), "the coupler did not stop on SIGHUP")
 
 
+def test_launcher_killed(runs):
+    """kill -9 of the launcher leaves nothing behind: the coupler and both participants get SIGTERM from the
+    kernel (parent-death signal), flush and stop within the issue's seconds."""
+    p, folder, procs = start_long_run(runs, "", 20)
+    os.kill(p.pid, signal.SIGKILL)
+    wait_for(lambda: not any(running(pid) for pid in procs.values()), STOP_WITHIN,
+             "every process to stop after the launcher was killed")
+    p.communicate(timeout=STOP_WITHIN)
+    h5, rows, _ = diagnostics(folder)
+    check(len(h5["step"]) == len(rows) and len(rows) > 20, "diagnostics incomplete after the launcher died")
+
+
 def test_two_runs(runs):
     case = make_case(runs)
     a, b = start(case, runs), start(case, runs)

@@ -10,4 +10,9 @@ namespace capsim {
 /// instead of 0.26 ms for N = 4098). Raises the mmap threshold to 32 MiB and the trim threshold to 256 MiB.
 void keep_freed_memory();
 
+/// Asks the kernel to send this process SIGTERM when its parent (the launcher) dies, however it dies (kill -9
+/// included): the stop handler then flushes and stops it, so that no process outlives a dead launcher and
+/// holds its endpoint against the next run. Linux only; elsewhere a no-op.
+void stop_when_parent_dies();
+
 } // namespace capsim
