@@ -144,6 +144,8 @@ cmd_run() {
             if ! alive "${run_pids[coupler]}" || [ "$interrupted" = 1 ]; then
                 local status=0
                 wait "${run_pids[coupler]}" || status=$?
+                unset "run_pids[coupler]" # reaped
+                stop_all 0 # a participant already started must not wait for a coupler that is gone
                 [ "$interrupted" = 1 ] && { say "interrupted before the run started"; return $((128 + stop_signal_number)); }
                 say "capsim-coupler exited with $(describe_status "$status") before starting the run; see $run_dir/coupler.log"
                 return "$(( status == 0 ? 1 : status ))"
