@@ -67,12 +67,15 @@ protocol::ParticipantIdentity FluidParticipant::identity() const {
 
 protocol::Message FluidParticipant::setup(const protocol::Message& setup) {
     ShearFlowConfig config;
-    config.nx = static_cast<int>(setup.integer("nx"));
-    config.ny = static_cast<int>(setup.integer("ny"));
-    config.nz = static_cast<int>(setup.integer("nz"));
+    // Ranges a receiver can hold; the solver's own checks (validate) then judge the values.
+    constexpr std::int64_t max_extent = 1 << 16;
+    constexpr std::int64_t max_threads = 1024;
+    config.nx = static_cast<int>(setup.integer_in("nx", 1, max_extent));
+    config.ny = static_cast<int>(setup.integer_in("ny", 1, max_extent));
+    config.nz = static_cast<int>(setup.integer_in("nz", 1, max_extent));
     config.tau = setup.number("tau");
     config.shear_rate = setup.number("shear_rate");
-    config.threads = setup.has("threads") ? static_cast<int>(setup.integer("threads")) : 0;
+    config.threads = setup.has("threads") ? static_cast<int>(setup.integer_in("threads", 0, max_threads)) : 0;
     if (setup.has_array("refinement_box")) {
         const auto box = setup.f64("refinement_box", 2, 3);
         RefinementBox r;
@@ -88,7 +91,7 @@ protocol::Message FluidParticipant::setup(const protocol::Message& setup) {
         config.refinement = r;
     }
     solver_ = std::make_unique<ShearFlowSolver>(config);
-    node_count_ = static_cast<std::size_t>(setup.integer("node_count"));
+    node_count_ = static_cast<std::size_t>(setup.integer_in("node_count", 1, std::int64_t{1} << 28));
     velocities_.assign(3 * node_count_, 0.0);
     protocol::Message ready(protocol::MessageType::ready, setup.step(), setup.time());
     ready.set("node_count", static_cast<std::int64_t>(node_count_))

@@ -28,7 +28,7 @@ protocol::Message MembraneParticipant::setup(const protocol::Message& setup) {
     mesh.nodes.assign(nodes.f64().begin(), nodes.f64().end());
     mesh.triangles.assign(triangles.i32().begin(), triangles.i32().end());
     verify_closed_surface(mesh);
-    if (const auto threads = setup.has("threads") ? setup.integer("threads") : 0; threads > 0) {
+    if (const auto threads = setup.has("threads") ? setup.integer_in("threads", 0, 1024) : 0; threads > 0) {
         omp_set_num_threads(static_cast<int>(threads));
     }
     LawParameters parameters{setup.number("modulus_E"),

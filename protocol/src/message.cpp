@@ -189,6 +189,14 @@ std::int64_t Message::integer(std::string_view key) const {
     return result;
 }
 
+std::int64_t Message::integer_in(std::string_view key, std::int64_t lowest, std::int64_t highest) const {
+    const std::int64_t value = integer(key);
+    CAPSIM_VERIFY(value >= lowest && value <= highest, "attribute '" << key << "' of " << describe() << " is "
+                                                                     << value << ", outside [" << lowest
+                                                                     << ", " << highest << "]");
+    return value;
+}
+
 Message& Message::add(Array array) {
     CAPSIM_VERIFY(!has_array(array.name()), describe() << " already has an array '" << array.name() << "'");
     arrays_.push_back(std::move(array));

@@ -18,6 +18,15 @@ TEST_CASE("attributes are typed on read and refuse what they are not") {
     CHECK_THROWS_WITH(m.set("k", "two\nlines"), Catch::Contains("one line"));
 }
 
+TEST_CASE("integers are narrowed by nobody: integer_in refuses a value outside its range") {
+    Message m(MessageType::setup, 0, 0.0);
+    m.set("nx", std::int64_t{4294967312}).set("threads", 65536).set("ny", 48);
+    CHECK(m.integer_in("ny", 1, 65536) == 48);
+    CHECK_THROWS_WITH(m.integer_in("nx", 1, 65536),
+                      Catch::Contains("attribute 'nx' of setup (step 0) is 4294967312, outside [1, 65536]"));
+    CHECK_THROWS_WITH(m.integer_in("threads", 0, 1024), Catch::Contains("is 65536, outside [0, 1024]"));
+}
+
 TEST_CASE("doubles survive the text form of attributes bit for bit") {
     Message m(MessageType::setup);
     const double values[] = {0.1, 1.0 / 3.0, 6.02214076e23, -2.5e-300, 5e-324};

@@ -89,6 +89,9 @@ public:
     const std::string& text(std::string_view key) const;
     double number(std::string_view key) const;
     std::int64_t integer(std::string_view key) const;
+    /// integer(key), refused with the key, the message and the range unless lowest <= value <= highest: a
+    /// receiver narrows nothing silently (nx = 2^32 + 16 must not run as 16).
+    std::int64_t integer_in(std::string_view key, std::int64_t lowest, std::int64_t highest) const;
     const std::vector<std::pair<std::string, std::string>>& attributes() const { return attributes_; }
 
     // Arrays, by unique name.
