@@ -239,8 +239,9 @@ int wait_for_end(Endpoint& endpoint, const std::string& role) {
 int serve(Endpoint& endpoint, Participant& participant) {
     const ParticipantIdentity identity = participant.identity();
     const std::string& role = identity.role;
-    // Runs the participant's work for `request`; a capsim::Error of its own is logged and answered with
-    // an error reply of `code` (false returned). A lost coupler (PeerError) is not the participant's
+    // Runs the participant's work for `request`; an exception of its own (a capsim::Error, or any other
+    // std::exception such as std::bad_alloc) is logged and answered with an error reply of `code` (false
+    // returned). A lost coupler (PeerError) is not the participant's
     // failure: it ends serve() below.
     const auto attempt = [&](const Message& request, const char* code, const auto& work) {
         try {
@@ -251,6 +252,11 @@ int serve(Endpoint& endpoint, Participant& participant) {
         } catch (const capsim::Error& e) {
             std::cerr << role << ": " << request.describe() << " failed: " << e.what() << '\n';
             endpoint.send(error_message(request, code, e.what()));
+            return false;
+        } catch (const std::exception& e) { // std::bad_alloc, std::length_error, ...: still an answer
+            const std::string text = std::string("unexpected failure: ") + e.what();
+            std::cerr << role << ": " << request.describe() << " failed: " << text << '\n';
+            endpoint.send(error_message(request, code, text));
             return false;
         }
     };

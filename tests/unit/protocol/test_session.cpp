@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 
 #include <future>
+#include <new>
 #include <thread>
 
 using namespace capsim::protocol;
@@ -26,6 +27,7 @@ public:
     Conventions conventions;
     std::int64_t reported_nodes = -1; // -1: echo the setup's node count
     bool fail_at_step_2 = false;
+    bool out_of_memory_at_step_1 = false;
 
     ParticipantIdentity identity() const override {
         return {"membrane", "doubler", "1.0", {"output"}, conventions};
@@ -39,6 +41,9 @@ public:
     void step(const Message& request, Message& reply, Endpoint&) override {
         if (fail_at_step_2 && request.step() == 2) {
             capsim::fail("inverted element 17 at step 2");
+        }
+        if (out_of_memory_at_step_1 && request.step() == 1) {
+            throw std::bad_alloc();
         }
         const auto x = request.f64("positions", 2, 3);
         std::vector<double> f(x.begin(), x.end());
@@ -160,6 +165,20 @@ TEST_CASE("a participant's failure reaches the coupler as its code and text") {
     CHECK_THROWS_WITH(s.link.step(step_request(2)),
                       Catch::Contains("membrane reported an error (step_failed) at "
                                       "step (step 2): inverted element 17 at step 2"));
+    s.link.abort("membrane failed");
+    CHECK(s.exit_status() == exit_failure);
+}
+
+TEST_CASE("any exception in a participant, an allocation failure too, is an error reply, not a crash") {
+    Doubler doubler;
+    doubler.out_of_memory_at_step_1 = true;
+    Session s(doubler);
+    s.link.await_hello(Conventions{});
+    s.link.setup(setup_message());
+    s.link.step(step_request(0));
+    CHECK_THROWS_WITH(s.link.step(step_request(1)),
+                      Catch::Contains("membrane reported an error (step_failed)") &&
+                          Catch::Contains("std::bad_alloc"));
     s.link.abort("membrane failed");
     CHECK(s.exit_status() == exit_failure);
 }
