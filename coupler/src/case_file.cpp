@@ -374,6 +374,12 @@ CaseConfig parse_case(const std::string& text, const std::string& path) {
     } catch (const std::exception& e) {
         fail("case file " + path + " is not valid TOML:\n" + e.what());
     }
+    // An empty file (or one of comments only) would silently run every default: a wrong or truncated file
+    // must not pass for the default case.
+    CAPSIM_VERIFY(!root.as_table().empty(),
+                  "case file " << path
+                               << " sets nothing (no table, no key): give the keys to change (./capsim "
+                                  "run without a case file runs the default case, cases/default.toml)");
     CaseConfig config;
     config.path = path;
     config.name = std::filesystem::path(path).stem().string();
@@ -427,8 +433,14 @@ CaseConfig parse_case(const std::string& text, const std::string& path) {
 }
 
 CaseConfig read_case_file(const std::string& path) {
-    std::ifstream in(path);
+    std::ifstream in(path, std::ios::binary | std::ios::ate);
     CAPSIM_VERIFY(in, "cannot read case file " << path);
+    // A case file is a page of keys; anything larger is not one (and would be read whole into memory).
+    constexpr std::streamoff max_bytes = 1 << 20;
+    const std::streamoff bytes = in.tellg();
+    CAPSIM_VERIFY(bytes <= max_bytes,
+                  "case file " << path << " has " << bytes << " bytes; a case file is at most " << max_bytes);
+    in.seekg(0);
     std::stringstream text;
     text << in.rdbuf();
     return parse_case(text.str(), path);

@@ -3,7 +3,12 @@
 
 #include <catch2/catch.hpp>
 
+#include <filesystem>
+#include <fstream>
+#include <string>
+
 using capsim::coupler::parse_case;
+using capsim::coupler::read_case_file;
 
 TEST_CASE("a complete case file sets every section") {
     const auto c = parse_case(R"(
@@ -51,11 +56,23 @@ command = "python3 my_membrane.py"
 }
 
 TEST_CASE("defaults apply and the name defaults to the file's stem") {
-    const auto c = parse_case("", "cases/sphere-nh-G0.05.toml");
+    const auto c = parse_case("[capsule]\nG = 0.05\n", "cases/sphere-nh-G0.05.toml");
     CHECK(c.name == "sphere-nh-G0.05");
     CHECK(c.capsule.law == "neo-hookean");
     CHECK(c.transport.kind == "ipc");
     CHECK(c.transport.receive_timeout == 30.0);
+}
+
+TEST_CASE("a case file that sets nothing, or is too large to be one, is refused") {
+    CHECK_THROWS_WITH(parse_case("", "e.toml"), Catch::Contains("case file e.toml sets nothing"));
+    CHECK_THROWS_WITH(parse_case("# a comment\n\n", "e.toml"), Catch::Contains("sets nothing"));
+    const auto big = std::filesystem::temp_directory_path() / "capsim-test-big-case.toml";
+    {
+        std::ofstream out(big);
+        out << "[capsule]\nG = 0.05\n" << std::string(1 << 20, '#') << "\n";
+    }
+    CHECK_THROWS_WITH(read_case_file(big.string()), Catch::Contains("a case file is at most 1048576"));
+    std::filesystem::remove(big);
 }
 
 TEST_CASE("an unknown key is refused with the file, the line and the closest key") {

@@ -1,7 +1,7 @@
 #pragma once
-// Graceful stop on SIGINT / SIGTERM / SIGHUP. Every capsim process installs the handler once at start; its loops
-// poll stop_requested() between steps and while waiting for messages (a signal interrupts the wait), then
-// flush their outputs and exit. The handler only sets a flag: nothing else is safe inside a signal.
+// Graceful stop on SIGINT / SIGTERM / SIGHUP. Every capsim process installs the handler once at start; its
+// loops poll stop_requested() between steps and while waiting for messages (a signal interrupts the wait),
+// then flush their outputs and exit. The handler only sets a flag: nothing else is safe inside a signal.
 
 namespace capsim {
 
