@@ -312,11 +312,16 @@ CouplerRun::Impl::Exchange CouplerRun::Impl::exchange(std::int64_t n, bool tensi
     verify_finite(step.U, "the fluid velocity", n);
     if (step.from_fluid.has("max_mach")) {
         const double mach = step.from_fluid.number("max_mach");
-        CAPSIM_VERIFY(mach <= max_mach_allowed,
-                      "the fluid's Mach number reached "
-                          << mach << " at step " << n << " (limit " << max_mach_allowed
-                          << "): the lattice Boltzmann solution is no longer valid; "
-                             "lower flow.Re or capsule.G");
+        CAPSIM_VERIFY(
+            mach <= max_mach_allowed,
+            "the fluid's Mach number reached "
+                << mach << " at step " << n << " (limit " << max_mach_allowed
+                << "): the lattice Boltzmann solution is no longer valid. The walls move at Mach "
+                << derived.max_mach
+                << (mach > 2 * derived.max_mach
+                        ? ": a local speed far above theirs comes from an unstable membrane (a stiff one "
+                          "for its time step: raise capsule.G or capsule.mesh_level)"
+                        : ": lower flow.Re or numerics.tau, or raise numerics.radius"));
     }
     const auto compute = [](const protocol::Message& reply) {
         return reply.has("compute_seconds") ? reply.number("compute_seconds") : 0.0;

@@ -96,8 +96,11 @@ DerivedParameters derive_parameters(const CaseConfig& c, std::size_t node_count,
         d.warnings.push_back(text.str());
     };
     if (d.max_mach > 0.1) {
-        warn("the walls move at Mach ", d.max_mach,
-             ": compressibility errors grow as Ma^2; lower flow.Re or raise ", "numerics.tau");
+        // The wall speed is k nz / 2 = Re nu box / (2 a) with nu = (tau - 1/2) / 3.
+        warn(
+            "the walls move at Mach ", d.max_mach,
+            ": compressibility errors grow as Ma^2; lower flow.Re or numerics.tau, or raise numerics.radius ",
+            "(the wall speed is Re nu box / (2 a), nu = (tau - 1/2)/3)");
     }
     if (c.numerics.tau < 0.6) {
         warn("numerics.tau = ", c.numerics.tau,
