@@ -319,8 +319,8 @@ CouplerRun::Impl::Exchange CouplerRun::Impl::exchange(std::int64_t n, bool tensi
                 << "): the lattice Boltzmann solution is no longer valid. The walls move at Mach "
                 << derived.max_mach
                 << (mach > 2 * derived.max_mach
-                        ? ": a local speed far above theirs comes from an unstable membrane (a stiff one "
-                          "for its time step: raise capsule.G or capsule.mesh_level)"
+                        ? ": a local speed far above theirs comes from an unstable membrane (one too stiff "
+                          "for the time step: raise capsule.G)"
                         : ": lower flow.Re or numerics.tau, or raise numerics.radius"));
     }
     const auto compute = [](const protocol::Message& reply) {
