@@ -116,7 +116,13 @@ cmd_run() {
     local runs=${CAPSIM_RUNS_DIR:-"$root/runs"}
     mkdir -p "$runs"
     local name stamp k=1
-    name=$(basename "$case_file" .toml)
+    # The folder's prefix is the case's name ([case] name, else the file's stem) made safe by the coupler: no
+    # newline or shell character of a file name reaches the launcher's files. A case the coupler refuses
+    # gets its file's stem, made safe here, and the coupler's refusal in the run folder below.
+    if ! name=$("$bin/capsim-coupler" --run-folder-prefix "$case_file" 2>/dev/null); then
+        name=$(printf '%s' "${case_file##*/}" | sed 's/\.toml$//' | tr -c 'A-Za-z0-9._=-' '-' | cut -c1-64)
+        case $name in [.-]*) name="_${name:1}" ;; "") name=case ;; esac
+    fi
     stamp=$(date +%Y%m%d-%H%M%S)
     run_dir="$runs/$name-$stamp"
     until mkdir -m 700 "$run_dir" 2>/dev/null; do

@@ -3,6 +3,7 @@
 //   capsim-coupler --case-reference          prints every case-file key
 //   capsim-coupler --check FILE              validates a case file and prints its derived numbers
 //   capsim-coupler --motion RUN_DIR          the motion mode of a run from its diagnostics.h5
+//   capsim-coupler --run-folder-prefix FILE  the safe prefix of a run folder for the case's name
 #include "capsim/core/error.hpp"
 #include "capsim/core/process.hpp"
 #include "capsim/core/stop_signal.hpp"
@@ -28,7 +29,7 @@ int usage(const char* why) {
 } // namespace
 
 int main(int argc, char** argv) {
-    std::string case_path, run_dir, check_path, motion_dir;
+    std::string case_path, run_dir, check_path, motion_dir, prefix_path;
     for (int i = 1; i < argc; ++i) {
         const std::string arg = argv[i];
         auto value = [&](std::string& into) {
@@ -43,11 +44,17 @@ int main(int argc, char** argv) {
             return 0;
         }
         if (!((arg == "--case" && value(case_path)) || (arg == "--run-dir" && value(run_dir)) ||
-              (arg == "--check" && value(check_path)) || (arg == "--motion" && value(motion_dir)))) {
+              (arg == "--check" && value(check_path)) || (arg == "--motion" && value(motion_dir)) ||
+              (arg == "--run-folder-prefix" && value(prefix_path)))) {
             return usage(("unknown or incomplete argument '" + arg + "'").c_str());
         }
     }
     try {
+        if (!prefix_path.empty()) {
+            std::cout << capsim::coupler::run_folder_prefix(capsim::coupler::read_case_file(prefix_path).name)
+                      << '\n';
+            return 0;
+        }
         if (!motion_dir.empty()) {
             std::cout << capsim::coupler::describe(capsim::coupler::classify_run(
                 (std::filesystem::path(motion_dir) / "diagnostics.h5").string()));

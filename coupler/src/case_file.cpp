@@ -446,6 +446,22 @@ CaseConfig read_case_file(const std::string& path) {
     return parse_case(text.str(), path);
 }
 
+std::string run_folder_prefix(const std::string& case_name) {
+    std::string out;
+    for (const char c : case_name) {
+        const bool safe = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                          c == '.' || c == '_' || c == '-' || c == '=';
+        out += safe ? c : '-';
+        if (out.size() == 64) {
+            break;
+        }
+    }
+    if (!out.empty() && (out[0] == '.' || out[0] == '-')) {
+        out[0] = '_';
+    }
+    return out.empty() ? "case" : out;
+}
+
 std::string case_reference() {
     const CaseConfig defaults;
     std::string out = "| key | type | default | allowed | meaning |\n| --- | --- | --- | --- | --- |\n";

@@ -2,7 +2,7 @@
 # They need Debian's python3 with h5py, numpy and pyzmq (the launcher installs them).
 set(CAPSIM_PYTHON /usr/bin/python3)
 set(integration_tests
-    tiny_ipc tiny_tcp tiny_two_grids swap_membrane bad_case plot_bad_input sweep bisect sweep_slurm
+    tiny_ipc tiny_tcp tiny_two_grids swap_membrane bad_case plot_bad_input sweep bisect sweep_slurm case_names
     refuse_version refuse_node_count refuse_units participant_error
     kill_membrane kill_fluid stuck_membrane interrupt hangup launcher_killed two_runs)
 foreach(name IN LISTS integration_tests)

@@ -279,6 +279,26 @@ def test_sweep_slurm(runs):
     check(len(open(calls).read().split()) == 3, "--table ran something")
 
 
+def test_case_names(runs):
+    """The run folder is named from [case] name, made safe; a case file whose name holds a newline and a
+    command substitution runs as data, never as a command."""
+    named = make_case(runs, '[case]\nname = "my run/1"\n')
+    code, out, err = run(named, runs)
+    check(code == 0, f"exit {code}\n{out}\n{err}")
+    folder = run_folder(runs)
+    check(os.path.basename(folder).startswith("my-run-1-"), f"run folder {folder} is not named from case.name")
+    shutil.rmtree(folder)
+    evil = os.path.join(runs, "evil\n$(touch pwned).toml")
+    shutil.copy(make_case(runs), evil)
+    code, out, err = run(evil, runs)
+    check(code == 0, f"exit {code}\n{out}\n{err}")
+    for where in (runs, os.getcwd(), SOURCE):
+        check(not os.path.exists(os.path.join(where, "pwned")), f"a command in the case file's name ran in {where}")
+    folder = run_folder(runs)
+    check("\n" not in folder and "$" not in os.path.basename(folder), f"unsafe run folder {folder!r}")
+    check_complete_run(folder)
+
+
 def test_plot_bad_input(runs):
     """The plot tool and the coupler's --motion name what is wrong with a folder that is not a run, or a
     run that died before its first diagnostics row."""

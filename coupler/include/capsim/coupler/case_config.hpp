@@ -76,6 +76,11 @@ struct CaseConfig {
 /// the key, the closest known key and the allowed values.
 CaseConfig read_case_file(const std::string& path);
 
+/// The prefix of a run folder for a case name: letters, digits, '.', '_', '-' and '=' kept, every other
+/// character (a space, a slash, a newline, a shell metacharacter) replaced by '-', a leading '.' or '-' too,
+/// at most 64 characters; "case" if nothing is left.
+std::string run_folder_prefix(const std::string& case_name);
+
 /// The same for text in memory; `path` is only used in messages and for the default name.
 CaseConfig parse_case(const std::string& text, const std::string& path);
 
