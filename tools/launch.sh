@@ -23,17 +23,28 @@ alive() {
     [ -n "$state" ] && [ "$state" != Z ]
 }
 
+# Milliseconds on the wall clock (EPOCHREALTIME, bash 5): the launcher's deadlines hold under load, where a
+# loop of short sleeps can take far longer than its count of iterations says.
+now_ms() {
+    local t=${EPOCHREALTIME/[.,]/}
+    echo $((t / 1000))
+}
+
 # Stops the processes still running: `grace` seconds to exit by themselves, then SIGTERM (with SIGCONT, for a
 # stopped process), SIGKILL at 4.5 s, so that everything is gone within the 5 s the launcher promises.
 stop_all() {
-    local grace=$1 t=0 role
-    while [ "$t" -lt 45 ]; do
+    local grace=$1 role start termed=0 elapsed
+    start=$(now_ms)
+    while true; do
         local any=0
         for role in "${!run_pids[@]}"; do
             if alive "${run_pids[$role]}"; then any=1; fi
         done
         [ "$any" = 1 ] || return 0
-        if [ "$t" -eq $((grace * 10)) ]; then
+        elapsed=$(($(now_ms) - start))
+        [ "$elapsed" -lt 4500 ] || break
+        if [ "$termed" = 0 ] && [ "$elapsed" -ge $((grace * 1000)) ]; then
+            termed=1
             for role in "${!run_pids[@]}"; do
                 if alive "${run_pids[$role]}"; then
                     kill -TERM "${run_pids[$role]}" 2>/dev/null || true
@@ -41,8 +52,7 @@ stop_all() {
                 fi
             done
         fi
-        sleep 0.1
-        t=$((t + 1))
+        sleep 0.05
     done
     for role in "${!run_pids[@]}"; do
         if alive "${run_pids[$role]}"; then
@@ -67,10 +77,10 @@ describe_status() {
 # "running". (Not a $(...) function: a subshell cannot wait for the launcher's children.)
 wait_result=""
 wait_exit() {
-    local role=$1 seconds=$2 t=0 pid=${run_pids[$1]} status=0
-    while alive "$pid" && [ "$t" -lt $((seconds * 10)) ]; do
-        sleep 0.1
-        t=$((t + 1))
+    local role=$1 seconds=$2 pid=${run_pids[$1]} status=0 start
+    start=$(now_ms)
+    while alive "$pid" && [ $(($(now_ms) - start)) -lt $((seconds * 1000)) ]; do
+        sleep 0.05
     done
     if alive "$pid"; then
         wait_result=running
@@ -144,7 +154,8 @@ cmd_run() {
     echo "${run_pids[coupler]}" >"$run_dir/coupler.pid"
 
     # The coupler writes launch/<role> once it has bound the endpoint (a bad case stops it before).
-    local role waited=0
+    local role started_ms
+    started_ms=$(now_ms)
     for role in membrane fluid; do
         while [ ! -s "$run_dir/launch/$role" ]; do
             if ! alive "${run_pids[coupler]}" || [ "$interrupted" = 1 ]; then
@@ -157,8 +168,7 @@ cmd_run() {
                 return "$(( status == 0 ? 1 : status ))"
             fi
             sleep 0.05
-            waited=$((waited + 1))
-            if [ "$waited" -gt 1200 ]; then
+            if [ $(($(now_ms) - started_ms)) -gt 60000 ]; then
                 say "capsim-coupler wrote no endpoint for the $role in 60 s; stopping"
                 stop_all 0
                 return 1
