@@ -10,6 +10,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <functional>
 #include <numbers>
 #include <random>
 
@@ -40,6 +41,17 @@ double shear_deviation(const Block& block, double k, double middle) {
         }
     }
     return worst;
+}
+
+/// Relative L2 distance of a column of (z, u) from exact(z).
+double relative_error(const std::vector<std::pair<double, double>>& zu,
+                      const std::function<double(double)>& exact) {
+    double err2 = 0.0, norm = 0.0;
+    for (const auto& [z, u] : zu) {
+        err2 += (u - exact(z)) * (u - exact(z));
+        norm += exact(z) * exact(z);
+    }
+    return std::sqrt(err2 / norm);
 }
 
 } // namespace
@@ -202,12 +214,7 @@ TEST_CASE("Body-force Poiseuille flow across the interface") {
         }
     }
     const auto column_error = [&](const std::vector<std::pair<double, double>>& zu) {
-        double err2 = 0.0, norm = 0.0;
-        for (const auto& [z, u] : zu) {
-            err2 += (u - exact(z)) * (u - exact(z));
-            norm += exact(z) * exact(z);
-        }
-        return std::sqrt(err2 / norm);
+        return relative_error(zu, exact);
     };
     const auto column = [](const Block& b, int i, int j, int k0, int k1) {
         std::vector<std::pair<double, double>> zu;
@@ -292,13 +299,7 @@ double wave_amplitude(const std::vector<std::pair<double, double>>& zu, double k
 /// Relative L2 distance of the column from the exact wave at fine time t.
 double wave_error(const std::vector<std::pair<double, double>>& zu, const ShearWave& w, double t) {
     const double decay = std::exp(-w.nu() * w.wavenumber() * w.wavenumber() * t);
-    double err2 = 0.0, norm = 0.0;
-    for (const auto& [z, u] : zu) {
-        const double exact = w.amplitude() * decay * std::sin(w.wavenumber() * z);
-        err2 += (u - exact) * (u - exact);
-        norm += exact * exact;
-    }
-    return std::sqrt(err2 / norm);
+    return relative_error(zu, [&](double z) { return w.amplitude() * decay * std::sin(w.wavenumber() * z); });
 }
 
 /// Decay rates (per fine step) of the wave over fine times [t0, t1], from the amplitudes at both ends, and
@@ -417,12 +418,7 @@ TEST_CASE("Couette flow started from rest crosses the interface") {
         }
     }
     const auto error = [&](const std::vector<std::pair<double, double>>& zu) {
-        double err2 = 0.0, norm = 0.0;
-        for (const auto& [z, u] : zu) {
-            err2 += (u - exact(z)) * (u - exact(z));
-            norm += exact(z) * exact(z);
-        }
-        return std::sqrt(err2 / norm);
+        return relative_error(zu, exact);
     };
     const double e_two = error(column(lattice));
     const double e_fine = error(column(fine_only, 0, n[2]));
