@@ -1,6 +1,6 @@
 # Physics regressions: short runs of the real executables checked against theory (label "regression",
 # in every ./capsim test), and the acceptance runs of the sphere cases (label "long": ./capsim test --long,
-# about 7 and 4 minutes on 2 cores; the two-grid comparisons about 6 and 14).
+# about 7 and 4 minutes on 2 cores; the two-grid comparisons about 6 and 14; the paper-resolution sphere 12).
 set(run_case ${CMAKE_CURRENT_SOURCE_DIR}/run_case.py)
 
 function(capsim_add_physics_test name labels case)
@@ -37,3 +37,9 @@ capsim_add_physics_test(two_grids_G0.05 long cases/default.toml
 capsim_add_physics_test(two_grids_G0.2 long tests/regression/cases/sphere-nh-G0.2-a8-two-grids.toml
     --against tests/regression/cases/sphere-nh-G0.2-a8.toml steady_D_rel=-0.01:0.01
     steady_theta_deg_diff=-0.5:0.5)
+
+# Issue 7's acceptance at the paper's resolution on its two grids: NH G = 0.2, a/dx_f = 12, 4098 nodes,
+# refinement [3a, 7a], to kt = 8 (about 12 minutes on 2 cores): steady D within 3% of 0.50 (the issue's
+# bound; boundary elements, DESIGN §9), steady to 1% over the last quarter, volume drift at most 1%.
+capsim_add_physics_test(paper_sphere_nh_G0.2 long cases/two-grids/sphere-nh-G0.2.toml
+    steady_D=0.485:0.515 steady_D_change=-0.01:0.01 max_volume_change=0:0.01)
