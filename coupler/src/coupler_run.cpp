@@ -77,8 +77,11 @@ struct StepTimes {
     bool fluid_parts = false;
     std::int64_t steps = 0;
 
+    /// Seconds of all steps together.
+    double total() const { return membrane + fluid + exchange + coupler; }
+
     std::string report() const {
-        const double total = membrane + fluid + exchange + coupler;
+        const double total = this->total();
         char text[768];
         const auto ms = [&](double s) {
             return 1e3 * s / static_cast<double>(std::max<std::int64_t>(steps, 1));
@@ -445,7 +448,7 @@ int CouplerRun::Impl::finish(std::int64_t n, const std::string& failure,
             }
             return m;
         };
-        const double seconds = times_.membrane + times_.fluid + times_.exchange + times_.coupler;
+        const double seconds = times_.total();
         char text[512];
         std::snprintf(
             text, sizeof text,

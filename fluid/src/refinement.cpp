@@ -320,6 +320,7 @@ void TwoLevelLattice::fill_ghosts(bool midpoint, bool all_populations) {
     };
     std::array<Components, 6> parts;
     int rows_now = 0, rows_ghost = 0;
+    std::size_t longest_run = 0; // of a ghost row's states
     for (int q = 0; q < planes; ++q) {
         Plane& p = planes_[q];
         Components& c = parts[q];
@@ -336,13 +337,10 @@ void TwoLevelLattice::fill_ghosts(bool midpoint, bool all_populations) {
         p.along_a.resize(static_cast<std::size_t>(fg.extent[p.a]) * p.nb * c.n);
         rows_now += p.nb;
         rows_ghost += fg.extent[p.b];
+        longest_run = std::max(longest_run, static_cast<std::size_t>(fg.extent[p.a]) * c.n);
     }
     const auto coarse_rows = [this](int q) { return planes_[q].nb; };
     const auto fine_rows = [this, &fg](int q) { return fg.extent[planes_[q].b]; };
-    std::size_t longest_run = 0;
-    for (int q = 0; q < planes; ++q) {
-        longest_run = std::max(longest_run, static_cast<std::size_t>(fg.extent[planes_[q].a]) * parts[q].n);
-    }
 #pragma omp parallel num_threads(fine_.threads())
     {
         std::vector<double> line(longest_run); // a ghost row's states
