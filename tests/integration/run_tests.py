@@ -530,7 +530,10 @@ def main():
     test = globals().get("test_" + NAME)
     if test is None:
         sys.exit(f"unknown integration test '{NAME}'")
-    runs = tempfile.mkdtemp(prefix=f"capsim-it-{NAME}-", dir=BUILD)
+    # In the system's temporary folder, not the build folder: a run's ipc socket paths must stay under the
+    # 107 characters a Unix socket allows, wherever the checkout lies (the sweep and case-name tests nest
+    # their run folders two levels deeper).
+    runs = tempfile.mkdtemp(prefix=f"capsim-it-{NAME}-")
     try:
         test(runs)
     except Failure as e:
