@@ -8,7 +8,9 @@
 - the initial slope dD/d(kt), fitted over 0 < kt <= 0.03 (theory: 1/2 as kt -> 0, for any G), the mean
   slope over 0 < kt <= 0.2 (below 1/2 where the capsule nears its steady shape that early, as at small
   G), and theta at the first rows (theory: 45 degrees as kt -> 0);
-- the largest |volume change| and the largest area change over the run;
+- the largest |volume change| and the largest area change over the run; the rates of the volume's change
+  and of the node velocities' flux through the membrane, d(V/V0)/d(kt) over the second half of the run,
+  and the volume keep_volume restored (issue 12);
 - small-deformation theory for a sphere: D = 25 G / 4 (neo-Hookean), D = G (5/2)(2 + 3C)/(1 + 2C) (Skalak).
 """
 import json
@@ -24,6 +26,20 @@ def load(folder):
         data = {name: f[name][()] for name in f["/"]}
         attrs = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()}
     return data, attrs
+
+
+def volume_figures(d, kt):
+    """Leak and flux rates d(V/V0)/d(kt) over the second half of the run, and the volume keep_volume restored;
+    NaN for runs from before these columns existed."""
+    if "volume_flux" not in d:
+        return {"volume_leak_rate": float("nan"), "volume_flux_rate": float("nan"), "volume_restored": float("nan")}
+    rows = kt >= 0.5 * kt[-1]
+
+    def rate(y):
+        return float(np.polyfit(kt[rows], y[rows], 1)[0]) if rows.sum() >= 3 else float("nan")
+
+    return {"volume_leak_rate": rate(d["volume_change"]), "volume_flux_rate": rate(d["volume_flux"]),
+            "volume_restored": float(d["volume_correction"][-1])}
 
 
 def figures(folder):
@@ -49,6 +65,8 @@ def figures(folder):
         "early_slope": slope(0.2),
         "early_theta_deg": float(np.degrees(theta[first].mean())) if len(first) else float("nan"),
         "max_volume_change": float(np.abs(d["volume_change"]).max()),
+        # The volume budget (tools/volume_budget.py), rates per kt over the second half of the run.
+        **volume_figures(d, kt),
         "max_area_change": float(d["area_change"].max()),
         "max_element_area_change": float(d["max_area_change"].max()),
         "small_deformation_D": theory,

@@ -34,9 +34,9 @@ membrane::TriangleMesh place_in_box(const membrane::TriangleMesh& unit, const De
     return placed;
 }
 
-protocol::Conventions expected_conventions(const std::string& role) {
+protocol::Conventions expected_conventions(const CaseConfig& config, const std::string& role) {
     protocol::Conventions conventions;
-    conventions.kernel = role == "fluid" ? std::string(protocol::paper_ib_kernel) : "none";
+    conventions.kernel = role == "fluid" ? config.numerics.kernel : "none";
     return conventions;
 }
 
@@ -65,6 +65,7 @@ protocol::Message fluid_setup(const CaseConfig& config, const DerivedParameters&
         .set("nz", derived.nz)
         .set("tau", config.numerics.tau)
         .set("shear_rate", derived.shear_rate)
+        .set("ib_kernel", config.numerics.kernel)
         .set("start_step", start_step)
         .set("threads", config.numerics.fluid_threads);
     if (derived.refined) {

@@ -18,7 +18,7 @@ namespace capsim::coupler {
 
 namespace {
 
-enum class Kind { number, integer, text, interval };
+enum class Kind { number, integer, boolean, text, interval };
 
 struct Range {
     double min;
@@ -55,6 +55,8 @@ constexpr Kind kind_of() {
         return Kind::number;
     } else if constexpr (std::is_same_v<T, int>) {
         return Kind::integer;
+    } else if constexpr (std::is_same_v<T, bool>) {
+        return Kind::boolean;
     } else if constexpr (std::is_same_v<T, Interval>) {
         return Kind::interval;
     } else {
@@ -70,6 +72,9 @@ std::string format_value(double v) {
 }
 std::string format_value(int v) {
     return std::to_string(v);
+}
+std::string format_value(bool v) {
+    return v ? "true" : "false";
 }
 std::string format_value(const std::string& v) {
     return "\"" + v + "\"";
@@ -93,6 +98,8 @@ Key declare(std::string table, std::string name, S CaseConfig::*section, T S::*m
             (c.*section).*member = v.is_integer() ? static_cast<double>(v.as_integer()) : v.as_floating();
         } else if constexpr (std::is_same_v<T, int>) {
             (c.*section).*member = static_cast<int>(v.as_integer());
+        } else if constexpr (std::is_same_v<T, bool>) {
+            (c.*section).*member = v.as_boolean();
         } else if constexpr (std::is_same_v<T, Interval>) {
             Interval interval;
             if (v.is_array()) {
@@ -131,6 +138,10 @@ const std::vector<Key>& schema() {
                             Range{0.0, 7.0}));
         k.push_back(declare("capsule", "mesh_file", &CaseConfig::capsule, &CapsuleConfig::mesh_file,
                             "closed .off surface in units of a, centred at the origin (shape = \"mesh\")"));
+        k.push_back(declare("capsule", "keep_volume", &CaseConfig::capsule, &CapsuleConfig::keep_volume,
+                            "after every step move the nodes along the volume gradient, the least change "
+                            "that restores the enclosed volume (node mean and rigid motion kept); the "
+                            "volume it restores is the diagnostics' volume_correction"));
         k.push_back(declare("flow", "Re", &CaseConfig::flow, &FlowConfig::Re,
                             "Reynolds number k a^2 / nu (the paper neglects inertia: keep it <= 0.1)",
                             Range{0.0, 10.0, true, false}));
@@ -151,6 +162,11 @@ const std::vector<Key>& schema() {
         k.push_back(declare("numerics", "integrator", &CaseConfig::numerics, &NumericsConfig::integrator,
                             "node update: explicit Euler (eq. 4) or second-order Adams-Bashforth", {},
                             {"euler", "adams-bashforth-2"}));
+        k.push_back(declare("numerics", "kernel", &CaseConfig::numerics, &NumericsConfig::kernel,
+                            "immersed-boundary kernel: the paper's cosine kernel (eq. 6) or Peskin's "
+                            "4-point kernel; sent to the fluid, which confirms it",
+                            {},
+                            {std::begin(protocol::ib_kernel_names), std::end(protocol::ib_kernel_names)}));
         k.push_back(declare("numerics", "fluid_threads", &CaseConfig::numerics,
                             &NumericsConfig::fluid_threads, "OpenMP threads of the fluid; 0: its default",
                             Range{0.0, 1024.0}));
@@ -238,6 +254,8 @@ const char* kind_name(Kind kind) {
         return "a number";
     case Kind::integer:
         return "an integer";
+    case Kind::boolean:
+        return "a boolean";
     case Kind::text:
         return "a string";
     case Kind::interval:
@@ -287,6 +305,11 @@ std::string check_value(const Key& key, const toml::value& v) {
         }
         number = static_cast<double>(v.as_integer());
         break;
+    case Kind::boolean:
+        if (!v.is_boolean()) {
+            return where + " must be true or false, not " + type_name(v);
+        }
+        return {};
     case Kind::interval: {
         if (v.is_string() && v.as_string().str == "none") {
             return {};

@@ -9,6 +9,7 @@
 #include "capsim/coupler/motion_mode.hpp"
 #include "capsim/coupler/progress.hpp"
 #include "capsim/coupler/run_outputs.hpp"
+#include "capsim/coupler/volume_budget.hpp"
 #include "capsim/io/hdf5.hpp"
 #include "capsim/membrane/diagnostics.hpp"
 #include "capsim/membrane/fem.hpp"
@@ -16,8 +17,11 @@
 #include "capsim/protocol/session.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -41,13 +45,36 @@ double seconds_between(Clock::time_point a, Clock::time_point b) {
 }
 
 /// The address the coupler binds for `role` (connect_address() gives the participants' side).
-std::string bind_address(const TransportConfig& t, const fs::path& run_dir, const std::string& role) {
+std::string bind_address(const TransportConfig& t, const fs::path& socket_dir, const std::string& role) {
     if (t.kind == "ipc") {
-        return "ipc://" + (run_dir / "ipc" / (role + ".sock")).string();
+        return "ipc://" + (socket_dir / (role + ".sock")).string();
     }
     const int offset = role == "membrane" ? 0 : 1;
     const std::string port = t.port == 0 ? "*" : std::to_string(t.port + offset);
     return "tcp://" + t.host + ":" + port;
+}
+
+/// The folder of the ipc sockets: the run folder's ipc/, or, where that path is too long for a Unix socket
+/// (108 bytes with the terminating zero, as a deep sweep folder can make it), a private folder of the
+/// system's temporary folder (mkdtemp: mode 0700), which the run removes at its end.
+fs::path make_socket_dir(const fs::path& run_dir, bool& temporary) {
+    constexpr std::size_t max_socket_path = 107;
+    const fs::path in_run = run_dir / "ipc";
+    temporary = (in_run / "membrane.sock").string().size() > max_socket_path;
+    if (!temporary) {
+        fs::create_directories(in_run);
+        fs::permissions(in_run, fs::perms::owner_all, fs::perm_options::replace);
+        return in_run;
+    }
+    std::string pattern = (fs::temp_directory_path() / "capsim-ipc-XXXXXX").string();
+    CAPSIM_VERIFY(
+        mkdtemp(pattern.data()) != nullptr,
+        "the run folder's path is too long for an ipc socket, and no folder for the sockets could be "
+        "made in "
+            << fs::temp_directory_path().string() << ": " << std::strerror(errno));
+    std::cout << "capsim-coupler: ipc sockets in " << pattern << " (the run folder's path is too long for a "
+              << "socket's " << max_socket_path << " characters)\n";
+    return pattern;
 }
 
 std::string connect_address(const std::string& bound) {
@@ -130,6 +157,8 @@ struct CouplerRun::Impl {
     DerivedParameters derived;
     std::unique_ptr<membrane::FiniteElementMembrane> fem; // for diagnostics (stretches), never for forces
     std::unique_ptr<NodeIntegrator> integrator;
+    fs::path socket_dir;               ///< of the ipc sockets (make_socket_dir)
+    bool temporary_socket_dir = false; ///< removed by the destructor
 
     Impl(CaseConfig c, fs::path dir)
         : config(std::move(c))
@@ -141,6 +170,14 @@ struct CouplerRun::Impl {
             reference, membrane::make_law(config.capsule.law, {derived.modulus_E, config.capsule.C}));
         integrator = make_integrator(config.numerics.integrator);
     }
+    ~Impl() {
+        if (temporary_socket_dir) {
+            std::error_code ignored;
+            fs::remove_all(socket_dir, ignored);
+        }
+    }
+    Impl(const Impl&) = delete;
+    Impl& operator=(const Impl&) = delete;
 
     std::vector<std::pair<std::string, double>> numbers() const {
         const auto& d = derived;
@@ -170,6 +207,8 @@ struct CouplerRun::Impl {
                 {"law", config.capsule.law},
                 {"shape", config.capsule.shape},
                 {"integrator", config.numerics.integrator},
+                {"kernel", config.numerics.kernel},
+                {"keep_volume", config.capsule.keep_volume ? "true" : "false"},
                 {"membrane_solver", m.solver + " " + m.version},
                 {"fluid_solver", f.solver + " " + f.version},
                 {"theta_unit", "radian"},
@@ -179,7 +218,7 @@ struct CouplerRun::Impl {
     protocol::CouplerLink bind(const std::string& role, const protocol::EndpointOptions& options,
                                const std::string& command) {
         protocol::Endpoint endpoint =
-            protocol::Endpoint::bind(bind_address(config.transport, run_dir, role), role, options);
+            protocol::Endpoint::bind(bind_address(config.transport, socket_dir, role), role, options);
         // The launcher starts the participants from these files: the address, the case's command (empty:
         // capsim's own), and the receive timeout in seconds (passed to capsim's own participants).
         fs::create_directories(run_dir / "launch");
@@ -211,6 +250,7 @@ private:
     // State of the run, made by run() and handshake().
     std::optional<RunOutputs> outputs_;
     std::optional<CapsuleDiagnostics> diagnostics_;
+    std::optional<VolumeBudget> volume_;
     std::vector<double> X_;
     std::vector<double> area_change_;
     std::optional<DiagnosticRow> last_row_;
@@ -231,8 +271,7 @@ int CouplerRun::Impl::run() {
               << describe(derived) << std::flush;
     write_text(run_dir / "derived.txt", describe(derived));
     if (config.transport.kind == "ipc") {
-        fs::create_directories(run_dir / "ipc");
-        fs::permissions(run_dir / "ipc", fs::perms::owner_all, fs::perm_options::replace);
+        socket_dir = make_socket_dir(run_dir, temporary_socket_dir);
     }
     protocol::EndpointOptions options;
     options.receive_timeout =
@@ -254,8 +293,10 @@ int CouplerRun::Impl::run() {
             const bool surface_due = derived.surface_every > 0 && (n % derived.surface_every == 0 || last);
             const Exchange step = exchange(n, surface_due, membrane, fluid);
             const auto t_replied = Clock::now();
-            record(n, step, surface_due, fluid);
+            record(n, step, surface_due, fluid); // the state at step n: V(X^n), the budget of steps < n
+            volume_->add_flux(X_, step.U);
             integrator->advance(X_, step.U);
+            volume_->restore(X_);
             verify_finite(X_, "the position", n + 1);
             for (auto* link : links) {
                 link->endpoint().keep_alive(n);
@@ -275,14 +316,16 @@ int CouplerRun::Impl::run() {
 }
 
 void CouplerRun::Impl::handshake(protocol::CouplerLink& membrane, protocol::CouplerLink& fluid) {
-    membrane.await_hello(expected_conventions("membrane"));
-    fluid.await_hello(expected_conventions("fluid"));
+    membrane.await_hello(expected_conventions(config, "membrane"));
+    fluid.await_hello(expected_conventions(config, "fluid"));
     membrane.setup(membrane_setup(config, derived, reference, 0));
     fluid.setup(fluid_setup(config, derived, reference, 0));
     std::cout << "membrane: " << membrane.identity().solver << " " << membrane.identity().version
               << "; fluid: " << fluid.identity().solver << " " << fluid.identity().version << "\n";
     outputs_.emplace(run_dir, numbers(), texts(membrane.identity(), fluid.identity()));
     diagnostics_.emplace(*fem);
+    volume_.emplace(reference.triangles, membrane::enclosed_volume(reference.nodes, reference.triangles),
+                    config.capsule.keep_volume);
     X_ = reference.nodes;
     area_change_.assign(reference.triangle_count(), 0.0);
     const auto& capabilities = fluid.identity().capabilities;
@@ -355,6 +398,9 @@ void CouplerRun::Impl::record(std::int64_t n, const Exchange& step, bool surface
         row.energy = attribute(step.from_membrane, "energy");
         row.max_mach = attribute(step.from_fluid, "max_mach");
         row.mass_drift = attribute(step.from_fluid, "mass_drift");
+        row.volume_flux = volume_->flux();
+        row.volume_correction = volume_->correction();
+        row.pressure_jump = volume_->pressure_jump(X_, step.F) * derived.radius / derived.modulus_E;
         outputs_->append(row);
         last_row_ = row;
     }

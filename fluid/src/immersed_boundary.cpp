@@ -209,10 +209,6 @@ std::string delta_kernel_name(DeltaKernel kernel) {
     return std::string(names_of(kernel).name);
 }
 
-std::string handshake_kernel_name(DeltaKernel kernel) {
-    return std::string(names_of(kernel).handshake);
-}
-
 DeltaKernel delta_kernel_from_name(std::string_view name) {
     std::vector<std::string> allowed;
     for (const DeltaKernelNames& k : delta_kernels) {

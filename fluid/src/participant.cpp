@@ -61,7 +61,13 @@ protocol::ParticipantIdentity FluidParticipant::identity() const {
     id.solver = "capsim-fluid";
     id.version = "0.1.0";
     id.capabilities = {"output"};
-    id.conventions.kernel = handshake_kernel_name(ShearFlowConfig{}.kernel);
+    // Every kernel the fluid has, its default (the paper's) first; the setup's ib_kernel picks one.
+    id.conventions.kernel = delta_kernel_name(ShearFlowConfig{}.kernel);
+    for (const DeltaKernelNames& k : delta_kernels) {
+        if (k.kernel != ShearFlowConfig{}.kernel) {
+            id.conventions.kernel.append(",").append(k.name);
+        }
+    }
     return id;
 }
 
@@ -75,6 +81,9 @@ protocol::Message FluidParticipant::setup(const protocol::Message& setup) {
     config.nz = static_cast<int>(setup.integer_in("nz", 1, max_extent));
     config.tau = setup.number("tau");
     config.shear_rate = setup.number("shear_rate");
+    if (setup.has("ib_kernel")) {
+        config.kernel = delta_kernel_from_name(setup.text("ib_kernel"));
+    }
     config.threads = setup.has("threads") ? static_cast<int>(setup.integer_in("threads", 0, max_threads)) : 0;
     if (setup.has_array("refinement_box")) {
         const auto box = setup.f64("refinement_box", 2, 3);
@@ -95,7 +104,8 @@ protocol::Message FluidParticipant::setup(const protocol::Message& setup) {
     velocities_.assign(3 * node_count_, 0.0);
     protocol::Message ready(protocol::MessageType::ready, setup.step(), setup.time());
     ready.set("node_count", static_cast<std::int64_t>(node_count_))
-        .set("topology_hash", setup.text("topology_hash"));
+        .set("topology_hash", setup.text("topology_hash"))
+        .set("ib_kernel", delta_kernel_name(config.kernel)); // the kernel in use
     // The blocks, coarsest first, one row each: origin of the box (3), node counts (3), spacing.
     std::vector<double> blocks;
     for (const Block* b : solver_->blocks()) {

@@ -78,6 +78,29 @@ ShearPlaneDeformation deformation_from_moments(double m_xx, double m_xz, double 
 
 } // namespace
 
+void volume_gradient(std::span<const double> x, std::span<const std::int32_t> triangles,
+                     std::span<double> gradient) {
+    verify_arrays(x, triangles);
+    CAPSIM_VERIFY(gradient.size() == x.size(),
+                  "the volume gradient needs " << x.size() << " values, got " << gradient.size());
+    std::fill(gradient.begin(), gradient.end(), 0.0);
+    // Relative to one node, as in enclosed_volume: V does not depend on the origin of a closed surface, so
+    // neither does its gradient, and a nearby origin keeps the cross products free of cancellation.
+    const Vec3 origin = position(x, triangles[0]);
+    for (std::size_t t = 0; t < triangles.size() / 3; ++t) {
+        const std::int32_t corner[3] = {triangles[3 * t], triangles[3 * t + 1], triangles[3 * t + 2]};
+        const Vec3 p[3] = {position(x, corner[0]) - origin, position(x, corner[1]) - origin,
+                           position(x, corner[2]) - origin};
+        for (int k = 0; k < 3; ++k) {
+            // V_t = a.(b x c)/6 is linear in each corner: dV_t/da = (b x c)/6, cyclically.
+            const Vec3 g = p[(k + 1) % 3].cross(p[(k + 2) % 3]) / 6.0;
+            for (int d = 0; d < 3; ++d) {
+                gradient[3 * static_cast<std::size_t>(corner[k]) + static_cast<std::size_t>(d)] += g[d];
+            }
+        }
+    }
+}
+
 double enclosed_volume(std::span<const double> x, std::span<const std::int32_t> triangles) {
     verify_arrays(x, triangles);
     const Vec3 origin = position(x, triangles[0]);

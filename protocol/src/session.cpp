@@ -2,6 +2,7 @@
 
 #include "capsim/core/stop_signal.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <sstream>
@@ -90,10 +91,11 @@ void verify_conventions(const Conventions& expected, const Conventions& declared
                                                         << peer_role << ": the coupler expects '"
                                                         << expected.force << "', the " << peer_role
                                                         << " declares '" << declared.force << "'");
-    CAPSIM_VERIFY(expected.kernel == declared.kernel, "immersed-boundary kernel mismatch with the "
-                                                          << peer_role << ": the coupler expects '"
-                                                          << expected.kernel << "', the " << peer_role
-                                                          << " declares '" << declared.kernel << "'");
+    const std::vector<std::string> offered = split(declared.kernel);
+    CAPSIM_VERIFY(std::find(offered.begin(), offered.end(), expected.kernel) != offered.end(),
+                  "immersed-boundary kernel mismatch with the " << peer_role << ": the coupler expects '"
+                                                                << expected.kernel << "', the " << peer_role
+                                                                << " declares '" << declared.kernel << "'");
 }
 
 // ---- coupler side ---------------------------------------------------------------------------------------
@@ -128,6 +130,21 @@ Message CouplerLink::setup(const Message& setup) {
             const std::string what = std::string(key) == "node_count" ? "node count" : "mesh topology hash";
             const std::string reason = what + " mismatch: the coupler has " + key + " = " + ours + ", the " +
                                        role_ + " reports " + key + " = " + theirs;
+            abort(reason);
+            throw PeerError(reason);
+        }
+    }
+    // The kernel asked for must be the kernel in use: the ready echoes it. A participant that offers one
+    // kernel only (its hello says which) may leave the echo out.
+    if (setup.has("ib_kernel")) {
+        const std::string& asked = setup.text("ib_kernel");
+        const std::string in_use = ready.has("ib_kernel")                  ? ready.text("ib_kernel")
+                                   : identity_.conventions.kernel == asked ? asked
+                                                                           : std::string("(none)");
+        if (in_use != asked) {
+            const std::string reason =
+                "immersed-boundary kernel mismatch: the coupler asked for ib_kernel = " + asked + ", the " +
+                role_ + " reports ib_kernel = " + in_use;
             abort(reason);
             throw PeerError(reason);
         }

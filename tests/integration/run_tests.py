@@ -18,6 +18,7 @@ import time
 import xml.etree.ElementTree as ET
 
 import h5py
+import numpy as np
 
 SOURCE, BUILD, NAME = sys.argv[1], sys.argv[2], sys.argv[3]
 HERE = os.path.join(SOURCE, "tests", "integration")
@@ -297,6 +298,42 @@ def test_case_names(runs):
     folder = run_folder(runs)
     check("\n" not in folder and "$" not in os.path.basename(folder), f"unsafe run folder {folder!r}")
     check_complete_run(folder)
+
+
+def test_deep_run_folder(runs):
+    """A run folder too deep for a Unix socket's 107 characters (a sweep's nested folders can be) still runs:
+    the coupler puts its ipc sockets in a private temporary folder and removes it at the end."""
+    deep = os.path.join(runs, "d" * 60, "e" * 40)
+    os.makedirs(deep)
+    code, out, err = run(make_case(runs), deep)
+    check(code == 0, f"exit {code}\n{out}\n{err}")
+    folder = run_folder(deep)
+    check_complete_run(folder)
+    endpoint = open(os.path.join(folder, "launch", "membrane")).readline().strip()
+    socket_dir = os.path.dirname(endpoint[len("ipc://"):])
+    check(endpoint.startswith("ipc://") and len(endpoint) - len("ipc://") <= 107,
+          f"membrane endpoint {endpoint} is too long for a socket")
+    check(os.path.basename(socket_dir).startswith("capsim-ipc-"), f"sockets in {socket_dir}")
+    check(not os.path.exists(socket_dir), f"the socket folder {socket_dir} was left behind")
+    check("ipc sockets in " + socket_dir in read_log(folder, "coupler"), "the log does not say where the sockets are")
+
+
+def test_keep_volume(runs):
+    """keep_volume and Peskin's kernel reach the run: the fluid confirms the kernel, the volume stays at V0 to
+    round-off, and the diagnostics report the flux and the volume restored (issue 12)."""
+    code, out, err = run(make_case(runs, "[capsule]\nkeep_volume = true\n[numerics]\nkernel = \"peskin4\"\n"),
+                         runs)
+    check(code == 0, f"exit {code}\n{out}\n{err}")
+    folder = run_folder(runs)
+    h5, attrs = check_complete_run(folder)
+    check(attrs["kernel"] == "peskin4" and attrs["keep_volume"] == "true", f"attributes {attrs}")
+    # One Newton step per time step leaves O(leak^2) of V: far below 1e-12 (measured about 1e-15).
+    check(np.abs(h5["volume_change"]).max() < 1e-12, f"volume drifted by {np.abs(h5['volume_change']).max()}")
+    # What was restored is what the velocities carried away, plus Euler's O(dt^2) gain (a few percent of it
+    # in the study of docs/validation.md; 30% allowed for this coarse 162-node capsule).
+    restored, flux = h5["volume_correction"][-1], h5["volume_flux"][-1]
+    check(restored != 0 and abs(restored + flux) <= 0.3 * abs(flux) + 1e-9,
+          f"restored {restored} against a flux of {flux}")
 
 
 def test_plot_bad_input(runs):

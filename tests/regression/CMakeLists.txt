@@ -17,6 +17,19 @@ endfunction()
 capsim_add_physics_test(early_sphere regression tests/regression/cases/early-sphere.toml
     initial_slope=0.47:0.53 early_theta_deg=44:46 max_volume_change=0:0.002)
 
+# Issue 12's guard of a stiff membrane's volume: the Skalak sphere of the leak study (C = 100, G = 0.3,
+# a/dx_f = 8, two grids) to kt = 1.5, about 20 s each (docs/validation.md, "Volume of stiff membranes").
+# Without keep_volume: the liquid inside is compressed once by the membrane's pressure jump and the
+# immersed boundary then leaks steadily; measured d(V/V0)/d(kt) = -5.7e-4 over kt 0.75 to 1.5 and
+# V/V0 - 1 = -2.06e-3 at the end. The bands allow 40% more leak and 45% more loss: a change that makes the
+# membrane leak faster fails. With keep_volume: V stays at V0 to 1e-11 (one Newton step per time step
+# leaves the square of that step's deficit, 1e-12 at most during the first steps, measured 4e-13), and
+# the volume restored is of the size of the loss without it (measured 2.13e-3).
+capsim_add_physics_test(volume_leak_sk regression tests/regression/cases/sphere-sk-C100-G0.3-a8-leak.toml
+    volume_leak_rate=-8e-4:0 max_volume_change=0:3e-3)
+capsim_add_physics_test(keep_volume_sk regression tests/regression/cases/sphere-sk-C100-G0.3-a8-keep-volume.toml
+    max_volume_change=0:1e-11 volume_restored=1.5e-3:3e-3)
+
 # Issue 4's acceptance on one block. G = 0.0125 at the paper's a/dx = 12 with 4098 nodes (the case file of
 # cases/; about 7 minutes): steady D within 8% of 25 G / 4 (small-deformation theory; measured 6.0%; at
 # a/dx = 8 it is 8.1%). G = 0.2 at a/dx = 8 with 2562 nodes (about 4 minutes): steady D within 10% of 0.50,

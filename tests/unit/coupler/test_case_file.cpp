@@ -22,6 +22,7 @@ C = 100
 G = 0.2
 mesh_base = "octahedron"
 mesh_level = 5
+keep_volume = true
 [flow]
 Re = 0.05
 kt_end = 20
@@ -30,6 +31,7 @@ box = 10
 radius = 12
 tau = 1.0
 integrator = "adams-bashforth-2"
+kernel = "peskin4"
 [output]
 diagnostics_every = 5
 surface_every_kt = 1.0
@@ -48,6 +50,8 @@ command = "python3 my_membrane.py"
     CHECK(c.capsule.mesh_level == 5);
     CHECK(c.numerics.radius == 12.0);
     CHECK(c.numerics.integrator == "adams-bashforth-2");
+    CHECK(c.numerics.kernel == "peskin4");
+    CHECK(c.capsule.keep_volume);
     CHECK(c.output.diagnostics_every == 5);
     CHECK(c.transport.kind == "tcp");
     CHECK(c.transport.port == 5600);
@@ -58,6 +62,8 @@ command = "python3 my_membrane.py"
 TEST_CASE("defaults apply and the name defaults to the file's stem") {
     const auto c = parse_case("[capsule]\nG = 0.05\n", "cases/sphere-nh-G0.05.toml");
     CHECK(c.name == "sphere-nh-G0.05");
+    CHECK(c.numerics.kernel == "cosine4"); // the paper's (eq. 6)
+    CHECK_FALSE(c.capsule.keep_volume);
     CHECK(c.capsule.law == "neo-hookean");
     CHECK(c.transport.kind == "ipc");
     CHECK(c.transport.receive_timeout == 30.0);
@@ -98,6 +104,8 @@ TEST_CASE("a wrong type is refused with the expected type") {
                       Catch::Contains("line 2: 'capsule.G' must be a number, not string"));
     CHECK_THROWS_WITH(parse_case("[capsule]\nmesh_level = 3.5\n", "c.toml"),
                       Catch::Contains("'capsule.mesh_level' must be an integer, not floating"));
+    CHECK_THROWS_WITH(parse_case("[capsule]\nkeep_volume = 1\n", "c.toml"),
+                      Catch::Contains("'capsule.keep_volume' must be true or false, not integer"));
 }
 
 TEST_CASE("an out-of-range value is refused with the allowed range") {
@@ -114,6 +122,9 @@ TEST_CASE("an unknown choice is refused with the closest and the allowed values"
         parse_case("[capsule]\nlaw = \"skalac\"\n", "c.toml"),
         Catch::Contains("'capsule.law': unknown value 'skalac'; did you mean 'skalak'? allowed: "
                         "neo-hookean, skalak"));
+    CHECK_THROWS_WITH(parse_case("[numerics]\nkernel = \"cosine\"\n", "c.toml"),
+                      Catch::Contains("'numerics.kernel': unknown value 'cosine'; did you mean 'cosine4'? "
+                                      "allowed: cosine4, peskin4"));
 }
 
 TEST_CASE("every problem is reported at once, in line order") {

@@ -49,7 +49,8 @@ TEST_CASE("The cosine kernel is eq. 6 and Peskin's kernel its 4-point formula") 
     CHECK(peskin4_delta(1.0) == Approx(0.25));
     CHECK(peskin4_delta(2.0) == Approx(0.0).margin(1e-16));
     CHECK(delta_kernel_from_name("peskin4") == DeltaKernel::peskin4);
-    CHECK_THROWS_WITH(delta_kernel_from_name("cosin"), Catch::Contains("did you mean 'cosine'"));
+    CHECK(delta_kernel_from_name("cosine4") == DeltaKernel::cosine);
+    CHECK_THROWS_WITH(delta_kernel_from_name("cosine"), Catch::Contains("did you mean 'cosine4'"));
 }
 
 TEST_CASE("Stencil weights sum to one, with first moment zero for peskin4 and m1(a) for the cosine kernel") {
@@ -267,8 +268,7 @@ TEST_CASE("Every kernel has its names once, and the paper's kernel is the one th
     for (const DeltaKernelNames& k : delta_kernels) {
         CHECK(delta_kernel_from_name(k.name) == k.kernel);
         CHECK(delta_kernel_name(k.kernel) == k.name);
-        CHECK(handshake_kernel_name(k.kernel) == k.handshake);
     }
-    CHECK(handshake_kernel_name(DeltaKernel::cosine) == capsim::protocol::paper_ib_kernel);
+    CHECK(delta_kernel_name(DeltaKernel::cosine) == capsim::protocol::paper_ib_kernel);
     CHECK(capsim::protocol::Conventions{}.kernel == capsim::protocol::paper_ib_kernel);
 }

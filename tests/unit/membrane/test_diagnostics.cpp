@@ -124,6 +124,37 @@ TEST_CASE("ellipsoid meshes rotated in the shear plane give D and theta within t
     }
 }
 
+TEST_CASE("the volume gradient is the derivative of the volume, sums to zero and has no moment") {
+    const TriangleMesh sphere = make_sphere(BasePolyhedron::icosahedron, 2, 1.0);
+    const std::vector<double> x = ellipsoid_nodes(sphere.nodes, {8.0, 5.0, 4.0}, 0.3, {40.0, 41.0, 39.0});
+    std::vector<double> gradient(x.size());
+    volume_gradient(x, sphere.triangles, gradient);
+    // V is cubic in the coordinates, so a central difference is exact up to its h^2 term (h^2 times a
+    // length, 1e-8 here) and round-off (1e-16 V / h = 1e-13): 1e-7 relative to the largest component.
+    const double h = 1e-4;
+    double largest = 0.0, error = 0.0;
+    std::vector<double> y = x;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+        y[i] = x[i] + h;
+        const double up = enclosed_volume(y, sphere.triangles);
+        y[i] = x[i] - h;
+        const double down = enclosed_volume(y, sphere.triangles);
+        y[i] = x[i];
+        error = std::max(error, std::abs((up - down) / (2 * h) - gradient[i]));
+        largest = std::max(largest, std::abs(gradient[i]));
+    }
+    CHECK(error < 1e-7 * largest);
+    // Translations and rotations keep V: sum_n g_n = 0 and sum_n x_n x g_n = 0, to round-off.
+    Vec3 sum = Vec3::Zero(), moment = Vec3::Zero();
+    for (std::size_t n = 0; n < x.size() / 3; ++n) {
+        const Vec3 g(&gradient[3 * n]);
+        sum += g;
+        moment += Vec3(&x[3 * n]).cross(g);
+    }
+    CHECK(sum.norm() < 1e-12 * largest);
+    CHECK(moment.norm() < 1e-10 * largest * 40.0);
+}
+
 TEST_CASE("a sphere has D = 0") {
     const auto base = GENERATE(BasePolyhedron::octahedron, BasePolyhedron::icosahedron);
     const TriangleMesh sphere = make_sphere(base, 3, 12.0);

@@ -26,6 +26,7 @@ class Doubler : public Participant {
 public:
     Conventions conventions;
     std::int64_t reported_nodes = -1; // -1: echo the setup's node count
+    std::string kernel_in_use;        // the ib_kernel ready reports; empty: none
     bool fail_at_step_2 = false;
     bool out_of_memory_at_step_1 = false;
 
@@ -36,6 +37,9 @@ public:
         Message ready(MessageType::ready);
         ready.set("node_count", reported_nodes < 0 ? setup.integer("node_count") : reported_nodes)
             .set("topology_hash", setup.text("topology_hash"));
+        if (!kernel_in_use.empty()) {
+            ready.set("ib_kernel", kernel_in_use);
+        }
         return ready;
     }
     void step(const Message& request, Message& reply, Endpoint&) override {
@@ -127,6 +131,51 @@ TEST_CASE("another force convention or kernel is refused with both names") {
                       Catch::Contains("expects 'nodal_force_on_fluid', the membrane declares "
                                       "'force_density_on_membrane'"));
     CHECK(s.exit_status() == exit_failure);
+}
+
+TEST_CASE("the kernel asked for must be one the participant offers, and the one ready reports") {
+    Doubler doubler;
+    doubler.conventions.kernel = "cosine4,peskin4"; // offered, the default first
+    Conventions peskin;
+    peskin.kernel = "peskin4";
+    Message setup = setup_message();
+    setup.set("ib_kernel", "peskin4");
+    SECTION("offered and confirmed") {
+        doubler.kernel_in_use = "peskin4";
+        Session s(doubler);
+        s.link.await_hello(peskin);
+        CHECK(s.link.setup(setup).text("ib_kernel") == "peskin4");
+        s.link.shutdown();
+        CHECK(s.exit_status() == exit_shutdown);
+    }
+    SECTION("not offered") {
+        Session s(doubler);
+        Conventions gauss;
+        gauss.kernel = "gauss";
+        CHECK_THROWS_WITH(s.link.await_hello(gauss),
+                          Catch::Contains("the coupler expects 'gauss', the membrane declares "
+                                          "'cosine4,peskin4'"));
+        CHECK(s.exit_status() == exit_failure);
+    }
+    SECTION("another kernel in use, or none reported by a participant that offers two") {
+        doubler.kernel_in_use = GENERATE(std::string("cosine4"), std::string());
+        Session s(doubler);
+        s.link.await_hello(peskin);
+        CHECK_THROWS_WITH(
+            s.link.setup(setup),
+            Catch::Contains("the coupler asked for ib_kernel = peskin4, the membrane reports "
+                            "ib_kernel = " +
+                            (doubler.kernel_in_use.empty() ? "(none)" : doubler.kernel_in_use)));
+        CHECK(s.exit_status() == exit_failure);
+    }
+    SECTION("a participant with one kernel need not report it") {
+        doubler.conventions.kernel = "peskin4";
+        Session s(doubler);
+        s.link.await_hello(peskin);
+        REQUIRE_NOTHROW(s.link.setup(setup));
+        s.link.shutdown();
+        CHECK(s.exit_status() == exit_shutdown);
+    }
 }
 
 TEST_CASE("a node count mismatch in ready is refused with both counts") {

@@ -24,6 +24,9 @@ struct DiagnosticRow {
     double area_change = 0;           ///< A / A0 - 1 of the whole membrane
     double max_area_change = 0;       ///< largest |element area change|
     double volume_change = 0;         ///< V / V0 - 1
+    double volume_flux = 0;           ///< flux of the node velocities so far / V0 (volume_budget.hpp)
+    double volume_correction = 0;     ///< volume restored by keep_volume so far / V0
+    double pressure_jump = 0;         ///< Delta p a / E that the membrane forces hold up (volume_budget.hpp)
     double energy = 0;                ///< W_total from the membrane, lattice units
     double max_stretch = 0;           ///< largest principal stretch of any element
     std::array<double, 3> centroid{}; ///< of the enclosed volume, lattice units

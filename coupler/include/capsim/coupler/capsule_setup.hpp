@@ -17,8 +17,8 @@ membrane::TriangleMesh make_unit_capsule(const CaseConfig& config);
 /// `unit` scaled by a and moved to the centre of the box of `derived`, in fine lattice units.
 membrane::TriangleMesh place_in_box(const membrane::TriangleMesh& unit, const DerivedParameters& derived);
 
-/// The conventions the coupler expects of each role.
-protocol::Conventions expected_conventions(const std::string& role);
+/// The conventions the coupler expects of each role: the fluid must offer the case's kernel.
+protocol::Conventions expected_conventions(const CaseConfig& config, const std::string& role);
 
 protocol::Message membrane_setup(const CaseConfig& config, const DerivedParameters& derived,
                                  const membrane::TriangleMesh& reference, std::int64_t start_step);

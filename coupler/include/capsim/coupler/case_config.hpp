@@ -3,6 +3,8 @@
 // type, default, range and meaning is declared once, in case_schema.cpp; case_reference() prints them.
 // The defaults are the member initialisers below.
 
+#include "capsim/protocol/ib_kernels.hpp"
+
 #include <string>
 
 namespace capsim::coupler {
@@ -15,7 +17,8 @@ struct CapsuleConfig {
     double G = 0.05;                       ///< capillary number G = mu k a / E
     std::string mesh_base = "icosahedron"; ///< octahedron | icosahedron, each face split into 4^level
     int mesh_level = 3;
-    std::string mesh_file; ///< a closed .off surface in units of a, for shape = "mesh"
+    std::string mesh_file;    ///< a closed .off surface in units of a, for shape = "mesh"
+    bool keep_volume = false; ///< restore the enclosed volume after every step (volume_budget.hpp)
 };
 
 struct FlowConfig {
@@ -32,11 +35,12 @@ struct Interval {
 };
 
 struct NumericsConfig {
-    double radius = 8.0;              ///< a / dx_f
-    double tau = 1.0;                 ///< BGK relaxation time of the fine grid
-    std::string integrator = "euler"; ///< euler (eq. 4) | adams-bashforth-2
-    Interval refinement;              ///< fine block [lower, upper]^3 in units of a (paper: [3, 7]); none
-    int fluid_threads = 0;            ///< 0: the fluid's OpenMP default
+    double radius = 8.0;                           ///< a / dx_f
+    double tau = 1.0;                              ///< BGK relaxation time of the fine grid
+    std::string integrator = "euler";              ///< euler (eq. 4) | adams-bashforth-2
+    std::string kernel{protocol::paper_ib_kernel}; ///< the immersed-boundary kernel (ib_kernels.hpp)
+    Interval refinement;   ///< fine block [lower, upper]^3 in units of a (paper: [3, 7]); none
+    int fluid_threads = 0; ///< 0: the fluid's OpenMP default
     int membrane_threads = 0;
 };
 

@@ -17,9 +17,11 @@
 // Peskin's 4-point kernel (Peskin, Acta Numerica 2002) has the same support and both moment conditions.
 
 #include "capsim/fluid/block.hpp"
+#include "capsim/protocol/ib_kernels.hpp"
 
 #include <array>
 #include <cstdint>
+#include <iterator>
 #include <span>
 #include <string>
 #include <string_view>
@@ -32,22 +34,21 @@ enum class DeltaKernel {
     peskin4, ///< Peskin's 4-point kernel: zero first moment, exact for linear fields
 };
 
-/// The kernels' names, declared once: the name a configuration uses and the name in the protocol's hello
-/// (`ib_kernel`, PROTOCOL.md §5; "cosine4" is protocol::paper_ib_kernel). The functions below read it.
+/// Each kernel with its name, which is the protocol's (`ib_kernel`, PROTOCOL.md §5; declared in
+/// protocol::ib_kernel_names, the paper's first). The functions below read this table.
 struct DeltaKernelNames {
     DeltaKernel kernel;
     std::string_view name;
-    std::string_view handshake;
 };
 inline constexpr DeltaKernelNames delta_kernels[] = {
-    {DeltaKernel::cosine, "cosine", "cosine4"},
-    {DeltaKernel::peskin4, "peskin4", "peskin4"},
+    {DeltaKernel::cosine, protocol::ib_kernel_names[0]},
+    {DeltaKernel::peskin4, protocol::ib_kernel_names[1]},
 };
+static_assert(std::size(delta_kernels) == std::size(protocol::ib_kernel_names),
+              "every kernel the protocol names is one the fluid has");
 
-/// "cosine" or "peskin4".
+/// "cosine4" (eq. 6) or "peskin4".
 std::string delta_kernel_name(DeltaKernel kernel);
-/// The kernel's name in the protocol's hello: "cosine4" (eq. 6), "peskin4".
-std::string handshake_kernel_name(DeltaKernel kernel);
 /// Inverse of delta_kernel_name; an unknown name throws with the allowed names.
 DeltaKernel delta_kernel_from_name(std::string_view name);
 

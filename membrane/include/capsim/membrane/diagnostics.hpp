@@ -18,6 +18,14 @@ namespace capsim::membrane {
 /// Volume enclosed by the surface (positive for outward-oriented triangles).
 double enclosed_volume(std::span<const double> x, std::span<const std::int32_t> triangles);
 
+/// The gradient of enclosed_volume with respect to every node position, dV/dX_n (3N, node-major): the
+/// area-weighted normal that the node carries, (1/6) sum over its triangles (b x c) with b, c the triangle's
+/// other corners in order. dV/dt = sum_n dV/dX_n . dX_n/dt is then exactly the flux of the velocity field
+/// interpolated linearly over the flat triangles; the gradients sum to zero and have no moment, since V
+/// is invariant under translations and rotations.
+void volume_gradient(std::span<const double> x, std::span<const std::int32_t> triangles,
+                     std::span<double> gradient);
+
 /// Total area of the flat triangles.
 double surface_area(std::span<const double> x, std::span<const std::int32_t> triangles);
 

@@ -15,6 +15,7 @@
 // CouplerLink is the coupler's side of one participant; serve() runs a Participant's side.
 
 #include "capsim/protocol/endpoint.hpp"
+#include "capsim/protocol/ib_kernels.hpp"
 #include "capsim/protocol/message.hpp"
 
 #include <string>
@@ -23,9 +24,6 @@
 
 namespace capsim::protocol {
 
-/// The `ib_kernel` of the seed paper's immersed boundary (eq. 6), the one a coupler of these cases expects.
-inline constexpr std::string_view paper_ib_kernel = "cosine4";
-
 /// The conventions in which node arrays travel (PROTOCOL.md §5): positions and velocities in units of
 /// the fine lattice (dx, dt), forces as nodal forces F_n = -dW/dX_n exerted by the membrane on the fluid.
 struct Conventions {
@@ -33,7 +31,9 @@ struct Conventions {
     double dt = 1.0;
     double rho0 = 1.0;
     std::string force = "nodal_force_on_fluid";
-    std::string kernel{paper_ib_kernel}; ///< the immersed-boundary kernel; "none" for roles without one
+    /// The immersed-boundary kernel: the one the coupler expects, or the ones a participant offers in its
+    /// hello, comma-separated, its default first; "none" for roles without one.
+    std::string kernel{paper_ib_kernel};
 };
 
 /// Who a participant is, as it says in its hello.
@@ -48,7 +48,8 @@ struct ParticipantIdentity {
 Message make_hello(const ParticipantIdentity& identity);
 ParticipantIdentity read_hello(const Message& hello);
 
-/// Throws capsim::Error naming the first convention that differs, with both values.
+/// Throws capsim::Error naming the first convention that differs, with both values; the expected kernel
+/// must be one of those declared.
 void verify_conventions(const Conventions& expected, const Conventions& declared,
                         const std::string& peer_role);
 
