@@ -4,22 +4,18 @@
 
 namespace capsim::coupler {
 
-namespace {
-membrane::BasePolyhedron base_of(const std::string& name) {
-    return name == "octahedron" ? membrane::BasePolyhedron::octahedron
-                                : membrane::BasePolyhedron::icosahedron;
-}
-} // namespace
-
 membrane::TriangleMesh make_unit_capsule(const CaseConfig& config) {
     const auto& c = config.capsule;
     membrane::TriangleMesh mesh;
     if (c.shape == "sphere") {
-        mesh = membrane::make_sphere(base_of(c.mesh_base), c.mesh_level, 1.0);
+        mesh = membrane::make_sphere(membrane::base_polyhedron_from_name(c.mesh_base), c.mesh_level, 1.0);
     } else if (c.shape == "oblate") {
-        mesh = membrane::make_oblate_spheroid(base_of(c.mesh_base), c.mesh_level, 1.0, c.aspect_ratio);
-    } else {
+        mesh = membrane::make_oblate_spheroid(membrane::base_polyhedron_from_name(c.mesh_base), c.mesh_level,
+                                              1.0, c.aspect_ratio);
+    } else if (c.shape == "mesh") {
         mesh = membrane::read_mesh(c.mesh_file);
+    } else {
+        fail("unknown capsule shape '" + c.shape + "' (the case file allows sphere, oblate, mesh)");
     }
     membrane::verify_closed_surface(mesh);
     return mesh;

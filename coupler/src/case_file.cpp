@@ -3,6 +3,9 @@
 #include "capsim/core/error.hpp"
 #include "capsim/core/names.hpp"
 #include "capsim/coupler/case_config.hpp"
+#include "capsim/coupler/integrator.hpp"
+#include "capsim/membrane/law.hpp"
+#include "capsim/membrane/mesh.hpp"
 
 #include <toml.hpp>
 
@@ -125,14 +128,14 @@ const std::vector<Key>& schema() {
                             Range{0.0, 1.0, true, false}));
         k.push_back(declare("capsule", "law", &CaseConfig::capsule, &CapsuleConfig::law,
                             "membrane law: neo-Hookean (eq. 1) or Skalak (eq. 2)", {},
-                            {"neo-hookean", "skalak"}));
+                            membrane::law_names()));
         k.push_back(declare("capsule", "C", &CaseConfig::capsule, &CapsuleConfig::C,
                             "Skalak area-dilation to shear modulus ratio (skalak only)", Range{0.0, 1e5}));
         k.push_back(declare("capsule", "G", &CaseConfig::capsule, &CapsuleConfig::G,
                             "capillary number G = mu k a / E", Range{0.0, 10.0, true, false}));
         k.push_back(declare("capsule", "mesh_base", &CaseConfig::capsule, &CapsuleConfig::mesh_base,
                             "polyhedron whose faces are split into 4^mesh_level triangles", {},
-                            {"octahedron", "icosahedron"}));
+                            membrane::base_polyhedron_names()));
         k.push_back(declare("capsule", "mesh_level", &CaseConfig::capsule, &CapsuleConfig::mesh_level,
                             "subdivision level (octahedron 5: 4098 nodes; icosahedron 4: 2562 nodes)",
                             Range{0.0, 7.0}));
@@ -161,7 +164,7 @@ const std::vector<Key>& schema() {
                             Range{0.0, 100.0}));
         k.push_back(declare("numerics", "integrator", &CaseConfig::numerics, &NumericsConfig::integrator,
                             "node update: explicit Euler (eq. 4) or second-order Adams-Bashforth", {},
-                            {"euler", "adams-bashforth-2"}));
+                            integrator_names()));
         k.push_back(declare("numerics", "kernel", &CaseConfig::numerics, &NumericsConfig::kernel,
                             "immersed-boundary kernel: the paper's cosine kernel (eq. 6) or Peskin's "
                             "4-point kernel; sent to the fluid, which confirms it",

@@ -28,15 +28,43 @@ void AdamsBashforth2::advance(std::span<double> positions, std::span<const doubl
     previous_.assign(velocities.begin(), velocities.end());
 }
 
+namespace {
+
+struct IntegratorEntry {
+    std::string_view name;
+    std::unique_ptr<NodeIntegrator> (*make)();
+};
+
+template <class T>
+std::unique_ptr<NodeIntegrator> make() {
+    return std::make_unique<T>();
+}
+
+// The one table of integrators: the factory and the case file's choices read it.
+constexpr std::array integrator_table{
+    IntegratorEntry{"euler", &make<ExplicitEuler>},
+    IntegratorEntry{"adams-bashforth-2", &make<AdamsBashforth2>},
+};
+
+} // namespace
+
+std::vector<std::string> integrator_names() {
+    std::vector<std::string> names;
+    for (const auto& entry : integrator_table) {
+        names.emplace_back(entry.name);
+    }
+    return names;
+}
+
 std::unique_ptr<NodeIntegrator> make_integrator(std::string_view name) {
-    if (name == "euler") {
-        return std::make_unique<ExplicitEuler>();
+    for (const auto& entry : integrator_table) {
+        if (name == entry.name) {
+            auto integrator = entry.make();
+            CAPSIM_ASSERT(integrator->name() == entry.name);
+            return integrator;
+        }
     }
-    if (name == "adams-bashforth-2") {
-        return std::make_unique<AdamsBashforth2>();
-    }
-    const std::array<std::string, 2> names{"euler", "adams-bashforth-2"};
-    fail(unknown_name_message("integrator", name, names));
+    fail(unknown_name_message("integrator", name, integrator_names()));
 }
 
 } // namespace capsim::coupler

@@ -1,6 +1,7 @@
 // Sphere, oblate spheroid (eq. 3) and biconcave meshes by subdivision of a regular polyhedron.
 
 #include "capsim/core/error.hpp"
+#include "capsim/core/names.hpp"
 #include "capsim/membrane/mesh.hpp"
 
 #include <Eigen/Dense>
@@ -10,6 +11,35 @@
 #include <unordered_map>
 
 namespace capsim::membrane {
+
+namespace {
+struct BaseEntry {
+    std::string_view name;
+    BasePolyhedron base;
+};
+// The one table of base polyhedra: the names the case file allows and the factory reads.
+constexpr std::array base_table{
+    BaseEntry{"octahedron", BasePolyhedron::octahedron},
+    BaseEntry{"icosahedron", BasePolyhedron::icosahedron},
+};
+} // namespace
+
+std::vector<std::string> base_polyhedron_names() {
+    std::vector<std::string> names;
+    for (const auto& entry : base_table) {
+        names.emplace_back(entry.name);
+    }
+    return names;
+}
+
+BasePolyhedron base_polyhedron_from_name(std::string_view name) {
+    for (const auto& entry : base_table) {
+        if (entry.name == name) {
+            return entry.base;
+        }
+    }
+    fail(unknown_name_message("mesh base", name, base_polyhedron_names()));
+}
 namespace {
 
 using Vec3 = Eigen::Vector3d;

@@ -49,6 +49,16 @@ TEST_CASE("subdivided spheres have 4^n times the base triangles and Euler charac
     CHECK_NOTHROW(verify_closed_surface(mesh));
 }
 
+TEST_CASE("the base polyhedra are known by their names; a wrong name is refused with the allowed ones") {
+    for (const std::string& name : base_polyhedron_names()) {
+        CHECK_NOTHROW(base_polyhedron_from_name(name));
+    }
+    CHECK(base_polyhedron_from_name("octahedron") == BasePolyhedron::octahedron);
+    CHECK_THROWS_WITH(
+        base_polyhedron_from_name("icosahedra"),
+        Catch::Matchers::Contains("did you mean 'icosahedron'? allowed: octahedron, icosahedron"));
+}
+
 TEST_CASE("the paper's mesh: octahedron level 5 has 4098 nodes and 8192 triangles") {
     const TriangleMesh mesh = make_sphere(BasePolyhedron::octahedron, 5, 12.0);
     CHECK(mesh.node_count() == 4098);

@@ -35,7 +35,10 @@ private:
     std::vector<double> previous_;
 };
 
-/// The integrator called `name` ("euler", "adams-bashforth-2"); refuses other names with the allowed ones.
+/// The names make_integrator() knows, declared once in its table ("euler", "adams-bashforth-2").
+std::vector<std::string> integrator_names();
+
+/// The integrator called `name` (see integrator_names()); refuses other names with the allowed ones.
 std::unique_ptr<NodeIntegrator> make_integrator(std::string_view name);
 
 } // namespace capsim::coupler

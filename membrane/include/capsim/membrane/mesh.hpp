@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace capsim::membrane {
@@ -22,6 +23,11 @@ struct TriangleMesh {
 /// The regular polyhedron whose faces are subdivided: octahedron (8 * 4^n triangles, 4 * 4^n + 2 nodes)
 /// or icosahedron (20 * 4^n triangles, 10 * 4^n + 2 nodes).
 enum class BasePolyhedron { octahedron, icosahedron };
+
+/// The names of the base polyhedra, declared once ("octahedron", "icosahedron"): the case file's choices.
+std::vector<std::string> base_polyhedron_names();
+/// The polyhedron called `name`; refuses other names with the allowed ones.
+BasePolyhedron base_polyhedron_from_name(std::string_view name);
 
 /// Sphere of `radius` centred at the origin: each face of the base polyhedron is split into four by its
 /// edge midpoints `subdivision_level` times, the new nodes being projected radially onto the sphere after

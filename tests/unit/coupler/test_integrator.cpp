@@ -1,0 +1,47 @@
+// The node integrators against the exact motion of a node in a rigid rotation, X' = omega x X: Euler is first
+// order in dt and Adams-Bashforth 2 second order; and their names, declared once.
+#include "capsim/core/error.hpp"
+#include "capsim/coupler/integrator.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+using namespace capsim::coupler;
+
+namespace {
+
+/// |X(T) - exact| after integrating a rotation about z at rate 1 / period_steps per step for one turn.
+double error_after_one_turn(const std::string& name, int steps_per_turn) {
+    auto integrator = make_integrator(name);
+    const double omega = 2 * std::numbers::pi / steps_per_turn; // dt = 1
+    std::vector<double> X{10.0, 0.0, 3.0}, U(3);
+    for (int n = 0; n < steps_per_turn; ++n) {
+        U = {-omega * X[1], omega * X[0], 0.0};
+        integrator->advance(X, U);
+    }
+    return std::hypot(X[0] - 10.0, X[1], X[2] - 3.0);
+}
+
+} // namespace
+
+TEST_CASE("Euler is first order and Adams-Bashforth 2 second order in time") {
+    const double euler_coarse = error_after_one_turn("euler", 1000);
+    const double euler_fine = error_after_one_turn("euler", 2000);
+    const double ab2_coarse = error_after_one_turn("adams-bashforth-2", 1000);
+    const double ab2_fine = error_after_one_turn("adams-bashforth-2", 2000);
+    // Observed orders from halving dt; the leading terms dominate at these step counts to 2%.
+    CHECK(std::log2(euler_coarse / euler_fine) == Approx(1.0).margin(0.02));
+    CHECK(std::log2(ab2_coarse / ab2_fine) == Approx(2.0).margin(0.05));
+    CHECK(ab2_fine < 1e-2 * euler_fine);
+}
+
+TEST_CASE("every integrator is made by its name, and a wrong name is refused with the allowed ones") {
+    for (const std::string& name : integrator_names()) {
+        CHECK(make_integrator(name)->name() == name);
+    }
+    CHECK_THROWS_WITH(make_integrator("adams-bashforth"),
+                      Catch::Contains("did you mean 'adams-bashforth-2'? allowed: euler, adams-bashforth-2"));
+}
