@@ -189,6 +189,23 @@ const std::vector<Key>& schema() {
         k.push_back(declare("output", "progress_interval", &CaseConfig::output,
                             &OutputConfig::progress_interval, "seconds between progress lines",
                             Range{0.1, 3600.0}));
+        k.push_back(declare("record", "enabled", &CaseConfig::record, &RecordConfig::enabled,
+                            "record the handshake and the scheduled steps to exchange.h5 "
+                            "(protocol/RECORDING.md)"));
+        k.push_back(declare("record", "first", &CaseConfig::record, &RecordConfig::first,
+                            "record the steps 0 .. first - 1", Range{0.0, 1e9}));
+        k.push_back(declare("record", "every", &CaseConfig::record, &RecordConfig::every,
+                            "record every step n with n % every = 0; 0: none", Range{0.0, 1e9}));
+        k.push_back(declare("record", "last", &CaseConfig::record, &RecordConfig::last,
+                            "record the last steps of the run (held in memory, written when it ends; "
+                            "lost if it is killed)",
+                            Range{0.0, 1e5}));
+        k.push_back(declare("record", "window", &CaseConfig::record, &RecordConfig::window,
+                            "record the steps in [lower, upper]; \"none\": no window", Range{0.0, 1e12}));
+        k.push_back(declare("record", "flush_every", &CaseConfig::record, &RecordConfig::flush_every,
+                            "recorded steps between flushes of exchange.h5 (a killed run keeps what was "
+                            "flushed)",
+                            Range{1.0, 1e9}));
         k.push_back(declare("transport", "kind", &CaseConfig::transport, &TransportConfig::kind,
                             "ipc: sockets in the run folder; tcp: for processes on other hosts", {},
                             {"ipc", "tcp"}));

@@ -5,6 +5,7 @@
 #include "capsim/coupler/capsule_diagnostics.hpp"
 #include "capsim/coupler/capsule_setup.hpp"
 #include "capsim/coupler/derived_parameters.hpp"
+#include "capsim/coupler/exchange_recording.hpp"
 #include "capsim/coupler/integrator.hpp"
 #include "capsim/coupler/motion_mode.hpp"
 #include "capsim/coupler/progress.hpp"
@@ -241,14 +242,16 @@ private:
         std::span<const double> U;
     };
 
-    void handshake(protocol::CouplerLink& membrane, protocol::CouplerLink& fluid);
-    Exchange exchange(std::int64_t n, bool tensions, protocol::CouplerLink& membrane,
-                      protocol::CouplerLink& fluid);
-    void record(std::int64_t n, const Exchange& step, bool surface_due, protocol::CouplerLink& fluid);
-    int finish(std::int64_t n, const std::string& failure, std::span<protocol::CouplerLink* const> links);
+    void handshake(protocol::ParticipantLink& membrane, protocol::ParticipantLink& fluid);
+    Exchange exchange(std::int64_t n, bool tensions, protocol::ParticipantLink& membrane,
+                      protocol::ParticipantLink& fluid);
+    void record(std::int64_t n, const Exchange& step, bool surface_due, protocol::ParticipantLink& fluid);
+    int finish(std::int64_t n, const std::string& failure, std::span<protocol::ParticipantLink* const> links);
+    RecordingInfo recording_info() const;
 
     // State of the run, made by run() and handshake().
     std::optional<RunOutputs> outputs_;
+    std::unique_ptr<ExchangeRecording> recording_;
     std::optional<CapsuleDiagnostics> diagnostics_;
     std::optional<VolumeBudget> volume_;
     std::vector<double> X_;
@@ -276,9 +279,16 @@ int CouplerRun::Impl::run() {
     protocol::EndpointOptions options;
     options.receive_timeout =
         std::chrono::milliseconds(std::llround(config.transport.receive_timeout * 1000));
-    auto membrane = bind("membrane", options, config.membrane.command);
-    auto fluid = bind("fluid", options, config.fluid.command);
-    protocol::CouplerLink* const links[] = {&membrane, &fluid};
+    auto membrane_process = bind("membrane", options, config.membrane.command);
+    auto fluid_process = bind("fluid", options, config.fluid.command);
+    if (config.record.enabled) {
+        recording_ = std::make_unique<ExchangeRecording>((run_dir / "exchange.h5").string(), config.record,
+                                                         recording_info());
+    }
+    // The time loop talks to the links; the recording is the layer around them (none: they forward).
+    RecordedLink membrane(membrane_process, recording_.get());
+    RecordedLink fluid(fluid_process, recording_.get());
+    protocol::ParticipantLink* const links[] = {&membrane, &fluid};
 
     std::int64_t n = 0;
     std::string failure;
@@ -299,7 +309,7 @@ int CouplerRun::Impl::run() {
             volume_->restore(X_);
             verify_finite(X_, "the position", n + 1);
             for (auto* link : links) {
-                link->endpoint().keep_alive(n);
+                link->keep_alive(n);
             }
             times_.coupler += seconds_between(t_replied, Clock::now());
             ++times_.steps;
@@ -315,7 +325,14 @@ int CouplerRun::Impl::run() {
     return finish(n, failure, links);
 }
 
-void CouplerRun::Impl::handshake(protocol::CouplerLink& membrane, protocol::CouplerLink& fluid) {
+RecordingInfo CouplerRun::Impl::recording_info() const {
+    std::ifstream in(config.path);
+    std::stringstream text;
+    text << in.rdbuf();
+    return {config.name, text.str(), derived.steps, static_cast<std::int64_t>(reference.node_count())};
+}
+
+void CouplerRun::Impl::handshake(protocol::ParticipantLink& membrane, protocol::ParticipantLink& fluid) {
     membrane.await_hello(expected_conventions(config, "membrane"));
     fluid.await_hello(expected_conventions(config, "fluid"));
     membrane.setup(membrane_setup(config, derived, reference, 0));
@@ -334,8 +351,8 @@ void CouplerRun::Impl::handshake(protocol::CouplerLink& membrane, protocol::Coup
 }
 
 CouplerRun::Impl::Exchange CouplerRun::Impl::exchange(std::int64_t n, bool tensions,
-                                                      protocol::CouplerLink& membrane,
-                                                      protocol::CouplerLink& fluid) {
+                                                      protocol::ParticipantLink& membrane,
+                                                      protocol::ParticipantLink& fluid) {
     const std::size_t N = reference.node_count();
     const double time = static_cast<double>(n);
     Exchange step;
@@ -387,7 +404,7 @@ CouplerRun::Impl::Exchange CouplerRun::Impl::exchange(std::int64_t n, bool tensi
 }
 
 void CouplerRun::Impl::record(std::int64_t n, const Exchange& step, bool surface_due,
-                              protocol::CouplerLink& fluid) {
+                              protocol::ParticipantLink& fluid) {
     const double kt = static_cast<double>(n) * derived.shear_rate;
     const bool last = n + 1 == derived.steps;
     const auto attribute = [](const protocol::Message& reply, const char* key) {
@@ -439,8 +456,15 @@ void CouplerRun::Impl::record(std::int64_t n, const Exchange& step, bool surface
 }
 
 int CouplerRun::Impl::finish(std::int64_t n, const std::string& failure,
-                             std::span<protocol::CouplerLink* const> links) {
+                             std::span<protocol::ParticipantLink* const> links) {
     const bool interrupted = stop_requested();
+    if (recording_) {
+        try {
+            recording_->close();
+        } catch (const std::exception& e) {
+            std::cerr << "capsim-coupler: closing the recording failed: " << e.what() << '\n';
+        }
+    }
     if (outputs_) {
         try {
             outputs_->close();

@@ -1,5 +1,6 @@
 #include "capsim/fluid/participant.hpp"
 
+#include "capsim/core/build_info.hpp"
 #include "capsim/core/error.hpp"
 #include "capsim/io/vtk.hpp"
 
@@ -59,7 +60,7 @@ protocol::ParticipantIdentity FluidParticipant::identity() const {
     protocol::ParticipantIdentity id;
     id.role = "fluid";
     id.solver = "capsim-fluid";
-    id.version = "0.1.0";
+    id.version = std::string(build_version()) + " (" + std::string(build_commit()) + ")";
     id.capabilities = {"output"};
     // Every kernel the fluid has, its default (the paper's) first; the setup's ib_kernel picks one.
     id.conventions.kernel = delta_kernel_name(ShearFlowConfig{}.kernel);

@@ -174,6 +174,12 @@ std::size_t SwmrFile::create_extendable(const std::string& dataset, std::vector<
     const Hid dcpl = owned(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, "make a dataset-creation property list");
     check_status(H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()),
                  "set the chunk shape");
+    // Lossless compression where the library has zlib (Debian's has): byte shuffling then deflate at its
+    // fastest level, which halves recordings of node arrays; the values read back are the same bits.
+    if (H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0) {
+        check_status(H5Pset_shuffle(dcpl.get()), "set the shuffle filter");
+        check_status(H5Pset_deflate(dcpl.get(), 1), "set the deflate filter");
+    }
     // NaN marks rows that a flush cut short by a crash extended but did not fill.
     const double fill = std::numeric_limits<double>::quiet_NaN();
     check_status(H5Pset_fill_value(dcpl.get(), H5T_NATIVE_DOUBLE, &fill), "set the fill value");

@@ -1,5 +1,6 @@
 #include "capsim/membrane/participant.hpp"
 
+#include "capsim/core/build_info.hpp"
 #include "capsim/core/error.hpp"
 #include "capsim/membrane/law.hpp"
 
@@ -12,7 +13,7 @@ protocol::ParticipantIdentity MembraneParticipant::identity() const {
     protocol::ParticipantIdentity id;
     id.role = "membrane";
     id.solver = "capsim-membrane";
-    id.version = "0.1.0";
+    id.version = std::string(build_version()) + " (" + std::string(build_commit()) + ")";
     id.conventions.kernel = "none";
     return id;
 }

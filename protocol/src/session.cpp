@@ -105,9 +105,9 @@ CouplerLink::CouplerLink(Endpoint endpoint, std::string role)
     , role_(std::move(role)) {}
 
 const ParticipantIdentity& CouplerLink::await_hello(const Conventions& expected) {
-    const Message hello = endpoint_.receive("its hello");
+    hello_ = endpoint_.receive("its hello");
     try {
-        identity_ = read_hello(hello);
+        identity_ = read_hello(hello_);
         CAPSIM_VERIFY(identity_.role == role_, "the process at the " << role_ << " endpoint says it is a '"
                                                                      << identity_.role << "', not a '"
                                                                      << role_ << "'");

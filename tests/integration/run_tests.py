@@ -336,6 +336,55 @@ def test_keep_volume(runs):
           f"restored {restored} against a flux of {flux}")
 
 
+def test_recording(runs):
+    """exchange.h5 (protocol/RECORDING.md) holds the handshake verbatim and the scheduled steps of both
+    participants, consistent with each other bit for bit; a coupler killed with SIGKILL leaves it readable
+    up to its last flush."""
+    schedule = "[record]\nfirst = 5\nevery = 50\nlast = 3\nflush_every = 2\n"
+    code, out, err = run(make_case(runs, schedule), runs)
+    check(code == 0, f"exit {code}\n{out}\n{err}")
+    folder = run_folder(runs)
+    steps = int(attrs_steps(folder))
+    expected = sorted(set(range(5)) | set(range(0, steps, 50)) | set(range(steps - 3, steps)))
+    with h5py.File(os.path.join(folder, "exchange.h5"), "r") as f:
+        check(f.attrs["format"] == "capsim-exchange" and f.attrs["steps"] == steps, f"root {dict(f.attrs)}")
+        check("[capsule]" in f.attrs["case_text"] and f.attrs["coupler_commit"], "no case text or commit")
+        hello = f["handshake/membrane/hello/attributes"].attrs
+        check(hello["solver"] == "capsim-membrane" and f.attrs["coupler_commit"] in hello["solver_version"],
+              f"membrane hello {dict(hello)}")
+        check(f["handshake/fluid/ready/attributes"].attrs["ib_kernel"] == "cosine4", "no kernel in the ready")
+        setup = f["handshake/membrane/setup/arrays"]
+        check(setup["triangles"].dtype == np.int32 and setup["triangles"].shape[1] == 3, "triangles not int32")
+        for role in ("membrane", "fluid"):
+            recorded = [int(x) for x in f[f"steps/{role}/step"][:, 0]]
+            check(recorded == expected, f"{role} recorded steps {recorded}, expected {expected}")
+        m, fl = f["steps/membrane"], f["steps/fluid"]
+        check(np.array_equal(m["request/arrays/positions"][0], setup["reference_nodes"][()]),
+              "the first positions are not the reference nodes")
+        check(np.array_equal(m["reply/arrays/forces"][()], fl["request/arrays/forces"][()]),
+              "the fluid was sent other forces than the membrane returned")
+        check(np.array_equal(m["request/arrays/positions"][()], fl["request/arrays/positions"][()]),
+              "the two participants were sent other positions")
+        asked = m["request/attributes/tensions"][:, 0]
+        tensions = m["reply/arrays/tensions"][()]
+        check(all(np.isfinite(t).all() == (a == 1) for a, t in zip(asked, tensions)),
+              "tensions are recorded exactly where they were asked for (NaN elsewhere)")
+        check(np.isfinite(fl["reply/attributes/max_mach"][()]).all(), "no max_mach per step")
+    shutil.rmtree(folder)
+    # kill -9 of the coupler: what was flushed stays readable (the writer's mark needs SWMR reading).
+    p, folder, procs = start_long_run(runs, "[record]\nfirst = 400\nflush_every = 20\n", 30)
+    wait_for(lambda: os.path.exists(os.path.join(folder, "exchange.h5")), 30, "the first flush of exchange.h5")
+    os.kill(procs["coupler"], signal.SIGKILL)
+    p.communicate(timeout=STOP_WITHIN + 30)
+    with h5py.File(os.path.join(folder, "exchange.h5"), "r", swmr=True) as f:
+        recorded = f["steps/membrane/step"][:, 0]
+        check(len(recorded) >= 20 and list(recorded) == list(range(len(recorded))),
+              f"after kill -9: {len(recorded)} steps, {recorded[:5]}...")
+        forces = f["steps/fluid/request/arrays/forces"]
+        check(forces.shape[0] >= len(recorded) and np.isfinite(forces[len(recorded) - 1]).all(),
+              "the last complete step's arrays are not all there")
+
+
 def test_plot_bad_input(runs):
     """The plot tool and the coupler's --motion name what is wrong with a folder that is not a run, or a
     run that died before its first diagnostics row."""

@@ -52,6 +52,16 @@ struct OutputConfig {
     double progress_interval = 1.0; ///< seconds between progress lines
 };
 
+/// Which steps exchange.h5 records (exchange_recording.hpp): a step is recorded when any rule takes it.
+struct RecordConfig {
+    bool enabled = true;
+    int first = 100;      ///< the steps 0 .. first - 1
+    int every = 1000;     ///< every step n with n % every == 0; 0: none
+    int last = 0;         ///< the last steps of the run (kept in memory, written at its end)
+    Interval window;      ///< the steps in [lower, upper]; none
+    int flush_every = 10; ///< recorded steps between flushes of exchange.h5
+};
+
 struct TransportConfig {
     std::string kind = "ipc";       ///< ipc | tcp
     std::string host = "127.0.0.1"; ///< tcp: the address the coupler binds
@@ -70,6 +80,7 @@ struct CaseConfig {
     FlowConfig flow;
     NumericsConfig numerics;
     OutputConfig output;
+    RecordConfig record;
     TransportConfig transport;
     RoleConfig membrane;
     RoleConfig fluid;

@@ -53,36 +53,55 @@ ParticipantIdentity read_hello(const Message& hello);
 void verify_conventions(const Conventions& expected, const Conventions& declared,
                         const std::string& peer_role);
 
-/// The coupler's connection to one participant.
-class CouplerLink {
+/// The coupler's side of one participant, as the time loop sees it. CouplerLink talks to the process; a
+/// layer around a link (the coupler's recording, coupler/exchange_recording.hpp) implements the same
+/// interface and forwards to it.
+class ParticipantLink {
 public:
-    CouplerLink(Endpoint endpoint, std::string role);
-
-    const std::string& role() const { return role_; }
-    const ParticipantIdentity& identity() const { return identity_; }
-    Endpoint& endpoint() { return endpoint_; }
+    virtual ~ParticipantLink() = default;
+    virtual const std::string& role() const = 0;
+    virtual const ParticipantIdentity& identity() const = 0;
+    /// The hello as it arrived (after await_hello()).
+    virtual const Message& hello() const = 0;
 
     /// Waits for the hello and checks role and conventions; a mismatch aborts the participant with the
     /// same message and throws it.
-    const ParticipantIdentity& await_hello(const Conventions& expected);
-
+    virtual const ParticipantIdentity& await_hello(const Conventions& expected) = 0;
     /// Sends setup (which must carry node_count and topology_hash) and waits for ready, which must echo
-    /// both; returns ready.
-    Message setup(const Message& setup);
-
+    /// both, and the ib_kernel the setup asked for; returns ready.
+    virtual Message setup(const Message& setup) = 0;
     /// Sends a step request and returns the participant's step_reply, checked to echo step and time.
     /// An error reply throws PeerError with the participant's code and text.
-    Message step(const Message& request);
-
+    virtual Message step(const Message& request) = 0;
     /// Sends a control request (output, checkpoint, restore) and waits for its ack.
-    Message control(const Message& request);
-
+    virtual Message control(const Message& request) = 0;
+    /// Tells the endpoint that the coupler is alive at `step` (heartbeats, Endpoint::keep_alive).
+    virtual void keep_alive(std::int64_t step) = 0;
     /// Asks the participant to finish; waits up to 2 s for its ack. Never throws. After shutdown() or
     /// abort(), both do nothing.
-    void shutdown() noexcept;
+    virtual void shutdown() noexcept = 0;
     /// Tells the participant to stop now with `reason`; waits up to 1 s for its ack (the sockets have
     /// linger 0: the wait is what makes sure the reason is delivered). Never throws.
-    void abort(const std::string& reason) noexcept;
+    virtual void abort(const std::string& reason) noexcept = 0;
+};
+
+/// The coupler's connection to one participant process.
+class CouplerLink final : public ParticipantLink {
+public:
+    CouplerLink(Endpoint endpoint, std::string role);
+
+    const std::string& role() const override { return role_; }
+    const ParticipantIdentity& identity() const override { return identity_; }
+    const Message& hello() const override { return hello_; }
+    Endpoint& endpoint() { return endpoint_; }
+
+    const ParticipantIdentity& await_hello(const Conventions& expected) override;
+    Message setup(const Message& setup) override;
+    Message step(const Message& request) override;
+    Message control(const Message& request) override;
+    void keep_alive(std::int64_t step) override { endpoint_.keep_alive(step); }
+    void shutdown() noexcept override;
+    void abort(const std::string& reason) noexcept override;
 
 private:
     Message await_reply(const Message& request, MessageType expected);
@@ -90,6 +109,7 @@ private:
     Endpoint endpoint_;
     std::string role_;
     ParticipantIdentity identity_;
+    Message hello_;
     bool ended_ = false;
 };
 

@@ -1,0 +1,111 @@
+#pragma once
+// The exchange recording (issue 8): what the coupler and its participants said to each other, to
+// exchange.h5 in the run folder, so that one participant can later be driven, or stood in for, alone.
+// The layout is protocol/RECORDING.md. Recording is a layer around the link to a participant
+// (RecordedLink), not code in the time loop: the loop talks to a ParticipantLink and does not know
+// whether it is recorded.
+//
+// What is kept: the hello, setup and ready of each role verbatim (every attribute as text, every array
+// with its type and shape), and for each scheduled step both participants' requests and replies (every
+// array, every numeric attribute, step and time). The datasets of a step are laid out by the first step
+// recorded; an array a later step lacks is a row of NaN there, and one a later step adds is named once in
+// the coupler's log and not recorded. Flushed every `flush_every` recorded steps, so that a killed run's
+// file holds everything up to its last flush (io/hdf5.hpp).
+
+#include "capsim/coupler/case_config.hpp"
+#include "capsim/io/hdf5.hpp"
+#include "capsim/protocol/session.hpp"
+
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace capsim::coupler {
+
+/// True when the schedule records `step` by its first, every or window rule (the last steps of a run are
+/// ExchangeRecording's to keep).
+bool recorded_step(const RecordConfig& schedule, std::int64_t step);
+
+/// What the root of the recording says about the run.
+struct RecordingInfo {
+    std::string case_name;
+    std::string case_text; ///< the case file as run
+    std::int64_t steps = 0;
+    std::int64_t node_count = 0;
+};
+
+class ExchangeRecording {
+public:
+    ExchangeRecording(const std::string& path, RecordConfig schedule, const RecordingInfo& info);
+    ~ExchangeRecording();
+    ExchangeRecording(const ExchangeRecording&) = delete;
+    ExchangeRecording& operator=(const ExchangeRecording&) = delete;
+
+    /// A handshake message of `role` ("hello", "setup" or "ready"), verbatim. Roles are numbered in the
+    /// order of their first message; each step records them in that order.
+    void handshake(const std::string& role, const std::string& name, const protocol::Message& message);
+    /// One step's request and reply of `role`, if the schedule takes the step.
+    void exchange(const std::string& role, const protocol::Message& request, const protocol::Message& reply);
+    /// Writes the buffered last steps and closes the file; the destructor does the same, reporting a
+    /// failure on stderr.
+    void close();
+
+private:
+    struct Exchange {
+        std::string role;
+        protocol::Message request;
+        protocol::Message reply;
+    };
+    struct RoleLayout {
+        std::map<std::string, std::vector<std::size_t>> datasets; // path -> row shape
+        std::size_t rows = 0;
+    };
+
+    void write(const Exchange& exchange);
+    void write_buffered();
+    /// Appends the arrays and numeric attributes of `message` under `prefix`; `seen` collects the paths.
+    void append_message(RoleLayout& layout, const std::string& prefix, const protocol::Message& message,
+                        std::set<std::string>& seen);
+    void append(RoleLayout& layout, const std::string& dataset, std::vector<std::size_t> row_shape,
+                std::span<const double> row, std::set<std::string>& seen);
+
+    io::Hdf5Recorder file_;
+    std::string path_;
+    RecordConfig schedule_;
+    std::vector<std::string> roles_;
+    std::map<std::string, RoleLayout> layouts_;
+    std::deque<Exchange> last_;
+    std::set<std::string> warned_;
+    bool flushed_ = false;
+    bool closed_ = false;
+};
+
+/// A ParticipantLink that forwards to `link` and records what passes to `recording` (none: forwards only).
+class RecordedLink final : public protocol::ParticipantLink {
+public:
+    RecordedLink(protocol::ParticipantLink& link, ExchangeRecording* recording)
+        : link_(link)
+        , recording_(recording) {}
+
+    const std::string& role() const override { return link_.role(); }
+    const protocol::ParticipantIdentity& identity() const override { return link_.identity(); }
+    const protocol::Message& hello() const override { return link_.hello(); }
+    const protocol::ParticipantIdentity& await_hello(const protocol::Conventions& expected) override;
+    protocol::Message setup(const protocol::Message& setup) override;
+    protocol::Message step(const protocol::Message& request) override;
+    protocol::Message control(const protocol::Message& request) override { return link_.control(request); }
+    void keep_alive(std::int64_t step) override { link_.keep_alive(step); }
+    void shutdown() noexcept override { link_.shutdown(); }
+    void abort(const std::string& reason) noexcept override { link_.abort(reason); }
+
+private:
+    protocol::ParticipantLink& link_;
+    ExchangeRecording* recording_;
+};
+
+} // namespace capsim::coupler
