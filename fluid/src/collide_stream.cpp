@@ -22,6 +22,7 @@
 #include <cstring>
 #include <limits>
 #include <omp.h>
+#include <vector>
 
 #if defined(__SSE2__)
 #include <immintrin.h>
@@ -326,6 +327,16 @@ StepSummary run(const Step& st, int threads) {
     const std::int64_t rows = static_cast<std::int64_t>(st.ny) * st.nz;
     StepSummary total;
     total.nonfinite_row = std::numeric_limits<std::int64_t>::max();
+    // Each thread's totals, merged in thread order after the step (not in the order the threads finish):
+    // the mass sum and the choice among rows of equal largest speed are then the same in every run, so a
+    // replayed fluid reproduces its recorded replies bit for bit (issue 8).
+    struct ThreadTotals {
+        double mass = 0.0;
+        double max_speed2 = 0.0;
+        std::int64_t max_speed_row = -1;
+        std::int64_t nonfinite_row = std::numeric_limits<std::int64_t>::max();
+    };
+    std::vector<ThreadTotals> parts(static_cast<std::size_t>(std::max(threads, omp_get_max_threads())));
 #pragma omp parallel num_threads(threads)
     {
         ChunkBuffers buffers{};
@@ -405,17 +416,15 @@ StepSummary run(const Step& st, int threads) {
 #if defined(__SSE2__)
         _mm_sfence(); // order the non-temporal stores before the barrier that ends the step
 #endif
-#pragma omp critical(capsim_fluid_step_summary)
-        {
-            total.mass += mass;
-            if (max2 > total.max_speed2 || total.max_speed_row < 0) {
-                if (max_row >= 0) {
-                    total.max_speed2 = max2;
-                    total.max_speed_row = max_row;
-                }
-            }
-            total.nonfinite_row = std::min(total.nonfinite_row, bad_row);
+        parts[static_cast<std::size_t>(omp_get_thread_num())] = {mass, max2, max_row, bad_row};
+    }
+    for (const ThreadTotals& part : parts) { // rows grow with the thread number: ties go to the lowest row
+        total.mass += part.mass;
+        if (part.max_speed_row >= 0 && (part.max_speed2 > total.max_speed2 || total.max_speed_row < 0)) {
+            total.max_speed2 = part.max_speed2;
+            total.max_speed_row = part.max_speed_row;
         }
+        total.nonfinite_row = std::min(total.nonfinite_row, part.nonfinite_row);
     }
     if (total.nonfinite_row == std::numeric_limits<std::int64_t>::max()) {
         total.nonfinite_row = -1;

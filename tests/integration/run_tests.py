@@ -385,6 +385,79 @@ def test_recording(runs):
               "the last complete step's arrays are not all there")
 
 
+def replay(*args, timeout=120):
+    return subprocess.run([os.path.join(BUILD, "bin", "capsim-replay"), *args], capture_output=True, text=True,
+                          timeout=timeout)
+
+
+def recorded_tiny_run(runs):
+    """The tiny case with every step recorded; returns its run folder."""
+    code, out, err = run(make_case(runs, "[record]\nevery = 1\n", name="recorded"), runs)
+    check(code == 0, f"exit {code}\n{out}\n{err}")
+    return run_folder(runs)
+
+
+def test_replay_drive(runs):
+    """capsim-replay drive: the membrane and the fluid reproduce their recorded replies bit for bit with the
+    same build; a modulus or a tau changed by 1% is caught at the first step, with the difference printed;
+    bad recordings and a refused setup end with a clear message, never a crash (issue 8)."""
+    folder = recorded_tiny_run(runs)
+    recording = os.path.join(folder, "exchange.h5")
+    steps = int(attrs_steps(folder))
+    for role in ("membrane", "fluid"):
+        done = replay("drive", "--recording", recording, "--role", role)
+        check(done.returncode == 0 and f"passed: {steps} steps of the {role} within rtol 0, atol 0" in done.stdout,
+              f"drive {role}: {done.returncode}\n{done.stdout[-2000:]}\n{done.stderr}")
+    for role, key in (("membrane", "modulus_E"), ("fluid", "tau")):
+        done = replay("drive", "--recording", recording, "--role", role, "--perturb", f"{key}=1.01")
+        check(done.returncode == 1 and "first step beyond the tolerance (rtol 0, atol 0): 0" in done.stdout,
+              f"a perturbed {role} was not caught at step 0: {done.returncode}\n{done.stdout[-1500:]}")
+        check(re.search(r"step 0: \w+ abs [0-9.e-]+ rel [0-9.e-]+ BEYOND", done.stdout), "no difference printed")
+    # A setup the participant refuses (tau below 1/2): exit 2 with the fluid's reason.
+    done = replay("drive", "--recording", recording, "--role", "fluid", "--perturb", "tau=0.4")
+    check(done.returncode == 2 and "tau" in done.stderr, f"refused setup: {done.returncode} {done.stderr}")
+    # A truncated file, a file that is not HDF5, and an HDF5 file that is not a recording.
+    truncated = os.path.join(runs, "truncated.h5")
+    with open(recording, "rb") as f, open(truncated, "wb") as g:
+        g.write(f.read()[: os.path.getsize(recording) // 3])
+    garbage = os.path.join(runs, "garbage.h5")
+    with open(garbage, "wb") as g:
+        g.write(b"not a recording\n" * 100)
+    for bad in (truncated, garbage, os.path.join(folder, "diagnostics.h5")):
+        done = replay("drive", "--recording", bad, "--role", "membrane")
+        check(done.returncode == 2 and bad in done.stderr and "Traceback" not in done.stderr and
+              "Segmentation" not in done.stderr, f"{bad}: {done.returncode} {done.stderr}")
+
+
+def test_replay_serve(runs):
+    """capsim-replay serve stands in for either participant: the coupler and the other participant give the
+    diagnostics of the original run bit for bit; a recording of another case is refused, naming the
+    attribute (issue 8)."""
+    folder = recorded_tiny_run(runs)
+    with h5py.File(os.path.join(folder, "diagnostics.h5"), "r") as f:
+        original = {k: f[k][()] for k in f}
+    recording = runs + "-exchange.h5"  # beside the runs folder, which must hold one run at a time
+    shutil.move(os.path.join(folder, "exchange.h5"), recording)
+    shutil.rmtree(folder)
+    replay_bin = os.path.join(BUILD, "bin", "capsim-replay")
+    for role in ("membrane", "fluid"):
+        command = f'{replay_bin} serve --recording {recording} --role {role}'
+        code, out, err = run(make_case(runs, f'[{role}]\ncommand = "{command}"\n', name=f"serve-{role}"), runs)
+        check(code == 0, f"serve {role}: exit {code}\n{out}\n{err}")
+        served = run_folder(runs)
+        with h5py.File(os.path.join(served, "diagnostics.h5"), "r") as f:
+            differing = [k for k in original if not np.array_equal(original[k], f[k][()], equal_nan=True)]
+        check(not differing, f"with the {role} replayed, these columns differ: {differing}")
+        shutil.rmtree(served)
+    # Another case (G changed): the replayed membrane refuses the coupler's setup, naming modulus_E.
+    command = f'{replay_bin} serve --recording {recording} --role membrane'
+    code, out, err = run(make_case(runs, f'[capsule]\nG = 0.06\n[membrane]\ncommand = "{command}"\n',
+                                   name="other-case"), runs)
+    check(code != 0 and "modulus_E" in out + err and "another case" in out + err,
+          f"another case: exit {code}\n{out[-1500:]}\n{err[-1500:]}")
+    os.remove(recording)
+
+
 def test_plot_bad_input(runs):
     """The plot tool and the coupler's --motion name what is wrong with a folder that is not a run, or a
     run that died before its first diagnostics row."""

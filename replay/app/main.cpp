@@ -1,0 +1,98 @@
+// capsim-replay: one participant alone against an exchange recording (protocol/RECORDING.md).
+//   capsim-replay drive --recording FILE --role ROLE [--command CMD | --endpoint ADDRESS] [--rtol R]
+//                       [--atol A] [--perturb KEY=FACTOR]... [--all-steps] [--receive-timeout S]
+//   capsim-replay serve --recording FILE --role ROLE [--rtol R] [--atol A] --endpoint ADDRESS
+//                       [--receive-timeout S]
+#include "capsim/protocol/participant_main.hpp"
+#include "capsim/replay/drive.hpp"
+#include "capsim/replay/serve.hpp"
+
+#include <charconv>
+#include <iostream>
+#include <string>
+#include <vector>
+
+namespace {
+
+constexpr const char* usage_text =
+    "usage: capsim-replay drive --recording FILE --role membrane|fluid [--command CMD | --endpoint ADDRESS]\n"
+    "                           [--rtol R] [--atol A] [--perturb KEY=FACTOR]... [--all-steps]\n"
+    "                           [--receive-timeout SECONDS]\n"
+    "       capsim-replay serve --recording FILE --role membrane|fluid [--rtol R] [--atol A]\n"
+    "                           --endpoint ADDRESS [--receive-timeout SECONDS]\n";
+
+int usage(const std::string& why) {
+    std::cerr << "capsim-replay: " << why << "\n" << usage_text;
+    return 64;
+}
+
+bool parse_number(const std::string& text, double& value) {
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+    return ec == std::errc{} && end == text.data() + text.size();
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    if (argc < 2) {
+        return usage("drive or serve?");
+    }
+    const std::string mode = argv[1];
+    if (mode != "drive" && mode != "serve") {
+        return usage("unknown mode '" + mode + "'");
+    }
+    capsim::replay::DriveOptions options;
+    std::vector<std::string> participant_args{"capsim-replay serve"}; // what participant_main parses
+    for (int i = 2; i < argc; ++i) {
+        const std::string arg = argv[i];
+        if (arg == "--all-steps") {
+            options.all_steps = true;
+            continue;
+        }
+        if (i + 1 >= argc) {
+            return usage("'" + arg + "' needs a value");
+        }
+        const std::string value = argv[++i];
+        double number = 0.0;
+        if (arg == "--recording") {
+            options.recording = value;
+        } else if (arg == "--role") {
+            options.role = value;
+        } else if (arg == "--command") {
+            options.command = value;
+        } else if (arg == "--endpoint") {
+            options.endpoint = value;
+            participant_args.insert(participant_args.end(), {arg, value});
+        } else if (arg == "--receive-timeout" && parse_number(value, number) && number > 0) {
+            options.receive_timeout = number;
+            participant_args.insert(participant_args.end(), {arg, value});
+        } else if (arg == "--rtol" && parse_number(value, number) && number >= 0) {
+            options.tolerance.rtol = number;
+        } else if (arg == "--atol" && parse_number(value, number) && number >= 0) {
+            options.tolerance.atol = number;
+        } else if (arg == "--perturb" && value.find('=') != std::string::npos &&
+                   parse_number(value.substr(value.find('=') + 1), number)) {
+            options.perturb.emplace_back(value.substr(0, value.find('=')), number);
+        } else {
+            return usage("bad argument '" + arg + " " + value + "'");
+        }
+    }
+    if (options.recording.empty() || (options.role != "membrane" && options.role != "fluid")) {
+        return usage("--recording and --role membrane|fluid are required");
+    }
+    if (mode == "drive") {
+        return capsim::replay::drive(options, std::cout, std::cerr);
+    }
+    try {
+        capsim::replay::ReplayedParticipant participant(options.recording, options.role, options.tolerance);
+        std::vector<const char*> args;
+        for (const auto& a : participant_args) {
+            args.push_back(a.c_str());
+        }
+        return capsim::protocol::participant_main(static_cast<int>(args.size()), args.data(),
+                                                  "capsim-replay serve", participant);
+    } catch (const std::exception& e) {
+        std::cerr << "capsim-replay serve: " << e.what() << "\n";
+        return 2;
+    }
+}
