@@ -413,6 +413,15 @@ def test_replay_drive(runs):
         check(done.returncode == 1 and "first step beyond the tolerance (rtol 0, atol 0): 0" in done.stdout,
               f"a perturbed {role} was not caught at step 0: {done.returncode}\n{done.stdout[-1500:]}")
         check(re.search(r"step 0: \w+ abs [0-9.e-]+ rel [0-9.e-]+ BEYOND", done.stdout), "no difference printed")
+    # The Python membrane of examples/ against the C++ membrane's recording: forces within 1e-10 of the run's
+    # largest force (measured: 1e-17 absolute, 7e-15 relative at the end), tensions and energy likewise.
+    with h5py.File(recording, "r") as f:
+        scale = float(np.abs(f["steps/membrane/reply/arrays/forces"][()]).max())
+    python = f"/usr/bin/python3 {os.path.join(SOURCE, 'examples', 'python_membrane.py')}"
+    done = replay("drive", "--recording", recording, "--role", "membrane", "--command", python,
+                  "--rtol", "1e-10", "--atol", repr(1e-10 * scale))
+    check(done.returncode == 0 and "the membrane now: python-membrane" in done.stdout,
+          f"the Python membrane: {done.returncode}\n{done.stdout[-1500:]}\n{done.stderr[-1500:]}")
     # A setup the participant refuses (tau below 1/2): exit 2 with the fluid's reason.
     done = replay("drive", "--recording", recording, "--role", "fluid", "--perturb", "tau=0.4")
     check(done.returncode == 2 and "tau" in done.stderr, f"refused setup: {done.returncode} {done.stderr}")
