@@ -1,6 +1,7 @@
 capsim_add_module(replay
-    SOURCES src/recording.cpp src/compare.cpp src/drive.cpp src/serve.cpp
+    SOURCES src/recording.cpp src/compare.cpp src/drive.cpp src/serve.cpp src/standins.cpp
     PUBLIC_DEPS capsim::core capsim::protocol
-    PRIVATE_DEPS capsim::io)
+    PRIVATE_DEPS capsim::io capsim::membrane)
 
 capsim_add_app(capsim-replay SOURCES app/main.cpp DEPS capsim::replay)
+capsim_add_app(capsim-standin SOURCES app/standin.cpp DEPS capsim::replay)

@@ -467,6 +467,58 @@ def test_replay_serve(runs):
     os.remove(recording)
 
 
+def test_standins(runs):
+    """The stand-in fluid validates the membrane alone (issue 8): an unstressed sphere in pure rotation keeps
+    its shape with no force, and in simple shear the membrane's forces after one step are those of the
+    affine deformation x -> (1 + A) x, computed here by the Python membrane of examples/ (an independent
+    implementation of the same finite elements). The stand-in membrane (zero forces) lets the fluid carry
+    the nodes with the undisturbed shear flow."""
+    standin = os.path.join(BUILD, "bin", "capsim-standin")
+    record = "[record]\nfirst = 3\nevery = 0\n"
+    code, out, err = run(make_case(runs, f'[numerics]\nintegrator = "adams-bashforth-2"\n[fluid]\n'
+                                         f'command = "{standin} fluid --flow rotation"\n' + record,
+                                   name="rotation"), runs)
+    check(code == 0, f"rotation: exit {code}\n{out}\n{err}")
+    folder = run_folder(runs)
+    h5, attrs = diagnostics(folder)[0], None
+    # A rigid rotation deforms nothing: D stays at round-off (measured 1e-15) and the energy at what the
+    # integrator's O(dt^3) per step leaves (measured 5e-14 with E A = 2.8: strains of 1e-7, the volume's
+    # drift of 3e-7).
+    check(np.abs(h5["D"]).max() < 1e-6, f"D reached {np.abs(h5['D']).max()} in a rigid rotation")
+    check(np.abs(h5["energy"]).max() < 1e-12, f"energy reached {np.abs(h5['energy']).max()}")
+    check(np.abs(h5["theta"][-1] - h5["theta"][1]) > 0.05, "the capsule did not turn")
+    shutil.rmtree(folder)
+
+    code, out, err = run(make_case(runs, f'[fluid]\ncommand = "{standin} fluid --flow shear"\n' + record,
+                                   name="shear"), runs)
+    check(code == 0, f"shear: exit {code}\n{out}\n{err}")
+    folder = run_folder(runs)
+    sys.path.insert(0, os.path.join(SOURCE, "examples"))
+    import python_membrane  # noqa: E402
+    with h5py.File(os.path.join(folder, "exchange.h5"), "r") as f:
+        setup = f["handshake/membrane/setup"]
+        X0 = setup["arrays/reference_nodes"][()]
+        law = setup["attributes"].attrs["law"]
+        E = float(setup["attributes"].attrs["modulus_E"])
+        fluid_setup = f["handshake/fluid/setup/attributes"].attrs
+        k, zc = float(fluid_setup["shear_rate"]), 0.5 * float(fluid_setup["nz"])
+        membrane = python_membrane.Membrane(X0, setup["arrays/triangles"][()], law, E, 0.0)
+        X1 = f["steps/membrane/request/arrays/positions"][1]
+        F1 = f["steps/membrane/reply/arrays/forces"][1]
+    affine = X0.copy()
+    affine[:, 0] += k * (X0[:, 2] - zc)  # one Euler step of u = (k z', 0, 0)
+    check(np.abs(X1 - affine).max() <= 1e-12 * np.abs(X0).max(), "step 1 is not the affine deformation")
+    expected = membrane.forces(affine)["forces"]
+    error = np.abs(F1 - expected).max() / np.abs(expected).max()
+    check(error < 1e-10, f"the forces after one step of shear differ from the affine deformation's by {error}")
+    shutil.rmtree(folder)
+
+    code, out, err = run(make_case(runs, f'[membrane]\ncommand = "{standin} membrane"\n', name="no-force"), runs)
+    check(code == 0, f"zero-force membrane: exit {code}\n{out}\n{err}")
+    h5 = diagnostics(run_folder(runs))[0]
+    check(np.abs(h5["energy"]).max() == 0 and h5["D"][-1] > 0.05, "the zero-force capsule did not deform freely")
+
+
 def test_plot_bad_input(runs):
     """The plot tool and the coupler's --motion name what is wrong with a folder that is not a run, or a
     run that died before its first diagnostics row."""
