@@ -519,6 +519,24 @@ def test_standins(runs):
     check(np.abs(h5["energy"]).max() == 0 and h5["D"][-1] > 0.05, "the zero-force capsule did not deform freely")
 
 
+def test_stored_recording(runs):
+    """The current membrane and fluid against a recording made by an earlier build (tests/data/, made by
+    tests/data/make_recordings.sh): both builds are named, and the replies agree within 1e-10 of each
+    array's largest value (bit for bit on the machine that made it; another processor may round the fluid's
+    sums differently)."""
+    recording = os.path.join(SOURCE, "tests", "data", "tiny-exchange.h5")
+    with h5py.File(recording, "r") as f:
+        scales = {role: float(np.abs(f[f"steps/{role}/reply/arrays/{name}"][()]).max())
+                  for role, name in (("membrane", "forces"), ("fluid", "velocities"))}
+    for role, scale in scales.items():
+        done = replay("drive", "--recording", recording, "--role", role, "--rtol", "1e-10",
+                      "--atol", repr(1e-10 * scale))
+        check(done.returncode == 0 and "passed: 20 steps" in done.stdout,
+              f"{role} against the stored recording: {done.returncode}\n{done.stdout[-2000:]}\n{done.stderr}")
+        check("coupler 0.1.0 (" in done.stdout and f"the {role} now: capsim-{role}" in done.stdout,
+              "the builds then and now are not named:\n" + done.stdout[:600])
+
+
 def test_plot_bad_input(runs):
     """The plot tool and the coupler's --motion name what is wrong with a folder that is not a run, or a
     run that died before its first diagnostics row."""
