@@ -13,3 +13,10 @@ foreach(name IN LISTS integration_tests)
                      ${name})
     set_tests_properties(integration:${name} PROPERTIES LABELS integration TIMEOUT 240)
 endforeach()
+
+# Issue 10's fuzz test: 2000 mutated messages against each participant (seeded, reproducible), no crash
+# and no hang; about 100 s on 2 cores.
+add_test(NAME integration:fuzz
+         COMMAND ${CAPSIM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_participants.py ${CMAKE_BINARY_DIR}
+                 ${PROJECT_SOURCE_DIR}/tests/data/tiny-exchange.h5)
+set_tests_properties(integration:fuzz PROPERTIES LABELS integration TIMEOUT 600)
