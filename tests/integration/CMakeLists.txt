@@ -19,4 +19,4 @@ endforeach()
 add_test(NAME integration:fuzz
          COMMAND ${CAPSIM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_participants.py ${CMAKE_BINARY_DIR}
                  ${PROJECT_SOURCE_DIR}/tests/data/tiny-exchange.h5)
-set_tests_properties(integration:fuzz PROPERTIES LABELS integration TIMEOUT 600)
+set_tests_properties(integration:fuzz PROPERTIES LABELS integration TIMEOUT 600 RUN_SERIAL TRUE)

@@ -131,7 +131,10 @@ class Participant:
         self.socket.setsockopt(zmq.LINGER, 0)
         address = f"ipc://{folder}/p{index}.sock"
         self.socket.bind(address)
-        self.process = subprocess.Popen([binary, "--endpoint", address, "--receive-timeout", "5"],
+        # One thread that sleeps when idle: the target is the message handling, and spinning OpenMP threads
+        # of hundreds of short-lived fluids would starve a loaded 2-core machine.
+        env = dict(os.environ, OMP_NUM_THREADS="1", OMP_WAIT_POLICY="PASSIVE")
+        self.process = subprocess.Popen([binary, "--endpoint", address, "--receive-timeout", "5"], env=env,
                                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
     def answer(self):
