@@ -137,6 +137,21 @@ class Participant:
         self.process = subprocess.Popen([binary, "--endpoint", address, "--receive-timeout", "5"], env=env,
                                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
+    def send(self, frames):
+        """Sends `frames`; False when the participant is gone. A DEALER with no connected peer cannot send
+        (it would block), so the socket is polled for room while the process is watched."""
+        end = time.monotonic() + DEADLINE
+        while time.monotonic() < end:
+            if self.socket.poll(50, zmq.POLLOUT):
+                try:
+                    self.socket.send_multipart(frames, flags=zmq.NOBLOCK)
+                    return True
+                except zmq.Again:
+                    pass
+            if self.process.poll() is not None:
+                return False
+        raise RuntimeError(f"hang: the participant took no message for {DEADLINE} s")
+
     def answer(self):
         """'reply' or 'error' (what came back), 'exited' (a non-signal status), or raises on a crash or hang."""
         end = time.monotonic() + DEADLINE
@@ -179,25 +194,28 @@ def fuzz(role, binary, f, rng, messages, folder):
                 raise RuntimeError("no hello")
             frames = mutate(rng, "setup", 0, setup_attrs, setup_arrays) if rng.random() < 0.3 else \
                 encode("setup", 0, 0.0, setup_attrs, setup_arrays)
-            p.socket.send_multipart(frames)
+            if not p.send(frames):
+                continue
             sent += 1
             outcome = p.answer()
             outcomes[outcome] += 1
             if outcome == "error":  # a refused setup: the coupler aborts the participant (PROTOCOL.md §4)
-                p.socket.send_multipart(encode("abort", 0, 0.0, {"reason": "fuzz: setup refused"}, []))
-                p.answer()
+                if p.send(encode("abort", 0, 0.0, {"reason": "fuzz: setup refused"}, [])):
+                    p.answer()
                 continue
             n = 0
             while outcome == "reply" and sent < messages and p.process.poll() is None and n < 40:
                 attrs, arrays = steps[n % len(steps)]
-                p.socket.send_multipart(mutate(rng, "step", n, attrs, arrays))
+                if not p.send(mutate(rng, "step", n, attrs, arrays)):
+                    outcome = "exited"
+                    break
                 sent += 1
                 outcome = p.answer()
                 outcomes[outcome] += 1
                 n += 1
             if outcome == "error":  # the coupler stops a run whose participant refused a step: abort
-                p.socket.send_multipart(encode("abort", n, float(n), {"reason": "fuzz: step refused"}, []))
-                p.answer()
+                if p.send(encode("abort", n, float(n), {"reason": "fuzz: step refused"}, [])):
+                    p.answer()
         except RuntimeError as e:
             raise RuntimeError(f"{role}, after {sent} messages (seed trial {index}): {e}") from None
         finally:
