@@ -3,6 +3,7 @@
 #include "capsim/core/error.hpp"
 
 #include <cmath>
+#include <iomanip>
 #include <numbers>
 #include <sstream>
 
@@ -72,9 +73,6 @@ DerivedParameters derive_parameters(const CaseConfig& c, std::size_t node_count,
     d.modulus_E = d.nu * d.shear_rate * d.radius / d.G; // mu = rho0 nu with rho0 = 1
     d.wall_speed = d.shear_rate * d.nz / 2.0;
     d.max_mach = d.wall_speed / sound_speed;
-    d.steps = steps_for(c.flow.kt_end, d.shear_rate);
-    d.surface_every = steps_for(c.output.surface_every_kt, d.shear_rate);
-    d.fluid_every = steps_for(c.output.fluid_every_kt, d.shear_rate);
     d.node_count = node_count;
     d.triangle_count = triangle_count;
     CAPSIM_VERIFY(triangle_count > 0, "the capsule mesh has no triangles");
@@ -88,6 +86,27 @@ DerivedParameters derive_parameters(const CaseConfig& c, std::size_t node_count,
         derive_refinement(c, d);
     }
     d.fluid_memory_bytes = (d.coarse_cells + d.fine_cells) * (2 * 19 + 7) * sizeof(double);
+
+    // The run takes kt_end / k steps, k = Re nu / a^2: with tau near 1/2 (nu -> 0), a small Re or a large
+    // radius that is more than any machine can do, and for tau nearer still it overflows the step counter.
+    // At 20 million node updates per second (this project's 2-core machines, docs/fluid.md) 1e15 updates
+    // take 1.6 years: refused. The paper's sphere at its resolution needs 3e10.
+    const double updates = c.flow.kt_end / d.shear_rate * d.lattice_updates();
+    constexpr double refused_updates = 1e15, warned_updates = 1e13, nominal_updates_per_second = 2e7;
+    const auto days = [&](double n) { return n / nominal_updates_per_second / 86400.0; };
+    CAPSIM_VERIFY(updates <= refused_updates,
+                  std::setprecision(10)
+                      << "the run needs " << c.flow.kt_end / d.shear_rate << " steps of "
+                      << d.lattice_updates() << " node updates (" << updates << " in all, about "
+                      << std::setprecision(3) << days(updates) / 365.0
+                      << " years at 20 million updates per second): k = Re nu / a^2 = " << d.shear_rate
+                      << " per step with numerics.tau = " << std::setprecision(17) << c.numerics.tau
+                      << " (nu = (tau - 1/2)/3 = " << d.nu << "), flow.Re = " << d.Re
+                      << ", numerics.radius = " << d.radius << "; raise tau (0.8 to 1.5) or Re, or lower the "
+                      << "radius or flow.kt_end");
+    d.steps = steps_for(c.flow.kt_end, d.shear_rate);
+    d.surface_every = steps_for(c.output.surface_every_kt, d.shear_rate);
+    d.fluid_every = steps_for(c.output.fluid_every_kt, d.shear_rate);
 
     // Each warning is one sentence built from streamed pieces.
     const auto warn = [&](auto&&... pieces) {
@@ -103,8 +122,12 @@ DerivedParameters derive_parameters(const CaseConfig& c, std::size_t node_count,
             "(the wall speed is Re nu box / (2 a), nu = (tau - 1/2)/3)");
     }
     if (c.numerics.tau < 0.6) {
-        warn("numerics.tau = ", c.numerics.tau,
+        warn("numerics.tau = ", std::setprecision(12), c.numerics.tau, std::setprecision(6),
              " is close to 1/2, where BGK becomes unstable; use 0.8 to 1.5");
+    }
+    if (updates > warned_updates) {
+        warn("the run needs ", updates, " node updates: about ", days(updates),
+             " days at 20 million updates per second");
     }
     if (d.Re > 0.1) {
         warn("flow.Re = ", d.Re, " > 0.1: inertia is no longer negligible (the paper assumes Stokes flow)");

@@ -537,6 +537,35 @@ def test_stored_recording(runs):
               "the builds then and now are not named:\n" + done.stdout[:600])
 
 
+def test_case_attacks(runs):
+    """A corpus of hostile case files (tests/data/case-attacks/, issue 10): each is refused by capsim-coupler
+    --check within seconds with the message its first line expects and the file's name, or, marked
+    "(accepted)", checked without running anything it holds ($(...) in a name is data)."""
+    corpus = os.path.join(SOURCE, "tests", "data", "case-attacks")
+    coupler = os.path.join(BUILD, "bin", "capsim-coupler")
+    failures = []
+    for name in sorted(os.listdir(corpus)):
+        path = os.path.join(corpus, name)
+        expected = open(path, "rb").readline().decode().removeprefix("# expect: ").rstrip("\n")
+        try:
+            done = subprocess.run([coupler, "--check", path], cwd=runs, capture_output=True, text=True,
+                                  errors="replace", timeout=10)
+        except subprocess.TimeoutExpired:
+            failures.append(f"{name}: no answer in 10 s")
+            continue
+        text = done.stdout + done.stderr
+        if done.returncode < 0:
+            failures.append(f"{name}: killed by signal {-done.returncode}")
+        elif expected == "(accepted)":
+            if done.returncode != 0:
+                failures.append(f"{name}: refused: {text[:300]}")
+        elif done.returncode != 2 or expected not in text or (path not in text and "mesh file" not in text):
+            failures.append(f"{name}: exit {done.returncode}, expected '{expected}' and the file: {text[:300]}")
+    check(not os.path.exists(os.path.join(runs, "pwned")), "a command in a case file ran")
+    check(not failures, "\n".join(failures))
+    print(f"{len(os.listdir(corpus))} hostile case files, each answered as expected")
+
+
 def test_plot_bad_input(runs):
     """The plot tool and the coupler's --motion name what is wrong with a folder that is not a run, or a
     run that died before its first diagnostics row."""

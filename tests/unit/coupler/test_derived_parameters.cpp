@@ -2,6 +2,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <string>
+
 using namespace capsim::coupler;
 
 TEST_CASE("derived numbers follow DESIGN section 3 for the paper's geometry") {
@@ -46,6 +49,25 @@ TEST_CASE("risky combinations are warned about") {
     CHECK(has("confine it"));
     CHECK(has("expect errors of several per cent"));
     CHECK(has("leaks through the membrane"));
+}
+
+TEST_CASE("a run too long for any machine is refused with its numbers; a long one is warned about") {
+    CaseConfig c; // a/dx = 8, box 10a: 512,000 nodes
+    c.numerics.radius = 8;
+    c.numerics.tau = 0.5000001; // nu = 3.3e-8: 1.5e11 steps for kt = 4, about 125 years
+    CHECK_THROWS_WITH(derive_parameters(c, 642, 1280),
+                      Catch::Contains("steps of 512000 node updates") &&
+                          Catch::Contains("years at 20 million") &&
+                          Catch::Contains("numerics.tau = 0.50000009999999995"));
+    // Next to 1/2 the step count would overflow 64 bits: refused the same way, before it is computed.
+    c.numerics.tau = 0.5000000000000001;
+    CHECK_THROWS_WITH(derive_parameters(c, 642, 1280), Catch::Contains("raise tau (0.8 to 1.5)"));
+    c.numerics.tau = 0.505; // 3.1e7 steps to kt = 40: 1.6e13 updates, 9 days
+    c.flow.kt_end = 40;
+    const auto d = derive_parameters(c, 642, 1280);
+    CHECK(std::any_of(d.warnings.begin(), d.warnings.end(), [](const std::string& w) {
+        return w.find("days at 20 million") != std::string::npos;
+    }));
 }
 
 TEST_CASE("the refinement box of the paper and the boxes that are refused, naming both boxes") {
