@@ -62,9 +62,7 @@ int main(int argc, char** argv) {
         }
         if (!check_path.empty()) {
             const auto config = capsim::coupler::read_case_file(check_path);
-            const auto unit = capsim::coupler::make_unit_capsule(config);
-            std::cout << capsim::coupler::describe(
-                capsim::coupler::derive_parameters(config, unit.node_count(), unit.triangle_count()));
+            std::cout << capsim::coupler::describe(capsim::coupler::prepare_case(config).derived);
             return 0;
         }
         if (case_path.empty() || run_dir.empty()) {

@@ -21,6 +21,17 @@ membrane::TriangleMesh make_unit_capsule(const CaseConfig& config) {
     return mesh;
 }
 
+CaseGeometry prepare_case(const CaseConfig& config) {
+    try {
+        CaseGeometry g;
+        g.unit = make_unit_capsule(config);
+        g.derived = derive_parameters(config, g.unit.node_count(), g.unit.triangle_count());
+        return g;
+    } catch (const Error& e) {
+        throw Error("case file " + config.path + ": " + e.what());
+    }
+}
+
 membrane::TriangleMesh place_in_box(const membrane::TriangleMesh& unit, const DerivedParameters& derived) {
     membrane::TriangleMesh placed = unit;
     const double centre[3] = {derived.nx / 2.0, derived.ny / 2.0, derived.nz / 2.0};

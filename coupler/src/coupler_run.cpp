@@ -164,9 +164,9 @@ struct CouplerRun::Impl {
     Impl(CaseConfig c, fs::path dir)
         : config(std::move(c))
         , run_dir(std::move(dir)) {
-        const auto unit = make_unit_capsule(config);
-        derived = derive_parameters(config, unit.node_count(), unit.triangle_count());
-        reference = place_in_box(unit, derived);
+        const CaseGeometry geometry = prepare_case(config);
+        derived = geometry.derived;
+        reference = place_in_box(geometry.unit, derived);
         fem = std::make_unique<membrane::FiniteElementMembrane>(
             reference, membrane::make_law(config.capsule.law, {derived.modulus_E, config.capsule.C}));
         integrator = make_integrator(config.numerics.integrator);

@@ -559,7 +559,7 @@ def test_case_attacks(runs):
         elif expected == "(accepted)":
             if done.returncode != 0:
                 failures.append(f"{name}: refused: {text[:300]}")
-        elif done.returncode != 2 or expected not in text or (path not in text and "mesh file" not in text):
+        elif done.returncode != 2 or expected not in text or path not in text:
             failures.append(f"{name}: exit {done.returncode}, expected '{expected}' and the file: {text[:300]}")
     check(not os.path.exists(os.path.join(runs, "pwned")), "a command in a case file ran")
     check(not failures, "\n".join(failures))

@@ -14,6 +14,14 @@ namespace capsim::coupler {
 /// eq. 3, or the mesh file), validated as a closed outward-oriented surface.
 membrane::TriangleMesh make_unit_capsule(const CaseConfig& config);
 
+/// The unit capsule of a case and its derived numbers. A problem found here (a mesh file that cannot be
+/// read, a refinement box that does not fit, a run no machine can finish) is refused naming the case file.
+struct CaseGeometry {
+    membrane::TriangleMesh unit;
+    DerivedParameters derived;
+};
+CaseGeometry prepare_case(const CaseConfig& config);
+
 /// `unit` scaled by a and moved to the centre of the box of `derived`, in fine lattice units.
 membrane::TriangleMesh place_in_box(const membrane::TriangleMesh& unit, const DerivedParameters& derived);
 
