@@ -133,6 +133,8 @@ def main():
     membrane = None
     while True:
         kind, step, t, attrs, arrays = receive(sock, args.receive_timeout)
+        if kind == "heartbeat":  # the coupler is alive (it waits for the fluid): the deadline starts again
+            continue
         try:
             if kind == "setup":
                 law = attrs["law"]

@@ -289,8 +289,12 @@ int CouplerRun::Impl::run() {
     RecordedLink membrane(membrane_process, recording_.get());
     RecordedLink fluid(fluid_process, recording_.get());
     protocol::ParticipantLink* const links[] = {&membrane, &fluid};
-
+    // While the coupler waits for one participant, the other hears from it: a slow participant that
+    // heartbeats must not make the idle one time out (PROTOCOL.md §8).
     std::int64_t n = 0;
+    membrane_process.endpoint().set_idle_task([&] { fluid_process.keep_alive(n); });
+    fluid_process.endpoint().set_idle_task([&] { membrane_process.keep_alive(n); });
+
     std::string failure;
     try {
         handshake(membrane, fluid);

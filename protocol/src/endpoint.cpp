@@ -155,6 +155,7 @@ struct Endpoint::Impl {
     std::string address;
     std::string peer_role;
     EndpointOptions options;
+    std::function<void()> idle_task; // run while receive() waits (set_idle_task)
     bool binds;
     zmq::socket_t socket;
     zmq::socket_t monitor;
@@ -247,6 +248,9 @@ Message Endpoint::receive(std::string_view awaited, std::chrono::milliseconds ti
                  << (m.ever_connected ? "" : " (it never connected)");
             throw PeerError(text.str());
         }
+        if (m.idle_task) {
+            m.idle_task();
+        }
         // Wake at least every 200 ms so a stop flag set by another thread or a late signal is seen.
         const auto wait = std::min<Clock::duration>(deadline - now, std::chrono::milliseconds(200));
         zmq::pollitem_t items[] = {{m.socket.handle(), 0, ZMQ_POLLIN, 0},
@@ -262,6 +266,10 @@ Message Endpoint::receive(std::string_view awaited, std::chrono::milliseconds ti
             }
         }
     }
+}
+
+void Endpoint::set_idle_task(std::function<void()> task) {
+    impl_->idle_task = std::move(task);
 }
 
 void Endpoint::keep_alive(std::int64_t step) {

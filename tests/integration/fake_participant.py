@@ -5,8 +5,11 @@ It plays the membrane with a Hookean spring network on the mesh edges (forces F 
 W = sum k/2 (l - l0)^2 with k = E: a real, if cruder, membrane model), and can be told to break the
 protocol so that the integration tests can check how the coupler refuses it:
 
-  fake_participant.py --endpoint ADDR [--mode springs|bad-version|bad-units|bad-node-count|fail-at-step]
-                      [--step N]
+  fake_participant.py --endpoint ADDR [--mode springs|bad-version|bad-units|bad-node-count|fail-at-step|
+                      slow-at-step] [--step N] [--seconds S]
+
+slow-at-step computes step N for S seconds, sending a heartbeat every half second meanwhile (a slow but
+live solver).
 """
 import argparse
 import struct
@@ -79,8 +82,10 @@ def main():
     p = argparse.ArgumentParser()
     p.add_argument("--endpoint", required=True)
     p.add_argument("--mode", default="springs",
-                   choices=["springs", "bad-version", "bad-units", "bad-node-count", "fail-at-step"])
+                   choices=["springs", "bad-version", "bad-units", "bad-node-count", "fail-at-step",
+                            "slow-at-step"])
     p.add_argument("--step", type=int, default=3)
+    p.add_argument("--seconds", type=float, default=4.0)
     p.add_argument("--role", default="membrane")
     args = p.parse_args()
 
@@ -94,6 +99,8 @@ def main():
     send(sock, "hello", attrs=hello, version=2 if args.mode == "bad-version" else 1)
 
     mtype, step, t, attrs, arrays = receive(sock)
+    while mtype == "heartbeat":  # the coupler heartbeats while it waits for the other participant's hello
+        mtype, step, t, attrs, arrays = receive(sock)
     if mtype == "abort":
         print("fake participant: aborted:", attrs.get("reason"), flush=True)
         send(sock, "ack", step, t)
@@ -110,11 +117,17 @@ def main():
 
     while True:
         mtype, step, t, attrs, arrays = receive(sock)
+        if mtype == "heartbeat":  # the coupler is alive while it waits for the other participant
+            continue
         if mtype == "step":
             if args.mode == "fail-at-step" and step == args.step:
                 send(sock, "error", step, t, {"code": "step_failed", "text": f"spring network torn at step {step}"})
                 continue
             start = time.perf_counter()
+            if args.mode == "slow-at-step" and step == args.step:
+                while time.perf_counter() - start < args.seconds:
+                    send(sock, "heartbeat", step, t)
+                    time.sleep(0.5)
             forces, energy = spring_forces(arrays["positions"], edges, rest, k)
             send(sock, "step_reply", step, t,
                  {"energy": repr(energy), "compute_seconds": repr(time.perf_counter() - start)},

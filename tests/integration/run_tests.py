@@ -566,6 +566,19 @@ def test_case_attacks(runs):
     print(f"{len(os.listdir(corpus))} hostile case files, each answered as expected")
 
 
+def test_slow_membrane(runs):
+    """A membrane that computes one step for 4 s while heartbeating, with a receive timeout of 2 s: the
+    coupler waits for it, and the fluid, idle meanwhile, hears the coupler's heartbeats and does not time
+    out (issue 10, item 6); the run ends normally."""
+    fake = os.path.join(HERE, "fake_participant.py")
+    case = make_case(runs, f'[transport]\nreceive_timeout = 2\n[membrane]\n'
+                           f'command = "/usr/bin/python3 {fake} --mode slow-at-step --step 5 --seconds 4"\n')
+    start = time.monotonic()
+    code, out, err = run(case, runs)
+    check(code == 0, f"exit {code} after {time.monotonic() - start:.1f} s\n{out[-1500:]}\n{err[-1500:]}")
+    check(time.monotonic() - start > 4, "the membrane was not slow")
+
+
 def test_plot_bad_input(runs):
     """The plot tool and the coupler's --motion name what is wrong with a folder that is not a run, or a
     run that died before its first diagnostics row."""

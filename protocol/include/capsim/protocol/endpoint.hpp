@@ -8,6 +8,7 @@
 #include "capsim/protocol/message.hpp"
 
 #include <chrono>
+#include <functional>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -70,6 +71,10 @@ public:
     /// Sends a heartbeat for `step` when nothing was sent for heartbeat_interval; cheap to call often
     /// from long computations and output writing.
     void keep_alive(std::int64_t step);
+
+    /// A task receive() runs whenever it wakes while waiting (at least every 200 ms), e.g. the coupler's
+    /// heartbeats to its other participant, which must not time out while this one computes.
+    void set_idle_task(std::function<void()> task);
 
 private:
     struct Impl;
