@@ -2,6 +2,7 @@
 
 #include "capsim/core/error.hpp"
 #include "capsim/core/stop_signal.hpp"
+#include "capsim/core/temporary_folder.hpp"
 #include "capsim/coupler/capsule_diagnostics.hpp"
 #include "capsim/coupler/capsule_setup.hpp"
 #include "capsim/coupler/derived_parameters.hpp"
@@ -18,11 +19,8 @@
 #include "capsim/protocol/session.hpp"
 
 #include <algorithm>
-#include <cerrno>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -56,26 +54,20 @@ std::string bind_address(const TransportConfig& t, const fs::path& socket_dir, c
 }
 
 /// The folder of the ipc sockets: the run folder's ipc/, or, where that path is too long for a Unix socket
-/// (108 bytes with the terminating zero, as a deep sweep folder can make it), a private folder of the
-/// system's temporary folder (mkdtemp: mode 0700), which the run removes at its end.
-fs::path make_socket_dir(const fs::path& run_dir, bool& temporary) {
+/// (108 bytes with the terminating zero, as a deep sweep folder can make it), a private temporary folder,
+/// kept in `temporary` and removed with it at the run's end.
+fs::path make_socket_dir(const fs::path& run_dir, std::optional<TemporaryFolder>& temporary) {
     constexpr std::size_t max_socket_path = 107;
     const fs::path in_run = run_dir / "ipc";
-    temporary = (in_run / "membrane.sock").string().size() > max_socket_path;
-    if (!temporary) {
+    if ((in_run / "membrane.sock").string().size() <= max_socket_path) {
         fs::create_directories(in_run);
         fs::permissions(in_run, fs::perms::owner_all, fs::perm_options::replace);
         return in_run;
     }
-    std::string pattern = (fs::temp_directory_path() / "capsim-ipc-XXXXXX").string();
-    CAPSIM_VERIFY(
-        mkdtemp(pattern.data()) != nullptr,
-        "the run folder's path is too long for an ipc socket, and no folder for the sockets could be "
-        "made in "
-            << fs::temp_directory_path().string() << ": " << std::strerror(errno));
-    std::cout << "capsim-coupler: ipc sockets in " << pattern << " (the run folder's path is too long for a "
-              << "socket's " << max_socket_path << " characters)\n";
-    return pattern;
+    temporary.emplace("capsim-ipc-");
+    std::cout << "capsim-coupler: ipc sockets in " << temporary->path()
+              << " (the run folder's path is too long for a socket's " << max_socket_path << " characters)\n";
+    return temporary->path();
 }
 
 std::string connect_address(const std::string& bound) {
@@ -158,8 +150,8 @@ struct CouplerRun::Impl {
     DerivedParameters derived;
     std::unique_ptr<membrane::FiniteElementMembrane> fem; // for diagnostics (stretches), never for forces
     std::unique_ptr<NodeIntegrator> integrator;
-    fs::path socket_dir;               ///< of the ipc sockets (make_socket_dir)
-    bool temporary_socket_dir = false; ///< removed by the destructor
+    fs::path socket_dir;                                 ///< of the ipc sockets (make_socket_dir)
+    std::optional<TemporaryFolder> temporary_socket_dir; ///< where the run folder's path is too long
 
     Impl(CaseConfig c, fs::path dir)
         : config(std::move(c))
@@ -171,14 +163,6 @@ struct CouplerRun::Impl {
             reference, membrane::make_law(config.capsule.law, {derived.modulus_E, config.capsule.C}));
         integrator = make_integrator(config.numerics.integrator);
     }
-    ~Impl() {
-        if (temporary_socket_dir) {
-            std::error_code ignored;
-            fs::remove_all(socket_dir, ignored);
-        }
-    }
-    Impl(const Impl&) = delete;
-    Impl& operator=(const Impl&) = delete;
 
     std::vector<std::pair<std::string, double>> numbers() const {
         const auto& d = derived;

@@ -4,7 +4,6 @@
 #include "capsim/core/error.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <iostream>
 #include <limits>
@@ -12,17 +11,6 @@
 namespace capsim::coupler {
 
 namespace {
-
-/// The attribute's value as a number, if all of it is one (attributes travel as text, PROTOCOL.md §2.2).
-std::optional<double> number_of(const std::string& text) {
-    double value = 0.0;
-    const char* end = text.data() + text.size();
-    const auto [stop, error] = std::from_chars(text.data(), end, value);
-    if (error != std::errc() || stop != end) {
-        return std::nullopt;
-    }
-    return value;
-}
 
 std::string schedule_text(const RecordConfig& s) {
     std::string text = "first " + std::to_string(s.first) + ", every " + std::to_string(s.every) + ", last " +
@@ -175,7 +163,7 @@ void ExchangeRecording::append_message(RoleLayout& layout, const std::string& pr
         append(layout, prefix + "/arrays/" + a.name(), {a.rows(), a.cols()}, values, seen);
     }
     for (const auto& [key, value] : message.attributes()) {
-        const std::optional<double> number = number_of(value);
+        const std::optional<double> number = protocol::parse_number(value);
         if (!number) {
             const std::string what = prefix + "/attributes/" + key;
             if (warned_.insert(what).second) {

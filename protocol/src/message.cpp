@@ -171,13 +171,21 @@ const std::string& Message::text(std::string_view key) const {
     fail(describe() + " has no attribute '" + std::string(key) + "'");
 }
 
+std::optional<double> parse_number(std::string_view text) noexcept {
+    double result = 0.0;
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), result);
+    if (ec != std::errc{} || end != text.data() + text.size()) {
+        return std::nullopt;
+    }
+    return result;
+}
+
 double Message::number(std::string_view key) const {
     const std::string& value = text(key);
-    double result = 0.0;
-    const auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), result);
-    CAPSIM_VERIFY(ec == std::errc{} && end == value.data() + value.size(),
+    const std::optional<double> result = parse_number(value);
+    CAPSIM_VERIFY(result.has_value(),
                   "attribute '" << key << "' of " << describe() << " is '" << value << "', not a number");
-    return result;
+    return *result;
 }
 
 std::int64_t Message::integer(std::string_view key) const {

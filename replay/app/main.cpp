@@ -7,8 +7,8 @@
 #include "capsim/replay/drive.hpp"
 #include "capsim/replay/serve.hpp"
 
-#include <charconv>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,9 +26,11 @@ int usage(const std::string& why) {
     return 64;
 }
 
+/// The whole of `text` as a number into `value` (protocol::parse_number).
 bool parse_number(const std::string& text, double& value) {
-    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-    return ec == std::errc{} && end == text.data() + text.size();
+    const std::optional<double> number = capsim::protocol::parse_number(text);
+    value = number.value_or(0.0);
+    return number.has_value();
 }
 
 } // namespace

@@ -4,9 +4,9 @@
 #include "capsim/protocol/participant_main.hpp"
 #include "capsim/replay/standins.hpp"
 
-#include <charconv>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -35,10 +35,11 @@ int main(int argc, char** argv) {
         if (arg == "--flow") {
             flow = value;
         } else if (number != nullptr) {
-            const auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), *number);
-            if (ec != std::errc{} || end != value.data() + value.size()) {
+            const std::optional<double> parsed = capsim::protocol::parse_number(value);
+            if (!parsed) {
                 return usage(arg + " needs a number, not '" + value + "'");
             }
+            *number = *parsed;
         } else {
             rest.insert(rest.end(), {arg, value}); // --endpoint, --receive-timeout
         }

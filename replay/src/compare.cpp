@@ -1,7 +1,6 @@
 #include "capsim/replay/compare.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -10,15 +9,6 @@
 namespace capsim::replay {
 
 namespace {
-
-std::optional<double> number_of(const std::string& text) {
-    double value = 0.0;
-    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-    if (ec != std::errc{} || end != text.data() + text.size()) {
-        return std::nullopt;
-    }
-    return value;
-}
 
 bool ends_with(const std::string& s, const std::string& tail) {
     return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
@@ -67,13 +57,13 @@ std::vector<Difference> compare(const protocol::Message& got, const protocol::Me
         out.push_back(d);
     }
     for (const auto& [key, value] : recorded.attributes()) {
-        const auto b = number_of(value);
+        const auto b = protocol::parse_number(value);
         if (!b || ends_with(key, "_seconds")) {
             continue;
         }
         Difference d;
         d.name = "@" + key;
-        const auto a = got.has(key) ? number_of(got.text(key)) : std::nullopt;
+        const auto a = got.has(key) ? protocol::parse_number(got.text(key)) : std::nullopt;
         if (!a) {
             d.problem = got.has(key) ? "not a number: '" + got.text(key) + "'" : "missing";
             d.beyond = true;

@@ -1,13 +1,13 @@
 #include "capsim/replay/drive.hpp"
 
 #include "capsim/core/error.hpp"
+#include "capsim/core/temporary_folder.hpp"
 #include "capsim/protocol/session.hpp"
 #include "capsim/replay/recording.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <csignal>
-#include <cstdlib>
 #include <filesystem>
 #include <optional>
 #include <ostream>
@@ -47,26 +47,6 @@ public:
 
 private:
     pid_t pid_ = -1;
-};
-
-/// A private folder for the ipc socket, removed at the end.
-class SocketFolder {
-public:
-    SocketFolder() {
-        path_ = (fs::temp_directory_path() / "capsim-replay-XXXXXX").string();
-        CAPSIM_VERIFY(mkdtemp(path_.data()) != nullptr,
-                      "cannot make a folder for the socket in " << fs::temp_directory_path().string());
-    }
-    ~SocketFolder() {
-        std::error_code ignored;
-        fs::remove_all(path_, ignored);
-    }
-    SocketFolder(const SocketFolder&) = delete;
-    SocketFolder& operator=(const SocketFolder&) = delete;
-    const std::string& path() const { return path_; }
-
-private:
-    std::string path_;
 };
 
 std::string own_participant(const std::string& role) {
@@ -111,10 +91,10 @@ int drive(const DriveOptions& options, std::ostream& out, std::ostream& err) {
         protocol::EndpointOptions endpoint_options;
         endpoint_options.receive_timeout =
             std::chrono::milliseconds(std::llround(options.receive_timeout * 1000));
-        std::optional<SocketFolder> folder;
+        std::optional<TemporaryFolder> folder; // a private folder for the ipc socket
         std::string address = options.endpoint;
         if (address.empty()) {
-            folder.emplace();
+            folder.emplace("capsim-replay-");
             address = "ipc://" + folder->path() + "/" + options.role + ".sock";
         }
         protocol::CouplerLink link(protocol::Endpoint::bind(address, options.role, endpoint_options),

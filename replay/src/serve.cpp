@@ -3,7 +3,6 @@
 #include "capsim/core/error.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <iostream>
 
 namespace capsim::replay {
@@ -42,13 +41,10 @@ protocol::Message ReplayedParticipant::setup(const protocol::Message& setup) {
                                      << recording_.path() << " (another case?): " << describe({d}));
     }
     for (const auto& [key, value] : recorded.attributes()) {
-        double number = 0.0;
-        const auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), number);
-        const bool numeric = ec == std::errc{} && end == value.data() + value.size();
-        CAPSIM_VERIFY(numeric || setup.text(key) == value, "the coupler's setup has "
-                                                               << key << " = '" << setup.text(key)
-                                                               << "', the recording " << recording_.path()
-                                                               << " has '" << value << "' (another case?)");
+        CAPSIM_VERIFY(protocol::parse_number(value).has_value() || setup.text(key) == value,
+                      "the coupler's setup has " << key << " = '" << setup.text(key) << "', the recording "
+                                                 << recording_.path() << " has '" << value
+                                                 << "' (another case?)");
     }
     protocol::Message ready = recording_.handshake(role_, "ready");
     return ready;

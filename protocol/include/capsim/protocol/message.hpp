@@ -4,6 +4,7 @@
 // and protocol/PROTOCOL.md; this header knows nothing of ZeroMQ.
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -117,5 +118,8 @@ private:
 
 /// True when `key` may be an attribute key (PROTOCOL.md §2.2).
 bool is_valid_attribute_key(std::string_view key) noexcept;
+
+/// An attribute's text as a number, if all of it is one (decimal, as PROTOCOL.md §2.2 writes numbers).
+std::optional<double> parse_number(std::string_view text) noexcept;
 
 } // namespace capsim::protocol
