@@ -127,8 +127,10 @@ def main():
     sock = zmq.Context.instance().socket(zmq.DEALER)
     sock.setsockopt(zmq.LINGER, 0)
     sock.connect(args.endpoint)
+    # "stateless": the forces depend on the setup and the positions alone, so a restarted run needs nothing
+    # of this process but its setup (PROTOCOL.md §5).
     send(sock, "hello", attrs={"role": "membrane", "solver": "python-membrane", "solver_version": "1.0",
-                               "capabilities": "", "units.dx": 1, "units.dt": 1, "units.rho0": 1,
+                               "capabilities": "stateless", "units.dx": 1, "units.dt": 1, "units.rho0": 1,
                                "force_convention": "nodal_force_on_fluid", "ib_kernel": "none"})
     membrane = None
     while True:

@@ -7,6 +7,6 @@ find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOXMLParse
 capsim_add_module(io
     SOURCES src/field.cpp src/atomic_file.cpp src/vtk_support.cpp src/vtk_write.cpp src/vtk_read.cpp src/pvd.cpp
             src/time_series.cpp src/csv.cpp src/hdf5_support.cpp src/swmr_file.cpp src/hdf5_writers.cpp
-            src/hdf5_reader.cpp
+            src/hdf5_reader.cpp src/state_file.cpp
     PUBLIC_DEPS capsim::core
     PRIVATE_DEPS HDF5::HDF5 ${VTK_LIBRARIES})

@@ -1,5 +1,7 @@
 # shellcheck shell=bash
 # ./capsim run [CASE]: starts the three processes of a case and follows them (sourced by ./capsim).
+# ./capsim run --restart RUN: the same in the run folder RUN, from its newest complete checkpoint (its case
+#    file as run, RUN/case.toml; the logs are appended to).
 #
 # 1. makes the run folder runs/<case>-<time>[-k]/ (mode 0700; mkdir is atomic, so two runs started in the
 #    same second get different folders) with the case file as run;
@@ -108,17 +110,26 @@ start_participant() {
     local role=$1 bin=$2 file="$run_dir/launch/$1" endpoint command timeout
     { read -r endpoint; read -r command; read -r timeout || true; } <"$file"
     [ -n "$command" ] || command="$bin/capsim-$role --receive-timeout $timeout"
-    echo "$command --endpoint $endpoint" >"$run_dir/$role.command"
+    echo "$command --endpoint $endpoint" >>"$run_dir/$role.command"
     # The command is the case file's: words split as a shell would, the endpoint appended. The membrane
     # and the fluid take turns on the same cores, so idle OpenMP threads must sleep instead of spinning
     # (GOMP spins for a while by default, stealing the other process's cores).
     OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE} \
-        bash -c "exec $command --endpoint \"\$1\"" "$role" "$endpoint" >"$run_dir/$role.log" 2>&1 &
+        bash -c "exec $command --endpoint \"\$1\"" "$role" "$endpoint" >>"$run_dir/$role.log" 2>&1 &
     run_pids[$role]=$!
     echo "${run_pids[$role]}" >"$run_dir/$role.pid"
 }
 
 cmd_run() {
+    if [ "${1:-}" = --restart ]; then
+        [ -n "${2:-}" ] || die "--restart needs the run folder to go on with: ./capsim run --restart RUN"
+        run_dir=${2%/}
+        [ -d "$run_dir" ] || die "no run folder '$run_dir'"
+        [ -f "$run_dir/case.toml" ] || die "'$run_dir' has no case.toml: not a run folder"
+        build
+        start_and_follow "$run_dir/case.toml" --restart
+        return
+    fi
     local case_file=${1:-"$root/cases/default.toml"}
     [ -f "$case_file" ] || die "no case file '$case_file'"
     build
@@ -141,7 +152,16 @@ cmd_run() {
         [ "$k" -lt 1000 ] || die "cannot make a run folder in $runs"
     done
     cp "$case_file" "$run_dir/case.toml"
-    say "run folder $run_dir"
+    start_and_follow "$case_file"
+}
+
+# Starts the coupler on case file $1 in $run_dir (the rest of the arguments go to it: --restart), then the
+# participants, and follows them to the end.
+start_and_follow() {
+    local case_file=$1 bin="$build_dir/bin"
+    shift
+    say "run folder $run_dir${1:+ (restart from its newest checkpoint)}"
+    rm -f "$run_dir/launch/membrane" "$run_dir/launch/fluid" # a restart's coupler writes them anew
 
     trap 'on_stop_signal 2' INT
     trap 'on_stop_signal 15' TERM
@@ -149,7 +169,7 @@ cmd_run() {
     # The log writer ignores Ctrl-C and SIGTERM (a terminal sends Ctrl-C to the whole group): it must outlive
     # the coupler to keep its last lines; killed with the others, it broke the coupler's pipe and lost them.
     OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE} \
-        "$bin/capsim-coupler" --case "$case_file" --run-dir "$run_dir" > >(trap "" INT TERM HUP; exec tee "$run_dir/coupler.log") 2>&1 &
+        "$bin/capsim-coupler" --case "$case_file" --run-dir "$run_dir" "$@" > >(trap "" INT TERM HUP; exec tee -a "$run_dir/coupler.log") 2>&1 &
     run_pids[coupler]=$!
     echo "${run_pids[coupler]}" >"$run_dir/coupler.pid"
 

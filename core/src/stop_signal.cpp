@@ -9,8 +9,14 @@ namespace {
 std::atomic<int> received_signal{0};
 static_assert(std::atomic<int>::is_always_lock_free, "the stop flag must be usable from a signal handler");
 
+/// The first signal counts: a Ctrl-C followed by the launcher's SIGTERM is still an interrupt (status 130).
+void keep_first(int signal_number) noexcept {
+    int none = 0;
+    received_signal.compare_exchange_strong(none, signal_number);
+}
+
 extern "C" void on_stop_signal(int signal_number) {
-    received_signal.store(signal_number);
+    keep_first(signal_number);
 }
 } // namespace
 
@@ -33,7 +39,7 @@ int stop_signal() noexcept {
 }
 
 void request_stop(int signal_number) noexcept {
-    received_signal.store(signal_number);
+    keep_first(signal_number);
 }
 
 void clear_stop_request() noexcept {

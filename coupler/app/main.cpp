@@ -1,5 +1,5 @@
 // capsim-coupler: owns the membrane nodes and the time loop of a run (DESIGN §2).
-//   capsim-coupler --case FILE --run-dir DIR
+//   capsim-coupler --case FILE --run-dir DIR [--restart]   (--restart: from the newest checkpoint in DIR)
 //   capsim-coupler --case-reference          prints every case-file key
 //   capsim-coupler --check FILE              validates a case file and prints its derived numbers
 //   capsim-coupler --motion RUN_DIR          the motion mode of a run from its diagnostics.h5
@@ -20,9 +20,10 @@
 namespace {
 
 int usage(const char* why) {
-    std::cerr << "capsim-coupler: " << why << "\n"
-              << "usage: capsim-coupler --case FILE --run-dir DIR | --check FILE | --motion RUN_DIR | "
-                 "--case-reference\n";
+    std::cerr
+        << "capsim-coupler: " << why << "\n"
+        << "usage: capsim-coupler --case FILE --run-dir DIR [--restart] | --check FILE | --motion RUN_DIR | "
+           "--case-reference\n";
     return 64;
 }
 
@@ -30,6 +31,7 @@ int usage(const char* why) {
 
 int main(int argc, char** argv) {
     std::string case_path, run_dir, check_path, motion_dir, prefix_path;
+    bool restart = false;
     for (int i = 1; i < argc; ++i) {
         const std::string arg = argv[i];
         auto value = [&](std::string& into) {
@@ -39,6 +41,10 @@ int main(int argc, char** argv) {
             into = argv[++i];
             return true;
         };
+        if (arg == "--restart") {
+            restart = true;
+            continue;
+        }
         if (arg == "--case-reference") {
             std::cout << capsim::coupler::case_reference();
             return 0;
@@ -72,7 +78,7 @@ int main(int argc, char** argv) {
         capsim::keep_freed_memory();
         capsim::stop_when_parent_dies();
         CAPSIM_VERIFY(std::filesystem::is_directory(run_dir), "run folder " << run_dir << " does not exist");
-        capsim::coupler::CouplerRun run(capsim::coupler::read_case_file(case_path), run_dir);
+        capsim::coupler::CouplerRun run(capsim::coupler::read_case_file(case_path), run_dir, restart);
         return run.run();
     } catch (const std::exception& e) {
         std::cerr << "capsim-coupler: " << e.what() << '\n';

@@ -189,6 +189,14 @@ const std::vector<Key>& schema() {
         k.push_back(declare("output", "progress_interval", &CaseConfig::output,
                             &OutputConfig::progress_interval, "seconds between progress lines",
                             Range{0.1, 3600.0}));
+        k.push_back(
+            declare("output", "checkpoint_every_kt", &CaseConfig::output, &OutputConfig::checkpoint_every_kt,
+                    "interval in kt of the checkpoints of all three processes (./capsim run --restart "
+                    "RUN continues from the newest); 0: only when the run is stopped by a signal",
+                    Range{0.0, 1e4}));
+        k.push_back(declare("output", "checkpoints_kept", &CaseConfig::output,
+                            &OutputConfig::checkpoints_kept, "the newest checkpoints kept in checkpoint/",
+                            Range{1.0, 1000.0}));
         k.push_back(declare("record", "enabled", &CaseConfig::record, &RecordConfig::enabled,
                             "record the handshake and the scheduled steps to exchange.h5 "
                             "(protocol/RECORDING.md)"));

@@ -1,10 +1,13 @@
 #include "capsim/coupler/coupler_run.hpp"
 
+#include "capsim/core/build_info.hpp"
 #include "capsim/core/error.hpp"
+#include "capsim/core/fingerprint.hpp"
 #include "capsim/core/stop_signal.hpp"
 #include "capsim/core/temporary_folder.hpp"
 #include "capsim/coupler/capsule_diagnostics.hpp"
 #include "capsim/coupler/capsule_setup.hpp"
+#include "capsim/coupler/checkpoints.hpp"
 #include "capsim/coupler/derived_parameters.hpp"
 #include "capsim/coupler/exchange_recording.hpp"
 #include "capsim/coupler/integrator.hpp"
@@ -34,6 +37,10 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 namespace fs = std::filesystem;
+
+/// After a stop signal the coupler still waits this long for each reply: the step under way is finished and
+/// a checkpoint written before the run stops (the participants keep answering for 3 s, participant_main.hpp).
+constexpr std::chrono::milliseconds coupler_stop_grace{2'500};
 
 /// BGK's compressibility error grows as Ma^2; past this the run is stopped (DESIGN §7 guards). Healthy
 /// capsule runs stay near the wall Mach number, a few hundredths.
@@ -100,6 +107,21 @@ struct StepTimes {
     /// Seconds of all steps together.
     double total() const { return membrane + fluid + exchange + coupler; }
 
+    /// The split so far, for checkpoints: a restarted run's timing.txt covers the whole run.
+    void serialize(StateArchive& archive) {
+        for (auto [name, value] : {std::pair{"membrane", &membrane},
+                                   {"fluid", &fluid},
+                                   {"exchange", &exchange},
+                                   {"coupler", &coupler},
+                                   {"fluid_ib", &fluid_ib},
+                                   {"fluid_lattice", &fluid_lattice},
+                                   {"fluid_interface", &fluid_interface}}) {
+            archive.number(std::string("times/") + name, *value);
+        }
+        archive.flag("times/fluid_parts", fluid_parts);
+        archive.integer("times/steps", steps);
+    }
+
     std::string report() const {
         const double total = this->total();
         char text[768];
@@ -153,15 +175,37 @@ struct CouplerRun::Impl {
     fs::path socket_dir;                                 ///< of the ipc sockets (make_socket_dir)
     std::optional<TemporaryFolder> temporary_socket_dir; ///< where the run folder's path is too long
 
-    Impl(CaseConfig c, fs::path dir)
+    Impl(CaseConfig c, fs::path dir, bool restart)
         : config(std::move(c))
         , run_dir(std::move(dir)) {
         const CaseGeometry geometry = prepare_case(config);
+        origin_ = {Fingerprint().add(case_text()).hex(),
+                   std::string(build_version()) + " (" + std::string(build_commit()) + ")"};
         derived = geometry.derived;
         reference = place_in_box(geometry.unit, derived);
         fem = std::make_unique<membrane::FiniteElementMembrane>(
             reference, membrane::make_law(config.capsule.law, {derived.modulus_E, config.capsule.C}));
         integrator = make_integrator(config.numerics.integrator);
+        if (restart) {
+            const auto latest = latest_checkpoint(run_dir);
+            CAPSIM_VERIFY(latest, "no complete checkpoint in "
+                                      << (run_dir / "checkpoint").string()
+                                      << " to restart from (a run stopped before its "
+                                         "first checkpoint starts again as a new run)");
+            CAPSIM_VERIFY(latest->step < derived.steps,
+                          "the checkpoint " << latest->folder.string() << " is of step " << latest->step
+                                            << ", the end of this case (" << derived.steps << " steps)");
+            restart_.emplace(*latest, origin_);
+            first_step_ = latest->step;
+        }
+    }
+
+    /// The case file as run: its text goes into the recording and its fingerprint into the checkpoints.
+    std::string case_text() const {
+        std::ifstream in(config.path);
+        std::stringstream text;
+        text << in.rdbuf();
+        return text.str();
     }
 
     std::vector<std::pair<std::string, double>> numbers() const {
@@ -226,7 +270,12 @@ private:
         std::span<const double> U;
     };
 
-    void handshake(protocol::ParticipantLink& membrane, protocol::ParticipantLink& fluid);
+    void handshake(protocol::ParticipantLink& membrane, protocol::ParticipantLink& fluid,
+                   std::span<protocol::ParticipantLink* const> links);
+    /// The coupler's state between steps (checkpoints): the nodes, the integrator's history, the volume
+    /// budget, the diagnostics' unwrapping state and the time split.
+    void serialize(StateArchive& archive);
+    void checkpoint(std::int64_t n, std::span<protocol::ParticipantLink* const> links);
     Exchange exchange(std::int64_t n, bool tensions, protocol::ParticipantLink& membrane,
                       protocol::ParticipantLink& fluid);
     void record(std::int64_t n, const Exchange& step, bool surface_due, protocol::ParticipantLink& fluid);
@@ -234,6 +283,10 @@ private:
     RecordingInfo recording_info() const;
 
     // State of the run, made by run() and handshake().
+    CheckpointOrigin origin_;                 ///< what this run's checkpoints belong to
+    std::optional<CheckpointReader> restart_; ///< the checkpoint a restart goes on from
+    std::int64_t first_step_ = 0;             ///< the step this process starts at
+    std::optional<Checkpoints> checkpoints_;
     std::optional<RunOutputs> outputs_;
     std::unique_ptr<ExchangeRecording> recording_;
     std::optional<CapsuleDiagnostics> diagnostics_;
@@ -245,8 +298,8 @@ private:
     bool fluid_output_ = false;
 };
 
-CouplerRun::CouplerRun(CaseConfig config, fs::path run_dir)
-    : impl_(std::make_unique<Impl>(std::move(config), std::move(run_dir))) {}
+CouplerRun::CouplerRun(CaseConfig config, fs::path run_dir, bool restart)
+    : impl_(std::make_unique<Impl>(std::move(config), std::move(run_dir), restart)) {}
 CouplerRun::~CouplerRun() = default;
 
 int CouplerRun::run() {
@@ -263,11 +316,20 @@ int CouplerRun::Impl::run() {
     protocol::EndpointOptions options;
     options.receive_timeout =
         std::chrono::milliseconds(std::llround(config.transport.receive_timeout * 1000));
+    options.stop_grace = coupler_stop_grace;
+    if (restart_) {
+        std::cout << "capsim-coupler: restart from " << restart_->checkpoint.folder.string() << " (step "
+                  << first_step_ << ", kt " << static_cast<double>(first_step_) * derived.shear_rate << ")\n";
+    }
+    checkpoints_.emplace(run_dir, derived.checkpoint_every, config.output.checkpoints_kept);
     auto membrane_process = bind("membrane", options, config.membrane.command);
     auto fluid_process = bind("fluid", options, config.fluid.command);
     if (config.record.enabled) {
-        recording_ = std::make_unique<ExchangeRecording>((run_dir / "exchange.h5").string(), config.record,
-                                                         recording_info());
+        // A restart records the steps it runs to a file of its own: the first run's stays as it was.
+        const std::string name =
+            restart_ ? "exchange-restart-" + std::to_string(first_step_) + ".h5" : std::string("exchange.h5");
+        recording_ =
+            std::make_unique<ExchangeRecording>((run_dir / name).string(), config.record, recording_info());
     }
     // The time loop talks to the links; the recording is the layer around them (none: they forward).
     RecordedLink membrane(membrane_process, recording_.get());
@@ -275,17 +337,24 @@ int CouplerRun::Impl::run() {
     protocol::ParticipantLink* const links[] = {&membrane, &fluid};
     // While the coupler waits for one participant, the other hears from it: a slow participant that
     // heartbeats must not make the idle one time out (PROTOCOL.md §8).
-    std::int64_t n = 0;
+    std::int64_t n = first_step_;
     membrane_process.endpoint().set_idle_task([&] { fluid_process.keep_alive(n); });
     fluid_process.endpoint().set_idle_task([&] { membrane_process.keep_alive(n); });
 
     std::string failure;
     try {
-        handshake(membrane, fluid);
-        Progress progress(derived.steps, derived.lattice_updates(), config.output.progress_interval);
-        for (n = 0; n < derived.steps; ++n) {
+        handshake(membrane, fluid, links);
+        Progress progress(derived.steps, derived.lattice_updates(), config.output.progress_interval,
+                          first_step_);
+        for (n = first_step_; n < derived.steps; ++n) {
             if (stop_requested()) {
+                if (n > first_step_) { // between steps every process is at step n: keep what was done
+                    checkpoint(n, links);
+                }
                 throw protocol::StopRequested("stop signal at step " + std::to_string(n));
+            }
+            if (checkpoints_->due(n, first_step_)) {
+                checkpoint(n, links);
             }
             const bool last = n + 1 == derived.steps;
             const bool surface_due = derived.surface_every > 0 && (n % derived.surface_every == 0 || last);
@@ -314,28 +383,66 @@ int CouplerRun::Impl::run() {
 }
 
 RecordingInfo CouplerRun::Impl::recording_info() const {
-    std::ifstream in(config.path);
-    std::stringstream text;
-    text << in.rdbuf();
-    return {config.name, text.str(), derived.steps, static_cast<std::int64_t>(reference.node_count())};
+    return {config.name, case_text(), derived.steps, static_cast<std::int64_t>(reference.node_count())};
 }
 
-void CouplerRun::Impl::handshake(protocol::ParticipantLink& membrane, protocol::ParticipantLink& fluid) {
+void CouplerRun::Impl::serialize(StateArchive& archive) {
+    archive.array("nodes/positions", std::span<double>(X_));
+    integrator->serialize(archive);
+    volume_->serialize(archive);
+    diagnostics_->serialize(archive);
+    times_.serialize(archive);
+}
+
+void CouplerRun::Impl::checkpoint(std::int64_t n, std::span<protocol::ParticipantLink* const> links) {
+    // What was written before the checkpoint is on the disk before it: a run killed after it and restarted
+    // from it loses no row, surface or recorded step.
+    outputs_->flush();
+    if (recording_) {
+        recording_->flush();
+    }
+    const auto start = Clock::now();
+    const fs::path folder = write_checkpoint(*checkpoints_, n, origin_, links,
+                                             [this](StateArchive& archive) { serialize(archive); });
+    char text[160];
+    std::snprintf(text, sizeof text, " (kt %.4g, %.2f s)", static_cast<double>(n) * derived.shear_rate,
+                  seconds_between(start, Clock::now()));
+    std::cout << "capsim-coupler: checkpoint of step " << n << " in " << folder.string() << text << std::endl;
+}
+
+void CouplerRun::Impl::handshake(protocol::ParticipantLink& membrane, protocol::ParticipantLink& fluid,
+                                 std::span<protocol::ParticipantLink* const> links) {
     membrane.await_hello(expected_conventions(config, "membrane"));
     fluid.await_hello(expected_conventions(config, "fluid"));
-    membrane.setup(membrane_setup(config, derived, reference, 0));
-    fluid.setup(fluid_setup(config, derived, reference, 0));
+    membrane.setup(membrane_setup(config, derived, reference, first_step_));
+    fluid.setup(fluid_setup(config, derived, reference, first_step_));
     std::cout << "membrane: " << membrane.identity().solver << " " << membrane.identity().version
               << "; fluid: " << fluid.identity().solver << " " << fluid.identity().version << "\n";
-    outputs_.emplace(run_dir, numbers(), texts(membrane.identity(), fluid.identity()));
+    for (const protocol::ParticipantLink* link : links) {
+        const auto& id = link->identity();
+        if (!restart_ && !protocol::has_capability(id, protocol::capability_checkpoint) &&
+            !protocol::has_capability(id, protocol::capability_stateless)) {
+            std::cout << "capsim-coupler: the " << link->role() << " (" << id.solver
+                      << ") neither keeps checkpoints nor says it is stateless: the checkpoints hold the "
+                         "coupler's state and the other participant's, and a restart gives the "
+                      << link->role() << " its setup alone\n";
+        }
+    }
+    std::optional<ResumePoint> resume;
+    if (restart_) {
+        resume = ResumePoint{first_step_, derived.shear_rate};
+    }
+    outputs_.emplace(run_dir, numbers(), texts(membrane.identity(), fluid.identity()), resume);
     diagnostics_.emplace(*fem);
     volume_.emplace(reference.triangles, membrane::enclosed_volume(reference.nodes, reference.triangles),
                     config.capsule.keep_volume);
     X_ = reference.nodes;
     area_change_.assign(reference.triangle_count(), 0.0);
-    const auto& capabilities = fluid.identity().capabilities;
-    fluid_output_ = derived.fluid_every > 0 &&
-                    std::find(capabilities.begin(), capabilities.end(), "output") != capabilities.end();
+    fluid_output_ =
+        derived.fluid_every > 0 && protocol::has_capability(fluid.identity(), protocol::capability_output);
+    if (restart_) {
+        restore_checkpoint(*restart_, links, [this](StateArchive& archive) { serialize(archive); });
+    }
 }
 
 CouplerRun::Impl::Exchange CouplerRun::Impl::exchange(std::int64_t n, bool tensions,
@@ -388,6 +495,17 @@ CouplerRun::Impl::Exchange CouplerRun::Impl::exchange(std::int64_t n, bool tensi
     }
     times_.exchange += seconds_between(t0, t1) - compute(step.from_membrane) + seconds_between(t1, t2) -
                        compute(step.from_fluid);
+    // A participant that got a stop signal says so in its replies: the run stops after this step, with a
+    // checkpoint, as if the coupler had got the signal (PROTOCOL.md §8).
+    for (const auto& [role, reply] :
+         {std::pair{&membrane, &step.from_membrane}, {&fluid, &step.from_fluid}}) {
+        if (reply->has("stop_signal") && !stop_requested()) {
+            const auto signal = reply->integer_in("stop_signal", 1, 64);
+            std::cout << "capsim-coupler: the " << role->role() << " got signal " << signal << " at step "
+                      << n << ": the run stops after it\n";
+            request_stop(static_cast<int>(signal));
+        }
+    }
     return step;
 }
 

@@ -107,6 +107,7 @@ DerivedParameters derive_parameters(const CaseConfig& c, std::size_t node_count,
     d.steps = steps_for(c.flow.kt_end, d.shear_rate);
     d.surface_every = steps_for(c.output.surface_every_kt, d.shear_rate);
     d.fluid_every = steps_for(c.output.fluid_every_kt, d.shear_rate);
+    d.checkpoint_every = steps_for(c.output.checkpoint_every_kt, d.shear_rate);
 
     // Each warning is one sentence built from streamed pieces.
     const auto warn = [&](auto&&... pieces) {

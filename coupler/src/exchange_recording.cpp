@@ -102,6 +102,13 @@ void ExchangeRecording::exchange(const std::string& role, const protocol::Messag
     }
 }
 
+void ExchangeRecording::flush() {
+    if (!closed_ && !layouts_.empty()) { // an empty file keeps its layout open for the first step
+        file_.flush();
+        flushed_ = true;
+    }
+}
+
 void ExchangeRecording::close() {
     if (closed_) {
         return;

@@ -20,8 +20,10 @@ std::string format_duration(double seconds) {
     return text;
 }
 
-Progress::Progress(std::int64_t total_steps, double lattice_nodes, double interval_seconds)
+Progress::Progress(std::int64_t total_steps, double lattice_nodes, double interval_seconds,
+                   std::int64_t first_step)
     : total_(total_steps)
+    , first_(first_step)
     , lattice_nodes_(lattice_nodes)
     , interval_(interval_seconds)
     , start_(Clock::now())
@@ -29,7 +31,7 @@ Progress::Progress(std::int64_t total_steps, double lattice_nodes, double interv
 
 std::string Progress::line(std::int64_t steps_done, double kt, double taylor_D, double inclination) const {
     const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
-    const double rate = elapsed > 0 ? static_cast<double>(steps_done) / elapsed : 0.0;
+    const double rate = elapsed > 0 ? static_cast<double>(steps_done - first_) / elapsed : 0.0;
     const double eta = rate > 0 ? static_cast<double>(total_ - steps_done) / rate : 0.0;
     char text[256];
     std::snprintf(text, sizeof text,

@@ -23,14 +23,42 @@ std::filesystem::path make_vtk_dir(const std::filesystem::path& run_dir) {
 
 } // namespace
 
+namespace {
+
+/// A restart at the start of step n keeps the rows (first column: the step) before n.
+std::optional<double> kept_rows(const std::optional<ResumePoint>& resume) {
+    return resume ? std::optional<double>(static_cast<double>(resume->step) - 0.5) : std::nullopt;
+}
+
+/// ... the surfaces before n (written at kt = step k, in the step's own record) ...
+std::optional<double> kept_surfaces(const std::optional<ResumePoint>& resume) {
+    return resume ? std::optional<double>((static_cast<double>(resume->step) - 0.5) * resume->shear_rate)
+                  : std::nullopt;
+}
+
+/// ... and the fluid files up to time n (the fluid after step n - 1 belongs to time n).
+std::optional<double> kept_fluid(const std::optional<ResumePoint>& resume) {
+    return resume ? std::optional<double>((static_cast<double>(resume->step) + 0.5) * resume->shear_rate)
+                  : std::nullopt;
+}
+
+} // namespace
+
 RunOutputs::RunOutputs(const std::filesystem::path& run_dir,
                        const std::vector<std::pair<std::string, double>>& numbers,
-                       const std::vector<std::pair<std::string, std::string>>& texts)
+                       const std::vector<std::pair<std::string, std::string>>& texts,
+                       std::optional<ResumePoint> resume)
     : run_dir_(run_dir)
     , vtk_dir_(make_vtk_dir(run_dir))
-    , h5_((run_dir / "diagnostics.h5").string(), DiagnosticRow::columns())
-    , csv_((run_dir / "diagnostics.csv").string(), DiagnosticRow::columns())
-    , surface_series_((vtk_dir_ / "membrane.pvd").string()) {
+    , h5_((run_dir / "diagnostics.h5").string(), DiagnosticRow::columns(), kept_rows(resume))
+    , csv_((run_dir / "diagnostics.csv").string(), DiagnosticRow::columns(), kept_rows(resume))
+    , surface_series_((vtk_dir_ / "membrane.pvd").string(), kept_surfaces(resume))
+    , keep_fluid_up_to_(kept_fluid(resume)) {
+    // A restart takes up the fluid series it finds at once: they lose their entries after the restart's
+    // time even if no fluid output comes before the run ends.
+    for (std::size_t block = 0; resume && std::filesystem::exists(fluid_series_path(block)); ++block) {
+        fluid_series_.push_back(std::make_unique<io::PvdSeries>(fluid_series_path(block), keep_fluid_up_to_));
+    }
     for (const auto& [key, value] : numbers) {
         h5_.set_attribute(key, value);
     }
@@ -73,6 +101,14 @@ void RunOutputs::write_surface(std::int64_t step, double kt, std::span<const dou
     surface_series_.add(kt, name);
 }
 
+std::string RunOutputs::fluid_series_path(std::size_t block) const {
+    // Block 0 (the coarse block, or the only one) in fluid.pvd, the fine block in fluid-fine.pvd.
+    const std::string name = block == 0   ? "fluid.pvd"
+                             : block == 1 ? "fluid-fine.pvd"
+                                          : "fluid-block" + std::to_string(block) + ".pvd";
+    return (vtk_dir_ / name).string();
+}
+
 std::filesystem::path RunOutputs::fluid_file(std::int64_t step) const {
     return vtk_dir_ / numbered("fluid", step, "vti");
 }
@@ -82,11 +118,7 @@ void RunOutputs::add_fluid_file(double kt, const std::filesystem::path& file, st
         fluid_series_.resize(block + 1);
     }
     if (!fluid_series_[block]) {
-        // Block 0 (the coarse block, or the only one) in fluid.pvd, the fine block in fluid-fine.pvd.
-        const std::string name = block == 0   ? "fluid.pvd"
-                                 : block == 1 ? "fluid-fine.pvd"
-                                              : "fluid-block" + std::to_string(block) + ".pvd";
-        fluid_series_[block] = std::make_unique<io::PvdSeries>((vtk_dir_ / name).string());
+        fluid_series_[block] = std::make_unique<io::PvdSeries>(fluid_series_path(block), keep_fluid_up_to_);
     }
     fluid_series_[block]->add(kt, std::filesystem::relative(file, vtk_dir_).string());
 }

@@ -166,6 +166,14 @@ void Block::duplicate_populations() {
     std::memcpy(next_, current_, sizeof(double) * static_cast<std::size_t>(d3q19::Q * population_stride_));
 }
 
+void Block::serialize(StateArchive& archive, const std::string& prefix) {
+    const auto set = static_cast<std::size_t>(d3q19::Q * population_stride_);
+    archive.array(prefix + "/populations", std::span<double>(current_, set));
+    archive.array(prefix + "/previous_populations", std::span<double>(next_, set));
+    archive.array(prefix + "/force", force());
+    archive.array(prefix + "/velocity", velocity());
+}
+
 void Block::swap_populations() {
     std::swap(current_, next_);
 }

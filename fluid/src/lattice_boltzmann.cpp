@@ -10,6 +10,13 @@
 
 namespace capsim::fluid {
 
+void StepSummary::serialize(StateArchive& archive, const std::string& prefix) {
+    archive.number(prefix + "/mass", mass);
+    archive.number(prefix + "/max_speed2", max_speed2);
+    archive.integer(prefix + "/max_speed_row", max_speed_row);
+    archive.integer(prefix + "/nonfinite_row", nonfinite_row);
+}
+
 using d3q19::e;
 using d3q19::Q;
 using d3q19::w;

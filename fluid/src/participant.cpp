@@ -2,6 +2,7 @@
 
 #include "capsim/core/build_info.hpp"
 #include "capsim/core/error.hpp"
+#include "capsim/io/state_file.hpp"
 #include "capsim/io/vtk.hpp"
 
 #include <chrono>
@@ -61,7 +62,8 @@ protocol::ParticipantIdentity FluidParticipant::identity() const {
     id.role = "fluid";
     id.solver = "capsim-fluid";
     id.version = std::string(build_version()) + " (" + std::string(build_commit()) + ")";
-    id.capabilities = {"output"};
+    id.capabilities = {std::string(protocol::capability_output),
+                       std::string(protocol::capability_checkpoint)};
     // Every kernel the fluid has, its default (the paper's) first; the setup's ib_kernel picks one.
     id.conventions.kernel = delta_kernel_name(ShearFlowConfig{}.kernel);
     for (const DeltaKernelNames& k : delta_kernels) {
@@ -101,6 +103,7 @@ protocol::Message FluidParticipant::setup(const protocol::Message& setup) {
         config.refinement = r;
     }
     solver_ = std::make_unique<ShearFlowSolver>(config);
+    setup_fingerprint_ = protocol::setup_fingerprint(setup);
     node_count_ = static_cast<std::size_t>(setup.integer_in("node_count", 1, std::int64_t{1} << 28));
     velocities_.assign(3 * node_count_, 0.0);
     protocol::Message ready(protocol::MessageType::ready, setup.step(), setup.time());
@@ -139,20 +142,69 @@ void FluidParticipant::step(const protocol::Message& request, protocol::Message&
 
 void FluidParticipant::control(const protocol::Message& request, protocol::Message& ack,
                                protocol::Endpoint& endpoint) {
-    if (request.type() != protocol::MessageType::output) {
-        Participant::control(request, ack, endpoint); // refuses: no checkpoints yet
-    }
-    CAPSIM_VERIFY(solver_ != nullptr, "output before setup");
+    CAPSIM_VERIFY(solver_ != nullptr, to_string(request.type()) << " before setup");
     const std::string& path = request.text("path");
     endpoint.keep_alive(request.step());
-    solver_->complete_blocks();
-    const std::vector<std::string> files = write_block_vti(*solver_, path);
-    endpoint.keep_alive(request.step());
-    std::string list;
-    for (const auto& file : files) {
-        list += (list.empty() ? "" : ",") + file;
+    switch (request.type()) {
+    case protocol::MessageType::checkpoint:
+        save_checkpoint(path, request.step());
+        break;
+    case protocol::MessageType::restore:
+        restore_checkpoint(path, request.step());
+        break;
+    case protocol::MessageType::output: {
+        solver_->complete_blocks();
+        const std::vector<std::string> files = write_block_vti(*solver_, path);
+        std::string list;
+        for (const auto& file : files) {
+            list += (list.empty() ? "" : ",") + file;
+        }
+        ack.set("files", list);
+        break;
     }
-    ack.set("files", list);
+    default:
+        Participant::control(request, ack, endpoint);
+    }
+    endpoint.keep_alive(request.step());
+}
+
+namespace {
+
+constexpr const char* checkpoint_kind = "capsim-fluid checkpoint";
+
+std::string this_build() {
+    return std::string(build_version()) + " (" + std::string(build_commit()) + ")";
+}
+
+} // namespace
+
+void FluidParticipant::save_checkpoint(const std::string& path, std::int64_t step) {
+    // The coupler checkpoints between steps: before step n the fluid has taken n steps (counted from the
+    // start of the run; a restored solver continues the count).
+    CAPSIM_VERIFY(solver_->step() == step, "checkpoint asked for step "
+                                               << step << ", but the fluid has taken " << solver_->step()
+                                               << " steps");
+    io::StateFileWriter file(path);
+    file.label("kind", checkpoint_kind);
+    file.label("build", this_build());
+    file.label("setup", setup_fingerprint_);
+    file.label("step", std::to_string(step));
+    solver_->serialize(file);
+    file.commit();
+}
+
+void FluidParticipant::restore_checkpoint(const std::string& path, std::int64_t step) {
+    io::StateFileReader file(path);
+    const auto verify = [&](const char* key, const std::string& ours, const char* meaning) {
+        const std::string& saved = file.label(key);
+        CAPSIM_VERIFY(saved == ours, "the checkpoint '" << path << "' was written " << meaning << " " << saved
+                                                        << "; this fluid has " << ours);
+    };
+    verify("kind", checkpoint_kind, "as");
+    verify("build", this_build(), "by the build");
+    verify("setup", setup_fingerprint_, "under the setup of fingerprint");
+    verify("step", std::to_string(step), "at step");
+    solver_->serialize(file);
 }
 
 } // namespace capsim::fluid

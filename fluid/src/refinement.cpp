@@ -472,6 +472,20 @@ void TwoLevelLattice::restrict_to_coarse(bool whole) {
     }
 }
 
+void TwoLevelLattice::serialize(StateArchive& archive) {
+    coarse_.serialize(archive, "coarse");
+    fine_.serialize(archive, "fine");
+    for (std::size_t i = 0; i < planes_.size(); ++i) {
+        for (std::size_t level = 0; level < planes_[i].levels.size(); ++level) {
+            archive.array("interface/plane" + std::to_string(i) + "/level" + std::to_string(level),
+                          std::span<double>(planes_[i].levels[level]));
+        }
+    }
+    archive.integer("interface/fine_steps", fine_steps_);
+    archive.flag("interface/complete", complete_);
+    coarse_summary_.serialize(archive, "coarse/summary");
+}
+
 void TwoLevelLattice::complete() {
     if (complete_) {
         return;

@@ -206,26 +206,21 @@ FluidHealth ShearFlowSolver::health() const {
     return h;
 }
 
-void ShearFlowSolver::restore(std::int64_t step, std::span<const double> populations,
-                              std::span<const double> force) {
-    CAPSIM_VERIFY(step >= 0, "restored fluid step " << step << " must not be negative");
-    CAPSIM_VERIFY(!lattice_, "restoring a two-level fluid (refinement box "
-                                 << describe(*config_.refinement)
-                                 << ") is not supported: its checkpoint holds both blocks and the interface "
-                                    "history, which comes with checkpoints");
-    Block& block = *single_;
-    CAPSIM_VERIFY(force.size() == block.force().size(), "restored fluid force field has "
-                                                            << force.size() << " values; the block needs "
-                                                            << block.force().size());
-    block.restore_populations(populations);
-    std::copy(force.begin(), force.end(), block.force().begin());
-    compute_velocity(block);
-    last_ = summarize(block);
-    CAPSIM_VERIFY(last_.nonfinite_row < 0, "restored fluid state has a NaN/Inf density or velocity in row "
-                                               << last_.nonfinite_row << " (j + ny k)");
-    previous_stencils_.clear();
-    force_field_dirty_ = true;
-    step_ = step;
+void ShearFlowSolver::serialize(StateArchive& archive) {
+    archive.integer("step", step_);
+    archive.number("initial_mass", initial_mass_);
+    archive.number("cached_mass", cached_mass_);
+    last_.serialize(archive, "summary");
+    if (lattice_) {
+        lattice_->serialize(archive);
+    } else {
+        single_->serialize(archive, "block");
+    }
+    if (archive.reading()) {
+        CAPSIM_VERIFY(step_ >= 0, "restored fluid step " << step_ << " must not be negative");
+        previous_stencils_.clear();
+        force_field_dirty_ = true;
+    }
 }
 
 } // namespace capsim::fluid

@@ -1,6 +1,7 @@
 // Validation of closed surfaces and the topology hash of the handshake.
 
 #include "capsim/core/error.hpp"
+#include "capsim/core/fingerprint.hpp"
 #include "capsim/membrane/diagnostics.hpp"
 #include "capsim/membrane/mesh.hpp"
 
@@ -149,26 +150,25 @@ void verify_closed_surface(const TriangleMesh& mesh) {
                                        "counter-clockwise seen from outside");
 }
 
-std::uint64_t topology_hash(const TriangleMesh& mesh) {
-    std::uint64_t hash = 14695981039346656037ull; // FNV-1a 64-bit offset basis
-    const auto mix = [&hash](std::int32_t value) {
-        const auto bits = static_cast<std::uint32_t>(value);
-        for (int byte = 0; byte < 4; ++byte) { // little-endian byte order, whatever the host's
-            hash ^= (bits >> (8 * byte)) & 0xffu;
-            hash *= 1099511628211ull; // FNV-1a 64-bit prime
-        }
-    };
-    mix(static_cast<std::int32_t>(mesh.node_count()));
+namespace {
+
+Fingerprint topology_fingerprint(const TriangleMesh& mesh) {
+    Fingerprint hash;
+    hash.add_int32(static_cast<std::int32_t>(mesh.node_count()));
     for (const std::int32_t index : mesh.triangles) {
-        mix(index);
+        hash.add_int32(index);
     }
     return hash;
 }
 
+} // namespace
+
+std::uint64_t topology_hash(const TriangleMesh& mesh) {
+    return topology_fingerprint(mesh).value();
+}
+
 std::string topology_hash_text(const TriangleMesh& mesh) {
-    char text[17];
-    std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(topology_hash(mesh)));
-    return text;
+    return topology_fingerprint(mesh).hex();
 }
 
 } // namespace capsim::membrane

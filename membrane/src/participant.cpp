@@ -15,6 +15,8 @@ protocol::ParticipantIdentity MembraneParticipant::identity() const {
     id.solver = "capsim-membrane";
     id.version = std::string(build_version()) + " (" + std::string(build_commit()) + ")";
     id.conventions.kernel = "none";
+    // Forces from positions alone (the reference shape comes with the setup): a restart needs no state.
+    id.capabilities = {std::string(protocol::capability_stateless)};
     return id;
 }
 

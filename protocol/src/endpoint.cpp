@@ -201,14 +201,21 @@ void Endpoint::send(const Message& message) {
     for (std::size_t i = 0; i < frames.size(); ++i) {
         const auto flags = i + 1 < frames.size() ? zmq::send_flags::sndmore : zmq::send_flags::none;
         std::optional<std::size_t> sent;
-        try {
-            sent = m.socket.send(zmq::const_buffer(frames[i].data(), frames[i].size()), flags);
-        } catch (const zmq::error_t& e) {
-            if (e.num() == EINTR && stop_requested()) {
-                throw StopRequested("stop signal while sending " + message.describe() + " to the " +
-                                    m.peer_role);
+        for (bool interrupted = true; interrupted;) {
+            interrupted = false;
+            try {
+                sent = m.socket.send(zmq::const_buffer(frames[i].data(), frames[i].size()), flags);
+            } catch (const zmq::error_t& e) {
+                if (e.num() != EINTR) {
+                    throw PeerError("cannot send " + message.describe() + " to the " + m.peer_role + ": " +
+                                    e.what());
+                }
+                if (stop_requested() && m.options.stop_grace.count() == 0) {
+                    throw StopRequested("stop signal while sending " + message.describe() + " to the " +
+                                        m.peer_role);
+                }
+                interrupted = true; // a signal, during a stop's grace or another one: the frame is not sent
             }
-            throw PeerError("cannot send " + message.describe() + " to the " + m.peer_role + ": " + e.what());
         }
         if (!sent) {
             throw PeerError("cannot send " + message.describe() + " to the " + m.peer_role + " within " +
@@ -225,6 +232,7 @@ Message Endpoint::receive(std::string_view awaited) {
 Message Endpoint::receive(std::string_view awaited, std::chrono::milliseconds timeout) {
     Impl& m = *impl_;
     auto deadline = Clock::now() + timeout;
+    std::optional<Clock::time_point> stop_deadline; // set when this call first sees a stop signal
     while (true) {
         m.drain_monitor();
         if (auto message = m.try_read()) {
@@ -237,11 +245,16 @@ Message Endpoint::receive(std::string_view awaited, std::chrono::milliseconds ti
         if (m.lost && m.connections <= 0) {
             throw PeerError(m.lost_message(awaited));
         }
-        if (stop_requested()) {
-            throw StopRequested("stop signal (" + std::to_string(stop_signal()) + ") while waiting for " +
-                                std::string(awaited) + " from the " + m.peer_role);
-        }
         const auto now = Clock::now();
+        if (stop_requested()) {
+            if (!stop_deadline) {
+                stop_deadline = now + m.options.stop_grace;
+            }
+            if (now >= *stop_deadline) {
+                throw StopRequested("stop signal (" + std::to_string(stop_signal()) + ") while waiting for " +
+                                    std::string(awaited) + " from the " + m.peer_role);
+            }
+        }
         if (now >= deadline) {
             std::ostringstream text;
             text << m.peer_role << " sent nothing for " << awaited << " in " << seconds(timeout) << " s"
@@ -252,7 +265,10 @@ Message Endpoint::receive(std::string_view awaited, std::chrono::milliseconds ti
             m.idle_task();
         }
         // Wake at least every 200 ms so a stop flag set by another thread or a late signal is seen.
-        const auto wait = std::min<Clock::duration>(deadline - now, std::chrono::milliseconds(200));
+        auto wait = std::min<Clock::duration>(deadline - now, std::chrono::milliseconds(200));
+        if (stop_deadline) {
+            wait = std::min<Clock::duration>(wait, *stop_deadline - now);
+        }
         zmq::pollitem_t items[] = {{m.socket.handle(), 0, ZMQ_POLLIN, 0},
                                    {m.monitor.handle(), 0, ZMQ_POLLIN, 0}};
         try {

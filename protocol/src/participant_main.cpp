@@ -46,6 +46,9 @@ int participant_main(int argc, const char* const* argv, std::string_view program
     try {
         EndpointOptions options;
         options.receive_timeout = std::chrono::milliseconds(std::llround(timeout * 1000));
+        // A stop signal reaches the coupler too (a terminal's Ctrl-C, a scheduler's SIGTERM): it finishes
+        // the step under way, asks for a checkpoint and shuts the run down, so keep answering it a while.
+        options.stop_grace = participant_stop_grace;
         Endpoint link = Endpoint::connect(endpoint, "coupler", options);
         return serve(link, participant);
     } catch (const std::exception& e) {

@@ -1,5 +1,6 @@
 #include "capsim/protocol/session.hpp"
 
+#include "capsim/core/fingerprint.hpp"
 #include "capsim/core/stop_signal.hpp"
 
 #include <algorithm>
@@ -46,6 +47,30 @@ Message error_message(const Message& about, const std::string& code, const std::
 }
 
 } // namespace
+
+bool has_capability(const ParticipantIdentity& identity, std::string_view capability) {
+    return std::find(identity.capabilities.begin(), identity.capabilities.end(), capability) !=
+           identity.capabilities.end();
+}
+
+std::string setup_fingerprint(const Message& setup) {
+    auto attributes = setup.attributes();
+    std::sort(attributes.begin(), attributes.end());
+    Fingerprint hash;
+    for (const auto& [key, value] : attributes) {
+        if (key != "start_step") {
+            hash.add(key).add("=").add(value).add("\n");
+        }
+    }
+    for (const Array& a : setup.arrays()) {
+        hash.add(a.name())
+            .add_int32(static_cast<std::int32_t>(a.dtype()))
+            .add_int32(static_cast<std::int32_t>(a.rows()))
+            .add_int32(static_cast<std::int32_t>(a.cols()))
+            .add(a.bytes());
+    }
+    return hash.hex();
+}
 
 Message make_hello(const ParticipantIdentity& identity) {
     Message hello(MessageType::hello);
@@ -308,6 +333,9 @@ int serve(Endpoint& endpoint, Participant& participant) {
                 if (!attempt(request, "step_failed", [&] { participant.step(request, reply, endpoint); })) {
                     return wait_for_end(endpoint, role);
                 }
+                if (stop_requested()) { // the coupler stops after this step, with a checkpoint (§8)
+                    reply.set("stop_signal", stop_signal());
+                }
                 endpoint.send(reply);
                 ++expected_step;
                 break;
@@ -328,7 +356,7 @@ int serve(Endpoint& endpoint, Participant& participant) {
             }
             case MessageType::shutdown:
                 endpoint.send(Message(MessageType::ack, request.step(), request.time()));
-                return exit_shutdown;
+                return stop_requested() ? 128 + stop_signal() : exit_shutdown;
             case MessageType::abort:
                 return acknowledge_abort(endpoint, request, role);
             default:

@@ -14,6 +14,14 @@ foreach(name IN LISTS integration_tests)
     set_tests_properties(integration:${name} PROPERTIES LABELS integration TIMEOUT 240)
 endforeach()
 
+# Checkpoint and restart of the three processes (issue 10, item 1): restart_tests.py.
+foreach(name IN ITEMS restart_killed restart_stopped restart_participant_signal restart_refused)
+    add_test(NAME integration:${name}
+             COMMAND ${CAPSIM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/restart_tests.py ${PROJECT_SOURCE_DIR}
+                     ${CMAKE_BINARY_DIR} ${name})
+    set_tests_properties(integration:${name} PROPERTIES LABELS integration TIMEOUT 240)
+endforeach()
+
 # Issue 10's fuzz test: 2000 mutated messages against each participant (seeded, reproducible), no crash
 # and no hang; about 100 s on 2 cores.
 add_test(NAME integration:fuzz

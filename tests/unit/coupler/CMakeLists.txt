@@ -3,3 +3,4 @@ capsim_add_unit_test(test_coupler_motion SOURCES test_motion_mode.cpp DEPS capsi
 capsim_add_unit_test(test_coupler_volume SOURCES test_volume_budget.cpp DEPS capsim::coupler)
 capsim_add_unit_test(test_coupler_integrator SOURCES test_integrator.cpp DEPS capsim::coupler)
 capsim_add_unit_test(test_coupler_record SOURCES test_record_schedule.cpp DEPS capsim::coupler)
+capsim_add_unit_test(test_coupler_checkpoints SOURCES test_checkpoints.cpp DEPS capsim::coupler)

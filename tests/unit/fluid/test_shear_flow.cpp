@@ -1,6 +1,7 @@
 // The fluid solver the fluid process calls: start, shear flow at rest, bad input, health, checkpoints.
 
 #include "capsim/core/error.hpp"
+#include "capsim/core/state_archive.hpp"
 #include "capsim/fluid/immersed_boundary.hpp"
 #include "capsim/fluid/lattice_boltzmann.hpp"
 #include "capsim/fluid/shear_flow.hpp"
@@ -9,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <numbers>
 #include <random>
 
@@ -112,7 +114,7 @@ TEST_CASE("A diverging step is reported with the cell, its position and values")
                       Catch::Contains("fluid diverged at step 1: cell (3, 2, 5) at (3.5, 2.5, 5.5)"));
 }
 
-TEST_CASE("Restoring populations and force continues the run exactly, and threads do not change the result") {
+TEST_CASE("Threads do not change the result") {
     ShearFlowConfig c = small_config();
     c.threads = 1;
     ShearFlowSolver a(c);
@@ -121,38 +123,99 @@ TEST_CASE("Restoring populations and force continues the run exactly, and thread
     std::mt19937 rng(4);
     std::uniform_real_distribution<double> f(-1e-4, 1e-4);
     std::vector<double> X = {3.1, 2.2, 5.3, 4.9, 3.3, 6.2, 1.2, 5.1, 7.7, 6.4, 0.3, 4.4};
-    std::vector<double> F(X.size());
-    std::vector<double> Ua(X.size());
-    std::vector<double> Ub(X.size());
-    const auto step_both = [&](ShearFlowSolver& s1, ShearFlowSolver& s2) {
+    std::vector<double> F(X.size()), Ua(X.size()), Ub(X.size());
+    for (int s = 0; s < 10; ++s) {
         for (double& v : F) {
             v = f(rng);
         }
-        s1.advance(X, F, Ua);
-        s2.advance(X, F, Ub);
-        for (std::size_t i = 0; i < X.size(); ++i) {
-            X[i] += (i % 3 == 0) ? Ua[i] : 0.0; // let the nodes drift a little
-        }
-    };
-    for (int s = 0; s < 10; ++s) {
-        step_both(a, b);
+        a.advance(X, F, Ua);
+        b.advance(X, F, Ub);
         CHECK(Ua == Ub); // 1 and 2 threads: bitwise the same
+        for (std::size_t i = 0; i < X.size(); i += 3) {
+            X[i] += Ua[i]; // let the nodes drift a little
+        }
     }
-    ShearFlowSolver restored(small_config());
-    restored.restore(a.step(), a.populations(), a.force());
-    CHECK(restored.step() == 10);
-    a.complete_blocks(); // the whole velocity field (advance writes it only where the capsule forces)
-    for (std::size_t i = 0; i < a.velocity().size(); ++i) {
-        REQUIRE(restored.velocity()[i] == Approx(a.velocity()[i]).margin(1e-17));
+}
+
+namespace {
+
+/// Runs `original` for 2 * half steps with random forces on drifting nodes, saving it after `half` steps
+/// into an archive that a fresh solver of `config` restores; the restored one then takes the same steps.
+/// Checks that both answer the same velocities and health, bit for bit, at every step after the restore.
+void check_restart(const ShearFlowConfig& config, std::vector<double> X, int half) {
+    ShearFlowSolver original(config);
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> f(-1e-3, 1e-3);
+    std::vector<double> F(X.size()), U(X.size()), V(X.size());
+    std::vector<std::vector<double>> forces;
+    for (int s = 0; s < 2 * half; ++s) {
+        forces.emplace_back(X.size());
+        for (double& v : forces.back()) {
+            v = f(rng);
+        }
     }
-    for (int s = 0; s < 10; ++s) {
-        step_both(a, restored);
-        CHECK(Ua == Ub);
+    std::vector<double> Xr;
+    capsim::MemoryStateArchive saved;
+    std::unique_ptr<ShearFlowSolver> restored;
+    for (int s = 0; s < 2 * half; ++s) {
+        if (s == half) {
+            original.serialize(saved);
+            saved.rewind();
+            restored = std::make_unique<ShearFlowSolver>(config);
+            restored->serialize(saved);
+            REQUIRE(restored->step() == half);
+            Xr = X;
+        }
+        original.advance(X, forces[s], U);
+        if (restored) {
+            restored->advance(Xr, forces[s], V);
+            REQUIRE(U == V);
+            CHECK(original.health().max_mach == restored->health().max_mach);
+            CHECK(original.health().relative_mass_drift == restored->health().relative_mass_drift);
+            for (std::size_t i = 0; i < X.size(); ++i) {
+                Xr[i] += V[i];
+            }
+        }
+        for (std::size_t i = 0; i < X.size(); ++i) {
+            X[i] += U[i];
+        }
     }
-    CHECK(restored.populations() == a.populations());
-    std::vector<double> broken = a.populations();
-    broken[5 * a.block().cells() + 17] = std::nan("");
-    CHECK_THROWS_WITH(restored.restore(0, broken, a.force()), Catch::Contains("NaN/Inf"));
+    for (std::size_t b = 0; b < original.blocks().size(); ++b) {
+        CHECK(original.blocks()[b]->copy_populations() == restored->blocks()[b]->copy_populations());
+    }
+}
+
+} // namespace
+
+TEST_CASE("A fluid restored from its saved state continues bit for bit, on one block and on two") {
+    // Checkpoint and restart (issue 10): the state of serialize() is all the next steps read. Random forces
+    // on four nodes that drift with the flow; the saved solver and a fresh one restored from its state must
+    // give the same velocities and health to the last bit. On two grids the restore falls once after an
+    // even and once after an odd fine step (the coarse block steps on every other one).
+    SECTION("one block") {
+        check_restart(small_config(), {3.1, 2.2, 5.3, 4.9, 3.3, 6.2, 1.2, 5.1, 7.7, 6.4, 0.3, 4.4}, 10);
+    }
+    ShearFlowConfig two = small_config();
+    two.nx = two.ny = two.nz = 24;
+    two.refinement = RefinementBox{{6, 6, 6}, {18, 18, 18}};
+    const std::vector<double> inside = {11.1, 12.2, 11.3, 12.9, 11.3, 12.2, 11.2, 13.1, 12.7};
+    SECTION("two grids, restored after an even fine step") {
+        check_restart(two, inside, 10);
+    }
+    SECTION("two grids, restored after an odd fine step") {
+        check_restart(two, inside, 11);
+    }
+}
+
+TEST_CASE("A fluid state of another size is refused, naming the array") {
+    ShearFlowSolver a(small_config());
+    capsim::MemoryStateArchive saved;
+    a.serialize(saved);
+    saved.rewind();
+    ShearFlowConfig other = small_config();
+    other.nx = 10;
+    ShearFlowSolver b(other);
+    CHECK_THROWS_WITH(b.serialize(saved), Catch::Contains("block/populations") && Catch::Contains("needs"));
 }
 
 TEST_CASE("Sparse forcing gives the populations of the dense path to the last bit") {

@@ -186,3 +186,25 @@ TEST_CASE("a stop request ends a wait at once") {
     capsim::clear_stop_request();
     CHECK(seconds_since(start) < 1.0);
 }
+
+TEST_CASE("after a stop request an endpoint with a grace still takes what arrives within it, then stops") {
+    // A Ctrl-C reaches every process at once; the coupler finishes its step and checkpoints, so the
+    // participants answer on for their grace (PROTOCOL.md §8).
+    EndpointOptions options = quick(10'000ms);
+    options.stop_grace = 600ms;
+    Endpoint coupler = Endpoint::bind("tcp://127.0.0.1:*", "fluid", options);
+    Endpoint fluid = Endpoint::connect(coupler.address(), "coupler", options);
+    capsim::request_stop(SIGINT);
+    auto late = std::async(std::launch::async, [&] {
+        std::this_thread::sleep_for(200ms);
+        fluid.send(Message(MessageType::hello));
+    });
+    CHECK(coupler.receive("its hello").type() == MessageType::hello); // within the grace
+    late.get();
+    const auto start = std::chrono::steady_clock::now();
+    CHECK_THROWS_AS(coupler.receive("step 1"), StopRequested); // nothing more: stops after the grace
+    const double waited = seconds_since(start);
+    capsim::clear_stop_request();
+    CHECK(waited > 0.5);
+    CHECK(waited < 1.5);
+}

@@ -1,9 +1,12 @@
 // The handshake and the step loop of both sides, in one process: the participant runs serve() in a thread
 // over real ZeroMQ sockets (loopback tcp); the test plays the coupler through CouplerLink.
+#include "capsim/core/stop_signal.hpp"
 #include "capsim/protocol/session.hpp"
 
 #include <catch2/catch.hpp>
 
+#include <cmath>
+#include <csignal>
 #include <future>
 #include <new>
 #include <thread>
@@ -18,6 +21,7 @@ EndpointOptions quick() {
     options.receive_timeout = 3000ms;
     options.heartbeat_interval = 100ms;
     options.connection_timeout = 1000ms;
+    options.stop_grace = 1500ms; // as capsim's processes: a stop signal lets the step under way finish
     return options;
 }
 
@@ -242,4 +246,43 @@ TEST_CASE("a control request the participant does not support is an error with t
     CHECK_THROWS_WITH(s.link.control(checkpoint), Catch::Contains("doubler does not support checkpoint"));
     s.link.abort("done");
     CHECK(s.exit_status() == exit_failure);
+}
+
+TEST_CASE("a participant with a stop signal says so in its replies and exits 128 + it after shutdown") {
+    // The coupler then stops the run after the step, with a checkpoint (PROTOCOL.md §8). Both sides run in
+    // this process and see the same stop flag; both have a grace, as capsim's processes do.
+    Doubler participant;
+    Session s(participant);
+    s.link.await_hello(Conventions{});
+    s.link.setup(setup_message());
+    CHECK_FALSE(s.link.step(step_request(0)).has("stop_signal"));
+    capsim::request_stop(SIGTERM);
+    const Message reply = s.link.step(step_request(1)); // served within the grace
+    CHECK(reply.integer("stop_signal") == SIGTERM);
+    s.link.shutdown();
+    const int status = s.exit_status();
+    capsim::clear_stop_request();
+    CHECK(status == 128 + SIGTERM);
+}
+
+TEST_CASE("the setup's fingerprint ignores its start step and sees any other change") {
+    Message a = setup_message();
+    a.set("law", "skalak").set("start_step", 0);
+    const std::vector<double> nodes{0, 1, 2, 3, 4, 5};
+    a.add_f64("reference_nodes", nodes, 3);
+    Message b = setup_message();
+    b.set("law", "skalak").set("start_step", 1200);
+    b.add_f64("reference_nodes", nodes, 3);
+    CHECK(setup_fingerprint(a) == setup_fingerprint(b));
+    CHECK(setup_fingerprint(a).size() == 16);
+    Message c = setup_message();
+    c.set("law", "neo-hookean").set("start_step", 0);
+    c.add_f64("reference_nodes", nodes, 3);
+    CHECK(setup_fingerprint(c) != setup_fingerprint(a));
+    std::vector<double> moved = nodes;
+    moved[4] = std::nextafter(moved[4], 10.0);
+    Message d = setup_message();
+    d.set("law", "skalak").set("start_step", 0);
+    d.add_f64("reference_nodes", moved, 3);
+    CHECK(setup_fingerprint(d) != setup_fingerprint(a));
 }

@@ -11,7 +11,7 @@ void install_stop_signal_handler();
 /// True once SIGINT, SIGTERM or SIGHUP has arrived.
 bool stop_requested() noexcept;
 
-/// The number of the signal that asked to stop (0 if none): 128 + it is the conventional exit status.
+/// The number of the first signal that asked to stop (0 if none): 128 + it is the conventional exit status.
 int stop_signal() noexcept;
 
 /// Lets tests and the time loop ask for a stop without a signal.

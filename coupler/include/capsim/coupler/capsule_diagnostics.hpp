@@ -4,6 +4,7 @@
 // energy; maximum stretch; centroid. theta is unwrapped in time so that a tumbling capsule's angle keeps
 // decreasing past -pi/2 instead of jumping by pi.
 
+#include "capsim/core/state_archive.hpp"
 #include "capsim/membrane/fem.hpp"
 
 #include <array>
@@ -45,6 +46,12 @@ public:
 
     /// The geometric figures at positions x (energy, max_mach and mass_drift are left for the caller).
     DiagnosticRow measure(std::int64_t step, double kt, std::span<const double> x);
+    /// Saves or restores the unwrapping state of the inclinations (checkpoints).
+    void serialize(StateArchive& archive) {
+        archive.flag("diagnostics/first", first_);
+        archive.number("diagnostics/last_inclination", last_inclination_);
+        archive.number("diagnostics/last_profile_inclination", last_profile_inclination_);
+    }
 
 private:
     const membrane::FiniteElementMembrane& membrane_;

@@ -45,11 +45,13 @@ struct NumericsConfig {
 };
 
 struct OutputConfig {
-    int diagnostics_every = 10;     ///< steps between diagnostic rows
-    int flush_every = 200;          ///< steps between flushes of diagnostics.h5/.csv
-    double surface_every_kt = 0.5;  ///< membrane .vtp interval in kt; 0: never
-    double fluid_every_kt = 0.0;    ///< fluid .vti interval in kt; 0: never
-    double progress_interval = 1.0; ///< seconds between progress lines
+    int diagnostics_every = 10;       ///< steps between diagnostic rows
+    int flush_every = 200;            ///< steps between flushes of diagnostics.h5/.csv
+    double surface_every_kt = 0.5;    ///< membrane .vtp interval in kt; 0: never
+    double fluid_every_kt = 0.0;      ///< fluid .vti interval in kt; 0: never
+    double progress_interval = 1.0;   ///< seconds between progress lines
+    double checkpoint_every_kt = 5.0; ///< checkpoint interval in kt; 0: only on a stop signal
+    int checkpoints_kept = 2;         ///< the newest checkpoints kept in checkpoint/
 };
 
 /// Which steps exchange.h5 records (exchange_recording.hpp): a step is recorded when any rule takes it.

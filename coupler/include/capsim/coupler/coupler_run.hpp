@@ -4,7 +4,8 @@
 //   1. membrane <- X^n;  F^n, energy -> coupler
 //   2. fluid <- X^n, F^n;  U^n, health -> coupler
 //   3. diagnostics, outputs;  X^{n+1} = X^n + dt U^n (eq. 4, or Adams-Bashforth 2)
-// and stop everything cleanly at the end, on a signal, or when anything fails.
+// and stop everything cleanly at the end, on a signal, or when anything fails. Checkpoints of all three
+// processes on the case's schedule and before a stop by a signal; a restart goes on from the newest.
 
 #include "capsim/coupler/case_config.hpp"
 
@@ -16,8 +17,10 @@ namespace capsim::coupler {
 class CouplerRun {
 public:
     /// Prepares the run of `config` in `run_dir` (which must exist): derives the numbers, builds the mesh.
-    /// Throws capsim::Error for a case that cannot run.
-    CouplerRun(CaseConfig config, std::filesystem::path run_dir);
+    /// With `restart`, the run goes on from the newest complete checkpoint in run_dir/checkpoint
+    /// (checkpoints.hpp), which must belong to this case file and this build. Throws capsim::Error for a
+    /// case that cannot run or a checkpoint that cannot be restored.
+    CouplerRun(CaseConfig config, std::filesystem::path run_dir, bool restart = false);
     ~CouplerRun();
     CouplerRun(const CouplerRun&) = delete;
     CouplerRun& operator=(const CouplerRun&) = delete;

@@ -21,10 +21,11 @@ struct DerivedParameters {
     double max_mach = 0;        ///< wall_speed / c_s, the largest velocity of the undisturbed flow
     double Re = 0;
     double G = 0;
-    std::int64_t steps = 0;         ///< fine time steps to reach kt_end
-    std::int64_t surface_every = 0; ///< steps between membrane .vtp files (0: never)
-    std::int64_t fluid_every = 0;   ///< steps between fluid .vti files (0: never)
-    std::size_t node_count = 0;     ///< membrane nodes (from the mesh level; a mesh file's own count)
+    std::int64_t steps = 0;            ///< fine time steps to reach kt_end
+    std::int64_t surface_every = 0;    ///< steps between membrane .vtp files (0: never)
+    std::int64_t fluid_every = 0;      ///< steps between fluid .vti files (0: never)
+    std::int64_t checkpoint_every = 0; ///< steps between checkpoints (0: only on a stop signal)
+    std::size_t node_count = 0;        ///< membrane nodes (from the mesh level; a mesh file's own count)
     std::size_t triangle_count = 0;
     double mean_edge = 0;          ///< estimated mean membrane edge length, in lattice spacings
     double fluid_memory_bytes = 0; ///< populations (two copies) plus macroscopic fields

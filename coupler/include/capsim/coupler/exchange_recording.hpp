@@ -51,6 +51,9 @@ public:
     void handshake(const std::string& role, const std::string& name, const protocol::Message& message);
     /// One step's request and reply of `role`, if the schedule takes the step.
     void exchange(const std::string& role, const protocol::Message& request, const protocol::Message& reply);
+    /// Writes the steps recorded so far to the disk (before a checkpoint: a run killed after it keeps every
+    /// step recorded before it). The last steps of the schedule stay buffered.
+    void flush();
     /// Writes the buffered last steps and closes the file; the destructor does the same, reporting a
     /// failure on stderr.
     void close();

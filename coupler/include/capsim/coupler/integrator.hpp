@@ -2,6 +2,8 @@
 // Time integrators of the membrane nodes, dX/dt = u(X) (seed eq. 4), chosen by name (after MFEM's
 // ODESolver::Select). The time step is one fine lattice step, dt = 1.
 
+#include "capsim/core/state_archive.hpp"
+
 #include <memory>
 #include <span>
 #include <string>
@@ -16,6 +18,8 @@ public:
     virtual std::string_view name() const = 0;
     /// X^{n+1} from X^n (in place) and the node velocities U^n interpolated at X^n.
     virtual void advance(std::span<double> positions, std::span<const double> velocities) = 0;
+    /// Saves or restores the history the next steps read (checkpoints); Euler keeps none.
+    virtual void serialize(StateArchive& /*archive*/) {}
 };
 
 /// Explicit Euler, X^{n+1} = X^n + dt U^n: the paper's update (eq. 4), first order in time.
@@ -30,6 +34,10 @@ class AdamsBashforth2 final : public NodeIntegrator {
 public:
     std::string_view name() const override { return "adams-bashforth-2"; }
     void advance(std::span<double> positions, std::span<const double> velocities) override;
+    /// U^{n-1} (empty before the first step).
+    void serialize(StateArchive& archive) override {
+        archive.vector("integrator/previous_velocities", previous_);
+    }
 
 private:
     std::vector<double> previous_;

@@ -10,7 +10,9 @@ namespace capsim::coupler {
 
 class Progress {
 public:
-    Progress(std::int64_t total_steps, double lattice_nodes, double interval_seconds);
+    /// A run of `total_steps` that starts (or, restarted, goes on) at `first_step`.
+    Progress(std::int64_t total_steps, double lattice_nodes, double interval_seconds,
+             std::int64_t first_step = 0);
     /// Prints the line when the interval has passed since the last one (and at the last step).
     void update(std::int64_t steps_done, double kt, double taylor_D, double inclination);
     /// The line for the given state, as update() would print it.
@@ -19,6 +21,7 @@ public:
 private:
     using Clock = std::chrono::steady_clock;
     std::int64_t total_;
+    std::int64_t first_;
     double lattice_nodes_;
     double interval_;
     Clock::time_point start_;

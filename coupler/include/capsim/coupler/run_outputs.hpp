@@ -11,6 +11,7 @@
 
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <utility>
@@ -18,12 +19,23 @@
 
 namespace capsim::coupler {
 
+/// Where a restarted run takes up its outputs: at the start of `step`, with k = shear_rate per step.
+struct ResumePoint {
+    std::int64_t step = 0;
+    double shear_rate = 0;
+};
+
 class RunOutputs {
 public:
-    /// Creates vtk/ and the writers in `run_dir`; `attributes` are stored in diagnostics.h5.
+    /// Creates vtk/ and the writers in `run_dir`; `attributes` are stored in diagnostics.h5. With `resume`
+    /// (a restart from a checkpoint at that step) the files of the run so far keep what was written before
+    /// the step, and drop what the stopped run wrote after it (which the restarted run writes again): the
+    /// diagnostic rows of earlier steps, the surfaces of earlier steps, the fluid files up to the step's
+    /// time.
     RunOutputs(const std::filesystem::path& run_dir,
                const std::vector<std::pair<std::string, double>>& numbers,
-               const std::vector<std::pair<std::string, std::string>>& texts);
+               const std::vector<std::pair<std::string, std::string>>& texts,
+               std::optional<ResumePoint> resume = std::nullopt);
 
     void append(const DiagnosticRow& row);
     void flush();
@@ -46,12 +58,15 @@ public:
     const std::filesystem::path& run_dir() const { return run_dir_; }
 
 private:
+    std::string fluid_series_path(std::size_t block) const;
+
     std::filesystem::path run_dir_;
     std::filesystem::path vtk_dir_;
     io::Hdf5TimeSeries h5_;
     io::CsvTimeSeries csv_;
     io::PvdSeries surface_series_;
     std::vector<std::unique_ptr<io::PvdSeries>> fluid_series_; // one per block
+    std::optional<double> keep_fluid_up_to_;                   // a restart: the fluid entries to keep
     bool closed_ = false;
 };
 

@@ -12,6 +12,8 @@
 //     fluid never sees the correction, so its momentum is untouched too.
 // V/V0 - 1 - flux - correction is what the time integration adds (Euler's O(dt^2) per step).
 
+#include "capsim/core/state_archive.hpp"
+
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -40,6 +42,11 @@ public:
     double flux() const { return flux_ / reference_volume_; }
     double correction() const { return correction_ / reference_volume_; }
     bool keeps_volume() const { return keep_volume_; }
+    /// Saves or restores the cumulative flux and correction (checkpoints).
+    void serialize(StateArchive& archive) {
+        archive.number("volume/flux", flux_);
+        archive.number("volume/correction", correction_);
+    }
 
 private:
     std::vector<std::int32_t> triangles_;

@@ -14,6 +14,8 @@
 // rows padded to a multiple of 8 nodes (aligned rows for streaming stores); copy_populations() and
 // restore_populations() give them without padding, q-major: [q * cells + n].
 
+#include "capsim/core/state_archive.hpp"
+
 #include <array>
 #include <cstdint>
 #include <memory>
@@ -139,6 +141,12 @@ public:
 
     /// Density of eq. 14 per cell, sum_i f_i of the current populations.
     std::vector<double> density() const;
+
+    /// Saves or restores (StateArchive) everything the next steps read, as it is in memory: both population
+    /// sets (the scratch set holds the previous step's populations, which the refinement interface reads),
+    /// the force and the velocity fields, under "<prefix>/...". A restored block steps on exactly as the
+    /// saved one. The geometry is not saved: the reader's block must have the same (sizes are checked).
+    void serialize(StateArchive& archive, const std::string& prefix);
 
 private:
     BlockGeometry geometry_;

@@ -48,6 +48,9 @@ struct StepSummary {
     double max_speed2 = 0.0;         ///< max |u|^2
     std::int64_t max_speed_row = -1; ///< row j + ny k holding the max (the cell is found from velocity)
     std::int64_t nonfinite_row = -1; ///< first row with a NaN/Inf density or velocity, -1 if none
+
+    /// Saves or restores it under "<prefix>/..." (checkpoints: the health of the next reply reads it).
+    void serialize(StateArchive& archive, const std::string& prefix);
 };
 
 /// One fused stream-collide step (eq. 8) with Guo forcing on a block described by geometry and faces.

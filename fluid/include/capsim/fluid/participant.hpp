@@ -2,7 +2,8 @@
 // The fluid's side of the capsim protocol (protocol/PROTOCOL.md §7): builds the shear-flow solver from the
 // setup message alone; each step spreads the coupler's nodal forces at its positions, advances one fine
 // time step and answers with the fluid velocity interpolated at the same positions. Serves `output`
-// by writing the block as a VTK image (.vti).
+// by writing the block as a VTK image (.vti), and `checkpoint` and `restore` with the solver's whole state
+// in an HDF5 file (ShearFlowSolver::serialize, io/state_file.hpp).
 
 #include "capsim/fluid/shear_flow.hpp"
 #include "capsim/protocol/session.hpp"
@@ -22,10 +23,17 @@ public:
     void step(const protocol::Message& request, protocol::Message& reply,
               protocol::Endpoint& endpoint) override;
     /// output: writes density, velocity and force of the block to the request's `path` (.vti).
+    /// checkpoint: writes the state after the request's step - 1 to `path`, labelled with the solver, its
+    /// build, the setup's fingerprint and the step. restore: reads such a file, refusing one of another
+    /// solver, build, setup or step with both values.
     void control(const protocol::Message& request, protocol::Message& ack,
                  protocol::Endpoint& endpoint) override;
 
 private:
+    void save_checkpoint(const std::string& path, std::int64_t step);
+    void restore_checkpoint(const std::string& path, std::int64_t step);
+
+    std::string setup_fingerprint_;
     std::unique_ptr<ShearFlowSolver> solver_;
     std::size_t node_count_ = 0;
     std::vector<double> velocities_;

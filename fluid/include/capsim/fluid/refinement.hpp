@@ -134,6 +134,11 @@ public:
 
     const InterfaceTimes& times() const { return times_; }
 
+    /// Saves or restores (StateArchive) the whole two-level state: both blocks (Block::serialize), the three
+    /// time levels of every interface plane, the fine step count and the coarse summary. A restored lattice
+    /// steps on exactly as the saved one.
+    void serialize(StateArchive& archive);
+
 private:
     struct Plane {
         int normal = 0, a = 1, b = 2; // axes: normal, first and second in-plane

@@ -96,10 +96,13 @@ public:
     std::span<const double> force() const { return block().force(); }
     /// Post-collision populations, q-major: [q * cells + cell] (19 * cells).
     std::vector<double> populations() const { return block().copy_populations(); }
-    /// Continues from a checkpoint: the step count, populations() and force() as saved. The velocity field
-    /// is recomputed from them; the next advance() clears the whole force field before spreading. One block
-    /// only: a two-level lattice is refused (its checkpoint comes with the checkpoint issue).
-    void restore(std::int64_t step, std::span<const double> populations, std::span<const double> force);
+    /// Saves or restores (StateArchive) everything the next steps read: the step count, the initial and
+    /// the last measured mass, the last step's summaries, and every block with the interface's history
+    /// (TwoLevelLattice::serialize, Block::serialize). A restored solver, given the same nodes and forces,
+    /// answers exactly as the saved one, bit for bit. The solver must have been built from the same
+    /// configuration (array sizes are checked by the archive). After a restore the next advance() clears
+    /// the whole force field before spreading (the previous step's stencils are not saved).
+    void serialize(StateArchive& archive);
 
 private:
     Block& ib_block() { return lattice_ ? lattice_->fine() : *single_; }

@@ -37,6 +37,11 @@ struct EndpointOptions {
     std::chrono::milliseconds connection_timeout{5'000};
     /// Larger incoming messages are refused by ZeroMQ before they are read.
     std::int64_t max_message_bytes = std::int64_t{1} << 30;
+    /// After a stop signal, how long each receive (and send) still waits for the peer before it throws
+    /// StopRequested; 0: at once. A stop signal reaches every process of a terminal at the same moment: the
+    /// coupler then finishes the step under way and writes a checkpoint, which needs its participants to
+    /// answer a little longer (PROTOCOL.md §8).
+    std::chrono::milliseconds stop_grace{0};
 };
 
 class Endpoint {
@@ -63,7 +68,7 @@ public:
 
     /// The peer's next message other than a heartbeat. `awaited` completes the sentence of a timeout:
     /// "<peer> sent nothing for <awaited> in 30 s". Throws PeerError (silence, disconnect, malformed
-    /// message) or StopRequested (a stop signal arrived).
+    /// message) or StopRequested (a stop signal arrived, and stop_grace has passed since this call saw it).
     Message receive(std::string_view awaited);
     /// The same with a deadline other than options().receive_timeout.
     Message receive(std::string_view awaited, std::chrono::milliseconds timeout);

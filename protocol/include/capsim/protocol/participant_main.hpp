@@ -6,9 +6,15 @@
 
 #include "capsim/protocol/session.hpp"
 
+#include <chrono>
 #include <string_view>
 
 namespace capsim::protocol {
+
+/// How long a participant goes on answering the coupler after a stop signal (EndpointOptions::stop_grace):
+/// time for the step under way, a checkpoint and the shutdown. A participant whose coupler sends nothing
+/// for this long after the signal exits with 128 + the signal's number.
+inline constexpr std::chrono::milliseconds participant_stop_grace{3'000};
 
 int participant_main(int argc, const char* const* argv, std::string_view program, Participant& participant);
 

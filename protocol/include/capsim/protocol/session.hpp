@@ -45,6 +45,19 @@ struct ParticipantIdentity {
     Conventions conventions;
 };
 
+/// The capabilities a hello may list (PROTOCOL.md §5): the control requests a participant serves, and
+/// "stateless": its replies depend on its setup and each request alone, so that a restart needs no state
+/// of it (capsim's membrane).
+inline constexpr std::string_view capability_output = "output";
+inline constexpr std::string_view capability_checkpoint = "checkpoint";
+inline constexpr std::string_view capability_stateless = "stateless";
+bool has_capability(const ParticipantIdentity& identity, std::string_view capability);
+
+/// FNV-1a 64 (16 hex digits) of a setup message without its start_step: its attributes sorted by key, then
+/// each array's name, dtype, shape and bytes. A participant's checkpoint names the setup it belongs to, and
+/// a restore under another setup is refused.
+std::string setup_fingerprint(const Message& setup);
+
 Message make_hello(const ParticipantIdentity& identity);
 ParticipantIdentity read_hello(const Message& hello);
 

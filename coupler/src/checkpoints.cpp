@@ -1,0 +1,193 @@
+#include "capsim/coupler/checkpoints.hpp"
+
+#include "capsim/core/error.hpp"
+#include "capsim/io/state_file.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cstdio>
+#include <iostream>
+#include <vector>
+
+namespace capsim::coupler {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr std::string_view prefix = "step-";
+constexpr std::string_view partial = ".partial";
+
+/// The step of a complete checkpoint's folder name, or nothing for any other name.
+std::optional<std::int64_t> step_of(const std::string& name) {
+    if (!name.starts_with(prefix) || name.size() == prefix.size()) {
+        return std::nullopt;
+    }
+    std::int64_t step = -1;
+    const char* first = name.data() + prefix.size();
+    const char* last = name.data() + name.size();
+    const auto [end, ec] = std::from_chars(first, last, step);
+    if (ec != std::errc{} || end != last || step < 0) {
+        return std::nullopt;
+    }
+    return step;
+}
+
+std::vector<CheckpointFolder> complete_checkpoints(const fs::path& root) {
+    std::vector<CheckpointFolder> found;
+    std::error_code error;
+    if (!fs::is_directory(root, error)) {
+        return found;
+    }
+    for (const auto& entry : fs::directory_iterator(root)) {
+        if (const auto step = step_of(entry.path().filename().string()); step && entry.is_directory()) {
+            found.push_back({*step, entry.path()});
+        }
+    }
+    std::sort(found.begin(), found.end(), [](const auto& a, const auto& b) { return a.step < b.step; });
+    return found;
+}
+
+} // namespace
+
+std::string checkpoint_name(std::int64_t n) {
+    char name[32];
+    std::snprintf(name, sizeof name, "step-%012lld", static_cast<long long>(n));
+    return name;
+}
+
+std::optional<CheckpointFolder> latest_checkpoint(const fs::path& run_dir) {
+    const auto found = complete_checkpoints(run_dir / "checkpoint");
+    if (found.empty()) {
+        return std::nullopt;
+    }
+    return found.back();
+}
+
+Checkpoints::Checkpoints(fs::path run_dir, std::int64_t every, int keep)
+    : root_(std::move(run_dir) / "checkpoint")
+    , every_(every)
+    , keep_(std::max(keep, 1)) {}
+
+fs::path Checkpoints::begin(std::int64_t n) {
+    const fs::path folder = root_ / (checkpoint_name(n) + std::string(partial));
+    std::error_code error;
+    fs::remove_all(folder, error);
+    fs::create_directories(folder, error);
+    CAPSIM_VERIFY(!error, "cannot make the checkpoint folder " << folder << ": " << error.message());
+    return folder;
+}
+
+fs::path Checkpoints::commit(std::int64_t n) {
+    const fs::path done = root_ / checkpoint_name(n);
+    std::error_code error;
+    fs::remove_all(done, error); // a checkpoint of the same step from before a restart
+    io::commit_folder((root_ / (checkpoint_name(n) + std::string(partial))).string(), done.string());
+    const auto found = complete_checkpoints(root_);
+    for (std::size_t i = 0; i + static_cast<std::size_t>(keep_) < found.size(); ++i) {
+        fs::remove_all(found[i].folder, error);
+    }
+    for (const auto& entry : fs::directory_iterator(root_)) {
+        if (entry.path().filename().string().ends_with(partial)) {
+            fs::remove_all(entry.path(), error);
+        }
+    }
+    return done;
+}
+
+namespace {
+
+constexpr const char* coupler_kind = "capsim-coupler checkpoint";
+
+/// How a participant's state is kept: "checkpoint" (its own file), "stateless" (it needs none), "none".
+std::string state_kind(const protocol::ParticipantIdentity& identity) {
+    if (protocol::has_capability(identity, protocol::capability_checkpoint)) {
+        return "checkpoint";
+    }
+    return protocol::has_capability(identity, protocol::capability_stateless) ? "stateless" : "none";
+}
+
+std::string solver_of(const protocol::ParticipantIdentity& identity) {
+    return identity.solver + " " + identity.version;
+}
+
+} // namespace
+
+fs::path write_checkpoint(Checkpoints& checkpoints, std::int64_t n, const CheckpointOrigin& origin,
+                          std::span<protocol::ParticipantLink* const> links,
+                          const std::function<void(StateArchive&)>& save) {
+    const fs::path folder = checkpoints.begin(n);
+    io::StateFileWriter coupler((folder / "coupler.h5").string());
+    coupler.label("kind", coupler_kind);
+    coupler.label("case", origin.case_fingerprint);
+    coupler.label("build", origin.build);
+    coupler.label("step", std::to_string(n));
+    for (protocol::ParticipantLink* link : links) {
+        const auto& identity = link->identity();
+        coupler.label(link->role() + ".solver", solver_of(identity));
+        coupler.label(link->role() + ".state", state_kind(identity));
+        if (state_kind(identity) == "checkpoint") {
+            protocol::Message request(protocol::MessageType::checkpoint, n, static_cast<double>(n));
+            request.set("path", (folder / (link->role() + ".h5")).string());
+            link->control(request);
+        }
+    }
+    save(coupler);
+    coupler.commit();
+    return checkpoints.commit(n);
+}
+
+CheckpointReader::CheckpointReader(CheckpointFolder where, const CheckpointOrigin& expected)
+    : checkpoint(std::move(where))
+    , coupler((checkpoint.folder / "coupler.h5").string()) {
+    const std::string file = coupler.path();
+    CAPSIM_VERIFY(coupler.label("kind") == coupler_kind,
+                  "'" << file << "' is a " << coupler.label("kind") << ", not a " << coupler_kind);
+    CAPSIM_VERIFY(coupler.label("case") == expected.case_fingerprint,
+                  "the checkpoint " << checkpoint.folder.string()
+                                    << " belongs to another case: its case file "
+                                    << "has the fingerprint " << coupler.label("case") << ", this case file "
+                                    << expected.case_fingerprint
+                                    << " (a restart must run the case file as it was run)");
+    CAPSIM_VERIFY(coupler.label("build") == expected.build,
+                  "the checkpoint " << checkpoint.folder.string() << " was written by capsim-coupler "
+                                    << coupler.label("build") << "; this is capsim-coupler " << expected.build
+                                    << " (a checkpoint is restored only by the build that wrote it)");
+    CAPSIM_VERIFY(coupler.label("step") == std::to_string(checkpoint.step),
+                  "the checkpoint " << checkpoint.folder.string() << " says it is of step "
+                                    << coupler.label("step") << ", its folder's name says "
+                                    << checkpoint.step);
+}
+
+void restore_checkpoint(CheckpointReader& reader, std::span<protocol::ParticipantLink* const> links,
+                        const std::function<void(StateArchive&)>& restore) {
+    const std::int64_t n = reader.checkpoint.step;
+    for (protocol::ParticipantLink* link : links) {
+        const std::string& role = link->role();
+        const auto& identity = link->identity();
+        const std::string saved = reader.coupler.label(role + ".solver");
+        CAPSIM_VERIFY(saved == solver_of(identity), "the checkpoint " << reader.checkpoint.folder.string()
+                                                                      << " was made with the " << role << " "
+                                                                      << saved << "; this " << role << " is "
+                                                                      << solver_of(identity));
+        const std::string kind = reader.coupler.label(role + ".state");
+        CAPSIM_VERIFY(kind == state_kind(identity),
+                      "the checkpoint " << reader.checkpoint.folder.string() << " keeps the " << role
+                                        << "'s state as '" << kind << "', but this " << role
+                                        << "'s capabilities make it '" << state_kind(identity) << "'");
+        if (kind == "checkpoint") {
+            protocol::Message request(protocol::MessageType::restore, n, static_cast<double>(n));
+            request.set("path", (reader.checkpoint.folder / (role + ".h5")).string());
+            link->control(request);
+        } else if (kind == "none") {
+            std::cout << "capsim-coupler: the " << role << " (" << solver_of(identity)
+                      << ") keeps no checkpoints and does not say it is stateless: it restarts from its "
+                         "setup at step "
+                      << n << " alone, which continues the run exactly only if it keeps no state between "
+                      << "steps\n";
+        }
+    }
+    restore(reader.coupler);
+}
+
+} // namespace capsim::coupler

@@ -1,0 +1,186 @@
+"""What the integration tests share: the real launcher started on a case, its run folder, its files read back,
+and main(), which runs one test per invocation, as CTest calls a test script:
+
+    SCRIPT SOURCE_DIR BUILD_DIR TEST_NAME
+
+Each test gets its own runs folder, so tests may run in parallel.
+"""
+import csv
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+import xml.etree.ElementTree as ET
+
+import h5py
+import numpy as np
+
+SOURCE, BUILD, NAME = sys.argv[1], sys.argv[2], sys.argv[3]
+HERE = os.path.join(SOURCE, "tests", "integration")
+TINY = os.path.join(HERE, "cases", "tiny.toml")
+FAKE = os.path.join(HERE, "fake_participant.py")
+STOP_WITHIN = 5.0  # seconds: the issue's bound for every process to stop after a failure or Ctrl-C
+
+
+class Failure(Exception):
+    pass
+
+
+def check(condition, message):
+    if not condition:
+        raise Failure(message)
+
+
+def make_case(runs, extra="", base=TINY, name="tiny"):
+    """A case file: the tiny case with `extra` TOML appended (later keys of a table win by merging)."""
+    text = open(base).read()
+    path = os.path.join(runs, name + ".toml")
+    with open(path, "w") as f:
+        f.write(merge_toml(text, extra))
+    return path
+
+
+def merge_toml(text, extra):
+    """Appends the keys of `extra` to the tables of `text` (adding tables that are missing)."""
+    tables = {}
+    order = []
+    current = None
+    for line in (text + "\n" + extra).splitlines():
+        m = re.match(r"^\[(\w+)\]\s*$", line)
+        if m:
+            current = m.group(1)
+            if current not in tables:
+                tables[current] = {}
+                order.append(current)
+            continue
+        m = re.match(r"^(\w+)\s*=\s*(.+)$", line)
+        if m and current:
+            tables[current][m.group(1)] = m.group(2)
+    return "\n".join(f"[{t}]\n" + "".join(f"{k} = {v}\n" for k, v in tables[t].items()) for t in order)
+
+
+def launcher_env(runs):
+    env = dict(os.environ)
+    env.update({"CAPSIM_BUILD_DIR": BUILD, "CAPSIM_NO_BUILD": "1", "CAPSIM_RUNS_DIR": runs})
+    return env
+
+
+def start(case, runs):
+    """Starts ./capsim run CASE in a session of its own (like a terminal's foreground job)."""
+    return subprocess.Popen([os.path.join(SOURCE, "capsim"), "run", case], env=launcher_env(runs),
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+
+
+def run(case, runs, timeout=120):
+    p = start(case, runs)
+    try:
+        out, err = p.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        os.killpg(p.pid, signal.SIGKILL)
+        raise Failure(f"./capsim run {case} did not finish in {timeout} s")
+    return p.returncode, out, err
+
+
+def started(runs):
+    """True once the run folder exists and the launcher has started the fluid."""
+    folders = [d for d in os.listdir(runs) if os.path.isdir(os.path.join(runs, d))]
+    return len(folders) == 1 and os.path.exists(os.path.join(runs, folders[0], "fluid.pid"))
+
+
+def run_folder(runs):
+    folders = [os.path.join(runs, d) for d in os.listdir(runs) if os.path.isdir(os.path.join(runs, d))]
+    check(len(folders) == 1, f"expected one run folder in {runs}, found {folders}")
+    return folders[0]
+
+
+def read_log(folder, role):
+    path = os.path.join(folder, role + ".log")
+    return open(path).read() if os.path.exists(path) else ""
+
+
+def pids(folder):
+    out = {}
+    for role in ("coupler", "membrane", "fluid"):
+        path = os.path.join(folder, role + ".pid")
+        if os.path.exists(path):
+            out[role] = int(open(path).read())
+    return out
+
+
+def running(pid):
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except FileNotFoundError:
+        return False
+
+
+def wait_for(predicate, timeout, what):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if predicate():
+            return
+        time.sleep(0.05)
+    raise Failure(f"timed out after {timeout} s waiting for {what}")
+
+
+def diagnostics(folder):
+    """The diagnostics as h5py reads them (columns in creation order) and the CSV rows."""
+    with h5py.File(os.path.join(folder, "diagnostics.h5"), "r") as f:
+        names = list(f["/"])
+        h5 = {name: f[name][()] for name in names}
+        attrs = dict(f.attrs)
+    with open(os.path.join(folder, "diagnostics.csv")) as f:
+        rows = list(csv.DictReader(f))
+    return h5, rows, attrs
+
+
+def check_series(pvd):
+    """A .pvd parses and names only files that exist."""
+    root = ET.parse(pvd).getroot()
+    files = [d.get("file") for d in root.iter("DataSet")]
+    for name in files:
+        path = os.path.join(os.path.dirname(pvd), name)
+        check(os.path.exists(path), f"{pvd} names {name}, which does not exist")
+        head = open(path, "rb").read(200)
+        check(b"<VTKFile" in head, f"{path} is not a VTK XML file")
+    return files
+
+
+def check_complete_run(folder, steps_expected=None):
+    h5, rows, attrs = diagnostics(folder)
+    steps = h5["step"]
+    check(len(steps) == len(rows), f"h5 has {len(steps)} rows, csv {len(rows)}")
+    check(len(steps) > 2, "too few diagnostic rows")
+    check(steps[0] == 0 and all(b > a for a, b in zip(steps, steps[1:])), "steps do not increase from 0")
+    if steps_expected is not None:
+        check(int(steps[-1]) == steps_expected - 1, f"last row is step {steps[-1]}, expected {steps_expected - 1}")
+    check(abs(h5["volume_change"][-1]) < 0.01, f"volume drifted by {h5['volume_change'][-1]}")
+    check(h5["D"][-1] > 0.01, f"the capsule did not deform (D = {h5['D'][-1]})")
+    surfaces = check_series(os.path.join(folder, "vtk", "membrane.pvd"))
+    check(len(surfaces) >= 2, "fewer than two membrane files")
+    return h5, attrs
+
+
+def main(tests):
+    """Runs the test NAME of `tests` (a module's globals(): its test_<name> functions)."""
+    test = tests.get("test_" + NAME)
+    if test is None:
+        sys.exit(f"unknown integration test '{NAME}'")
+    # In the system's temporary folder, not the build folder: a run's ipc socket paths must stay under the
+    # 107 characters a Unix socket allows, wherever the checkout lies (the sweep and case-name tests nest
+    # their run folders two levels deeper).
+    runs = tempfile.mkdtemp(prefix=f"capsim-it-{NAME}-")
+    try:
+        test(runs)
+    except Failure as e:
+        print(f"FAILED {NAME}: {e}\n(run folders kept in {runs})")
+        return 1
+    shutil.rmtree(runs, ignore_errors=True)
+    print(f"passed {NAME}")
+    return 0
+

@@ -1,0 +1,204 @@
+#!/usr/bin/python3
+"""Checkpoint and restart of the three real processes (issue 10, item 1), started by the real launcher:
+
+    restart_tests.py SOURCE_DIR BUILD_DIR TEST_NAME
+
+A run stopped after a checkpoint (killed, or stopped by a signal, which checkpoints first) and restarted with
+./capsim run --restart gives the same diagnostics, bit for bit, as the same case run without a stop; a
+checkpoint of another case or another build is refused naming both; a checkpoint that was never completed is
+never read.
+"""
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+import xml.etree.ElementTree as ET
+
+import h5py
+import numpy as np
+
+from harness import (BUILD, SOURCE, STOP_WITHIN, check, launcher_env, make_case, pids, run, run_folder,
+                     running, start, started, wait_for, main)
+
+# The tiny case for kt 3 (2880 steps, a few seconds), a checkpoint every kt 0.5, the fluid's files every
+# kt 0.25: long enough to stop it after its first checkpoint, short enough to run twice.
+LONG = "[flow]\nkt_end = 3\n[output]\ncheckpoint_every_kt = 0.5\nfluid_every_kt = 0.25\nflush_every = 40\n"
+
+
+SOCKETS = shutil.ignore_patterns("*.sock")  # a killed coupler's ipc sockets: not files to copy
+
+
+def restart(folder, timeout=120):
+    p = subprocess.run([os.path.join(SOURCE, "capsim"), "run", "--restart", folder],
+                       env=launcher_env(os.path.dirname(folder)), capture_output=True, text=True,
+                       timeout=timeout)
+    return p.returncode, p.stdout, p.stderr
+
+
+def checkpoints(folder):
+    root = os.path.join(folder, "checkpoint")
+    return sorted(os.listdir(root)) if os.path.isdir(root) else []
+
+
+def complete(folder):
+    return [c for c in checkpoints(folder) if not c.endswith(".partial")]
+
+
+def pvd_entries(path):
+    return [(d.get("timestep"), d.get("part"), d.get("file")) for d in ET.parse(path).getroot().iter("DataSet")]
+
+
+def compare_runs(reference, restarted):
+    """The restarted run's outputs equal the uninterrupted run's: every diagnostics column bit for bit, the
+    CSV, the .pvd series and the last surface file."""
+    with h5py.File(os.path.join(reference, "diagnostics.h5"), "r") as a, \
+            h5py.File(os.path.join(restarted, "diagnostics.h5"), "r") as b:
+        check(list(a) == list(b), f"columns differ: {list(a)} / {list(b)}")
+        for name in a:
+            x, y = a[name][()], b[name][()]
+            check(x.shape == y.shape, f"{name}: {x.shape[0]} rows uninterrupted, {y.shape[0]} restarted")
+            same = np.array_equal(x.view(np.uint64), y.view(np.uint64))  # every bit, NaN included
+            check(same, f"{name} differs from row {int(np.argmax(x != y))}: {x[x != y][:3]} / {y[x != y][:3]}")
+        rows = len(a["step"])
+    for name in ("diagnostics.csv",):
+        check(open(os.path.join(reference, name)).read() == open(os.path.join(restarted, name)).read(),
+              f"{name} differs")
+    for series in ("membrane.pvd", "fluid.pvd"):
+        ea = pvd_entries(os.path.join(reference, "vtk", series))
+        eb = pvd_entries(os.path.join(restarted, "vtk", series))
+        check(ea == eb, f"vtk/{series} differs:\n{ea}\n{eb}")
+    last = pvd_entries(os.path.join(reference, "vtk", "membrane.pvd"))[-1][2]
+    check(open(os.path.join(reference, "vtk", last), "rb").read() ==
+          open(os.path.join(restarted, "vtk", last), "rb").read(), f"vtk/{last} differs")
+    return rows
+
+
+def stopped_run(runs, case, stop):
+    """Starts `case`, waits for its first complete checkpoint and stops it with `stop`(launcher, pids);
+    returns the run folder once every process has ended."""
+    os.makedirs(runs)
+    p = start(case, runs)
+    wait_for(lambda: started(runs), 30, "the participants to start")
+    folder = run_folder(runs)
+    wait_for(lambda: complete(folder), 60, "the first checkpoint")
+    procs = pids(folder)
+    stop(p, procs)
+    wait_for(lambda: not any(running(pid) for pid in procs.values()), STOP_WITHIN, "every process to stop")
+    out, err = p.communicate(timeout=STOP_WITHIN)
+    check(p.returncode != 0, f"the stopped run exited 0 (it finished before the stop?)\n{out}\n{err}")
+    return folder, p.returncode, out + err
+
+
+def check_restart(runs, extra, stop, expect_status):
+    case = make_case(runs, LONG + extra)
+    code, out, err = run(case, os.path.join(runs, "whole"))
+    check(code == 0, f"the uninterrupted run failed: {code}\n{out}\n{err}")
+    reference = run_folder(os.path.join(runs, "whole"))
+    folder, status, stop_log = stopped_run(os.path.join(runs, "stopped"), case, stop)
+    check(status == expect_status, f"the stopped run exited {status}, expected {expect_status}\n{stop_log}")
+    with h5py.File(os.path.join(folder, "diagnostics.h5"), "r", swmr=True) as f:  # a killed writer's file
+        rows_at_stop = len(f["step"])
+    newest = complete(folder)[-1]
+    code, out, err = restart(folder)
+    check(code == 0, f"./capsim run --restart failed: {code}\n{out}\n{err}")
+    log = open(os.path.join(folder, "coupler.log")).read()
+    check(f"restart from {os.path.join(folder, 'checkpoint', newest)}" in log,
+          f"the coupler does not say which checkpoint it restarts from:\n{log[-1500:]}")
+    rows = compare_runs(reference, folder)
+    print(f"stopped with {rows_at_stop} rows, restarted from {newest}: {rows} rows, bit for bit the same")
+    return folder, stop_log
+
+
+def test_restart_killed(runs):
+    """Euler over ipc; the coupler killed with SIGKILL after a checkpoint (its participants then stop): the
+    restart drops what the killed run wrote after its newest checkpoint and writes it again."""
+    def kill(_, procs):
+        time.sleep(0.3)  # past the checkpoint: rows and surfaces after it, which the restart must drop
+        os.kill(procs["coupler"], signal.SIGKILL)
+    _, stop_log = check_restart(runs, '[numerics]\nintegrator = "euler"\n', kill, 137)
+    check("coupler exited with status 137" in stop_log, f"the launcher does not name the coupler:\n{stop_log}")
+
+
+def test_restart_stopped(runs):
+    """Adams-Bashforth 2 over tcp (its history is part of the state); SIGTERM to the launcher, as a scheduler
+    stops a job: the coupler finishes its step, checkpoints all three processes and stops, status 143."""
+    def terminate(p, _):
+        time.sleep(0.3)
+        os.kill(p.pid, signal.SIGTERM)
+    folder, _ = check_restart(runs, '[numerics]\nintegrator = "adams-bashforth-2"\n'
+                           '[transport]\nkind = "tcp"\nport = 0\n', terminate, 143)
+    log = open(os.path.join(folder, "coupler.log")).read()
+    check("interrupted by signal 15" in log, "the coupler does not say it was stopped by SIGTERM")
+
+
+def test_restart_participant_signal(runs):
+    """Only the fluid gets SIGTERM: it says so in its next reply, the coupler checkpoints and stops the run,
+    and the launcher names the fluid; the restart continues bit for bit. On two grids: the fluid's state is
+    both blocks and the interface's history."""
+    def terminate_fluid(_, procs):
+        time.sleep(0.3)
+        os.kill(procs["fluid"], signal.SIGTERM)
+    folder, stop_log = check_restart(runs, "[numerics]\nrefinement = [1, 5]\n", terminate_fluid, 143)
+    check("fluid exited with status 143" in stop_log, f"the launcher does not name the fluid:\n{stop_log}")
+    log = open(os.path.join(folder, "coupler.log")).read()
+    check("the fluid got signal 15" in log, f"the coupler does not say the fluid got the signal:\n{log[-1500:]}")
+    check("fluid-fine.pvd" in os.listdir(os.path.join(folder, "vtk")), "not a two-grid run")
+
+
+def test_restart_refused(runs):
+    """A checkpoint of another case, of another build, or with no complete checkpoint at all, is refused
+    naming both values; a checkpoint whose writing never finished (a .partial folder, what a process killed
+    while writing leaves) is never read, even when it is the newest."""
+    case = make_case(runs, LONG)
+    folder, _, _ = stopped_run(os.path.join(runs, "stopped"), case,
+                               lambda _, procs: os.kill(procs["coupler"], signal.SIGKILL))
+    newest = complete(folder)[-1]
+    # Torn: a newer checkpoint folder whose files were cut short, as a kill during the write leaves it.
+    torn = os.path.join(folder, "checkpoint", "step-000000999999.partial")
+    os.makedirs(torn)
+    with open(os.path.join(torn, "coupler.h5"), "wb") as f:
+        f.write(b"\x89HDF\r\n\x1a\n" + b"\0" * 100)
+    saved = os.path.join(runs, "saved")
+    shutil.copytree(folder, saved, ignore=SOCKETS)
+
+    # Another build: the coupler's label says which build wrote it.
+    coupler_file = os.path.join(folder, "checkpoint", newest, "coupler.h5")
+    with h5py.File(coupler_file, "r+") as f:
+        f.attrs["build"] = "0.0.1 (0123456789ab)"
+    code, out, err = restart(folder)
+    log = open(os.path.join(folder, "coupler.log")).read()
+    check(code != 0 and "was written by capsim-coupler 0.0.1 (0123456789ab); this is capsim-coupler" in log,
+          f"a checkpoint of another build was not refused with both builds:\n{log[-1500:]}")
+
+    # Another case: the case file as run changed since.
+    shutil.rmtree(folder)
+    shutil.copytree(saved, folder, ignore=SOCKETS)
+    with open(os.path.join(folder, "case.toml"), "a") as f:
+        f.write("\n# edited\n")
+    code, out, err = restart(folder)
+    log = open(os.path.join(folder, "coupler.log")).read()
+    check(code != 0 and "belongs to another case: its case file has the fingerprint" in log
+          and "this case file" in log, f"a checkpoint of another case was not refused:\n{log[-1500:]}")
+
+    # The torn checkpoint is newer, but only the complete one is read; the next checkpoint removes it.
+    shutil.rmtree(folder)
+    shutil.copytree(saved, folder, ignore=SOCKETS)
+    code, out, err = restart(folder)
+    check(code == 0, f"the restart failed: {code}\n{out}\n{err}")
+    log = open(os.path.join(folder, "coupler.log")).read()
+    check(f"restart from {os.path.join(folder, 'checkpoint', newest)}" in log, "the restart did not use "
+          f"the newest complete checkpoint {newest}:\n{log[-1500:]}")
+    check(not any(c.endswith(".partial") for c in checkpoints(folder)), "the torn checkpoint was not removed")
+
+    # No complete checkpoint at all.
+    shutil.rmtree(os.path.join(folder, "checkpoint"))
+    code, out, err = restart(folder)
+    log = open(os.path.join(folder, "coupler.log")).read()
+    check(code != 0 and "no complete checkpoint in" in log, f"a run without checkpoints restarted:\n{log[-800:]}")
+    print("another build, another case and no checkpoint refused; the torn checkpoint ignored")
+
+
+if __name__ == "__main__":
+    sys.exit(main(globals()))
