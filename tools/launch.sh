@@ -107,15 +107,18 @@ on_stop_signal() {
 }
 
 start_participant() {
-    local role=$1 bin=$2 file="$run_dir/launch/$1" endpoint command timeout
-    { read -r endpoint; read -r command; read -r timeout || true; } <"$file"
+    local role=$1 bin=$2 file="$run_dir/launch/$1" endpoint command timeout keys
+    { read -r endpoint; read -r command; read -r timeout; read -r keys || true; } <"$file"
     [ -n "$command" ] || command="$bin/capsim-$role --receive-timeout $timeout"
-    echo "$command --endpoint $endpoint" >>"$run_dir/$role.command"
+    # tcp with CURVE: every participant gets the key file the coupler made for it (protocol/PROTOCOL.md §1).
+    local curve=()
+    [ -z "$keys" ] || curve=(--curve-keys "$keys")
+    echo "$command --endpoint $endpoint ${curve[*]}" >>"$run_dir/$role.command"
     # The command is the case file's: words split as a shell would, the endpoint appended. The membrane
     # and the fluid take turns on the same cores, so idle OpenMP threads must sleep instead of spinning
     # (GOMP spins for a while by default, stealing the other process's cores).
     OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE} \
-        bash -c "exec $command --endpoint \"\$1\"" "$role" "$endpoint" >>"$run_dir/$role.log" 2>&1 &
+        bash -c "exec $command --endpoint \"\$1\" \"\${@:2}\"" "$role" "$endpoint" "${curve[@]}" >>"$run_dir/$role.log" 2>&1 &
     run_pids[$role]=$!
     echo "${run_pids[$role]}" >"$run_dir/$role.pid"
 }

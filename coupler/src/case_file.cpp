@@ -222,6 +222,10 @@ const std::vector<Key>& schema() {
         k.push_back(declare("transport", "port", &CaseConfig::transport, &TransportConfig::port,
                             "tcp: membrane at port, fluid at port + 1; 0: any free ports",
                             Range{0.0, 65534.0}));
+        k.push_back(declare("transport", "curve", &CaseConfig::transport, &TransportConfig::curve,
+                            "tcp: encrypt and authenticate with ZeroMQ CURVE keys made for the run (the "
+                            "participants get theirs in keys/, mode 0600); false: plain tcp, refused "
+                            "beyond loopback"));
         k.push_back(declare("transport", "receive_timeout", &CaseConfig::transport,
                             &TransportConfig::receive_timeout,
                             "seconds a receive waits for a peer before the run stops", Range{0.1, 86400.0}));
@@ -412,6 +416,15 @@ void check_combinations(const CaseConfig& c, const toml::value& root, Problems& 
     }
     if (c.capsule.law != "skalak" && c.capsule.C != 0.0) {
         problems.add(line_of("capsule", "C"), "'capsule.C' applies to law = \"skalak\" only");
+    }
+    // Plain tcp beyond loopback would let anyone who reaches the port take part in the run.
+    const bool loopback = c.transport.host == "127.0.0.1" || c.transport.host == "localhost" ||
+                          c.transport.host == "::1" || c.transport.host.rfind("127.", 0) == 0;
+    if (c.transport.kind == "tcp" && !c.transport.curve && !loopback) {
+        problems.add(line_of("transport", "curve"),
+                     "transport.curve = false with transport.host = \"" + c.transport.host +
+                         "\": plain tcp is allowed on loopback only; beyond it the run needs CURVE (remove "
+                         "transport.curve, or bind 127.0.0.1)");
     }
 }
 

@@ -174,6 +174,7 @@ struct CouplerRun::Impl {
     std::unique_ptr<NodeIntegrator> integrator;
     fs::path socket_dir;                                 ///< of the ipc sockets (make_socket_dir)
     std::optional<TemporaryFolder> temporary_socket_dir; ///< where the run folder's path is too long
+    std::optional<protocol::CurveKeyPair> server_keys_;  ///< tcp with CURVE: the coupler's, for this run
 
     Impl(CaseConfig c, fs::path dir, bool restart)
         : config(std::move(c))
@@ -244,17 +245,33 @@ struct CouplerRun::Impl {
                 {"units", "fine lattice: dx = dt = rho0 = 1"}};
     }
 
-    protocol::CouplerLink bind(const std::string& role, const protocol::EndpointOptions& options,
+    protocol::CouplerLink bind(const std::string& role, protocol::EndpointOptions options,
                                const std::string& command) {
+        // tcp with CURVE: a key pair of the coupler's for the run, one for each participant, whose public
+        // key is the only one its endpoint accepts; the participant's pair goes to keys/<role>.key (0600).
+        std::string key_file;
+        if (config.transport.kind == "tcp" && config.transport.curve) {
+            if (!server_keys_) {
+                server_keys_ = protocol::make_curve_key_pair();
+                fs::create_directories(run_dir / "keys");
+                fs::permissions(run_dir / "keys", fs::perms::owner_all, fs::perm_options::replace);
+            }
+            const protocol::CurveKeyPair participant = protocol::make_curve_key_pair();
+            key_file = (run_dir / "keys" / (role + ".key")).string();
+            protocol::write_curve_key_file(key_file, participant, server_keys_->public_key);
+            options.curve = protocol::CurveSettings{*server_keys_, participant.public_key};
+        }
         protocol::Endpoint endpoint =
             protocol::Endpoint::bind(bind_address(config.transport, socket_dir, role), role, options);
         // The launcher starts the participants from these files: the address, the case's command (empty:
-        // capsim's own), and the receive timeout in seconds (passed to capsim's own participants).
+        // capsim's own), the receive timeout in seconds (passed to capsim's own participants), and the key
+        // file (empty: none), passed to every participant as --curve-keys.
         fs::create_directories(run_dir / "launch");
         std::ostringstream launch;
         launch << connect_address(endpoint.address()) << '\n'
                << command << '\n'
-               << config.transport.receive_timeout << '\n';
+               << config.transport.receive_timeout << '\n'
+               << key_file << '\n';
         write_text(run_dir / "launch" / role, launch.str());
         return protocol::CouplerLink(std::move(endpoint), role);
     }
@@ -564,6 +581,8 @@ void CouplerRun::Impl::record(std::int64_t n, const Exchange& step, bool surface
 int CouplerRun::Impl::finish(std::int64_t n, const std::string& failure,
                              std::span<protocol::ParticipantLink* const> links) {
     const bool interrupted = stop_requested();
+    std::error_code ignored;
+    fs::remove_all(run_dir / "keys", ignored); // the participants read their keys when they started
     if (recording_) {
         try {
             recording_->close();

@@ -115,6 +115,11 @@ DerivedParameters derive_parameters(const CaseConfig& c, std::size_t node_count,
         (text << ... << pieces);
         d.warnings.push_back(text.str());
     };
+    if (c.transport.kind == "tcp" && c.transport.host != "127.0.0.1" && c.transport.host != "localhost") {
+        warn("transport.host = \"", c.transport.host,
+             "\": the coupler's tcp endpoints are reachable beyond this ",
+             "host; only the participants holding the run's CURVE keys (keys/, mode 0600) can connect");
+    }
     if (d.max_mach > 0.1) {
         // The wall speed is k nz / 2 = Re nu box / (2 a) with nu = (tau - 1/2) / 3.
         warn(

@@ -1,5 +1,7 @@
 #include "capsim/protocol/endpoint.hpp"
 
+#include "zmq_context.hpp"
+
 #include "capsim/core/stop_signal.hpp"
 #include "capsim/protocol/codec.hpp"
 
@@ -14,20 +16,25 @@
 
 namespace capsim::protocol {
 
-namespace {
-
-using Clock = std::chrono::steady_clock;
-
-// One context per process, deliberately never destroyed: zmq_ctx_term() blocks while any socket is open,
-// and a process that exits from an error path must never hang on it.
-zmq::context_t& process_context() {
+zmq::context_t& detail::process_context() {
     static auto* context = new zmq::context_t(1);
     return *context;
 }
 
-std::string monitor_address() {
+namespace {
+
+using detail::process_context;
+
+using Clock = std::chrono::steady_clock;
+
+/// 0, 1, 2, ...: names of this process's monitors and CURVE domains.
+int next_number() {
     static std::atomic<int> counter{0};
-    return "inproc://capsim-monitor-" + std::to_string(counter++);
+    return counter++;
+}
+
+std::string monitor_address() {
+    return "inproc://capsim-monitor-" + std::to_string(next_number());
 }
 
 void verify_address(const std::string& address) {
@@ -67,8 +74,25 @@ struct Endpoint::Impl {
         socket.set(zmq::sockopt::heartbeat_timeout, static_cast<int>(options.connection_timeout.count()));
         socket.set(zmq::sockopt::heartbeat_ttl, static_cast<int>(options.connection_timeout.count()));
         socket.set(zmq::sockopt::sndtimeo, static_cast<int>(options.receive_timeout.count()));
+        if (options.curve) {
+            CAPSIM_VERIFY(address.rfind("tcp://", 0) == 0,
+                          "CURVE security is for tcp; " << address << " is not");
+            socket.set(zmq::sockopt::curve_secretkey, options.curve->own.secret_key);
+            socket.set(zmq::sockopt::curve_publickey, options.curve->own.public_key);
+            if (binds) {
+                // The ZAP handler accepts this endpoint's participant key only (curve.hpp).
+                curve_domain = "capsim-" + peer_role + "-" + std::to_string(next_number());
+                socket.set(zmq::sockopt::curve_server, 1);
+                socket.set(zmq::sockopt::zap_domain, curve_domain);
+                detail::allow_curve_client(curve_domain, options.curve->peer_public_key);
+            } else {
+                socket.set(zmq::sockopt::curve_serverkey, options.curve->peer_public_key);
+            }
+        }
         const std::string monitor_at = monitor_address();
-        const int events = ZMQ_EVENT_ACCEPTED | ZMQ_EVENT_CONNECTED | ZMQ_EVENT_DISCONNECTED;
+        const int events = ZMQ_EVENT_ACCEPTED | ZMQ_EVENT_CONNECTED | ZMQ_EVENT_DISCONNECTED |
+                           ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL | ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL |
+                           ZMQ_EVENT_HANDSHAKE_FAILED_AUTH;
         CAPSIM_VERIFY(zmq_socket_monitor(socket.handle(), monitor_at.c_str(), events) == 0,
                       "cannot monitor the socket for " << peer_role << ": " << zmq_strerror(zmq_errno()));
         monitor.set(zmq::sockopt::linger, 0);
@@ -90,7 +114,12 @@ struct Endpoint::Impl {
     // Stop the monitor before its reader closes: libzmq writes events to the monitor's PAIR socket from
     // its I/O thread without a timeout, and a PAIR without a peer blocks that thread, and with it every
     // connection of the process.
-    ~Impl() { zmq_socket_monitor(socket.handle(), nullptr, 0); }
+    ~Impl() {
+        zmq_socket_monitor(socket.handle(), nullptr, 0);
+        if (!curve_domain.empty()) {
+            detail::forget_curve_domain(curve_domain);
+        }
+    }
     Impl(const Impl&) = delete;
     Impl& operator=(const Impl&) = delete;
 
@@ -110,12 +139,39 @@ struct Endpoint::Impl {
             } else if (id == ZMQ_EVENT_DISCONNECTED) {
                 --connections;
                 lost = true;
+            } else { // a handshake failed: another key, no key, another mechanism or not ZMTP at all
+                refuse_handshake(id, where.to_string());
             }
         }
         if (binds && connections > 1) {
             throw PeerError("a second process connected to the " + peer_role + " endpoint " + address +
                             "; only one " + peer_role + " may take part");
         }
+    }
+
+    [[noreturn]] void refuse_handshake(std::uint16_t id, const std::string& where) const {
+        std::string who;
+        for (const std::string& refused : curve_domain.empty()
+                                              ? std::vector<std::string>{}
+                                              : detail::take_refused_curve_clients(curve_domain)) {
+            who += (who.empty() ? " (" : "; ") + refused;
+        }
+        who += who.empty() ? "" : ")";
+        const char* why = id == ZMQ_EVENT_HANDSHAKE_FAILED_AUTH ? "its CURVE key is not the expected one"
+                          : id == ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL
+                              ? "it does not speak ZeroMQ's protocol with this endpoint's security"
+                              : "the security handshake failed";
+        if (binds) {
+            throw PeerError("a process that is not the " + peer_role + " tried to connect to the " +
+                            peer_role + " endpoint " + address + who + " and was refused: " + why +
+                            (options.curve ? " (tcp with CURVE accepts the participant the coupler made "
+                                             "the key for, and nothing else)"
+                                           : "") +
+                            "; the run stops");
+        }
+        throw PeerError(
+            "the " + peer_role + " at " + where + " failed the handshake: " + why +
+            (options.curve ? " (it is not the coupler whose public key this participant holds)" : ""));
     }
 
     std::string lost_message(std::string_view awaited) const {
@@ -157,6 +213,7 @@ struct Endpoint::Impl {
     EndpointOptions options;
     std::function<void()> idle_task; // run while receive() waits (set_idle_task)
     bool binds;
+    std::string curve_domain; // the ZAP domain of a CURVE server endpoint
     zmq::socket_t socket;
     zmq::socket_t monitor;
     int connections = 0;

@@ -15,10 +15,10 @@ int participant_main(int argc, const char* const* argv, std::string_view program
     // -Wrestrict of GCC 12 at -O3).
     const auto usage = [&](std::string_view why, std::string_view what = {}, std::string_view rest = {}) {
         std::cerr << program << ": " << why << what << rest << "\nusage: " << program
-                  << " --endpoint ADDRESS [--receive-timeout SECONDS]\n";
+                  << " --endpoint ADDRESS [--receive-timeout SECONDS] [--curve-keys FILE]\n";
         return 64;
     };
-    std::string endpoint;
+    std::string endpoint, curve_keys;
     double timeout = 30.0;
     for (int i = 1; i < argc; i += 2) {
         const std::string_view arg = argv[i];
@@ -28,6 +28,8 @@ int participant_main(int argc, const char* const* argv, std::string_view program
         const std::string_view value = argv[i + 1];
         if (arg == "--endpoint") {
             endpoint = value;
+        } else if (arg == "--curve-keys") {
+            curve_keys = value;
         } else if (arg == "--receive-timeout") {
             const auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), timeout);
             if (ec != std::errc{} || end != value.data() + value.size() || !(timeout > 0)) {
@@ -49,6 +51,9 @@ int participant_main(int argc, const char* const* argv, std::string_view program
         // A stop signal reaches the coupler too (a terminal's Ctrl-C, a scheduler's SIGTERM): it finishes
         // the step under way, asks for a checkpoint and shuts the run down, so keep answering it a while.
         options.stop_grace = participant_stop_grace;
+        if (!curve_keys.empty()) {
+            options.curve = read_curve_key_file(curve_keys);
+        }
         Endpoint link = Endpoint::connect(endpoint, "coupler", options);
         return serve(link, participant);
     } catch (const std::exception& e) {

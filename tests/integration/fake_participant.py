@@ -83,14 +83,23 @@ def main():
     p.add_argument("--endpoint", required=True)
     p.add_argument("--mode", default="springs",
                    choices=["springs", "bad-version", "bad-units", "bad-node-count", "fail-at-step",
-                            "slow-at-step"])
+                            "slow-at-step", "wrong-key", "no-key"])
     p.add_argument("--step", type=int, default=3)
     p.add_argument("--seconds", type=float, default=4.0)
     p.add_argument("--role", default="membrane")
+    p.add_argument("--curve-keys")
     args = p.parse_args()
 
     sock = zmq.Context.instance().socket(zmq.DEALER)
     sock.setsockopt(zmq.LINGER, 0)
+    if args.curve_keys and args.mode != "no-key":  # tcp with CURVE (PROTOCOL.md §1)
+        keys = dict(line.split("=", 1) for line in open(args.curve_keys).read().split())
+        public, secret = keys["public"], keys["secret"]
+        if args.mode == "wrong-key":  # a process that is not the participant the coupler made the key for
+            public, secret = (k.decode() for k in zmq.curve_keypair())
+        sock.curve_serverkey = keys["server_public"].encode()
+        sock.curve_publickey = public.encode()
+        sock.curve_secretkey = secret.encode()
     sock.connect(args.endpoint)
     hello = {"role": args.role, "solver": "fake-participant", "solver_version": "1",
              "capabilities": "", "units.dx": 0.5 if args.mode == "bad-units" else 1, "units.dt": 1,

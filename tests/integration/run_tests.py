@@ -526,6 +526,35 @@ def test_participant_error(runs):
             "spring network torn at step 7")
 
 
+def test_curve(runs):
+    """tcp runs with CURVE by default (issue 10, item 2): each participant gets a key file of its own (mode
+    0600, removed when the run ends); a process with another key, or with none, is refused before anything
+    it says is read, and the run stops naming it."""
+    tcp = '[transport]\nkind = "tcp"\nport = 0\n'
+    code, out, err = run(make_case(runs, tcp), os.path.join(runs, "keys"))
+    check(code == 0, f"exit {code}\n{out}\n{err}")
+    folder = run_folder(os.path.join(runs, "keys"))
+    for role in ("membrane", "fluid"):
+        command = open(os.path.join(folder, role + ".command")).read()
+        check(f"--curve-keys {folder}/keys/{role}.key" in command, f"the {role} got no key file: {command}")
+    check(not os.path.exists(os.path.join(folder, "keys")), "the key files outlived the run")
+    for mode, why in (("wrong-key", "its CURVE key is not the expected one"),
+                      ("no-key", "does not speak ZeroMQ's protocol with this endpoint's security")):
+        runs_mode = os.path.join(runs, mode)
+        case = make_case(runs, tcp + f'[membrane]\ncommand = "/usr/bin/python3 {FAKE} --mode {mode}"\n',
+                         name=mode)
+        start_time = time.monotonic()
+        code, out, err = run(case, runs_mode, timeout=60)
+        took = time.monotonic() - start_time
+        log = read_log(run_folder(runs_mode), "coupler")
+        check(code != 0, f"a membrane with {mode} took part in the run")
+        check("a process that is not the membrane tried to connect to the membrane endpoint" in log and why in log,
+              f"the coupler does not name the refused process ({mode}):\n{log[-1500:]}")
+        check("fake-participant" not in log, f"the coupler read the hello of the refused process ({mode})")
+        check(took < 20, f"the refusal took {took:.1f} s")
+        print(f"{mode}: refused and the run stopped in {took:.1f} s")
+
+
 def test_swap_membrane(runs):
     code, out, err = run(make_case(runs, f'[membrane]\ncommand = "/usr/bin/python3 {FAKE}"\n'), runs)
     check(code == 0, f"exit {code}\n{out}\n{err}")

@@ -208,3 +208,40 @@ TEST_CASE("after a stop request an endpoint with a grace still takes what arrive
     CHECK(waited > 0.5);
     CHECK(waited < 1.5);
 }
+
+TEST_CASE("tcp with CURVE takes the participant's key and refuses any other, naming where it came from") {
+    const CurveKeyPair server = make_curve_key_pair();
+    const CurveKeyPair participant = make_curve_key_pair();
+    EndpointOptions coupler_options = quick(3000ms);
+    coupler_options.curve = CurveSettings{server, participant.public_key};
+    Endpoint coupler = Endpoint::bind("tcp://127.0.0.1:*", "membrane", coupler_options);
+    SECTION("the participant's key") {
+        EndpointOptions options = quick(3000ms);
+        options.curve = CurveSettings{participant, server.public_key};
+        Endpoint membrane = Endpoint::connect(coupler.address(), "coupler", options);
+        membrane.send(Message(MessageType::hello));
+        CHECK(coupler.receive("its hello").type() == MessageType::hello);
+    }
+    SECTION("another key") {
+        EndpointOptions options = quick(3000ms);
+        options.curve = CurveSettings{make_curve_key_pair(), server.public_key};
+        Endpoint intruder = Endpoint::connect(coupler.address(), "coupler", options);
+        try {
+            intruder.send(Message(MessageType::hello));
+        } catch (const PeerError&) { // the refused handshake may reach the intruder first
+        }
+        CHECK_THROWS_WITH(coupler.receive("its hello"),
+                          Catch::Contains("a process that is not the membrane") &&
+                              Catch::Contains("offered the CURVE key") &&
+                              Catch::Contains("its CURVE key is not the expected one"));
+    }
+    SECTION("no key at all") {
+        Endpoint intruder = Endpoint::connect(coupler.address(), "coupler", quick(3000ms));
+        try {
+            intruder.send(Message(MessageType::hello));
+        } catch (const PeerError&) {
+        }
+        CHECK_THROWS_WITH(coupler.receive("its hello"),
+                          Catch::Contains("a process that is not the membrane"));
+    }
+}

@@ -69,6 +69,7 @@ struct TransportConfig {
     std::string host = "127.0.0.1"; ///< tcp: the address the coupler binds
     int port = 0;                   ///< tcp: membrane at port, fluid at port + 1; 0: any free ports
     double receive_timeout = 30.0;  ///< seconds a receive waits for a peer
+    bool curve = true;              ///< tcp: ZeroMQ CURVE keys per run (false: plain tcp, loopback only)
 };
 
 struct RoleConfig {

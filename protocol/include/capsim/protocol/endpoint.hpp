@@ -5,11 +5,13 @@
 // ZeroMQ stays behind this header (pimpl): only capsim::protocol includes it.
 
 #include "capsim/core/error.hpp"
+#include "capsim/protocol/curve.hpp"
 #include "capsim/protocol/message.hpp"
 
 #include <chrono>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -42,6 +44,11 @@ struct EndpointOptions {
     /// coupler then finishes the step under way and writes a checkpoint, which needs its participants to
     /// answer a little longer (PROTOCOL.md §8).
     std::chrono::milliseconds stop_grace{0};
+    /// CURVE security (curve.hpp), for tcp: on the coupler's side its key pair and the one participant key
+    /// it accepts; on a participant's side its key pair and the coupler's public key. A connection that
+    /// fails the handshake (another key, no key, another mechanism) is refused and reported by the next
+    /// send or receive, naming where it came from.
+    std::optional<CurveSettings> curve;
 };
 
 class Endpoint {

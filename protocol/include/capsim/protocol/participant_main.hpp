@@ -1,6 +1,7 @@
 #pragma once
 // The whole main() of a participant process: parses
-//   PROGRAM --endpoint ADDRESS [--receive-timeout SECONDS]
+//   PROGRAM --endpoint ADDRESS [--receive-timeout SECONDS] [--curve-keys FILE]
+// (--curve-keys: the key file the coupler wrote for this participant, for tcp with CURVE: curve.hpp)
 // installs the stop-signal handler, connects, and serves `participant` until the coupler ends the run.
 // Returns the process exit status (see serve(); 64 for a bad command line).
 
