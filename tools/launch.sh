@@ -6,9 +6,10 @@
 # 1. makes the run folder runs/<case>-<time>[-k]/ (mode 0700; mkdir is atomic, so two runs started in the
 #    same second get different folders) with the case file as run;
 # 2. starts capsim-coupler, which validates the case, prints the derived numbers, binds one endpoint per
-#    participant and writes launch/<role> (the address, the command of the case file if any, the receive
-#    timeout);
-# 3. starts each participant with --endpoint ADDRESS and a log of its own, <role>.log;
+#    participant and writes launch/<role> (NUL-ended fields: the address, the receive timeout, the CURVE key
+#    file if any, the words of the case file's command if any);
+# 3. starts each participant with --endpoint ADDRESS and a log of its own, <role>.log: the command's words
+#    as the coupler split them, run without a shell (nothing in a case file is ever evaluated);
 # 4. follows them: when one exits non-zero, or a participant exits before the coupler, the others get
 #    up to 3 s to stop by themselves (they notice the lost connection), then SIGTERM, then SIGKILL at 4.5 s;
 #    the launcher exits non-zero naming the process and its log. Ctrl-C (SIGINT) or SIGTERM asks the
@@ -107,18 +108,22 @@ on_stop_signal() {
 }
 
 start_participant() {
-    local role=$1 bin=$2 file="$run_dir/launch/$1" endpoint command timeout keys
-    { read -r endpoint; read -r command; read -r timeout; read -r keys || true; } <"$file"
-    [ -n "$command" ] || command="$bin/capsim-$role --receive-timeout $timeout"
+    local role=$1 bin=$2 fields=()
+    # launch/<role>, NUL-ended fields: address, receive timeout, key file, then the command's words (the
+    # coupler split them as a shell would, and nothing else: no shell ever reads them).
+    mapfile -d '' -t fields <"$run_dir/launch/$role"
+    local endpoint=${fields[0]} timeout=${fields[1]} keys=${fields[2]}
+    local command=("${fields[@]:3}")
+    [ "${#command[@]}" -gt 0 ] || command=("$bin/capsim-$role" --receive-timeout "$timeout")
     # tcp with CURVE: every participant gets the key file the coupler made for it (protocol/PROTOCOL.md §1).
     local curve=()
     [ -z "$keys" ] || curve=(--curve-keys "$keys")
-    echo "$command --endpoint $endpoint ${curve[*]}" >>"$run_dir/$role.command"
-    # The command is the case file's: words split as a shell would, the endpoint appended. The membrane
-    # and the fluid take turns on the same cores, so idle OpenMP threads must sleep instead of spinning
-    # (GOMP spins for a while by default, stealing the other process's cores).
+    printf '%q ' "${command[@]}" --endpoint "$endpoint" "${curve[@]}" >>"$run_dir/$role.command"
+    echo >>"$run_dir/$role.command"
+    # The membrane and the fluid take turns on the same cores, so idle OpenMP threads must sleep instead of
+    # spinning (GOMP spins for a while by default, stealing the other process's cores).
     OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE} \
-        bash -c "exec $command --endpoint \"\$1\" \"\${@:2}\"" "$role" "$endpoint" "${curve[@]}" >>"$run_dir/$role.log" 2>&1 &
+        "${command[@]}" --endpoint "$endpoint" "${curve[@]}" >>"$run_dir/$role.log" 2>&1 &
     run_pids[$role]=$!
     echo "${run_pids[$role]}" >"$run_dir/$role.pid"
 }

@@ -231,9 +231,12 @@ const std::vector<Key>& schema() {
                             "seconds a receive waits for a peer before the run stops", Range{0.1, 86400.0}));
         k.push_back(
             declare("membrane", "command", &CaseConfig::membrane, &RoleConfig::command,
-                    "program playing the membrane (gets --endpoint ADDRESS); empty: capsim-membrane"));
+                    "program playing the membrane and its arguments, run without a shell (words split "
+                    "at blanks, quotes kept together, nothing expanded; it gets --endpoint ADDRESS); empty: "
+                    "capsim-membrane"));
         k.push_back(declare("fluid", "command", &CaseConfig::fluid, &RoleConfig::command,
-                            "program playing the fluid (gets --endpoint ADDRESS); empty: capsim-fluid"));
+                            "program playing the fluid and its arguments, run without a shell (as "
+                            "membrane.command); empty: capsim-fluid"));
         return k;
     }();
     return keys;
@@ -417,6 +420,14 @@ void check_combinations(const CaseConfig& c, const toml::value& root, Problems& 
     if (c.capsule.law != "skalak" && c.capsule.C != 0.0) {
         problems.add(line_of("capsule", "C"), "'capsule.C' applies to law = \"skalak\" only");
     }
+    for (const auto& [role, command] :
+         {std::pair{"membrane", &c.membrane.command}, {"fluid", &c.fluid.command}}) {
+        try {
+            (void)command_words(*command);
+        } catch (const Error& e) {
+            problems.add(line_of(role, "command"), "'" + std::string(role) + ".command': " + e.what());
+        }
+    }
     // Plain tcp beyond loopback would let anyone who reaches the port take part in the run.
     const bool loopback = c.transport.host == "127.0.0.1" || c.transport.host == "localhost" ||
                           c.transport.host == "::1" || c.transport.host.rfind("127.", 0) == 0;
@@ -429,6 +440,50 @@ void check_combinations(const CaseConfig& c, const toml::value& root, Problems& 
 }
 
 } // namespace
+
+std::vector<std::string> command_words(const std::string& command) {
+    std::vector<std::string> words;
+    std::string word;
+    bool in_word = false;
+    for (std::size_t i = 0; i < command.size(); ++i) {
+        const char c = command[i];
+        if (c == ' ' || c == '\t' || c == '\n') {
+            if (in_word) {
+                words.push_back(word);
+                word.clear();
+                in_word = false;
+            }
+            continue;
+        }
+        in_word = true;
+        if (c == '\'') {
+            const auto end = command.find('\'', i + 1);
+            CAPSIM_VERIFY(end != std::string::npos, "the command '" << command << "' has an unterminated '");
+            word.append(command, i + 1, end - i - 1);
+            i = end;
+        } else if (c == '"') {
+            std::size_t j = i + 1;
+            for (; j < command.size() && command[j] != '"'; ++j) {
+                if (command[j] == '\\' && j + 1 < command.size() &&
+                    (command[j + 1] == '"' || command[j + 1] == '\\')) {
+                    ++j;
+                }
+                word.push_back(command[j]);
+            }
+            CAPSIM_VERIFY(j < command.size(), "the command '" << command << "' has an unterminated \"");
+            i = j;
+        } else if (c == '\\') {
+            CAPSIM_VERIFY(i + 1 < command.size(), "the command '" << command << "' ends in a backslash");
+            word.push_back(command[++i]);
+        } else {
+            word.push_back(c);
+        }
+    }
+    if (in_word) {
+        words.push_back(word);
+    }
+    return words;
+}
 
 CaseConfig parse_case(const std::string& text, const std::string& path) {
     std::istringstream stream(text);

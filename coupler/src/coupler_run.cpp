@@ -263,16 +263,21 @@ struct CouplerRun::Impl {
         }
         protocol::Endpoint endpoint =
             protocol::Endpoint::bind(bind_address(config.transport, socket_dir, role), role, options);
-        // The launcher starts the participants from these files: the address, the case's command (empty:
-        // capsim's own), the receive timeout in seconds (passed to capsim's own participants), and the key
-        // file (empty: none), passed to every participant as --curve-keys.
+        // The launcher starts the participants from these files, fields ended by NUL (no character of a
+        // path or a command can break them): the address, the receive timeout in seconds (for capsim's own
+        // participants), the key file (empty: none; passed to every participant as --curve-keys), then the
+        // words of the case's command (none: capsim's own), which the launcher runs without a shell.
         fs::create_directories(run_dir / "launch");
         std::ostringstream launch;
-        launch << connect_address(endpoint.address()) << '\n'
-               << command << '\n'
-               << config.transport.receive_timeout << '\n'
-               << key_file << '\n';
-        write_text(run_dir / "launch" / role, launch.str());
+        launch << connect_address(endpoint.address()) << '\0' << config.transport.receive_timeout << '\0'
+               << key_file << '\0';
+        for (const std::string& word : command_words(command)) {
+            launch << word << '\0';
+        }
+        // Renamed into place: the launcher starts the participant as soon as the file is there.
+        const fs::path file = run_dir / "launch" / role;
+        write_text(file.string() + ".tmp", launch.str());
+        fs::rename(file.string() + ".tmp", file);
         return protocol::CouplerLink(std::move(endpoint), role);
     }
 

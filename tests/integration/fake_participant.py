@@ -88,6 +88,7 @@ def main():
     p.add_argument("--seconds", type=float, default=4.0)
     p.add_argument("--role", default="membrane")
     p.add_argument("--curve-keys")
+    p.add_argument("--solver-name", default="fake-participant")
     args = p.parse_args()
 
     sock = zmq.Context.instance().socket(zmq.DEALER)
@@ -101,7 +102,7 @@ def main():
         sock.curve_publickey = public.encode()
         sock.curve_secretkey = secret.encode()
     sock.connect(args.endpoint)
-    hello = {"role": args.role, "solver": "fake-participant", "solver_version": "1",
+    hello = {"role": args.role, "solver": args.solver_name, "solver_version": "1",
              "capabilities": "", "units.dx": 0.5 if args.mode == "bad-units" else 1, "units.dt": 1,
              "units.rho0": 1, "force_convention": "nodal_force_on_fluid",
              "ib_kernel": "cosine4" if args.role == "fluid" else "none"}

@@ -97,6 +97,11 @@ def run_folder(runs):
     return folders[0]
 
 
+def launch_fields(folder, role):
+    """launch/<role>: NUL-ended fields, the address, the receive timeout, the key file, the command's words."""
+    return open(os.path.join(folder, "launch", role), "rb").read().decode().split("\0")[:-1]
+
+
 def read_log(folder, role):
     path = os.path.join(folder, role + ".log")
     return open(path).read() if os.path.exists(path) else ""

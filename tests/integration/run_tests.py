@@ -32,7 +32,7 @@ def test_tiny_ipc(runs):
     check(check_series(os.path.join(folder, "vtk", "fluid.pvd")), "no fluid files")
     check(attrs["node_count"] == 162, f"node_count attribute {attrs['node_count']}")
     check(os.path.exists(os.path.join(folder, "case.toml")), "the case as run is missing")
-    endpoint = open(os.path.join(folder, "launch", "membrane")).readline().strip()
+    endpoint = launch_fields(folder, "membrane")[0]
     check(endpoint.startswith("ipc://" + folder), f"membrane endpoint {endpoint} is not in the run folder")
     check(oct(os.stat(folder).st_mode & 0o777) == "0o700", "run folder is not private")
     motion = open(os.path.join(folder, "motion.txt")).read()
@@ -162,7 +162,7 @@ def test_deep_run_folder(runs):
     check(code == 0, f"exit {code}\n{out}\n{err}")
     folder = run_folder(deep)
     check_complete_run(folder)
-    endpoint = open(os.path.join(folder, "launch", "membrane")).readline().strip()
+    endpoint = launch_fields(folder, "membrane")[0]
     socket_dir = os.path.dirname(endpoint[len("ipc://"):])
     check(endpoint.startswith("ipc://") and len(endpoint) - len("ipc://") <= 107,
           f"membrane endpoint {endpoint} is too long for a socket")
@@ -482,7 +482,7 @@ def test_tiny_tcp(runs):
     folder = run_folder(runs)
     check_complete_run(folder)
     for role in ("membrane", "fluid"):
-        endpoint = open(os.path.join(folder, "launch", role)).readline().strip()
+        endpoint = launch_fields(folder, role)[0]
         check(re.match(r"^tcp://127\.0\.0\.1:\d+$", endpoint), f"{role} endpoint {endpoint}")
 
 
@@ -553,6 +553,22 @@ def test_curve(runs):
         check("fake-participant" not in log, f"the coupler read the hello of the refused process ({mode})")
         check(took < 20, f"the refusal took {took:.1f} s")
         print(f"{mode}: refused and the run stopped in {took:.1f} s")
+
+
+def test_command_no_shell(runs):
+    """A participant's command is split into words as a shell would and run without one (issue 10, item 4):
+    quotes keep a path with a blank together, and $(...), ; and | are plain characters of a word."""
+    folder = os.path.join(runs, "with blank")
+    os.makedirs(folder)
+    fake = os.path.join(folder, "fake participant.py")
+    shutil.copy(FAKE, fake)
+    marker = os.path.join(runs, "MARKER")
+    name = f"fake $(touch {marker}); echo x | cat"
+    command = f"/usr/bin/python3 '{fake}' --solver-name \\\"{name}\\\""  # TOML string: \" is a quote
+    code, out, err = run(make_case(runs, f'[membrane]\ncommand = "{command}"\n'), os.path.join(runs, "r"))
+    check(code == 0, f"exit {code}\n{out}\n{err}")
+    check(f"membrane: {name} 1" in out, f"the membrane's name did not arrive as one literal word:\n{out[-800:]}")
+    check(not os.path.exists(marker), "a $(...) in the command was run")
 
 
 def test_swap_membrane(runs):
@@ -682,7 +698,7 @@ def test_two_runs(runs):
     check(a.returncode == 0 and b.returncode == 0, f"exits {a.returncode}, {b.returncode}: {outs}")
     folders = sorted(os.path.join(runs, d) for d in os.listdir(runs) if os.path.isdir(os.path.join(runs, d)))
     check(len(folders) == 2, f"expected two run folders, found {folders}")
-    endpoints = {open(os.path.join(f, "launch", "membrane")).readline() for f in folders}
+    endpoints = {launch_fields(f, "membrane")[0] for f in folders}
     check(len(endpoints) == 2, "the two runs shared an endpoint")
     for f in folders:
         check_complete_run(f)

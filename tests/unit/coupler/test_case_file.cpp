@@ -159,3 +159,18 @@ TEST_CASE("the reference lists every key with its default and range") {
     CHECK_THAT(ref,
                Catch::Contains("| `capsule.law` | string | `\"neo-hookean\"` | neo-hookean \\| skalak |"));
 }
+
+TEST_CASE("a participant's command is split into words as a shell would, with nothing expanded") {
+    using capsim::coupler::command_words;
+    using V = std::vector<std::string>;
+    CHECK(command_words("") == V{});
+    CHECK(command_words("  python3   membrane.py  ") == V{"python3", "membrane.py"});
+    CHECK(command_words("python3 '/my runs/m.py' --x \"a \\\"b\\\" c\"") ==
+          V{"python3", "/my runs/m.py", "--x", "a \"b\" c"});
+    CHECK(command_words("a\\ b $(rm -rf x); y | z > f") ==
+          V{"a b", "$(rm", "-rf", "x);", "y", "|", "z", ">", "f"});
+    CHECK(command_words("pre'quoted part'post") == V{"prequoted partpost"});
+    CHECK_THROWS_WITH(command_words("python3 'open"), Catch::Contains("unterminated '"));
+    CHECK_THROWS_WITH(command_words("python3 \"open"), Catch::Contains("unterminated \""));
+    CHECK_THROWS_WITH(command_words("python3 \\"), Catch::Contains("ends in a backslash"));
+}

@@ -6,6 +6,7 @@
 #include "capsim/protocol/ib_kernels.hpp"
 
 #include <string>
+#include <vector>
 
 namespace capsim::coupler {
 
@@ -98,6 +99,13 @@ CaseConfig read_case_file(const std::string& path);
 /// character (a space, a slash, a newline, a shell metacharacter) replaced by '-', a leading '.' or '-' too,
 /// at most 64 characters; "case" if nothing is left.
 std::string run_folder_prefix(const std::string& case_name);
+
+/// The words of a participant's command as a shell would split them, and nothing else a shell does: blanks
+/// separate words; '...' keeps everything literally; "..." keeps everything but \" and \\; a backslash
+/// outside quotes keeps the next character. No variable, command or glob expansion, no ;, |, & or
+/// redirection: such characters are plain characters of a word. The launcher runs the words without a shell.
+/// Throws capsim::Error for an unterminated quote or a trailing backslash.
+std::vector<std::string> command_words(const std::string& command);
 
 /// The same for text in memory; `path` is only used in messages and for the default name.
 CaseConfig parse_case(const std::string& text, const std::string& path);
