@@ -34,7 +34,8 @@ now_ms() {
 }
 
 # Stops the processes still running: `grace` seconds to exit by themselves, then SIGTERM (with SIGCONT, for a
-# stopped process), SIGKILL at 4.5 s, so that everything is gone within the 5 s the launcher promises.
+# stopped process; SIGKILL for a participant whose coupler is gone), SIGKILL at 4.5 s, so that everything is
+# gone within the 5 s the launcher promises.
 stop_all() {
     local grace=$1 role start termed=0 elapsed
     start=$(now_ms)
@@ -48,10 +49,19 @@ stop_all() {
         [ "$elapsed" -lt 4500 ] || break
         if [ "$termed" = 0 ] && [ "$elapsed" -ge $((grace * 1000)) ]; then
             termed=1
+            # A participant whose coupler is gone has nothing left to finish (checkpoints are the coupler's
+            # to ask for) and would only sit out the grace a stop signal gives it: it is killed. The rest get
+            # SIGTERM (with SIGCONT, for a stopped process).
+            local coupler_gone=1
+            if [ -n "${run_pids[coupler]:-}" ] && alive "${run_pids[coupler]}"; then coupler_gone=0; fi
             for role in "${!run_pids[@]}"; do
                 if alive "${run_pids[$role]}"; then
-                    kill -TERM "${run_pids[$role]}" 2>/dev/null || true
-                    kill -CONT "${run_pids[$role]}" 2>/dev/null || true
+                    if [ "$role" != coupler ] && [ "$coupler_gone" = 1 ]; then
+                        kill -KILL "${run_pids[$role]}" 2>/dev/null || true
+                    else
+                        kill -TERM "${run_pids[$role]}" 2>/dev/null || true
+                        kill -CONT "${run_pids[$role]}" 2>/dev/null || true
+                    fi
                 fi
             done
         fi
@@ -109,12 +119,13 @@ on_stop_signal() {
 
 start_participant() {
     local role=$1 bin=$2 fields=()
-    # launch/<role>, NUL-ended fields: address, receive timeout, key file, then the command's words (the
-    # coupler split them as a shell would, and nothing else: no shell ever reads them).
+    # launch/<role>, NUL-ended fields: address, receive timeout, key file, capsim's program for the role
+    # (run when the case gives no command), then the command's words (the coupler split them as a shell
+    # would, and nothing else: no shell ever reads them).
     mapfile -d '' -t fields <"$run_dir/launch/$role"
-    local endpoint=${fields[0]} timeout=${fields[1]} keys=${fields[2]}
-    local command=("${fields[@]:3}")
-    [ "${#command[@]}" -gt 0 ] || command=("$bin/capsim-$role" --receive-timeout "$timeout")
+    local endpoint=${fields[0]} timeout=${fields[1]} keys=${fields[2]} program=${fields[3]}
+    local command=("${fields[@]:4}")
+    [ "${#command[@]}" -gt 0 ] || command=("$bin/$program" --receive-timeout "$timeout")
     # tcp with CURVE: every participant gets the key file the coupler made for it (protocol/PROTOCOL.md §1).
     local curve=()
     [ -z "$keys" ] || curve=(--curve-keys "$keys")
@@ -205,18 +216,22 @@ start_and_follow() {
         start_participant "$role" "$bin"
     done
 
-    # Follow: wait for the first process to end.
-    local first="" status=0 exited
+    # Follow: wait for the first process to end. Polled, not `wait -n`: a process that ended before the
+    # wait began (a coupler that refuses its participant at once) is one that `wait -n` may never report,
+    # which left the launcher waiting for the participants' 30 s timeout.
+    local first="" status=0
     declare -A ended=()
     while [ -z "$first" ]; do
-        exited=""
-        status=0
-        wait -n -p exited "${run_pids[@]}" || status=$?
-        [ -n "${exited:-}" ] || continue # a trapped signal interrupted the wait
         for role in "${!run_pids[@]}"; do
-            if [ "${run_pids[$role]}" = "$exited" ]; then first=$role; fi
+            if ! alive "${run_pids[$role]}"; then
+                first=$role
+                break
+            fi
         done
+        [ -n "$first" ] || sleep 0.05
     done
+    status=0
+    wait "${run_pids[$first]}" || status=$?
     ended[$first]=$status
     unset "run_pids[$first]" # reaped: its number may be reused, so never signal it again
 

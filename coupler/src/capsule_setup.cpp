@@ -1,6 +1,7 @@
 #include "capsim/coupler/capsule_setup.hpp"
 
 #include "capsim/core/error.hpp"
+#include "capsim/membrane/law.hpp"
 
 namespace capsim::coupler {
 
@@ -57,6 +58,17 @@ protocol::Message membrane_setup(const CaseConfig& config, const DerivedParamete
         .set("area_ratio_C", config.capsule.C)
         .set("start_step", start_step)
         .set("threads", config.numerics.membrane_threads);
+    if (config.membrane_solver.solver == "spring-network") {
+        // The reduced moduli of the case in lattice units: G_s from the law, a the capsule's radius.
+        const double G_s =
+            membrane::make_law(config.capsule.law, {derived.modulus_E, config.capsule.C})->shear_modulus();
+        const double a = derived.radius;
+        const MembraneSolverConfig& s = config.membrane_solver;
+        setup.set("bending_modulus", s.bending * G_s * a * a)
+            .set("global_area_modulus", s.global_area_modulus * G_s)
+            .set("volume_modulus", s.volume_modulus * G_s / a)
+            .set("spring_x0", s.spring_x0);
+    }
     setup.add_f64("reference_nodes", reference.nodes, 3);
     setup.add_i32("triangles", reference.triangles, 3);
     return setup;

@@ -16,6 +16,7 @@
 #include <functional>
 #include <optional>
 #include <sstream>
+#include <tuple>
 
 namespace capsim::coupler {
 
@@ -234,6 +235,31 @@ const std::vector<Key>& schema() {
                     "program playing the membrane and its arguments, run without a shell (words split "
                     "at blanks, quotes kept together, nothing expanded; it gets --endpoint ADDRESS); empty: "
                     "capsim-membrane"));
+        k.push_back(
+            declare("membrane", "solver", &CaseConfig::membrane_solver, &MembraneSolverConfig::solver,
+                    "the membrane solver: the paper's finite elements, or a spring network with "
+                    "bending (worm-like-chain springs mapped from the law's moduli; docs/membrane.md)",
+                    {}, [] {
+                        std::vector<std::string> names;
+                        for (const auto& s : membrane_solvers) {
+                            names.emplace_back(s.name);
+                        }
+                        return names;
+                    }()));
+        k.push_back(
+            declare("membrane", "bending", &CaseConfig::membrane_solver, &MembraneSolverConfig::bending,
+                    "spring-network: reduced bending modulus kappa / (G_s a^2); 0: none", Range{0.0, 1e3}));
+        k.push_back(
+            declare("membrane", "spring_x0", &CaseConfig::membrane_solver, &MembraneSolverConfig::spring_x0,
+                    "spring-network: rest length over maximum length of the springs", Range{0.05, 0.9}));
+        k.push_back(declare("membrane", "global_area_modulus", &CaseConfig::membrane_solver,
+                            &MembraneSolverConfig::global_area_modulus,
+                            "spring-network: k_a / G_s of the global area constraint (part of the law's area "
+                            "modulus; the local constraint takes the rest)",
+                            Range{0.0, 1e6}));
+        k.push_back(declare(
+            "membrane", "volume_modulus", &CaseConfig::membrane_solver, &MembraneSolverConfig::volume_modulus,
+            "spring-network: k_v a / G_s of the volume constraint; 0: none", Range{0.0, 1e6}));
         k.push_back(declare("fluid", "command", &CaseConfig::fluid, &RoleConfig::command,
                             "program playing the fluid and its arguments, run without a shell (as "
                             "membrane.command); empty: capsim-fluid"));
@@ -419,6 +445,20 @@ void check_combinations(const CaseConfig& c, const toml::value& root, Problems& 
     }
     if (c.capsule.law != "skalak" && c.capsule.C != 0.0) {
         problems.add(line_of("capsule", "C"), "'capsule.C' applies to law = \"skalak\" only");
+    }
+    const MembraneSolverConfig spring_defaults;
+    if (c.membrane_solver.solver != "spring-network") {
+        for (const auto& [key, value, fallback] :
+             {std::tuple{"bending", c.membrane_solver.bending, spring_defaults.bending},
+              {"spring_x0", c.membrane_solver.spring_x0, spring_defaults.spring_x0},
+              {"global_area_modulus", c.membrane_solver.global_area_modulus,
+               spring_defaults.global_area_modulus},
+              {"volume_modulus", c.membrane_solver.volume_modulus, spring_defaults.volume_modulus}}) {
+            if (value != fallback) {
+                problems.add(line_of("membrane", key), std::string("'membrane.") + key +
+                                                           "' needs membrane.solver = \"spring-network\"");
+            }
+        }
     }
     for (const auto& [role, command] :
          {std::pair{"membrane", &c.membrane.command}, {"fluid", &c.fluid.command}}) {

@@ -246,7 +246,7 @@ struct CouplerRun::Impl {
     }
 
     protocol::CouplerLink bind(const std::string& role, protocol::EndpointOptions options,
-                               const std::string& command) {
+                               const std::string& command, const std::string& program) {
         // tcp with CURVE: a key pair of the coupler's for the run, one for each participant, whose public
         // key is the only one its endpoint accepts; the participant's pair goes to keys/<role>.key (0600).
         std::string key_file;
@@ -265,12 +265,13 @@ struct CouplerRun::Impl {
             protocol::Endpoint::bind(bind_address(config.transport, socket_dir, role), role, options);
         // The launcher starts the participants from these files, fields ended by NUL (no character of a
         // path or a command can break them): the address, the receive timeout in seconds (for capsim's own
-        // participants), the key file (empty: none; passed to every participant as --curve-keys), then the
-        // words of the case's command (none: capsim's own), which the launcher runs without a shell.
+        // participants), the key file (empty: none; passed to every participant as --curve-keys), capsim's
+        // program for the role (run when the case gives no command), then the words of the case's command,
+        // which the launcher runs without a shell.
         fs::create_directories(run_dir / "launch");
         std::ostringstream launch;
         launch << connect_address(endpoint.address()) << '\0' << config.transport.receive_timeout << '\0'
-               << key_file << '\0';
+               << key_file << '\0' << program << '\0';
         for (const std::string& word : command_words(command)) {
             launch << word << '\0';
         }
@@ -344,8 +345,11 @@ int CouplerRun::Impl::run() {
                   << first_step_ << ", kt " << static_cast<double>(first_step_) * derived.shear_rate << ")\n";
     }
     checkpoints_.emplace(run_dir, derived.checkpoint_every, config.output.checkpoints_kept);
-    auto membrane_process = bind("membrane", options, config.membrane.command);
-    auto fluid_process = bind("fluid", options, config.fluid.command);
+    const auto solver = std::find_if(std::begin(membrane_solvers), std::end(membrane_solvers),
+                                     [&](const auto& s) { return config.membrane_solver.solver == s.name; });
+    CAPSIM_ASSERT(solver != std::end(membrane_solvers)); // the case file accepts no other name
+    auto membrane_process = bind("membrane", options, config.membrane.command, solver->program);
+    auto fluid_process = bind("fluid", options, config.fluid.command, "capsim-fluid");
     if (config.record.enabled) {
         // A restart records the steps it runs to a file of its own: the first run's stays as it was.
         const std::string name =

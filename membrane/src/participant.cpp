@@ -20,7 +20,7 @@ protocol::ParticipantIdentity MembraneParticipant::identity() const {
     return id;
 }
 
-protocol::Message MembraneParticipant::setup(const protocol::Message& setup) {
+TriangleMesh setup_mesh(const protocol::Message& setup) {
     const auto& nodes = setup.array("reference_nodes");
     const auto& triangles = setup.array("triangles");
     CAPSIM_VERIFY(nodes.cols() == 3 && triangles.cols() == 3,
@@ -31,21 +31,33 @@ protocol::Message MembraneParticipant::setup(const protocol::Message& setup) {
     mesh.nodes.assign(nodes.f64().begin(), nodes.f64().end());
     mesh.triangles.assign(triangles.i32().begin(), triangles.i32().end());
     verify_closed_surface(mesh);
-    if (const auto threads = setup.has("threads") ? setup.integer_in("threads", 0, 1024) : 0; threads > 0) {
-        omp_set_num_threads(static_cast<int>(threads));
-    }
-    LawParameters parameters{setup.number("modulus_E"),
-                             setup.has("area_ratio_C") ? setup.number("area_ratio_C") : 0.0};
-    membrane_ = std::make_unique<FiniteElementMembrane>(mesh, make_law(setup.text("law"), parameters));
-    forces_.assign(mesh.nodes.size(), 0.0);
-    tension1_.assign(mesh.triangle_count(), 0.0);
-    tension2_.assign(mesh.triangle_count(), 0.0);
-    tensions_.assign(2 * mesh.triangle_count(), 0.0);
+    return mesh;
+}
 
+std::unique_ptr<MembraneLaw> setup_law(const protocol::Message& setup) {
+    const LawParameters parameters{setup.number("modulus_E"),
+                                   setup.has("area_ratio_C") ? setup.number("area_ratio_C") : 0.0};
+    return make_law(setup.text("law"), parameters);
+}
+
+protocol::Message membrane_ready(const protocol::Message& setup, const TriangleMesh& mesh) {
     protocol::Message ready(protocol::MessageType::ready, setup.step(), setup.time());
     ready.set("node_count", static_cast<std::int64_t>(mesh.node_count()))
         .set("topology_hash", topology_hash_text(mesh));
     return ready;
+}
+
+protocol::Message MembraneParticipant::setup(const protocol::Message& setup) {
+    const TriangleMesh mesh = setup_mesh(setup);
+    if (const auto threads = setup.has("threads") ? setup.integer_in("threads", 0, 1024) : 0; threads > 0) {
+        omp_set_num_threads(static_cast<int>(threads));
+    }
+    membrane_ = std::make_unique<FiniteElementMembrane>(mesh, setup_law(setup));
+    forces_.assign(mesh.nodes.size(), 0.0);
+    tension1_.assign(mesh.triangle_count(), 0.0);
+    tension2_.assign(mesh.triangle_count(), 0.0);
+    tensions_.assign(2 * mesh.triangle_count(), 0.0);
+    return membrane_ready(setup, mesh);
 }
 
 void MembraneParticipant::step(const protocol::Message& request, protocol::Message& reply,

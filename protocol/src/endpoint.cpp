@@ -247,6 +247,18 @@ const EndpointOptions& Endpoint::options() const {
     return impl_->options;
 }
 
+void Endpoint::send(const Message& message, std::chrono::milliseconds timeout) {
+    Impl& m = *impl_;
+    m.socket.set(zmq::sockopt::sndtimeo, static_cast<int>(timeout.count()));
+    try {
+        send(message);
+    } catch (...) {
+        m.socket.set(zmq::sockopt::sndtimeo, static_cast<int>(m.options.receive_timeout.count()));
+        throw;
+    }
+    m.socket.set(zmq::sockopt::sndtimeo, static_cast<int>(m.options.receive_timeout.count()));
+}
+
 void Endpoint::send(const Message& message) {
     Impl& m = *impl_;
     m.drain_monitor();

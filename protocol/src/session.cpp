@@ -218,7 +218,7 @@ void CouplerLink::shutdown() noexcept {
     ended_ = true;
     try {
         const Message request(MessageType::shutdown);
-        endpoint_.send(request);
+        endpoint_.send(request, shutdown_wait);
         (void)endpoint_.receive("its ack of shutdown", shutdown_wait);
     } catch (...) { // a participant that is already gone needs no shutdown
     }
@@ -232,7 +232,7 @@ void CouplerLink::abort(const std::string& reason) noexcept {
     try {
         Message request(MessageType::abort);
         request.set("reason", reason);
-        endpoint_.send(request);
+        endpoint_.send(request, abort_wait);
         (void)endpoint_.receive("its ack of abort", abort_wait);
     } catch (...) { // best effort: the peer may be gone
     }

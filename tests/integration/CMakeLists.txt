@@ -6,7 +6,7 @@ set(integration_tests
     refuse_version refuse_node_count refuse_units participant_error
     kill_membrane kill_fluid stuck_membrane interrupt hangup launcher_killed two_runs deep_run_folder
     keep_volume recording replay_drive replay_serve standins
-    stored_recording case_attacks slow_membrane curve command_no_shell)
+    stored_recording case_attacks slow_membrane curve command_no_shell spring_membrane)
 foreach(name IN LISTS integration_tests)
     add_test(NAME integration:${name}
              COMMAND ${CAPSIM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/run_tests.py ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}

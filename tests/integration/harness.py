@@ -98,7 +98,8 @@ def run_folder(runs):
 
 
 def launch_fields(folder, role):
-    """launch/<role>: NUL-ended fields, the address, the receive timeout, the key file, the command's words."""
+    """launch/<role>: NUL-ended fields, the address, the receive timeout, the key file, the program, the
+    command's words."""
     return open(os.path.join(folder, "launch", role), "rb").read().decode().split("\0")[:-1]
 
 

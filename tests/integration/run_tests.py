@@ -538,20 +538,26 @@ def test_curve(runs):
         command = open(os.path.join(folder, role + ".command")).read()
         check(f"--curve-keys {folder}/keys/{role}.key" in command, f"the {role} got no key file: {command}")
     check(not os.path.exists(os.path.join(folder, "keys")), "the key files outlived the run")
-    for mode, why in (("wrong-key", "its CURVE key is not the expected one"),
-                      ("no-key", "does not speak ZeroMQ's protocol with this endpoint's security")):
+    # With another key the ZAP handler sees it (and the coupler names it); without CURVE the handshake fails
+    # before any key is offered.
+    for mode, said in (("wrong-key", "offered the CURVE key"), ("no-key", "and was refused")):
         runs_mode = os.path.join(runs, mode)
         case = make_case(runs, tcp + f'[membrane]\ncommand = "/usr/bin/python3 {FAKE} --mode {mode}"\n',
                          name=mode)
         start_time = time.monotonic()
-        code, out, err = run(case, runs_mode, timeout=60)
+        p = start(case, runs_mode)
+        p.wait(timeout=60)
         took = time.monotonic() - start_time
+        left = subprocess.run(["ps", "-eo", "pid,ppid,etime,cmd"], capture_output=True, text=True).stdout
+        out, err = p.communicate(timeout=60)
+        closed = time.monotonic() - start_time
         log = read_log(run_folder(runs_mode), "coupler")
-        check(code != 0, f"a membrane with {mode} took part in the run")
-        check("a process that is not the membrane tried to connect to the membrane endpoint" in log and why in log,
+        check(p.returncode != 0, f"a membrane with {mode} took part in the run")
+        check("a process that is not the membrane tried to connect to the membrane endpoint" in log and said in log,
               f"the coupler does not name the refused process ({mode}):\n{log[-1500:]}")
         check("fake-participant" not in log, f"the coupler read the hello of the refused process ({mode})")
-        check(took < 20, f"the refusal took {took:.1f} s")
+        check(took < 20 and closed < 20, f"the refusal ({mode}) took {took:.1f} s, its output closed after "
+              f"{closed:.1f} s:\n{err}\n{left}")
         print(f"{mode}: refused and the run stopped in {took:.1f} s")
 
 
@@ -569,6 +575,27 @@ def test_command_no_shell(runs):
     check(code == 0, f"exit {code}\n{out}\n{err}")
     check(f"membrane: {name} 1" in out, f"the membrane's name did not arrive as one literal word:\n{out[-800:]}")
     check(not os.path.exists(marker), "a $(...) in the command was run")
+
+
+def test_spring_membrane(runs):
+    """The spring-network membrane (capsim-membrane-spring, issue 8) chosen with one line of the case: it
+    runs, its D follows the finite elements' within 10% on the tiny case (kt 0.6, small strains, bending off:
+    the network is mapped to the same G_s and K_s; measured about 1%), and bending makes the capsule stiffer
+    (a smaller D)."""
+    finals = {}
+    for name, extra in (("fem", ""), ("spring", '[membrane]\nsolver = "spring-network"\n'),
+                        ("bending", '[membrane]\nsolver = "spring-network"\nbending = 0.05\n')):
+        where = os.path.join(runs, name)
+        code, out, err = run(make_case(runs, "[flow]\nkt_end = 0.6\n" + extra, name=name), where)
+        check(code == 0, f"exit {code}\n{out}\n{err}")
+        h5, _ = check_complete_run(run_folder(where))
+        finals[name] = float(h5["D"][-1])
+        if name != "fem":
+            check("capsim-membrane-spring" in out, f"the spring network did not play the membrane:\n{out[-600:]}")
+    print(f"D at kt 0.6: finite elements {finals['fem']:.4f}, spring network {finals['spring']:.4f}, "
+          f"with bending {finals['bending']:.4f}")
+    check(abs(finals["spring"] / finals["fem"] - 1) < 0.10, "the spring network's D is not within 10%")
+    check(finals["bending"] < finals["spring"], "bending did not stiffen the capsule")
 
 
 def test_swap_membrane(runs):

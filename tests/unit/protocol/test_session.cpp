@@ -286,3 +286,19 @@ TEST_CASE("the setup's fingerprint ignores its start step and sees any other cha
     d.add_f64("reference_nodes", moved, 3);
     CHECK(setup_fingerprint(d) != setup_fingerprint(a));
 }
+
+TEST_CASE("an abort or a shutdown to a participant that never connected does not wait the receive timeout") {
+    // Issue 10, item 3: the coupler refusing a process at its endpoint (a wrong CURVE key) then told the
+    // participant that never came, and waited 30 s for a connection to take the message.
+    EndpointOptions options = quick();
+    options.receive_timeout = 10'000ms;
+    CouplerLink link(Endpoint::bind("tcp://127.0.0.1:*", "membrane", options), "membrane");
+    const auto start = std::chrono::steady_clock::now();
+    link.abort("the run stops");
+    const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    CHECK(waited < 2.5); // abort_wait (1 s) for the send and 1 s for the ack, not 10 s
+    CouplerLink other(Endpoint::bind("tcp://127.0.0.1:*", "fluid", options), "fluid");
+    const auto start2 = std::chrono::steady_clock::now();
+    other.shutdown();
+    CHECK(std::chrono::duration<double>(std::chrono::steady_clock::now() - start2).count() < 4.5);
+}

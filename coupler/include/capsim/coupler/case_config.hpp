@@ -77,6 +77,26 @@ struct RoleConfig {
     std::string command; ///< the program that plays the role; empty: capsim's own
 };
 
+/// The membrane solvers capsim has, declared once (the case's choices and the launcher's program): the
+/// finite elements of the paper (capsim-membrane) and the spring network with bending (issue 8,
+/// capsim-membrane-spring, membrane/spring_network.hpp).
+struct MembraneSolverName {
+    const char* name;
+    const char* program;
+};
+inline constexpr MembraneSolverName membrane_solvers[] = {{"finite-elements", "capsim-membrane"},
+                                                          {"spring-network", "capsim-membrane-spring"}};
+
+/// [membrane] beyond its command: the solver and the spring network's parameters, in units of the case
+/// (the coupler turns them into lattice units for the setup: capsule_setup.cpp).
+struct MembraneSolverConfig {
+    std::string solver = "finite-elements";
+    double bending = 0.0;             ///< kappa / (G_s a^2), the reduced bending modulus
+    double spring_x0 = 0.45;          ///< l0 / l_m of the worm-like-chain springs
+    double global_area_modulus = 0.0; ///< k_a / G_s
+    double volume_modulus = 0.0;      ///< k_v a / G_s
+};
+
 struct CaseConfig {
     std::string path; ///< the case file, for messages
     std::string name; ///< [case] name; default: the file's stem
@@ -87,6 +107,7 @@ struct CaseConfig {
     RecordConfig record;
     TransportConfig transport;
     RoleConfig membrane;
+    MembraneSolverConfig membrane_solver;
     RoleConfig fluid;
 };
 

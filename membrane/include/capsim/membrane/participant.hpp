@@ -10,6 +10,13 @@
 
 namespace capsim::membrane {
 
+/// What every membrane solver reads from its setup (PROTOCOL.md §6): the reference mesh (reference_nodes,
+/// triangles; checked to be a closed, outward-oriented surface), and the law with its modulus and C.
+TriangleMesh setup_mesh(const protocol::Message& setup);
+std::unique_ptr<MembraneLaw> setup_law(const protocol::Message& setup);
+/// The ready of a membrane built from `setup`: the node count and the topology hash of the mesh it read.
+protocol::Message membrane_ready(const protocol::Message& setup, const TriangleMesh& mesh);
+
 class MembraneParticipant final : public protocol::Participant {
 public:
     protocol::ParticipantIdentity identity() const override;

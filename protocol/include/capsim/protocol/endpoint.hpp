@@ -70,8 +70,12 @@ public:
     const std::string& peer_role() const;
     const EndpointOptions& options() const;
 
-    /// Sends `message`; throws PeerError when the peer is gone or the message cannot leave in time.
+    /// Sends `message`; throws PeerError when the peer is gone or the message cannot leave in time (within
+    /// the receive timeout: a message waits for a connection, ZMQ_IMMEDIATE).
     void send(const Message& message);
+    /// The same, waiting at most `timeout` for a connection to take it: for the last word to a peer that
+    /// may never have connected (a shutdown or an abort must not wait the whole receive timeout).
+    void send(const Message& message, std::chrono::milliseconds timeout);
 
     /// The peer's next message other than a heartbeat. `awaited` completes the sentence of a timeout:
     /// "<peer> sent nothing for <awaited> in 30 s". Throws PeerError (silence, disconnect, malformed
