@@ -1,5 +1,7 @@
 #include "capsim/core/names.hpp"
 
+#include "capsim/core/error.hpp"
+
 #include <algorithm>
 #include <numeric>
 #include <vector>
@@ -69,6 +71,10 @@ std::string unknown_name_message(std::string_view what, std::string_view name,
     }
     text += join_names(allowed);
     return text;
+}
+
+void fail_with_message(const std::string& message) {
+    fail(message);
 }
 
 } // namespace capsim

@@ -239,13 +239,7 @@ const std::vector<Key>& schema() {
             declare("membrane", "solver", &CaseConfig::membrane_solver, &MembraneSolverConfig::solver,
                     "the membrane solver: the paper's finite elements, or a spring network with "
                     "bending (worm-like-chain springs mapped from the law's moduli; docs/membrane.md)",
-                    {}, [] {
-                        std::vector<std::string> names;
-                        for (const auto& s : membrane_solvers) {
-                            names.emplace_back(s.name);
-                        }
-                        return names;
-                    }()));
+                    {}, names_of_table(membrane_solvers)));
         k.push_back(
             declare("membrane", "bending", &CaseConfig::membrane_solver, &MembraneSolverConfig::bending,
                     "spring-network: reduced bending modulus kappa / (G_s a^2); 0: none", Range{0.0, 1e3}));

@@ -3,6 +3,7 @@
 #include "capsim/core/build_info.hpp"
 #include "capsim/core/error.hpp"
 #include "capsim/core/fingerprint.hpp"
+#include "capsim/core/names.hpp"
 #include "capsim/core/stop_signal.hpp"
 #include "capsim/core/temporary_folder.hpp"
 #include "capsim/coupler/capsule_diagnostics.hpp"
@@ -345,10 +346,8 @@ int CouplerRun::Impl::run() {
                   << first_step_ << ", kt " << static_cast<double>(first_step_) * derived.shear_rate << ")\n";
     }
     checkpoints_.emplace(run_dir, derived.checkpoint_every, config.output.checkpoints_kept);
-    const auto solver = std::find_if(std::begin(membrane_solvers), std::end(membrane_solvers),
-                                     [&](const auto& s) { return config.membrane_solver.solver == s.name; });
-    CAPSIM_ASSERT(solver != std::end(membrane_solvers)); // the case file accepts no other name
-    auto membrane_process = bind("membrane", options, config.membrane.command, solver->program);
+    const auto& solver = entry_named(membrane_solvers, "membrane solver", config.membrane_solver.solver);
+    auto membrane_process = bind("membrane", options, config.membrane.command, solver.program);
     auto fluid_process = bind("fluid", options, config.fluid.command, "capsim-fluid");
     if (config.record.enabled) {
         // A restart records the steps it runs to a file of its own: the first run's stays as it was.

@@ -49,22 +49,14 @@ constexpr std::array integrator_table{
 } // namespace
 
 std::vector<std::string> integrator_names() {
-    std::vector<std::string> names;
-    for (const auto& entry : integrator_table) {
-        names.emplace_back(entry.name);
-    }
-    return names;
+    return names_of_table(integrator_table);
 }
 
 std::unique_ptr<NodeIntegrator> make_integrator(std::string_view name) {
-    for (const auto& entry : integrator_table) {
-        if (name == entry.name) {
-            auto integrator = entry.make();
-            CAPSIM_ASSERT(integrator->name() == entry.name);
-            return integrator;
-        }
-    }
-    fail(unknown_name_message("integrator", name, integrator_names()));
+    const auto& entry = entry_named(integrator_table, "integrator", name);
+    auto integrator = entry.make();
+    CAPSIM_ASSERT(integrator->name() == entry.name);
+    return integrator;
 }
 
 } // namespace capsim::coupler

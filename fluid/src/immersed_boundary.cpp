@@ -210,14 +210,7 @@ std::string delta_kernel_name(DeltaKernel kernel) {
 }
 
 DeltaKernel delta_kernel_from_name(std::string_view name) {
-    std::vector<std::string> allowed;
-    for (const DeltaKernelNames& k : delta_kernels) {
-        if (k.name == name) {
-            return k.kernel;
-        }
-        allowed.emplace_back(k.name);
-    }
-    fail(unknown_name_message("delta kernel", name, allowed));
+    return entry_named(delta_kernels, "delta kernel", name).kernel;
 }
 
 double cosine_delta(double r) {

@@ -25,26 +25,17 @@ constexpr std::array law_table{
 } // namespace
 
 std::vector<std::string> law_names() {
-    std::vector<std::string> names;
-    for (const auto& entry : law_table) {
-        names.emplace_back(entry.name);
-    }
-    return names;
+    return names_of_table(law_table);
 }
 
 std::unique_ptr<MembraneLaw> make_law(std::string_view name, const LawParameters& parameters) {
-    for (const auto& entry : law_table) {
-        if (name == entry.name) {
-            CAPSIM_VERIFY(std::isfinite(parameters.E) && parameters.E > 0.0,
-                          "membrane law '" << name << "': modulus 'E' must be finite and > 0, got "
-                                           << parameters.E);
-            CAPSIM_VERIFY(std::isfinite(parameters.C) && parameters.C >= 0.0,
-                          "membrane law '" << name << "': area ratio 'C' must be finite and >= 0, got "
-                                           << parameters.C);
-            return entry.make(parameters);
-        }
-    }
-    fail(unknown_name_message("membrane law", name, law_names()));
+    const auto& entry = entry_named(law_table, "membrane law", name);
+    CAPSIM_VERIFY(std::isfinite(parameters.E) && parameters.E > 0.0,
+                  "membrane law '" << name << "': modulus 'E' must be finite and > 0, got " << parameters.E);
+    CAPSIM_VERIFY(std::isfinite(parameters.C) && parameters.C >= 0.0,
+                  "membrane law '" << name << "': area ratio 'C' must be finite and >= 0, got "
+                                   << parameters.C);
+    return entry.make(parameters);
 }
 
 } // namespace capsim::membrane

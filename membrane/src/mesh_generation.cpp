@@ -25,20 +25,11 @@ constexpr std::array base_table{
 } // namespace
 
 std::vector<std::string> base_polyhedron_names() {
-    std::vector<std::string> names;
-    for (const auto& entry : base_table) {
-        names.emplace_back(entry.name);
-    }
-    return names;
+    return names_of_table(base_table);
 }
 
 BasePolyhedron base_polyhedron_from_name(std::string_view name) {
-    for (const auto& entry : base_table) {
-        if (entry.name == name) {
-            return entry.base;
-        }
-    }
-    fail(unknown_name_message("mesh base", name, base_polyhedron_names()));
+    return entry_named(base_table, "mesh base", name).base;
 }
 namespace {
 

@@ -18,18 +18,19 @@ std::string version() {
 
 } // namespace
 
+namespace {
+
+struct LinearFlowName {
+    const char* name;
+    LinearFlow flow;
+};
+constexpr LinearFlowName linear_flows[] = {
+    {"shear", LinearFlow::shear}, {"rotation", LinearFlow::rotation}, {"strain", LinearFlow::strain}};
+
+} // namespace
+
 LinearFlow linear_flow_from_name(const std::string& name) {
-    if (name == "shear") {
-        return LinearFlow::shear;
-    }
-    if (name == "rotation") {
-        return LinearFlow::rotation;
-    }
-    if (name == "strain") {
-        return LinearFlow::strain;
-    }
-    const std::vector<std::string> allowed{"shear", "rotation", "strain"};
-    fail(unknown_name_message("linear flow", name, allowed));
+    return entry_named(linear_flows, "linear flow", name).flow;
 }
 
 protocol::ParticipantIdentity LinearFlowFluid::identity() const {

@@ -26,7 +26,8 @@ TYPES = {"hello": 1, "setup": 2, "ready": 3, "step": 4, "step_reply": 5, "heartb
 NAMES = {v: k for k, v in TYPES.items()}
 
 
-def send(sock, mtype, step=0, t=0.0, attrs=None, arrays=(), version=1):
+def encode(mtype, step=0, t=0.0, attrs=None, arrays=(), version=1):
+    """The frames of one message (PROTOCOL.md §2): header, attributes, one frame per array."""
     text = "".join(f"{k}={v}\n" for k, v in (attrs or {}).items()).encode()
     head = HEADER.pack(b"CPSM", version, TYPES[mtype], step, t, len(arrays), len(text))
     frames = []
@@ -34,7 +35,11 @@ def send(sock, mtype, step=0, t=0.0, attrs=None, arrays=(), version=1):
         dtype = 1 if a.dtype == np.float64 else 2
         head += ARRAY.pack(name.encode(), dtype, a.shape[0], a.shape[1], 0)
         frames.append(np.ascontiguousarray(a, dtype="<f8" if dtype == 1 else "<i4").tobytes())
-    sock.send_multipart([head, text] + frames)
+    return [head, text] + frames
+
+
+def send(sock, mtype, step=0, t=0.0, attrs=None, arrays=(), version=1):
+    sock.send_multipart(encode(mtype, step, t, attrs, arrays, version))
 
 
 def receive(sock, timeout_ms=30000):

@@ -26,22 +26,9 @@ import h5py
 import numpy as np
 import zmq
 
-HEADER = struct.Struct("<4sHHqdII8x")
-ARRAY = struct.Struct("<16sIIII")
-TYPES = {"hello": 1, "setup": 2, "ready": 3, "step": 4, "step_reply": 5, "heartbeat": 6, "error": 7,
-         "shutdown": 8, "abort": 9, "output": 10, "checkpoint": 11, "restore": 12, "ack": 13}
+from fake_participant import HEADER, TYPES, encode  # the one Python codec of the tests
+
 DEADLINE = 10.0  # seconds for an answer or an exit: far above a tiny case's step (ms)
-
-
-def encode(kind, step, t, attrs, arrays):
-    text = "".join(f"{k}={v}\n" for k, v in attrs.items()).encode()
-    head = HEADER.pack(b"CPSM", 1, TYPES[kind], step, t, len(arrays), len(text))
-    frames = []
-    for name, a in arrays:
-        dtype = 1 if a.dtype == np.float64 else 2
-        head += ARRAY.pack(name.encode(), dtype, a.shape[0], a.shape[1], 0)
-        frames.append(np.ascontiguousarray(a, dtype="<f8" if dtype == 1 else "<i4").tobytes())
-    return [head, text] + frames
 
 
 def recorded(f, group):
@@ -171,6 +158,9 @@ class Participant:
 
     def close(self):
         if self.process.poll() is None:
+            # As a coupler that is gone: a participant keeps answering for 3 s after a stop signal while its
+            # coupler is there (PROTOCOL.md §8), and stops at once when it is not.
+            self.socket.close()
             self.process.send_signal(signal.SIGTERM)
             try:
                 self.process.wait(5)
@@ -179,7 +169,8 @@ class Participant:
                 raise RuntimeError("hang: did not stop within 5 s of SIGTERM")
         elif self.process.returncode < 0 and self.process.returncode != -signal.SIGTERM:
             raise RuntimeError(f"crash: killed by signal {-self.process.returncode}")
-        self.socket.close()
+        if not self.socket.closed:
+            self.socket.close()
 
 
 def fuzz(role, binary, f, rng, messages, folder):
