@@ -1,6 +1,7 @@
 #include "capsim/coupler/capsule_setup.hpp"
 
 #include "capsim/core/error.hpp"
+#include "capsim/core/process.hpp"
 #include "capsim/membrane/law.hpp"
 
 namespace capsim::coupler {
@@ -27,9 +28,33 @@ CaseGeometry prepare_case(const CaseConfig& config) {
         CaseGeometry g;
         g.unit = make_unit_capsule(config);
         g.derived = derive_parameters(config, g.unit.node_count(), g.unit.triangle_count());
+        check_memory(config, g.derived, available_memory_bytes());
         return g;
     } catch (const Error& e) {
         throw Error("case file " + config.path + ": " + e.what());
+    }
+}
+
+void check_memory(const CaseConfig& config, DerivedParameters& derived, std::optional<double> available) {
+    const std::string& host = config.transport.host;
+    const bool here = config.transport.kind == "ipc" || host == "localhost" || host.rfind("127.", 0) == 0;
+    if (!here || !available) {
+        return;
+    }
+    const double gib = 1024.0 * 1024.0 * 1024.0;
+    const double need = derived.fluid_memory_bytes;
+    char text[512];
+    std::snprintf(
+        text, sizeof text,
+        "the fluid needs %.3g GiB for its lattice (%.4g million nodes, 360 bytes each), and this machine "
+        "has %.3g GiB available now (MemAvailable)",
+        need / gib, (derived.coarse_cells + derived.fine_cells) / 1e6, *available / gib);
+    CAPSIM_VERIFY(need <= *available,
+                  text << ": lower numerics.radius or flow.box, or run the fluid on a larger "
+                          "host (transport.kind = \"tcp\")");
+    if (need > 0.5 * *available) {
+        derived.warnings.push_back(std::string(text) +
+                                   ": more than half of it; the run may swap or be killed");
     }
 }
 

@@ -1,3 +1,4 @@
+#include "capsim/coupler/capsule_setup.hpp"
 #include "capsim/coupler/derived_parameters.hpp"
 
 #include <catch2/catch.hpp>
@@ -94,4 +95,25 @@ TEST_CASE("the refinement box of the paper and the boxes that are refused, namin
     refused(0, 7, 12, "reaches the walls");                  // touches z = 0
     refused(3, 10, 12, "reaches the walls");                 // touches z = 120
     refused(3.1, 7, 10, "not aligned with the coarse grid"); // 31 fine spacings
+}
+
+TEST_CASE("a fluid larger than the memory available is refused before anything is allocated") {
+    // Issue 10, item 5: the estimate (2 x 19 populations + 7 fields, doubles) against MemAvailable, given
+    // here so that the test does not depend on the machine.
+    CaseConfig c;
+    DerivedParameters d = derive_parameters(c, 2562, 5120);
+    const double need = d.fluid_memory_bytes;
+    CHECK_THROWS_WITH(check_memory(c, d, 0.9 * need),
+                      Catch::Contains("the fluid needs") && Catch::Contains("lower numerics.radius"));
+    d.warnings.clear();
+    check_memory(c, d, 1.5 * need); // fits, but uses more than half: a warning
+    REQUIRE(d.warnings.size() == 1);
+    CHECK(d.warnings[0].find("more than half") != std::string::npos);
+    d.warnings.clear();
+    check_memory(c, d, 10 * need);
+    CHECK(d.warnings.empty());
+    check_memory(c, d, std::nullopt); // unknown: no check
+    c.transport.kind = "tcp";
+    c.transport.host = "10.0.0.7"; // the fluid may run on a host of its own: its memory is not known here
+    CHECK_NOTHROW(check_memory(c, d, 0.1 * need));
 }

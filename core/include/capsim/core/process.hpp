@@ -1,7 +1,13 @@
 #pragma once
 // Process-wide settings that capsim's executables apply once at start (never the libraries by themselves).
 
+#include <optional>
+
 namespace capsim {
+
+/// The memory the system can still give to a new process, in bytes (MemAvailable of /proc/meminfo), or
+/// nothing where that is not known.
+std::optional<double> available_memory_bytes();
 
 /// Keeps freed heap memory in the process instead of returning it to the system at once. Every coupling
 /// step allocates and frees message buffers of N x 3 doubles (100 KB for the paper's 4098 nodes); with
