@@ -130,16 +130,21 @@ void StateFileWriter::commit() {
 // ---- reading --------------------------------------------------------------------------------------------
 
 struct StateFileReader::Impl {
+    explicit Impl(std::string path_)
+        : path(std::move(path_))
+        , reader(path) {} // names a missing or unreadable file
+
     std::string path;
+    Hdf5Reader reader; // for contains() and the labels: the file opened once, not once per array
     Hid file;
     std::map<std::string, std::string> labels;
 
     /// The dataset `name` and its number of values; refuses a missing one naming the file.
     std::pair<Hid, hssize_t> open(std::string_view name) const {
         const std::string key(name);
-        CAPSIM_VERIFY(Hdf5Reader(path).contains(key), "the checkpoint '" << path << "' has no '" << key
-                                                                         << "': it was written by another "
-                                                                         << "kind of solver or setup");
+        CAPSIM_VERIFY(reader.contains(key), "the checkpoint '" << path << "' has no '" << key
+                                                               << "': it was written by another "
+                                                               << "kind of solver or setup");
         QuietHdf5 quiet;
         Hid dataset = owned(H5Dopen2(file.get(), key.c_str(), H5P_DEFAULT), H5Dclose,
                             "open '" + key + "' in the checkpoint '" + path + "'");
@@ -156,10 +161,8 @@ struct StateFileReader::Impl {
 };
 
 StateFileReader::StateFileReader(std::string path)
-    : impl_(std::make_unique<Impl>()) {
-    impl_->path = std::move(path);
-    const Hdf5Reader labels(impl_->path); // names a missing or unreadable file
-    impl_->labels = labels.string_attributes("/");
+    : impl_(std::make_unique<Impl>(std::move(path))) {
+    impl_->labels = impl_->reader.string_attributes("/");
     QuietHdf5 quiet;
     impl_->file = owned(H5Fopen(impl_->path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,
                         "open the checkpoint '" + impl_->path + "'");
