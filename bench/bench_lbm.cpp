@@ -7,6 +7,10 @@
 // Bytes per update: 19 populations read + 19 written (8 bytes each) = 304 for the bare step; the step the
 // solver runs also reads the force density (3 doubles) and writes the velocity (3 doubles): 352.
 // Goal: ratio >= 0.8 at 2 threads.
+//
+// Single-precision populations (issue 11, item 4): the same steps with the populations stored as floats
+// (152 bytes per bare update, 200 for the solver's step), in the same run, as MLUPS, roofline ratio and the
+// speed-up over double.
 
 #include "bench_util.hpp"
 #include "copy_bandwidth.hpp"
@@ -43,9 +47,11 @@ struct Measurement {
     int steps;
 };
 
-/// MLUPS of collide_stream on the block (with the force and velocity arrays when `coupled`).
+/// MLUPS of collide_stream on the block (with the force and velocity arrays when `coupled`), whose
+/// populations are stored as Real.
+template <class Real = double>
 Measurement measure(Block& block, bool coupled, bool streaming) {
-    CollideStreamArrays arrays;
+    CollideStreamArraysOf<Real> arrays;
     arrays.population_stride = block.population_stride();
     arrays.population_row = block.population_row();
     arrays.force = coupled ? block.force().data() : nullptr;
@@ -54,8 +60,8 @@ Measurement measure(Block& block, bool coupled, bool streaming) {
     options.threads = block.threads();
     options.streaming_stores = streaming;
     const auto step = [&] {
-        arrays.source = block.populations();
-        arrays.destination = block.next_populations();
+        arrays.source = block.population_array<Real>();
+        arrays.destination = block.scratch_population_array<Real>();
         collide_stream(block.geometry(), block.faces(), block.tau(), arrays, options);
         block.swap_populations();
     };
@@ -82,8 +88,8 @@ double pull_copy_mlups(Block& block) {
     const int prow = block.population_row();
     const std::int64_t stride = block.population_stride();
     const auto sweep = [&] {
-        const double* src = block.populations();
-        double* dst = block.next_populations();
+        const double* src = block.population_array<double>();
+        double* dst = block.scratch_population_array<double>();
 #pragma omp parallel for schedule(static) num_threads(block.threads())
         for (std::int64_t r = 0; r < static_cast<std::int64_t>(ny) * nz; ++r) {
             const int j = static_cast<int>(r % ny);
@@ -129,28 +135,43 @@ int main() {
     const int max_threads = std::min(2, omp_get_max_threads());
     const int sizes[] = {64, 128, 60, 48};
     struct Case {
-        int size;
-        int threads;
+        int size = 0;
+        int threads = 1;
         std::unique_ptr<Block> block;
-        bool default_streaming;
+        bool default_streaming = true;
         double mlups[2][2] = {{0, 0}, {0, 0}}; // [streaming][coupled], best over the rounds
         double pull_copy = 0.0;                // MLUPS of the access pattern alone
+        std::unique_ptr<Block> single;         // the same block with single-precision populations
+        bool single_streaming = true;
+        double single_mlups[2] = {0, 0}; // [coupled], with the solver's choice of stores
     };
     std::vector<Case> cases;
     for (const int size : sizes) {
         for (int t = 1; t <= max_threads; ++t) {
-            auto block = std::make_unique<Block>(BlockGeometry{{size, size, size}, {0, 0, 0}, 1.0},
-                                                 periodic_faces(), 0.8, t);
-            initialize_flow(*block, [](const std::array<double, 3>& x) {
-                FlowState s;
-                s.velocity = {0.01 * std::sin(0.1 * x[2]), 0.0, 0.005 * std::cos(0.1 * x[0])};
-                return s;
-            });
-            std::fill(block->force().begin(), block->force().end(), 1e-7);
-            const bool streaming =
-                2.0 * 19 * static_cast<double>(block->population_stride()) * sizeof(double) >
-                streaming_store_threshold_bytes;
-            cases.push_back({size, t, std::move(block), streaming});
+            const auto make = [&](PopulationPrecision precision) {
+                auto block = std::make_unique<Block>(BlockGeometry{{size, size, size}, {0, 0, 0}, 1.0},
+                                                     periodic_faces(), 0.8, t, precision);
+                initialize_flow(*block, [](const std::array<double, 3>& x) {
+                    FlowState s;
+                    s.velocity = {0.01 * std::sin(0.1 * x[2]), 0.0, 0.005 * std::cos(0.1 * x[0])};
+                    return s;
+                });
+                std::fill(block->force().begin(), block->force().end(), 1e-7);
+                return block;
+            };
+            // The solver's choice of stores (collide_stream(Block&)): non-temporal above the threshold.
+            const auto streams = [](const Block& b, std::size_t bytes) {
+                return 2.0 * 19 * static_cast<double>(b.population_stride()) * bytes >
+                       streaming_store_threshold_bytes;
+            };
+            Case c;
+            c.size = size;
+            c.threads = t;
+            c.block = make(PopulationPrecision::double_precision);
+            c.default_streaming = streams(*c.block, sizeof(double));
+            c.single = make(PopulationPrecision::single_precision);
+            c.single_streaming = streams(*c.single, sizeof(float));
+            cases.push_back(std::move(c));
         }
     }
     // Rounds that interleave the copy and the lattice Boltzmann measurements; the best of each is kept
@@ -170,6 +191,11 @@ int main() {
                     c.mlups[streaming][coupled] = std::max(
                         c.mlups[streaming][coupled], measure(*c.block, coupled != 0, streaming != 0).mlups);
                 }
+            }
+            for (const int coupled : {1, 0}) {
+                c.single_mlups[coupled] =
+                    std::max(c.single_mlups[coupled],
+                             measure<float>(*c.single, coupled != 0, c.single_streaming).mlups);
             }
         }
     }
@@ -208,6 +234,19 @@ int main() {
                     c.threads, c.pull_copy, gbs, gbs / bandwidth[c.threads],
                     c.mlups[c.default_streaming ? 1 : 0][0] / c.pull_copy);
     }
+    std::printf("\nSingle-precision populations (floats of f - w_i; 200 B per solver's update, 152 B bare), "
+                "the solver's stores:\n");
+    std::printf("%-6s %-7s %-8s %12s %7s %12s %7s %22s\n", "box", "threads", "stores", "MLUPS(200B)", "ratio",
+                "MLUPS(152B)", "ratio", "speed-up over double");
+    for (const Case& c : cases) {
+        const int ds = c.default_streaming ? 1 : 0;
+        std::printf("%-6s %-7d %-8s %12.1f %7.2f %12.1f %7.2f %10.2f / %.2f\n",
+                    (std::to_string(c.size) + "^3").c_str(), c.threads, c.single_streaming ? "NT" : "normal",
+                    c.single_mlups[1], c.single_mlups[1] * 200e-3 / bandwidth[c.threads], c.single_mlups[0],
+                    c.single_mlups[0] * 152e-3 / bandwidth[c.threads], c.single_mlups[1] / c.mlups[ds][1],
+                    c.single_mlups[0] / c.mlups[ds][0]);
+    }
+    std::printf("(speed-up: solver's step / bare step, against double with the solver's stores)\n");
     std::printf(
         "\nroofline ratio at 2 threads, solver's step (352 B/update), worst box: %.2f   goal >= 0.80: %s\n",
         worst_goal_ratio, worst_goal_ratio >= 0.8 ? "met" : "NOT MET");

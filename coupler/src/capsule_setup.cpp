@@ -46,9 +46,10 @@ void check_memory(const CaseConfig& config, DerivedParameters& derived, std::opt
     char text[512];
     std::snprintf(
         text, sizeof text,
-        "the fluid needs %.3g GiB for its lattice (%.4g million nodes, 360 bytes each), and this machine "
+        "the fluid needs %.3g GiB for its lattice (%.4g million nodes, %.0f bytes each), and this machine "
         "has %.3g GiB available now (MemAvailable)",
-        need / gib, (derived.coarse_cells + derived.fine_cells) / 1e6, *available / gib);
+        need / gib, (derived.coarse_cells + derived.fine_cells) / 1e6, derived.fluid_bytes_per_node,
+        *available / gib);
     CAPSIM_VERIFY(need <= *available,
                   text << ": lower numerics.radius or flow.box, or run the fluid on a larger "
                           "host (transport.kind = \"tcp\")");
@@ -112,6 +113,9 @@ protocol::Message fluid_setup(const CaseConfig& config, const DerivedParameters&
         .set("ib_kernel", config.numerics.kernel)
         .set("start_step", start_step)
         .set("threads", config.numerics.fluid_threads);
+    if (config.numerics.precision != protocol::default_population_precision) {
+        setup.set("precision", config.numerics.precision); // optional: a setup without it means double
+    }
     if (derived.refined) {
         const double lo = derived.refinement_lower;
         const double hi = derived.refinement_upper;

@@ -171,6 +171,13 @@ const std::vector<Key>& schema() {
                             "4-point kernel; sent to the fluid, which confirms it",
                             {},
                             {std::begin(protocol::ib_kernel_names), std::end(protocol::ib_kernel_names)}));
+        k.push_back(declare("numerics", "precision", &CaseConfig::numerics, &NumericsConfig::precision,
+                            "storage of the fluid's populations: double, or single precision shifted by "
+                            "the rest equilibrium (half the memory traffic; the arithmetic stays double); "
+                            "sent to the fluid, which confirms it",
+                            {},
+                            {std::begin(protocol::population_precision_names),
+                             std::end(protocol::population_precision_names)}));
         k.push_back(declare("numerics", "fluid_threads", &CaseConfig::numerics,
                             &NumericsConfig::fluid_threads, "OpenMP threads of the fluid; 0: its default",
                             Range{0.0, 1024.0}));

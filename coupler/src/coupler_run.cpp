@@ -189,6 +189,7 @@ struct CouplerRun::Impl {
                 {"shape", config.capsule.shape},
                 {"integrator", config.numerics.integrator},
                 {"kernel", config.numerics.kernel},
+                {"precision", config.numerics.precision},
                 {"keep_volume", config.capsule.keep_volume ? "true" : "false"},
                 {"membrane_solver", m.solver + " " + m.version},
                 {"fluid_solver", f.solver + " " + f.version},

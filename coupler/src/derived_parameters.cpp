@@ -85,7 +85,10 @@ DerivedParameters derive_parameters(const CaseConfig& c, std::size_t node_count,
     if (c.numerics.refinement.enabled) {
         derive_refinement(c, d);
     }
-    d.fluid_memory_bytes = (d.coarse_cells + d.fine_cells) * (2 * 19 + 7) * sizeof(double);
+    // Two population sets (8 or 4 bytes per value) and the force, velocity and density fields in double.
+    const double population_bytes = c.numerics.precision == "single" ? sizeof(float) : sizeof(double);
+    d.fluid_bytes_per_node = 2 * 19 * population_bytes + 7 * sizeof(double);
+    d.fluid_memory_bytes = (d.coarse_cells + d.fine_cells) * d.fluid_bytes_per_node;
 
     // The run takes kt_end / k steps, k = Re nu / a^2: with tau near 1/2 (nu -> 0), a small Re or a large
     // radius that is more than any machine can do, and for tau nearer still it overflows the step counter.
@@ -183,7 +186,8 @@ std::string describe(const DerivedParameters& d) {
         << "  steps    = " << d.steps << "\n"
         << "  membrane = " << d.node_count << " nodes, " << d.triangle_count << " triangles, mean edge about "
         << d.mean_edge << " spacings\n"
-        << "  memory   = " << d.fluid_memory_bytes / (1 << 20) << " MiB for the fluid\n";
+        << "  memory   = " << d.fluid_memory_bytes / (1 << 20) << " MiB for the fluid ("
+        << d.fluid_bytes_per_node << " bytes per node)\n";
     for (const auto& warning : d.warnings) {
         out << "  warning: " << warning << "\n";
     }

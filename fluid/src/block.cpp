@@ -3,7 +3,9 @@
 #include "row_partition.hpp"
 
 #include "capsim/core/error.hpp"
+#include "capsim/core/names.hpp"
 #include "capsim/fluid/lattice.hpp"
+#include "capsim/protocol/population_precisions.hpp"
 
 #include <cmath>
 #include <cstdlib>
@@ -24,9 +26,9 @@ constexpr std::size_t huge_page = std::size_t{2} << 20;
 /// Zero-filled-later storage aligned to 2 MiB (so the kernel may ask for transparent huge pages: the 2x19
 /// population streams otherwise cost one TLB entry per 4 KiB each) and never touched here: the caller
 /// first-touches it with the kernel's schedule.
-detail::AlignedArray allocate(std::int64_t count) {
+detail::AlignedArray allocate(std::int64_t count, std::size_t element_bytes = sizeof(double)) {
     const std::size_t bytes =
-        (static_cast<std::size_t>(count) * sizeof(double) + huge_page - 1) / huge_page * huge_page;
+        (static_cast<std::size_t>(count) * element_bytes + huge_page - 1) / huge_page * huge_page;
     void* p = std::aligned_alloc(huge_page, bytes);
     if (p == nullptr) {
         throw std::bad_alloc();
@@ -42,6 +44,27 @@ int resolve_threads(int threads) {
 }
 
 } // namespace
+
+const PopulationPrecisionName population_precisions[2] = {
+    {PopulationPrecision::double_precision, protocol::population_precision_names[0]},
+    {PopulationPrecision::single_precision, protocol::population_precision_names[1]},
+};
+static_assert(std::size(protocol::population_precision_names) == 2,
+              "every precision the protocol names is one the fluid has");
+
+std::string population_precision_name(PopulationPrecision precision) {
+    for (const PopulationPrecisionName& p : population_precisions) {
+        if (p.precision == precision) {
+            return std::string(p.name);
+        }
+    }
+    fail_with_message("population precision " + std::to_string(static_cast<int>(precision)) +
+                      " has no entry in population_precisions");
+}
+
+PopulationPrecision population_precision_from_name(std::string_view name) {
+    return entry_named(population_precisions, "population precision", name).precision;
+}
 
 void detail::FreeAligned::operator()(double* p) const noexcept {
     std::free(p);
@@ -111,33 +134,37 @@ void validate_block(const BlockGeometry& geometry, const BlockFaces& faces) {
                   "block spacing is " << geometry.spacing << "; it must be positive");
 }
 
-Block::Block(const BlockGeometry& geometry, const BlockFaces& faces, double tau, int threads)
+Block::Block(const BlockGeometry& geometry, const BlockFaces& faces, double tau, int threads,
+             PopulationPrecision precision)
     : geometry_(geometry)
     , faces_(faces)
     , tau_(tau)
-    , threads_(resolve_threads(threads)) {
+    , threads_(resolve_threads(threads))
+    , precision_(precision) {
     validate_block(geometry, faces);
     CAPSIM_VERIFY(tau > 0.5 && std::isfinite(tau),
                   "relaxation time tau = " << tau << " must be greater than 1/2 (nu = (tau - 1/2)/3 > 0)");
     CAPSIM_VERIFY(threads >= 0, "threads = " << threads << " must be 0 (OpenMP default) or positive");
     const int nx = geometry.extent[0];
     const std::int64_t rows = static_cast<std::int64_t>(geometry.extent[1]) * geometry.extent[2];
-    population_row_ = (nx + 7) / 8 * 8;
+    const std::size_t bytes = element_bytes();
+    const int line = static_cast<int>(64 / bytes); // elements per cache line
+    population_row_ = (nx + line - 1) / line * line;
     // Successive population arrays start 3 cache lines apart modulo 4 KiB, so the 19 source and 19
     // destination streams of one node do not all fall into the same L1 set.
+    const std::int64_t page = 4096 / static_cast<std::int64_t>(bytes);
     const std::int64_t padded = population_row_ * rows;
-    population_stride_ = (padded + 511) / 512 * 512 + 24;
+    population_stride_ = (padded + page - 1) / page * page + 3 * line;
     const std::int64_t set = d3q19::Q * population_stride_;
-    population_storage_ = allocate(2 * set + 8);
-    current_ = population_storage_.get();
-    next_ = current_ + set + 8;
+    population_storage_ = allocate(2 * set + line, bytes);
+    char* const base = reinterpret_cast<char*>(population_storage_.get());
+    current_ = base;
+    next_ = base + static_cast<std::size_t>(set + line) * bytes;
     force_ = allocate(3 * cells());
     velocity_ = allocate(3 * cells());
 
     // First touch with the kernel's split of the rows (j, k) among the threads.
     const std::int64_t n = cells();
-    double* const cur = current_;
-    double* const nxt = next_;
     double* const frc = force_.get();
     double* const vel = velocity_.get();
     const std::int64_t stride = population_stride_;
@@ -147,10 +174,9 @@ Block::Block(const BlockGeometry& geometry, const BlockFaces& faces, double tau,
         const auto [begin, end] = detail::row_range(rows, omp_get_num_threads(), omp_get_thread_num());
         for (std::int64_t r = begin; r < end; ++r) {
             for (int q = 0; q < d3q19::Q; ++q) {
-                for (int i = 0; i < prow; ++i) {
-                    cur[q * stride + r * prow + i] = 0.0;
-                    nxt[q * stride + r * prow + i] = 0.0;
-                }
+                const std::size_t at = static_cast<std::size_t>(q * stride + r * prow) * bytes;
+                std::memset(static_cast<char*>(current_) + at, 0, static_cast<std::size_t>(prow) * bytes);
+                std::memset(static_cast<char*>(next_) + at, 0, static_cast<std::size_t>(prow) * bytes);
             }
             for (int c = 0; c < 3; ++c) {
                 for (int i = 0; i < nx; ++i) {
@@ -162,14 +188,38 @@ Block::Block(const BlockGeometry& geometry, const BlockFaces& faces, double tau,
     }
 }
 
+std::size_t Block::element_bytes() const {
+    return precision_ == PopulationPrecision::single_precision ? sizeof(float) : sizeof(double);
+}
+
+void Block::check_storage(std::size_t element_bytes) const {
+    CAPSIM_VERIFY(element_bytes == this->element_bytes(), "the block stores its populations in "
+                                                              << population_precision_name(precision_)
+                                                              << " precision; asked for " << element_bytes
+                                                              << "-byte values");
+}
+
 void Block::duplicate_populations() {
-    std::memcpy(next_, current_, sizeof(double) * static_cast<std::size_t>(d3q19::Q * population_stride_));
+    std::memcpy(next_, current_, element_bytes() * static_cast<std::size_t>(d3q19::Q * population_stride_));
 }
 
 void Block::serialize(StateArchive& archive, const std::string& prefix) {
     const auto set = static_cast<std::size_t>(d3q19::Q * population_stride_);
-    archive.array(prefix + "/populations", std::span<double>(current_, set));
-    archive.array(prefix + "/previous_populations", std::span<double>(next_, set));
+    for (const auto& [name, data] :
+         {std::pair{"/populations", current_}, std::pair{"/previous_populations", next_}}) {
+        if (precision_ == PopulationPrecision::double_precision) {
+            archive.array(prefix + name, std::span<double>(static_cast<double*>(data), set));
+            continue;
+        }
+        // Floats travel as doubles, which hold each exactly: the restored set equals the saved one bit for
+        // bit.
+        float* const values = static_cast<float*>(data);
+        std::vector<double> wide(values, values + set);
+        archive.array(prefix + name, std::span<double>(wide));
+        if (archive.reading()) {
+            std::copy(wide.begin(), wide.end(), values); // exact: each came from a float
+        }
+    }
     archive.array(prefix + "/force", force());
     archive.array(prefix + "/velocity", velocity());
 }
@@ -182,11 +232,12 @@ std::vector<double> Block::copy_populations() const {
     const int nx = geometry_.extent[0];
     const std::int64_t rows = static_cast<std::int64_t>(geometry_.extent[1]) * geometry_.extent[2];
     const std::int64_t n = cells();
+    const PopulationsIn f = populations();
     std::vector<double> out(static_cast<std::size_t>(d3q19::Q * n));
     for (int q = 0; q < d3q19::Q; ++q) {
         for (std::int64_t r = 0; r < rows; ++r) {
             for (int i = 0; i < nx; ++i) {
-                out[q * n + r * nx + i] = current_[q * population_stride_ + r * population_row_ + i];
+                out[q * n + r * nx + i] = f.get(q, r * population_row_ + i);
             }
         }
     }
@@ -200,10 +251,11 @@ void Block::restore_populations(std::span<const double> populations) {
                                                  << n << " = " << d3q19::Q * n);
     const int nx = geometry_.extent[0];
     const std::int64_t rows = static_cast<std::int64_t>(geometry_.extent[1]) * geometry_.extent[2];
+    const PopulationsOut f = this->populations();
     for (int q = 0; q < d3q19::Q; ++q) {
         for (std::int64_t r = 0; r < rows; ++r) {
             for (int i = 0; i < nx; ++i) {
-                current_[q * population_stride_ + r * population_row_ + i] = populations[q * n + r * nx + i];
+                f.set(q, r * population_row_ + i, populations[q * n + r * nx + i]);
             }
         }
     }
@@ -213,10 +265,11 @@ std::vector<double> Block::density() const {
     const int nx = geometry_.extent[0];
     const std::int64_t rows = static_cast<std::int64_t>(geometry_.extent[1]) * geometry_.extent[2];
     std::vector<double> rho(static_cast<std::size_t>(cells()), 0.0);
+    const PopulationsIn f = populations();
     for (int q = 0; q < d3q19::Q; ++q) {
         for (std::int64_t r = 0; r < rows; ++r) {
             for (int i = 0; i < nx; ++i) {
-                rho[r * nx + i] += current_[q * population_stride_ + r * population_row_ + i];
+                rho[r * nx + i] += f.get(q, r * population_row_ + i);
             }
         }
     }

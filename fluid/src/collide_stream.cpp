@@ -8,7 +8,9 @@
 //   3. store: the chunk goes to the destination with non-temporal stores (no read-for-ownership),
 //      interleaved velocity by velocity with the gather of the next chunk.
 // The traffic per node is the 19 source and 19 destination populations, plus the force (3 reads) and the
-// velocity (3 writes) when asked for.
+// velocity (3 writes) when asked for. The populations are stored in double or in float (Real); a float holds
+// f_i - w_i (block.hpp), widened and shifted back into the double buffer by the gather and narrowed by the
+// store, so the collision is the same double arithmetic either way.
 
 #include "row_partition.hpp"
 
@@ -22,6 +24,7 @@
 #include <cstring>
 #include <limits>
 #include <omp.h>
+#include <type_traits>
 #include <vector>
 
 #if defined(__SSE2__)
@@ -38,9 +41,23 @@ using d3q19::Q;
 using d3q19::w;
 
 constexpr int chunk = 64;
-// How far ahead (in doubles: 4 KiB) each source stream is prefetched. Without prefetch the step ran at half
-// speed; distances of 2 to 16 KiB measured alike within the noise of this machine.
-constexpr int prefetch_distance = 512;
+// How far ahead (4 KiB) each source stream is prefetched. Without prefetch the step ran at half speed;
+// distances of 2 to 16 KiB measured alike within the noise of this machine.
+constexpr int prefetch_bytes = 4096;
+
+template <class Real>
+constexpr bool single_storage = std::is_same_v<Real, float>;
+
+/// A stored population as the double the collision uses: itself, or a float plus its shift w_q.
+template <class Real>
+inline double widen(Real stored, double shift) {
+    if constexpr (single_storage<Real>) {
+        return static_cast<double>(stored) + shift;
+    } else {
+        (void)shift;
+        return stored;
+    }
+}
 
 struct alignas(64) ChunkBuffers {
     double in[Q][chunk];
@@ -48,13 +65,14 @@ struct alignas(64) ChunkBuffers {
     double velocity[3][chunk];
 };
 
+template <class Real>
 struct Step {
     int nx, ny, nz;
     int prow;
     std::int64_t stride;
     std::int64_t cells;
-    const double* src;
-    double* dst;
+    const Real* src;
+    Real* dst;
     const double* force;
     double* velocity;
     const std::uint8_t* forced_rows; // nullptr: every row reads the force and writes the velocity
@@ -91,44 +109,58 @@ inline int source_index(int s, int n, const std::array<bool, 6>& wall_face, int 
     return s;
 }
 
-/// Prefetches `width` doubles prefetch_distance further along a stream (prefetch never faults, so no bound
-/// check is needed; the address is formed as an integer so that no out-of-range pointer is computed).
-inline void prefetch_stream(const double* p, int width) {
-    const std::uintptr_t ahead = reinterpret_cast<std::uintptr_t>(p) + sizeof(double) * prefetch_distance;
-    for (int i = 0; i < width; i += 8) {
-        __builtin_prefetch(reinterpret_cast<const void*>(ahead + sizeof(double) * i), 0, 0);
+/// Prefetches `width` values prefetch_bytes further along a stream, one per line (prefetch never faults, so
+/// no bound check is needed; the address is formed as an integer so that no out-of-range pointer is
+/// computed).
+template <class Real>
+inline void prefetch_stream(const Real* p, int width) {
+    const std::uintptr_t ahead = reinterpret_cast<std::uintptr_t>(p) + prefetch_bytes;
+    const std::uintptr_t end = ahead + sizeof(Real) * static_cast<std::uintptr_t>(width);
+    for (std::uintptr_t a = ahead; a < end; a += 64) {
+        __builtin_prefetch(reinterpret_cast<const void*>(a), 0, 0);
     }
 }
 
 /// Streams (pulls) velocity q of the chunk [i0, i1) of row (j, k) into `b`, in whole lines: `padded` (a
-/// multiple of 8, up to the padded row end) values, copied in 8-double blocks. The reads past the row that
-/// the shift by -e_x makes (one value before or after) stay inside the allocation (rows are padded and arrays
-/// are spaced), and the two values they give at the x faces are then replaced by the wrapped or bounced-back
-/// ones; slots past i1 are never used.
-void gather(const Step& st, int j, int k, int i0, int i1, int padded, int q, double* b) {
+/// multiple of 8, up to the padded row end) values, copied in 8-double blocks (in single precision widened
+/// with the shift). The reads past the row that the shift by -e_x makes (one value before or after) stay
+/// inside the allocation (rows are padded and arrays are spaced), and the two values they give at the x
+/// faces are then replaced by the wrapped or bounced-back ones; slots past i1 are never used.
+template <class Real>
+void gather(const Step<Real>& st, int j, int k, int i0, int i1, int padded, int q, double* b) {
     const std::int64_t here = (j + static_cast<std::int64_t>(st.ny) * k) * st.prow;
+    const double shift = w[q]; // = w[opposite[q]]: a bounced-back population has the same weight
     int wall = -1;
     const int js = source_index(j - e[q][1], st.ny, st.wall_face, 2, wall);
     const int ks = source_index(k - e[q][2], st.nz, st.wall_face, 4, wall);
     if (wall >= 0) { // bounced back at a y or z wall: the opposite population of this very node
-        const double* s = st.src + opposite[q] * st.stride + here + i0;
+        const Real* s = st.src + opposite[q] * st.stride + here + i0;
         const double add = st.wall_term[wall][q];
         for (int i = 0; i < padded; ++i) {
-            b[i] = s[i] + add;
+            b[i] = widen(s[i], shift) + add;
         }
         return;
     }
-    const double* s = st.src + q * st.stride + (js + static_cast<std::int64_t>(st.ny) * ks) * st.prow;
+    const Real* s = st.src + q * st.stride + (js + static_cast<std::int64_t>(st.ny) * ks) * st.prow;
     const int ex = e[q][0];
-    for (int i = 0; i < padded; i += 8) {
-        std::memcpy(b + i, s + i0 - ex + i, 8 * sizeof(double));
+    if constexpr (single_storage<Real>) {
+        const float* from = s + i0 - ex;
+        for (int i = 0; i < padded; ++i) {
+            b[i] = static_cast<double>(from[i]) + shift;
+        }
+    } else {
+        for (int i = 0; i < padded; i += 8) {
+            std::memcpy(b + i, s + i0 - ex + i, 8 * sizeof(double));
+        }
     }
+    const auto bounced = [&](std::int64_t at, int face) {
+        return widen(st.src[opposite[q] * st.stride + at], shift) + st.wall_term[face][q];
+    };
     if (ex == 1 && i0 == 0) {
-        b[0] = !st.wall_face[0] ? s[st.nx - 1] : st.src[opposite[q] * st.stride + here] + st.wall_term[0][q];
+        b[0] = !st.wall_face[0] ? widen(s[st.nx - 1], shift) : bounced(here, 0);
     }
     if (ex == -1 && i1 == st.nx) {
-        b[st.nx - 1 - i0] =
-            !st.wall_face[1] ? s[0] : st.src[opposite[q] * st.stride + here + st.nx - 1] + st.wall_term[1][q];
+        b[st.nx - 1 - i0] = !st.wall_face[1] ? widen(s[0], shift) : bounced(here + st.nx - 1, 1);
     }
     prefetch_stream(s + i0, padded);
 }
@@ -257,9 +289,30 @@ inline bool line_aligned(const double* p) {
     return (reinterpret_cast<std::uintptr_t>(p) & 63) == 0;
 }
 
+/// One 64-byte line of 16 floats, src[i] - shift narrowed, to a 64-byte aligned dst with a non-temporal
+/// store.
+inline void stream_line(float* dst, const double* src, double shift) {
+    alignas(64) float line[16];
+    for (int i = 0; i < 16; ++i) {
+        line[i] = static_cast<float>(src[i] - shift);
+    }
+#if defined(__AVX512F__)
+    _mm512_stream_ps(dst, _mm512_load_ps(line));
+#elif defined(__AVX__)
+    _mm256_stream_ps(dst, _mm256_load_ps(line));
+    _mm256_stream_ps(dst + 8, _mm256_load_ps(line + 8));
+#elif defined(__SSE2__)
+    for (int h = 0; h < 16; h += 4) {
+        _mm_stream_ps(dst + h, _mm_load_ps(line + h));
+    }
+#else
+    std::memcpy(dst, line, 64);
+#endif
+}
+
 /// Copies n doubles to a 64-byte aligned destination (a padded population row); with `streaming`, whole
 /// lines go out with non-temporal stores.
-void store(double* dst, const double* src, int n, bool streaming) {
+void store(double* dst, const double* src, int n, bool streaming, double /*shift: none in double*/) {
     int i = 0;
     if (streaming) {
         for (; i + 8 <= n; i += 8) {
@@ -268,6 +321,20 @@ void store(double* dst, const double* src, int n, bool streaming) {
     }
     if (i < n) {
         std::memcpy(dst + i, src + i, sizeof(double) * static_cast<std::size_t>(n - i));
+    }
+}
+
+/// The same for a single-precision row: src[i] - shift narrowed to float (n is a multiple of 16 when a row
+/// is padded to whole lines).
+void store(float* dst, const double* src, int n, bool streaming, double shift) {
+    int i = 0;
+    if (streaming) {
+        for (; i + 16 <= n; i += 16) {
+            stream_line(dst + i, src + i, shift);
+        }
+    }
+    for (; i < n; ++i) {
+        dst[i] = static_cast<float>(src[i] - shift);
     }
 }
 
@@ -322,8 +389,8 @@ private:
     double pending_[8] = {};
 };
 
-template <bool with_force, bool with_velocity>
-StepSummary run(const Step& st, int threads) {
+template <class Real, bool with_force, bool with_velocity>
+StepSummary run(const Step<Real>& st, int threads) {
     const std::int64_t rows = static_cast<std::int64_t>(st.ny) * st.nz;
     StepSummary total;
     total.nonfinite_row = std::numeric_limits<std::int64_t>::max();
@@ -386,7 +453,7 @@ StepSummary run(const Step& st, int threads) {
             const bool more = next.r < r_end;
             for (int q = 0; q < Q; ++q) {
                 store(st.dst + q * st.stride + cur.r * st.prow + cur.i0, buffers.out[q], cur.padded,
-                      st.streaming);
+                      st.streaming, w[q]);
                 if (more) {
                     gather(st, next.j, next.k, next.i0, next.i1, next.padded, q, buffers.in[q]);
                 }
@@ -432,26 +499,27 @@ StepSummary run(const Step& st, int threads) {
     return total;
 }
 
-} // namespace
-
-StepSummary collide_stream(const BlockGeometry& geometry, const BlockFaces& faces, double tau,
-                           const CollideStreamArrays& arrays, const KernelOptions& options) {
+template <class Real>
+StepSummary checked_collide_stream(const BlockGeometry& geometry, const BlockFaces& faces, double tau,
+                                   const CollideStreamArraysOf<Real>& arrays, const KernelOptions& options) {
+    constexpr int line = 64 / sizeof(Real);
     CAPSIM_VERIFY(tau > 0.5, "relaxation time tau = " << tau << " must be greater than 1/2");
     CAPSIM_VERIFY(arrays.source != nullptr && arrays.destination != nullptr &&
                       arrays.source != arrays.destination,
                   "collide_stream needs distinct source and destination populations");
-    CAPSIM_VERIFY(arrays.population_row >= geometry.extent[0] && arrays.population_row % 8 == 0,
-                  "population row " << arrays.population_row
-                                    << " must be a multiple of 8 and at least nx = " << geometry.extent[0]);
+    CAPSIM_VERIFY(arrays.population_row >= geometry.extent[0] && arrays.population_row % line == 0,
+                  "population row " << arrays.population_row << " must be a multiple of " << line
+                                    << " and at least nx = " << geometry.extent[0]);
     const std::int64_t padded_rows =
         static_cast<std::int64_t>(arrays.population_row) * geometry.extent[1] * geometry.extent[2];
-    CAPSIM_VERIFY(arrays.population_stride > padded_rows && arrays.population_stride % 8 == 0,
-                  "population stride " << arrays.population_stride << " must be a multiple of 8 above "
-                                       << padded_rows << " (the pull reads one value past a row)");
+    CAPSIM_VERIFY(arrays.population_stride > padded_rows && arrays.population_stride % line == 0,
+                  "population stride " << arrays.population_stride << " must be a multiple of " << line
+                                       << " above " << padded_rows
+                                       << " (the pull reads one value past a row)");
     CAPSIM_VERIFY(!options.streaming_stores ||
                       (reinterpret_cast<std::uintptr_t>(arrays.destination) & 63) == 0,
                   "streaming stores need a 64-byte aligned destination");
-    Step st{};
+    Step<Real> st{};
     st.nx = geometry.extent[0];
     st.ny = geometry.extent[1];
     st.nz = geometry.extent[2];
@@ -478,15 +546,18 @@ StepSummary collide_stream(const BlockGeometry& geometry, const BlockFaces& face
     }
     const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
     if (arrays.force != nullptr) {
-        return arrays.velocity != nullptr ? run<true, true>(st, threads) : run<true, false>(st, threads);
+        return arrays.velocity != nullptr ? run<Real, true, true>(st, threads)
+                                          : run<Real, true, false>(st, threads);
     }
-    return arrays.velocity != nullptr ? run<false, true>(st, threads) : run<false, false>(st, threads);
+    return arrays.velocity != nullptr ? run<Real, false, true>(st, threads)
+                                      : run<Real, false, false>(st, threads);
 }
 
-StepSummary collide_stream(Block& block, bool with_force, const std::uint8_t* forced_rows) {
-    CollideStreamArrays arrays;
-    arrays.source = block.populations();
-    arrays.destination = block.next_populations();
+template <class Real>
+StepSummary block_collide_stream(Block& block, bool with_force, const std::uint8_t* forced_rows) {
+    CollideStreamArraysOf<Real> arrays;
+    arrays.source = block.population_array<Real>();
+    arrays.destination = block.scratch_population_array<Real>();
     arrays.population_stride = block.population_stride();
     arrays.population_row = block.population_row();
     arrays.force = with_force ? block.force().data() : nullptr;
@@ -494,11 +565,30 @@ StepSummary collide_stream(Block& block, bool with_force, const std::uint8_t* fo
     arrays.forced_rows = forced_rows;
     KernelOptions options;
     options.threads = block.threads();
-    options.streaming_stores = 2.0 * Q * static_cast<double>(block.population_stride()) * sizeof(double) >
+    options.streaming_stores = 2.0 * Q * static_cast<double>(block.population_stride()) * sizeof(Real) >
                                streaming_store_threshold_bytes;
-    const StepSummary summary = collide_stream(block.geometry(), block.faces(), block.tau(), arrays, options);
+    const StepSummary summary =
+        checked_collide_stream(block.geometry(), block.faces(), block.tau(), arrays, options);
     block.swap_populations();
     return summary;
+}
+
+} // namespace
+
+StepSummary collide_stream(const BlockGeometry& geometry, const BlockFaces& faces, double tau,
+                           const CollideStreamArrays& arrays, const KernelOptions& options) {
+    return checked_collide_stream(geometry, faces, tau, arrays, options);
+}
+
+StepSummary collide_stream(const BlockGeometry& geometry, const BlockFaces& faces, double tau,
+                           const SingleCollideStreamArrays& arrays, const KernelOptions& options) {
+    return checked_collide_stream(geometry, faces, tau, arrays, options);
+}
+
+StepSummary collide_stream(Block& block, bool with_force, const std::uint8_t* forced_rows) {
+    return block.precision() == PopulationPrecision::single_precision
+               ? block_collide_stream<float>(block, with_force, forced_rows)
+               : block_collide_stream<double>(block, with_force, forced_rows);
 }
 
 } // namespace capsim::fluid

@@ -26,8 +26,7 @@ void initialize_flow(Block& block,
     const BlockGeometry& g = block.geometry();
     const double tau = block.tau();
     const std::int64_t n = block.cells();
-    const std::int64_t stride = block.population_stride();
-    double* f = block.populations();
+    const PopulationsOut f = block.populations();
     auto velocity = block.velocity();
     auto force = block.force();
     for (int k = 0; k < g.extent[2]; ++k) {
@@ -50,8 +49,7 @@ void initialize_flow(Block& block,
                     }
                     qs *= g.spacing;
                     const double neq = -tau * w[q] * s.density * qs / d3q19::cs2;
-                    f[q * stride + p] =
-                        d3q19::equilibrium(q, s.density, s.velocity) + (1.0 - 1.0 / tau) * neq;
+                    f.set(q, p, d3q19::equilibrium(q, s.density, s.velocity) + (1.0 - 1.0 / tau) * neq);
                 }
                 for (int a = 0; a < 3; ++a) {
                     velocity[a * n + c] = s.velocity[a];
@@ -64,15 +62,14 @@ void initialize_flow(Block& block,
 
 std::array<double, 3> node_velocity(const Block& block, int i, int j, int k) {
     const std::int64_t n = block.cells();
-    const std::int64_t stride = block.population_stride();
     const std::int64_t p = block.population_index(i, j, k);
     const std::int64_t c = block.geometry().cell_index(i, j, k);
-    const double* f = block.populations();
+    const PopulationsIn f = block.populations();
     const auto force = block.force();
     double rho = 0.0;
     std::array<double, 3> m{0.0, 0.0, 0.0};
     for (int q = 0; q < Q; ++q) {
-        const double fq = f[q * stride + p];
+        const double fq = f.get(q, p);
         rho += fq;
         for (int a = 0; a < 3; ++a) {
             m[a] += e[q][a] * fq;
@@ -125,15 +122,14 @@ StepSummary summarize(const Block& block) {
 
 std::array<double, 3> population_momentum(const Block& block) {
     const BlockGeometry& g = block.geometry();
-    const std::int64_t stride = block.population_stride();
-    const double* f = block.populations();
+    const PopulationsIn f = block.populations();
     std::array<double, 3> m{0.0, 0.0, 0.0};
     for (int q = 0; q < Q; ++q) {
         double sum = 0.0;
         for (int k = 0; k < g.extent[2]; ++k) {
             for (int j = 0; j < g.extent[1]; ++j) {
                 for (int i = 0; i < g.extent[0]; ++i) {
-                    sum += f[q * stride + block.population_index(i, j, k)];
+                    sum += f.get(q, block.population_index(i, j, k));
                 }
             }
         }

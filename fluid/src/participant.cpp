@@ -87,6 +87,9 @@ protocol::Message FluidParticipant::setup(const protocol::Message& setup) {
     if (setup.has("ib_kernel")) {
         config.kernel = delta_kernel_from_name(setup.text("ib_kernel"));
     }
+    if (setup.has("precision")) {
+        config.precision = population_precision_from_name(setup.text("precision"));
+    }
     config.threads = setup.has("threads") ? static_cast<int>(setup.integer_in("threads", 0, max_threads)) : 0;
     if (setup.has_array("refinement_box")) {
         const auto box = setup.f64("refinement_box", 2, 3);
@@ -109,7 +112,8 @@ protocol::Message FluidParticipant::setup(const protocol::Message& setup) {
     protocol::Message ready(protocol::MessageType::ready, setup.step(), setup.time());
     ready.set("node_count", static_cast<std::int64_t>(node_count_))
         .set("topology_hash", setup.text("topology_hash"))
-        .set("ib_kernel", delta_kernel_name(config.kernel)); // the kernel in use
+        .set("ib_kernel", delta_kernel_name(config.kernel)) // the kernel in use
+        .set("precision", population_precision_name(config.precision));
     // The blocks, coarsest first, one row each: origin of the box (3), node counts (3), spacing.
     std::vector<double> blocks;
     for (const Block* b : solver_->blocks()) {

@@ -52,10 +52,9 @@ inline double relaxed_population(int q, double rho, const std::array<double, 3>&
 
 void write_node(Block& block, int i, int j, int k, const double* populations, const InterfaceState& s) {
     const std::int64_t p = block.population_index(i, j, k);
-    const std::int64_t stride = block.population_stride();
-    double* f = block.populations();
+    const PopulationsOut f = block.populations();
     for (int q = 0; q < Q; ++q) {
-        f[q * stride + p] = populations[q];
+        f.set(q, p, populations[q]);
     }
     const std::int64_t c = block.geometry().cell_index(i, j, k);
     auto u = block.velocity();
@@ -152,16 +151,15 @@ void post_collision_populations(const InterfaceState& s, double neq_scale, doubl
     }
 }
 
-void pull_node(const Block& block, const double* set, int i, int j, int k, double* out) {
+void pull_node(const Block& block, const PopulationsIn& set, int i, int j, int k, double* out) {
     const BlockGeometry& g = block.geometry();
-    const std::int64_t stride = block.population_stride();
     const std::int64_t here = block.population_index(i, j, k);
     if (i > 0 && j > 0 && k > 0 && i + 1 < g.extent[0] && j + 1 < g.extent[1] && k + 1 < g.extent[2]) {
         // Every source is a neighbour inside the block.
         const std::int64_t row = block.population_row();
         const std::int64_t plane = row * g.extent[1];
         for (int q = 0; q < Q; ++q) {
-            out[q] = set[q * stride + here - e[q][0] - row * e[q][1] - plane * e[q][2]];
+            out[q] = set.get(q, here - e[q][0] - row * e[q][1] - plane * e[q][2]);
         }
         return;
     }
@@ -182,9 +180,9 @@ void pull_node(const Block& block, const double* set, int i, int j, int k, doubl
             src[a] = s;
         }
         if (wall >= 0) { // halfway bounce-back with the moving-wall term
-            out[q] = set[opposite[q] * stride + here] + d3q19::moving_wall_term(q, faces[wall].wall_velocity);
+            out[q] = set.get(opposite[q], here) + d3q19::moving_wall_term(q, faces[wall].wall_velocity);
         } else {
-            out[q] = set[q * stride + block.population_index(src[0], src[1], src[2])];
+            out[q] = set.get(q, block.population_index(src[0], src[1], src[2]));
         }
     }
 }
@@ -210,10 +208,10 @@ const RefinementBox& validated(const RefinementBox& box, const BlockGeometry& co
 } // namespace
 
 TwoLevelLattice::TwoLevelLattice(const BlockGeometry& coarse, const BlockFaces& coarse_faces, double tau_fine,
-                                 const RefinementBox& box, int threads)
+                                 const RefinementBox& box, int threads, PopulationPrecision precision)
     : box_(validated(box, coarse))
-    , coarse_(coarse, coarse_faces, coarse_tau(tau_fine), threads)
-    , fine_(fine_block_geometry(box), interface_faces(), tau_fine, threads) {
+    , coarse_(coarse, coarse_faces, coarse_tau(tau_fine), threads, precision)
+    , fine_(fine_block_geometry(box), interface_faces(), tau_fine, threads, precision) {
     for (int a = 0; a < 3; ++a) {
         cell_lower_[a] = box.lower[a] / 2;
         cell_upper_[a] = box.upper[a] / 2;
@@ -273,7 +271,7 @@ std::pair<int, int> plane_row(int r, int planes, const Rows& rows) {
 
 void TwoLevelLattice::take_planes() {
     // The pre-collision state of the present coarse time: the pull of the set the last coarse step read.
-    const double* previous = coarse_.previous_populations();
+    const PopulationsIn previous = coarse_.previous_populations();
     const BlockGeometry& g = coarse_.geometry();
     int rows = 0;
     for (Plane& p : planes_) {
@@ -305,8 +303,7 @@ void TwoLevelLattice::fill_ghosts(bool midpoint, bool all_populations) {
     const double scale = coarse_to_fine_nonequilibrium(coarse_.tau(), fine_.tau());
     const double relax = (1.0 - 1.0 / fine_.tau()) * scale;
     const double ff = 1.0 - 0.5 / fine_.tau();
-    const std::int64_t stride = fine_.population_stride();
-    double* populations = fine_.populations();
+    const PopulationsOut populations = fine_.populations();
     const auto velocity = fine_.velocity();
     const int planes = static_cast<int>(planes_.size());
     // The components interpolated per plane: rho, u and the non-equilibrium parts of the populations written.
@@ -426,8 +423,7 @@ void TwoLevelLattice::fill_ghosts(bool midpoint, bool all_populations) {
                 const std::array<double, 3> force = force_at(fine_, cell);
                 for (int m = 0; m < c.written; ++m) {
                     const int q = c.population[m];
-                    populations[q * stride + at_node] =
-                        relaxed_population(q, s[0], u, relax * s[4 + m], ff, force);
+                    populations.set(q, at_node, relaxed_population(q, s[0], u, relax * s[4 + m], ff, force));
                 }
                 for (int a = 0; a < 3; ++a) {
                     velocity[a * fine_.cells() + cell] = u[a];
@@ -440,7 +436,7 @@ void TwoLevelLattice::fill_ghosts(bool midpoint, bool all_populations) {
 void TwoLevelLattice::restrict_to_coarse(bool whole) {
     const BlockGeometry& cg = coarse_.geometry();
     const double scale = 1.0 / coarse_to_fine_nonequilibrium(coarse_.tau(), fine_.tau());
-    const double* previous = fine_.previous_populations();
+    const PopulationsIn previous = fine_.previous_populations();
     const int threads = fine_.threads();
     const int k0 = cell_lower_[2] + 1;
     const int k1 = cell_upper_[2] - 1;
@@ -532,10 +528,9 @@ namespace {
 
 /// Adds weight * (sum_i f_i, sum_i e_i f_i) of node p of `block` to `t`.
 void add_node(const Block& block, std::int64_t p, double weight, TwoLevelLattice::Totals& t) {
-    const double* f = block.populations();
-    const std::int64_t stride = block.population_stride();
+    const PopulationsIn f = block.populations();
     for (int q = 0; q < Q; ++q) {
-        const double v = weight * f[q * stride + p];
+        const double v = weight * f.get(q, p);
         t.mass += v;
         for (int a = 0; a < 3; ++a) {
             t.momentum[a] += e[q][a] * v;

@@ -69,12 +69,13 @@ ShearFlowSolver::ShearFlowSolver(const ShearFlowConfig& config)
     if (config.refinement) {
         const BlockGeometry coarse{{config.nx / 2, config.ny / 2, config.nz / 2}, {0.0, 0.0, 0.0}, 2.0};
         lattice_ = std::make_unique<TwoLevelLattice>(coarse, faces_of(config), config.tau, *config.refinement,
-                                                     config.threads);
+                                                     config.threads, config.precision);
         lattice_->initialize(shear);
         last_ = summarize(lattice_->fine());
         initial_mass_ = cached_mass_ = lattice_->totals().mass;
     } else {
-        single_ = std::make_unique<Block>(geometry_of(config), faces_of(config), config.tau, config.threads);
+        single_ = std::make_unique<Block>(geometry_of(config), faces_of(config), config.tau, config.threads,
+                                          config.precision);
         initialize_flow(*single_, shear);
         last_ = summarize(*single_);
         initial_mass_ = last_.mass;

@@ -2,6 +2,7 @@
 
 #include "capsim/core/fingerprint.hpp"
 #include "capsim/core/stop_signal.hpp"
+#include "capsim/protocol/population_precisions.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -170,6 +171,20 @@ Message CouplerLink::setup(const Message& setup) {
             const std::string reason =
                 "immersed-boundary kernel mismatch: the coupler asked for ib_kernel = " + asked + ", the " +
                 role_ + " reports ib_kernel = " + in_use;
+            abort(reason);
+            throw PeerError(reason);
+        }
+    }
+    // So must the storage precision asked for: a fluid that leaves it out of ready stores double (the
+    // default, and all a fluid without the option has).
+    if (setup.has("precision")) {
+        const std::string& asked = setup.text("precision");
+        const std::string in_use =
+            ready.has("precision") ? ready.text("precision") : std::string(default_population_precision);
+        if (in_use != asked) {
+            const std::string reason =
+                "population precision mismatch: the coupler asked for precision = " + asked + ", the " +
+                role_ + " reports precision = " + in_use;
             abort(reason);
             throw PeerError(reason);
         }

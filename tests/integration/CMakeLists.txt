@@ -22,6 +22,14 @@ foreach(name IN ITEMS restart_killed restart_stopped restart_participant_signal 
     set_tests_properties(integration:${name} PROPERTIES LABELS integration TIMEOUT 240)
 endforeach()
 
+# The fluid's storage precision (issue 11, item 4): precision_tests.py.
+foreach(name IN ITEMS single_precision precision_refused)
+    add_test(NAME integration:${name}
+             COMMAND ${CAPSIM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/precision_tests.py ${PROJECT_SOURCE_DIR}
+                     ${CMAKE_BINARY_DIR} ${name})
+    set_tests_properties(integration:${name} PROPERTIES LABELS integration TIMEOUT 240)
+endforeach()
+
 # Issue 10's fuzz test: 2000 mutated messages against each participant (seeded, reproducible), no crash
 # and no hang; about 100 s on 2 cores.
 add_test(NAME integration:fuzz

@@ -234,8 +234,8 @@ TEST_CASE("Streaming and normal stores, 1 and 2 threads, give bitwise the same s
             arrays.force = block.force().data();
             arrays.velocity = block.velocity().data();
             for (int step = 0; step < 3; ++step) {
-                arrays.source = block.populations();
-                arrays.destination = block.next_populations();
+                arrays.source = block.population_array<double>();
+                arrays.destination = block.scratch_population_array<double>();
                 collide_stream(g, faces, 0.7, arrays, KernelOptions{threads, streaming});
                 block.swap_populations();
             }

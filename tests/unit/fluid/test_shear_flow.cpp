@@ -205,6 +205,10 @@ TEST_CASE("A fluid restored from its saved state continues bit for bit, on one b
     SECTION("two grids, restored after an odd fine step") {
         check_restart(two, inside, 11);
     }
+    SECTION("two grids in single precision (the floats travel as doubles)") {
+        two.precision = PopulationPrecision::single_precision;
+        check_restart(two, inside, 11);
+    }
 }
 
 TEST_CASE("A fluid state of another size is refused, naming the array") {
@@ -225,7 +229,10 @@ TEST_CASE("Sparse forcing gives the populations of the dense path to the last bi
     // bitwise in every population, and in the velocity of every forced row (interpolation reads only those).
     const BlockGeometry g{{24, 24, 24}, {0.0, 0.0, 0.0}, 1.0};
     const BlockFaces faces = shear_faces({-0.01, 0, 0}, {0.01, 0, 0});
-    Block dense(g, faces, 0.8, 2), sparse(g, faces, 0.8, 2);
+    const PopulationPrecision precision =
+        GENERATE(PopulationPrecision::double_precision, PopulationPrecision::single_precision);
+    INFO("precision " << population_precision_name(precision));
+    Block dense(g, faces, 0.8, 2, precision), sparse(g, faces, 0.8, 2, precision);
     const auto rest = [](const std::array<double, 3>&) { return FlowState{}; };
     initialize_flow(dense, rest);
     initialize_flow(sparse, rest);

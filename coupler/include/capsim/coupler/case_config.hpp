@@ -4,6 +4,7 @@
 // The defaults are the member initialisers below.
 
 #include "capsim/protocol/ib_kernels.hpp"
+#include "capsim/protocol/population_precisions.hpp"
 
 #include <string>
 #include <vector>
@@ -40,6 +41,8 @@ struct NumericsConfig {
     double tau = 1.0;                              ///< BGK relaxation time of the fine grid
     std::string integrator = "euler";              ///< euler (eq. 4) | adams-bashforth-2
     std::string kernel{protocol::paper_ib_kernel}; ///< the immersed-boundary kernel (ib_kernels.hpp)
+    /// Storage of the fluid's populations: double | single (population_precisions.hpp).
+    std::string precision{protocol::default_population_precision};
     Interval refinement;   ///< fine block [lower, upper]^3 in units of a (paper: [3, 7]); none
     int fluid_threads = 0; ///< 0: the fluid's OpenMP default
     int membrane_threads = 0;

@@ -27,8 +27,9 @@ struct DerivedParameters {
     std::int64_t checkpoint_every = 0; ///< steps between checkpoints (0: only on a stop signal)
     std::size_t node_count = 0;        ///< membrane nodes (from the mesh level; a mesh file's own count)
     std::size_t triangle_count = 0;
-    double mean_edge = 0;          ///< estimated mean membrane edge length, in lattice spacings
-    double fluid_memory_bytes = 0; ///< populations (two copies) plus macroscopic fields
+    double mean_edge = 0;            ///< estimated mean membrane edge length, in lattice spacings
+    double fluid_memory_bytes = 0;   ///< populations (two copies) plus macroscopic fields
+    double fluid_bytes_per_node = 0; ///< the same per lattice node
     /// Two grids: the fine block's box [lower, upper] on every axis in fine spacings (even); else {0, 0}.
     bool refined = false;
     int refinement_lower = 0, refinement_upper = 0;

@@ -11,16 +11,25 @@
 //
 // Cell index of node (i, j, k): i + nx (j + ny k). Fields (force density, velocity) are structure of arrays:
 // component c of cell n at [c * cells + n]. Populations are 19 arrays, one per velocity of eq. 9, each with
-// rows padded to a multiple of 8 nodes (aligned rows for streaming stores); copy_populations() and
-// restore_populations() give them without padding, q-major: [q * cells + n].
+// rows padded to whole 64-byte lines (8 doubles or 16 floats: aligned rows for streaming stores);
+// copy_populations() and restore_populations() give them without padding, q-major: [q * cells + n].
+//
+// Storage precision (issue 11, item 4). Populations are stored in double, or in single precision shifted by
+// the rest equilibrium: a float holds f_i - w_i rho0 (rho0 = 1), the deviation that carries the flow, so that
+// its 24-bit mantissa resolves the deviation and not the weight (a slow flow has f_i - w_i of order w_i u;
+// stored unshifted, f_i would keep only about 7 significant digits of which the first are the weight's).
+// Every computation is in double; PopulationsIn / PopulationsOut read and write through the shift.
 
 #include "capsim/core/state_archive.hpp"
+#include "capsim/fluid/lattice.hpp"
 
 #include <array>
 #include <cstdint>
 #include <memory>
 #include <span>
 #include <string>
+#include <string_view>
+#include <type_traits>
 #include <vector>
 
 namespace capsim::fluid {
@@ -47,6 +56,55 @@ struct Face {
     /// Velocity of a moving wall (tangential: the normal component must be zero, which keeps mass exact).
     std::array<double, 3> wall_velocity{0.0, 0.0, 0.0};
 };
+
+/// How a block stores its populations; the arithmetic is double either way.
+enum class PopulationPrecision { double_precision, single_precision };
+
+/// Each precision with its name, which is the protocol's (`precision`; protocol::population_precision_names).
+struct PopulationPrecisionName {
+    PopulationPrecision precision;
+    std::string_view name;
+};
+extern const PopulationPrecisionName population_precisions[2];
+
+/// "double" or "single".
+std::string population_precision_name(PopulationPrecision precision);
+/// Inverse of population_precision_name; an unknown name throws with the allowed names.
+PopulationPrecision population_precision_from_name(std::string_view name);
+
+/// One population set of a block as stored, read (and, with `writable`, written) in double: velocity q of
+/// node p (Block::population_index) at get(q, p). With single-precision storage the shift by w_q is undone on
+/// read and applied on write.
+template <bool writable>
+class PopulationSetView {
+public:
+    using Pointer = std::conditional_t<writable, void*, const void*>;
+    PopulationSetView(Pointer data, std::int64_t stride, PopulationPrecision precision)
+        : data_(data)
+        , stride_(stride)
+        , single_(precision == PopulationPrecision::single_precision) {}
+
+    double get(int q, std::int64_t p) const {
+        const std::int64_t at = q * stride_ + p;
+        return single_ ? static_cast<double>(static_cast<const float*>(data_)[at]) + d3q19::w[q]
+                       : static_cast<const double*>(data_)[at];
+    }
+    void set(int q, std::int64_t p, double value) const requires writable {
+        const std::int64_t at = q * stride_ + p;
+        if (single_) {
+            static_cast<float*>(data_)[at] = static_cast<float>(value - d3q19::w[q]);
+        } else {
+            static_cast<double*>(data_)[at] = value;
+        }
+    }
+
+private:
+    Pointer data_;
+    std::int64_t stride_;
+    bool single_;
+};
+using PopulationsIn = PopulationSetView<false>;
+using PopulationsOut = PopulationSetView<true>;
 
 /// Faces indexed by FaceSide.
 using BlockFaces = std::array<Face, 6>;
@@ -94,15 +152,18 @@ using AlignedArray = std::unique_ptr<double[], FreeAligned>;
 class Block {
 public:
     /// `threads` = 0: the OpenMP default. Throws capsim::Error for an invalid block or tau <= 1/2.
-    Block(const BlockGeometry& geometry, const BlockFaces& faces, double tau, int threads = 0);
+    Block(const BlockGeometry& geometry, const BlockFaces& faces, double tau, int threads = 0,
+          PopulationPrecision precision = PopulationPrecision::double_precision);
 
     const BlockGeometry& geometry() const { return geometry_; }
     const BlockFaces& faces() const { return faces_; }
     double tau() const { return tau_; }
     int threads() const { return threads_; }
+    PopulationPrecision precision() const { return precision_; }
     std::int64_t cells() const { return geometry_.cells(); }
 
-    /// Padded row length of the population arrays (a multiple of 8 nodes).
+    /// Padded row length of the population arrays (whole 64-byte lines: a multiple of 8 nodes in double, of
+    /// 16 in single precision).
     int population_row() const { return population_row_; }
     /// Distance between the arrays of two successive velocities.
     std::int64_t population_stride() const { return population_stride_; }
@@ -112,15 +173,29 @@ public:
                        (j + static_cast<std::int64_t>(geometry_.extent[1]) * k);
     }
 
-    /// Current (post-collision) populations: velocity q of node p at [q * population_stride() + p].
-    const double* populations() const { return current_; }
-    double* populations() { return current_; }
-    /// Scratch set that collide_stream writes into before swap_populations().
-    double* next_populations() { return next_; }
+    /// Current (post-collision) populations: velocity q of node p at get(q, p), in double whatever the
+    /// storage.
+    PopulationsIn populations() const { return {current_, population_stride_, precision_}; }
+    PopulationsOut populations() { return {current_, population_stride_, precision_}; }
     /// After a step, the scratch set still holds the populations that step pulled from, f*(t - 1) (until the
     /// next step overwrites it): the pre-collision state of time t is their pull (the refinement interface
     /// takes its non-equilibrium parts from there, which works for every tau, tau = 1 included).
-    const double* previous_populations() const { return next_; }
+    PopulationsIn previous_populations() const { return {next_, population_stride_, precision_}; }
+
+    /// The stored arrays themselves, for the kernels: Real is double or float and must be the block's
+    /// storage (checked). Velocity q of node p at [q * population_stride() + p]; in single precision the
+    /// values are f - w_q. population_array holds the current set, scratch_population_array the set that
+    /// collide_stream writes into before swap_populations().
+    template <class Real>
+    Real* population_array() {
+        check_storage(sizeof(Real));
+        return static_cast<Real*>(current_);
+    }
+    template <class Real>
+    Real* scratch_population_array() {
+        check_storage(sizeof(Real));
+        return static_cast<Real*>(next_);
+    }
     void swap_populations();
     /// Copies the current set into the scratch set, so that previous_populations() holds a steady start.
     void duplicate_populations();
@@ -145,19 +220,24 @@ public:
     /// Saves or restores (StateArchive) everything the next steps read, as it is in memory: both population
     /// sets (the scratch set holds the previous step's populations, which the refinement interface reads),
     /// the force and the velocity fields, under "<prefix>/...". A restored block steps on exactly as the
-    /// saved one. The geometry is not saved: the reader's block must have the same (sizes are checked).
+    /// saved one (single-precision sets travel as doubles, which hold every float exactly). The geometry
+    /// and the precision are not saved: the reader's block must have the same (sizes are checked).
     void serialize(StateArchive& archive, const std::string& prefix);
 
 private:
+    void check_storage(std::size_t element_bytes) const;
+    std::size_t element_bytes() const;
+
     BlockGeometry geometry_;
     BlockFaces faces_;
     double tau_;
     int threads_;
+    PopulationPrecision precision_;
     int population_row_;
     std::int64_t population_stride_;
     detail::AlignedArray population_storage_;
-    double* current_ = nullptr;
-    double* next_ = nullptr;
+    void* current_ = nullptr;
+    void* next_ = nullptr;
     detail::AlignedArray force_;
     detail::AlignedArray velocity_;
 };

@@ -24,11 +24,13 @@ namespace capsim::fluid {
 /// Raw arrays of one collide_stream step (see Block for the layouts). The 19 arrays of a set lie
 /// population_stride apart in one allocation, with population_stride > population_row ny nz: the pull reads
 /// one value before and after a row (then replaces the two at the x faces), which must stay inside it.
-struct CollideStreamArrays {
-    const double* source = nullptr; ///< f*(t), 19 arrays, population_stride apart
-    double* destination = nullptr;  ///< f*(t+1), same layout, must not overlap source
+/// Real = double, or float for single-precision storage shifted by the rest equilibrium (f_i - w_i).
+template <class Real>
+struct CollideStreamArraysOf {
+    const Real* source = nullptr; ///< f*(t), 19 arrays, population_stride apart
+    Real* destination = nullptr;  ///< f*(t+1), same layout, must not overlap source
     std::int64_t population_stride = 0;
-    int population_row = 0;        ///< padded row length (multiple of 8)
+    int population_row = 0;        ///< padded row length (whole 64-byte lines)
     const double* force = nullptr; ///< force density, SoA 3 * cells; nullptr: no forcing
     double* velocity = nullptr;    ///< velocity of eq. 14 out, SoA 3 * cells; nullptr: not written
     /// Sparse forcing: one flag per row j + ny k; only the rows flagged read the force and write the
@@ -36,6 +38,8 @@ struct CollideStreamArrays {
     /// populations to the last bit where the force is zero. nullptr: every row.
     const std::uint8_t* forced_rows = nullptr;
 };
+using CollideStreamArrays = CollideStreamArraysOf<double>;
+using SingleCollideStreamArrays = CollideStreamArraysOf<float>;
 
 struct KernelOptions {
     int threads = 0;              ///< 0: OpenMP default
@@ -53,9 +57,12 @@ struct StepSummary {
     void serialize(StateArchive& archive, const std::string& prefix);
 };
 
-/// One fused stream-collide step (eq. 8) with Guo forcing on a block described by geometry and faces.
+/// One fused stream-collide step (eq. 8) with Guo forcing on a block described by geometry and faces, on
+/// double or on shifted single-precision populations (the arithmetic is double in both).
 StepSummary collide_stream(const BlockGeometry& geometry, const BlockFaces& faces, double tau,
                            const CollideStreamArrays& arrays, const KernelOptions& options);
+StepSummary collide_stream(const BlockGeometry& geometry, const BlockFaces& faces, double tau,
+                           const SingleCollideStreamArrays& arrays, const KernelOptions& options);
 
 /// The same on a Block: reads its force (when with_force), writes its velocity, swaps its populations;
 /// with forced_rows only in those rows (CollideStreamArrays::forced_rows; compute_velocity then gives the

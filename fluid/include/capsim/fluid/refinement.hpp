@@ -75,7 +75,7 @@ void post_collision_populations(const InterfaceState& state, double neq_scale, d
 
 /// The 19 pre-collision populations of node (i, j, k) of `block`: the pull of the population set `set`
 /// (the block's layout) with the block's face rules (periodic and interface faces wrap, walls bounce back).
-void pull_node(const Block& block, const double* set, int i, int j, int k, double* out);
+void pull_node(const Block& block, const PopulationsIn& set, int i, int j, int k, double* out);
 
 /// Wall-clock seconds spent in the interface (plane states, ghost fill, restriction) since construction.
 struct InterfaceTimes {
@@ -90,7 +90,8 @@ public:
     /// `coarse` is the coarse block's geometry (spacing 2) and faces; `tau_fine` the fine relaxation time.
     /// Throws capsim::Error for an invalid box (validate_refinement) or blocks.
     TwoLevelLattice(const BlockGeometry& coarse, const BlockFaces& coarse_faces, double tau_fine,
-                    const RefinementBox& box, int threads = 0);
+                    const RefinementBox& box, int threads = 0,
+                    PopulationPrecision precision = PopulationPrecision::double_precision);
 
     /// Sets both blocks to the post-collision state of the flow (initialize_flow) and the interface
     /// history to that state.

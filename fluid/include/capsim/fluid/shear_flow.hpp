@@ -26,6 +26,8 @@ struct ShearFlowConfig {
     double shear_rate = 0.0; ///< k, per fine step
     int threads = 0;         ///< 0: OpenMP default
     DeltaKernel kernel = DeltaKernel::cosine;
+    /// Storage of the populations (Block): double, or single shifted by the rest equilibrium.
+    PopulationPrecision precision = PopulationPrecision::double_precision;
     /// The refinement box (fine-lattice units, even bounds): a coarse block of spacing 2 over the box and a
     /// fine block in it, the immersed boundary on the fine block (refinement.hpp). None: one fine block.
     std::optional<RefinementBox> refinement;

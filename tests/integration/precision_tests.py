@@ -1,0 +1,68 @@
+#!/usr/bin/python3
+"""Integration tests of the fluid's storage precision (issue 11, item 4): the real executables on the tiny
+case on two grids, in double and in single precision, and a fluid that cannot store single refused. CTest
+runs one test per invocation:
+
+    precision_tests.py SOURCE_DIR BUILD_DIR TEST_NAME
+"""
+import os
+import shutil
+import sys
+
+import h5py
+import numpy as np
+
+from harness import *  # noqa: F401,F403 (the shared helpers of every integration test)
+
+TWO_GRIDS = "[numerics]\nrefinement = [1, 5]\n"
+
+
+def finished_run(runs, extra, name):
+    code, out, err = run(make_case(runs, TWO_GRIDS + extra, name=name), runs)
+    check(code == 0, f"{name}: exit {code}\n{out}\n{err}")
+    folder = run_folder(runs)
+    h5, _, attrs = diagnostics(folder)
+    with h5py.File(os.path.join(folder, "exchange.h5"), "r") as f:
+        fluid_setup = dict(f["handshake/fluid/setup/attributes"].attrs)
+        ready = dict(f["handshake/fluid/ready/attributes"].attrs)
+    return folder, out, h5, attrs, fluid_setup, ready
+
+
+def test_single_precision(runs):
+    """The same case in double and in single precision: the setup asks for single, the fluid confirms it,
+    the run says so, the fluid's memory halves its populations' share, and the capsule deforms the same to
+    float's rounding: D within 1e-6 of its largest value at every row (a float resolves the deviations of
+    the populations to 6e-8 of themselves; measured 3e-9 in D over this short run)."""
+    folder, out, h5_d, attrs_d, setup_d, ready_d = finished_run(runs, "", "double")
+    check("precision" not in setup_d, "a double run's setup carries precision: a fluid without the option "
+          "would not understand it")
+    check(ready_d.get("precision") == "double", f"the fluid's ready says precision = {ready_d.get('precision')}")
+    check("(360 bytes per node)" in out, "no memory line of 360 bytes per node:\n" + out)
+    shutil.rmtree(folder)
+
+    folder, out, h5_s, attrs_s, setup_s, ready_s = finished_run(runs, '[numerics]\nprecision = "single"\n',
+                                                                "single")
+    check(setup_s.get("precision") == "single" and ready_s.get("precision") == "single",
+          f"setup {setup_s.get('precision')}, ready {ready_s.get('precision')}")
+    check(attrs_s.get("precision") == "single", f"diagnostics.h5 says precision = {attrs_s.get('precision')}")
+    check("(208 bytes per node)" in out, "no memory line of 208 bytes per node:\n" + out)
+    check(len(h5_s["D"]) == len(h5_d["D"]), "the two runs have different rows")
+    difference = np.abs(h5_s["D"] - h5_d["D"]).max() / np.abs(h5_d["D"]).max()
+    check(0 < difference < 1e-6, f"D of single and double differ by {difference} of the largest D")
+    print(f"D: single against double, largest difference {difference:.2e} of max D")
+
+
+def test_precision_refused(runs):
+    """A fluid that stores double only (the stand-in fluid) leaves precision out of its ready: a case that
+    asks for single is refused, naming both precisions, before the first step."""
+    standin = os.path.join(BUILD, "bin", "capsim-standin")
+    code, out, err = run(make_case(runs, f'[numerics]\nprecision = "single"\n[fluid]\n'
+                                         f'command = "{standin} fluid --flow shear"\n'), runs)
+    log = open(os.path.join(run_folder(runs), "coupler.log")).read()
+    expected = "population precision mismatch: the coupler asked for precision = single, the fluid " \
+               "reports precision = double"
+    check(code != 0 and expected in log, f"exit {code}; coupler.log:\n{log[-1500:]}")
+
+
+if __name__ == "__main__":
+    sys.exit(main(globals()))
