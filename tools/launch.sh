@@ -16,6 +16,10 @@
 #    coupler to flush and stop the participants, with the same 5 s bound.
 
 declare -A run_pids=()
+# The participants' process groups (each is started in a session of its own, setsid, its pid the group's
+# id): a participant's children (a Python membrane started from a shell script) go with it. Kept after the
+# participant is reaped, for the final sweep of stop_all.
+declare -A run_groups=()
 run_dir=""
 interrupted=0
 
@@ -44,7 +48,7 @@ stop_all() {
         for role in "${!run_pids[@]}"; do
             if alive "${run_pids[$role]}"; then any=1; fi
         done
-        [ "$any" = 1 ] || return 0
+        [ "$any" = 1 ] || break
         elapsed=$(($(now_ms) - start))
         [ "$elapsed" -lt 4500 ] || break
         if [ "$termed" = 0 ] && [ "$elapsed" -ge $((grace * 1000)) ]; then
@@ -57,10 +61,10 @@ stop_all() {
             for role in "${!run_pids[@]}"; do
                 if alive "${run_pids[$role]}"; then
                     if [ "$role" != coupler ] && [ "$coupler_gone" = 1 ]; then
-                        kill -KILL "${run_pids[$role]}" 2>/dev/null || true
+                        signal_role KILL "$role"
                     else
-                        kill -TERM "${run_pids[$role]}" 2>/dev/null || true
-                        kill -CONT "${run_pids[$role]}" 2>/dev/null || true
+                        signal_role TERM "$role"
+                        signal_role CONT "$role"
                     fi
                 fi
             done
@@ -70,9 +74,46 @@ stop_all() {
     for role in "${!run_pids[@]}"; do
         if alive "${run_pids[$role]}"; then
             say "$role did not stop within 4.5 s: killed"
-            kill -KILL "${run_pids[$role]}" 2>/dev/null || true
+            signal_role KILL "$role"
         fi
     done
+    sweep_groups
+}
+
+# Sends signal $1 to role $2: to a participant's whole process group, to the coupler alone (it shares the
+# launcher's group, which a terminal's Ctrl-C reaches).
+signal_role() {
+    if [ "$2" != coupler ] && [ -n "${run_groups[$2]:-}" ]; then
+        kill "-$1" -- "-${run_groups[$2]}" 2>/dev/null || true
+    else
+        kill "-$1" "${run_pids[$2]}" 2>/dev/null || true
+    fi
+}
+
+# Kills what is left in the participants' process groups once the participants themselves are gone: the
+# children a wrapper script started and did not take along.
+sweep_groups() {
+    local role
+    for role in "${!run_groups[@]}"; do
+        if [ -z "${run_pids[$role]:-}" ] || ! alive "${run_pids[$role]}"; then
+            kill -KILL -- "-${run_groups[$role]}" 2>/dev/null || true
+        fi
+    done
+}
+
+# Writes $2 to the launcher's own file $1 (appending when $3 = append). A full or read-only disk stops the run,
+# everything started so far, with one sentence naming the file: under set -e the failed write would end the
+# launcher at once and leave the processes it started behind.
+write_launcher_file() {
+    local file=$1 text=$2 reason
+    if [ "${3:-}" = append ]; then
+        reason=$({ printf '%s' "$text" >>"$file"; } 2>&1) && return 0
+    else
+        reason=$({ printf '%s' "$text" >"$file"; } 2>&1) && return 0
+    fi
+    say "cannot write $file (${reason##*: }); stopping the run"
+    stop_all 0
+    exit 1
 }
 
 describe_status() {
@@ -129,14 +170,16 @@ start_participant() {
     # tcp with CURVE: every participant gets the key file the coupler made for it (protocol/PROTOCOL.md §1).
     local curve=()
     [ -z "$keys" ] || curve=(--curve-keys "$keys")
-    printf '%q ' "${command[@]}" --endpoint "$endpoint" "${curve[@]}" >>"$run_dir/$role.command"
-    echo >>"$run_dir/$role.command"
+    write_launcher_file "$run_dir/$role.command" "$(printf '%q ' "${command[@]}" --endpoint "$endpoint" "${curve[@]}")
+" append
     # The membrane and the fluid take turns on the same cores, so idle OpenMP threads must sleep instead of
     # spinning (GOMP spins for a while by default, stealing the other process's cores).
     OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE} \
-        "${command[@]}" --endpoint "$endpoint" "${curve[@]}" >>"$run_dir/$role.log" 2>&1 &
+        setsid "${command[@]}" --endpoint "$endpoint" "${curve[@]}" >>"$run_dir/$role.log" 2>&1 &
     run_pids[$role]=$!
-    echo "${run_pids[$role]}" >"$run_dir/$role.pid"
+    run_groups[$role]=$!
+    write_launcher_file "$run_dir/$role.pid" "${run_pids[$role]}
+"
 }
 
 cmd_run() {
@@ -154,7 +197,8 @@ cmd_run() {
     build
     local bin="$build_dir/bin"
     local runs=${CAPSIM_RUNS_DIR:-"$root/runs"}
-    mkdir -p "$runs"
+    local reason
+    reason=$(mkdir -p "$runs" 2>&1) || die "cannot make the runs folder $runs (${reason##*: })"
     local name stamp k=1
     # The folder's prefix is the case's name ([case] name, else the file's stem) made safe by the coupler: no
     # newline or shell character of a file name reaches the launcher's files. A case the coupler refuses
@@ -165,12 +209,15 @@ cmd_run() {
     fi
     stamp=$(date +%Y%m%d-%H%M%S)
     run_dir="$runs/$name-$stamp"
-    until mkdir -m 700 "$run_dir" 2>/dev/null; do
+    until reason=$(mkdir -m 700 "$run_dir" 2>&1); do
+        # Taken by a run started in the same second: the next name. Anything else (a read-only or full disk)
+        # is said at once.
+        [ -e "$run_dir" ] || die "cannot make a run folder in $runs (${reason##*: })"
         k=$((k + 1))
         run_dir="$runs/$name-$stamp-$k"
         [ "$k" -lt 1000 ] || die "cannot make a run folder in $runs"
     done
-    cp "$case_file" "$run_dir/case.toml"
+    reason=$(cp "$case_file" "$run_dir/case.toml" 2>&1) || die "cannot write $run_dir/case.toml (${reason##*: })"
     start_and_follow "$case_file"
 }
 
@@ -180,7 +227,9 @@ start_and_follow() {
     local case_file=$1 bin="$build_dir/bin"
     shift
     say "run folder $run_dir${1:+ (restart from its newest checkpoint)}"
-    rm -f "$run_dir/launch/membrane" "$run_dir/launch/fluid" # a restart's coupler writes them anew
+    local reason # a restart's coupler writes them anew
+    reason=$(rm -f "$run_dir/launch/membrane" "$run_dir/launch/fluid" "$run_dir/failure" 2>&1) ||
+        die "cannot remove the old launch files in $run_dir/launch (${reason##*: })"
 
     trap 'on_stop_signal 2' INT
     trap 'on_stop_signal 15' TERM
@@ -190,7 +239,8 @@ start_and_follow() {
     OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE} \
         "$bin/capsim-coupler" --case "$case_file" --run-dir "$run_dir" "$@" > >(trap "" INT TERM HUP; exec tee -a "$run_dir/coupler.log") 2>&1 &
     run_pids[coupler]=$!
-    echo "${run_pids[coupler]}" >"$run_dir/coupler.pid"
+    write_launcher_file "$run_dir/coupler.pid" "${run_pids[coupler]}
+"
 
     # The coupler writes launch/<role> once it has bound the endpoint (a bad case stops it before).
     local role started_ms
@@ -267,19 +317,46 @@ start_and_follow() {
         return $((128 + stop_signal_number))
     fi
     stop_all 3
-    # The culprit: a participant killed by a signal; else the coupler, if it failed (its log says why);
-    # else whoever ended first.
-    local culprit=$first
+    # The culprit, named with the lines of its log that say why:
+    # 1. a participant killed by a signal;
+    # 2. the participant the coupler blames (its file `failure`: the role, then the reason: a membrane that
+    #    never connected or fell silent, a fluid that reported an error such as a failed allocation);
+    # 3. the coupler, if it failed, or if a participant stopped because it lost its coupler (exit status 3:
+    #    a coupler stopped or hung, which cannot say so itself);
+    # 4. else whoever ended first.
+    local culprit=$first blamed="" why=""
+    if [ -f "$run_dir/failure" ]; then
+        blamed=$(sed -n 1p "$run_dir/failure")
+        why=$(sed -n 2p "$run_dir/failure")
+    fi
     if [ -n "${ended[coupler]:-}" ] && [ "${ended[coupler]}" != 0 ]; then culprit=coupler; fi
+    local lost_coupler=""
     for role in membrane fluid; do
-        if [ -n "${ended[$role]:-}" ] && [ "${ended[$role]}" -gt 128 ]; then culprit=$role; break; fi
+        if [ "${ended[$role]:-}" = 3 ]; then culprit=coupler; lost_coupler=$role; fi
     done
-    status=${ended[$culprit]}
-    if [ "$status" = 0 ]; then
+    case $blamed in membrane | fluid) culprit=$blamed ;; esac
+    for role in membrane fluid; do
+        if [[ "${ended[$role]:-}" =~ ^[0-9]+$ ]] && [ "${ended[$role]}" -gt 128 ]; then culprit=$role; break; fi
+    done
+    status=${ended[$culprit]:-}
+    if [[ "$status" =~ ^[0-9]+$ ]] && [ "$status" -gt 128 ]; then
+        say "$culprit exited with $(describe_status "$status")"
+    elif [ "$culprit" = "$blamed" ]; then
+        say "$culprit failed: $why"
+    elif [ "$culprit" = coupler ] && [ -n "$lost_coupler" ] && [ "${ended[coupler]:-}" != 2 ]; then
+        say "the coupler stopped answering: the $lost_coupler gave up on it ($(tail -n 1 "$run_dir/$lost_coupler.log" 2>/dev/null))"
+    elif [ "$status" = 0 ]; then
         say "$culprit exited before the run finished; see $run_dir/$culprit.log"
         return 1
+    else
+        say "$culprit exited with $(describe_status "${status:-0}")"
     fi
-    say "$culprit exited with $(describe_status "$status"); see $run_dir/$culprit.log"
-    tail -n 5 "$run_dir/$culprit.log" 2>/dev/null | sed 's/^/  | /' >&2
-    return "$status"
+    if [ -s "$run_dir/$culprit.log" ]; then
+        say "the end of $run_dir/$culprit.log:"
+        tail -n 5 "$run_dir/$culprit.log" | sed 's/^/  | /' >&2
+    else
+        say "its log, $run_dir/$culprit.log, is empty"
+    fi
+    [[ "$status" =~ ^[1-9][0-9]*$ ]] && return "$status"
+    return 2
 }

@@ -19,6 +19,7 @@
 #include "capsim/coupler/run_outputs.hpp"
 #include "capsim/coupler/volume_budget.hpp"
 #include "capsim/io/hdf5.hpp"
+#include "capsim/io/text_file.hpp"
 #include "capsim/membrane/diagnostics.hpp"
 #include "capsim/membrane/fem.hpp"
 #include "capsim/membrane/law.hpp"
@@ -87,9 +88,7 @@ std::string connect_address(const std::string& bound) {
 }
 
 void write_text(const fs::path& path, const std::string& text) {
-    std::ofstream out(path);
-    out << text;
-    CAPSIM_VERIFY(out.good(), "cannot write " << path.string());
+    io::write_text_file(path.string(), text); // whole or not at all, a failure named with its reason
 }
 
 void verify_finite(std::span<const double> values, const char* what, std::int64_t step) {
@@ -227,10 +226,8 @@ struct CouplerRun::Impl {
         for (const std::string& word : command_words(command)) {
             launch << word << '\0';
         }
-        // Renamed into place: the launcher starts the participant as soon as the file is there.
-        const fs::path file = run_dir / "launch" / role;
-        write_text(file.string() + ".tmp", launch.str());
-        fs::rename(file.string() + ".tmp", file);
+        // Written whole and renamed into place: the launcher starts the participant as soon as it is there.
+        write_text(run_dir / "launch" / role, launch.str());
         return protocol::CouplerLink(std::move(endpoint), role);
     }
 
@@ -263,6 +260,7 @@ private:
     std::int64_t first_step_ = 0;             ///< the step this process starts at
     std::optional<Checkpoints> checkpoints_;
     std::optional<RunOutputs> outputs_;
+    std::string failed_role_; // the participant a PeerError blamed for the failure, if any
     std::unique_ptr<ExchangeRecording> recording_;
     std::optional<CapsuleDiagnostics> diagnostics_;
     std::optional<VolumeBudget> volume_;
@@ -352,6 +350,9 @@ int CouplerRun::Impl::run() {
         }
     } catch (const protocol::StopRequested&) {
         failure = "";
+    } catch (const protocol::PeerError& e) {
+        failure = e.what();
+        failed_role_ = e.peer();
     } catch (const std::exception& e) {
         failure = e.what();
     }
@@ -542,21 +543,34 @@ int CouplerRun::Impl::finish(std::int64_t n, const std::string& failure,
     const bool interrupted = stop_requested();
     std::error_code ignored;
     fs::remove_all(run_dir / "keys", ignored); // the participants read their keys when they started
+    // Outputs that could not be completed (a full or read-only disk): said after the cause of the stop, which
+    // is the line a user reads first; each keeps what its last flush wrote.
+    std::vector<std::string> incomplete;
     if (recording_) {
         try {
             recording_->close();
         } catch (const std::exception& e) {
-            std::cerr << "capsim-coupler: closing the recording failed: " << e.what() << '\n';
+            incomplete.push_back(e.what());
         }
     }
     if (outputs_) {
         try {
             outputs_->close();
         } catch (const std::exception& e) {
-            std::cerr << "capsim-coupler: closing the diagnostics failed: " << e.what() << '\n';
+            incomplete.push_back(e.what());
         }
     }
+    const auto report_incomplete = [&incomplete, &failure] {
+        for (const std::string& what : incomplete) {
+            if (what == failure) {
+                continue; // the output whose failure stopped the run: said once, as the cause
+            }
+            std::cerr << "capsim-coupler: an output is incomplete (it keeps what its last flush wrote): "
+                      << what << '\n';
+        }
+    };
     if (interrupted) {
+        report_incomplete();
         std::cerr << "capsim-coupler: interrupted by signal " << stop_signal() << " at step " << n
                   << "; outputs flushed\n";
         for (auto* link : links) {
@@ -566,8 +580,27 @@ int CouplerRun::Impl::finish(std::int64_t n, const std::string& failure,
     }
     if (!failure.empty()) {
         std::cerr << "capsim-coupler: error at step " << n << ": " << failure << '\n';
+        report_incomplete();
+        if (failed_role_ == "membrane" || failed_role_ == "fluid") {
+            // For the launcher, which names the process that failed: its role, then the reason.
+            try {
+                write_text(run_dir / "failure", failed_role_ + "\n" + failure + "\n");
+            } catch (const std::exception& e) {
+                std::cerr << "capsim-coupler: " << e.what() << '\n';
+            }
+        }
         for (auto* link : links) {
             link->abort("the coupler stopped the run at step " + std::to_string(n) + ": " + failure);
+        }
+        return 2;
+    }
+    if (!incomplete.empty()) { // the run itself ended, but its outputs did not
+        std::cerr << "capsim-coupler: the run reached its end at step " << n << ", but " << incomplete.front()
+                  << '\n';
+        incomplete.erase(incomplete.begin());
+        report_incomplete();
+        for (auto* link : links) {
+            link->abort("the coupler could not complete its outputs");
         }
         return 2;
     }

@@ -3,6 +3,7 @@
 #include "capsim/io/vtk.hpp"
 
 #include <cstdio>
+#include <exception>
 #include <iostream>
 
 namespace capsim::coupler {
@@ -83,8 +84,20 @@ void RunOutputs::close() {
         return;
     }
     closed_ = true;
-    h5_.close();
-    csv_.close();
+    // Both are closed whatever happens to the first (each keeps what its last flush wrote); the first
+    // failure is thrown.
+    std::exception_ptr failure;
+    for (io::TimeSeriesWriter* series :
+         {static_cast<io::TimeSeriesWriter*>(&h5_), static_cast<io::TimeSeriesWriter*>(&csv_)}) {
+        try {
+            series->close();
+        } catch (...) {
+            failure = failure ? failure : std::current_exception();
+        }
+    }
+    if (failure) {
+        std::rethrow_exception(failure);
+    }
 }
 
 void RunOutputs::write_surface(std::int64_t step, double kt, std::span<const double> positions,

@@ -1,6 +1,7 @@
 #include "atomic_file.hpp"
 
 #include "capsim/core/error.hpp"
+#include "capsim/io/text_file.hpp"
 
 #include <cerrno>
 #include <cstdio>
@@ -89,3 +90,11 @@ void verify_file_exists(const std::string& path, const std::string& what) {
 }
 
 } // namespace capsim::io::detail
+
+namespace capsim::io {
+
+void write_text_file(const std::string& path, std::string_view content) {
+    detail::write_file_atomically(path, content);
+}
+
+} // namespace capsim::io

@@ -26,6 +26,19 @@ bool Hid::reset() {
 }
 
 QuietHdf5::QuietHdf5() {
+    // The first use turns HDF5's printing off for the whole process: every failure capsim sees becomes a
+    // capsim::Error naming the file, and a handle closed later (a destructor after a failed flush on a full
+    // disk) would otherwise print a stack of 20 frames on the terminal (issue 10, item 7). It also keeps
+    // HDF5 from closing its files again at exit: after a close that failed for a full disk, HDF5 1.10's exit
+    // handler crashed in H5F__close_cb, which turned a named write failure into a segmentation fault. capsim
+    // closes every file itself (the writers' close() and destructors), so the handler has nothing to do;
+    // H5dont_atexit only works before the library's first call, and is harmless after it.
+    static const bool silenced = [] {
+        H5dont_atexit();
+        H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+        return true;
+    }();
+    (void)silenced;
     H5Eget_auto2(H5E_DEFAULT, &function_, &data_);
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
 }
@@ -46,11 +59,28 @@ herr_t collect_description(unsigned /*n*/, const H5E_error2_t* error, void* data
 
 } // namespace
 
+/// The system's reason from the description of HDF5's file driver, "... errno = 28, error message = 'No
+/// space left on device', ...", or "" when the description has none.
+std::string system_reason(const std::string& description) {
+    const std::string key = "error message = '";
+    const std::size_t begin = description.find(key);
+    if (begin == std::string::npos) {
+        return "";
+    }
+    const std::size_t end = description.find('\'', begin + key.size());
+    return end == std::string::npos ? "" : description.substr(begin + key.size(), end - begin - key.size());
+}
+
 std::string hdf5_error_text() {
     std::vector<std::string> descriptions;
     H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, collect_description, &descriptions);
     if (descriptions.empty()) {
         return "no reason given";
+    }
+    // A failed read or write of the file itself: the system's reason is the one sentence a user needs (the
+    // driver's description around it lists the buffer address, the offset and the byte counts).
+    if (const std::string reason = system_reason(descriptions.back()); !reason.empty()) {
+        return reason;
     }
     // The outermost description says what failed, the innermost why (e.g. the errno text); the ones in
     // between repeat them.

@@ -35,8 +35,9 @@ private:
     Closer closer_ = nullptr;
 };
 
-/// Turns off HDF5's automatic printing of its error stack for the lifetime of the object (errors become
-/// capsim::Error messages instead) and restores the previous setting afterwards.
+/// Turns off HDF5's automatic printing of its error stack (errors become capsim::Error messages instead):
+/// for the whole process from the first use on, and, should a caller have turned it on again since, for
+/// the lifetime of the object.
 class QuietHdf5 {
 public:
     QuietHdf5();
@@ -49,7 +50,9 @@ private:
     void* data_ = nullptr;
 };
 
-/// The descriptions on HDF5's current error stack, innermost last, or "" when it is empty.
+/// What HDF5's current error stack says: the system's reason when a read or write of the file failed (e.g.
+/// "No space left on device"), else the outermost and the innermost descriptions; "no reason given" when
+/// it is empty.
 std::string hdf5_error_text();
 
 /// Throws capsim::Error("HDF5 could not <what>: <HDF5's reasons>") when `id` is negative; returns it.

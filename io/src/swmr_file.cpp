@@ -257,14 +257,16 @@ void SwmrFile::flush() {
     }
 }
 
-void SwmrFile::abandon() noexcept {
-    {
-        QuietHdf5 quiet;
-        for (auto& extendable : extendables_) {
-            extendable.dataset.reset();
-        }
-        file_.reset();
+void SwmrFile::release() noexcept {
+    QuietHdf5 quiet;
+    for (auto& extendable : extendables_) {
+        extendable.dataset.reset();
     }
+    file_.reset();
+}
+
+void SwmrFile::abandon() noexcept {
+    release();
     if (!building_path_.empty()) {
         std::error_code ignored;
         std::filesystem::remove(building_path_, ignored);
@@ -275,7 +277,14 @@ void SwmrFile::close() {
     if (!file_.valid()) {
         return;
     }
-    flush();
+    try {
+        flush();
+    } catch (...) {
+        // A full or read-only disk: the file keeps what its last flush wrote (SWMR), the handles are let go
+        // here, so that the destructor does not try again and report the same failure twice.
+        release();
+        throw;
+    }
     QuietHdf5 quiet;
     bool closed = true;
     for (auto& extendable : extendables_) {

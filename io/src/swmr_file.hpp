@@ -36,6 +36,8 @@ public:
     /// Writes the buffered rows: every extendable dataset but the first, an HDF5 flush, then the first
     /// one and another flush (so the first one's length counts complete rows).
     void flush();
+    /// Flushes and closes. When the flush fails (a full or read-only disk) the handles are let go all the
+    /// same and the error is thrown: the file holds what the last successful flush wrote.
     void close();
     /// Closes without flushing and removes the file still being built: for a writer whose set-up failed.
     void abandon() noexcept;
@@ -50,6 +52,8 @@ private:
         std::vector<double> pending;
     };
 
+    /// Closes every handle without flushing (HDF5 quiet).
+    void release() noexcept;
     void verify_setup_phase(const std::string& what) const;
     void verify_open(const std::string& what) const;
     void write_pending(Extendable& extendable);

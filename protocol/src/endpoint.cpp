@@ -204,7 +204,7 @@ struct Endpoint::Impl {
         try {
             return decode(views);
         } catch (const capsim::Error& e) {
-            throw PeerError(peer_role + " sent a message this program cannot read: " + e.what());
+            throw PeerError(peer_role + " sent a message this program cannot read: " + e.what(), peer_role);
         }
     }
 
@@ -264,7 +264,8 @@ void Endpoint::send(const Message& message) {
     m.drain_monitor();
     if (m.lost && m.connections <= 0) {
         throw PeerError("cannot send " + message.describe() + " to the " + m.peer_role + ": " +
-                        m.lost_message("it"));
+                            m.lost_message("it"),
+                        m.peer_role);
     }
     const std::vector<Frame> frames = encode(message);
     for (std::size_t i = 0; i < frames.size(); ++i) {
@@ -277,7 +278,8 @@ void Endpoint::send(const Message& message) {
             } catch (const zmq::error_t& e) {
                 if (e.num() != EINTR) {
                     throw PeerError("cannot send " + message.describe() + " to the " + m.peer_role + ": " +
-                                    e.what());
+                                        e.what(),
+                                    m.peer_role);
                 }
                 if (stop_requested() && m.options.stop_grace.count() == 0) {
                     throw StopRequested("stop signal while sending " + message.describe() + " to the " +
@@ -288,7 +290,8 @@ void Endpoint::send(const Message& message) {
         }
         if (!sent) {
             throw PeerError("cannot send " + message.describe() + " to the " + m.peer_role + " within " +
-                            std::to_string(seconds(m.options.receive_timeout)) + " s: no connection");
+                                std::to_string(seconds(m.options.receive_timeout)) + " s: no connection",
+                            m.peer_role);
         }
     }
     m.last_send = Clock::now();
@@ -312,7 +315,7 @@ Message Endpoint::receive(std::string_view awaited, std::chrono::milliseconds ti
             return std::move(*message);
         }
         if (m.lost && m.connections <= 0) {
-            throw PeerError(m.lost_message(awaited));
+            throw PeerError(m.lost_message(awaited), m.peer_role);
         }
         const auto now = Clock::now();
         if (stop_requested()) {
@@ -328,7 +331,7 @@ Message Endpoint::receive(std::string_view awaited, std::chrono::milliseconds ti
             std::ostringstream text;
             text << m.peer_role << " sent nothing for " << awaited << " in " << seconds(timeout) << " s"
                  << (m.ever_connected ? "" : " (it never connected)");
-            throw PeerError(text.str());
+            throw PeerError(text.str(), m.peer_role);
         }
         if (m.idle_task) {
             m.idle_task();
@@ -347,7 +350,8 @@ Message Endpoint::receive(std::string_view awaited, std::chrono::milliseconds ti
         } catch (const zmq::error_t& e) {
             if (e.num() != EINTR) {
                 throw PeerError("waiting for " + std::string(awaited) + " from the " + m.peer_role + ": " +
-                                e.what());
+                                    e.what(),
+                                m.peer_role);
             }
         }
     }

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <new>
 #include <sstream>
 
 namespace capsim::protocol {
@@ -140,7 +141,7 @@ const ParticipantIdentity& CouplerLink::await_hello(const Conventions& expected)
         verify_conventions(expected, identity_.conventions, role_);
     } catch (const capsim::Error& e) {
         abort(e.what());
-        throw PeerError(e.what());
+        throw PeerError(e.what(), role_); // a hello that does not fit the case: the participant's fault
     }
     return identity_;
 }
@@ -157,7 +158,7 @@ Message CouplerLink::setup(const Message& setup) {
             const std::string reason = what + " mismatch: the coupler has " + key + " = " + ours + ", the " +
                                        role_ + " reports " + key + " = " + theirs;
             abort(reason);
-            throw PeerError(reason);
+            throw PeerError(reason, role_);
         }
     }
     // The kernel asked for must be the kernel in use: the ready echoes it. A participant that offers one
@@ -172,7 +173,7 @@ Message CouplerLink::setup(const Message& setup) {
                 "immersed-boundary kernel mismatch: the coupler asked for ib_kernel = " + asked + ", the " +
                 role_ + " reports ib_kernel = " + in_use;
             abort(reason);
-            throw PeerError(reason);
+            throw PeerError(reason, role_);
         }
     }
     // So must the storage precision asked for: a fluid that leaves it out of ready stores double (the
@@ -186,7 +187,7 @@ Message CouplerLink::setup(const Message& setup) {
                 "population precision mismatch: the coupler asked for precision = " + asked + ", the " +
                 role_ + " reports precision = " + in_use;
             abort(reason);
-            throw PeerError(reason);
+            throw PeerError(reason, role_);
         }
     }
     return ready;
@@ -209,11 +210,13 @@ Message CouplerLink::await_reply(const Message& request, MessageType expected) {
     if (reply.type() == MessageType::error) {
         const std::string code = reply.has("code") ? reply.text("code") : "unknown";
         const std::string text = reply.has("text") ? reply.text("text") : "(no text)";
-        throw PeerError(role_ + " reported an error (" + code + ") at " + request.describe() + ": " + text);
+        throw PeerError(role_ + " reported an error (" + code + ") at " + request.describe() + ": " + text,
+                        role_);
     }
     if (reply.type() != expected) {
         throw PeerError(role_ + " answered " + request.describe() + " with " + reply.describe() +
-                        ", expected " + to_string(expected));
+                            ", expected " + to_string(expected),
+                        role_);
     }
     if (reply.step() != request.step() || reply.time() != request.time()) {
         std::ostringstream text;
@@ -221,7 +224,7 @@ Message CouplerLink::await_reply(const Message& request, MessageType expected) {
         text << role_ << " answered out of order: its " << to_string(reply.type()) << " is for step "
              << reply.step() << " (time " << reply.time() << "), the request was step " << request.step()
              << " (time " << request.time() << ")";
-        throw PeerError(text.str());
+        throw PeerError(text.str(), role_);
     }
     return reply;
 }
@@ -310,7 +313,14 @@ int serve(Endpoint& endpoint, Participant& participant) {
             std::cerr << role << ": " << request.describe() << " failed: " << e.what() << '\n';
             endpoint.send(error_message(request, code, e.what()));
             return false;
-        } catch (const std::exception& e) { // std::bad_alloc, std::length_error, ...: still an answer
+        } catch (const std::bad_alloc&) { // the most common of the unexpected ones, said in words
+            const std::string text = "out of memory (std::bad_alloc): the " + role +
+                                     " could not allocate what the request needs; lower the resolution or "
+                                     "run it on a host with more memory";
+            std::cerr << role << ": " << request.describe() << " failed: " << text << '\n';
+            endpoint.send(error_message(request, code, text));
+            return false;
+        } catch (const std::exception& e) { // std::length_error, ...: still an answer
             const std::string text = std::string("unexpected failure: ") + e.what();
             std::cerr << role << ": " << request.describe() << " failed: " << text << '\n';
             endpoint.send(error_message(request, code, text));
@@ -382,6 +392,9 @@ int serve(Endpoint& endpoint, Participant& participant) {
     } catch (const StopRequested& e) {
         std::cerr << role << ": " << e.what() << '\n';
         return 128 + stop_signal();
+    } catch (const PeerError& e) { // the coupler went away, fell silent or sent what cannot be read
+        std::cerr << role << ": " << e.what() << '\n';
+        return e.peer().empty() ? exit_failure : exit_coupler_failed;
     } catch (const capsim::Error& e) {
         std::cerr << role << ": " << e.what() << '\n';
         return exit_failure;

@@ -30,6 +30,23 @@ foreach(name IN ITEMS single_precision precision_refused)
     set_tests_properties(integration:${name} PROPERTIES LABELS integration TIMEOUT 240)
 endforeach()
 
+# Who the launcher names when a run fails, and nothing left behind (issue 10, item 3): culprit_tests.py.
+foreach(name IN ITEMS never_connected fluid_out_of_memory coupler_stopped)
+    add_test(NAME integration:${name}
+             COMMAND ${CAPSIM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/culprit_tests.py ${PROJECT_SOURCE_DIR}
+                     ${CMAKE_BINARY_DIR} ${name})
+    set_tests_properties(integration:${name} PROPERTIES LABELS integration TIMEOUT 240)
+endforeach()
+
+# Write failures on a full or read-only file system (issue 10, item 7): disk_tests.py, on tmpfs mounts, which
+# need root; skipped (not passed) where mounting is not allowed.
+foreach(name IN ITEMS disk_full disk_full_at_start read_only)
+    add_test(NAME integration:${name}
+             COMMAND ${CAPSIM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/disk_tests.py ${PROJECT_SOURCE_DIR}
+                     ${CMAKE_BINARY_DIR} ${name})
+    set_tests_properties(integration:${name} PROPERTIES LABELS integration TIMEOUT 240 SKIP_RETURN_CODE 77)
+endforeach()
+
 # Issue 10's fuzz test: 2000 mutated messages against each participant (seeded, reproducible), no crash
 # and no hang; about 100 s on 2 cores.
 add_test(NAME integration:fuzz

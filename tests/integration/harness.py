@@ -109,11 +109,13 @@ def read_log(folder, role):
 
 
 def pids(folder):
+    """The processes the launcher started, from the .pid files it could write (a full disk leaves one empty)."""
     out = {}
     for role in ("coupler", "membrane", "fluid"):
         path = os.path.join(folder, role + ".pid")
-        if os.path.exists(path):
-            out[role] = int(open(path).read())
+        text = open(path).read().strip() if os.path.exists(path) else ""
+        if text:
+            out[role] = int(text)
     return out
 
 
@@ -170,6 +172,17 @@ def check_complete_run(folder, steps_expected=None):
     surfaces = check_series(os.path.join(folder, "vtk", "membrane.pvd"))
     check(len(surfaces) >= 2, "fewer than two membrane files")
     return h5, attrs
+
+
+def start_long_run(runs, extra, rows):
+    """Starts a long tiny case and waits until `rows` diagnostic rows are on disk; returns the launcher's
+    process, the run folder, the CSV path and the pids of the three processes."""
+    p = start(make_case(runs, "[flow]\nkt_end = 40\n" + extra), runs)
+    wait_for(lambda: started(runs), 30, "the participants to start")
+    folder = run_folder(runs)
+    csv_path = os.path.join(folder, "diagnostics.csv")
+    wait_for(lambda: os.path.exists(csv_path) and len(open(csv_path).readlines()) > rows, 60, "diagnostic rows")
+    return p, folder, pids(folder)
 
 
 def main(tests):

@@ -615,17 +615,6 @@ def test_bad_case(runs):
           f"the refusal does not name the key, the suggestion and the file:\n{log}")
 
 
-def start_long_run(runs, extra, rows):
-    """Starts a long tiny case and waits until `rows` diagnostic rows are on disk; returns the launcher's
-    process, the run folder, the CSV path and the pids of the three processes."""
-    p = start(make_case(runs, "[flow]\nkt_end = 40\n" + extra), runs)
-    wait_for(lambda: started(runs), 30, "the participants to start")
-    folder = run_folder(runs)
-    csv_path = os.path.join(folder, "diagnostics.csv")
-    wait_for(lambda: os.path.exists(csv_path) and len(open(csv_path).readlines()) > rows, 60, "diagnostic rows")
-    return p, folder, pids(folder)
-
-
 def kill_participant(runs, role):
     p, folder, procs = start_long_run(runs, "[output]\nflush_every = 10\n", 40)
     os.kill(procs[role], signal.SIGKILL)

@@ -125,10 +125,11 @@ TEST_CASE("bad HDF5 time-series input is refused with the path, column or key na
                       Catch::Contains("a row of 5 values") && Catch::Contains("d.h5"));
     series.close();
 
+    // The system's reason, not HDF5's stack of descriptions (issue 10, item 7: one sentence naming the file).
     const std::string unwritable = "/nonexistent-capsim-folder/d.h5";
     CHECK_THROWS_WITH(Hdf5TimeSeries(unwritable, columns),
                       Catch::Contains("HDF5 could not create '" + unwritable + ".tmp'") &&
-                          Catch::Contains("unable to open file"));
+                          Catch::Contains("): No such file or directory"));
     CHECK_THROWS_WITH(Hdf5Reader(dir.file("none.h5")), Catch::Contains("none.h5' does not exist"));
     const std::string text = dir.file("text.h5");
     std::ofstream(text) << "not HDF5\n";

@@ -18,9 +18,18 @@
 namespace capsim::protocol {
 
 /// The peer died, went silent, broke the protocol, or reported an error.
+/// The peer failed or broke the protocol: gone, silent past its deadline, unreadable, an error reply, a
+/// mismatch. peer() names the role it blames ("membrane", "fluid", "coupler"), so that the launcher can name
+/// the process that failed; it is empty when the failure is no peer's own (a foreign process at the port).
 class PeerError : public capsim::Error {
 public:
-    using capsim::Error::Error;
+    explicit PeerError(const std::string& message, std::string peer = {})
+        : capsim::Error(message)
+        , peer_(std::move(peer)) {}
+    const std::string& peer() const { return peer_; }
+
+private:
+    std::string peer_;
 };
 
 /// SIGINT or SIGTERM arrived while waiting (see capsim/core/stop_signal.hpp).

@@ -140,12 +140,15 @@ public:
     virtual void control(const Message& request, Message& ack, Endpoint& endpoint);
 };
 
-/// Exit statuses of serve().
+/// Exit statuses of serve(). exit_coupler_failed tells the launcher that the participant stopped because
+/// its coupler failed (gone, silent past the deadline, unreadable), so that it names the coupler.
 inline constexpr int exit_shutdown = 0;
 inline constexpr int exit_failure = 2;
+inline constexpr int exit_coupler_failed = 3;
 
 /// Runs the participant's side of the protocol on `endpoint` until shutdown (returns 0), abort, a lost
-/// coupler or an error (returns exit_failure after reporting), or a stop signal (returns 128 + signal).
+/// coupler (returns exit_coupler_failed), an error (returns exit_failure after reporting), or a stop signal
+/// (returns 128 + signal).
 /// Messages for the log go to std::cerr.
 int serve(Endpoint& endpoint, Participant& participant);
 
