@@ -48,7 +48,6 @@ constexpr std::chrono::milliseconds coupler_stop_grace{2'500};
 
 /// BGK's compressibility error grows as Ma^2; past this the run is stopped (DESIGN §7 guards). Healthy
 /// capsule runs stay near the wall Mach number, a few hundredths.
-constexpr double max_mach_allowed = 0.3;
 
 double seconds_between(Clock::time_point a, Clock::time_point b) {
     return std::chrono::duration<double>(b - a).count();

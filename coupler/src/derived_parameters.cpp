@@ -123,6 +123,14 @@ DerivedParameters derive_parameters(const CaseConfig& c, std::size_t node_count,
              "\": the coupler's tcp endpoints are reachable beyond this ",
              "host; only the participants holding the run's CURVE keys (keys/, mode 0600) can connect");
     }
+    // The walls alone past the limit the coupler stops a run at: refused now, with the advice, instead of at
+    // the first step. Each remedy lowers the wall speed Re nu box / (2 a).
+    CAPSIM_VERIFY(d.max_mach <= max_mach_allowed,
+                  std::setprecision(3)
+                      << "the walls would move at Mach " << d.max_mach << " (wall speed " << d.wall_speed
+                      << "), above the " << max_mach_allowed << " a run may reach: lower flow.Re (" << d.Re
+                      << ") or numerics.tau (" << c.numerics.tau << "), or raise numerics.radius ("
+                      << d.radius << "); the wall speed is Re nu box / (2 a), nu = (tau - 1/2)/3");
     if (d.max_mach > 0.1) {
         // The wall speed is k nz / 2 = Re nu box / (2 a) with nu = (tau - 1/2) / 3.
         warn(

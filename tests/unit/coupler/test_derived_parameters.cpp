@@ -71,6 +71,17 @@ TEST_CASE("a run too long for any machine is refused with its numbers; a long on
     }));
 }
 
+TEST_CASE("walls faster than the Mach limit of a run are refused up front with the advice") {
+    CaseConfig c; // a/dx = 8, box 10a, tau 1: the wall speed is Re nu box / (2 a) = 0.104 Re, Mach 0.18 Re
+    c.flow.Re = 0.5;
+    CHECK(derive_parameters(c, 642, 1280).max_mach < max_mach_allowed); // Mach 0.09
+    c.flow.Re = 9.0;                                                    // Mach 1.6
+    CHECK_THROWS_WITH(derive_parameters(c, 642, 1280), Catch::Contains("the walls would move at Mach") &&
+                                                           Catch::Contains("above the 0.3") &&
+                                                           Catch::Contains("lower flow.Re (9)") &&
+                                                           Catch::Contains("raise numerics.radius (8)"));
+}
+
 TEST_CASE("the refinement box of the paper and the boxes that are refused, naming both boxes") {
     CaseConfig c;
     c.numerics.radius = 12;

@@ -11,6 +11,10 @@
 
 namespace capsim::coupler {
 
+/// The largest Mach number the coupler lets a run reach (the fluid's max_mach in a step reply): past it the
+/// lattice Boltzmann solution is no longer valid. A case whose walls alone move faster is refused up front.
+inline constexpr double max_mach_allowed = 0.3;
+
 struct DerivedParameters {
     double radius = 0;          ///< a, in fine lattice spacings
     int nx = 0, ny = 0, nz = 0; ///< lattice nodes of the box; walls at z = 0 and z = nz
