@@ -1,0 +1,300 @@
+// The case-file schema: each key declared once with its type, range or choices, meaning, and the member
+// it sets (the default is that member's initialiser). case_file.cpp checks every key of a case file
+// against it; the reference (docs/case-file.md) is generated from it.
+#include "case_schema.hpp"
+
+#include "capsim/core/names.hpp"
+#include "capsim/coupler/integrator.hpp"
+#include "capsim/membrane/law.hpp"
+#include "capsim/membrane/mesh.hpp"
+#include "capsim/protocol/ib_kernels.hpp"
+#include "capsim/protocol/population_precisions.hpp"
+
+#include <algorithm>
+#include <sstream>
+
+namespace capsim::coupler::detail {
+
+namespace {
+
+template <class T>
+constexpr Kind kind_of() {
+    if constexpr (std::is_same_v<T, double>) {
+        return Kind::number;
+    } else if constexpr (std::is_same_v<T, int>) {
+        return Kind::integer;
+    } else if constexpr (std::is_same_v<T, bool>) {
+        return Kind::boolean;
+    } else if constexpr (std::is_same_v<T, Interval>) {
+        return Kind::interval;
+    } else {
+        static_assert(std::is_same_v<T, std::string>);
+        return Kind::text;
+    }
+}
+
+template <class S, class T>
+Key declare(std::string table, std::string name, S CaseConfig::*section, T S::*member, std::string doc,
+            std::optional<Range> range = {}, std::vector<std::string> choices = {}) {
+    Key key{std::move(table),   std::move(name), kind_of<T>(), range,
+            std::move(choices), std::move(doc),  {},           {}};
+    key.assign = [section, member](CaseConfig& c, const toml::value& v) {
+        if constexpr (std::is_same_v<T, double>) {
+            (c.*section).*member = v.is_integer() ? static_cast<double>(v.as_integer()) : v.as_floating();
+        } else if constexpr (std::is_same_v<T, int>) {
+            (c.*section).*member = static_cast<int>(v.as_integer());
+        } else if constexpr (std::is_same_v<T, bool>) {
+            (c.*section).*member = v.as_boolean();
+        } else if constexpr (std::is_same_v<T, Interval>) {
+            Interval interval;
+            if (v.is_array()) {
+                interval = {true, number_of(v.as_array().at(0)), number_of(v.as_array().at(1))};
+            }
+            (c.*section).*member = interval;
+        } else {
+            (c.*section).*member = v.as_string().str;
+        }
+    };
+    key.default_text = [section, member](const CaseConfig& c) { return format_value((c.*section).*member); };
+    return key;
+}
+
+} // namespace
+
+std::string format_value(double v) {
+    std::ostringstream out;
+    out << v;
+    return out.str();
+}
+std::string format_value(int v) {
+    return std::to_string(v);
+}
+std::string format_value(bool v) {
+    return v ? "true" : "false";
+}
+// Built with append: GCC 12 at -O3 reports a false -Wrestrict for "\"" + v + "\"" here.
+std::string format_value(const std::string& v) {
+    std::string text = "\"";
+    text.append(v).append("\"");
+    return text;
+}
+std::string format_value(const Interval& v) {
+    if (!v.enabled) {
+        return "\"none\"";
+    }
+    std::string text = "[";
+    text.append(format_value(v.lower)).append(", ").append(format_value(v.upper)).append("]");
+    return text;
+}
+
+/// A number of a TOML value already checked to be one.
+double number_of(const toml::value& v) {
+    return v.is_integer() ? static_cast<double>(v.as_integer()) : v.as_floating();
+}
+
+const std::vector<Key>& schema() {
+    static const std::vector<Key> keys = [] {
+        std::vector<Key> k;
+        k.push_back(declare("capsule", "shape", &CaseConfig::capsule, &CapsuleConfig::shape,
+                            "unstressed shape: a sphere, an oblate spheroid (eq. 3), or a mesh file", {},
+                            {"sphere", "oblate", "mesh"}));
+        k.push_back(declare("capsule", "aspect_ratio", &CaseConfig::capsule, &CapsuleConfig::aspect_ratio,
+                            "b/a of the oblate spheroid, symmetry axis along z (eq. 3)",
+                            Range{0.0, 1.0, true, false}));
+        k.push_back(declare("capsule", "law", &CaseConfig::capsule, &CapsuleConfig::law,
+                            "membrane law: neo-Hookean (eq. 1) or Skalak (eq. 2)", {},
+                            membrane::law_names()));
+        k.push_back(declare("capsule", "C", &CaseConfig::capsule, &CapsuleConfig::C,
+                            "Skalak area-dilation to shear modulus ratio (skalak only)", Range{0.0, 1e5}));
+        k.push_back(declare("capsule", "G", &CaseConfig::capsule, &CapsuleConfig::G,
+                            "capillary number G = mu k a / E", Range{0.0, 10.0, true, false}));
+        k.push_back(declare("capsule", "mesh_base", &CaseConfig::capsule, &CapsuleConfig::mesh_base,
+                            "polyhedron whose faces are split into 4^mesh_level triangles", {},
+                            membrane::base_polyhedron_names()));
+        k.push_back(declare("capsule", "mesh_level", &CaseConfig::capsule, &CapsuleConfig::mesh_level,
+                            "subdivision level (octahedron 5: 4098 nodes; icosahedron 4: 2562 nodes)",
+                            Range{0.0, 7.0}));
+        k.push_back(declare("capsule", "mesh_file", &CaseConfig::capsule, &CapsuleConfig::mesh_file,
+                            "closed .off surface in units of a, centred at the origin (shape = \"mesh\")"));
+        k.push_back(declare("capsule", "keep_volume", &CaseConfig::capsule, &CapsuleConfig::keep_volume,
+                            "after every step move the nodes along the volume gradient, the least change "
+                            "that restores the enclosed volume (node mean and rigid motion kept); the "
+                            "volume it restores is the diagnostics' volume_correction"));
+        k.push_back(declare("flow", "Re", &CaseConfig::flow, &FlowConfig::Re,
+                            "Reynolds number k a^2 / nu (the paper neglects inertia: keep it <= 0.1)",
+                            Range{0.0, 10.0, true, false}));
+        k.push_back(declare("flow", "kt_end", &CaseConfig::flow, &FlowConfig::kt_end,
+                            "dimensionless time kt at which the run ends", Range{0.0, 1e4, true, false}));
+        k.push_back(declare("flow", "box", &CaseConfig::flow, &FlowConfig::box,
+                            "side of the cubic box in units of a (paper: 10)", Range{3.0, 100.0}));
+        k.push_back(declare("numerics", "radius", &CaseConfig::numerics, &NumericsConfig::radius,
+                            "capsule radius a in fine lattice spacings (paper: 12)", Range{2.0, 128.0}));
+        k.push_back(declare("numerics", "tau", &CaseConfig::numerics, &NumericsConfig::tau,
+                            "BGK relaxation time of the fine grid; nu = (tau - 1/2) / 3",
+                            Range{0.5, 10.0, true, false}));
+        k.push_back(declare("numerics", "refinement", &CaseConfig::numerics, &NumericsConfig::refinement,
+                            "two grids: a fine block over [lower, upper] on every axis, in units of a, and a "
+                            "coarse grid (spacing 2 dx_f) over the box (paper: [3, 7]); \"none\": one "
+                            "grid at the fine spacing",
+                            Range{0.0, 100.0}));
+        k.push_back(declare("numerics", "integrator", &CaseConfig::numerics, &NumericsConfig::integrator,
+                            "node update: explicit Euler (eq. 4) or second-order Adams-Bashforth", {},
+                            integrator_names()));
+        k.push_back(declare("numerics", "kernel", &CaseConfig::numerics, &NumericsConfig::kernel,
+                            "immersed-boundary kernel: the paper's cosine kernel (eq. 6) or Peskin's "
+                            "4-point kernel; sent to the fluid, which confirms it",
+                            {},
+                            {std::begin(protocol::ib_kernel_names), std::end(protocol::ib_kernel_names)}));
+        k.push_back(declare("numerics", "precision", &CaseConfig::numerics, &NumericsConfig::precision,
+                            "storage of the fluid's populations: double, or single precision shifted by "
+                            "the rest equilibrium (half the memory traffic; the arithmetic stays double); "
+                            "sent to the fluid, which confirms it",
+                            {},
+                            {std::begin(protocol::population_precision_names),
+                             std::end(protocol::population_precision_names)}));
+        k.push_back(declare("numerics", "fluid_threads", &CaseConfig::numerics,
+                            &NumericsConfig::fluid_threads, "OpenMP threads of the fluid; 0: its default",
+                            Range{0.0, 1024.0}));
+        k.push_back(declare("numerics", "membrane_threads", &CaseConfig::numerics,
+                            &NumericsConfig::membrane_threads,
+                            "OpenMP threads of the membrane; 0: its default", Range{0.0, 1024.0}));
+        k.push_back(declare("output", "diagnostics_every", &CaseConfig::output,
+                            &OutputConfig::diagnostics_every, "steps between rows of diagnostics.h5 / .csv",
+                            Range{1.0, 1e9}));
+        k.push_back(declare("output", "flush_every", &CaseConfig::output, &OutputConfig::flush_every,
+                            "steps between flushes of the diagnostics to disk", Range{1.0, 1e9}));
+        k.push_back(declare("output", "surface_every_kt", &CaseConfig::output,
+                            &OutputConfig::surface_every_kt,
+                            "interval in kt of the membrane surface .vtp files; 0: never", Range{0.0, 1e4}));
+        k.push_back(declare("output", "fluid_every_kt", &CaseConfig::output, &OutputConfig::fluid_every_kt,
+                            "interval in kt of the fluid block .vti files; 0: never", Range{0.0, 1e4}));
+        k.push_back(declare("output", "progress_interval", &CaseConfig::output,
+                            &OutputConfig::progress_interval, "seconds between progress lines",
+                            Range{0.1, 3600.0}));
+        k.push_back(
+            declare("output", "checkpoint_every_kt", &CaseConfig::output, &OutputConfig::checkpoint_every_kt,
+                    "interval in kt of the checkpoints of all three processes (./capsim run --restart "
+                    "RUN continues from the newest); 0: only when the run is stopped by a signal",
+                    Range{0.0, 1e4}));
+        k.push_back(declare("output", "checkpoints_kept", &CaseConfig::output,
+                            &OutputConfig::checkpoints_kept, "the newest checkpoints kept in checkpoint/",
+                            Range{1.0, 1000.0}));
+        k.push_back(declare("record", "enabled", &CaseConfig::record, &RecordConfig::enabled,
+                            "record the handshake and the scheduled steps to exchange.h5 "
+                            "(protocol/RECORDING.md)"));
+        k.push_back(declare("record", "first", &CaseConfig::record, &RecordConfig::first,
+                            "record the steps 0 .. first - 1", Range{0.0, 1e9}));
+        k.push_back(declare("record", "every", &CaseConfig::record, &RecordConfig::every,
+                            "record every step n with n % every = 0; 0: none", Range{0.0, 1e9}));
+        k.push_back(declare("record", "last", &CaseConfig::record, &RecordConfig::last,
+                            "record the last steps of the run (held in memory, written when it ends; "
+                            "lost if it is killed)",
+                            Range{0.0, 1e5}));
+        k.push_back(declare("record", "window", &CaseConfig::record, &RecordConfig::window,
+                            "record the steps in [lower, upper]; \"none\": no window", Range{0.0, 1e12}));
+        k.push_back(declare("record", "flush_every", &CaseConfig::record, &RecordConfig::flush_every,
+                            "recorded steps between flushes of exchange.h5 (a killed run keeps what was "
+                            "flushed)",
+                            Range{1.0, 1e9}));
+        k.push_back(declare("transport", "kind", &CaseConfig::transport, &TransportConfig::kind,
+                            "ipc: sockets in the run folder; tcp: for processes on other hosts", {},
+                            {"ipc", "tcp"}));
+        k.push_back(declare("transport", "host", &CaseConfig::transport, &TransportConfig::host,
+                            "tcp: the address the coupler binds (loopback unless set)"));
+        k.push_back(declare("transport", "port", &CaseConfig::transport, &TransportConfig::port,
+                            "tcp: membrane at port, fluid at port + 1; 0: any free ports",
+                            Range{0.0, 65534.0}));
+        k.push_back(declare("transport", "curve", &CaseConfig::transport, &TransportConfig::curve,
+                            "tcp: encrypt and authenticate with ZeroMQ CURVE keys made for the run (the "
+                            "participants get theirs in keys/, mode 0600); false: plain tcp, refused "
+                            "beyond loopback"));
+        k.push_back(declare("transport", "receive_timeout", &CaseConfig::transport,
+                            &TransportConfig::receive_timeout,
+                            "seconds a receive waits for a peer before the run stops", Range{0.1, 86400.0}));
+        k.push_back(
+            declare("membrane", "command", &CaseConfig::membrane, &RoleConfig::command,
+                    "program playing the membrane and its arguments, run without a shell (words split "
+                    "at blanks, quotes kept together, nothing expanded; it gets --endpoint ADDRESS); empty: "
+                    "capsim-membrane"));
+        k.push_back(
+            declare("membrane", "solver", &CaseConfig::membrane_solver, &MembraneSolverConfig::solver,
+                    "the membrane solver: the paper's finite elements, or a spring network with "
+                    "bending (worm-like-chain springs mapped from the law's moduli; docs/membrane.md)",
+                    {}, names_of_table(membrane_solvers)));
+        k.push_back(
+            declare("membrane", "bending", &CaseConfig::membrane_solver, &MembraneSolverConfig::bending,
+                    "spring-network: reduced bending modulus kappa / (G_s a^2); 0: none", Range{0.0, 1e3}));
+        k.push_back(
+            declare("membrane", "spring_x0", &CaseConfig::membrane_solver, &MembraneSolverConfig::spring_x0,
+                    "spring-network: rest length over maximum length of the springs", Range{0.05, 0.9}));
+        k.push_back(declare("membrane", "global_area_modulus", &CaseConfig::membrane_solver,
+                            &MembraneSolverConfig::global_area_modulus,
+                            "spring-network: k_a / G_s of the global area constraint (part of the law's area "
+                            "modulus; the local constraint takes the rest)",
+                            Range{0.0, 1e6}));
+        k.push_back(declare(
+            "membrane", "volume_modulus", &CaseConfig::membrane_solver, &MembraneSolverConfig::volume_modulus,
+            "spring-network: k_v a / G_s of the volume constraint; 0: none", Range{0.0, 1e6}));
+        k.push_back(declare("fluid", "command", &CaseConfig::fluid, &RoleConfig::command,
+                            "program playing the fluid and its arguments, run without a shell (as "
+                            "membrane.command); empty: capsim-fluid"));
+        return k;
+    }();
+    return keys;
+}
+
+std::vector<std::string> table_names() {
+    std::vector<std::string> names{case_table};
+    for (const auto& key : schema()) {
+        if (std::find(names.begin(), names.end(), key.table) == names.end()) {
+            names.push_back(key.table);
+        }
+    }
+    return names;
+}
+
+std::vector<std::string> key_names(const std::string& table) {
+    std::vector<std::string> names;
+    if (table == case_table) {
+        names.push_back("name");
+    }
+    for (const auto& key : schema()) {
+        if (key.table == table) {
+            names.push_back(key.name);
+        }
+    }
+    return names;
+}
+
+const Key* find_key(const std::string& table, const std::string& name) {
+    for (const auto& key : schema()) {
+        if (key.table == table && key.name == name) {
+            return &key;
+        }
+    }
+    return nullptr;
+}
+
+std::string type_name(const toml::value& v) {
+    std::ostringstream out;
+    out << v.type();
+    return out.str();
+}
+
+const char* kind_name(Kind kind) {
+    switch (kind) {
+    case Kind::number:
+        return "a number";
+    case Kind::integer:
+        return "an integer";
+    case Kind::boolean:
+        return "a boolean";
+    case Kind::text:
+        return "a string";
+    case Kind::interval:
+        return "an interval [lower, upper] or \"none\"";
+    }
+    return "?";
+}
+
+} // namespace capsim::coupler::detail
