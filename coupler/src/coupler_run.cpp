@@ -1,5 +1,6 @@
 #include "capsim/coupler/coupler_run.hpp"
 
+#include "run_report.hpp"
 #include "step_times.hpp"
 
 #include "capsim/core/build_info.hpp"
@@ -14,11 +15,9 @@
 #include "capsim/coupler/derived_parameters.hpp"
 #include "capsim/coupler/exchange_recording.hpp"
 #include "capsim/coupler/integrator.hpp"
-#include "capsim/coupler/motion_mode.hpp"
 #include "capsim/coupler/progress.hpp"
 #include "capsim/coupler/run_outputs.hpp"
 #include "capsim/coupler/volume_budget.hpp"
-#include "capsim/io/hdf5.hpp"
 #include "capsim/io/text_file.hpp"
 #include "capsim/membrane/diagnostics.hpp"
 #include "capsim/membrane/fem.hpp"
@@ -31,7 +30,6 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <numbers>
 #include <optional>
 #include <sstream>
 
@@ -95,21 +93,6 @@ void verify_finite(std::span<const double> values, const char* what, std::int64_
         CAPSIM_VERIFY(std::isfinite(values[i]), what << " of node " << i / 3 << " (component " << i % 3
                                                      << ") is " << values[i] << " at step " << step);
     }
-}
-
-std::string theory_line(const CaseConfig& c) {
-    if (c.capsule.shape != "sphere") {
-        return {};
-    }
-    char text[256];
-    // Barthes-Biesel & Rallison (1981), in the paper's E: NH D = 25 G / 4; SK D = G (5/2)(2 + 3C)/(1 + 2C).
-    const double D = c.capsule.law == "skalak"
-                         ? c.capsule.G * 2.5 * (2 + 3 * c.capsule.C) / (1 + 2 * c.capsule.C)
-                         : 6.25 * c.capsule.G;
-    std::snprintf(text, sizeof text,
-                  "small-deformation theory (Barthes-Biesel & Rallison): D = %.4f, theta -> 45 deg as G -> 0",
-                  D);
-    return text;
 }
 
 } // namespace
@@ -606,50 +589,7 @@ int CouplerRun::Impl::finish(std::int64_t n, const std::string& failure,
     for (auto* link : links) {
         link->shutdown();
     }
-    std::cout << times_.report() << '\n';
-    write_text(run_dir / "timing.txt", times_.report() + "\n");
-    if (last_row_) {
-        char text[256];
-        std::snprintf(text, sizeof text,
-                      "final: kt = %.4f, D = %.4f (ellipsoid), %.4f (profile); theta = %.2f deg",
-                      last_row_->kt, last_row_->taylor_D, last_row_->profile_D,
-                      last_row_->inclination * 180.0 / std::numbers::pi);
-        std::cout << text << '\n';
-        if (const auto theory = theory_line(config); !theory.empty()) {
-            std::cout << theory << '\n';
-        }
-    }
-    // The motion mode of the run (motion_mode.hpp) to motion.txt, and the run's summary to summary.txt; a
-    // failure here does not fail the run.
-    try {
-        const io::TimeSeriesTable table = io::read_hdf5_time_series((run_dir / "diagnostics.h5").string());
-        const std::string motion =
-            describe(classify_motion(table.column("kt"), table.column("D"), table.column("theta")));
-        write_text(run_dir / "motion.txt", motion);
-        std::cout << "motion " << motion.substr(0, motion.find('\n')) << " (motion.txt)\n";
-        const auto largest = [&table](const char* column) {
-            double m = 0.0;
-            for (double v : table.column(column)) {
-                m = std::max(m, std::abs(v));
-            }
-            return m;
-        };
-        const double seconds = times_.total();
-        char text[512];
-        std::snprintf(
-            text, sizeof text,
-            "largest area change: %.4g (whole membrane), %.4g (one element)\n"
-            "largest |volume change|: %.3g\nlargest mass drift of the fluid: %.3g\n"
-            "wall time of the steps: %.1f s, %.1f MLUPS (%.0f node updates per step)\n",
-            largest("area_change"), largest("max_area_change"), largest("volume_change"),
-            largest("mass_drift"), seconds,
-            seconds > 0 ? static_cast<double>(times_.steps) * derived.lattice_updates() / seconds / 1e6 : 0.0,
-            derived.lattice_updates());
-        write_text(run_dir / "summary.txt",
-                   "case: " + config.name + "\n" + motion + text + times_.report() + "\n");
-    } catch (const std::exception& e) {
-        std::cerr << "capsim-coupler: no motion mode or summary: " << e.what() << '\n';
-    }
+    write_run_report(run_dir, config, derived, times_, last_row_);
     return 0;
 }
 
