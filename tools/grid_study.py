@@ -2,7 +2,7 @@
 """The grid study of a capsule's steady deformation: runs of one case at several resolutions a/dx, their
 steady D over one window of kt, the observed order of convergence and the extrapolated limit:
 
-    tools/grid_study.py [--window KT0:KT1] RUN_FOLDER ...
+    tools/grid_study.py [--window KT0:KT1] [--known A=D ...] RUN_FOLDER ...
 
 Each run's resolution a/dx is read from its derived.txt. D is the mean of the Taylor deformation over
 KT0 <= kt <= KT1 (default 3:4, the last quarter of the grid-study cases; runs that go further are cut to
@@ -10,6 +10,9 @@ the same window so that every resolution is averaged alike). With three or more 
 D(h) = D_inf + c h^p, h = 1/(a/dx), is fitted to the three finest: p from the two differences (solved by
 bisection, since the ratios of h need not be equal), then D_inf and c. The changes between successive
 resolutions are printed, so that where D stops changing can be read off whether or not the fit holds.
+
+--known A=D adds a resolution whose run folder is gone by its steady D as measured before (the values of
+docs/validation.md); it is printed as "(given)", not as a run of this study.
 """
 import math
 import re
@@ -55,9 +58,14 @@ def main():
     if args[:1] == ["--window"]:
         kt0, kt1 = (float(x) for x in args[1].split(":"))
         args = args[2:]
-    if not args:
+    known = []
+    while args[:1] == ["--known"]:
+        a, D = args[1].split("=")
+        known.append((float(a), float(D), "(given)"))
+        args = args[2:]
+    if not args and not known:
         sys.exit(__doc__)
-    runs = sorted(((resolution(f), window_mean(f, kt0, kt1), f) for f in args))
+    runs = sorted([(resolution(f), window_mean(f, kt0, kt1), f) for f in args] + known)
     previous = None
     for a, D, folder in runs:
         change = f", {100 * (D - previous) / previous:+.2f}% from the last" if previous else ""
