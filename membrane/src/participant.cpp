@@ -4,20 +4,22 @@
 #include "capsim/core/error.hpp"
 #include "capsim/membrane/law.hpp"
 
-#include <chrono>
 #include <omp.h>
 
 namespace capsim::membrane {
 
-protocol::ParticipantIdentity MembraneParticipant::identity() const {
+protocol::ParticipantIdentity membrane_identity(std::string solver) {
     protocol::ParticipantIdentity id;
     id.role = "membrane";
-    id.solver = "capsim-membrane";
+    id.solver = std::move(solver);
     id.version = std::string(build_version()) + " (" + std::string(build_commit()) + ")";
     id.conventions.kernel = "none";
-    // Forces from positions alone (the reference shape comes with the setup): a restart needs no state.
     id.capabilities = {std::string(protocol::capability_stateless)};
     return id;
+}
+
+protocol::ParticipantIdentity MembraneParticipant::identity() const {
+    return membrane_identity("capsim-membrane");
 }
 
 TriangleMesh setup_mesh(const protocol::Message& setup) {
@@ -62,21 +64,16 @@ protocol::Message MembraneParticipant::setup(const protocol::Message& setup) {
 
 void MembraneParticipant::step(const protocol::Message& request, protocol::Message& reply,
                                protocol::Endpoint&) {
-    CAPSIM_VERIFY(membrane_ != nullptr, "step before setup");
-    const auto start = std::chrono::steady_clock::now();
-    const auto positions = request.f64("positions", membrane_->node_count(), 3);
-    const double energy = membrane_->compute_forces(positions, forces_);
-    reply.add_f64("forces", forces_, 3).set("energy", energy);
-    if (request.has("tensions") && request.integer("tensions") == 1) {
-        membrane_->element_tensions(positions, tension1_, tension2_);
-        for (std::size_t e = 0; e < tension1_.size(); ++e) {
-            tensions_[2 * e] = tension1_[e];
-            tensions_[2 * e + 1] = tension2_[e];
+    answer_step(membrane_.get(), forces_, request, reply, [&](std::span<const double> positions) {
+        if (request.has("tensions") && request.integer("tensions") == 1) {
+            membrane_->element_tensions(positions, tension1_, tension2_);
+            for (std::size_t e = 0; e < tension1_.size(); ++e) {
+                tensions_[2 * e] = tension1_[e];
+                tensions_[2 * e + 1] = tension2_[e];
+            }
+            reply.add_f64("tensions", tensions_, 2);
         }
-        reply.add_f64("tensions", tensions_, 2);
-    }
-    reply.set("compute_seconds",
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    });
 }
 
 } // namespace capsim::membrane

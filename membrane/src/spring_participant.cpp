@@ -1,22 +1,13 @@
 #include "capsim/membrane/spring_participant.hpp"
 
-#include "capsim/core/build_info.hpp"
 #include "capsim/core/error.hpp"
 #include "capsim/membrane/law.hpp"
 #include "capsim/membrane/participant.hpp"
 
-#include <chrono>
-
 namespace capsim::membrane {
 
 protocol::ParticipantIdentity SpringMembraneParticipant::identity() const {
-    protocol::ParticipantIdentity id;
-    id.role = "membrane";
-    id.solver = "capsim-membrane-spring";
-    id.version = std::string(build_version()) + " (" + std::string(build_commit()) + ")";
-    id.conventions.kernel = "none";
-    id.capabilities = {std::string(protocol::capability_stateless)}; // forces from positions alone
-    return id;
+    return membrane_identity("capsim-membrane-spring");
 }
 
 protocol::Message SpringMembraneParticipant::setup(const protocol::Message& setup) {
@@ -40,13 +31,7 @@ protocol::Message SpringMembraneParticipant::setup(const protocol::Message& setu
 
 void SpringMembraneParticipant::step(const protocol::Message& request, protocol::Message& reply,
                                      protocol::Endpoint&) {
-    CAPSIM_VERIFY(membrane_ != nullptr, "step before setup");
-    const auto start = std::chrono::steady_clock::now();
-    const auto positions = request.f64("positions", membrane_->node_count(), 3);
-    const double energy = membrane_->compute_forces(positions, forces_);
-    reply.add_f64("forces", forces_, 3).set("energy", energy);
-    reply.set("compute_seconds",
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    answer_step(membrane_.get(), forces_, request, reply, [](std::span<const double>) {});
 }
 
 } // namespace capsim::membrane

@@ -2,10 +2,14 @@
 // The membrane's side of the capsim protocol (protocol/PROTOCOL.md §6): builds the finite-element membrane
 // from the setup message alone and answers each step with the nodal forces F = -dW/dX at the positions.
 
+#include "capsim/core/error.hpp"
 #include "capsim/membrane/fem.hpp"
 #include "capsim/protocol/session.hpp"
 
+#include <chrono>
 #include <memory>
+#include <span>
+#include <string>
 #include <vector>
 
 namespace capsim::membrane {
@@ -16,6 +20,27 @@ TriangleMesh setup_mesh(const protocol::Message& setup);
 std::unique_ptr<MembraneLaw> setup_law(const protocol::Message& setup);
 /// The ready of a membrane built from `setup`: the node count and the topology hash of the mesh it read.
 protocol::Message membrane_ready(const protocol::Message& setup, const TriangleMesh& mesh);
+/// The identity of capsim's membranes: role "membrane", the `solver`'s name, this build, no kernel, and
+/// stateless (forces from positions alone, the reference shape comes with the setup: a restart needs no
+/// state).
+protocol::ParticipantIdentity membrane_identity(std::string solver);
+
+/// The step every membrane answers (PROTOCOL.md §6): the forces F = -dW/dX (N x 3) and the energy W at the
+/// request's positions, computed by membrane.compute_forces(positions, forces), and the time it took in
+/// compute_seconds. `extra(positions)` adds what one solver adds to its reply (the finite elements'
+/// tensions) inside the timed part.
+template <class Membrane, class Extra>
+void answer_step(const Membrane* membrane, std::vector<double>& forces, const protocol::Message& request,
+                 protocol::Message& reply, Extra&& extra) {
+    CAPSIM_VERIFY(membrane != nullptr, "step before setup");
+    const auto start = std::chrono::steady_clock::now();
+    const std::span<const double> positions = request.f64("positions", membrane->node_count(), 3);
+    const double energy = membrane->compute_forces(positions, forces);
+    reply.add_f64("forces", forces, 3).set("energy", energy);
+    extra(positions);
+    reply.set("compute_seconds",
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+}
 
 class MembraneParticipant final : public protocol::Participant {
 public:
