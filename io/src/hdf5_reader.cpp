@@ -222,6 +222,12 @@ std::vector<double> Hdf5Reader::read_row(const std::string& dataset, std::size_t
     return values;
 }
 
+bool Hdf5Reader::holds_integers(const std::string& dataset) const {
+    QuietHdf5 quiet;
+    const Hid handle = open_dataset(*this, impl_->file.get(), dataset);
+    return class_of(handle.get()) == H5T_INTEGER;
+}
+
 std::vector<std::int32_t> Hdf5Reader::read_int32(const std::string& dataset) const {
     QuietHdf5 quiet;
     const Hid handle = open_dataset(*this, impl_->file.get(), dataset);

@@ -86,12 +86,10 @@ protocol::Message Recording::handshake(const std::string& role, const std::strin
         CAPSIM_VERIFY(shape.size() == 2, path_ << ": " << dataset << " has " << shape.size()
                                                << " dimensions, not 2 (rows, cols)");
         const auto cols = static_cast<std::uint32_t>(shape[1]);
-        try {
-            const std::vector<std::int32_t> values = file_->read_int32(dataset);
-            message.add_i32(name_of_array, values, cols);
-        } catch (const capsim::Error&) { // a float64 array
-            const io::Hdf5Array values = file_->read(dataset);
-            message.add_f64(name_of_array, values.values, cols);
+        if (file_->holds_integers(dataset)) { // int32 on the wire (triangles), float64 otherwise
+            message.add_i32(name_of_array, file_->read_int32(dataset), cols);
+        } else {
+            message.add_f64(name_of_array, file_->read(dataset).values, cols);
         }
     }
     return message;

@@ -204,6 +204,8 @@ TEST_CASE("an exchange recording holds its set-up arrays and per-step rows exact
     }
     CHECK(reader.read("steps/index").values == std::vector<double>{0, 1, 2, 3, 4, 5});
     CHECK_THROWS_WITH(reader.read_int32("setup/membrane/nodes"), Catch::Contains("does not hold integers"));
+    CHECK(reader.holds_integers("setup/membrane/triangles"));
+    CHECK_FALSE(reader.holds_integers("setup/membrane/nodes"));
     const std::array<std::size_t, 1> wrong{4};
     Hdf5Recorder other(dir.file("other.h5"));
     CHECK_THROWS_WITH(other.write_array("a", wrong, std::span<const double>(reference)),

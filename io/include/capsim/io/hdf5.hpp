@@ -125,6 +125,8 @@ public:
     std::vector<double> read_row(const std::string& dataset, std::size_t row) const;
     /// An integer dataset (e.g. triangles); throws for a floating-point one.
     std::vector<std::int32_t> read_int32(const std::string& dataset) const;
+    /// True when the dataset's values are integers (read them with read_int32), false for floating point.
+    bool holds_integers(const std::string& dataset) const;
 
     /// Scalar numeric and string attributes of an object ("/" is the file); other kinds are skipped.
     std::map<std::string, double> number_attributes(const std::string& object = "/") const;
