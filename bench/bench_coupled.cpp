@@ -6,6 +6,8 @@
 //   - coupled: the whole coupling step through the real three processes (./capsim run of the case cut to
 //     about 2000 steps), from the run's timing.txt, with its split.
 // Printed in ms per coupling step and MLUPS, with the ratios coupled / bare (goal <= 1.3) and fluid / bare.
+// Each case in double and in single-precision populations (numerics.precision, issue 11 item 4), with the
+// speed-up of single over double of each of the three.
 // The exchange wait is set beside bench_protocol's bare round trip there (run ./capsim bench protocol).
 
 #include "bench_util.hpp"
@@ -34,6 +36,7 @@ struct Case {
     const char* mesh; // mesh_base, level
     int level;
     int nodes;
+    PopulationPrecision precision;
 };
 
 constexpr int threads = 2;
@@ -48,6 +51,7 @@ ShearFlowConfig fluid_config(const Case& c) {
     f.tau = 1.0;
     f.shear_rate = shear_rate(c.radius);
     f.threads = threads;
+    f.precision = c.precision;
     f.refinement =
         RefinementBox{{3 * c.radius, 3 * c.radius, 3 * c.radius}, {7 * c.radius, 7 * c.radius, 7 * c.radius}};
     return f;
@@ -58,7 +62,7 @@ double bare_step(const Case& c) {
     const int n = 10 * c.radius;
     const double U = shear_rate(c.radius) * n / 2.0;
     TwoLevelLattice lattice({{n / 2, n / 2, n / 2}, {0, 0, 0}, 2.0}, shear_faces({-U, 0, 0}, {U, 0, 0}), 1.0,
-                            *fluid_config(c).refinement, threads);
+                            *fluid_config(c).refinement, threads, c.precision);
     lattice.initialize([](const std::array<double, 3>&) { return FlowState{}; });
     std::vector<double> rounds;
     for (int r = 0; r < 3; ++r) {
@@ -99,7 +103,8 @@ std::string coupled_run(const Case& c, const std::filesystem::path& dir) {
         << "[capsule]\nshape = \"sphere\"\nlaw = \"neo-hookean\"\nG = 0.05\nmesh_base = \"" << c.mesh
         << "\"\nmesh_level = " << c.level << "\n\n[flow]\nRe = 0.1\nkt_end = " << kt_end
         << "\nbox = 10\n\n[numerics]\nradius = " << c.radius
-        << "\ntau = 1.0\nrefinement = [3, 7]\n\n[output]\ndiagnostics_every = 100\n"
+        << "\ntau = 1.0\nrefinement = [3, 7]\nprecision = \"" << population_precision_name(c.precision)
+        << "\"\n\n[output]\ndiagnostics_every = 100\n"
            "flush_every = 1000\nsurface_every_kt = 1000\nfluid_every_kt = 1000\n";
     const std::string command = "CAPSIM_NO_BUILD=1 CAPSIM_BUILD_DIR='" CAPSIM_BENCH_BUILD_DIR
                                 "' CAPSIM_RUNS_DIR='" +
@@ -123,7 +128,13 @@ std::string coupled_run(const Case& c, const std::filesystem::path& dir) {
 int main() {
     std::printf("bench_coupled: the coupled step against the bare lattice, %d threads, load average %s\n",
                 threads, capsim::bench::load_average().c_str());
-    const Case cases[] = {{"default", 8, "icosahedron", 4, 2562}, {"paper", 12, "octahedron", 5, 4098}};
+    constexpr auto dp = PopulationPrecision::double_precision;
+    constexpr auto sp = PopulationPrecision::single_precision;
+    const Case cases[] = {{"default", 8, "icosahedron", 4, 2562, dp},
+                          {"default-single", 8, "icosahedron", 4, 2562, sp},
+                          {"paper", 12, "octahedron", 5, 4098, dp},
+                          {"paper-single", 12, "octahedron", 5, 4098, sp}};
+    double last_double[3] = {0, 0, 0}; // bare, fluid, coupled of the double run of the same case
     const auto scratch =
         std::filesystem::temp_directory_path() / ("capsim-bench-coupled-" + std::to_string(::getpid()));
     for (const Case& c : cases) {
@@ -143,6 +154,11 @@ int main() {
             continue;
         }
         const double coupled = std::stod(m[1]);
+        if (c.precision == dp) {
+            last_double[0] = bare;
+            last_double[1] = fluid;
+            last_double[2] = coupled;
+        }
         std::printf(
             "%s (a/dx_f = %d, %d nodes, %.0f node updates per step): bare lattice %.3f ms (%.1f MLUPS); "
             "fluid participant %.3f ms (%.1f MLUPS, %.2f x bare); coupled %.3f ms (%.1f MLUPS, %.2f x bare; "
@@ -150,6 +166,11 @@ int main() {
             c.name, c.radius, c.nodes, updates, bare, updates / bare / 1e3, fluid, updates / fluid / 1e3,
             fluid / bare, coupled, updates / coupled / 1e3, coupled / bare,
             coupled / bare <= 1.3 ? "met" : "not met", timing.c_str());
+        if (c.precision == sp && last_double[2] > 0) {
+            std::printf(
+                "  single over double: bare %.2f x, fluid participant %.2f x, coupled %.2f x faster\n",
+                last_double[0] / bare, last_double[1] / fluid, last_double[2] / coupled);
+        }
     }
     std::filesystem::remove_all(scratch);
     std::printf("load average at the end %s\n", capsim::bench::load_average().c_str());
