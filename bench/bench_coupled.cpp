@@ -93,8 +93,10 @@ double fluid_step(const Case& c) {
     return (capsim::bench::now() - t0) / 200 * 1e3;
 }
 
-/// The coupled run's timing.txt line, or "" when the run failed.
-std::string coupled_run(const Case& c, const std::filesystem::path& dir) {
+/// The coupled run's timing.txt line, or "" when the run failed. `environment` goes before the launcher's
+/// command (the OpenMP wait policy of the processes).
+std::string coupled_run(const Case& c, const std::filesystem::path& dir,
+                        const std::string& environment = "") {
     std::filesystem::create_directories(dir);
     const double k = shear_rate(c.radius);
     const double kt_end = 2000 * k; // about 2000 coupling steps
@@ -106,10 +108,10 @@ std::string coupled_run(const Case& c, const std::filesystem::path& dir) {
         << "\ntau = 1.0\nrefinement = [3, 7]\nprecision = \"" << population_precision_name(c.precision)
         << "\"\n\n[output]\ndiagnostics_every = 100\n"
            "flush_every = 1000\nsurface_every_kt = 1000\nfluid_every_kt = 1000\n";
-    const std::string command = "CAPSIM_NO_BUILD=1 CAPSIM_BUILD_DIR='" CAPSIM_BENCH_BUILD_DIR
-                                "' CAPSIM_RUNS_DIR='" +
-                                (dir / "runs").string() + "' '" CAPSIM_BENCH_SOURCE_DIR "/capsim' run '" +
-                                case_file.string() + "' > '" + (dir / "run.log").string() + "' 2>&1";
+    const std::string command =
+        environment + " CAPSIM_NO_BUILD=1 CAPSIM_BUILD_DIR='" CAPSIM_BENCH_BUILD_DIR "' CAPSIM_RUNS_DIR='" +
+        (dir / "runs").string() + "' '" CAPSIM_BENCH_SOURCE_DIR "/capsim' run '" + case_file.string() +
+        "' > '" + (dir / "run.log").string() + "' 2>&1";
     if (std::system(command.c_str()) != 0) {
         return "";
     }
@@ -170,6 +172,28 @@ int main() {
             std::printf(
                 "  single over double: bare %.2f x, fluid participant %.2f x, coupled %.2f x faster\n",
                 last_double[0] / bare, last_double[1] / fluid, last_double[2] / coupled);
+        }
+    }
+    // The processes take turns on the cores. OpenMP threads that sleep at once when a parallel region ends
+    // (PASSIVE, the launcher's default) leave the cores to the other processes, but each of the fluid's many
+    // regions per step then pays a wake-up; threads that spin a while first (GOMP_SPINCOUNT iterations, then
+    // sleep) catch the next region of the same step. The default case's coupled step under each policy:
+    std::printf("OpenMP wait policy of the three processes, default case, coupled step:\n");
+    const std::pair<const char*, const char*> policies[] = {
+        {"PASSIVE (the launcher's default)", "OMP_WAIT_POLICY=PASSIVE"},
+        {"spin 10^4, then sleep", "OMP_WAIT_POLICY=ACTIVE GOMP_SPINCOUNT=10000"},
+        {"spin 10^5, then sleep", "OMP_WAIT_POLICY=ACTIVE GOMP_SPINCOUNT=100000"},
+        {"spin 10^6, then sleep", "OMP_WAIT_POLICY=ACTIVE GOMP_SPINCOUNT=1000000"}};
+    int k = 0;
+    for (const auto& [what, environment] : policies) {
+        const std::string timing =
+            coupled_run(cases[0], scratch / ("policy-" + std::to_string(k++)), environment);
+        std::smatch m;
+        const std::regex total("time per step: ([0-9.]+) ms");
+        if (std::regex_search(timing, m, total)) {
+            std::printf("  %-34s %s\n", what, timing.c_str());
+        } else {
+            std::printf("  %-34s the run failed\n", what);
         }
     }
     std::filesystem::remove_all(scratch);
