@@ -86,7 +86,7 @@ void write_run_report(const fs::path& run_dir, const CaseConfig& config, const D
             seconds > 0 ? static_cast<double>(times.steps) * derived.lattice_updates() / seconds / 1e6 : 0.0,
             derived.lattice_updates());
         write_report_file(run_dir / "summary.txt",
-                        "case: " + config.name + "\n" + motion + text + times.report() + "\n");
+                          "case: " + config.name + "\n" + motion + text + times.report() + "\n");
     } catch (const std::exception& e) {
         std::cerr << "capsim-coupler: no motion mode or summary: " << e.what() << '\n';
     }
