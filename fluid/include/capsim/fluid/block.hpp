@@ -212,7 +212,7 @@ public:
     /// Populations without padding, q-major: [q * cells + cell_index].
     std::vector<double> copy_populations() const;
     /// Inverse of copy_populations (size 19 * cells, checked); in single precision each value is rounded
-    /// to the nearest float of its deviation f - w_q (exact for values copy_populations gave).
+    /// to the nearest float of its deviation f - w_q (checkpoints use serialize, which keeps every bit).
     void restore_populations(std::span<const double> populations);
 
     /// Density of eq. 14 per cell, sum_i f_i of the current populations.
