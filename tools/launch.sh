@@ -30,6 +30,14 @@ alive() {
     [ -n "$state" ] && [ "$state" != Z ]
 }
 
+# Sleeps $1 seconds with the launcher's stderr closed: bash reaps a child that died meanwhile and, for one
+# killed by a signal, prints "line N: PID Killed  command" on its own stderr, which would come between the
+# launcher's sentences. The launcher names every process that ended, and how, itself. (The waits below are
+# redirected for the same reason.)
+nap() {
+    sleep "$1"
+} 2>/dev/null
+
 # Milliseconds on the wall clock (EPOCHREALTIME, bash 5): the launcher's deadlines hold under load, where a
 # loop of short sleeps can take far longer than its count of iterations says.
 now_ms() {
@@ -69,7 +77,7 @@ stop_all() {
                 fi
             done
         fi
-        sleep 0.05
+        nap 0.05
     done
     for role in "${!run_pids[@]}"; do
         if alive "${run_pids[$role]}"; then
@@ -134,13 +142,13 @@ wait_exit() {
     local role=$1 seconds=$2 pid=${run_pids[$1]} status=0 start
     start=$(now_ms)
     while alive "$pid" && [ $(($(now_ms) - start)) -lt $((seconds * 1000)) ]; do
-        sleep 0.05
+        nap 0.05
     done
     if alive "$pid"; then
         wait_result=running
         return 0
     fi
-    wait "$pid" || status=$?
+    wait "$pid" 2>/dev/null || status=$?
     unset "run_pids[$role]"
     wait_result=$status
 }
@@ -249,14 +257,14 @@ start_and_follow() {
         while [ ! -s "$run_dir/launch/$role" ]; do
             if ! alive "${run_pids[coupler]}" || [ "$interrupted" = 1 ]; then
                 local status=0
-                wait "${run_pids[coupler]}" || status=$?
+                wait "${run_pids[coupler]}" 2>/dev/null || status=$?
                 unset "run_pids[coupler]" # reaped
                 stop_all 0 # a participant already started must not wait for a coupler that is gone
                 [ "$interrupted" = 1 ] && { say "interrupted before the run started"; return $((128 + stop_signal_number)); }
                 say "capsim-coupler exited with $(describe_status "$status") before starting the run; see $run_dir/coupler.log"
                 return "$(( status == 0 ? 1 : status ))"
             fi
-            sleep 0.05
+            nap 0.05
             if [ $(($(now_ms) - started_ms)) -gt 60000 ]; then
                 say "capsim-coupler wrote no endpoint for the $role in 60 s; stopping"
                 stop_all 0
@@ -278,10 +286,10 @@ start_and_follow() {
                 break
             fi
         done
-        [ -n "$first" ] || sleep 0.05
+        [ -n "$first" ] || nap 0.05
     done
     status=0
-    wait "${run_pids[$first]}" || status=$?
+    wait "${run_pids[$first]}" 2>/dev/null || status=$?
     ended[$first]=$status
     unset "run_pids[$first]" # reaped: its number may be reused, so never signal it again
 
@@ -296,7 +304,7 @@ start_and_follow() {
                 ended[$role]=$wait_result
             fi
         done
-        sleep 0.1
+        nap 0.1
     done
     if [ "$first" != coupler ] && [ "$status" = 0 ] && [ "$interrupted" = 0 ] && [ -z "${ended[coupler]:-}" ]; then
         wait_exit coupler 5
