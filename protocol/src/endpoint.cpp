@@ -12,6 +12,7 @@
 #include <cstring>
 #include <optional>
 #include <sstream>
+#include <thread>
 #include <sys/un.h>
 
 namespace capsim::protocol {
@@ -295,6 +296,21 @@ void Endpoint::send(const Message& message) {
         }
     }
     m.last_send = Clock::now();
+}
+
+void Endpoint::await_peer_gone(std::chrono::milliseconds timeout) noexcept {
+    Impl& m = *impl_;
+    const auto deadline = Clock::now() + timeout;
+    try {
+        while (Clock::now() < deadline) {
+            m.drain_monitor();
+            if (m.lost && m.connections <= 0) {
+                return;
+            }
+            std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        }
+    } catch (...) { // a second connection or a failed handshake now changes nothing: the message is out
+    }
 }
 
 Message Endpoint::receive(std::string_view awaited) {

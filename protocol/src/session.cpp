@@ -18,6 +18,10 @@ constexpr std::chrono::milliseconds shutdown_wait{2'000};
 // The coupler waits this long for the ack of an abort: sockets have linger 0, so a message still queued
 // when the coupler exits would be lost, and the participant would not learn why the run stopped.
 constexpr std::chrono::milliseconds abort_wait{1'000};
+// A participant waits at most this long, after its last ack, for the coupler to hang up
+// (Endpoint::await_peer_gone): the ack leaves in microseconds, and the coupler closes at its exit, usually
+// within a few hundred milliseconds of reading it; a coupler that stays longer costs its participants this.
+constexpr std::chrono::milliseconds last_ack_wait{500};
 
 std::string join(const std::vector<std::string>& items) {
     std::string out;
@@ -270,6 +274,7 @@ int acknowledge_abort(Endpoint& endpoint, const Message& abort, const std::strin
               << (abort.has("reason") ? abort.text("reason") : "(no reason)") << '\n';
     try {
         endpoint.send(Message(MessageType::ack, abort.step(), abort.time()));
+        endpoint.await_peer_gone(last_ack_wait);
     } catch (const capsim::Error&) { // the coupler may be gone already
     }
     return exit_failure;
@@ -285,6 +290,7 @@ int wait_for_end(Endpoint& endpoint, const std::string& role) {
             }
             if (m.type() == MessageType::shutdown) {
                 endpoint.send(Message(MessageType::ack, m.step(), m.time()));
+                endpoint.await_peer_gone(last_ack_wait);
                 return exit_failure;
             }
         }
@@ -381,6 +387,7 @@ int serve(Endpoint& endpoint, Participant& participant) {
             }
             case MessageType::shutdown:
                 endpoint.send(Message(MessageType::ack, request.step(), request.time()));
+                endpoint.await_peer_gone(last_ack_wait);
                 return stop_requested() ? 128 + stop_signal() : exit_shutdown;
             case MessageType::abort:
                 return acknowledge_abort(endpoint, request, role);

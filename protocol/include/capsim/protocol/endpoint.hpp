@@ -93,6 +93,12 @@ public:
     /// The same with a deadline other than options().receive_timeout.
     Message receive(std::string_view awaited, std::chrono::milliseconds timeout);
 
+    /// After a participant's last message (its ack of a shutdown or an abort): waits until the peer has
+    /// closed the connection, at most `timeout`, and swallows every error. ZeroMQ sends from a background
+    /// thread, and a process that exits right after send() can take its last message with it; the peer
+    /// hanging up after reading it is the proof that it arrived.
+    void await_peer_gone(std::chrono::milliseconds timeout) noexcept;
+
     /// Sends a heartbeat for `step` when nothing was sent for heartbeat_interval; cheap to call often
     /// from long computations and output writing.
     void keep_alive(std::int64_t step);
