@@ -18,7 +18,8 @@
 declare -A run_pids=()
 # The participants' process groups (each is started in a session of its own, setsid, its pid the group's
 # id): a participant's children (a Python membrane started from a shell script) go with it. Kept after the
-# participant is reaped, for the final sweep of stop_all.
+# participant is reaped, for the final sweep of stop_all. (A script's background child is never a group
+# leader, job control being off, so setsid makes its session in place and keeps the pid that $! gives.)
 declare -A run_groups=()
 run_dir=""
 interrupted=0
