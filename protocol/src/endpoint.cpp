@@ -12,8 +12,8 @@
 #include <cstring>
 #include <optional>
 #include <sstream>
-#include <thread>
 #include <sys/un.h>
+#include <thread>
 
 namespace capsim::protocol {
 
