@@ -144,8 +144,7 @@ const ParticipantIdentity& CouplerLink::await_hello(const Conventions& expected)
                                                                      << role_ << "'");
         verify_conventions(expected, identity_.conventions, role_);
     } catch (const capsim::Error& e) {
-        abort(e.what());
-        throw PeerError(e.what(), role_); // a hello that does not fit the case: the participant's fault
+        refuse(e.what()); // a hello that does not fit the case: the participant's fault
     }
     return identity_;
 }
@@ -159,42 +158,38 @@ Message CouplerLink::setup(const Message& setup) {
         const std::string theirs = ready.has(key) ? ready.text(key) : std::string("(none)");
         if (ours != theirs) {
             const std::string what = std::string(key) == "node_count" ? "node count" : "mesh topology hash";
-            const std::string reason = what + " mismatch: the coupler has " + key + " = " + ours + ", the " +
-                                       role_ + " reports " + key + " = " + theirs;
-            abort(reason);
-            throw PeerError(reason, role_);
+            refuse(what + " mismatch: the coupler has " + key + " = " + ours + ", the " + role_ +
+                   " reports " + key + " = " + theirs);
         }
     }
     // The kernel asked for must be the kernel in use: the ready echoes it. A participant that offers one
     // kernel only (its hello says which) may leave the echo out.
-    if (setup.has("ib_kernel")) {
-        const std::string& asked = setup.text("ib_kernel");
-        const std::string in_use = ready.has("ib_kernel")                  ? ready.text("ib_kernel")
-                                   : identity_.conventions.kernel == asked ? asked
-                                                                           : std::string("(none)");
-        if (in_use != asked) {
-            const std::string reason =
-                "immersed-boundary kernel mismatch: the coupler asked for ib_kernel = " + asked + ", the " +
-                role_ + " reports ib_kernel = " + in_use;
-            abort(reason);
-            throw PeerError(reason, role_);
-        }
-    }
+    const bool only_kernel =
+        setup.has("ib_kernel") && identity_.conventions.kernel == setup.text("ib_kernel");
+    verify_echo(setup, ready, "ib_kernel", "immersed-boundary kernel",
+                only_kernel ? identity_.conventions.kernel : std::string("(none)"));
     // So must the storage precision asked for: a fluid that leaves it out of ready stores double (the
     // default, and all a fluid without the option has).
-    if (setup.has("precision")) {
-        const std::string& asked = setup.text("precision");
-        const std::string in_use =
-            ready.has("precision") ? ready.text("precision") : std::string(default_population_precision);
-        if (in_use != asked) {
-            const std::string reason =
-                "population precision mismatch: the coupler asked for precision = " + asked + ", the " +
-                role_ + " reports precision = " + in_use;
-            abort(reason);
-            throw PeerError(reason, role_);
-        }
-    }
+    verify_echo(setup, ready, "precision", "population precision", std::string(default_population_precision));
     return ready;
+}
+
+void CouplerLink::refuse(const std::string& reason) {
+    abort(reason);
+    throw PeerError(reason, role_);
+}
+
+void CouplerLink::verify_echo(const Message& setup, const Message& ready, const std::string& key,
+                              const std::string& what, const std::string& absent) {
+    if (!setup.has(key)) {
+        return;
+    }
+    const std::string& asked = setup.text(key);
+    const std::string& in_use = ready.has(key) ? ready.text(key) : absent;
+    if (in_use != asked) {
+        refuse(what + " mismatch: the coupler asked for " + key + " = " + asked + ", the " + role_ +
+               " reports " + key + " = " + in_use);
+    }
 }
 
 Message CouplerLink::step(const Message& request) {

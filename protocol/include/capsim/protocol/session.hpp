@@ -118,6 +118,13 @@ public:
 
 private:
     Message await_reply(const Message& request, MessageType expected);
+    /// Aborts the participant with `reason` and throws PeerError blaming it.
+    [[noreturn]] void refuse(const std::string& reason);
+    /// When the setup asks for `key`, the ready must report the same value (`absent`: what a ready without
+    /// the key reports); else refuse("<what> mismatch: the coupler asked for key = .., the <role> reports
+    /// key = ..").
+    void verify_echo(const Message& setup, const Message& ready, const std::string& key,
+                     const std::string& what, const std::string& absent);
 
     Endpoint endpoint_;
     std::string role_;
