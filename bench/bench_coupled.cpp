@@ -188,13 +188,7 @@ int main() {
     for (const auto& [what, environment] : policies) {
         const std::string timing =
             coupled_run(cases[0], scratch / ("policy-" + std::to_string(k++)), environment);
-        std::smatch m;
-        const std::regex total("time per step: ([0-9.]+) ms");
-        if (std::regex_search(timing, m, total)) {
-            std::printf("  %-34s %s\n", what, timing.c_str());
-        } else {
-            std::printf("  %-34s the run failed\n", what);
-        }
+        std::printf("  %-34s %s\n", what, timing.empty() ? "the run failed" : timing.c_str());
     }
     std::filesystem::remove_all(scratch);
     std::printf("load average at the end %s\n", capsim::bench::load_average().c_str());

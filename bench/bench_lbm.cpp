@@ -159,18 +159,13 @@ int main() {
                 std::fill(block->force().begin(), block->force().end(), 1e-7);
                 return block;
             };
-            // The solver's choice of stores (collide_stream(Block&)): non-temporal above the threshold.
-            const auto streams = [](const Block& b, std::size_t bytes) {
-                return 2.0 * 19 * static_cast<double>(b.population_stride()) * bytes >
-                       streaming_store_threshold_bytes;
-            };
             Case c;
             c.size = size;
             c.threads = t;
             c.block = make(PopulationPrecision::double_precision);
-            c.default_streaming = streams(*c.block, sizeof(double));
+            c.default_streaming = uses_streaming_stores(*c.block); // the solver's choice
             c.single = make(PopulationPrecision::single_precision);
-            c.single_streaming = streams(*c.single, sizeof(float));
+            c.single_streaming = uses_streaming_stores(*c.single);
             cases.push_back(std::move(c));
         }
     }

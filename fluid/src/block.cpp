@@ -147,7 +147,7 @@ Block::Block(const BlockGeometry& geometry, const BlockFaces& faces, double tau,
     CAPSIM_VERIFY(threads >= 0, "threads = " << threads << " must be 0 (OpenMP default) or positive");
     const int nx = geometry.extent[0];
     const std::int64_t rows = static_cast<std::int64_t>(geometry.extent[1]) * geometry.extent[2];
-    const std::size_t bytes = element_bytes();
+    const std::size_t bytes = population_bytes();
     const int line = static_cast<int>(64 / bytes); // elements per cache line
     population_row_ = (nx + line - 1) / line * line;
     // Successive population arrays start 3 cache lines apart modulo 4 KiB, so the 19 source and 19
@@ -188,19 +188,20 @@ Block::Block(const BlockGeometry& geometry, const BlockFaces& faces, double tau,
     }
 }
 
-std::size_t Block::element_bytes() const {
+std::size_t Block::population_bytes() const {
     return precision_ == PopulationPrecision::single_precision ? sizeof(float) : sizeof(double);
 }
 
 void Block::check_storage(std::size_t element_bytes) const {
-    CAPSIM_VERIFY(element_bytes == this->element_bytes(), "the block stores its populations in "
-                                                              << population_precision_name(precision_)
-                                                              << " precision; asked for " << element_bytes
-                                                              << "-byte values");
+    CAPSIM_VERIFY(element_bytes == population_bytes(), "the block stores its populations in "
+                                                           << population_precision_name(precision_)
+                                                           << " precision; asked for " << element_bytes
+                                                           << "-byte values");
 }
 
 void Block::duplicate_populations() {
-    std::memcpy(next_, current_, element_bytes() * static_cast<std::size_t>(d3q19::Q * population_stride_));
+    std::memcpy(next_, current_,
+                population_bytes() * static_cast<std::size_t>(d3q19::Q * population_stride_));
 }
 
 void Block::serialize(StateArchive& archive, const std::string& prefix) {

@@ -565,8 +565,7 @@ StepSummary block_collide_stream(Block& block, bool with_force, const std::uint8
     arrays.forced_rows = forced_rows;
     KernelOptions options;
     options.threads = block.threads();
-    options.streaming_stores = 2.0 * Q * static_cast<double>(block.population_stride()) * sizeof(Real) >
-                               streaming_store_threshold_bytes;
+    options.streaming_stores = uses_streaming_stores(block);
     const StepSummary summary =
         checked_collide_stream(block.geometry(), block.faces(), block.tau(), arrays, options);
     block.swap_populations();
@@ -583,6 +582,12 @@ StepSummary collide_stream(const BlockGeometry& geometry, const BlockFaces& face
 StepSummary collide_stream(const BlockGeometry& geometry, const BlockFaces& faces, double tau,
                            const SingleCollideStreamArrays& arrays, const KernelOptions& options) {
     return checked_collide_stream(geometry, faces, tau, arrays, options);
+}
+
+bool uses_streaming_stores(const Block& block) {
+    return 2.0 * Q * static_cast<double>(block.population_stride()) *
+               static_cast<double>(block.population_bytes()) >
+           streaming_store_threshold_bytes;
 }
 
 StepSummary collide_stream(Block& block, bool with_force, const std::uint8_t* forced_rows) {

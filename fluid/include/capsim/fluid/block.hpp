@@ -160,6 +160,8 @@ public:
     double tau() const { return tau_; }
     int threads() const { return threads_; }
     PopulationPrecision precision() const { return precision_; }
+    /// Bytes of one stored population: 8 in double, 4 in single precision.
+    std::size_t population_bytes() const;
     std::int64_t cells() const { return geometry_.cells(); }
 
     /// Padded row length of the population arrays (whole 64-byte lines: a multiple of 8 nodes in double, of
@@ -227,7 +229,6 @@ public:
 
 private:
     void check_storage(std::size_t element_bytes) const;
-    std::size_t element_bytes() const;
 
     BlockGeometry geometry_;
     BlockFaces faces_;

@@ -73,6 +73,10 @@ StepSummary collide_stream(Block& block, bool with_force = true, const std::uint
 /// stay in cache and normal stores are faster.
 inline constexpr double streaming_store_threshold_bytes = 4.0 * (1 << 20);
 
+/// The stores collide_stream(Block&) uses on `block`: non-temporal when its two population sets exceed
+/// streaming_store_threshold_bytes.
+bool uses_streaming_stores(const Block& block);
+
 /// Local state used to initialise a block. velocity_gradient[a][b] = d u_a / d x_b in fine-lattice units.
 struct FlowState {
     double density = 1.0;
