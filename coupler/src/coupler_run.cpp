@@ -233,7 +233,10 @@ private:
     Exchange exchange(std::int64_t n, bool tensions, protocol::ParticipantLink& membrane,
                       protocol::ParticipantLink& fluid);
     void record(std::int64_t n, const Exchange& step, bool surface_due, protocol::ParticipantLink& fluid);
-    int finish(std::int64_t n, const std::string& failure, std::span<protocol::ParticipantLink* const> links);
+    /// Ends the run at step n: closes the outputs, then shuts the participants down, or aborts them with
+    /// `failure`; `failed_role` is the participant a PeerError blamed for it ("" if none).
+    int finish(std::int64_t n, const std::string& failure, const std::string& failed_role,
+               std::span<protocol::ParticipantLink* const> links);
     RecordingInfo recording_info() const;
 
     // State of the run, made by run() and handshake().
@@ -242,7 +245,6 @@ private:
     std::int64_t first_step_ = 0;             ///< the step this process starts at
     std::optional<Checkpoints> checkpoints_;
     std::optional<RunOutputs> outputs_;
-    std::string failed_role_; // the participant a PeerError blamed for the failure, if any
     std::unique_ptr<ExchangeRecording> recording_;
     std::optional<CapsuleDiagnostics> diagnostics_;
     std::optional<VolumeBudget> volume_;
@@ -298,6 +300,7 @@ int CouplerRun::Impl::run() {
     fluid_process.endpoint().set_idle_task([&] { membrane_process.keep_alive(n); });
 
     std::string failure;
+    std::string failed_role; // the participant a PeerError blamed for the failure, if any
     try {
         handshake(membrane, fluid, links);
         Progress progress(derived.steps, derived.lattice_updates(), config.output.progress_interval,
@@ -334,11 +337,11 @@ int CouplerRun::Impl::run() {
         failure = "";
     } catch (const protocol::PeerError& e) {
         failure = e.what();
-        failed_role_ = e.peer();
+        failed_role = e.peer();
     } catch (const std::exception& e) {
         failure = e.what();
     }
-    return finish(n, failure, links);
+    return finish(n, failure, failed_role, links);
 }
 
 RecordingInfo CouplerRun::Impl::recording_info() const {
@@ -520,7 +523,7 @@ void CouplerRun::Impl::record(std::int64_t n, const Exchange& step, bool surface
     }
 }
 
-int CouplerRun::Impl::finish(std::int64_t n, const std::string& failure,
+int CouplerRun::Impl::finish(std::int64_t n, const std::string& failure, const std::string& failed_role,
                              std::span<protocol::ParticipantLink* const> links) {
     const bool interrupted = stop_requested();
     std::error_code ignored;
@@ -563,10 +566,10 @@ int CouplerRun::Impl::finish(std::int64_t n, const std::string& failure,
     if (!failure.empty()) {
         std::cerr << "capsim-coupler: error at step " << n << ": " << failure << '\n';
         report_incomplete();
-        if (failed_role_ == "membrane" || failed_role_ == "fluid") {
+        if (failed_role == "membrane" || failed_role == "fluid") {
             // For the launcher, which names the process that failed: its role, then the reason.
             try {
-                write_text(run_dir / "failure", failed_role_ + "\n" + failure + "\n");
+                write_text(run_dir / "failure", failed_role + "\n" + failure + "\n");
             } catch (const std::exception& e) {
                 std::cerr << "capsim-coupler: " << e.what() << '\n';
             }

@@ -86,7 +86,8 @@ DerivedParameters derive_parameters(const CaseConfig& c, std::size_t node_count,
         derive_refinement(c, d);
     }
     // Two population sets (8 or 4 bytes per value) and the force, velocity and density fields in double.
-    const double population_bytes = c.numerics.precision == "single" ? sizeof(float) : sizeof(double);
+    const double population_bytes =
+        c.numerics.precision == protocol::single_population_precision ? sizeof(float) : sizeof(double);
     d.fluid_bytes_per_node = 2 * 19 * population_bytes + 7 * sizeof(double);
     d.fluid_memory_bytes = (d.coarse_cells + d.fine_cells) * d.fluid_bytes_per_node;
 

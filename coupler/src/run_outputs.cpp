@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <exception>
+#include <initializer_list>
 #include <iostream>
 
 namespace capsim::coupler {
@@ -87,8 +88,7 @@ void RunOutputs::close() {
     // Both are closed whatever happens to the first (each keeps what its last flush wrote); the first
     // failure is thrown.
     std::exception_ptr failure;
-    for (io::TimeSeriesWriter* series :
-         {static_cast<io::TimeSeriesWriter*>(&h5_), static_cast<io::TimeSeriesWriter*>(&csv_)}) {
+    for (io::TimeSeriesWriter* series : std::initializer_list<io::TimeSeriesWriter*>{&h5_, &csv_}) {
         try {
             series->close();
         } catch (...) {

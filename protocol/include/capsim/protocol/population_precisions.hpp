@@ -11,5 +11,7 @@ namespace capsim::protocol {
 inline constexpr std::string_view population_precision_names[] = {"double", "single"};
 /// The default: what a setup without `precision` means.
 inline constexpr std::string_view default_population_precision = population_precision_names[0];
+/// Single-precision storage, half the bytes of the populations.
+inline constexpr std::string_view single_population_precision = population_precision_names[1];
 
 } // namespace capsim::protocol
