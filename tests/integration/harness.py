@@ -147,6 +147,12 @@ def diagnostics(folder):
     return h5, rows, attrs
 
 
+def attrs_steps(folder):
+    """The steps the coupler says the run has (diagnostics.h5's attribute)."""
+    with h5py.File(os.path.join(folder, "diagnostics.h5"), "r") as f:
+        return f.attrs["steps"]
+
+
 def check_series(pvd):
     """A .pvd parses and names only files that exist."""
     root = ET.parse(pvd).getroot()
