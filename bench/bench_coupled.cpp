@@ -23,6 +23,7 @@
 #include <regex>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <unistd.h>
 #include <vector>
 
@@ -94,9 +95,10 @@ double fluid_step(const Case& c) {
 }
 
 /// The coupled run's timing.txt line, or "" when the run failed. `environment` goes before the launcher's
-/// command (the OpenMP wait policy of the processes).
-std::string coupled_run(const Case& c, const std::filesystem::path& dir,
-                        const std::string& environment = "") {
+/// command (the OpenMP wait policy of the processes); `numerics` goes into the case's [numerics] table,
+/// `tables` after its last one.
+std::string coupled_run(const Case& c, const std::filesystem::path& dir, const std::string& environment = "",
+                        const std::string& numerics = "", const std::string& tables = "") {
     std::filesystem::create_directories(dir);
     const double k = shear_rate(c.radius);
     const double kt_end = 2000 * k; // about 2000 coupling steps
@@ -106,8 +108,11 @@ std::string coupled_run(const Case& c, const std::filesystem::path& dir,
         << "\"\nmesh_level = " << c.level << "\n\n[flow]\nRe = 0.1\nkt_end = " << kt_end
         << "\nbox = 10\n\n[numerics]\nradius = " << c.radius
         << "\ntau = 1.0\nrefinement = [3, 7]\nprecision = \"" << population_precision_name(c.precision)
-        << "\"\n\n[output]\ndiagnostics_every = 100\n"
-           "flush_every = 1000\nsurface_every_kt = 1000\nfluid_every_kt = 1000\n";
+        << "\"\n"
+        << numerics
+        << "\n[output]\ndiagnostics_every = 100\n"
+           "flush_every = 1000\nsurface_every_kt = 1000\nfluid_every_kt = 1000\n"
+        << tables;
     const std::string command =
         environment + " CAPSIM_NO_BUILD=1 CAPSIM_BUILD_DIR='" CAPSIM_BENCH_BUILD_DIR "' CAPSIM_RUNS_DIR='" +
         (dir / "runs").string() + "' '" CAPSIM_BENCH_SOURCE_DIR "/capsim' run '" + case_file.string() +
@@ -188,6 +193,26 @@ int main() {
     for (const auto& [what, environment] : policies) {
         const std::string timing =
             coupled_run(cases[0], scratch / ("policy-" + std::to_string(k++)), environment);
+        std::printf("  %-34s %s\n", what, timing.empty() ? "the run failed" : timing.c_str());
+    }
+    // The data path and the threads of each process, paper case (double), coupled step. The step arrays
+    // through shared segments (the default over ipc) or inside the ZeroMQ messages; the membrane on one
+    // thread (its 4098 nodes take 0.5 ms, and a second thread must be woken for each of its regions); the
+    // fluid's threads spinning a while before they sleep (only the fluid's: the first section above spins
+    // all three processes' threads, and the membrane's then take the fluid's cores).
+    std::printf("Data path and threads, paper case, coupled step:\n");
+    const std::string fluid_program = CAPSIM_BENCH_BUILD_DIR "/bin/capsim-fluid";
+    const std::string one_thread = "membrane_threads = 1\n";
+    const std::tuple<const char*, std::string, std::string> layouts[] = {
+        {"arrays inside the messages", "", "[transport]\nshared_memory = false\n"},
+        {"shared memory (the default)", "", ""},
+        {"shared memory, membrane 1 thread", one_thread, ""},
+        {"as above, fluid spins 10^5", one_thread,
+         "[fluid]\ncommand = \"/usr/bin/env OMP_WAIT_POLICY=ACTIVE GOMP_SPINCOUNT=100000 " + fluid_program +
+             "\"\n"}};
+    for (const auto& [what, numerics, tables] : layouts) {
+        const std::string timing =
+            coupled_run(cases[2], scratch / ("layout-" + std::to_string(k++)), "", numerics, tables);
         std::printf("  %-34s %s\n", what, timing.empty() ? "the run failed" : timing.c_str());
     }
     std::filesystem::remove_all(scratch);

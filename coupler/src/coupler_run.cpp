@@ -23,6 +23,7 @@
 #include "capsim/membrane/fem.hpp"
 #include "capsim/membrane/law.hpp"
 #include "capsim/protocol/session.hpp"
+#include "capsim/protocol/shared_segment.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -176,6 +177,27 @@ struct CouplerRun::Impl {
                 {"fluid_solver", f.solver + " " + f.version},
                 {"theta_unit", "radian"},
                 {"units", "fine lattice: dx = dt = rho0 = 1"}};
+    }
+
+    /// Whether the step arrays of `link` go through a shared segment: over ipc (one host), when the case
+    /// allows it and the participant offers it (PROTOCOL.md §2.4).
+    bool sharing(const protocol::ParticipantLink& link) const {
+        return config.transport.kind == "ipc" && config.transport.shared_memory &&
+               protocol::has_capability(link.identity(), protocol::capability_shared_memory);
+    }
+
+    /// `setup` with the shared segment of `link` offered, where sharing(link). Each half has room for 12
+    /// values per node: the fluid's step (positions and forces, 6) and the membrane's reply (forces and
+    /// two tensions per triangle, 7) with room to spare; a message that needs more goes inline.
+    protocol::Message offer_shared_memory(protocol::Message setup,
+                                          const protocol::ParticipantLink& link) const {
+        if (sharing(link)) {
+            const std::size_t bytes = protocol::SharedSegment::size_for(12 * reference.node_count() * 8, 4);
+            setup
+                .set(std::string(protocol::shared_memory_key), (socket_dir / (link.role() + ".shm")).string())
+                .set(std::string(protocol::shared_memory_bytes_key), static_cast<std::int64_t>(bytes));
+        }
+        return setup;
     }
 
     protocol::CouplerLink bind(const std::string& role, protocol::EndpointOptions options,
@@ -376,10 +398,19 @@ void CouplerRun::Impl::handshake(protocol::ParticipantLink& membrane, protocol::
                                  std::span<protocol::ParticipantLink* const> links) {
     membrane.await_hello(expected_conventions(config, "membrane"));
     fluid.await_hello(expected_conventions(config, "fluid"));
-    membrane.setup(membrane_setup(config, derived, reference, first_step_));
-    fluid.setup(fluid_setup(config, derived, reference, first_step_));
+    membrane.setup(offer_shared_memory(membrane_setup(config, derived, reference, first_step_), membrane));
+    fluid.setup(offer_shared_memory(fluid_setup(config, derived, reference, first_step_), fluid));
     std::cout << "membrane: " << membrane.identity().solver << " " << membrane.identity().version
               << "; fluid: " << fluid.identity().solver << " " << fluid.identity().version << "\n";
+    std::string shared;
+    for (const protocol::ParticipantLink* link : links) {
+        if (sharing(*link)) {
+            shared.append(shared.empty() ? "the " : " and the ").append(link->role());
+        }
+    }
+    if (!shared.empty()) {
+        std::cout << "capsim-coupler: the step arrays of " << shared << " go through shared memory\n";
+    }
     for (const protocol::ParticipantLink* link : links) {
         const auto& id = link->identity();
         if (!restart_ && !protocol::has_capability(id, protocol::capability_checkpoint) &&

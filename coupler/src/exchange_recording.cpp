@@ -226,13 +226,15 @@ const protocol::ParticipantIdentity& RecordedLink::await_hello(const protocol::C
     return identity;
 }
 
+// The shared segment is how this run's arrays travelled, not part of the exchange: a replay of the
+// recording (capsim-replay) uses the transport of its own run.
 protocol::Message RecordedLink::setup(const protocol::Message& setup) {
     if (recording_ != nullptr) {
-        recording_->handshake(role(), "setup", setup);
+        recording_->handshake(role(), "setup", protocol::without_transport_keys(setup));
     }
     protocol::Message ready = link_.setup(setup);
     if (recording_ != nullptr) {
-        recording_->handshake(role(), "ready", ready);
+        recording_->handshake(role(), "ready", protocol::without_transport_keys(ready));
     }
     return ready;
 }

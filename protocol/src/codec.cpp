@@ -16,6 +16,26 @@ namespace {
 
 constexpr std::array<char, 4> magic{'C', 'P', 'S', 'M'};
 constexpr std::size_t array_name_bytes = 16;
+constexpr std::size_t shared_alignment = 64;
+constexpr std::size_t shared_offset_bytes = 8;
+
+std::size_t round_up(std::size_t value, std::size_t multiple) {
+    return (value + multiple - 1) / multiple * multiple;
+}
+
+/// The offsets of the arrays in a shared half, or an empty list when they do not all fit.
+std::vector<std::size_t> shared_layout(const std::vector<Array>& arrays, std::size_t capacity) {
+    std::vector<std::size_t> offsets;
+    std::size_t at = 0;
+    for (const auto& a : arrays) {
+        if (at + a.byte_size() > capacity) {
+            return {};
+        }
+        offsets.push_back(at);
+        at = round_up(at + a.byte_size(), shared_alignment);
+    }
+    return offsets;
+}
 
 template <class T>
 void put(Frame& frame, std::size_t offset, T value) {
@@ -62,7 +82,7 @@ void decode_attributes(FrameView frame, Message& message) {
 
 } // namespace
 
-std::vector<Frame> encode(const Message& message) {
+std::vector<Frame> encode(const Message& message, std::span<std::byte> shared) {
     const auto& arrays = message.arrays();
     CAPSIM_VERIFY(arrays.size() <= max_arrays_per_message,
                   message.describe() << " has " << arrays.size() << " arrays; at most "
@@ -95,16 +115,35 @@ std::vector<Frame> encode(const Message& message) {
         put<std::uint32_t>(header, at + 20, arrays[i].rows());
         put<std::uint32_t>(header, at + 24, arrays[i].cols());
     }
+    const std::vector<std::size_t> offsets =
+        shared.empty() || arrays.empty() ? std::vector<std::size_t>{} : shared_layout(arrays, shared.size());
+    const bool in_segment = !offsets.empty();
+    if (in_segment) {
+        for (std::size_t i = 0; i < arrays.size(); ++i) {
+            put<std::uint32_t>(header, header_fixed_bytes + i * array_descriptor_bytes + 28,
+                               static_cast<std::uint32_t>(ArrayPlacement::shared_segment));
+        }
+    }
     frames.push_back(std::move(header));
     const auto attribute_bytes = std::as_bytes(std::span(attributes));
     frames.emplace_back(attribute_bytes.begin(), attribute_bytes.end());
-    for (const auto& a : arrays) {
-        frames.emplace_back(a.bytes().begin(), a.bytes().end());
+    for (std::size_t i = 0; i < arrays.size(); ++i) {
+        const auto bytes = arrays[i].bytes();
+        if (in_segment) {
+            if (!bytes.empty()) {
+                std::memcpy(shared.data() + offsets[i], bytes.data(), bytes.size());
+            }
+            Frame offset(shared_offset_bytes);
+            put<std::uint64_t>(offset, 0, offsets[i]);
+            frames.push_back(std::move(offset));
+        } else {
+            frames.emplace_back(bytes.begin(), bytes.end());
+        }
     }
     return frames;
 }
 
-Message decode(std::span<const FrameView> frames) {
+Message decode(std::span<const FrameView> frames, std::span<const std::byte> shared) {
     CAPSIM_VERIFY(!frames.empty(), "malformed message: no frames");
     const FrameView header = frames[0];
     CAPSIM_VERIFY(header.size() >= 8 && std::memcmp(header.data(), magic.data(), magic.size()) == 0,
@@ -147,11 +186,30 @@ Message decode(std::span<const FrameView> frames) {
         const auto dtype = get<std::uint32_t>(header, at + 16);
         const auto rows = get<std::uint32_t>(header, at + 20);
         const auto cols = get<std::uint32_t>(header, at + 24);
+        const auto placement = get<std::uint32_t>(header, at + 28);
         const std::size_t element = dtype_bytes(dtype);
         CAPSIM_VERIFY(element != 0, "malformed message: array '" << name << "' has unknown dtype " << dtype);
         // rows x cols fits in 64 bits (both are 32-bit); the byte count might not, so compare value counts.
         const std::uint64_t count = std::uint64_t{rows} * cols;
-        const FrameView data = frames[2 + i];
+        FrameView data = frames[2 + i];
+        if (placement == static_cast<std::uint32_t>(ArrayPlacement::shared_segment)) {
+            CAPSIM_VERIFY(!shared.empty(), "malformed message: array '"
+                                               << name << "' lies in a shared segment, and none was agreed");
+            CAPSIM_VERIFY(data.size() == shared_offset_bytes,
+                          "malformed message: array '"
+                              << name << "' lies in the shared segment, its frame has " << data.size()
+                              << " bytes instead of an 8-byte offset");
+            const auto offset = get<std::uint64_t>(data, 0);
+            // Compare value counts against the room left, as above: no product that can overflow.
+            CAPSIM_VERIFY(offset <= shared.size() && (shared.size() - offset) / element >= count,
+                          "malformed message: array '"
+                              << name << "' of " << rows << " x " << cols << " values at offset " << offset
+                              << " reaches past the shared segment's " << shared.size() << " bytes");
+            data = shared.subspan(offset, count * element);
+        } else {
+            CAPSIM_VERIFY(placement == static_cast<std::uint32_t>(ArrayPlacement::inline_frame),
+                          "malformed message: array '" << name << "' has unknown placement " << placement);
+        }
         CAPSIM_VERIFY(data.size() % element == 0 && data.size() / element == count,
                       "malformed message: array '" << name << "' declares " << rows << " x " << cols
                                                    << " values of " << element << " bytes, its frame has "

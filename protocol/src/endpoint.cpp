@@ -4,6 +4,7 @@
 
 #include "capsim/core/stop_signal.hpp"
 #include "capsim/protocol/codec.hpp"
+#include "capsim/protocol/shared_segment.hpp"
 
 #include <zmq.hpp>
 
@@ -203,7 +204,10 @@ struct Endpoint::Impl {
             views.emplace_back(static_cast<const std::byte*>(p.data()), p.size());
         }
         try {
-            return decode(views);
+            return decode(views,
+                          shared ? std::span<const std::byte>(shared->half(
+                                       binds ? SharedDirection::to_coupler : SharedDirection::to_participant))
+                                 : std::span<const std::byte>{});
         } catch (const capsim::Error& e) {
             throw PeerError(peer_role + " sent a message this program cannot read: " + e.what(), peer_role);
         }
@@ -212,7 +216,8 @@ struct Endpoint::Impl {
     std::string address;
     std::string peer_role;
     EndpointOptions options;
-    std::function<void()> idle_task; // run while receive() waits (set_idle_task)
+    std::function<void()> idle_task;       // run while receive() waits (set_idle_task)
+    std::shared_ptr<SharedSegment> shared; // the step arrays' data path, once agreed (share())
     bool binds;
     std::string curve_domain; // the ZAP domain of a CURVE server endpoint
     zmq::socket_t socket;
@@ -248,6 +253,10 @@ const EndpointOptions& Endpoint::options() const {
     return impl_->options;
 }
 
+void Endpoint::share(std::shared_ptr<SharedSegment> segment) {
+    impl_->shared = std::move(segment);
+}
+
 void Endpoint::send(const Message& message, std::chrono::milliseconds timeout) {
     Impl& m = *impl_;
     m.socket.set(zmq::sockopt::sndtimeo, static_cast<int>(timeout.count()));
@@ -268,7 +277,13 @@ void Endpoint::send(const Message& message) {
                             m.lost_message("it"),
                         m.peer_role);
     }
-    const std::vector<Frame> frames = encode(message);
+    // Only steps and their replies alternate strictly (PROTOCOL.md §4), so only they may use the segment.
+    const bool through_segment =
+        m.shared && (message.type() == MessageType::step || message.type() == MessageType::step_reply);
+    const std::vector<Frame> frames =
+        encode(message, through_segment ? m.shared->half(m.binds ? SharedDirection::to_participant
+                                                                 : SharedDirection::to_coupler)
+                                        : std::span<std::byte>{});
     for (std::size_t i = 0; i < frames.size(); ++i) {
         const auto flags = i + 1 < frames.size() ? zmq::send_flags::sndmore : zmq::send_flags::none;
         std::optional<std::size_t> sent;

@@ -3,6 +3,7 @@
 #include "capsim/core/fingerprint.hpp"
 #include "capsim/core/stop_signal.hpp"
 #include "capsim/protocol/population_precisions.hpp"
+#include "capsim/protocol/shared_segment.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -59,12 +60,29 @@ bool has_capability(const ParticipantIdentity& identity, std::string_view capabi
            identity.capabilities.end();
 }
 
+bool is_transport_key(std::string_view key) {
+    return key == shared_memory_key || key == shared_memory_bytes_key;
+}
+
+Message without_transport_keys(const Message& setup) {
+    Message stripped(setup.type(), setup.step(), setup.time());
+    for (const auto& [key, value] : setup.attributes()) {
+        if (!is_transport_key(key)) {
+            stripped.set(key, value);
+        }
+    }
+    for (const Array& a : setup.arrays()) {
+        stripped.add(a);
+    }
+    return stripped;
+}
+
 std::string setup_fingerprint(const Message& setup) {
     auto attributes = setup.attributes();
     std::sort(attributes.begin(), attributes.end());
     Fingerprint hash;
     for (const auto& [key, value] : attributes) {
-        if (key != "start_step") {
+        if (key != "start_step" && !is_transport_key(key)) {
             hash.add(key).add("=").add(value).add("\n");
         }
     }
@@ -151,6 +169,12 @@ const ParticipantIdentity& CouplerLink::await_hello(const Conventions& expected)
 
 Message CouplerLink::setup(const Message& setup) {
     CAPSIM_VERIFY(setup.type() == MessageType::setup, "CouplerLink::setup needs a setup message");
+    std::shared_ptr<SharedSegment> segment;
+    if (setup.has(shared_memory_key)) { // made before the participant is told to map it
+        segment = SharedSegment::create(
+            setup.text(shared_memory_key),
+            static_cast<std::size_t>(setup.integer_in(shared_memory_bytes_key, 128, std::int64_t{1} << 40)));
+    }
     endpoint_.send(setup);
     Message ready = await_reply(setup, MessageType::ready);
     for (const char* key : {"node_count", "topology_hash"}) {
@@ -171,6 +195,11 @@ Message CouplerLink::setup(const Message& setup) {
     // So must the storage precision asked for: a fluid that leaves it out of ready stores double (the
     // default, and all a fluid without the option has).
     verify_echo(setup, ready, "precision", "population precision", std::string(default_population_precision));
+    // And the shared segment: the steps use it only when the participant has mapped it.
+    verify_echo(setup, ready, std::string(shared_memory_key), "shared-memory data path", "(none)");
+    if (segment) {
+        endpoint_.share(std::move(segment));
+    }
     return ready;
 }
 
@@ -298,7 +327,10 @@ int wait_for_end(Endpoint& endpoint, const std::string& role) {
 } // namespace
 
 int serve(Endpoint& endpoint, Participant& participant) {
-    const ParticipantIdentity identity = participant.identity();
+    ParticipantIdentity identity = participant.identity();
+    if (!has_capability(identity, capability_shared_memory)) { // served here, for every participant
+        identity.capabilities.emplace_back(capability_shared_memory);
+    }
     const std::string& role = identity.role;
     // Runs the participant's work for `request`; an exception of its own (a capsim::Error, or any other
     // std::exception such as std::bad_alloc) is logged and answered with an error reply of `code` (false
@@ -339,10 +371,22 @@ int serve(Endpoint& endpoint, Participant& participant) {
             return wait_for_end(endpoint, role);
         }
         Message ready;
-        if (!attempt(setup, "setup_failed", [&] { ready = participant.setup(setup); })) {
+        std::shared_ptr<SharedSegment> segment;
+        if (!attempt(setup, "setup_failed", [&] {
+                ready = participant.setup(without_transport_keys(setup));
+                if (setup.has(shared_memory_key)) {
+                    segment = SharedSegment::open(setup.text(shared_memory_key),
+                                                  static_cast<std::size_t>(setup.integer_in(
+                                                      shared_memory_bytes_key, 128, std::int64_t{1} << 40)));
+                    ready.set(std::string(shared_memory_key), setup.text(shared_memory_key));
+                }
+            })) {
             return wait_for_end(endpoint, role);
         }
         endpoint.send(ready);
+        if (segment) {
+            endpoint.share(std::move(segment));
+        }
         std::int64_t expected_step = setup.has("start_step") ? setup.integer("start_step") : 0;
         while (true) {
             const Message request = endpoint.receive("the next request");

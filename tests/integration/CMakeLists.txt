@@ -44,3 +44,6 @@ add_test(NAME integration:fuzz
          COMMAND ${CAPSIM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_participants.py ${CMAKE_BINARY_DIR}
                  ${PROJECT_SOURCE_DIR}/tests/data/tiny-exchange.h5)
 set_tests_properties(integration:fuzz PROPERTIES LABELS integration TIMEOUT 600 RUN_SERIAL TRUE)
+
+# The step arrays through shared segments on one host (issue 11, item 3).
+capsim_integration_tests(shared_memory_tests.py NAMES shared_memory_identical shared_memory_not_offered)

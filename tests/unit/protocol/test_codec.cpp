@@ -128,3 +128,65 @@ TEST_CASE("decode refuses malformed messages without trusting any length") {
         refuse(frames, "does not end with a newline");
     }
 }
+
+TEST_CASE("arrays placed in a shared half travel as offsets and decode to the same bits") {
+    const Message in = sample();
+    std::vector<std::byte> half(1024, std::byte{0xff});
+    const auto frames = encode(in, half);
+    REQUIRE(frames.size() == 4);
+    CHECK(frames[2].size() == 8); // the offsets, not the values
+    CHECK(frames[3].size() == 8);
+    // forces (48 bytes) at 0, triangles at the next 64-byte boundary.
+    CHECK(std::memcmp(half.data(), in.array("forces").bytes().data(), 48) == 0);
+    CHECK(std::memcmp(half.data() + 64, in.array("triangles").bytes().data(), 12) == 0);
+    const Message out = decode(views(frames), half);
+    CHECK(out.attributes() == in.attributes());
+    const auto f = out.f64("forces", 2, 3);
+    CHECK(std::memcmp(f.data(), in.f64("forces", 2, 3).data(), f.size_bytes()) == 0);
+    CHECK(out.array("triangles").i32()[1] == 1);
+    // The values were copied out: the sender may write its next message into the half at once.
+    std::fill(half.begin(), half.end(), std::byte{0});
+    CHECK(out.f64("forces", 2, 3)[2] == 2.0);
+}
+
+TEST_CASE("arrays that do not all fit in the shared half go inline") {
+    const Message in = sample();
+    std::vector<std::byte> half(100); // both fit: the forces at 0, the triangles at 64 to 76
+    std::vector<std::byte> small(40); // not even the forces
+    const auto frames = encode(in, small);
+    CHECK(frames[2].size() == 48);
+    CHECK(frames[3].size() == 12);
+    const Message out = decode(views(frames), small); // inline arrays decode with or without a segment
+    CHECK(out.f64("forces", 2, 3)[5] == 3.25);
+    CHECK(decode(views(encode(in, half)), half).array("triangles").i32()[2] == 2);
+}
+
+TEST_CASE("decode refuses an array in a shared segment that is not there or too short") {
+    std::vector<std::byte> half(1024);
+    auto frames = encode(sample(), half);
+    const std::size_t placement = header_fixed_bytes + 28; // the forces' descriptor
+    SECTION("no segment agreed") {
+        CHECK_THROWS_WITH(decode(views(frames)), Catch::Contains("array 'forces' lies in a shared segment, "
+                                                                 "and none was agreed"));
+    }
+    SECTION("an offset past the end") {
+        poke<std::uint64_t>(frames[2], 0, 1000);
+        CHECK_THROWS_WITH(decode(views(frames), half),
+                          Catch::Contains("array 'forces' of 2 x 3 values at offset 1000 reaches past the "
+                                          "shared segment's 1024 bytes"));
+    }
+    SECTION("an offset that would wrap around") {
+        poke<std::uint64_t>(frames[2], 0, ~std::uint64_t{0});
+        CHECK_THROWS_WITH(decode(views(frames), half), Catch::Contains("reaches past"));
+    }
+    SECTION("a frame that is not an offset") {
+        frames[2].resize(48);
+        CHECK_THROWS_WITH(decode(views(frames), half), Catch::Contains("its frame has 48 bytes instead of an "
+                                                                       "8-byte offset"));
+    }
+    SECTION("an unknown placement") {
+        poke<std::uint32_t>(frames[0], placement, 5);
+        CHECK_THROWS_WITH(decode(views(frames), half),
+                          Catch::Contains("array 'forces' has unknown placement 5"));
+    }
+}

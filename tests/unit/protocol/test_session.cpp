@@ -1,12 +1,15 @@
 // The handshake and the step loop of both sides, in one process: the participant runs serve() in a thread
 // over real ZeroMQ sockets (loopback tcp); the test plays the coupler through CouplerLink.
 #include "capsim/core/stop_signal.hpp"
+#include "capsim/core/temporary_folder.hpp"
 #include "capsim/protocol/session.hpp"
+#include "capsim/protocol/shared_segment.hpp"
 
 #include <catch2/catch.hpp>
 
 #include <cmath>
 #include <csignal>
+#include <filesystem>
 #include <future>
 #include <new>
 #include <thread>
@@ -103,7 +106,7 @@ TEST_CASE("handshake, steps, a control request and shutdown") {
     Session s(doubler);
     const auto& identity = s.link.await_hello(Conventions{});
     CHECK(identity.solver == "doubler");
-    CHECK(identity.capabilities == std::vector<std::string>{"output"});
+    CHECK(identity.capabilities == std::vector<std::string>{"output", "shared_memory"}); // serve() adds it
     s.link.setup(setup_message());
     for (int n = 0; n < 3; ++n) {
         const Message reply = s.link.step(step_request(n));
@@ -301,4 +304,64 @@ TEST_CASE("an abort or a shutdown to a participant that never connected does not
     const auto start2 = std::chrono::steady_clock::now();
     other.shutdown();
     CHECK(std::chrono::duration<double>(std::chrono::steady_clock::now() - start2).count() < 4.5);
+}
+
+TEST_CASE("with a shared segment agreed, the step arrays go through it and the participant's setup has no "
+          "trace of it") {
+    const capsim::TemporaryFolder folder("capsim-test-shm");
+    const auto path = std::filesystem::path(folder.path()) / "membrane.shm";
+    class Recorder : public Doubler {
+    public:
+        std::vector<std::string> setup_keys;
+        Message setup(const Message& setup) override {
+            for (const auto& attribute : setup.attributes()) {
+                setup_keys.push_back(attribute.first);
+            }
+            return Doubler::setup(setup);
+        }
+    } participant;
+    {
+        Session s(participant);
+        s.link.await_hello(Conventions{});
+        Message setup = setup_message();
+        const std::size_t bytes = SharedSegment::size_for(1024, 2);
+        setup.set(std::string(shared_memory_key), path.string())
+            .set(std::string(shared_memory_bytes_key), static_cast<std::int64_t>(bytes));
+        const Message ready = s.link.setup(setup);
+        CHECK(ready.text(std::string(shared_memory_key)) == path.string());
+        CHECK(participant.setup_keys == std::vector<std::string>{"node_count", "topology_hash"});
+        CHECK(setup_fingerprint(setup) == setup_fingerprint(setup_message()));
+        const auto seen = SharedSegment::open(path, bytes); // a third view of the same file
+        for (int n = 0; n < 3; ++n) {
+            const Message reply = s.link.step(step_request(n));
+            CHECK(reply.f64("forces", 2, 3)[5] == 12.0);
+            // The request's positions and the reply's forces lie in their halves, at offset 0.
+            const auto* positions =
+                reinterpret_cast<const double*>(seen->half(SharedDirection::to_participant).data());
+            const auto* forces =
+                reinterpret_cast<const double*>(seen->half(SharedDirection::to_coupler).data());
+            CHECK(positions[5] == 6.0);
+            CHECK(forces[5] == 12.0);
+        }
+        s.link.shutdown();
+        CHECK(s.exit_status() == exit_shutdown);
+        CHECK(std::filesystem::exists(path));
+    }
+    CHECK_FALSE(std::filesystem::exists(path)); // the coupler's link made it and removes it
+}
+
+TEST_CASE("a shared segment that cannot be made or mapped is refused with the file and the reason") {
+    const capsim::TemporaryFolder folder("capsim-test-shm");
+    const std::filesystem::path base(folder.path());
+    CHECK_THROWS_WITH(SharedSegment::create(base / "no" / "such.shm", 256),
+                      Catch::Contains("cannot create the shared segment") && Catch::Contains("such.shm") &&
+                          Catch::Contains("No such file or directory"));
+    CHECK_THROWS_WITH(SharedSegment::open(base / "absent.shm", 256),
+                      Catch::Contains("cannot open the shared segment") && Catch::Contains("absent.shm"));
+    const auto made = SharedSegment::create(base / "made.shm", 256);
+    CHECK(made->half(SharedDirection::to_coupler).size() == 128);
+    CHECK_THROWS_WITH(SharedSegment::open(base / "made.shm", 512),
+                      Catch::Contains("has 256 bytes, the setup says 512"));
+    CHECK_THROWS_WITH(SharedSegment::create(base / "odd.shm", 100),
+                      Catch::Contains("a positive multiple of 128"));
 }

@@ -74,6 +74,7 @@ struct TransportConfig {
     int port = 0;                   ///< tcp: membrane at port, fluid at port + 1; 0: any free ports
     double receive_timeout = 30.0;  ///< seconds a receive waits for a peer
     bool curve = true;              ///< tcp: ZeroMQ CURVE keys per run (false: plain tcp, loopback only)
+    bool shared_memory = true;      ///< ipc: step arrays through shared segments, where offered
 };
 
 struct RoleConfig {

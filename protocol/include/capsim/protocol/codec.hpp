@@ -2,10 +2,13 @@
 // The wire form of a Message (PROTOCOL.md §2): frame 0 a little-endian binary header (magic "CPSM",
 // version, type, step, time, array descriptors), frame 1 the attributes as "key=value\n" lines, then one
 // raw little-endian frame per array. decode() validates every size and type before it trusts any of them.
+// With a shared segment (shared_segment.hpp, PROTOCOL.md §2.4) an array's values may lie in the sender's
+// half of the segment instead: its descriptor says so, and its frame holds the 8-byte offset.
 
 #include "capsim/protocol/message.hpp"
 
 #include <cstddef>
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -19,11 +22,17 @@ inline constexpr std::size_t array_descriptor_bytes = 32;
 inline constexpr std::size_t max_arrays_per_message = 64;
 inline constexpr std::size_t max_attribute_bytes = 1u << 20;
 
-/// The frames of `message`, ready to send as one ZeroMQ multipart message.
-std::vector<Frame> encode(const Message& message);
+/// Where an array's values travel (the descriptor's field at 28: PROTOCOL.md §2.1).
+enum class ArrayPlacement : std::uint32_t { inline_frame = 0, shared_segment = 1 };
+
+/// The frames of `message`, ready to send as one ZeroMQ multipart message. With a non-empty `shared`
+/// (the sender's half of a shared segment) the arrays are written there, each at a 64-byte boundary, when
+/// all of them fit; otherwise they go inline.
+std::vector<Frame> encode(const Message& message, std::span<std::byte> shared = {});
 
 /// The message in `frames`; throws capsim::Error saying what is malformed (and, for another protocol
-/// version, both versions).
-Message decode(std::span<const FrameView> frames);
+/// version, both versions). `shared`: the sender's half of the agreed shared segment, if there is one;
+/// an array placed there without one, or reaching past its end, is malformed.
+Message decode(std::span<const FrameView> frames, std::span<const std::byte> shared = {});
 
 } // namespace capsim::protocol

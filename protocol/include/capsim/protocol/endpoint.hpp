@@ -17,6 +17,8 @@
 
 namespace capsim::protocol {
 
+class SharedSegment;
+
 /// The peer died, went silent, broke the protocol, or reported an error.
 /// The peer failed or broke the protocol: gone, silent past its deadline, unreadable, an error reply, a
 /// mismatch. peer() names the role it blames ("membrane", "fluid", "coupler"), so that the launcher can name
@@ -102,6 +104,11 @@ public:
     /// Sends a heartbeat for `step` when nothing was sent for heartbeat_interval; cheap to call often
     /// from long computations and output writing.
     void keep_alive(std::int64_t step);
+
+    /// From now on, steps and step replies sent carry their arrays in `segment` (the sender's half), and
+    /// arrays received may lie in it (shared_segment.hpp). Both ends call it once the handshake agreed on
+    /// the segment; the endpoint keeps it mapped as long as it lives.
+    void share(std::shared_ptr<SharedSegment> segment);
 
     /// A task receive() runs whenever it wakes while waiting (at least every 200 ms), e.g. the coupler's
     /// heartbeats to its other participant, which must not time out while this one computes.

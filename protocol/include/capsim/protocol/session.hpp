@@ -51,11 +51,23 @@ struct ParticipantIdentity {
 inline constexpr std::string_view capability_output = "output";
 inline constexpr std::string_view capability_checkpoint = "checkpoint";
 inline constexpr std::string_view capability_stateless = "stateless";
+/// "shared_memory": the participant can take the step arrays through a shared segment (shared_segment.hpp);
+/// serve() offers it for every participant it runs.
+inline constexpr std::string_view capability_shared_memory = "shared_memory";
 bool has_capability(const ParticipantIdentity& identity, std::string_view capability);
 
-/// FNV-1a 64 (16 hex digits) of a setup message without its start_step: its attributes sorted by key, then
-/// each array's name, dtype, shape and bytes. A participant's checkpoint names the setup it belongs to, and
-/// a restore under another setup is refused.
+/// The setup keys that agree on the shared-memory data path (PROTOCOL.md §2.4): the segment's file and its
+/// size in bytes. They say how the arrays travel, not what they are: setup_fingerprint and the exchange
+/// recording leave them out, and serve() hands the participant its setup without them.
+inline constexpr std::string_view shared_memory_key = "shared_memory";
+inline constexpr std::string_view shared_memory_bytes_key = "shared_memory_bytes";
+bool is_transport_key(std::string_view key);
+/// `setup` without its transport keys.
+Message without_transport_keys(const Message& setup);
+
+/// FNV-1a 64 (16 hex digits) of a setup message without its start_step and its transport keys: its attributes
+/// sorted by key, then each array's name, dtype, shape and bytes. A participant's checkpoint names the setup
+/// it belongs to, and a restore under another setup is refused.
 std::string setup_fingerprint(const Message& setup);
 
 Message make_hello(const ParticipantIdentity& identity);
@@ -81,7 +93,8 @@ public:
     /// same message and throws it.
     virtual const ParticipantIdentity& await_hello(const Conventions& expected) = 0;
     /// Sends setup (which must carry node_count and topology_hash) and waits for ready, which must echo
-    /// both, and the ib_kernel the setup asked for; returns ready.
+    /// both, and the ib_kernel, the precision and the shared segment the setup asked for; returns ready.
+    /// A setup with shared_memory creates that segment first, and the steps use it once ready confirms it.
     virtual Message setup(const Message& setup) = 0;
     /// Sends a step request and returns the participant's step_reply, checked to echo step and time.
     /// An error reply throws PeerError with the participant's code and text.

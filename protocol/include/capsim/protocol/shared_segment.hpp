@@ -1,0 +1,54 @@
+#pragma once
+// The shared-memory data path of a same-host participant (issue 11, item 3; PROTOCOL.md §2.4): a file in
+// the run folder that the coupler and one participant both map. It has two halves, one per direction; the
+// arrays of a step and of its reply are written into the sender's half, and the ZeroMQ message carries
+// only the header, the attributes and each array's offset. Step and reply alternate (the coupler sends the
+// next step only after the reply, PROTOCOL.md §4), so a half is never written while its reader reads it.
+//
+// The file holds nothing the run needs afterwards: the coupler, which creates it, removes it when the run
+// ends.
+
+#include <cstddef>
+#include <filesystem>
+#include <memory>
+#include <span>
+#include <string>
+
+namespace capsim::protocol {
+
+/// The two halves of a segment, by the direction of the messages written into them.
+enum class SharedDirection { to_participant = 0, to_coupler = 1 };
+
+class SharedSegment {
+public:
+    /// Coupler side: creates (or truncates) `path`, mode 0600, with `bytes` reserved on the disk (a full
+    /// disk fails here, not later inside a step), and maps it. The file is removed with this object.
+    /// Throws capsim::Error naming the file and the system's reason.
+    static std::shared_ptr<SharedSegment> create(const std::filesystem::path& path, std::size_t bytes);
+    /// Participant side: maps the file the coupler created, which must have exactly `bytes`.
+    static std::shared_ptr<SharedSegment> open(const std::filesystem::path& path, std::size_t bytes);
+
+    SharedSegment(const SharedSegment&) = delete;
+    SharedSegment& operator=(const SharedSegment&) = delete;
+    ~SharedSegment();
+
+    const std::filesystem::path& path() const { return path_; }
+    std::size_t size() const { return bytes_; }
+
+    /// The half written by the sender of `direction`'s messages (each half is size() / 2 bytes).
+    std::span<std::byte> half(SharedDirection direction);
+
+    /// The smallest segment size (a multiple of 128, so that both halves are 64-byte aligned) whose halves
+    /// each hold `payload_bytes` of arrays, each array at a 64-byte boundary.
+    static std::size_t size_for(std::size_t payload_bytes, std::size_t arrays);
+
+private:
+    SharedSegment(std::filesystem::path path, std::size_t bytes, void* base, bool owner);
+
+    std::filesystem::path path_;
+    std::size_t bytes_;
+    void* base_;
+    bool owner_;
+};
+
+} // namespace capsim::protocol

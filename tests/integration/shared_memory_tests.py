@@ -1,0 +1,67 @@
+#!/usr/bin/python3
+"""Integration tests of the shared-memory data path (issue 11, item 3; PROTOCOL.md §2.4): the real
+executables on the tiny case on two grids, with the step arrays through shared segments and inside the
+messages, and with a participant that does not offer the segment. CTest runs one test per invocation:
+
+    shared_memory_tests.py SOURCE_DIR BUILD_DIR TEST_NAME
+"""
+import glob
+import os
+import shutil
+import sys
+
+import h5py
+import numpy as np
+
+from harness import *  # noqa: F401,F403 (the shared helpers of every integration test)
+
+TWO_GRIDS = "[numerics]\nrefinement = [1, 5]\n"
+SHARED_LINE = "capsim-coupler: the step arrays of the membrane and the fluid go through shared memory"
+
+
+def finished_run(runs, extra, name):
+    code, out, err = run(make_case(runs, TWO_GRIDS + extra, name=name), runs)
+    check(code == 0, f"{name}: exit {code}\n{out}\n{err}")
+    folder = run_folder(runs)
+    h5, _, _ = diagnostics(folder)
+    with h5py.File(os.path.join(folder, "exchange.h5"), "r") as f:
+        recorded = {role: dict(f[f"handshake/{role}/setup/attributes"].attrs) for role in ("membrane", "fluid")}
+        velocities = f["steps/fluid/reply/arrays/velocities"][()]
+    leftovers = glob.glob(os.path.join(folder, "ipc", "*.shm"))
+    check(not leftovers, f"{name}: the segments outlive the run: {leftovers}")
+    for role, attributes in recorded.items():
+        check("shared_memory" not in attributes, f"{name}: exchange.h5 records the {role}'s segment: a replay "
+              "would look for a file of this run")
+    return folder, out, h5, velocities
+
+
+def test_shared_memory_identical(runs):
+    """The same case with the step arrays through shared segments (the default over ipc) and inside the
+    messages: the coupler says which path it uses, and every diagnostic column and every recorded velocity
+    is identical bit for bit (the data path moves bytes; it must not change one)."""
+    folder, out, h5_shared, u_shared = finished_run(runs, "", "shared")
+    check(SHARED_LINE in out, "the run does not say that it uses shared memory:\n" + out)
+    shutil.rmtree(folder)
+    folder, out, h5_inline, u_inline = finished_run(runs, "[transport]\nshared_memory = false\n", "inline")
+    check("shared memory" not in out, "a run with shared_memory = false says it uses it:\n" + out)
+    check(h5_shared.keys() == h5_inline.keys(), "the two runs have different columns")
+    differing = [name for name in h5_shared if not np.array_equal(h5_shared[name], h5_inline[name])]
+    check(not differing, f"these diagnostic columns differ between the data paths: {differing}")
+    check(np.array_equal(u_shared, u_inline), "the recorded velocities differ between the data paths")
+    print(f"{len(h5_shared)} columns of {len(h5_shared['step'])} rows and {u_shared.size} recorded velocity "
+          "values identical")
+
+
+def test_shared_memory_not_offered(runs):
+    """A membrane written from PROTOCOL.md alone (fake_participant.py) does not offer the segment: its arrays
+    travel inside the messages while the fluid's use shared memory, and the run completes."""
+    case = make_case(runs, TWO_GRIDS + f'[membrane]\ncommand = "/usr/bin/python3 {FAKE}"\n')
+    code, out, err = run(case, runs)
+    check(code == 0, f"exit {code}\n{out[-1500:]}\n{err[-1500:]}")
+    check("capsim-coupler: the step arrays of the fluid go through shared memory" in out,
+          "the run does not say that only the fluid shares memory:\n" + out)
+    check_complete_run(run_folder(runs))
+
+
+if __name__ == "__main__":
+    sys.exit(main(globals()))
