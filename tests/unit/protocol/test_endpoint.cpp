@@ -9,9 +9,13 @@
 
 #include <chrono>
 #include <csignal>
+#include <cstdlib>
 #include <filesystem>
 #include <future>
+#include <iostream>
+#include <sys/wait.h>
 #include <thread>
+#include <unistd.h>
 
 using namespace capsim::protocol;
 using namespace std::chrono_literals;
@@ -244,4 +248,72 @@ TEST_CASE("tcp with CURVE takes the participant's key and refuses any other, nam
         CHECK_THROWS_WITH(coupler.receive("its hello"),
                           Catch::Contains("a process that is not the membrane"));
     }
+}
+
+namespace {
+
+/// The participant of the test below, in a process of its own: this test binary run with the hidden test
+/// case "[.ack-child]" and the address in CAPSIM_TEST_ACK_ADDRESS. It answers the shutdown with an ack and
+/// exits at once with _Exit (as a process whose main returns: ZeroMQ's I/O thread dies with it), after
+/// waiting for the coupler to hang up when CAPSIM_TEST_ACK_WAIT is 1.
+int run_ack_child(const std::string& address, bool wait) {
+    const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
+    setenv("CAPSIM_TEST_ACK_ADDRESS", address.c_str(), 1); // before fork: the child only execs
+    setenv("CAPSIM_TEST_ACK_WAIT", wait ? "1" : "0", 1);
+    const pid_t pid = fork();
+    if (pid == 0) {
+        execl(self.c_str(), self.c_str(), "[.ack-child]", static_cast<char*>(nullptr));
+        std::_Exit(127);
+    }
+    return pid;
+}
+
+/// Of `trials` participant processes that each send an ack and then exit, how many acks the coupler reads.
+int acks_delivered(int trials, bool wait) {
+    TempDir dir;
+    int delivered = 0;
+    for (int t = 0; t < trials; ++t) {
+        std::string name = "p"; // appended: GCC 12 reports a false -Wrestrict for "p" + ... + ".sock"
+        name.append(std::to_string(t)).append(".sock");
+        const std::string address = "ipc://" + (dir.path / name).string();
+        auto coupler = std::make_unique<Endpoint>(Endpoint::bind(address, "membrane", quick(5000ms)));
+        const int pid = run_ack_child(address, wait);
+        (void)coupler->receive("its hello");
+        coupler->send(Message(MessageType::shutdown));
+        try {
+            delivered += coupler->receive("its ack", 1000ms).type() == MessageType::ack ? 1 : 0;
+        } catch (const PeerError&) { // lost: the process exited with the ack still in its queue
+        }
+        coupler.reset(); // the coupler hangs up after reading the ack, as at its exit
+        int status = 0;
+        waitpid(pid, &status, 0);
+    }
+    return delivered;
+}
+
+} // namespace
+
+TEST_CASE("ack child", "[.ack-child]") {
+    const char* address = std::getenv("CAPSIM_TEST_ACK_ADDRESS");
+    REQUIRE(address != nullptr);
+    Endpoint endpoint = Endpoint::connect(address, "coupler", quick(5000ms));
+    endpoint.send(Message(MessageType::hello));
+    (void)endpoint.receive("the shutdown");
+    endpoint.send(Message(MessageType::ack));
+    if (std::string(std::getenv("CAPSIM_TEST_ACK_WAIT")) == "1") {
+        endpoint.await_peer_gone(500ms);
+    }
+    std::_Exit(0);
+}
+
+TEST_CASE("a participant's last ack is never lost when it waits for the coupler to hang up") {
+    // Exiting right after the send loses most acks (16 of 100 arrived on the 2-core machine, 2026-12-18): the
+    // defect of issue 10, item 6, reproduced. Waiting for the coupler to hang up (serve() does, 0.5 s at
+    // most) must deliver every one.
+    const int trials = 60;
+    const int without = acks_delivered(trials, false);
+    const int with = acks_delivered(trials, true);
+    std::cout << "acks delivered of " << trials << ": " << without << " exiting at once, " << with
+              << " waiting for the hang-up\n";
+    CHECK(with == trials);
 }
