@@ -1,6 +1,7 @@
 #include "capsim/coupler/derived_parameters.hpp"
 
 #include "capsim/core/error.hpp"
+#include "capsim/membrane/law.hpp"
 
 #include <cmath>
 #include <iomanip>
@@ -71,6 +72,7 @@ DerivedParameters derive_parameters(const CaseConfig& c, std::size_t node_count,
     d.G = c.capsule.G;
     d.shear_rate = d.Re * d.nu / (d.radius * d.radius);
     d.modulus_E = d.nu * d.shear_rate * d.radius / d.G; // mu = rho0 nu with rho0 = 1
+    d.area_modulus = membrane::make_law(c.capsule.law, {d.modulus_E, c.capsule.C})->area_modulus();
     d.wall_speed = d.shear_rate * d.nz / 2.0;
     d.max_mach = d.wall_speed / sound_speed;
     d.node_count = node_count;
@@ -164,6 +166,21 @@ DerivedParameters derive_parameters(const CaseConfig& c, std::size_t node_count,
              ": the kernel spans 4 spacings, so expect errors of several per cent ",
              "in D (the paper uses 12)");
     }
+    // A membrane too stiff for the explicit node update: its fastest modes grow by a factor each step. The
+    // limit is a force per length the fluid can take up in one step (it does not move with tau), measured
+    // in proportion to the membrane's edge; the deformation goes wrong before the run stops at the Mach
+    // limit, so the warning comes at three quarters of it (the largest fraction measured right).
+    const double stiffness_limit = explicit_stiffness_limit_per_edge * d.mean_edge;
+    if (d.area_modulus > 0.75 * stiffness_limit) {
+        warn("the membrane's area modulus K_s = ", std::setprecision(3), d.area_modulus,
+             " (lattice units) is ", d.area_modulus / stiffness_limit,
+             " of the explicit coupling's stability limit, about ", explicit_stiffness_limit_per_edge,
+             " x the mean edge (", d.mean_edge, " spacings) = ", stiffness_limit,
+             ": near it the deformation is wrong, and past it the run stops at the Mach limit; raise ",
+             "capsule.G or numerics.radius, lower numerics.tau or capsule.C (K_s = ",
+             c.capsule.law == "skalak" ? "(1 + 2C) / 2 x " : "", "rho0 nu^2 Re / (G a))",
+             std::setprecision(6));
+    }
     if (d.mean_edge > 1.0) {
         warn("membrane edges (about ", d.mean_edge,
              " spacings) are longer than the lattice spacing: fluid leaks ",
@@ -190,6 +207,9 @@ std::string describe(const DerivedParameters& d) {
     out << "  nu       = " << d.nu << " (tau - 1/2)/3\n"
         << "  k        = " << d.shear_rate << " per step (Re nu / a^2)\n"
         << "  E        = " << d.modulus_E << " (rho0 nu k a / G)\n"
+        << "  K_s      = " << d.area_modulus << " (area modulus; stable below about "
+        << explicit_stiffness_limit_per_edge * d.mean_edge << ", " << explicit_stiffness_limit_per_edge
+        << " x the mean edge)\n"
         << "  Re       = " << d.Re << ", G = " << d.G << "\n"
         << "  walls    = +/- " << d.wall_speed << " (Mach " << d.max_mach << ")\n"
         << "  steps    = " << d.steps << "\n"

@@ -128,3 +128,35 @@ TEST_CASE("a fluid larger than the memory available is refused before anything i
     c.transport.host = "10.0.0.7"; // the fluid may run on a host of its own: its memory is not known here
     CHECK_NOTHROW(check_memory(c, d, 0.1 * need));
 }
+
+TEST_CASE("a membrane too stiff for the explicit coupling is warned about with its numbers") {
+    // The tiny case (a = 4, 162 nodes, edges 1.2 spacings, tau 1, Re 0.1): the Skalak membrane at C = 100 ran
+    // at G = 0.01 and 0.0075 and blew up at G = 0.0065 (docs/validation.md); the limit 8 x 1.2 = 9.6.
+    CaseConfig c;
+    c.numerics.radius = 4;
+    c.flow.box = 6;
+    c.flow.Re = 0.1;
+    c.capsule.law = "skalak";
+    c.capsule.C = 100;
+    const auto warned = [&](double G) {
+        c.capsule.G = G;
+        const auto d = derive_parameters(c, 162, 320);
+        return std::any_of(d.warnings.begin(), d.warnings.end(), [](const std::string& w) {
+            return w.find("stability limit") != std::string::npos;
+        });
+    };
+    CHECK_FALSE(warned(0.01)); // K_s = 7.0: 0.72 of the limit, D as with Adams-Bashforth 2
+    CHECK(warned(0.0075));     // K_s = 9.3: 0.97, D half of Adams-Bashforth 2's
+    c.capsule.G = 0.005;
+    const auto d = derive_parameters(c, 162, 320);
+    CHECK(d.area_modulus == Approx(100.5 * d.modulus_E)); // (1 + 2C) G_s, G_s = E / 2
+    CHECK(std::any_of(d.warnings.begin(), d.warnings.end(), [](const std::string& w) {
+        return w.find("K_s = 14 (lattice units) is 1.45 of the explicit coupling's stability limit") !=
+                   std::string::npos &&
+               w.find("(1 + 2C) / 2 x rho0 nu^2 Re / (G a)") != std::string::npos;
+    }));
+    // The neo-Hookean membrane of the same case (K_s = E) is far from it at the paper's G.
+    c.capsule.law = "neo-hookean";
+    c.capsule.C = 0;
+    CHECK_FALSE(warned(0.0125));
+}

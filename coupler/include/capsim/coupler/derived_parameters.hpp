@@ -21,6 +21,7 @@ struct DerivedParameters {
     double nu = 0;              ///< kinematic viscosity (tau - 1/2) / 3 (seed eq. 12)
     double shear_rate = 0;      ///< k = Re nu / a^2, per fine time step
     double modulus_E = 0;       ///< E = rho0 nu k a / G, force per length
+    double area_modulus = 0;    ///< K_s of the law at small strain (E for NH, (1 + 2C) E / 2 for SK)
     double wall_speed = 0;      ///< k nz / 2: the walls move at -/+ this
     double max_mach = 0;        ///< wall_speed / c_s, the largest velocity of the undisturbed flow
     double Re = 0;
@@ -42,6 +43,13 @@ struct DerivedParameters {
     double lattice_updates() const { return fine_cells + coarse_cells / 2.0; }
     std::vector<std::string> warnings;
 };
+
+/// The stiffest membrane the explicit coupling (seed eq. 4) keeps stable, measured as the area modulus K_s in
+/// fine lattice units (rho0 dx^3 / dt^2) per mean membrane edge in spacings: K_s / h below about 8. The runs
+/// that measured it (docs/validation.md, "The stiffness limit of the explicit coupling") found it the same
+/// for both laws, for tau = 0.8 to 1.5, both kernels and both integrators, within 10%; up to 0.73 of it the
+/// deformation was right (Euler against Adams-Bashforth 2), at 0.97 of it once wrong by a factor 2.
+inline constexpr double explicit_stiffness_limit_per_edge = 8.0;
 
 /// The derived numbers of `config`; `node_count`/`triangle_count` come from the mesh that will be used.
 DerivedParameters derive_parameters(const CaseConfig& config, std::size_t node_count,
