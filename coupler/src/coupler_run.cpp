@@ -1,5 +1,6 @@
 #include "capsim/coupler/coupler_run.hpp"
 
+#include "participant_endpoints.hpp"
 #include "run_report.hpp"
 #include "step_times.hpp"
 
@@ -8,7 +9,6 @@
 #include "capsim/core/fingerprint.hpp"
 #include "capsim/core/names.hpp"
 #include "capsim/core/stop_signal.hpp"
-#include "capsim/core/temporary_folder.hpp"
 #include "capsim/coupler/capsule_diagnostics.hpp"
 #include "capsim/coupler/capsule_setup.hpp"
 #include "capsim/coupler/checkpoints.hpp"
@@ -23,7 +23,6 @@
 #include "capsim/membrane/fem.hpp"
 #include "capsim/membrane/law.hpp"
 #include "capsim/protocol/session.hpp"
-#include "capsim/protocol/shared_segment.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -52,39 +51,6 @@ double seconds_between(Clock::time_point a, Clock::time_point b) {
     return std::chrono::duration<double>(b - a).count();
 }
 
-/// The address the coupler binds for `role` (connect_address() gives the participants' side).
-std::string bind_address(const TransportConfig& t, const fs::path& socket_dir, const std::string& role) {
-    if (t.kind == "ipc") {
-        return "ipc://" + (socket_dir / (role + ".sock")).string();
-    }
-    const int offset = role == "membrane" ? 0 : 1;
-    const std::string port = t.port == 0 ? "*" : std::to_string(t.port + offset);
-    return "tcp://" + t.host + ":" + port;
-}
-
-/// The folder of the ipc sockets: the run folder's ipc/, or, where that path is too long for a Unix socket
-/// (108 bytes with the terminating zero, as a deep sweep folder can make it), a private temporary folder,
-/// kept in `temporary` and removed with it at the run's end.
-fs::path make_socket_dir(const fs::path& run_dir, std::optional<TemporaryFolder>& temporary) {
-    constexpr std::size_t max_socket_path = 107;
-    const fs::path in_run = run_dir / "ipc";
-    if ((in_run / "membrane.sock").string().size() <= max_socket_path) {
-        fs::create_directories(in_run);
-        fs::permissions(in_run, fs::perms::owner_all, fs::perm_options::replace);
-        return in_run;
-    }
-    temporary.emplace("capsim-ipc-");
-    std::cout << "capsim-coupler: ipc sockets in " << temporary->path()
-              << " (the run folder's path is too long for a socket's " << max_socket_path << " characters)\n";
-    return temporary->path();
-}
-
-std::string connect_address(const std::string& bound) {
-    // A wildcard host cannot be connected to; the participants on this host use loopback.
-    const std::string any = "tcp://0.0.0.0:";
-    return bound.rfind(any, 0) == 0 ? "tcp://127.0.0.1:" + bound.substr(any.size()) : bound;
-}
-
 void write_text(const fs::path& path, const std::string& text) {
     io::write_text_file(path.string(), text); // whole or not at all, a failure named with its reason
 }
@@ -105,9 +71,7 @@ struct CouplerRun::Impl {
     DerivedParameters derived;
     std::unique_ptr<membrane::FiniteElementMembrane> fem; // for diagnostics (stretches), never for forces
     std::unique_ptr<NodeIntegrator> integrator;
-    fs::path socket_dir;                                 ///< of the ipc sockets (make_socket_dir)
-    std::optional<TemporaryFolder> temporary_socket_dir; ///< where the run folder's path is too long
-    std::optional<protocol::CurveKeyPair> server_keys_;  ///< tcp with CURVE: the coupler's, for this run
+    std::optional<detail::ParticipantEndpoints> endpoints_; ///< made by run()
 
     Impl(CaseConfig c, fs::path dir, bool restart)
         : config(std::move(c))
@@ -179,62 +143,6 @@ struct CouplerRun::Impl {
                 {"units", "fine lattice: dx = dt = rho0 = 1"}};
     }
 
-    /// Whether the step arrays of `link` go through a shared segment: over ipc (one host), when the case
-    /// allows it and the participant offers it (PROTOCOL.md §2.4).
-    bool sharing(const protocol::ParticipantLink& link) const {
-        return config.transport.kind == "ipc" && config.transport.shared_memory &&
-               protocol::has_capability(link.identity(), protocol::capability_shared_memory);
-    }
-
-    /// `setup` with the shared segment of `link` offered, where sharing(link). Each half has room for 12
-    /// values per node: the fluid's step (positions and forces, 6) and the membrane's reply (forces and
-    /// two tensions per triangle, 7) with room to spare; a message that needs more goes inline.
-    protocol::Message offer_shared_memory(protocol::Message setup,
-                                          const protocol::ParticipantLink& link) const {
-        if (sharing(link)) {
-            const std::size_t bytes = protocol::SharedSegment::size_for(12 * reference.node_count() * 8, 4);
-            setup
-                .set(std::string(protocol::shared_memory_key), (socket_dir / (link.role() + ".shm")).string())
-                .set(std::string(protocol::shared_memory_bytes_key), static_cast<std::int64_t>(bytes));
-        }
-        return setup;
-    }
-
-    protocol::CouplerLink bind(const std::string& role, protocol::EndpointOptions options,
-                               const std::string& command, const std::string& program) {
-        // tcp with CURVE: a key pair of the coupler's for the run, one for each participant, whose public
-        // key is the only one its endpoint accepts; the participant's pair goes to keys/<role>.key (0600).
-        std::string key_file;
-        if (config.transport.kind == "tcp" && config.transport.curve) {
-            if (!server_keys_) {
-                server_keys_ = protocol::make_curve_key_pair();
-                fs::create_directories(run_dir / "keys");
-                fs::permissions(run_dir / "keys", fs::perms::owner_all, fs::perm_options::replace);
-            }
-            const protocol::CurveKeyPair participant = protocol::make_curve_key_pair();
-            key_file = (run_dir / "keys" / (role + ".key")).string();
-            protocol::write_curve_key_file(key_file, participant, server_keys_->public_key);
-            options.curve = protocol::CurveSettings{*server_keys_, participant.public_key};
-        }
-        protocol::Endpoint endpoint =
-            protocol::Endpoint::bind(bind_address(config.transport, socket_dir, role), role, options);
-        // The launcher starts the participants from these files, fields ended by NUL (no character of a
-        // path or a command can break them): the address, the receive timeout in seconds (for capsim's own
-        // participants), the key file (empty: none; passed to every participant as --curve-keys), capsim's
-        // program for the role (run when the case gives no command), then the words of the case's command,
-        // which the launcher runs without a shell.
-        fs::create_directories(run_dir / "launch");
-        std::ostringstream launch;
-        launch << connect_address(endpoint.address()) << '\0' << config.transport.receive_timeout << '\0'
-               << key_file << '\0' << program << '\0';
-        for (const std::string& word : command_words(command)) {
-            launch << word << '\0';
-        }
-        // Written whole and renamed into place: the launcher starts the participant as soon as it is there.
-        write_text(run_dir / "launch" / role, launch.str());
-        return protocol::CouplerLink(std::move(endpoint), role);
-    }
-
     int run();
 
 private:
@@ -289,9 +197,7 @@ int CouplerRun::Impl::run() {
     std::cout << "capsim-coupler: case " << config.name << " (" << config.path << ")\n"
               << describe(derived) << std::flush;
     write_text(run_dir / "derived.txt", describe(derived));
-    if (config.transport.kind == "ipc") {
-        socket_dir = make_socket_dir(run_dir, temporary_socket_dir);
-    }
+    endpoints_.emplace(config.transport, run_dir);
     protocol::EndpointOptions options;
     options.receive_timeout =
         std::chrono::milliseconds(std::llround(config.transport.receive_timeout * 1000));
@@ -302,8 +208,8 @@ int CouplerRun::Impl::run() {
     }
     checkpoints_.emplace(run_dir, derived.checkpoint_every, config.output.checkpoints_kept);
     const auto& solver = entry_named(membrane_solvers, "membrane solver", config.membrane_solver.solver);
-    auto membrane_process = bind("membrane", options, config.membrane.command, solver.program);
-    auto fluid_process = bind("fluid", options, config.fluid.command, "capsim-fluid");
+    auto membrane_process = endpoints_->bind("membrane", options, config.membrane.command, solver.program);
+    auto fluid_process = endpoints_->bind("fluid", options, config.fluid.command, "capsim-fluid");
     if (config.record.enabled) {
         // A restart records the steps it runs to a file of its own: the first run's stays as it was.
         const std::string name =
@@ -398,13 +304,16 @@ void CouplerRun::Impl::handshake(protocol::ParticipantLink& membrane, protocol::
                                  std::span<protocol::ParticipantLink* const> links) {
     membrane.await_hello(expected_conventions(config, "membrane"));
     fluid.await_hello(expected_conventions(config, "fluid"));
-    membrane.setup(offer_shared_memory(membrane_setup(config, derived, reference, first_step_), membrane));
-    fluid.setup(offer_shared_memory(fluid_setup(config, derived, reference, first_step_), fluid));
+    const std::size_t nodes = reference.node_count();
+    membrane.setup(endpoints_->offer_shared_memory(membrane_setup(config, derived, reference, first_step_),
+                                                   membrane, nodes));
+    fluid.setup(
+        endpoints_->offer_shared_memory(fluid_setup(config, derived, reference, first_step_), fluid, nodes));
     std::cout << "membrane: " << membrane.identity().solver << " " << membrane.identity().version
               << "; fluid: " << fluid.identity().solver << " " << fluid.identity().version << "\n";
     std::string shared;
     for (const protocol::ParticipantLink* link : links) {
-        if (sharing(*link)) {
+        if (endpoints_->sharing(*link)) {
             shared.append(shared.empty() ? "the " : " and the ").append(link->role());
         }
     }
@@ -557,8 +466,7 @@ void CouplerRun::Impl::record(std::int64_t n, const Exchange& step, bool surface
 int CouplerRun::Impl::finish(std::int64_t n, const std::string& failure, const std::string& failed_role,
                              std::span<protocol::ParticipantLink* const> links) {
     const bool interrupted = stop_requested();
-    std::error_code ignored;
-    fs::remove_all(run_dir / "keys", ignored); // the participants read their keys when they started
+    endpoints_->remove_keys();
     // Outputs that could not be completed (a full or read-only disk): said after the cause of the stop, which
     // is the line a user reads first; each keeps what its last flush wrote.
     std::vector<std::string> incomplete;

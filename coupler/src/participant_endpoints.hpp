@@ -1,0 +1,52 @@
+#pragma once
+// The coupler's side of the transport to its participants (coupler_run.cpp makes one per run): where the
+// endpoints are bound (ipc sockets in the run folder's private ipc/, or tcp ports), the run's CURVE keys, the
+// launch files from which the launcher starts each participant, and the shared segments offered to the
+// participants that can map them. The time loop sees none of it: it gets a protocol::CouplerLink per role.
+
+#include "capsim/core/temporary_folder.hpp"
+#include "capsim/coupler/case_config.hpp"
+#include "capsim/protocol/curve.hpp"
+#include "capsim/protocol/session.hpp"
+
+#include <cstddef>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+namespace capsim::coupler::detail {
+
+class ParticipantEndpoints {
+public:
+    /// For ipc, makes the folder of the sockets: the run folder's ipc/ (mode 0700) or, where that path is
+    /// too long for a Unix socket, a private temporary folder removed with this object.
+    ParticipantEndpoints(const TransportConfig& transport, std::filesystem::path run_dir);
+
+    /// Binds the endpoint of `role` and writes launch/<role> for the launcher: the address to connect to,
+    /// the receive timeout, the CURVE key file (tcp), capsim's `program` for the role and the case's
+    /// `command` in words. With CURVE, `options` gets the keys of this participant.
+    protocol::CouplerLink bind(const std::string& role, protocol::EndpointOptions options,
+                               const std::string& command, const std::string& program);
+
+    /// Whether the step arrays of `link` go through a shared segment: over ipc (one host), when the case
+    /// allows it and the participant offers it (PROTOCOL.md §2.4).
+    bool sharing(const protocol::ParticipantLink& link) const;
+
+    /// `setup` with the shared segment of `link` offered (ipc/<role>.shm), where sharing(link). Each half
+    /// has room for 12 values per node: the fluid's step (positions and forces, 6) and the membrane's reply
+    /// (forces and two tensions per triangle, 7) with room to spare; a message that needs more goes inline.
+    protocol::Message offer_shared_memory(protocol::Message setup, const protocol::ParticipantLink& link,
+                                          std::size_t node_count) const;
+
+    /// Removes the participants' key files (they read them when they started); never throws.
+    void remove_keys() const noexcept;
+
+private:
+    TransportConfig transport_;
+    std::filesystem::path run_dir_;
+    std::filesystem::path socket_dir_;                    ///< of the ipc sockets and the shared segments
+    std::optional<TemporaryFolder> temporary_socket_dir_; ///< where the run folder's path is too long
+    std::optional<protocol::CurveKeyPair> server_keys_;   ///< tcp with CURVE: the coupler's, for this run
+};
+
+} // namespace capsim::coupler::detail
