@@ -23,4 +23,9 @@ add_test(NAME docs:case_reference
          COMMAND "${PROJECT_SOURCE_DIR}/tools/check-case-reference.sh" $<TARGET_FILE:capsim-coupler>
                  "${PROJECT_SOURCE_DIR}/docs/case-file.md")
 set_tests_properties(docs:case_reference PROPERTIES LABELS unit)
+
+# The analysis tools against synthetic data whose answer is known.
+add_test(NAME tools:tank_treading COMMAND /usr/bin/python3 "${PROJECT_SOURCE_DIR}/tests/tools/test_tank_treading.py"
+                                          "${PROJECT_SOURCE_DIR}")
+set_tests_properties(tools:tank_treading PROPERTIES LABELS unit)
 add_subdirectory(regression)
