@@ -2,7 +2,9 @@
 // a/dx_f = 8, 2562 nodes) and the paper's sphere case (two grids, a/dx_f = 12, 4098 nodes), at 2 threads:
 //   - bare: the lattice steps alone (coarse and fine collide-stream, no interface, no forcing);
 //   - fluid: the fluid participant's whole step (ShearFlowSolver::advance: stencils, spreading, both
-//     blocks, the interface, interpolation) with a capsule's nodes and forces;
+//     blocks, the interface, interpolation) with a capsule's nodes and forces, in this process (libgomp's
+//     default: threads spin a while after a region) and in one whose threads sleep at once (PASSIVE, the
+//     launcher's policy for the three processes);
 //   - coupled: the whole coupling step through the real three processes (./capsim run of the case cut to
 //     about 2000 steps), from the run's timing.txt, with its split.
 // Printed in ms per coupling step and MLUPS, with the ratios coupled / bare (goal <= 1.3) and fluid / bare.
@@ -130,21 +132,44 @@ std::string coupled_run(const Case& c, const std::filesystem::path& dir, const s
     return "";
 }
 
-} // namespace
-
-int main() {
-    std::printf("bench_coupled: the coupled step against the bare lattice, %d threads, load average %s\n",
-                threads, capsim::bench::load_average().c_str());
-    constexpr auto dp = PopulationPrecision::double_precision;
-    constexpr auto sp = PopulationPrecision::single_precision;
-    const Case cases[] = {{"default", 8, "icosahedron", 4, 2562, dp},
+constexpr auto dp = PopulationPrecision::double_precision;
+constexpr auto sp = PopulationPrecision::single_precision;
+constexpr Case cases[] = {{"default", 8, "icosahedron", 4, 2562, dp},
                           {"default-single", 8, "icosahedron", 4, 2562, sp},
                           {"paper", 12, "octahedron", 5, 4098, dp},
                           {"paper-single", 12, "octahedron", 5, 4098, sp}};
+
+/// fluid_step(cases[index]) in a process of its own under the launcher's OpenMP policy, PASSIVE (threads
+/// sleep as soon as a region ends), which libgomp reads when a process starts: this program run with
+/// --fluid-step INDEX. -1 when that failed.
+double fluid_step_passive(int index) {
+    const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
+    const std::string command =
+        "OMP_WAIT_POLICY=PASSIVE '" + self + "' --fluid-step " + std::to_string(index);
+    double ms = -1;
+    if (FILE* pipe = popen(command.c_str(), "r")) {
+        if (std::fscanf(pipe, "%lf", &ms) != 1) {
+            ms = -1;
+        }
+        pclose(pipe);
+    }
+    return ms;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    if (argc == 3 && std::string(argv[1]) == "--fluid-step") {
+        std::printf("%.6f\n", fluid_step(cases[std::stoi(argv[2])]));
+        return 0;
+    }
+    std::printf("bench_coupled: the coupled step against the bare lattice, %d threads, load average %s\n",
+                threads, capsim::bench::load_average().c_str());
     double last_double[3] = {0, 0, 0}; // bare, fluid, coupled of the double run of the same case
     const auto scratch =
         std::filesystem::temp_directory_path() / ("capsim-bench-coupled-" + std::to_string(::getpid()));
-    for (const Case& c : cases) {
+    for (int index = 0; index < static_cast<int>(std::size(cases)); ++index) {
+        const Case& c = cases[index];
         const ShearFlowConfig f = fluid_config(c);
         const int n = f.nx;
         const int fine = 4 * c.radius - 1;
@@ -152,6 +177,7 @@ int main() {
             static_cast<double>(fine) * fine * fine + (n / 2.0) * (n / 2.0) * (n / 2.0) / 2.0;
         const double bare = bare_step(c);
         const double fluid = fluid_step(c);
+        const double fluid_passive = fluid_step_passive(index);
         const std::string timing = coupled_run(c, scratch / c.name);
         std::smatch m;
         const std::regex total("time per step: ([0-9.]+) ms");
@@ -168,10 +194,10 @@ int main() {
         }
         std::printf(
             "%s (a/dx_f = %d, %d nodes, %.0f node updates per step): bare lattice %.3f ms (%.1f MLUPS); "
-            "fluid participant %.3f ms (%.1f MLUPS, %.2f x bare); coupled %.3f ms (%.1f MLUPS, %.2f x bare; "
-            "goal <= 1.3: %s)\n  %s\n",
+            "fluid participant %.3f ms (%.1f MLUPS, %.2f x bare; %.3f ms with its threads PASSIVE, as the "
+            "launcher starts it); coupled %.3f ms (%.1f MLUPS, %.2f x bare; goal <= 1.3: %s)\n  %s\n",
             c.name, c.radius, c.nodes, updates, bare, updates / bare / 1e3, fluid, updates / fluid / 1e3,
-            fluid / bare, coupled, updates / coupled / 1e3, coupled / bare,
+            fluid / bare, fluid_passive, coupled, updates / coupled / 1e3, coupled / bare,
             coupled / bare <= 1.3 ? "met" : "not met", timing.c_str());
         if (c.precision == sp && last_double[2] > 0) {
             std::printf(
