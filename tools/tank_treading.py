@@ -11,8 +11,8 @@ period is 2 pi over the median rate, in units of kt. An oblate capsule that swin
 after half a turn of its membrane (its shape has that symmetry), so its swinging period is half the
 tank-treading period (Skotheim & Secomb 2007; Walter, Rehage & Leonhard 2001): the ratio is printed.
 
-The surfaces are vtk/membrane_<step>.vtp (read by tools/plot_profiles.py); they must be closer in time than
-half a turn over the fraction of it a node covers between two of them, which is checked.
+The surfaces are vtk/membrane_<step>.vtp (read by tools/plot_profiles.py); they must be close enough in time
+that a node turns by less than a quarter turn between two of them (checked).
 """
 import argparse
 import os
