@@ -92,7 +92,7 @@ def main():
         fail(f"{args.run}: {e}")
     print(f"tank-treading period: kt {period:.3f} (median of {nodes} nodes near the shear plane, "
           f"+-{100 * spread:.1f}%; {len(chosen)} surfaces from kt {chosen[0][0]:g} to {chosen[-1][0]:g})")
-    if swing is not None:
+    if swing:  # motion.txt gives 0 when it names no period (an undetermined run)
         print(f"swinging period (motion.txt): kt {swing:.3f}, {swing / period:.3f} of the tank-treading period "
               "(half for an oblate capsule)")
 
