@@ -16,12 +16,7 @@ namespace {
 
 constexpr std::array<char, 4> magic{'C', 'P', 'S', 'M'};
 constexpr std::size_t array_name_bytes = 16;
-constexpr std::size_t shared_alignment = 64;
 constexpr std::size_t shared_offset_bytes = 8;
-
-std::size_t round_up(std::size_t value, std::size_t multiple) {
-    return (value + multiple - 1) / multiple * multiple;
-}
 
 /// The offsets of the arrays in a shared half, or an empty list when they do not all fit.
 std::vector<std::size_t> shared_layout(const std::vector<Array>& arrays, std::size_t capacity) {
@@ -32,7 +27,7 @@ std::vector<std::size_t> shared_layout(const std::vector<Array>& arrays, std::si
             return {};
         }
         offsets.push_back(at);
-        at = round_up(at + a.byte_size(), shared_alignment);
+        at = round_up(at + a.byte_size(), shared_array_alignment);
     }
     return offsets;
 }

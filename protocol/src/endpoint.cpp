@@ -181,6 +181,14 @@ struct Endpoint::Impl {
                " (its process exited, was killed, or stopped answering)";
     }
 
+    /// The directions of this end's messages in a shared segment: the coupler binds, a participant connects.
+    SharedDirection outgoing() const {
+        return binds ? SharedDirection::to_participant : SharedDirection::to_coupler;
+    }
+    SharedDirection incoming() const {
+        return binds ? SharedDirection::to_coupler : SharedDirection::to_participant;
+    }
+
     /// One multipart message, if one is waiting.
     std::optional<Message> try_read() {
         std::vector<zmq::message_t> parts;
@@ -204,10 +212,7 @@ struct Endpoint::Impl {
             views.emplace_back(static_cast<const std::byte*>(p.data()), p.size());
         }
         try {
-            return decode(views,
-                          shared ? std::span<const std::byte>(shared->half(
-                                       binds ? SharedDirection::to_coupler : SharedDirection::to_participant))
-                                 : std::span<const std::byte>{});
+            return decode(views, shared ? shared->half(incoming()) : std::span<std::byte>{});
         } catch (const capsim::Error& e) {
             throw PeerError(peer_role + " sent a message this program cannot read: " + e.what(), peer_role);
         }
@@ -281,9 +286,7 @@ void Endpoint::send(const Message& message) {
     const bool through_segment =
         m.shared && (message.type() == MessageType::step || message.type() == MessageType::step_reply);
     const std::vector<Frame> frames =
-        encode(message, through_segment ? m.shared->half(m.binds ? SharedDirection::to_participant
-                                                                 : SharedDirection::to_coupler)
-                                        : std::span<std::byte>{});
+        encode(message, through_segment ? m.shared->half(m.outgoing()) : std::span<std::byte>{});
     for (std::size_t i = 0; i < frames.size(); ++i) {
         const auto flags = i + 1 < frames.size() ? zmq::send_flags::sndmore : zmq::send_flags::none;
         std::optional<std::size_t> sent;

@@ -47,6 +47,11 @@ bool same_number(double a, double b) {
     return std::abs(a - b) <= 1e-12 * std::max(std::abs(a), std::abs(b));
 }
 
+/// The size of the shared segment a setup asks for (shared_memory_bytes), range-checked.
+std::size_t requested_segment_bytes(const Message& setup) {
+    return static_cast<std::size_t>(setup.integer_in(shared_memory_bytes_key, 128, std::int64_t{1} << 40));
+}
+
 Message error_message(const Message& about, const std::string& code, const std::string& text) {
     Message reply(MessageType::error, about.step(), about.time());
     reply.set("code", code).set("text", text);
@@ -171,9 +176,7 @@ Message CouplerLink::setup(const Message& setup) {
     CAPSIM_VERIFY(setup.type() == MessageType::setup, "CouplerLink::setup needs a setup message");
     std::shared_ptr<SharedSegment> segment;
     if (setup.has(shared_memory_key)) { // made before the participant is told to map it
-        segment = SharedSegment::create(
-            setup.text(shared_memory_key),
-            static_cast<std::size_t>(setup.integer_in(shared_memory_bytes_key, 128, std::int64_t{1} << 40)));
+        segment = SharedSegment::create(setup.text(shared_memory_key), requested_segment_bytes(setup));
     }
     endpoint_.send(setup);
     Message ready = await_reply(setup, MessageType::ready);
@@ -375,9 +378,8 @@ int serve(Endpoint& endpoint, Participant& participant) {
         if (!attempt(setup, "setup_failed", [&] {
                 ready = participant.setup(without_transport_keys(setup));
                 if (setup.has(shared_memory_key)) {
-                    segment = SharedSegment::open(setup.text(shared_memory_key),
-                                                  static_cast<std::size_t>(setup.integer_in(
-                                                      shared_memory_bytes_key, 128, std::int64_t{1} << 40)));
+                    segment =
+                        SharedSegment::open(setup.text(shared_memory_key), requested_segment_bytes(setup));
                     ready.set(std::string(shared_memory_key), setup.text(shared_memory_key));
                 }
             })) {

@@ -1,6 +1,7 @@
 #include "capsim/protocol/shared_segment.hpp"
 
 #include "capsim/core/error.hpp"
+#include "capsim/protocol/codec.hpp"
 
 #include <cerrno>
 #include <cstring>
@@ -12,12 +13,6 @@
 namespace capsim::protocol {
 
 namespace {
-
-constexpr std::size_t array_alignment = 64;
-
-std::size_t round_up(std::size_t value, std::size_t multiple) {
-    return (value + multiple - 1) / multiple * multiple;
-}
 
 /// Closes the descriptor on every path out of create() and open(); the mapping outlives it.
 struct FileDescriptor {
@@ -40,9 +35,9 @@ void* map(int fd, std::size_t bytes, const std::filesystem::path& path) {
 } // namespace
 
 std::shared_ptr<SharedSegment> SharedSegment::create(const std::filesystem::path& path, std::size_t bytes) {
-    CAPSIM_VERIFY(bytes > 0 && bytes % (2 * array_alignment) == 0,
-                  "a shared segment of " << bytes << " bytes: a positive multiple of " << 2 * array_alignment
-                                         << " is needed");
+    CAPSIM_VERIFY(bytes > 0 && bytes % (2 * shared_array_alignment) == 0,
+                  "a shared segment of " << bytes << " bytes: a positive multiple of "
+                                         << 2 * shared_array_alignment << " is needed");
     const FileDescriptor file{::open(path.c_str(), O_RDWR | O_CREAT | O_TRUNC | O_CLOEXEC, 0600)};
     int error = errno;
     CAPSIM_VERIFY(file.fd >= 0,
@@ -76,7 +71,8 @@ std::shared_ptr<SharedSegment> SharedSegment::open(const std::filesystem::path& 
     struct stat status {};
     CAPSIM_VERIFY(::fstat(file.fd, &status) == 0 && S_ISREG(status.st_mode),
                   "the shared segment '" << path.string() << "' is not a regular file");
-    CAPSIM_VERIFY(static_cast<std::size_t>(status.st_size) == bytes && bytes % (2 * array_alignment) == 0,
+    CAPSIM_VERIFY(static_cast<std::size_t>(status.st_size) == bytes &&
+                      bytes % (2 * shared_array_alignment) == 0,
                   "the shared segment '" << path.string() << "' has " << status.st_size
                                          << " bytes, the setup says " << bytes);
     return std::shared_ptr<SharedSegment>(new SharedSegment(path, bytes, map(file.fd, bytes, path), false));
@@ -101,7 +97,7 @@ std::span<std::byte> SharedSegment::half(SharedDirection direction) {
 }
 
 std::size_t SharedSegment::size_for(std::size_t payload_bytes, std::size_t arrays) {
-    return 2 * round_up(payload_bytes + arrays * array_alignment, array_alignment);
+    return 2 * round_up(payload_bytes + arrays * shared_array_alignment, shared_array_alignment);
 }
 
 } // namespace capsim::protocol

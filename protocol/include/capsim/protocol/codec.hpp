@@ -22,6 +22,15 @@ inline constexpr std::size_t array_descriptor_bytes = 32;
 inline constexpr std::size_t max_arrays_per_message = 64;
 inline constexpr std::size_t max_attribute_bytes = 1u << 20;
 
+/// Arrays in a shared half start at multiples of this (PROTOCOL.md §2.4); SharedSegment::size_for sizes a
+/// segment for the same layout.
+inline constexpr std::size_t shared_array_alignment = 64;
+
+/// `value` rounded up to a multiple of `multiple`.
+constexpr std::size_t round_up(std::size_t value, std::size_t multiple) {
+    return (value + multiple - 1) / multiple * multiple;
+}
+
 /// Where an array's values travel (the descriptor's field at 28: PROTOCOL.md §2.1).
 enum class ArrayPlacement : std::uint32_t { inline_frame = 0, shared_segment = 1 };
 
