@@ -170,7 +170,7 @@ DerivedParameters derive_parameters(const CaseConfig& c, std::size_t node_count,
     // limit is a force per length the fluid can take up in one step (it does not move with tau), measured
     // in proportion to the membrane's edge; the deformation goes wrong before the run stops at the Mach
     // limit, so the warning comes at three quarters of it (the largest fraction measured right).
-    const double stiffness_limit = explicit_stiffness_limit_per_edge * d.mean_edge;
+    const double stiffness_limit = d.stiffness_limit();
     if (d.area_modulus > 0.75 * stiffness_limit) {
         warn("the membrane's area modulus K_s = ", std::setprecision(3), d.area_modulus,
              " (lattice units) is ", d.area_modulus / stiffness_limit,
@@ -207,9 +207,8 @@ std::string describe(const DerivedParameters& d) {
     out << "  nu       = " << d.nu << " (tau - 1/2)/3\n"
         << "  k        = " << d.shear_rate << " per step (Re nu / a^2)\n"
         << "  E        = " << d.modulus_E << " (rho0 nu k a / G)\n"
-        << "  K_s      = " << d.area_modulus << " (area modulus; stable below about "
-        << explicit_stiffness_limit_per_edge * d.mean_edge << ", " << explicit_stiffness_limit_per_edge
-        << " x the mean edge)\n"
+        << "  K_s      = " << d.area_modulus << " (area modulus; stable below about " << d.stiffness_limit()
+        << ", " << explicit_stiffness_limit_per_edge << " x the mean edge)\n"
         << "  Re       = " << d.Re << ", G = " << d.G << "\n"
         << "  walls    = +/- " << d.wall_speed << " (Mach " << d.max_mach << ")\n"
         << "  steps    = " << d.steps << "\n"

@@ -15,6 +15,13 @@ namespace capsim::coupler {
 /// lattice Boltzmann solution is no longer valid. A case whose walls alone move faster is refused up front.
 inline constexpr double max_mach_allowed = 0.3;
 
+/// The stiffest membrane the explicit coupling (seed eq. 4) keeps stable, measured as the area modulus K_s in
+/// fine lattice units (rho0 dx^3 / dt^2) per mean membrane edge in spacings: K_s / h below about 8. The runs
+/// that measured it (docs/validation.md, "The stiffness limit of the explicit coupling") found it the same
+/// for both laws, for tau = 0.8 to 1.5, both kernels and both integrators, within 10%; up to 0.73 of it the
+/// deformation was right (Euler against Adams-Bashforth 2), at 0.97 of it once wrong by a factor 2.
+inline constexpr double explicit_stiffness_limit_per_edge = 8.0;
+
 struct DerivedParameters {
     double radius = 0;          ///< a, in fine lattice spacings
     int nx = 0, ny = 0, nz = 0; ///< lattice nodes of the box; walls at z = 0 and z = nz
@@ -41,15 +48,11 @@ struct DerivedParameters {
     double coarse_cells = 0, fine_cells = 0; ///< nodes of each block (refined); the one block's in fine_cells
     /// Node updates per coupling step (one fine step, half a coarse step).
     double lattice_updates() const { return fine_cells + coarse_cells / 2.0; }
+    /// The largest area_modulus the explicit coupling holds for this mesh
+    /// (explicit_stiffness_limit_per_edge).
+    double stiffness_limit() const { return explicit_stiffness_limit_per_edge * mean_edge; }
     std::vector<std::string> warnings;
 };
-
-/// The stiffest membrane the explicit coupling (seed eq. 4) keeps stable, measured as the area modulus K_s in
-/// fine lattice units (rho0 dx^3 / dt^2) per mean membrane edge in spacings: K_s / h below about 8. The runs
-/// that measured it (docs/validation.md, "The stiffness limit of the explicit coupling") found it the same
-/// for both laws, for tau = 0.8 to 1.5, both kernels and both integrators, within 10%; up to 0.73 of it the
-/// deformation was right (Euler against Adams-Bashforth 2), at 0.97 of it once wrong by a factor 2.
-inline constexpr double explicit_stiffness_limit_per_edge = 8.0;
 
 /// The derived numbers of `config`; `node_count`/`triangle_count` come from the mesh that will be used.
 DerivedParameters derive_parameters(const CaseConfig& config, std::size_t node_count,
