@@ -23,6 +23,7 @@ SOURCE, BUILD, NAME = sys.argv[1], sys.argv[2], sys.argv[3]
 HERE = os.path.join(SOURCE, "tests", "integration")
 TINY = os.path.join(HERE, "cases", "tiny.toml")
 FAKE = os.path.join(HERE, "fake_participant.py")
+TWO_GRIDS = "[numerics]\nrefinement = [1, 5]\n"  # the tiny case's fine block [4, 20]^3 around the capsule
 STOP_WITHIN = 5.0  # seconds: the issue's bound for every process to stop after a failure or Ctrl-C
 
 
@@ -83,6 +84,14 @@ def run(case, runs, timeout=120):
         os.killpg(p.pid, signal.SIGKILL)
         raise Failure(f"./capsim run {case} did not finish in {timeout} s")
     return p.returncode, out, err
+
+
+def finished_run(runs, extra="", name="tiny"):
+    """Runs the tiny case with `extra` merged in to its end, which must be a success; returns the run folder
+    and the launcher's output."""
+    code, out, err = run(make_case(runs, extra, name=name), runs)
+    check(code == 0, f"{name}: exit {code}\n{out}\n{err}")
+    return run_folder(runs), out
 
 
 def started(runs):

@@ -14,13 +14,9 @@ import numpy as np
 
 from harness import *  # noqa: F401,F403 (the shared helpers of every integration test)
 
-TWO_GRIDS = "[numerics]\nrefinement = [1, 5]\n"
 
-
-def finished_run(runs, extra, name):
-    code, out, err = run(make_case(runs, TWO_GRIDS + extra, name=name), runs)
-    check(code == 0, f"{name}: exit {code}\n{out}\n{err}")
-    folder = run_folder(runs)
+def two_grid_run(runs, extra, name):
+    folder, out = finished_run(runs, TWO_GRIDS + extra, name)
     h5, _, attrs = diagnostics(folder)
     with h5py.File(os.path.join(folder, "exchange.h5"), "r") as f:
         fluid_setup = dict(f["handshake/fluid/setup/attributes"].attrs)
@@ -33,14 +29,14 @@ def test_single_precision(runs):
     the run says so, the fluid's memory halves its populations' share, and the capsule deforms the same to
     float's rounding: D within 1e-6 of its largest value at every row (a float resolves the deviations of
     the populations to 6e-8 of themselves; measured 3e-9 in D over this short run)."""
-    folder, out, h5_d, attrs_d, setup_d, ready_d = finished_run(runs, "", "double")
+    folder, out, h5_d, attrs_d, setup_d, ready_d = two_grid_run(runs, "", "double")
     check("precision" not in setup_d, "a double run's setup carries precision: a fluid without the option "
           "would not understand it")
     check(ready_d.get("precision") == "double", f"the fluid's ready says precision = {ready_d.get('precision')}")
     check("(360 bytes per node)" in out, "no memory line of 360 bytes per node:\n" + out)
     shutil.rmtree(folder)
 
-    folder, out, h5_s, attrs_s, setup_s, ready_s = finished_run(runs, '[numerics]\nprecision = "single"\n',
+    folder, out, h5_s, attrs_s, setup_s, ready_s = two_grid_run(runs, '[numerics]\nprecision = "single"\n',
                                                                 "single")
     check(setup_s.get("precision") == "single" and ready_s.get("precision") == "single",
           f"setup {setup_s.get('precision')}, ready {ready_s.get('precision')}")

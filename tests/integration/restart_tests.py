@@ -140,7 +140,7 @@ def test_restart_participant_signal(runs):
     def terminate_fluid(_, procs):
         time.sleep(0.3)
         os.kill(procs["fluid"], signal.SIGTERM)
-    folder, stop_log = check_restart(runs, "[numerics]\nrefinement = [1, 5]\n", terminate_fluid, 143)
+    folder, stop_log = check_restart(runs, TWO_GRIDS, terminate_fluid, 143)
     check("fluid exited with status 143" in stop_log, f"the launcher does not name the fluid:\n{stop_log}")
     log = open(os.path.join(folder, "coupler.log")).read()
     check("the fluid got signal 15" in log, f"the coupler does not say the fluid got the signal:\n{log[-1500:]}")

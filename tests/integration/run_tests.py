@@ -257,7 +257,7 @@ def test_plot_bad_input(runs):
 def test_tiny_two_grids(runs):
     """The tiny case on two grids: the fine block [4, 20]^3 around the capsule, a coarse grid over the box;
     the fluid announces both blocks and writes both to VTK, each with its own series."""
-    code, out, err = run(make_case(runs, "[numerics]\nrefinement = [1, 5]\n"), runs)
+    code, out, err = run(make_case(runs, TWO_GRIDS), runs)
     check(code == 0, f"exit {code}\n{out}\n{err}")
     check("grids    = coarse 12^3 nodes (spacing 2) + fine 15^3 nodes in [4, 20]^3" in out,
           "no two-grid report:\n" + out)

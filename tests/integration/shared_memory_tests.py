@@ -15,14 +15,11 @@ import numpy as np
 
 from harness import *  # noqa: F401,F403 (the shared helpers of every integration test)
 
-TWO_GRIDS = "[numerics]\nrefinement = [1, 5]\n"
 SHARED_LINE = "capsim-coupler: the step arrays of the membrane and the fluid go through shared memory"
 
 
-def finished_run(runs, extra, name):
-    code, out, err = run(make_case(runs, TWO_GRIDS + extra, name=name), runs)
-    check(code == 0, f"{name}: exit {code}\n{out}\n{err}")
-    folder = run_folder(runs)
+def two_grid_run(runs, extra, name):
+    folder, out = finished_run(runs, TWO_GRIDS + extra, name)
     h5, _, _ = diagnostics(folder)
     with h5py.File(os.path.join(folder, "exchange.h5"), "r") as f:
         recorded = {role: dict(f[f"handshake/{role}/setup/attributes"].attrs) for role in ("membrane", "fluid")}
@@ -39,10 +36,10 @@ def test_shared_memory_identical(runs):
     """The same case with the step arrays through shared segments (the default over ipc) and inside the
     messages: the coupler says which path it uses, and every diagnostic column and every recorded velocity
     is identical bit for bit (the data path moves bytes; it must not change one)."""
-    folder, out, h5_shared, u_shared = finished_run(runs, "", "shared")
+    folder, out, h5_shared, u_shared = two_grid_run(runs, "", "shared")
     check(SHARED_LINE in out, "the run does not say that it uses shared memory:\n" + out)
     shutil.rmtree(folder)
-    folder, out, h5_inline, u_inline = finished_run(runs, "[transport]\nshared_memory = false\n", "inline")
+    folder, out, h5_inline, u_inline = two_grid_run(runs, "[transport]\nshared_memory = false\n", "inline")
     check("shared memory" not in out, "a run with shared_memory = false says it uses it:\n" + out)
     check(h5_shared.keys() == h5_inline.keys(), "the two runs have different columns")
     differing = [name for name in h5_shared if not np.array_equal(h5_shared[name], h5_inline[name])]
@@ -55,12 +52,10 @@ def test_shared_memory_identical(runs):
 def test_shared_memory_not_offered(runs):
     """A membrane written from PROTOCOL.md alone (fake_participant.py) does not offer the segment: its arrays
     travel inside the messages while the fluid's use shared memory, and the run completes."""
-    case = make_case(runs, TWO_GRIDS + f'[membrane]\ncommand = "/usr/bin/python3 {FAKE}"\n')
-    code, out, err = run(case, runs)
-    check(code == 0, f"exit {code}\n{out[-1500:]}\n{err[-1500:]}")
+    folder, out = finished_run(runs, TWO_GRIDS + f'[membrane]\ncommand = "/usr/bin/python3 {FAKE}"\n')
     check("capsim-coupler: the step arrays of the fluid go through shared memory" in out,
           "the run does not say that only the fluid shares memory:\n" + out)
-    check_complete_run(run_folder(runs))
+    check_complete_run(folder)
 
 
 if __name__ == "__main__":
