@@ -22,6 +22,7 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import analyze_run  # noqa: E402 (the run's attributes, as the other tools read them)
 from plot_profiles import read_vtp, surfaces  # noqa: E402 (the one reader of capsim's surfaces)
 
 
@@ -80,10 +81,9 @@ def main():
         fail(f"{args.run} is not a folder")
     start, swing = motion_window(args.run)
     since = args.since if args.since is not None else (start if start is not None else 0.0)
-    derived = os.path.join(args.run, "derived.txt")
-    if not os.path.exists(derived):
-        fail(f"{args.run} is not a run folder: it has no derived.txt")
-    radius = float(re.search(r"a\s+=\s+([0-9.eE+-]+)", open(derived).read()).group(1))
+    if not os.path.exists(os.path.join(args.run, "diagnostics.h5")):
+        fail(f"{args.run} is not a run folder: it has no diagnostics.h5")
+    radius = float(analyze_run.load(args.run)[1]["radius"])
     chosen = [(kt, path) for kt, path in surfaces(args.run) if kt >= since]
     try:
         period, spread, nodes = tank_treading_period([kt for kt, _ in chosen],
