@@ -19,8 +19,8 @@ import xml.etree.ElementTree as ET
 import h5py
 import numpy as np
 
-from harness import (BUILD, SOURCE, STOP_WITHIN, check, launcher_env, make_case, pids, run, run_folder,
-                     running, start, started, wait_for, main)
+from harness import (BUILD, SOURCE, STOP_WITHIN, TWO_GRIDS, check, launcher_env, make_case, pids, run,
+                     run_folder, running, start, started, wait_for, main)
 
 # The tiny case for kt 3 (2880 steps, a few seconds), a checkpoint every kt 0.5, the fluid's files every
 # kt 0.25: long enough to stop it after its first checkpoint, short enough to run twice.
