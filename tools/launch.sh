@@ -25,18 +25,25 @@ run_dir=""
 interrupted=0
 
 # True while process $1 runs; an exited child not yet waited for (a zombie) counts as ended.
+# Read without starting a process: the launcher polls its three processes 20 times a second for the whole
+# run, and a fork and exec per look (a sed in a command substitution) took a third of one of two cores from
+# the simulation.
 alive() {
-    local state
-    state=$(sed -n 's/^.*) \(.\).*$/\1/p' "/proc/$1/stat" 2>/dev/null) || return 1
-    [ -n "$state" ] && [ "$state" != Z ]
+    local stat
+    { read -r stat <"/proc/$1/stat"; } 2>/dev/null || return 1
+    stat=${stat##*) } # the state follows the command name, which may hold blanks and parentheses
+    [ -n "$stat" ] && [ "${stat%% *}" != Z ]
 }
 
 # Sleeps $1 seconds with the launcher's stderr closed: bash reaps a child that died meanwhile and, for one
 # killed by a signal, prints "line N: PID Killed  command" on its own stderr, which would come between the
 # launcher's sentences. The launcher names every process that ended, and how, itself. (The waits below are
 # redirected for the same reason.)
+# It waits in `read -t` on a pipe that never has data (this shell holds its only writer), not in sleep(1),
+# for the same reason as alive(): no process per nap.
+exec {nap_fd}<> <(:)
 nap() {
-    sleep "$1"
+    read -r -t "$1" -u "$nap_fd" _ || true
 } 2>/dev/null
 
 # Milliseconds on the wall clock (EPOCHREALTIME, bash 5): the launcher's deadlines hold under load, where a
@@ -157,12 +164,15 @@ wait_exit() {
 # The trap of INT, TERM and HUP (a closed terminal), with the signal's number: the launcher then exits with
 # 128 + that number.
 stop_signal_number=0
+# No `read` in here (so no alive()): the signal may come while nap waits in `read -t`, and bash 5.2 loses
+# that read's timeout when a read runs inside the trap, so that the launcher waited for ever. A coupler
+# still in run_pids has not been reaped, so its pid is not yet anyone else's.
 on_stop_signal() {
     interrupted=1
     stop_signal_number=$1
-    if [ -n "${run_pids[coupler]:-}" ] && alive "${run_pids[coupler]}"; then
-        # It may have ended since the check (it got the Ctrl-C too): a failed kill must not end the launcher
-        # under set -e, which made Ctrl-C exit 1 instead of 130 now and then.
+    if [ -n "${run_pids[coupler]:-}" ]; then
+        # It may have ended already (it got the Ctrl-C too): a failed kill must not end the launcher under
+        # set -e, which made Ctrl-C exit 1 instead of 130 now and then.
         kill -TERM "${run_pids[coupler]}" 2>/dev/null || true
     fi
 }
@@ -184,7 +194,7 @@ start_participant() {
     # The membrane and the fluid take turns on the same cores, so idle OpenMP threads must sleep instead of
     # spinning (GOMP spins for a while by default, stealing the other process's cores).
     OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE} \
-        setsid "${command[@]}" --endpoint "$endpoint" "${curve[@]}" >>"$run_dir/$role.log" 2>&1 &
+        setsid "${command[@]}" --endpoint "$endpoint" "${curve[@]}" >>"$run_dir/$role.log" 2>&1 {nap_fd}<&- &
     run_pids[$role]=$!
     run_groups[$role]=$!
     write_launcher_file "$run_dir/$role.pid" "${run_pids[$role]}
@@ -246,7 +256,7 @@ start_and_follow() {
     # The log writer ignores Ctrl-C and SIGTERM (a terminal sends Ctrl-C to the whole group): it must outlive
     # the coupler to keep its last lines; killed with the others, it broke the coupler's pipe and lost them.
     OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE} \
-        "$bin/capsim-coupler" --case "$case_file" --run-dir "$run_dir" "$@" > >(trap "" INT TERM HUP; exec tee -a "$run_dir/coupler.log") 2>&1 &
+        "$bin/capsim-coupler" --case "$case_file" --run-dir "$run_dir" "$@" {nap_fd}<&- > >(trap "" INT TERM HUP; exec tee -a "$run_dir/coupler.log") 2>&1 &
     run_pids[coupler]=$!
     write_launcher_file "$run_dir/coupler.pid" "${run_pids[coupler]}
 "
