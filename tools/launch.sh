@@ -171,9 +171,10 @@ on_stop_signal() {
     interrupted=1
     stop_signal_number=$1
     if [ -n "${run_pids[coupler]:-}" ]; then
-        # It may have ended already (it got the Ctrl-C too): a failed kill must not end the launcher under
-        # set -e, which made Ctrl-C exit 1 instead of 130 now and then.
-        kill -TERM "${run_pids[coupler]}" 2>/dev/null || true
+        # The same signal, so that the coupler names the one that came whichever copy it sees first (a
+        # Ctrl-C reaches it directly too). It may have ended already: a failed kill must not end the
+        # launcher under set -e, which made Ctrl-C exit 1 instead of 130 now and then.
+        kill -n "$1" "${run_pids[coupler]}" 2>/dev/null || true
     fi
 }
 
