@@ -353,6 +353,7 @@ CouplerRun::Impl::Exchange CouplerRun::Impl::exchange(std::int64_t n, bool tensi
     const std::size_t N = reference.node_count();
     const double time = static_cast<double>(n);
     Exchange step;
+    const double recorded_before = recording_ ? recording_->seconds() : 0.0;
     const auto t0 = Clock::now();
     protocol::Message to_membrane(protocol::MessageType::step, n, time);
     to_membrane.add_f64("positions", X_, 3);
@@ -395,8 +396,11 @@ CouplerRun::Impl::Exchange CouplerRun::Impl::exchange(std::int64_t n, bool tensi
         times_.fluid_lattice += step.from_fluid.number("lattice_seconds");
         times_.fluid_interface += step.from_fluid.number("interface_seconds");
     }
+    // Writing the recorded steps (inside the recorded links' step()) is the coupler's own work, not waiting.
+    const double recorded = recording_ ? recording_->seconds() - recorded_before : 0.0;
     times_.exchange += seconds_between(t0, t1) - compute(step.from_membrane) + seconds_between(t1, t2) -
-                       compute(step.from_fluid);
+                       compute(step.from_fluid) - recorded;
+    times_.coupler += recorded;
     // A participant that got a stop signal says so in its replies: the run stops after this step, with a
     // checkpoint, as if the coupler had got the signal (PROTOCOL.md §8).
     for (const auto& [role, reply] :

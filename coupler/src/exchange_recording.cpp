@@ -4,6 +4,7 @@
 #include "capsim/core/error.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <iostream>
 #include <limits>
@@ -86,11 +87,16 @@ void ExchangeRecording::handshake(const std::string& role, const std::string& na
 void ExchangeRecording::exchange(const std::string& role, const protocol::Message& request,
                                  const protocol::Message& reply) {
     CAPSIM_VERIFY(!closed_, "the recording " << path_ << " is closed");
+    const auto start = std::chrono::steady_clock::now();
+    const auto count_time = [&] {
+        seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    };
     if (recorded_step(schedule_, request.step())) {
         // The buffer only ever holds the steps after the last recorded one: those before it are not the
         // run's last, and the file's steps stay in order.
         last_.clear();
         write({role, request, reply});
+        count_time();
         return;
     }
     if (schedule_.enabled && schedule_.last > 0) {
@@ -100,6 +106,7 @@ void ExchangeRecording::exchange(const std::string& role, const protocol::Messag
             last_.pop_front();
         }
     }
+    count_time();
 }
 
 void ExchangeRecording::flush() {

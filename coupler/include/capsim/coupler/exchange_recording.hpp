@@ -57,6 +57,9 @@ public:
     /// Writes the buffered last steps and closes the file; the destructor does the same, reporting a
     /// failure on stderr.
     void close();
+    /// Seconds spent in exchange() so far (the writes and flushes of the scheduled steps): the coupler's own
+    /// work, which its time split must not count as waiting for the participant whose link records.
+    double seconds() const { return seconds_; }
 
 private:
     struct Exchange {
@@ -86,6 +89,7 @@ private:
     std::set<std::string> warned_;
     bool flushed_ = false;
     bool closed_ = false;
+    double seconds_ = 0.0;
 };
 
 /// A ParticipantLink that forwards to `link` and records what passes to `recording` (none: forwards only).
