@@ -8,7 +8,7 @@ capsim_add_bench(bench_lbm SOURCES bench_lbm.cpp DEPS capsim::fluid OpenMP::Open
 capsim_add_bench(bench_ibm SOURCES bench_ibm.cpp DEPS capsim::fluid OpenMP::OpenMP_CXX)
 capsim_add_bench(bench_protocol SOURCES bench_protocol.cpp DEPS capsim::protocol cppzmq)
 capsim_add_bench(bench_refinement SOURCES bench_refinement.cpp DEPS capsim::fluid OpenMP::OpenMP_CXX)
-capsim_add_bench(bench_coupled SOURCES bench_coupled.cpp DEPS capsim::fluid OpenMP::OpenMP_CXX)
+capsim_add_bench(bench_coupled SOURCES bench_coupled.cpp DEPS capsim::fluid OpenMP::OpenMP_CXX cppzmq)
 # bench_coupled runs ./capsim run on the executables of this build.
 target_compile_definitions(bench_coupled PRIVATE CAPSIM_BENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                  CAPSIM_BENCH_BUILD_DIR="${CMAKE_BINARY_DIR}")

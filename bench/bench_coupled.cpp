@@ -7,11 +7,14 @@
 //     launcher's policy for the three processes);
 //   - coupled: the whole coupling step through the real three processes (./capsim run of the case cut to
 //     about 2000 steps), from the run's timing.txt, with its split.
-// Printed in ms per coupling step and MLUPS, with the ratios coupled / bare (goal <= 1.3) and fluid / bare.
+// Printed in ms per coupling step and MLUPS, beside the goals of issue 11: the coupled step <= 1.3 x the bare
+// step, with what stands between them (the parts outside the fluid, the fluid's immersed boundary and
+// interface, its lattice beyond the bare one), and the exchange wait <= 2 x the bare ZeroMQ round trip of
+// the same bytes (bare_zeromq.hpp), measured in this run after each coupled run.
 // Each case in double and in single-precision populations (numerics.precision, issue 11 item 4), with the
 // speed-up of single over double of each of the three.
-// The exchange wait is set beside bench_protocol's bare round trip there (run ./capsim bench protocol).
 
+#include "bare_zeromq.hpp"
 #include "bench_util.hpp"
 
 #include "capsim/fluid/lattice_boltzmann.hpp"
@@ -22,6 +25,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -80,8 +84,14 @@ double bare_step(const Case& c) {
     return capsim::bench::median(rounds);
 }
 
-/// ms per step of the fluid participant's whole step.
-double fluid_step(const Case& c) {
+/// The fluid participant's whole step: ms per step, and its split (ShearFlowSolver::last_step_times) in ms,
+/// to set beside the split of the same step inside the coupled run.
+struct FluidStep {
+    double ms = 0.0;
+    FluidStepTimes split;
+};
+
+FluidStep fluid_step(const Case& c) {
     ShearFlowSolver solver(fluid_config(c));
     std::vector<double> X, F;
     capsim::bench::sphere_nodes(c.nodes, 5.0 * c.radius, c.radius, X, F);
@@ -89,11 +99,18 @@ double fluid_step(const Case& c) {
     for (int s = 0; s < 20; ++s) {
         solver.advance(X, F, U);
     }
+    constexpr int steps = 200;
+    FluidStep result;
     const double t0 = capsim::bench::now();
-    for (int s = 0; s < 200; ++s) {
+    for (int s = 0; s < steps; ++s) {
         solver.advance(X, F, U);
+        const FluidStepTimes& t = solver.last_step_times();
+        result.split.immersed_boundary += t.immersed_boundary * 1e3 / steps;
+        result.split.lattice += t.lattice * 1e3 / steps;
+        result.split.interface += t.interface * 1e3 / steps;
     }
-    return (capsim::bench::now() - t0) / 200 * 1e3;
+    result.ms = (capsim::bench::now() - t0) / steps * 1e3;
+    return result;
 }
 
 /// The coupled run's timing.txt line, or "" when the run failed. `environment` goes before the launcher's
@@ -114,6 +131,10 @@ std::string coupled_run(const Case& c, const std::filesystem::path& dir, const s
         << numerics
         << "\n[output]\ndiagnostics_every = 100\n"
            "flush_every = 1000\nsurface_every_kt = 1000\nfluid_every_kt = 1000\n"
+           // Not the first 100 steps in exchange.h5 (the default): writing them costs about 0.7 s once per
+           // run, which a run of 70,000 steps spreads thinly but these 2000 steps would carry as 0.35 ms
+           // each.
+           "\n[record]\nfirst = 0\n"
         << tables;
     const std::string command =
         environment + " CAPSIM_NO_BUILD=1 CAPSIM_BUILD_DIR='" CAPSIM_BENCH_BUILD_DIR "' CAPSIM_RUNS_DIR='" +
@@ -130,6 +151,36 @@ std::string coupled_run(const Case& c, const std::filesystem::path& dir, const s
         }
     }
     return "";
+}
+
+/// A coupled run's split of its step, ms per step, read from its timing.txt line.
+struct CoupledSplit {
+    double total = 0, membrane = 0, fluid = 0, exchange = 0, coupler = 0;
+    double immersed_boundary = 0, lattice = 0, interface = 0;
+};
+
+std::optional<CoupledSplit> parse_split(const std::string& timing) {
+    static const std::regex line(
+        "time per step: ([0-9.]+) ms = membrane ([0-9.]+) ms .* fluid ([0-9.]+) ms .* exchange wait "
+        "([0-9.]+) "
+        "ms .* coupler ([0-9.]+) ms .* immersed boundary ([0-9.]+) ms .* lattice ([0-9.]+) ms .* interface "
+        "([0-9.]+) ms");
+    std::smatch m;
+    if (!std::regex_search(timing, m, line)) {
+        return std::nullopt;
+    }
+    const auto v = [&m](int i) { return std::stod(m[i]); };
+    return CoupledSplit{v(1), v(2), v(3), v(4), v(5), v(6), v(7), v(8)};
+}
+
+/// ms per bare ZeroMQ round trip of a step's bytes for `nodes` nodes (median of 1000), between this program
+/// and a copy of it run as the echo.
+double bare_round_trip(const std::filesystem::path& dir, int nodes) {
+    std::filesystem::create_directories(dir);
+    const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
+    return 1e3 *
+           capsim::bench::median(capsim::bench::bare_round_trips(
+               self.c_str(), "ipc://" + (dir / "bare.sock").string(), static_cast<std::size_t>(nodes), 1000));
 }
 
 constexpr auto dp = PopulationPrecision::double_precision;
@@ -159,8 +210,11 @@ double fluid_step_passive(int index) {
 } // namespace
 
 int main(int argc, char** argv) {
+    if (argc == 3 && std::string(argv[1]) == "--bare-echo") {
+        return capsim::bench::bare_echo(argv[2]);
+    }
     if (argc == 3 && std::string(argv[1]) == "--fluid-step") {
-        std::printf("%.6f\n", fluid_step(cases[std::stoi(argv[2])]));
+        std::printf("%.6f\n", fluid_step(cases[std::stoi(argv[2])]).ms);
         return 0;
     }
     std::printf("bench_coupled: the coupled step against the bare lattice, %d threads, load average %s\n",
@@ -176,17 +230,18 @@ int main(int argc, char** argv) {
         const double updates =
             static_cast<double>(fine) * fine * fine + (n / 2.0) * (n / 2.0) * (n / 2.0) / 2.0;
         const double bare = bare_step(c);
-        const double fluid = fluid_step(c);
+        const FluidStep alone = fluid_step(c);
+        const double fluid = alone.ms;
         const double fluid_passive = fluid_step_passive(index);
         const std::string timing = coupled_run(c, scratch / c.name);
-        std::smatch m;
-        const std::regex total("time per step: ([0-9.]+) ms");
-        if (!std::regex_search(timing, m, total)) {
+        const std::optional<CoupledSplit> split = parse_split(timing);
+        if (!split) {
             std::printf("%s: the coupled run failed (see %s)\n", c.name,
                         (scratch / c.name / "run.log").c_str());
             continue;
         }
-        const double coupled = std::stod(m[1]);
+        const double coupled = split->total;
+        const double round_trip = bare_round_trip(scratch / (std::string(c.name) + "-bare"), c.nodes);
         if (c.precision == dp) {
             last_double[0] = bare;
             last_double[1] = fluid;
@@ -194,11 +249,30 @@ int main(int argc, char** argv) {
         }
         std::printf(
             "%s (a/dx_f = %d, %d nodes, %.0f node updates per step): bare lattice %.3f ms (%.1f MLUPS); "
-            "fluid participant %.3f ms (%.1f MLUPS, %.2f x bare; %.3f ms with its threads PASSIVE, as the "
-            "launcher starts it); coupled %.3f ms (%.1f MLUPS, %.2f x bare; goal <= 1.3: %s)\n  %s\n",
+            "fluid participant %.3f ms (%.1f MLUPS, %.2f x bare; immersed boundary %.3f + lattice %.3f + "
+            "interface %.3f ms; %.3f ms with its threads PASSIVE, as the launcher starts it); coupled %.3f "
+            "ms "
+            "(%.1f MLUPS)\n  %s\n",
             c.name, c.radius, c.nodes, updates, bare, updates / bare / 1e3, fluid, updates / fluid / 1e3,
-            fluid / bare, fluid_passive, coupled, updates / coupled / 1e3, coupled / bare,
-            coupled / bare <= 1.3 ? "met" : "not met", timing.c_str());
+            fluid / bare, alone.split.immersed_boundary, alone.split.lattice, alone.split.interface,
+            fluid_passive, coupled, updates / coupled / 1e3, timing.c_str());
+        // What stands between the coupled step and the bare lattice, in units of the bare step: the serial
+        // parts outside the fluid (the membrane, the exchanges, the coupler's own work), then the fluid's
+        // immersed boundary and interface, then what the fluid's lattice takes beyond the bare one.
+        const double outside = split->membrane + split->exchange + split->coupler;
+        const double exchange = split->exchange / 2; // two exchanges per step: membrane, fluid
+        std::printf(
+            "  goal coupled <= 1.3 x bare: %.2f x, %s; beyond the bare lattice: membrane + exchange "
+            "wait + coupler %.3f ms (%.2f x bare), the fluid's immersed boundary + interface %.3f ms "
+            "(%.2f x), its lattice beyond the bare one %.3f ms (%.2f x), the rest of its step %.3f ms\n",
+            coupled / bare, coupled / bare <= 1.3 ? "met" : "not met", outside, outside / bare,
+            split->immersed_boundary + split->interface, (split->immersed_boundary + split->interface) / bare,
+            split->lattice - bare, (split->lattice - bare) / bare,
+            split->fluid - split->immersed_boundary - split->lattice - split->interface);
+        std::printf(
+            "  goal exchange wait <= 2 x the bare ZeroMQ round trip: %.3f ms per exchange against %.3f "
+            "ms for the same bytes between two idle processes, measured now: %.2f x, %s\n",
+            exchange, round_trip, exchange / round_trip, exchange <= 2 * round_trip ? "met" : "not met");
         if (c.precision == sp && last_double[2] > 0) {
             std::printf(
                 "  single over double: bare %.2f x, fluid participant %.2f x, coupled %.2f x faster\n",

@@ -3,17 +3,15 @@
 // Prints the median round trip per node count and transport beside a bare ZeroMQ ping-pong of the same
 // bytes between two processes (the floor set by the transport and the scheduler), and the budget the
 // coupler needs: the two exchanges of a coupling step under 15% of the step (issue 4).
+#include "bare_zeromq.hpp"
 #include "bench_util.hpp"
 
 #include "capsim/core/process.hpp"
 #include "capsim/protocol/session.hpp"
 
-#include <zmq.hpp>
-
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -71,49 +69,6 @@ double round_trip(const std::string& address, std::size_t nodes) {
     return median(times);
 }
 
-/// The same bytes with bare ZeroMQ: one frame out (2 N x 3 doubles), one frame back (N x 3).
-double bare_round_trip(const std::string& address, std::size_t nodes) {
-    zmq::context_t context;
-    zmq::socket_t socket(context, zmq::socket_type::dealer);
-    socket.set(zmq::sockopt::linger, 0);
-    socket.bind(address);
-    const std::string bound = socket.get(zmq::sockopt::last_endpoint);
-    const pid_t child = fork();
-    if (child == 0) {
-        execl(self, self, "--bare-echo", bound.c_str(), static_cast<char*>(nullptr));
-        _exit(127);
-    }
-    const std::vector<double> x(6 * nodes, 1.0);
-    std::vector<double> times;
-    for (int n = 0; n < 2001; ++n) {
-        const auto start = std::chrono::steady_clock::now();
-        socket.send(zmq::buffer(x), zmq::send_flags::none);
-        zmq::message_t reply;
-        (void)socket.recv(reply);
-        times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-    }
-    socket.send(zmq::str_buffer(""), zmq::send_flags::none); // an empty frame ends the echo
-    waitpid(child, nullptr, 0);
-    return median(times);
-}
-
-int bare_echo(const char* address) {
-    zmq::context_t context;
-    zmq::socket_t socket(context, zmq::socket_type::dealer);
-    socket.set(zmq::sockopt::linger, 0);
-    socket.connect(address);
-    while (true) {
-        zmq::message_t request;
-        (void)socket.recv(request);
-        if (request.size() == 0) {
-            return 0;
-        }
-        zmq::message_t reply(request.size() / 2);
-        std::memcpy(reply.data(), request.data(), reply.size());
-        socket.send(reply, zmq::send_flags::none);
-    }
-}
-
 } // namespace
 
 int main(int argc, char** argv) {
@@ -125,7 +80,7 @@ int main(int argc, char** argv) {
         return serve(endpoint, echo);
     }
     if (argc == 3 && std::string(argv[1]) == "--bare-echo") {
-        return bare_echo(argv[2]);
+        return capsim::bench::bare_echo(argv[2]);
     }
     char dir[] = "/tmp/capsim-bench-XXXXXX";
     const std::string folder = mkdtemp(dir);
@@ -134,7 +89,8 @@ int main(int argc, char** argv) {
     for (std::size_t nodes : {642u, 2562u, 4098u}) {
         const double ipc = round_trip("ipc://" + folder + "/bench.sock", nodes);
         const double tcp = round_trip("tcp://127.0.0.1:*", nodes);
-        const double bare = bare_round_trip("ipc://" + folder + "/bare.sock", nodes);
+        const double bare =
+            median(capsim::bench::bare_round_trips(self, "ipc://" + folder + "/bare.sock", nodes, 2001));
         std::printf("  N = %5zu  ipc %6.1f us  tcp %6.1f us  bare ZeroMQ ipc %6.1f us  capsim/bare %.2f\n",
                     nodes, ipc * 1e6, tcp * 1e6, bare * 1e6, ipc / bare);
     }
