@@ -75,10 +75,13 @@ struct Step {
     Real* dst;
     const double* force;
     double* velocity;
-    const std::uint8_t* forced_rows; // nullptr: every row reads the force and writes the velocity
-    double omega;                    // 1/tau
-    double force_factor;             // 1 - 1/(2 tau)
-    std::array<bool, 6> wall_face;   // moving_wall faces (bounce-back); the others wrap
+    const std::uint8_t* forced_rows;       // nullptr: every row reads the force and writes the velocity
+    const std::int32_t* capture_row_start; // CollideStreamArrays::capture_*
+    const std::int32_t* capture_x;
+    double* capture_out;           // nullptr: no capture
+    double omega;                  // 1/tau
+    double force_factor;           // 1 - 1/(2 tau)
+    std::array<bool, 6> wall_face; // moving_wall faces (bounce-back); the others wrap
     bool streaming;
     // Moving-wall term 2 w_i rho0 (e_i . u_w) / c_s^2 per face and velocity (rho0 = 1: for a tangential
     // wall the terms of one node sum to zero, so mass stays exact whatever the local density).
@@ -433,6 +436,16 @@ StepSummary run(const Step<Real>& st, int threads) {
         }
         while (cur.r < r_end) {
             const std::int64_t field = cur.r * st.nx + cur.i0;
+            if (st.capture_out != nullptr) { // the chunk's pulled populations, before the collision
+                for (std::int32_t n = st.capture_row_start[cur.r]; n < st.capture_row_start[cur.r + 1]; ++n) {
+                    const int x = st.capture_x[n];
+                    if (x >= cur.i0 && x < cur.i1) {
+                        for (int q = 0; q < Q; ++q) {
+                            st.capture_out[static_cast<std::size_t>(n) * Q + q] = buffers.in[q][x - cur.i0];
+                        }
+                    }
+                }
+            }
             // Sparse forcing: a row outside forced_rows takes the bare step, which is the forced one with a
             // zero force to the last bit (every force term is then an added +0.0), and writes no velocity.
             const bool forced_row = st.forced_rows == nullptr || st.forced_rows[cur.r] != 0;
@@ -531,6 +544,11 @@ StepSummary checked_collide_stream(const BlockGeometry& geometry, const BlockFac
     st.force = arrays.force;
     st.velocity = arrays.velocity;
     st.forced_rows = arrays.forced_rows;
+    st.capture_row_start = arrays.capture_row_start;
+    st.capture_x = arrays.capture_x;
+    st.capture_out = arrays.capture_out;
+    CAPSIM_VERIFY(arrays.capture_out == nullptr || (arrays.capture_row_start && arrays.capture_x),
+                  "a capture needs its row offsets and x indices");
     st.omega = 1.0 / tau;
     st.force_factor = 1.0 - 0.5 / tau;
     st.streaming = options.streaming_stores;
@@ -554,7 +572,8 @@ StepSummary checked_collide_stream(const BlockGeometry& geometry, const BlockFac
 }
 
 template <class Real>
-StepSummary block_collide_stream(Block& block, bool with_force, const std::uint8_t* forced_rows) {
+StepSummary block_collide_stream(Block& block, bool with_force, const std::uint8_t* forced_rows,
+                                 PopulationCapture* capture) {
     CollideStreamArraysOf<Real> arrays;
     arrays.source = block.population_array<Real>();
     arrays.destination = block.scratch_population_array<Real>();
@@ -563,6 +582,11 @@ StepSummary block_collide_stream(Block& block, bool with_force, const std::uint8
     arrays.force = with_force ? block.force().data() : nullptr;
     arrays.velocity = block.velocity().data();
     arrays.forced_rows = forced_rows;
+    if (capture != nullptr) {
+        arrays.capture_row_start = capture->row_start();
+        arrays.capture_x = capture->x();
+        arrays.capture_out = capture->out();
+    }
     KernelOptions options;
     options.threads = block.threads();
     options.streaming_stores = uses_streaming_stores(block);
@@ -590,10 +614,47 @@ bool uses_streaming_stores(const Block& block) {
            streaming_store_threshold_bytes;
 }
 
-StepSummary collide_stream(Block& block, bool with_force, const std::uint8_t* forced_rows) {
+StepSummary collide_stream(Block& block, bool with_force, const std::uint8_t* forced_rows,
+                           PopulationCapture* capture) {
+    CAPSIM_VERIFY(capture == nullptr ||
+                      capture->rows() ==
+                          static_cast<std::size_t>(block.geometry().extent[1]) * block.geometry().extent[2],
+                  "the population capture was built for another block");
     return block.precision() == PopulationPrecision::single_precision
-               ? block_collide_stream<float>(block, with_force, forced_rows)
-               : block_collide_stream<double>(block, with_force, forced_rows);
+               ? block_collide_stream<float>(block, with_force, forced_rows, capture)
+               : block_collide_stream<double>(block, with_force, forced_rows, capture);
+}
+
+PopulationCapture::PopulationCapture(const BlockGeometry& g, std::span<const std::array<int, 3>> nodes) {
+    const std::int64_t rows = static_cast<std::int64_t>(g.extent[1]) * g.extent[2];
+    std::vector<std::int64_t> keys; // (row, x) of the distinct nodes, in the kernel's order
+    keys.reserve(nodes.size());
+    for (const auto& node : nodes) {
+        for (int a = 0; a < 3; ++a) {
+            CAPSIM_VERIFY(node[a] >= 0 && node[a] < g.extent[a],
+                          "captured node (" << node[0] << ", " << node[1] << ", " << node[2]
+                                            << ") lies outside the block");
+        }
+        keys.push_back((node[1] + static_cast<std::int64_t>(g.extent[1]) * node[2]) * g.extent[0] + node[0]);
+    }
+    std::vector<std::int64_t> distinct = keys;
+    std::sort(distinct.begin(), distinct.end());
+    distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
+    row_start_.assign(static_cast<std::size_t>(rows) + 1, 0);
+    x_.resize(distinct.size());
+    for (std::size_t n = 0; n < distinct.size(); ++n) {
+        x_[n] = static_cast<std::int32_t>(distinct[n] % g.extent[0]);
+        ++row_start_[static_cast<std::size_t>(distinct[n] / g.extent[0]) + 1];
+    }
+    for (std::int64_t r = 0; r < rows; ++r) {
+        row_start_[static_cast<std::size_t>(r) + 1] += row_start_[static_cast<std::size_t>(r)];
+    }
+    slot_.resize(keys.size());
+    for (std::size_t n = 0; n < keys.size(); ++n) {
+        slot_[n] = static_cast<std::size_t>(std::lower_bound(distinct.begin(), distinct.end(), keys[n]) -
+                                            distinct.begin());
+    }
+    values_.assign(distinct.size() * Q, 0.0);
 }
 
 } // namespace capsim::fluid

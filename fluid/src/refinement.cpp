@@ -233,6 +233,42 @@ TwoLevelLattice::TwoLevelLattice(const BlockGeometry& coarse, const BlockFaces& 
             planes_.push_back(std::move(p));
         }
     }
+    // The nodes the interface reads right after a step, captured by that step (PopulationCapture): the
+    // coarse plane nodes, and the covered coarse layer's fine nodes. The coarse step reads them from the
+    // same set a pull after it would, so the captured values are the pulled ones to the bit.
+    std::vector<std::array<int, 3>> nodes;
+    for (const Plane& p : planes_) {
+        plane_first_.push_back(nodes.size());
+        for (int ib = 0; ib < p.nb; ++ib) {
+            for (int ia = 0; ia < p.na; ++ia) {
+                std::array<int, 3> c;
+                c[p.normal] = p.coarse_normal;
+                c[p.a] = cell_lower_[p.a] - 1 + ia;
+                c[p.b] = cell_lower_[p.b] - 1 + ib;
+                nodes.push_back(c);
+            }
+        }
+    }
+    plane_capture_ = PopulationCapture(coarse_.geometry(), nodes);
+    // Only the outermost covered layer is ever read (by the pull of the interface planes): inside it a row
+    // takes just its two end nodes.
+    const int first = cell_lower_[0] + 1;
+    const int last = cell_upper_[0] - 2;
+    for (int k = cell_lower_[2] + 1; k < cell_upper_[2] - 1; ++k) {
+        const bool k_shell = k == cell_lower_[2] + 1 || k == cell_upper_[2] - 2;
+        for (int j = cell_lower_[1] + 1; j < cell_upper_[1] - 1; ++j) {
+            const bool j_shell = k_shell || j == cell_lower_[1] + 1 || j == cell_upper_[1] - 2;
+            for (int i = first; i <= last; i += j_shell ? 1 : std::max(1, last - first)) {
+                shell_.push_back({i, j, k});
+            }
+        }
+    }
+    nodes.clear();
+    for (const auto& c : shell_) {
+        nodes.push_back(
+            {2 * (c[0] - cell_lower_[0]), 2 * (c[1] - cell_lower_[1]), 2 * (c[2] - cell_lower_[2])});
+    }
+    shell_capture_ = PopulationCapture(fine_.geometry(), nodes);
 }
 
 void TwoLevelLattice::initialize(const std::function<FlowState(const std::array<double, 3>&)>& state) {
@@ -240,7 +276,7 @@ void TwoLevelLattice::initialize(const std::function<FlowState(const std::array<
     initialize_flow(fine_, state);
     coarse_.duplicate_populations();
     fine_.duplicate_populations();
-    take_planes();
+    take_planes(false);
     for (Plane& p : planes_) {
         p.levels[0] = p.levels[2];
         p.levels[1] = p.levels[2];
@@ -269,8 +305,9 @@ std::pair<int, int> plane_row(int r, int planes, const Rows& rows) {
 // plane and pass costs a wake-up of the threads each (tens of microseconds with OMP_WAIT_POLICY=PASSIVE, the
 // policy of coupled runs), which at a/dx = 8 was as much as the work.
 
-void TwoLevelLattice::take_planes() {
-    // The pre-collision state of the present coarse time: the pull of the set the last coarse step read.
+void TwoLevelLattice::take_planes(bool captured) {
+    // The pre-collision state of the present coarse time: the pull of the set the last coarse step read,
+    // which that step captured (or, at the start, the pull of the initial state).
     const PopulationsIn previous = coarse_.previous_populations();
     const BlockGeometry& g = coarse_.geometry();
     int rows = 0;
@@ -291,8 +328,15 @@ void TwoLevelLattice::take_planes() {
             c[p.normal] = p.coarse_normal;
             c[p.a] = cell_lower_[p.a] - 1 + ia;
             c[p.b] = cell_lower_[p.b] - 1 + ib;
-            pull_node(coarse_, previous, c[0], c[1], c[2], f);
-            const InterfaceState st = interface_state(f, force_at(coarse_, g.cell_index(c[0], c[1], c[2])));
+            const double* pulled = f;
+            if (captured) {
+                pulled = plane_capture_.populations(
+                    plane_first_[plane] + static_cast<std::size_t>(ib) * p.na + static_cast<std::size_t>(ia));
+            } else {
+                pull_node(coarse_, previous, c[0], c[1], c[2], f);
+            }
+            const InterfaceState st =
+                interface_state(pulled, force_at(coarse_, g.cell_index(c[0], c[1], c[2])));
             std::copy(st.v.begin(), st.v.end(), out + (static_cast<std::size_t>(ib) * p.na + ia) * S);
         }
     }
@@ -437,32 +481,37 @@ void TwoLevelLattice::restrict_to_coarse(bool whole) {
     const BlockGeometry& cg = coarse_.geometry();
     const double scale = 1.0 / coarse_to_fine_nonequilibrium(coarse_.tau(), fine_.tau());
     const PopulationsIn previous = fine_.previous_populations();
+    const auto restrict_node = [&](int i, int j, int k, const double* f) {
+        const int fi = 2 * (i - cell_lower_[0]);
+        const int fj = 2 * (j - cell_lower_[1]);
+        const int fk = 2 * (k - cell_lower_[2]);
+        const InterfaceState s = interface_state(f, force_at(fine_, fine_.geometry().cell_index(fi, fj, fk)));
+        double out[Q];
+        post_collision_populations(s, scale, coarse_.tau(), force_at(coarse_, cg.cell_index(i, j, k)), out);
+        write_node(coarse_, i, j, k, out, s);
+    };
     const int threads = fine_.threads();
+    if (!whole) {
+        // The layer the planes read, from the populations the fine step just captured there; the coarse
+        // step's own values at the other covered nodes are never used.
+        const auto nodes = static_cast<std::int64_t>(shell_.size());
+#pragma omp parallel for schedule(static) num_threads(threads)
+        for (std::int64_t n = 0; n < nodes; ++n) {
+            const auto& c = shell_[static_cast<std::size_t>(n)];
+            restrict_node(c[0], c[1], c[2], shell_capture_.populations(static_cast<std::size_t>(n)));
+        }
+        return;
+    }
     const int k0 = cell_lower_[2] + 1;
     const int k1 = cell_upper_[2] - 1;
 #pragma omp parallel for schedule(static) num_threads(threads)
     for (int k = k0; k < k1; ++k) {
         double f[Q];
-        double out[Q];
-        const bool k_shell = k == k0 || k == k1 - 1;
         for (int j = cell_lower_[1] + 1; j < cell_upper_[1] - 1; ++j) {
-            const bool j_shell = k_shell || j == cell_lower_[1] + 1 || j == cell_upper_[1] - 2;
-            // Only the outermost covered layer is ever read (by the pull of the interface planes): inside it
-            // a row takes just its two end nodes, unless the whole interior is asked for (output); the coarse
-            // step's own values at the other covered nodes are never used.
-            const int first = cell_lower_[0] + 1;
-            const int last = cell_upper_[0] - 2;
-            const int stride = whole || j_shell ? 1 : std::max(1, last - first);
-            for (int i = first; i <= last; i += stride) {
-                const int fi = 2 * (i - cell_lower_[0]);
-                const int fj = 2 * (j - cell_lower_[1]);
-                const int fk = 2 * (k - cell_lower_[2]);
-                pull_node(fine_, previous, fi, fj, fk, f);
-                const InterfaceState s =
-                    interface_state(f, force_at(fine_, fine_.geometry().cell_index(fi, fj, fk)));
-                post_collision_populations(s, scale, coarse_.tau(), force_at(coarse_, cg.cell_index(i, j, k)),
-                                           out);
-                write_node(coarse_, i, j, k, out, s);
+            for (int i = cell_lower_[0] + 1; i <= cell_upper_[0] - 2; ++i) {
+                pull_node(fine_, previous, 2 * (i - cell_lower_[0]), 2 * (j - cell_lower_[1]),
+                          2 * (k - cell_lower_[2]), f);
+                restrict_node(i, j, k, f);
             }
         }
     }
@@ -500,10 +549,10 @@ StepSummary TwoLevelLattice::advance(bool fine_force, bool coarse_force,
     complete_ = false;
     if (fine_steps_ % 2 == 0) {
         auto start = std::chrono::steady_clock::now();
-        coarse_summary_ = collide_stream(coarse_, coarse_force);
+        coarse_summary_ = collide_stream(coarse_, coarse_force, nullptr, &plane_capture_);
         times_.coarse_step += seconds_since(start);
         start = std::chrono::steady_clock::now();
-        take_planes();
+        take_planes(true);
         times_.interface += seconds_since(start);
         start = std::chrono::steady_clock::now();
         summary = collide_stream(fine_, fine_force, fine_forced_rows);
@@ -513,7 +562,7 @@ StepSummary TwoLevelLattice::advance(bool fine_force, bool coarse_force,
         times_.interface += seconds_since(start);
     } else {
         auto start = std::chrono::steady_clock::now();
-        summary = collide_stream(fine_, fine_force, fine_forced_rows);
+        summary = collide_stream(fine_, fine_force, fine_forced_rows, &shell_capture_);
         times_.fine_step += seconds_since(start);
         start = std::chrono::steady_clock::now();
         fill_ghosts(false, false);

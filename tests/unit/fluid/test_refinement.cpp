@@ -15,6 +15,7 @@
 #include <random>
 
 using namespace capsim::fluid;
+using d3q19::Q;
 
 namespace {
 
@@ -55,6 +56,49 @@ double relative_error(const std::vector<std::pair<double, double>>& zu,
 }
 
 } // namespace
+
+TEST_CASE("A step's captured populations are the pull of the set it read, to the bit") {
+    // The interface takes its plane and restriction states from what the steps capture (PopulationCapture)
+    // instead of pulling them again: the two must agree exactly, at walls, periodic faces, corners and
+    // inside, in both storages, with the rows split between threads.
+    for (const auto precision :
+         {PopulationPrecision::double_precision, PopulationPrecision::single_precision}) {
+        Block block({{13, 7, 9}, {0.0, 0.0, 0.0}, 1.0}, shear_faces({-0.02, 0.01, 0}, {0.03, 0, 0.0}), 0.8, 2,
+                    precision);
+        std::mt19937 rng(11);
+        std::uniform_real_distribution<double> noise(-0.01, 0.01);
+        const PopulationsOut f = block.populations();
+        const auto& g = block.geometry();
+        for (int k = 0; k < g.extent[2]; ++k) {
+            for (int j = 0; j < g.extent[1]; ++j) {
+                for (int i = 0; i < g.extent[0]; ++i) {
+                    for (int q = 0; q < Q; ++q) {
+                        f.set(q, block.population_index(i, j, k), d3q19::w[q] * (1.0 + noise(rng)));
+                    }
+                }
+            }
+        }
+        const std::vector<std::array<int, 3>> nodes = {{0, 0, 0},  {12, 6, 8}, {5, 3, 4}, {0, 3, 8},
+                                                       {12, 0, 0}, {6, 6, 0},  {5, 3, 4}, {7, 2, 5}};
+        PopulationCapture capture(g, nodes);
+        collide_stream(block, false, nullptr, &capture);
+        const PopulationsIn read = block.previous_populations();
+        for (std::size_t n = 0; n < nodes.size(); ++n) {
+            double pulled[Q];
+            pull_node(block, read, nodes[n][0], nodes[n][1], nodes[n][2], pulled);
+            for (int q = 0; q < Q; ++q) {
+                INFO("node " << n << " population " << q);
+                CHECK(capture.populations(n)[q] == pulled[q]);
+            }
+        }
+    }
+    Block other({{4, 4, 4}, {0.0, 0.0, 0.0}, 1.0}, periodic_faces(), 1.0, 1);
+    PopulationCapture wrong({{5, 5, 5}, {0.0, 0.0, 0.0}, 1.0}, std::vector<std::array<int, 3>>{{1, 1, 1}});
+    CHECK_THROWS_WITH(collide_stream(other, false, nullptr, &wrong),
+                      Catch::Contains("the population capture was built for another block"));
+    CHECK_THROWS_WITH(PopulationCapture(other.geometry(), std::vector<std::array<int, 3>>{{4, 0, 0}}),
+                      Catch::Contains("captured node (4, 0, 0) lies outside the block"));
+}
 
 TEST_CASE("Relaxation times and the non-equilibrium factor keep the viscosity across the levels") {
     for (double tau_c : {0.55, 0.75, 1.0, 1.3}) {

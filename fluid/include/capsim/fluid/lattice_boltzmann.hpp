@@ -18,6 +18,8 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <span>
+#include <vector>
 
 namespace capsim::fluid {
 
@@ -37,6 +39,14 @@ struct CollideStreamArraysOf {
     /// velocity, the others take the bare step (304 bytes per node instead of 352), which gives the same
     /// populations to the last bit where the force is zero. nullptr: every row.
     const std::uint8_t* forced_rows = nullptr;
+    /// Capture: nodes whose pulled populations f_i(x, t+1) (streamed, before the collision) the step copies
+    /// out as it collides them, so that a caller that needs them at a few nodes does not pull them from the
+    /// whole source set a second time (the two-level interface). capture_row_start holds ny nz + 1 offsets
+    /// into capture_x, the x indices of each row's nodes (row j + ny k); capture_out gets Q values per node
+    /// of that list, node-major. capture_out = nullptr: nothing is captured.
+    const std::int32_t* capture_row_start = nullptr;
+    const std::int32_t* capture_x = nullptr;
+    double* capture_out = nullptr;
 };
 using CollideStreamArrays = CollideStreamArraysOf<double>;
 using SingleCollideStreamArrays = CollideStreamArraysOf<float>;
@@ -64,10 +74,39 @@ StepSummary collide_stream(const BlockGeometry& geometry, const BlockFaces& face
 StepSummary collide_stream(const BlockGeometry& geometry, const BlockFaces& faces, double tau,
                            const SingleCollideStreamArrays& arrays, const KernelOptions& options);
 
+/// Nodes of one block whose pulled populations a step copies out as it passes them
+/// (CollideStreamArrays::capture_*): after collide_stream(block, ..., &capture) populations(n) holds the Q
+/// values f_i(x, t+1) that pull_node would read at node n of the list from the set the step read.
+class PopulationCapture {
+public:
+    PopulationCapture() = default;
+    /// `nodes` (i, j, k) of a block of geometry `g`, in any order; a node listed twice is copied once.
+    PopulationCapture(const BlockGeometry& g, std::span<const std::array<int, 3>> nodes);
+
+    /// The Q populations of node n of the constructor's list, as the last step captured them.
+    const double* populations(std::size_t n) const { return values_.data() + slot_[n] * d3q19::Q; }
+    std::size_t size() const { return slot_.size(); }
+    /// Rows of the block it was built for (ny nz); 0 when default-constructed.
+    std::size_t rows() const { return row_start_.empty() ? 0 : row_start_.size() - 1; }
+
+    // The kernel's view (CollideStreamArrays::capture_*).
+    const std::int32_t* row_start() const { return row_start_.data(); }
+    const std::int32_t* x() const { return x_.data(); }
+    double* out() { return values_.data(); }
+
+private:
+    std::vector<std::int32_t> row_start_; // ny nz + 1
+    std::vector<std::int32_t> x_;         // one per distinct node, rows ascending, x ascending in a row
+    std::vector<std::size_t> slot_;       // node n of the list -> its distinct node
+    std::vector<double> values_;          // Q per distinct node
+};
+
 /// The same on a Block: reads its force (when with_force), writes its velocity, swaps its populations;
 /// with forced_rows only in those rows (CollideStreamArrays::forced_rows; compute_velocity then gives the
-/// rest). Streaming stores are used when the two population sets exceed streaming_store_threshold_bytes.
-StepSummary collide_stream(Block& block, bool with_force = true, const std::uint8_t* forced_rows = nullptr);
+/// rest); with a capture, fills it (PopulationCapture, built for this block). Streaming stores are used
+/// when the two population sets exceed streaming_store_threshold_bytes.
+StepSummary collide_stream(Block& block, bool with_force = true, const std::uint8_t* forced_rows = nullptr,
+                           PopulationCapture* capture = nullptr);
 
 /// Population sets (both copies) larger than this go to memory with non-temporal stores; below it they
 /// stay in cache and normal stores are faster.

@@ -152,7 +152,9 @@ private:
         std::vector<double> along_a;               // fill_ghosts: the plane refined along its first axis
     };
 
-    void take_planes(); // the newest coarse interface planes (after a coarse step)
+    // The newest coarse interface planes: from the populations the coarse step captured (after a step),
+    // or pulled from the coarse block (at the start).
+    void take_planes(bool captured);
     // The fine ghost layer at T + 1 (midpoint) or T + 2: the inward populations, or all of them.
     void fill_ghosts(bool midpoint, bool all_populations);
     void restrict_to_coarse(bool whole); // the covered coarse nodes (all, or the layer the planes read)
@@ -163,6 +165,10 @@ private:
     std::array<int, 3> cell_lower_{}; // first coarse cell of the box
     std::array<int, 3> cell_upper_{}; // one past the last
     std::vector<Plane> planes_;
+    std::vector<std::size_t> plane_first_;  // each plane's first node in plane_capture_'s list
+    PopulationCapture plane_capture_;       // coarse: every plane's nodes, row by row (take_planes)
+    std::vector<std::array<int, 3>> shell_; // the covered coarse nodes the planes read (restrict_to_coarse)
+    PopulationCapture shell_capture_;       // fine: the nodes of shell_, in its order
     std::int64_t fine_steps_ = 0;
     StepSummary coarse_summary_;
     InterfaceTimes times_;
