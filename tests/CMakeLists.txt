@@ -28,4 +28,7 @@ set_tests_properties(docs:case_reference PROPERTIES LABELS unit)
 add_test(NAME tools:tank_treading COMMAND /usr/bin/python3 "${PROJECT_SOURCE_DIR}/tests/tools/test_tank_treading.py"
                                           "${PROJECT_SOURCE_DIR}")
 set_tests_properties(tools:tank_treading PROPERTIES LABELS unit)
+add_test(NAME tools:sweep_values COMMAND /usr/bin/python3 "${PROJECT_SOURCE_DIR}/tests/tools/test_sweep_values.py"
+                                         "${PROJECT_SOURCE_DIR}")
+set_tests_properties(tools:sweep_values PROPERTIES LABELS unit)
 add_subdirectory(regression)

@@ -53,12 +53,25 @@ def parse_value(text):
         return text
 
 
+def split_values(values):
+    """The values of V1,V2,...: split at the commas outside brackets, so that a list such as [2.5, 7.5]
+    (a refinement box) is one value."""
+    parts, depth, start = [], 0, 0
+    for at, c in enumerate(values):
+        depth += {"[": 1, "]": -1}.get(c, 0)
+        if c == "," and depth == 0:
+            parts.append(values[start:at])
+            start = at + 1
+    parts.append(values[start:])
+    return [p.strip() for p in parts if p.strip()]
+
+
 def parse_set(text):
     if "=" not in text or "." not in text.split("=", 1)[0]:
         fail(f"--set {text}: expected TABLE.KEY=V1,V2,... (e.g. capsule.G=0.0125,0.025)")
     key, values = text.split("=", 1)
     table, name = key.split(".", 1)
-    parsed = [parse_value(v.strip()) for v in values.split(",") if v.strip()]
+    parsed = [parse_value(v) for v in split_values(values)]
     if not parsed:
         fail(f"--set {text}: no values")
     return (table, name), parsed
