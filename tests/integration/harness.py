@@ -70,10 +70,27 @@ def launcher_env(runs):
     return env
 
 
+STARTED = []  # every launcher a test started: main() kills what is left of them, however the test ended
+
+
 def start(case, runs):
     """Starts ./capsim run CASE in a session of its own (like a terminal's foreground job)."""
-    return subprocess.Popen([os.path.join(SOURCE, "capsim"), "run", case], env=launcher_env(runs),
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    p = subprocess.Popen([os.path.join(SOURCE, "capsim"), "run", case], env=launcher_env(runs),
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    STARTED.append(p)
+    return p
+
+
+def kill_leftovers():
+    """A failed test (an assertion, a timeout, an exception) must not leave its launcher and processes
+    running after it: each launcher's session is killed if the launcher has not been reaped."""
+    for p in STARTED:
+        if p.poll() is None:
+            try:
+                os.killpg(p.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+            p.wait()
 
 
 def run(case, runs, timeout=120):
@@ -214,6 +231,8 @@ def main(tests):
     except Failure as e:
         print(f"FAILED {NAME}: {e}\n(run folders kept in {runs})")
         return 1
+    finally:
+        kill_leftovers()
     shutil.rmtree(runs, ignore_errors=True)
     print(f"passed {NAME}")
     return 0
