@@ -161,10 +161,9 @@ struct CoupledSplit {
 
 std::optional<CoupledSplit> parse_split(const std::string& timing) {
     static const std::regex line(
-        "time per step: ([0-9.]+) ms = membrane ([0-9.]+) ms .* fluid ([0-9.]+) ms .* exchange wait "
-        "([0-9.]+) "
-        "ms .* coupler ([0-9.]+) ms .* immersed boundary ([0-9.]+) ms .* lattice ([0-9.]+) ms .* interface "
-        "([0-9.]+) ms");
+        "time per step: (-?[0-9.]+) ms = membrane (-?[0-9.]+) ms .* fluid (-?[0-9.]+) ms .* exchange wait "
+        "(-?[0-9.]+) ms .* coupler (-?[0-9.]+) ms .* immersed boundary (-?[0-9.]+) ms .* lattice (-?[0-9.]+) "
+        "ms .* interface (-?[0-9.]+) ms");
     std::smatch m;
     if (!std::regex_search(timing, m, line)) {
         return std::nullopt;

@@ -15,9 +15,9 @@ without redoing them, and a longer list of values only runs the new ones.
 
 The table, DIR/sweep.csv and DIR/sweep.md, has one line per run: the swept values, the motion mode, mean and
 amplitude of D and theta (paper Fig. 9), the period, the flips, the wall time and the run folder. With one
-swept key, DIR/sweep.png shows the means and amplitudes against its values. Values are TOML scalars
-(numbers, true/false, or text); keys that take an array cannot be swept. Defaults: --jobs 1, --out
-sweeps/<case>.
+swept key, DIR/sweep.png shows the means and amplitudes against its values. Values are TOML (numbers,
+true/false, text, or arrays such as [2.5, 7.5]: a comma inside brackets belongs to the array). Defaults:
+--jobs 1, --out sweeps/<case>.
 
 --slurm writes DIR/sweep.slurm instead of running: a Slurm job array with one task per run (a task skips a
 finished run); --table then makes the table and figure from the run folders without running anything.

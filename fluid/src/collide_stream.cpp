@@ -616,16 +616,15 @@ bool uses_streaming_stores(const Block& block) {
 
 StepSummary collide_stream(Block& block, bool with_force, const std::uint8_t* forced_rows,
                            PopulationCapture* capture) {
-    CAPSIM_VERIFY(capture == nullptr ||
-                      capture->rows() ==
-                          static_cast<std::size_t>(block.geometry().extent[1]) * block.geometry().extent[2],
+    CAPSIM_VERIFY(capture == nullptr || capture->fits(block.geometry()),
                   "the population capture was built for another block");
     return block.precision() == PopulationPrecision::single_precision
                ? block_collide_stream<float>(block, with_force, forced_rows, capture)
                : block_collide_stream<double>(block, with_force, forced_rows, capture);
 }
 
-PopulationCapture::PopulationCapture(const BlockGeometry& g, std::span<const std::array<int, 3>> nodes) {
+PopulationCapture::PopulationCapture(const BlockGeometry& g, std::span<const std::array<int, 3>> nodes)
+    : extent_(g.extent) {
     const std::int64_t rows = static_cast<std::int64_t>(g.extent[1]) * g.extent[2];
     std::vector<std::int64_t> keys; // (row, x) of the distinct nodes, in the kernel's order
     keys.reserve(nodes.size());

@@ -81,16 +81,37 @@ def start(case, runs):
     return p
 
 
-def kill_leftovers():
+def session_leader(pid):
+    """True when process `pid` exists and leads its own session (as the launcher's participants do)."""
+    try:
+        fields = open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()
+    except OSError:
+        return False
+    return int(fields[3]) == pid  # the fields after the name: state, ppid, pgrp, session
+
+
+def kill_leftovers(runs):
     """A failed test (an assertion, a timeout, an exception) must not leave its launcher and processes
-    running after it: each launcher's session is killed if the launcher has not been reaped."""
-    for p in STARTED:
-        if p.poll() is None:
-            try:
-                os.killpg(p.pid, signal.SIGKILL)
-            except ProcessLookupError:
-                pass
-            p.wait()
+    running after it: each launcher that has not been reaped is killed with its process group, and so are
+    the participants of the runs under `runs`, which the launcher starts in sessions of their own."""
+    left = [p for p in STARTED if p.poll() is None]
+    for p in left:
+        try:
+            os.killpg(p.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        p.wait()
+    if not left:
+        return
+    for folder, _, files in os.walk(runs):
+        for role in ("membrane", "fluid"):
+            if role + ".pid" in files:
+                text = open(os.path.join(folder, role + ".pid")).read().strip()
+                if text.isdigit() and session_leader(int(text)):
+                    try:
+                        os.killpg(int(text), signal.SIGKILL)
+                    except ProcessLookupError:
+                        pass
 
 
 def run(case, runs, timeout=120):
@@ -232,7 +253,7 @@ def main(tests):
         print(f"FAILED {NAME}: {e}\n(run folders kept in {runs})")
         return 1
     finally:
-        kill_leftovers()
+        kill_leftovers(runs)
     shutil.rmtree(runs, ignore_errors=True)
     print(f"passed {NAME}")
     return 0

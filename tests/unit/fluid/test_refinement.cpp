@@ -61,10 +61,12 @@ TEST_CASE("A step's captured populations are the pull of the set it read, to the
     // The interface takes its plane and restriction states from what the steps capture (PopulationCapture)
     // instead of pulling them again: the two must agree exactly, at walls, periodic faces, corners and
     // inside, in both storages, with the rows split between threads.
+    // Rows of 150 nodes span three of the kernel's 64-node chunks, so that nodes at and next to the chunk
+    // boundaries (63, 64, 127, 128) are captured from chunks that do not start the row.
     for (const auto precision :
          {PopulationPrecision::double_precision, PopulationPrecision::single_precision}) {
-        Block block({{13, 7, 9}, {0.0, 0.0, 0.0}, 1.0}, shear_faces({-0.02, 0.01, 0}, {0.03, 0, 0.0}), 0.8, 2,
-                    precision);
+        Block block({{150, 7, 9}, {0.0, 0.0, 0.0}, 1.0}, shear_faces({-0.02, 0.01, 0}, {0.03, 0, 0.0}), 0.8,
+                    2, precision);
         std::mt19937 rng(11);
         std::uniform_real_distribution<double> noise(-0.01, 0.01);
         const PopulationsOut f = block.populations();
@@ -78,8 +80,9 @@ TEST_CASE("A step's captured populations are the pull of the set it read, to the
                 }
             }
         }
-        const std::vector<std::array<int, 3>> nodes = {{0, 0, 0},  {12, 6, 8}, {5, 3, 4}, {0, 3, 8},
-                                                       {12, 0, 0}, {6, 6, 0},  {5, 3, 4}, {7, 2, 5}};
+        const std::vector<std::array<int, 3>> nodes = {
+            {0, 0, 0},  {149, 6, 8}, {5, 3, 4},   {0, 3, 8},   {149, 0, 0}, {6, 6, 0},  {5, 3, 4},
+            {63, 2, 5}, {64, 2, 5},  {127, 4, 1}, {128, 4, 1}, {65, 0, 8},  {100, 6, 3}};
         PopulationCapture capture(g, nodes);
         collide_stream(block, false, nullptr, &capture);
         const PopulationsIn read = block.previous_populations();
@@ -93,7 +96,8 @@ TEST_CASE("A step's captured populations are the pull of the set it read, to the
         }
     }
     Block other({{4, 4, 4}, {0.0, 0.0, 0.0}, 1.0}, periodic_faces(), 1.0, 1);
-    PopulationCapture wrong({{5, 5, 5}, {0.0, 0.0, 0.0}, 1.0}, std::vector<std::array<int, 3>>{{1, 1, 1}});
+    // Same rows (ny nz), another row length: still another block.
+    PopulationCapture wrong({{5, 4, 4}, {0.0, 0.0, 0.0}, 1.0}, std::vector<std::array<int, 3>>{{1, 1, 1}});
     CHECK_THROWS_WITH(collide_stream(other, false, nullptr, &wrong),
                       Catch::Contains("the population capture was built for another block"));
     CHECK_THROWS_WITH(PopulationCapture(other.geometry(), std::vector<std::array<int, 3>>{{4, 0, 0}}),

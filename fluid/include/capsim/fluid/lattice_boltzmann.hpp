@@ -86,8 +86,8 @@ public:
     /// The Q populations of node n of the constructor's list, as the last step captured them.
     const double* populations(std::size_t n) const { return values_.data() + slot_[n] * d3q19::Q; }
     std::size_t size() const { return slot_.size(); }
-    /// Rows of the block it was built for (ny nz); 0 when default-constructed.
-    std::size_t rows() const { return row_start_.empty() ? 0 : row_start_.size() - 1; }
+    /// Whether it was built for a block of this geometry's extent (a default-constructed one fits none).
+    bool fits(const BlockGeometry& g) const { return extent_ == g.extent && !row_start_.empty(); }
 
     // The kernel's view (CollideStreamArrays::capture_*).
     const std::int32_t* row_start() const { return row_start_.data(); }
@@ -95,6 +95,7 @@ public:
     double* out() { return values_.data(); }
 
 private:
+    std::array<int, 3> extent_{0, 0, 0};
     std::vector<std::int32_t> row_start_; // ny nz + 1
     std::vector<std::int32_t> x_;         // one per distinct node, rows ascending, x ascending in a row
     std::vector<std::size_t> slot_;       // node n of the list -> its distinct node
