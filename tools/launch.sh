@@ -267,12 +267,19 @@ start_and_follow() {
     started_ms=$(now_ms)
     for role in membrane fluid; do
         while [ ! -s "$run_dir/launch/$role" ]; do
-            if ! alive "${run_pids[coupler]}" || [ "$interrupted" = 1 ]; then
+            if [ "$interrupted" = 1 ]; then
+                # A signal that came before run_pids[coupler] was set was not passed on by the trap: pass it
+                # now, and stop everything within the usual bound instead of waiting for the coupler.
+                kill -n "$stop_signal_number" "${run_pids[coupler]}" 2>/dev/null || true
+                stop_all 3
+                say "interrupted before the run started"
+                return $((128 + stop_signal_number))
+            fi
+            if ! alive "${run_pids[coupler]}"; then
                 local status=0
                 wait "${run_pids[coupler]}" 2>/dev/null || status=$?
                 unset "run_pids[coupler]" # reaped
                 stop_all 0 # a participant already started must not wait for a coupler that is gone
-                [ "$interrupted" = 1 ] && { say "interrupted before the run started"; return $((128 + stop_signal_number)); }
                 say "capsim-coupler exited with $(describe_status "$status") before starting the run; see $run_dir/coupler.log"
                 return "$(( status == 0 ? 1 : status ))"
             fi

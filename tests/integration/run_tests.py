@@ -490,6 +490,34 @@ def test_hangup(runs):
     check("interrupted by signal 1" in read_log(folder, "coupler"), "the coupler did not stop on SIGHUP")
 
 
+def test_early_signal(runs):
+    """SIGTERM to the launcher while the coupler is still starting (before it has written its launch files,
+    or just after): the launcher passes the signal on and everything stops within the issue's seconds, with
+    the status 128 + 15. The signal is sent at several moments, so that some land before the participants
+    exist."""
+    for delay in (0.0, 0.1, 0.15, 0.2, 0.25, 0.3, 0.4):
+        sub = os.path.join(runs, f"at-{delay}")
+        os.makedirs(sub)
+        p = start(make_case(sub, "[flow]\nkt_end = 40\n"), sub)
+        time.sleep(delay)
+        p.send_signal(signal.SIGTERM)
+        sent = time.monotonic()
+        try:
+            out, err = p.communicate(timeout=STOP_WITHIN + 1)
+        except subprocess.TimeoutExpired:
+            raise Failure(f"the launcher signalled {delay} s after its start did not exit within "
+                          f"{STOP_WITHIN + 1} s")
+        # 143 from the trap; -15 when the signal came before the trap was set, and before any process was
+        # started (the trap is set before the coupler starts).
+        check(p.returncode in (143, -15), f"the launcher signalled {delay} s after its start exited "
+              f"{p.returncode}, expected 143\n{out}\n{err}")
+        left = [f for f in os.listdir(sub) if os.path.isdir(os.path.join(sub, f))]
+        for folder in (os.path.join(sub, f) for f in left):
+            alive = [role for role, pid in pids(folder).items() if running(pid)]
+            check(not alive, f"still running {time.monotonic() - sent:.1f} s after the signal: {alive}")
+        print(f"signalled after {delay} s: exit {p.returncode} in {time.monotonic() - sent:.2f} s")
+
+
 def test_launcher_killed(runs):
     """kill -9 of the launcher leaves nothing behind: the coupler and both participants get SIGTERM from the
     kernel (parent-death signal), flush and stop within the issue's seconds."""
