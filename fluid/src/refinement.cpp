@@ -241,11 +241,7 @@ TwoLevelLattice::TwoLevelLattice(const BlockGeometry& coarse, const BlockFaces& 
         plane_first_.push_back(nodes.size());
         for (int ib = 0; ib < p.nb; ++ib) {
             for (int ia = 0; ia < p.na; ++ia) {
-                std::array<int, 3> c;
-                c[p.normal] = p.coarse_normal;
-                c[p.a] = cell_lower_[p.a] - 1 + ia;
-                c[p.b] = cell_lower_[p.b] - 1 + ib;
-                nodes.push_back(c);
+                nodes.push_back(plane_node(p, ia, ib));
             }
         }
     }
@@ -265,8 +261,7 @@ TwoLevelLattice::TwoLevelLattice(const BlockGeometry& coarse, const BlockFaces& 
     }
     nodes.clear();
     for (const auto& c : shell_) {
-        nodes.push_back(
-            {2 * (c[0] - cell_lower_[0]), 2 * (c[1] - cell_lower_[1]), 2 * (c[2] - cell_lower_[2])});
+        nodes.push_back(fine_node(c));
     }
     shell_capture_ = PopulationCapture(fine_.geometry(), nodes);
 }
@@ -324,10 +319,7 @@ void TwoLevelLattice::take_planes(bool captured) {
         double* out = p.levels[2].data();
         double f[Q];
         for (int ia = 0; ia < p.na; ++ia) {
-            int c[3];
-            c[p.normal] = p.coarse_normal;
-            c[p.a] = cell_lower_[p.a] - 1 + ia;
-            c[p.b] = cell_lower_[p.b] - 1 + ib;
+            const std::array<int, 3> c = plane_node(p, ia, ib);
             const double* pulled = f;
             if (captured) {
                 pulled = plane_capture_.populations(
@@ -481,14 +473,13 @@ void TwoLevelLattice::restrict_to_coarse(bool whole) {
     const BlockGeometry& cg = coarse_.geometry();
     const double scale = 1.0 / coarse_to_fine_nonequilibrium(coarse_.tau(), fine_.tau());
     const PopulationsIn previous = fine_.previous_populations();
-    const auto restrict_node = [&](int i, int j, int k, const double* f) {
-        const int fi = 2 * (i - cell_lower_[0]);
-        const int fj = 2 * (j - cell_lower_[1]);
-        const int fk = 2 * (k - cell_lower_[2]);
+    const auto restrict_node = [&](const std::array<int, 3>& c, const double* f) {
+        const auto [fi, fj, fk] = fine_node(c);
         const InterfaceState s = interface_state(f, force_at(fine_, fine_.geometry().cell_index(fi, fj, fk)));
         double out[Q];
-        post_collision_populations(s, scale, coarse_.tau(), force_at(coarse_, cg.cell_index(i, j, k)), out);
-        write_node(coarse_, i, j, k, out, s);
+        post_collision_populations(s, scale, coarse_.tau(),
+                                   force_at(coarse_, cg.cell_index(c[0], c[1], c[2])), out);
+        write_node(coarse_, c[0], c[1], c[2], out, s);
     };
     const int threads = fine_.threads();
     if (!whole) {
@@ -497,8 +488,8 @@ void TwoLevelLattice::restrict_to_coarse(bool whole) {
         const auto nodes = static_cast<std::int64_t>(shell_.size());
 #pragma omp parallel for schedule(static) num_threads(threads)
         for (std::int64_t n = 0; n < nodes; ++n) {
-            const auto& c = shell_[static_cast<std::size_t>(n)];
-            restrict_node(c[0], c[1], c[2], shell_capture_.populations(static_cast<std::size_t>(n)));
+            restrict_node(shell_[static_cast<std::size_t>(n)],
+                          shell_capture_.populations(static_cast<std::size_t>(n)));
         }
         return;
     }
@@ -509,9 +500,10 @@ void TwoLevelLattice::restrict_to_coarse(bool whole) {
         double f[Q];
         for (int j = cell_lower_[1] + 1; j < cell_upper_[1] - 1; ++j) {
             for (int i = cell_lower_[0] + 1; i <= cell_upper_[0] - 2; ++i) {
-                pull_node(fine_, previous, 2 * (i - cell_lower_[0]), 2 * (j - cell_lower_[1]),
-                          2 * (k - cell_lower_[2]), f);
-                restrict_node(i, j, k, f);
+                const std::array<int, 3> c{i, j, k};
+                const auto [fi, fj, fk] = fine_node(c);
+                pull_node(fine_, previous, fi, fj, fk, f);
+                restrict_node(c, f);
             }
         }
     }

@@ -158,6 +158,18 @@ private:
     // The fine ghost layer at T + 1 (midpoint) or T + 2: the inward populations, or all of them.
     void fill_ghosts(bool midpoint, bool all_populations);
     void restrict_to_coarse(bool whole); // the covered coarse nodes (all, or the layer the planes read)
+    /// The coarse node (i, j, k) at (ia, ib) of plane p.
+    std::array<int, 3> plane_node(const Plane& p, int ia, int ib) const {
+        std::array<int, 3> c;
+        c[p.normal] = p.coarse_normal;
+        c[p.a] = cell_lower_[p.a] - 1 + ia;
+        c[p.b] = cell_lower_[p.b] - 1 + ib;
+        return c;
+    }
+    /// The fine node that coincides with covered coarse node c.
+    std::array<int, 3> fine_node(const std::array<int, 3>& c) const {
+        return {2 * (c[0] - cell_lower_[0]), 2 * (c[1] - cell_lower_[1]), 2 * (c[2] - cell_lower_[2])};
+    }
 
     RefinementBox box_;
     Block coarse_;
