@@ -16,6 +16,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <numbers>
 #include <omp.h>
 #include <random>
@@ -42,7 +43,22 @@ ShearFlowConfig config(int threads) {
 
 } // namespace
 
-int main() {
+int main(int argc, char** argv) {
+    // Optional arguments: the thread counts to measure (default 1 and 2), e.g. one count for a profile.
+    std::vector<int> thread_counts;
+    for (int i = 1; i < argc; ++i) {
+        thread_counts.push_back(std::atoi(argv[i]));
+        if (thread_counts.back() < 1) {
+            std::fprintf(stderr,
+                         "bench_refinement: '%s' is not a thread count (usage: bench_refinement "
+                         "[THREADS...])\n",
+                         argv[i]);
+            return 2;
+        }
+    }
+    if (thread_counts.empty()) {
+        thread_counts = {1, 2};
+    }
     std::printf("bench_refinement: two-level fluid at paper size, load average %s\n",
                 capsim::bench::load_average().c_str());
     const double fine_cells = 47.0 * 47 * 47;
@@ -52,7 +68,7 @@ int main() {
                 updates);
     constexpr double bare_bytes = 19 * 16 + 24;
     const double coupled_bytes = (fine_cells * (bare_bytes + 24) + coarse_cells / 2.0 * bare_bytes) / updates;
-    for (int threads : {1, 2}) {
+    for (int threads : thread_counts) {
         const double bandwidth = std::max(capsim::bench::copy_bandwidth(threads, false),
                                           capsim::bench::copy_bandwidth(threads, true));
         const auto roofline = [bandwidth](double seconds_per_step, double updates_per_step, double bytes) {

@@ -37,23 +37,35 @@ std::pair<int, int> plane_row(int r, int planes, const Rows& rows) {
 
 } // namespace
 
-// Both take_planes and fill_ghosts run in one parallel region over the rows of all six planes: a region per
-// plane and pass costs a wake-up of the threads each (tens of microseconds with OMP_WAIT_POLICY=PASSIVE, the
-// policy of coupled runs), which at a/dx = 8 was as much as the work.
+// Each pass shares out the rows of all six planes at once, and the passes after a fine step share one
+// parallel region (interface_after_even_step, interface_after_odd_step): a region per plane or per pass
+// costs a wake-up of the threads each (tens of microseconds with OMP_WAIT_POLICY=PASSIVE, the policy of
+// coupled runs), which at a/dx = 8 was as much as the work.
 
-void TwoLevelLattice::take_planes(bool captured) {
-    // The pre-collision state of the present coarse time: the pull of the set the last coarse step read,
-    // which that step captured (or, at the start, the pull of the initial state).
-    const PopulationsIn previous = coarse_.previous_populations();
-    const BlockGeometry& g = coarse_.geometry();
+int TwoLevelLattice::rotate_plane_levels() {
     int rows = 0;
     for (Plane& p : planes_) {
         std::swap(p.levels[0], p.levels[1]);
         std::swap(p.levels[1], p.levels[2]);
         rows += p.nb;
     }
+    return rows;
+}
+
+void TwoLevelLattice::take_planes(bool captured) {
+    const int rows = rotate_plane_levels();
+#pragma omp parallel num_threads(coarse_.threads())
+    take_plane_rows(captured, rows);
+}
+
+void TwoLevelLattice::take_plane_rows(bool captured, int rows) {
+    // The pre-collision state of the present coarse time: the pull of the set the last coarse step read,
+    // which that step captured (or, at the start, the pull of the initial state). The loop ends with a
+    // barrier: the ghost fill after it reads the new level.
+    const PopulationsIn previous = coarse_.previous_populations();
+    const BlockGeometry& g = coarse_.geometry();
     const int planes = static_cast<int>(planes_.size());
-#pragma omp parallel for schedule(static, 1) num_threads(coarse_.threads())
+#pragma omp for schedule(static, 1)
     for (int r = 0; r < rows; ++r) {
         const auto [plane, ib] = plane_row(r, planes, [this](int q) { return planes_[q].nb; });
         Plane& p = planes_[plane];
@@ -75,18 +87,10 @@ void TwoLevelLattice::take_planes(bool captured) {
     }
 }
 
-void TwoLevelLattice::fill_ghosts(bool midpoint, bool all_populations) {
-    const BlockGeometry& fg = fine_.geometry();
-    const double scale = coarse_to_fine_nonequilibrium(coarse_.tau(), fine_.tau());
-    const double relax = (1.0 - 1.0 / fine_.tau()) * scale;
-    const double ff = 1.0 - 0.5 / fine_.tau();
-    const PopulationsOut populations = fine_.populations();
-    const auto velocity = fine_.velocity();
-    const int planes = static_cast<int>(planes_.size());
-    // The components interpolated per plane: rho, u and the non-equilibrium parts of the populations written.
-    // A fine step reads from a ghost node only the 5 populations that point into the block, so only those
-    // are built each step (interpolation is linear per component: the others do not enter them); all 19 for
-    // output.
+// What one fill of the ghost layer needs, set up before its parallel region (prepare_ghosts).
+struct TwoLevelLattice::GhostPass {
+    // The components interpolated per plane: rho, u and the non-equilibrium parts of the populations
+    // written.
     struct Components {
         int n = 4, written = 0;
         int component[S];
@@ -95,9 +99,46 @@ void TwoLevelLattice::fill_ghosts(bool midpoint, bool all_populations) {
     std::array<Components, 6> parts;
     int rows_now = 0, rows_ghost = 0;
     std::size_t longest_run = 0; // of a ghost row's states
-    for (int q = 0; q < planes; ++q) {
+    bool midpoint = false, all_populations = false;
+};
+
+void TwoLevelLattice::fill_ghosts(bool midpoint, bool all_populations) {
+    const GhostPass pass = prepare_ghosts(midpoint, all_populations);
+#pragma omp parallel num_threads(fine_.threads())
+    fill_ghost_rows(pass);
+}
+
+void TwoLevelLattice::interface_after_even_step() {
+    const int rows = rotate_plane_levels();
+    const GhostPass pass = prepare_ghosts(true, false);
+#pragma omp parallel num_threads(fine_.threads())
+    {
+        take_plane_rows(true, rows);
+        fill_ghost_rows(pass);
+    }
+}
+
+void TwoLevelLattice::interface_after_odd_step() {
+    const GhostPass pass = prepare_ghosts(false, false);
+#pragma omp parallel num_threads(fine_.threads())
+    {
+        fill_ghost_rows(pass); // writes the fine block, the restriction the coarse one: no barrier between
+        restrict_shell_rows();
+    }
+}
+
+TwoLevelLattice::GhostPass TwoLevelLattice::prepare_ghosts(bool midpoint, bool all_populations) {
+    // A fine step reads from a ghost node only the 5 populations that point into the block, so only those
+    // are built each step (interpolation is linear per component: the others do not enter them); all 19 for
+    // output, and only then the velocity: the immersed boundary's kernel never reaches the ghost layer
+    // (immersed_boundary.cpp refuses a node closer than its half-width), so nothing else reads it there.
+    const BlockGeometry& fg = fine_.geometry();
+    GhostPass pass;
+    pass.midpoint = midpoint;
+    pass.all_populations = all_populations;
+    for (std::size_t q = 0; q < planes_.size(); ++q) {
         Plane& p = planes_[q];
-        Components& c = parts[q];
+        GhostPass::Components& c = pass.parts[q];
         for (int v = 0; v < 4; ++v) {
             c.component[v] = v;
         }
@@ -109,102 +150,111 @@ void TwoLevelLattice::fill_ghosts(bool midpoint, bool all_populations) {
         }
         p.now.resize(static_cast<std::size_t>(p.na) * p.nb * c.n);
         p.along_a.resize(static_cast<std::size_t>(fg.extent[p.a]) * p.nb * c.n);
-        rows_now += p.nb;
-        rows_ghost += fg.extent[p.b];
-        longest_run = std::max(longest_run, static_cast<std::size_t>(fg.extent[p.a]) * c.n);
+        pass.rows_now += p.nb;
+        pass.rows_ghost += fg.extent[p.b];
+        pass.longest_run = std::max(pass.longest_run, static_cast<std::size_t>(fg.extent[p.a]) * c.n);
     }
+    return pass;
+}
+
+void TwoLevelLattice::fill_ghost_rows(const GhostPass& pass) {
+    const BlockGeometry& fg = fine_.geometry();
+    const double scale = coarse_to_fine_nonequilibrium(coarse_.tau(), fine_.tau());
+    const double relax = (1.0 - 1.0 / fine_.tau()) * scale;
+    const double ff = 1.0 - 0.5 / fine_.tau();
+    const PopulationsOut populations = fine_.populations();
+    const auto velocity = fine_.velocity();
+    const int planes = static_cast<int>(planes_.size());
+    const bool midpoint = pass.midpoint;
+    const bool all_populations = pass.all_populations;
     const auto coarse_rows = [this](int q) { return planes_[q].nb; };
     const auto fine_rows = [this, &fg](int q) { return fg.extent[planes_[q].b]; };
-#pragma omp parallel num_threads(fine_.threads())
-    {
-        std::vector<double> line(longest_run); // a ghost row's states
-        // The planes at the fine time: T + 2 as they are, T + 1 quadratic in time; then along the first
-        // in-plane axis: fine index i even sits on coarse node i/2 + 1 of a plane's rows, odd lies midway
-        // between (i - 1)/2 + 1 and the next (cubic through the two nodes either side).
+    std::vector<double> line(pass.longest_run); // this thread's ghost row states
+    // The planes at the fine time: T + 2 as they are, T + 1 quadratic in time; then along the first
+    // in-plane axis: fine index i even sits on coarse node i/2 + 1 of a plane's rows, odd lies midway
+    // between (i - 1)/2 + 1 and the next (cubic through the two nodes either side).
 #pragma omp for schedule(static, 1)
-        for (int r = 0; r < rows_now; ++r) {
-            const auto [plane, ib] = plane_row(r, planes, coarse_rows);
-            Plane& p = planes_[plane];
-            const Components& c = parts[plane];
-            const int n = c.n;
-            double* row = p.now.data() + static_cast<std::size_t>(ib) * p.na * n;
-            for (int ia = 0; ia < p.na; ++ia) {
-                const std::size_t node = static_cast<std::size_t>(ib) * p.na + ia;
-                const double* l0 = p.levels[0].data() + node * S;
-                const double* l1 = p.levels[1].data() + node * S;
-                const double* l2 = p.levels[2].data() + node * S;
-                for (int v = 0; v < n; ++v) {
-                    const int at = c.component[v];
-                    row[ia * n + v] = midpoint
-                                          ? quadratic_midtime[0] * l0[at] + quadratic_midtime[1] * l1[at] +
-                                                quadratic_midtime[2] * l2[at]
-                                          : l2[at];
-                }
+    for (int r = 0; r < pass.rows_now; ++r) {
+        const auto [plane, ib] = plane_row(r, planes, coarse_rows);
+        Plane& p = planes_[plane];
+        const GhostPass::Components& c = pass.parts[plane];
+        const int n = c.n;
+        double* row = p.now.data() + static_cast<std::size_t>(ib) * p.na * n;
+        for (int ia = 0; ia < p.na; ++ia) {
+            const std::size_t node = static_cast<std::size_t>(ib) * p.na + ia;
+            const double* l0 = p.levels[0].data() + node * S;
+            const double* l1 = p.levels[1].data() + node * S;
+            const double* l2 = p.levels[2].data() + node * S;
+            for (int v = 0; v < n; ++v) {
+                const int at = c.component[v];
+                row[ia * n + v] = midpoint ? quadratic_midtime[0] * l0[at] + quadratic_midtime[1] * l1[at] +
+                                                 quadratic_midtime[2] * l2[at]
+                                           : l2[at];
             }
-            const int nfa = fg.extent[p.a];
-            for (int i = 0; i < nfa; ++i) {
-                double* out = p.along_a.data() + (static_cast<std::size_t>(ib) * nfa + i) * n;
-                if (i % 2 == 0) {
-                    std::copy(row + (i / 2 + 1) * n, row + (i / 2 + 2) * n, out);
-                } else {
-                    const double* d = row + ((i - 1) / 2) * n; // first of the four
-                    for (int v = 0; v < n; ++v) {
-                        out[v] = cubic_midpoint[0] * d[v] + cubic_midpoint[1] * d[n + v] +
-                                 cubic_midpoint[2] * d[2 * n + v] + cubic_midpoint[3] * d[3 * n + v];
-                    }
+        }
+        const int nfa = fg.extent[p.a];
+        for (int i = 0; i < nfa; ++i) {
+            double* out = p.along_a.data() + (static_cast<std::size_t>(ib) * nfa + i) * n;
+            if (i % 2 == 0) {
+                std::copy(row + (i / 2 + 1) * n, row + (i / 2 + 2) * n, out);
+            } else {
+                const double* d = row + ((i - 1) / 2) * n; // first of the four
+                for (int v = 0; v < n; ++v) {
+                    out[v] = cubic_midpoint[0] * d[v] + cubic_midpoint[1] * d[n + v] +
+                             cubic_midpoint[2] * d[2 * n + v] + cubic_midpoint[3] * d[3 * n + v];
                 }
             }
         }
-        // Along the second in-plane axis, then the fine post-collision populations of the ghost node. A node
-        // on the ghost layers of several faces (an edge or a corner of the block) is written by the face of
-        // the lowest normal axis only: the populations of it that reach an owned node point inward through
-        // every one of its faces, so that face's set holds them all.
-#pragma omp for schedule(static, 1)
-        for (int r = 0; r < rows_ghost; ++r) {
-            const auto [plane, jb] = plane_row(r, planes, fine_rows);
-            const Plane& p = planes_[plane];
-            const Components& c = parts[plane];
-            const int n = c.n;
-            const int nfa = fg.extent[p.a];
-            const auto on_face = [&fg](int axis, int index) {
-                return index == 0 || index == fg.extent[axis] - 1;
-            };
-            if (p.b < p.normal && on_face(p.b, jb)) {
+    }
+    // Along the second in-plane axis, then the fine post-collision populations of the ghost node. A node
+    // on the ghost layers of several faces (an edge or a corner of the block) is written by the face of
+    // the lowest normal axis only: the populations of it that reach an owned node point inward through
+    // every one of its faces, so that face's set holds them all.
+#pragma omp for schedule(static, 1) nowait
+    for (int r = 0; r < pass.rows_ghost; ++r) {
+        const auto [plane, jb] = plane_row(r, planes, fine_rows);
+        const Plane& p = planes_[plane];
+        const GhostPass::Components& c = pass.parts[plane];
+        const int n = c.n;
+        const int nfa = fg.extent[p.a];
+        const auto on_face = [&fg](int axis, int index) {
+            return index == 0 || index == fg.extent[axis] - 1;
+        };
+        if (p.b < p.normal && on_face(p.b, jb)) {
+            continue;
+        }
+        // The whole row along the second axis at once: for a fixed index along it, the plane refined
+        // along the first axis is one contiguous run of nfa n values.
+        const double* first =
+            p.along_a.data() + static_cast<std::size_t>(jb % 2 == 0 ? jb / 2 + 1 : (jb - 1) / 2) * nfa * n;
+        const std::size_t run = static_cast<std::size_t>(nfa) * n;
+        if (jb % 2 == 0) {
+            std::copy(first, first + run, line.begin());
+        } else {
+            for (std::size_t v = 0; v < run; ++v) {
+                line[v] = cubic_midpoint[0] * first[v] + cubic_midpoint[1] * first[run + v] +
+                          cubic_midpoint[2] * first[2 * run + v] + cubic_midpoint[3] * first[3 * run + v];
+            }
+        }
+        for (int i = 0; i < nfa; ++i) {
+            if (p.a < p.normal && on_face(p.a, i)) {
                 continue;
             }
-            // The whole row along the second axis at once: for a fixed index along it, the plane refined
-            // along the first axis is one contiguous run of nfa n values.
-            const double* first = p.along_a.data() +
-                                  static_cast<std::size_t>(jb % 2 == 0 ? jb / 2 + 1 : (jb - 1) / 2) * nfa * n;
-            const std::size_t run = static_cast<std::size_t>(nfa) * n;
-            if (jb % 2 == 0) {
-                std::copy(first, first + run, line.begin());
-            } else {
-                for (std::size_t v = 0; v < run; ++v) {
-                    line[v] = cubic_midpoint[0] * first[v] + cubic_midpoint[1] * first[run + v] +
-                              cubic_midpoint[2] * first[2 * run + v] + cubic_midpoint[3] * first[3 * run + v];
-                }
+            const double* s = line.data() + static_cast<std::size_t>(i) * n;
+            int node[3];
+            node[p.normal] = p.fine_normal;
+            node[p.a] = i;
+            node[p.b] = jb;
+            const std::int64_t cell = fg.cell_index(node[0], node[1], node[2]);
+            const std::int64_t at_node = fine_.population_index(node[0], node[1], node[2]);
+            const std::array<double, 3> u{s[1], s[2], s[3]};
+            const std::array<double, 3> force = force_at(fine_, cell);
+            for (int m = 0; m < c.written; ++m) {
+                const int q = c.population[m];
+                populations.set(q, at_node, relaxed_population(q, s[0], u, relax * s[4 + m], ff, force));
             }
-            for (int i = 0; i < nfa; ++i) {
-                if (p.a < p.normal && on_face(p.a, i)) {
-                    continue;
-                }
-                const double* s = line.data() + static_cast<std::size_t>(i) * n;
-                int node[3];
-                node[p.normal] = p.fine_normal;
-                node[p.a] = i;
-                node[p.b] = jb;
-                const std::int64_t cell = fg.cell_index(node[0], node[1], node[2]);
-                const std::int64_t at_node = fine_.population_index(node[0], node[1], node[2]);
-                const std::array<double, 3> u{s[1], s[2], s[3]};
-                const std::array<double, 3> force = force_at(fine_, cell);
-                for (int m = 0; m < c.written; ++m) {
-                    const int q = c.population[m];
-                    populations.set(q, at_node, relaxed_population(q, s[0], u, relax * s[4 + m], ff, force));
-                }
-                for (int a = 0; a < 3; ++a) {
-                    velocity[a * fine_.cells() + cell] = u[a];
-                }
+            for (int a = 0; a < 3 && all_populations; ++a) { // for output only (prepare_ghosts)
+                velocity[a * fine_.cells() + cell] = u[a];
             }
         }
     }

@@ -29,18 +29,7 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-void write_node(Block& block, int i, int j, int k, const double* populations, const InterfaceState& s) {
-    const std::int64_t p = block.population_index(i, j, k);
-    const PopulationsOut f = block.populations();
-    for (int q = 0; q < Q; ++q) {
-        f.set(q, p, populations[q]);
-    }
-    const std::int64_t c = block.geometry().cell_index(i, j, k);
-    auto u = block.velocity();
-    for (int a = 0; a < 3; ++a) {
-        u[a * block.cells() + c] = s.v[1 + a];
-    }
-}
+constexpr std::uint32_t all_populations = (1u << Q) - 1;
 
 } // namespace
 
@@ -241,6 +230,18 @@ TwoLevelLattice::TwoLevelLattice(const BlockGeometry& coarse, const BlockFaces& 
     nodes.clear();
     for (const auto& c : shell_) {
         nodes.push_back(fine_node(c));
+        // Population q of covered node c streams to c + e_q: out of the cover [lower + 1, upper - 2] (coarse
+        // cells) along any axis, it is what a plane node, or a coarse node beside the box, pulls.
+        std::uint32_t leaving = 0;
+        for (int q = 0; q < Q; ++q) {
+            for (int a = 0; a < 3; ++a) {
+                const int to = c[a] + e[q][a];
+                if (to < cell_lower_[a] + 1 || to > cell_upper_[a] - 2) {
+                    leaving |= 1u << q;
+                }
+            }
+        }
+        shell_leaving_.push_back(leaving);
     }
     shell_capture_ = PopulationCapture(fine_.geometry(), nodes);
 }
@@ -260,33 +261,50 @@ void TwoLevelLattice::initialize(const std::function<FlowState(const std::array<
     complete_ = true;
 }
 
-void TwoLevelLattice::restrict_to_coarse(bool whole) {
-    const BlockGeometry& cg = coarse_.geometry();
+void TwoLevelLattice::restrict_node(const std::array<int, 3>& c, const double* f, std::uint32_t written,
+                                    bool with_velocity) {
+    // The post-collision coarse populations of `written` (post_collision_populations, per population).
     const double scale = 1.0 / coarse_to_fine_nonequilibrium(coarse_.tau(), fine_.tau());
-    const PopulationsIn previous = fine_.previous_populations();
-    const auto restrict_node = [&](const std::array<int, 3>& c, const double* f) {
-        const auto [fi, fj, fk] = fine_node(c);
-        const InterfaceState s = interface_state(f, force_at(fine_, fine_.geometry().cell_index(fi, fj, fk)));
-        double out[Q];
-        post_collision_populations(s, scale, coarse_.tau(),
-                                   force_at(coarse_, cg.cell_index(c[0], c[1], c[2])), out);
-        write_node(coarse_, c[0], c[1], c[2], out, s);
-    };
-    const int threads = fine_.threads();
-    if (!whole) {
-        // The layer the planes read, from the populations the fine step just captured there; the coarse
-        // step's own values at the other covered nodes are never used.
-        const auto nodes = static_cast<std::int64_t>(shell_.size());
-#pragma omp parallel for schedule(static) num_threads(threads)
-        for (std::int64_t n = 0; n < nodes; ++n) {
-            restrict_node(shell_[static_cast<std::size_t>(n)],
-                          shell_capture_.populations(static_cast<std::size_t>(n)));
+    const double relax = (1.0 - 1.0 / coarse_.tau()) * scale;
+    const double ff = 1.0 - 0.5 / coarse_.tau();
+    const auto [fi, fj, fk] = fine_node(c);
+    const InterfaceState s = interface_state(f, force_at(fine_, fine_.geometry().cell_index(fi, fj, fk)));
+    const std::int64_t cell = coarse_.geometry().cell_index(c[0], c[1], c[2]);
+    const std::int64_t at_node = coarse_.population_index(c[0], c[1], c[2]);
+    const std::array<double, 3> u{s.v[1], s.v[2], s.v[3]};
+    const std::array<double, 3> force = force_at(coarse_, cell);
+    const PopulationsOut populations = coarse_.populations();
+    for (int q = 0; q < Q; ++q) {
+        if ((written >> q) & 1u) {
+            populations.set(q, at_node, relaxed_population(q, s.v[0], u, relax * s.v[4 + q], ff, force));
         }
-        return;
     }
+    if (with_velocity) {
+        const auto velocity = coarse_.velocity();
+        for (int a = 0; a < 3; ++a) {
+            velocity[a * coarse_.cells() + cell] = u[a];
+        }
+    }
+}
+
+void TwoLevelLattice::restrict_shell_rows() {
+    // The layer the planes read, from the populations the fine step just captured there: only what streams
+    // out of the covered region reaches a coarse node that is not covered, so only that is written (a third
+    // of the populations on a face of the layer); the coarse step's own values of the rest, and of the
+    // nodes inside the layer, are never read before the next restriction.
+    const auto nodes = static_cast<std::int64_t>(shell_.size());
+#pragma omp for schedule(static) nowait
+    for (std::int64_t n = 0; n < nodes; ++n) {
+        const auto at = static_cast<std::size_t>(n);
+        restrict_node(shell_[at], shell_capture_.populations(at), shell_leaving_[at], false);
+    }
+}
+
+void TwoLevelLattice::restrict_to_coarse() {
+    const PopulationsIn previous = fine_.previous_populations();
     const int k0 = cell_lower_[2] + 1;
     const int k1 = cell_upper_[2] - 1;
-#pragma omp parallel for schedule(static) num_threads(threads)
+#pragma omp parallel for schedule(static) num_threads(fine_.threads())
     for (int k = k0; k < k1; ++k) {
         double f[Q];
         for (int j = cell_lower_[1] + 1; j < cell_upper_[1] - 1; ++j) {
@@ -294,7 +312,7 @@ void TwoLevelLattice::restrict_to_coarse(bool whole) {
                 const std::array<int, 3> c{i, j, k};
                 const auto [fi, fj, fk] = fine_node(c);
                 pull_node(fine_, previous, fi, fj, fk, f);
-                restrict_node(c, f);
+                restrict_node(c, f, all_populations, true);
             }
         }
     }
@@ -320,7 +338,7 @@ void TwoLevelLattice::complete() {
     }
     const bool same_time = fine_steps_ % 2 == 0; // after an odd fine step
     if (same_time) {
-        restrict_to_coarse(true);
+        restrict_to_coarse();
     }
     fill_ghosts(!same_time, true);
     complete_ = true;
@@ -330,27 +348,20 @@ StepSummary TwoLevelLattice::advance(bool fine_force, bool coarse_force,
                                      const std::uint8_t* fine_forced_rows) {
     StepSummary summary;
     complete_ = false;
+    const auto timed = [](double& total, const auto& pass) {
+        const auto start = std::chrono::steady_clock::now();
+        pass();
+        total += seconds_since(start);
+    };
     if (fine_steps_ % 2 == 0) {
-        auto start = std::chrono::steady_clock::now();
-        coarse_summary_ = collide_stream(coarse_, coarse_force, nullptr, &plane_capture_);
-        times_.coarse_step += seconds_since(start);
-        start = std::chrono::steady_clock::now();
-        take_planes(true);
-        times_.interface += seconds_since(start);
-        start = std::chrono::steady_clock::now();
-        summary = collide_stream(fine_, fine_force, fine_forced_rows);
-        times_.fine_step += seconds_since(start);
-        start = std::chrono::steady_clock::now();
-        fill_ghosts(true, false);
-        times_.interface += seconds_since(start);
+        timed(times_.coarse_step,
+              [&] { coarse_summary_ = collide_stream(coarse_, coarse_force, nullptr, &plane_capture_); });
+        timed(times_.fine_step, [&] { summary = collide_stream(fine_, fine_force, fine_forced_rows); });
+        timed(times_.interface, [&] { interface_after_even_step(); });
     } else {
-        auto start = std::chrono::steady_clock::now();
-        summary = collide_stream(fine_, fine_force, fine_forced_rows, &shell_capture_);
-        times_.fine_step += seconds_since(start);
-        start = std::chrono::steady_clock::now();
-        fill_ghosts(false, false);
-        restrict_to_coarse(false);
-        times_.interface += seconds_since(start);
+        timed(times_.fine_step,
+              [&] { summary = collide_stream(fine_, fine_force, fine_forced_rows, &shell_capture_); });
+        timed(times_.interface, [&] { interface_after_odd_step(); });
     }
     ++fine_steps_;
     return summary;

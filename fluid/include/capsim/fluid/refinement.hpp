@@ -109,11 +109,12 @@ public:
                         const std::uint8_t* fine_forced_rows = nullptr);
 
     /// Between outputs the steps keep only what they read: after an odd fine step only the outermost covered
-    /// coarse layer holds the fine state, and the ghost layer only the 5 populations per node that point into
-    /// the fine block. This gives every ghost node all 19 populations and, after an odd fine step (both
-    /// blocks at the same time), every covered coarse node the fine state, for output. After an even step
-    /// the covered coarse nodes keep the coarse block's own values (the fine block is a half coarse step
-    /// behind). Does nothing when already done.
+    /// coarse layer holds the fine state, and only in the populations that stream out of the covered region;
+    /// the ghost layer holds only the 5 populations per node that point into the fine block, and neither
+    /// holds its velocity. This gives every ghost node all 19 populations and its velocity and, after an odd
+    /// fine step (both blocks at the same time), every covered coarse node the fine state, for output. After
+    /// an even step the covered coarse nodes keep the coarse block's own values (the fine block is a half
+    /// coarse step behind). Does nothing when already done.
     void complete();
 
     Block& coarse() { return coarse_; }
@@ -152,12 +153,32 @@ private:
         std::vector<double> along_a;               // fill_ghosts: the plane refined along its first axis
     };
 
+    // The interface after a fine step, in one parallel region (a region per pass cost a wake-up of the
+    // threads each): after an even step the planes of the new coarse time, then the ghost layer at the
+    // midpoint T + 1; after an odd step the ghost layer at T + 2 and, beside it, the restriction of the
+    // layer the planes read.
+    void interface_after_even_step();
+    void interface_after_odd_step();
     // The newest coarse interface planes: from the populations the coarse step captured (after a step),
-    // or pulled from the coarse block (at the start).
+    // or pulled from the coarse block (at the start). take_planes is its own region; rotate_plane_levels
+    // (serial) then take_plane_rows (shared among the threads of a region) are its two halves.
     void take_planes(bool captured);
-    // The fine ghost layer at T + 1 (midpoint) or T + 2: the inward populations, or all of them.
+    int rotate_plane_levels(); // returns the rows of all planes
+    void take_plane_rows(bool captured, int rows);
+    // The fine ghost layer at T + 1 (midpoint) or T + 2: the inward populations, or all of them and the
+    // velocity (for output). fill_ghosts is its own region; prepare_ghosts (serial) then fill_ghost_rows
+    // (shared among the threads of a region, ending without a barrier) are its two halves.
+    struct GhostPass; // interface_planes.cpp
     void fill_ghosts(bool midpoint, bool all_populations);
-    void restrict_to_coarse(bool whole); // the covered coarse nodes (all, or the layer the planes read)
+    GhostPass prepare_ghosts(bool midpoint, bool all_populations);
+    void fill_ghost_rows(const GhostPass& pass);
+    // The covered coarse nodes from the fine state: all of them with every population and the velocity (for
+    // output, its own region), or, shared among the threads of a region and ending without a barrier, the
+    // layer the planes read with only the populations that leave the covered region.
+    void restrict_to_coarse();
+    void restrict_shell_rows();
+    void restrict_node(const std::array<int, 3>& c, const double* f, std::uint32_t written,
+                       bool with_velocity);
     /// The coarse node (i, j, k) at (ia, ib) of plane p.
     std::array<int, 3> plane_node(const Plane& p, int ia, int ib) const {
         std::array<int, 3> c;
@@ -180,7 +201,9 @@ private:
     std::vector<std::size_t> plane_first_;  // each plane's first node in plane_capture_'s list
     PopulationCapture plane_capture_;       // coarse: every plane's nodes, row by row (take_planes)
     std::vector<std::array<int, 3>> shell_; // the covered coarse nodes the planes read (restrict_to_coarse)
-    PopulationCapture shell_capture_;       // fine: the nodes of shell_, in its order
+    std::vector<std::uint32_t>
+        shell_leaving_;               // per node of shell_: bit q set if population q leaves the cover
+    PopulationCapture shell_capture_; // fine: the nodes of shell_, in its order
     std::int64_t fine_steps_ = 0;
     StepSummary coarse_summary_;
     InterfaceTimes times_;
