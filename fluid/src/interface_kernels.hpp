@@ -21,6 +21,8 @@ inline constexpr std::array<double, 4> cubic_midpoint = {-1.0 / 16, 9.0 / 16, 9.
 // Quadratic interpolation in time through T - 2, T, T + 2, evaluated at T + 1.
 inline constexpr std::array<double, 3> quadratic_midtime = {-1.0 / 8, 3.0 / 4, 3.0 / 8};
 
+inline constexpr std::array<double, 3> no_force{0.0, 0.0, 0.0};
+
 inline std::array<double, 3> force_at(const Block& block, std::int64_t cell) {
     const auto f = block.force();
     const std::int64_t n = block.cells();

@@ -18,6 +18,7 @@ using d3q19::e;
 using d3q19::Q;
 using interface::cubic_midpoint;
 using interface::force_at;
+using interface::no_force;
 using interface::quadratic_midtime;
 using interface::relaxed_population;
 using interface::S;
@@ -80,8 +81,8 @@ void TwoLevelLattice::take_plane_rows(bool captured, int rows) {
             } else {
                 pull_node(coarse_, previous, c[0], c[1], c[2], f);
             }
-            const InterfaceState st =
-                interface_state(pulled, force_at(coarse_, g.cell_index(c[0], c[1], c[2])));
+            const InterfaceState st = interface_state(
+                pulled, body_force_ ? force_at(coarse_, g.cell_index(c[0], c[1], c[2])) : no_force);
             std::copy(st.v.begin(), st.v.end(), out + (static_cast<std::size_t>(ib) * p.na + ia) * S);
         }
     }
@@ -248,7 +249,7 @@ void TwoLevelLattice::fill_ghost_rows(const GhostPass& pass) {
             const std::int64_t cell = fg.cell_index(node[0], node[1], node[2]);
             const std::int64_t at_node = fine_.population_index(node[0], node[1], node[2]);
             const std::array<double, 3> u{s[1], s[2], s[3]};
-            const std::array<double, 3> force = force_at(fine_, cell);
+            const std::array<double, 3> force = body_force_ ? force_at(fine_, cell) : no_force;
             for (int m = 0; m < c.written; ++m) {
                 const int q = c.population[m];
                 populations.set(q, at_node, relaxed_population(q, s[0], u, relax * s[4 + m], ff, force));

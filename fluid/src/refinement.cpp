@@ -18,6 +18,7 @@ using d3q19::e;
 using d3q19::opposite;
 using d3q19::Q;
 using interface::force_at;
+using interface::no_force;
 using interface::relaxed_population;
 using interface::S;
 
@@ -272,7 +273,7 @@ void TwoLevelLattice::restrict_node(const std::array<int, 3>& c, const double* f
     const std::int64_t cell = coarse_.geometry().cell_index(c[0], c[1], c[2]);
     const std::int64_t at_node = coarse_.population_index(c[0], c[1], c[2]);
     const std::array<double, 3> u{s.v[1], s.v[2], s.v[3]};
-    const std::array<double, 3> force = force_at(coarse_, cell);
+    const std::array<double, 3> force = body_force_ ? force_at(coarse_, cell) : no_force;
     const PopulationsOut populations = coarse_.populations();
     for (int q = 0; q < Q; ++q) {
         if ((written >> q) & 1u) {
@@ -348,6 +349,7 @@ StepSummary TwoLevelLattice::advance(bool fine_force, bool coarse_force,
                                      const std::uint8_t* fine_forced_rows) {
     StepSummary summary;
     complete_ = false;
+    body_force_ = coarse_force;
     const auto timed = [](double& total, const auto& pass) {
         const auto start = std::chrono::steady_clock::now();
         pass();

@@ -102,9 +102,11 @@ public:
     /// taken; then the fine block steps (reading its force field when fine_force) and its ghost layer is
     /// filled for the new fine time. On an odd step the fine block steps, its ghost layer takes the newest
     /// coarse planes, and the covered coarse nodes take the fine state. The coarse block reads its own force
-    /// field when coarse_force (a body force over the whole box; zero for a capsule). Returns the fine
-    /// block's summary (the coarse one is in coarse_summary()). fine_forced_rows: sparse forcing on the fine
-    /// block (CollideStreamArrays::forced_rows).
+    /// field when coarse_force (a body force over the whole box; zero for a capsule). Without coarse_force
+    /// the interface takes the coarse force as zero and the fine one as zero on the ghost layer, as the
+    /// immersed boundary's forcing is (its kernel never reaches that layer), and does not read them there.
+    /// Returns the fine block's summary (the coarse one is in coarse_summary()). fine_forced_rows: sparse
+    /// forcing on the fine block (CollideStreamArrays::forced_rows).
     StepSummary advance(bool fine_force, bool coarse_force = false,
                         const std::uint8_t* fine_forced_rows = nullptr);
 
@@ -208,6 +210,7 @@ private:
     StepSummary coarse_summary_;
     InterfaceTimes times_;
     bool complete_ = true; // every covered coarse node holds the fine state, every ghost node all populations
+    bool body_force_ = false; // the last advance's coarse_force: the interface reads the force fields
 };
 
 } // namespace capsim::fluid
