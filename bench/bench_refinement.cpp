@@ -14,6 +14,7 @@
 #include "capsim/fluid/refinement.hpp"
 #include "capsim/fluid/shear_flow.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -107,16 +108,29 @@ int main(int argc, char** argv) {
             }
             bare.push_back((capsim::bench::now() - t0) / steps);
         }
+        // With the interface, three rounds as for the bare steps: the round of the median whole step gives
+        // the split into the lattice's steps and the interface's passes (its timers).
         lattice.initialize([](const std::array<double, 3>&) { return FlowState{}; });
-        const InterfaceTimes before = lattice.times();
-        const double t0 = capsim::bench::now();
-        for (int s = 0; s < steps; ++s) {
-            lattice.advance(false);
+        struct Round {
+            double whole, lattice, interface;
+        };
+        std::vector<Round> rounds;
+        for (int round = 0; round < 3; ++round) {
+            const InterfaceTimes before = lattice.times();
+            const double t0 = capsim::bench::now();
+            for (int s = 0; s < steps; ++s) {
+                lattice.advance(false);
+            }
+            const InterfaceTimes& t = lattice.times();
+            rounds.push_back({(capsim::bench::now() - t0) / steps,
+                              (t.coarse_step - before.coarse_step + t.fine_step - before.fine_step) / steps,
+                              (t.interface - before.interface) / steps});
         }
-        const double with_interface = (capsim::bench::now() - t0) / steps;
-        const InterfaceTimes& t = lattice.times();
-        const double interface = (t.interface - before.interface) / steps;
-        const double lbm = (t.coarse_step - before.coarse_step + t.fine_step - before.fine_step) / steps;
+        std::sort(rounds.begin(), rounds.end(),
+                  [](const Round& a, const Round& b) { return a.whole < b.whole; });
+        const double with_interface = rounds[1].whole;
+        const double lbm = rounds[1].lattice;
+        const double interface = rounds[1].interface;
 
         ShearFlowSolver solver(c);
         std::vector<double> X, F;
@@ -132,12 +146,12 @@ int main(int argc, char** argv) {
         std::printf(
             "threads %d: bare lattice %.3f ms (%.1f MLUPS, roofline ratio %.2f); with interface %.3f ms "
             "(%.1f MLUPS, ratio %.2f): lattice %.3f ms + interface %.3f ms = %.1f%% of the lattice "
-            "(goal <= 15%%); fluid participant's step with the immersed boundary %.3f ms (%.1f MLUPS, "
-            "ratio %.2f)\n",
+            "(goal <= 15%%), the whole step %+.1f%% over the bare lattice; fluid participant's step with the "
+            "immersed boundary %.3f ms (%.1f MLUPS, ratio %.2f)\n",
             threads, 1e3 * b, updates / b / 1e6, roofline(b, updates, bare_bytes), 1e3 * with_interface,
             updates / with_interface / 1e6, roofline(with_interface, updates, bare_bytes), 1e3 * lbm,
-            1e3 * interface, 100.0 * interface / lbm, 1e3 * whole, updates / whole / 1e6,
-            roofline(whole, updates, coupled_bytes));
+            1e3 * interface, 100.0 * interface / lbm, 100.0 * (with_interface / b - 1.0), 1e3 * whole,
+            updates / whole / 1e6, roofline(whole, updates, coupled_bytes));
     }
     std::printf("load average at the end %s\n", capsim::bench::load_average().c_str());
     return 0;

@@ -82,7 +82,12 @@ struct Step {
     const std::uint8_t* forced_rows;       // nullptr: every row reads the force and writes the velocity
     const std::int32_t* capture_row_start; // CollideStreamArrays::capture_*
     const std::int32_t* capture_x;
-    double* capture_out;           // nullptr: no capture
+    double* capture_out;                   // nullptr: no capture
+    const std::int32_t* overlay_row_start; // CollideStreamArrays::overlay_*
+    const std::int32_t* overlay_x;
+    const std::uint8_t* overlay_group;
+    const std::int8_t* overlay_populations;
+    const double* overlay_values;  // nullptr: no overlay
     double omega;                  // 1/tau
     double force_factor;           // 1 - 1/(2 tau)
     std::array<bool, 6> wall_face; // moving_wall faces (bounce-back); the others wrap
@@ -346,6 +351,19 @@ StepSummary run(const Step<Real>& st, int threads) {
             row.mass += part.mass;
             row.sum_speed2 += part.sum_speed2;
             row.max_speed2 = std::max(row.max_speed2, part.max_speed2);
+            if (st.overlay_values != nullptr) { // given populations in place of the collision's
+                constexpr int width = PopulationOverlay::width;
+                for (std::int32_t n = st.overlay_row_start[cur.r]; n < st.overlay_row_start[cur.r + 1]; ++n) {
+                    const int x = st.overlay_x[n];
+                    if (x >= cur.i0 && x < cur.i1) {
+                        const std::int8_t* qs = st.overlay_populations + width * st.overlay_group[n];
+                        const double* v = st.overlay_values + static_cast<std::size_t>(n) * width;
+                        for (int m = 0; m < width; ++m) {
+                            buffers.out[qs[m]][x - cur.i0] = v[m];
+                        }
+                    }
+                }
+            }
             const Chunk next = cur.i1 < st.nx ? chunk_at(cur.r, cur.i1) : chunk_at(cur.r + 1, 0);
             const bool more = next.r < r_end;
             for (int q = 0; q < Q; ++q) {
@@ -433,6 +451,14 @@ StepSummary checked_collide_stream(const BlockGeometry& geometry, const BlockFac
     st.capture_out = arrays.capture_out;
     CAPSIM_VERIFY(arrays.capture_out == nullptr || (arrays.capture_row_start && arrays.capture_x),
                   "a capture needs its row offsets and x indices");
+    st.overlay_row_start = arrays.overlay_row_start;
+    st.overlay_x = arrays.overlay_x;
+    st.overlay_group = arrays.overlay_group;
+    st.overlay_populations = arrays.overlay_populations;
+    st.overlay_values = arrays.overlay_values;
+    CAPSIM_VERIFY(arrays.overlay_values == nullptr || (arrays.overlay_row_start && arrays.overlay_x &&
+                                                       arrays.overlay_group && arrays.overlay_populations),
+                  "an overlay needs its row offsets, x indices, groups and populations");
     st.omega = 1.0 / tau;
     st.force_factor = 1.0 - 0.5 / tau;
     st.streaming = options.streaming_stores;
@@ -457,7 +483,8 @@ StepSummary checked_collide_stream(const BlockGeometry& geometry, const BlockFac
 
 template <class Real>
 StepSummary block_collide_stream(Block& block, bool with_force, const std::uint8_t* forced_rows,
-                                 PopulationCapture* capture) {
+                                 PopulationCapture* capture, const PopulationOverlay* overlay,
+                                 int overlay_set) {
     CollideStreamArraysOf<Real> arrays;
     arrays.source = block.population_array<Real>();
     arrays.destination = block.scratch_population_array<Real>();
@@ -470,6 +497,13 @@ StepSummary block_collide_stream(Block& block, bool with_force, const std::uint8
         arrays.capture_row_start = capture->row_start();
         arrays.capture_x = capture->x();
         arrays.capture_out = capture->out();
+    }
+    if (overlay != nullptr) {
+        arrays.overlay_row_start = overlay->row_start();
+        arrays.overlay_x = overlay->x();
+        arrays.overlay_group = overlay->group();
+        arrays.overlay_populations = overlay->populations();
+        arrays.overlay_values = overlay->set_values(overlay_set);
     }
     KernelOptions options;
     options.threads = block.threads();
@@ -499,12 +533,14 @@ bool uses_streaming_stores(const Block& block) {
 }
 
 StepSummary collide_stream(Block& block, bool with_force, const std::uint8_t* forced_rows,
-                           PopulationCapture* capture) {
+                           PopulationCapture* capture, const PopulationOverlay* overlay, int overlay_set) {
     CAPSIM_VERIFY(capture == nullptr || capture->fits(block.geometry()),
                   "the population capture was built for another block");
+    CAPSIM_VERIFY(overlay == nullptr || overlay->fits(block.geometry()),
+                  "the population overlay was built for another block");
     return block.precision() == PopulationPrecision::single_precision
-               ? block_collide_stream<float>(block, with_force, forced_rows, capture)
-               : block_collide_stream<double>(block, with_force, forced_rows, capture);
+               ? block_collide_stream<float>(block, with_force, forced_rows, capture, overlay, overlay_set)
+               : block_collide_stream<double>(block, with_force, forced_rows, capture, overlay, overlay_set);
 }
 
 } // namespace capsim::fluid

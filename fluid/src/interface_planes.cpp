@@ -4,6 +4,7 @@
 
 #include "interface_kernels.hpp"
 
+#include "capsim/core/error.hpp"
 #include "capsim/fluid/refinement.hpp"
 
 #include <algorithm>
@@ -88,7 +89,7 @@ void TwoLevelLattice::take_plane_rows(bool captured, int rows) {
     }
 }
 
-// What one fill of the ghost layer needs, set up before its parallel region (prepare_ghosts).
+// What one pass of the ghost fill needs, set up before its parallel region (ghost_pass).
 struct TwoLevelLattice::GhostPass {
     // The components interpolated per plane: rho, u and the non-equilibrium parts of the populations
     // written.
@@ -100,43 +101,58 @@ struct TwoLevelLattice::GhostPass {
     std::array<Components, 6> parts;
     int rows_now = 0, rows_ghost = 0;
     std::size_t longest_run = 0; // of a ghost row's states
-    bool midpoint = false, all_populations = false;
+    bool all_populations = false;
+    // The fine times built: T + 1 (midpoint) or T + 2, each into an overlay set or (-1) the fine block.
+    int fills = 0;
+    std::array<bool, 2> midpoint{};
+    std::array<int, 2> set{-1, -1};
 };
 
-void TwoLevelLattice::fill_ghosts(bool midpoint, bool all_populations) {
-    const GhostPass pass = prepare_ghosts(midpoint, all_populations);
+void TwoLevelLattice::fill_ghosts(bool midpoint) {
+    const GhostPass pass = ghost_pass(true, {{midpoint, -1}});
 #pragma omp parallel num_threads(fine_.threads())
     fill_ghost_rows(pass);
 }
 
-void TwoLevelLattice::interface_after_even_step() {
+void TwoLevelLattice::interface_before_even_fine_step() {
     const int rows = rotate_plane_levels();
-    const GhostPass pass = prepare_ghosts(true, false);
+    const GhostPass pass = ghost_pass(false, {{true, 0}, {false, 1}});
 #pragma omp parallel num_threads(fine_.threads())
     {
         take_plane_rows(true, rows);
         fill_ghost_rows(pass);
     }
+    overlay_ready_ = true;
 }
 
-void TwoLevelLattice::interface_after_odd_step() {
-    const GhostPass pass = prepare_ghosts(false, false);
+void TwoLevelLattice::interface_before_odd_fine_step() {
+    const GhostPass pass = ghost_pass(false, {{false, 1}});
 #pragma omp parallel num_threads(fine_.threads())
-    {
-        fill_ghost_rows(pass); // writes the fine block, the restriction the coarse one: no barrier between
-        restrict_shell_rows();
-    }
+    fill_ghost_rows(pass);
+    overlay_ready_ = true;
 }
 
-TwoLevelLattice::GhostPass TwoLevelLattice::prepare_ghosts(bool midpoint, bool all_populations) {
+void TwoLevelLattice::interface_after_odd_fine_step() {
+#pragma omp parallel num_threads(fine_.threads())
+    restrict_shell_rows();
+}
+
+TwoLevelLattice::GhostPass TwoLevelLattice::ghost_pass(bool all_populations,
+                                                       std::initializer_list<std::pair<bool, int>> fills) {
     // A fine step reads from a ghost node only the 5 populations that point into the block, so only those
     // are built each step (interpolation is linear per component: the others do not enter them); all 19 for
     // output, and only then the velocity: the immersed boundary's kernel never reaches the ghost layer
     // (immersed_boundary.cpp refuses a node closer than its half-width), so nothing else reads it there.
     const BlockGeometry& fg = fine_.geometry();
     GhostPass pass;
-    pass.midpoint = midpoint;
     pass.all_populations = all_populations;
+    for (const auto& [midpoint, set] : fills) {
+        CAPSIM_VERIFY(pass.fills < 2 && (set < 0) == all_populations, "a ghost pass builds at most two fine "
+                                                                      "times, all populations only directly");
+        pass.midpoint[static_cast<std::size_t>(pass.fills)] = midpoint;
+        pass.set[static_cast<std::size_t>(pass.fills)] = set;
+        ++pass.fills;
+    }
     for (std::size_t q = 0; q < planes_.size(); ++q) {
         Plane& p = planes_[q];
         GhostPass::Components& c = pass.parts[q];
@@ -149,8 +165,11 @@ TwoLevelLattice::GhostPass TwoLevelLattice::prepare_ghosts(bool midpoint, bool a
                 c.population[c.written++] = i;
             }
         }
-        p.now.resize(static_cast<std::size_t>(p.na) * p.nb * c.n);
-        p.along_a.resize(static_cast<std::size_t>(fg.extent[p.a]) * p.nb * c.n);
+        for (int f = 0; f < pass.fills; ++f) {
+            p.now[static_cast<std::size_t>(f)].resize(static_cast<std::size_t>(p.na) * p.nb * c.n);
+            p.along_a[static_cast<std::size_t>(f)].resize(static_cast<std::size_t>(fg.extent[p.a]) * p.nb *
+                                                          c.n);
+        }
         pass.rows_now += p.nb;
         pass.rows_ghost += fg.extent[p.b];
         pass.longest_run = std::max(pass.longest_run, static_cast<std::size_t>(fg.extent[p.a]) * c.n);
@@ -166,8 +185,6 @@ void TwoLevelLattice::fill_ghost_rows(const GhostPass& pass) {
     const PopulationsOut populations = fine_.populations();
     const auto velocity = fine_.velocity();
     const int planes = static_cast<int>(planes_.size());
-    const bool midpoint = pass.midpoint;
-    const bool all_populations = pass.all_populations;
     const auto coarse_rows = [this](int q) { return planes_[q].nb; };
     const auto fine_rows = [this, &fg](int q) { return fg.extent[planes_[q].b]; };
     std::vector<double> line(pass.longest_run); // this thread's ghost row states
@@ -180,37 +197,40 @@ void TwoLevelLattice::fill_ghost_rows(const GhostPass& pass) {
         Plane& p = planes_[plane];
         const GhostPass::Components& c = pass.parts[plane];
         const int n = c.n;
-        double* row = p.now.data() + static_cast<std::size_t>(ib) * p.na * n;
-        for (int ia = 0; ia < p.na; ++ia) {
-            const std::size_t node = static_cast<std::size_t>(ib) * p.na + ia;
-            const double* l0 = p.levels[0].data() + node * S;
-            const double* l1 = p.levels[1].data() + node * S;
-            const double* l2 = p.levels[2].data() + node * S;
-            for (int v = 0; v < n; ++v) {
-                const int at = c.component[v];
-                row[ia * n + v] = midpoint ? quadratic_midtime[0] * l0[at] + quadratic_midtime[1] * l1[at] +
-                                                 quadratic_midtime[2] * l2[at]
-                                           : l2[at];
-            }
-        }
         const int nfa = fg.extent[p.a];
-        for (int i = 0; i < nfa; ++i) {
-            double* out = p.along_a.data() + (static_cast<std::size_t>(ib) * nfa + i) * n;
-            if (i % 2 == 0) {
-                std::copy(row + (i / 2 + 1) * n, row + (i / 2 + 2) * n, out);
-            } else {
-                const double* d = row + ((i - 1) / 2) * n; // first of the four
+        for (int f = 0; f < pass.fills; ++f) {
+            const bool midpoint = pass.midpoint[static_cast<std::size_t>(f)];
+            double* row = p.now[static_cast<std::size_t>(f)].data() + static_cast<std::size_t>(ib) * p.na * n;
+            for (int ia = 0; ia < p.na; ++ia) {
+                const std::size_t node = static_cast<std::size_t>(ib) * p.na + ia;
+                const double* l0 = p.levels[0].data() + node * S;
+                const double* l1 = p.levels[1].data() + node * S;
+                const double* l2 = p.levels[2].data() + node * S;
                 for (int v = 0; v < n; ++v) {
-                    out[v] = cubic_midpoint[0] * d[v] + cubic_midpoint[1] * d[n + v] +
-                             cubic_midpoint[2] * d[2 * n + v] + cubic_midpoint[3] * d[3 * n + v];
+                    const int at = c.component[v];
+                    row[ia * n + v] = midpoint
+                                          ? quadratic_midtime[0] * l0[at] + quadratic_midtime[1] * l1[at] +
+                                                quadratic_midtime[2] * l2[at]
+                                          : l2[at];
+                }
+            }
+            double* along_a = p.along_a[static_cast<std::size_t>(f)].data();
+            for (int i = 0; i < nfa; ++i) {
+                double* out = along_a + (static_cast<std::size_t>(ib) * nfa + i) * n;
+                if (i % 2 == 0) {
+                    std::copy(row + (i / 2 + 1) * n, row + (i / 2 + 2) * n, out);
+                } else {
+                    const double* d = row + ((i - 1) / 2) * n; // first of the four
+                    for (int v = 0; v < n; ++v) {
+                        out[v] = cubic_midpoint[0] * d[v] + cubic_midpoint[1] * d[n + v] +
+                                 cubic_midpoint[2] * d[2 * n + v] + cubic_midpoint[3] * d[3 * n + v];
+                    }
                 }
             }
         }
     }
-    // Along the second in-plane axis, then the fine post-collision populations of the ghost node. A node
-    // on the ghost layers of several faces (an edge or a corner of the block) is written by the face of
-    // the lowest normal axis only: the populations of it that reach an owned node point inward through
-    // every one of its faces, so that face's set holds them all.
+    // Along the second in-plane axis, then the fine post-collision populations of the ghost node, into the
+    // overlay (the nodes of ghost_overlay_, in the order they were listed: plane, row, node) or the block.
 #pragma omp for schedule(static, 1) nowait
     for (int r = 0; r < pass.rows_ghost; ++r) {
         const auto [plane, jb] = plane_row(r, planes, fine_rows);
@@ -224,38 +244,49 @@ void TwoLevelLattice::fill_ghost_rows(const GhostPass& pass) {
         if (p.b < p.normal && on_face(p.b, jb)) {
             continue;
         }
-        // The whole row along the second axis at once: for a fixed index along it, the plane refined
-        // along the first axis is one contiguous run of nfa n values.
-        const double* first =
-            p.along_a.data() + static_cast<std::size_t>(jb % 2 == 0 ? jb / 2 + 1 : (jb - 1) / 2) * nfa * n;
-        const std::size_t run = static_cast<std::size_t>(nfa) * n;
-        if (jb % 2 == 0) {
-            std::copy(first, first + run, line.begin());
-        } else {
-            for (std::size_t v = 0; v < run; ++v) {
-                line[v] = cubic_midpoint[0] * first[v] + cubic_midpoint[1] * first[run + v] +
-                          cubic_midpoint[2] * first[2 * run + v] + cubic_midpoint[3] * first[3 * run + v];
+        for (int f = 0; f < pass.fills; ++f) {
+            const int set = pass.set[static_cast<std::size_t>(f)];
+            // The whole row along the second axis at once: for a fixed index along it, the plane refined
+            // along the first axis is one contiguous run of nfa n values.
+            const double* first = p.along_a[static_cast<std::size_t>(f)].data() +
+                                  static_cast<std::size_t>(jb % 2 == 0 ? jb / 2 + 1 : (jb - 1) / 2) * nfa * n;
+            const std::size_t run = static_cast<std::size_t>(nfa) * n;
+            if (jb % 2 == 0) {
+                std::copy(first, first + run, line.begin());
+            } else {
+                for (std::size_t v = 0; v < run; ++v) {
+                    line[v] = cubic_midpoint[0] * first[v] + cubic_midpoint[1] * first[run + v] +
+                              cubic_midpoint[2] * first[2 * run + v] + cubic_midpoint[3] * first[3 * run + v];
+                }
             }
-        }
-        for (int i = 0; i < nfa; ++i) {
-            if (p.a < p.normal && on_face(p.a, i)) {
-                continue;
-            }
-            const double* s = line.data() + static_cast<std::size_t>(i) * n;
-            int node[3];
-            node[p.normal] = p.fine_normal;
-            node[p.a] = i;
-            node[p.b] = jb;
-            const std::int64_t cell = fg.cell_index(node[0], node[1], node[2]);
-            const std::int64_t at_node = fine_.population_index(node[0], node[1], node[2]);
-            const std::array<double, 3> u{s[1], s[2], s[3]};
-            const std::array<double, 3> force = body_force_ ? force_at(fine_, cell) : no_force;
-            for (int m = 0; m < c.written; ++m) {
-                const int q = c.population[m];
-                populations.set(q, at_node, relaxed_population(q, s[0], u, relax * s[4 + m], ff, force));
-            }
-            for (int a = 0; a < 3 && all_populations; ++a) { // for output only (prepare_ghosts)
-                velocity[a * fine_.cells() + cell] = u[a];
+            std::size_t overlay_node = p.ghost_row_first[static_cast<std::size_t>(jb)];
+            for (int i = 0; i < nfa; ++i) {
+                if (p.a < p.normal && on_face(p.a, i)) {
+                    continue;
+                }
+                const double* s = line.data() + static_cast<std::size_t>(i) * n;
+                int node[3];
+                node[p.normal] = p.fine_normal;
+                node[p.a] = i;
+                node[p.b] = jb;
+                const std::int64_t cell = fg.cell_index(node[0], node[1], node[2]);
+                const std::array<double, 3> u{s[1], s[2], s[3]};
+                const std::array<double, 3> force = body_force_ ? force_at(fine_, cell) : no_force;
+                if (set >= 0) { // the 5 inward populations, in the overlay group's order (q ascending)
+                    double* out = ghost_overlay_.values(set, overlay_node++);
+                    for (int m = 0; m < c.written; ++m) {
+                        out[m] = relaxed_population(c.population[m], s[0], u, relax * s[4 + m], ff, force);
+                    }
+                    continue;
+                }
+                const std::int64_t at_node = fine_.population_index(node[0], node[1], node[2]);
+                for (int m = 0; m < c.written; ++m) {
+                    const int q = c.population[m];
+                    populations.set(q, at_node, relaxed_population(q, s[0], u, relax * s[4 + m], ff, force));
+                }
+                for (int a = 0; a < 3; ++a) {
+                    velocity[a * fine_.cells() + cell] = u[a];
+                }
             }
         }
     }

@@ -245,6 +245,46 @@ TwoLevelLattice::TwoLevelLattice(const BlockGeometry& coarse, const BlockFaces& 
         shell_leaving_.push_back(leaving);
     }
     shell_capture_ = PopulationCapture(fine_.geometry(), nodes);
+    // The ghost layer as the fine step's overlay, group = plane. A node on the ghost layers of several faces
+    // (an edge or a corner of the block) belongs to the face of the lowest normal axis only: the populations
+    // of it that reach an owned node point inward through every one of its faces, so that face's set holds
+    // them all.
+    const BlockGeometry& fg = fine_.geometry();
+    const auto on_face = [&fg](int axis, int index) { return index == 0 || index == fg.extent[axis] - 1; };
+    nodes.clear();
+    std::vector<std::uint8_t> group;
+    std::vector<PopulationOverlay::Group> groups;
+    for (std::size_t plane = 0; plane < planes_.size(); ++plane) {
+        Plane& p = planes_[plane];
+        PopulationOverlay::Group inward{};
+        int m = 0;
+        for (int q = 0; q < Q; ++q) {
+            if (e[q][p.normal] == p.inward) {
+                inward[m++] = static_cast<std::int8_t>(q);
+            }
+        }
+        CAPSIM_VERIFY(m == PopulationOverlay::width,
+                      "a face of D3Q19 is crossed by 5 populations, not " << m);
+        groups.push_back(inward);
+        for (int jb = 0; jb < fg.extent[p.b]; ++jb) {
+            p.ghost_row_first.push_back(nodes.size());
+            if (p.b < p.normal && on_face(p.b, jb)) {
+                continue;
+            }
+            for (int i = 0; i < fg.extent[p.a]; ++i) {
+                if (p.a < p.normal && on_face(p.a, i)) {
+                    continue;
+                }
+                std::array<int, 3> node;
+                node[p.normal] = p.fine_normal;
+                node[p.a] = i;
+                node[p.b] = jb;
+                nodes.push_back(node);
+                group.push_back(static_cast<std::uint8_t>(plane));
+            }
+        }
+    }
+    ghost_overlay_ = PopulationOverlay(fg, nodes, group, groups, 2);
 }
 
 void TwoLevelLattice::initialize(const std::function<FlowState(const std::array<double, 3>&)>& state) {
@@ -260,6 +300,7 @@ void TwoLevelLattice::initialize(const std::function<FlowState(const std::array<
     coarse_summary_ = summarize(coarse_);
     fine_steps_ = 0;
     complete_ = true;
+    overlay_ready_ = false;
 }
 
 void TwoLevelLattice::restrict_node(const std::array<int, 3>& c, const double* f, std::uint32_t written,
@@ -329,6 +370,7 @@ void TwoLevelLattice::serialize(StateArchive& archive) {
         }
     }
     archive.integer("interface/fine_steps", fine_steps_);
+    overlay_ready_ = false; // the next odd step rebuilds its ghost layer (the same values) from the planes
     archive.flag("interface/complete", complete_);
     coarse_summary_.serialize(archive, "coarse/summary");
 }
@@ -341,7 +383,7 @@ void TwoLevelLattice::complete() {
     if (same_time) {
         restrict_to_coarse();
     }
-    fill_ghosts(!same_time, true);
+    fill_ghosts(!same_time);
     complete_ = true;
 }
 
@@ -358,12 +400,20 @@ StepSummary TwoLevelLattice::advance(bool fine_force, bool coarse_force,
     if (fine_steps_ % 2 == 0) {
         timed(times_.coarse_step,
               [&] { coarse_summary_ = collide_stream(coarse_, coarse_force, nullptr, &plane_capture_); });
-        timed(times_.fine_step, [&] { summary = collide_stream(fine_, fine_force, fine_forced_rows); });
-        timed(times_.interface, [&] { interface_after_even_step(); });
+        timed(times_.interface, [&] { interface_before_even_fine_step(); });
+        timed(times_.fine_step, [&] {
+            summary = collide_stream(fine_, fine_force, fine_forced_rows, nullptr, &ghost_overlay_, 0);
+        });
     } else {
-        timed(times_.fine_step,
-              [&] { summary = collide_stream(fine_, fine_force, fine_forced_rows, &shell_capture_); });
-        timed(times_.interface, [&] { interface_after_odd_step(); });
+        if (!overlay_ready_) { // right after a restore
+            timed(times_.interface, [&] { interface_before_odd_fine_step(); });
+        }
+        timed(times_.fine_step, [&] {
+            summary =
+                collide_stream(fine_, fine_force, fine_forced_rows, &shell_capture_, &ghost_overlay_, 1);
+        });
+        timed(times_.interface, [&] { interface_after_odd_fine_step(); });
+        overlay_ready_ = false;
     }
     ++fine_steps_;
     return summary;

@@ -9,10 +9,12 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <numbers>
 #include <random>
+#include <utility>
 
 using namespace capsim::fluid;
 using d3q19::Q;
@@ -102,6 +104,82 @@ TEST_CASE("A step's captured populations are the pull of the set it read, to the
                       Catch::Contains("the population capture was built for another block"));
     CHECK_THROWS_WITH(PopulationCapture(other.geometry(), std::vector<std::array<int, 3>>{{4, 0, 0}}),
                       Catch::Contains("captured node (4, 0, 0) lies outside the block"));
+}
+
+TEST_CASE("A step stores an overlay's values in place of its own, and changes nothing else") {
+    // The fine step writes the ghost layer the interface built before it (PopulationOverlay): at the
+    // overlay's nodes its populations of the node's group are the overlay's values, every other value is
+    // the plain step's to the bit. Nodes at x faces, inside a row, at chunk boundaries (63, 64) and at the
+    // end of a row of three chunks, in both storages, with the rows split between threads.
+    for (const auto precision :
+         {PopulationPrecision::double_precision, PopulationPrecision::single_precision}) {
+        const BlockGeometry g{{150, 6, 5}, {0.0, 0.0, 0.0}, 1.0};
+        Block plain(g, periodic_faces(), 0.9, 2, precision);
+        Block overlaid(g, periodic_faces(), 0.9, 2, precision);
+        std::mt19937 rng(5);
+        std::uniform_real_distribution<double> noise(-0.01, 0.01);
+        for (int k = 0; k < g.extent[2]; ++k) {
+            for (int j = 0; j < g.extent[1]; ++j) {
+                for (int i = 0; i < g.extent[0]; ++i) {
+                    for (int q = 0; q < Q; ++q) {
+                        const double v = d3q19::w[q] * (1.0 + noise(rng));
+                        plain.populations().set(q, plain.population_index(i, j, k), v);
+                        overlaid.populations().set(q, overlaid.population_index(i, j, k), v);
+                    }
+                }
+            }
+        }
+        const std::vector<std::array<int, 3>> nodes = {{0, 0, 0},  {149, 0, 0}, {0, 5, 4},  {63, 2, 3},
+                                                       {64, 2, 3}, {149, 3, 1}, {70, 1, 2}, {1, 0, 0}};
+        const std::vector<std::uint8_t> group = {0, 1, 0, 1, 0, 1, 1, 0};
+        const std::vector<PopulationOverlay::Group> groups = {{1, 7, 8, 11, 13}, {2, 9, 10, 12, 14}};
+        PopulationOverlay overlay(g, nodes, group, groups, 2);
+        for (std::size_t n = 0; n < nodes.size(); ++n) {
+            for (int m = 0; m < PopulationOverlay::width; ++m) {
+                overlay.values(1, n)[m] = 0.01 * static_cast<double>(n + 1) + 0.001 * m; // exact in float too
+                overlay.values(0, n)[m] = -1.0;                                          // not the set used
+            }
+        }
+        collide_stream(plain, false);
+        collide_stream(overlaid, false, nullptr, nullptr, &overlay, 1);
+        const PopulationsIn a = std::as_const(plain).populations();
+        const PopulationsIn b = std::as_const(overlaid).populations();
+        std::size_t replaced = 0;
+        for (int k = 0; k < g.extent[2]; ++k) {
+            for (int j = 0; j < g.extent[1]; ++j) {
+                for (int i = 0; i < g.extent[0]; ++i) {
+                    const std::int64_t p = plain.population_index(i, j, k);
+                    for (int q = 0; q < Q; ++q) {
+                        double expected = a.get(q, p);
+                        for (std::size_t n = 0; n < nodes.size(); ++n) {
+                            const auto& qs = groups[group[n]];
+                            const auto at = std::find(qs.begin(), qs.end(), q);
+                            if (nodes[n] == std::array<int, 3>{i, j, k} && at != qs.end()) {
+                                const double value = overlay.values(1, n)[at - qs.begin()];
+                                expected =
+                                    precision == PopulationPrecision::single_precision
+                                        ? static_cast<double>(static_cast<float>(value - d3q19::w[q])) +
+                                              d3q19::w[q]
+                                        : value;
+                                ++replaced;
+                            }
+                        }
+                        INFO("node (" << i << ", " << j << ", " << k << ") population " << q);
+                        REQUIRE(b.get(q, p) == expected);
+                    }
+                }
+            }
+        }
+        CHECK(replaced == nodes.size() * PopulationOverlay::width);
+    }
+    const BlockGeometry small{{4, 4, 4}, {0.0, 0.0, 0.0}, 1.0};
+    const std::vector<PopulationOverlay::Group> one = {{1, 7, 8, 11, 13}};
+    CHECK_THROWS_WITH(PopulationOverlay(small, std::vector<std::array<int, 3>>{{1, 1, 1}, {1, 1, 1}},
+                                        std::vector<std::uint8_t>{0, 0}, one, 1),
+                      Catch::Contains("overlay node 1 is listed twice"));
+    CHECK_THROWS_WITH(PopulationOverlay(small, std::vector<std::array<int, 3>>{{1, 1, 1}},
+                                        std::vector<std::uint8_t>{1}, one, 1),
+                      Catch::Contains("overlay node 0 names group 1 of 1"));
 }
 
 TEST_CASE("Relaxation times and the non-equilibrium factor keep the viscosity across the levels") {

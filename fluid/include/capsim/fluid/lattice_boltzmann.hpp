@@ -47,6 +47,16 @@ struct CollideStreamArraysOf {
     const std::int32_t* capture_row_start = nullptr;
     const std::int32_t* capture_x = nullptr;
     double* capture_out = nullptr;
+    /// Overlay: nodes at which the step stores given values in place of some of its own post-collision
+    /// populations (PopulationOverlay), so that a ghost layer built before the step goes out with the step's
+    /// own stores. overlay_row_start and overlay_x as for the capture; overlay_group: each node's group,
+    /// whose PopulationOverlay::width population indices are overlay_populations[width group ...];
+    /// overlay_values: width values per node of the list. overlay_values = nullptr: no overlay.
+    const std::int32_t* overlay_row_start = nullptr;
+    const std::int32_t* overlay_x = nullptr;
+    const std::uint8_t* overlay_group = nullptr;
+    const std::int8_t* overlay_populations = nullptr;
+    const double* overlay_values = nullptr;
 };
 using CollideStreamArrays = CollideStreamArraysOf<double>;
 using SingleCollideStreamArrays = CollideStreamArraysOf<float>;
@@ -102,12 +112,53 @@ private:
     std::vector<double> values_;          // Q per distinct node
 };
 
+/// Values that a step stores in place of its own post-collision populations at a few nodes of one block
+/// (CollideStreamArrays::overlay_*): the two-level interface builds the fine block's ghost layer before the
+/// fine step and lets the step store it with the rest, where a pass after the step would write one cache
+/// line per population of a node on an x face. Each node belongs to a group, and the group names the width
+/// populations it replaces (for a ghost layer: the 5 that point into the block through that face). It
+/// holds `sets` independent sets of values (one per fine time the interface builds ahead).
+class PopulationOverlay {
+public:
+    static constexpr int width = 5; ///< populations replaced per node (D3Q19: those crossing one face)
+    using Group = std::array<std::int8_t, width>;
+
+    PopulationOverlay() = default;
+    /// `nodes` (i, j, k) of a block of geometry `g`, distinct, in any order; node n belongs to group
+    /// group[n] of `groups`.
+    PopulationOverlay(const BlockGeometry& g, std::span<const std::array<int, 3>> nodes,
+                      std::span<const std::uint8_t> group, std::span<const Group> groups, int sets);
+
+    /// The width values of node n of the constructor's list in set `set`, in the order of its group.
+    double* values(int set, std::size_t n) { return values_[set].data() + slot_[n] * width; }
+    std::size_t size() const { return slot_.size(); }
+    bool fits(const BlockGeometry& g) const { return extent_ == g.extent && !row_start_.empty(); }
+
+    // The kernel's view (CollideStreamArrays::overlay_*) of set `set`.
+    const std::int32_t* row_start() const { return row_start_.data(); }
+    const std::int32_t* x() const { return x_.data(); }
+    const std::uint8_t* group() const { return group_.data(); }
+    const std::int8_t* populations() const { return populations_.data(); }
+    const double* set_values(int set) const { return values_[set].data(); }
+
+private:
+    std::array<int, 3> extent_{0, 0, 0};
+    std::vector<std::int32_t> row_start_;     // ny nz + 1
+    std::vector<std::int32_t> x_;             // one per node, rows ascending, x ascending in a row
+    std::vector<std::uint8_t> group_;         // per node, in x_'s order
+    std::vector<std::int8_t> populations_;    // width per group
+    std::vector<std::size_t> slot_;           // node n of the list -> its place in x_'s order
+    std::vector<std::vector<double>> values_; // per set: width per node, in x_'s order
+};
+
 /// The same on a Block: reads its force (when with_force), writes its velocity, swaps its populations;
 /// with forced_rows only in those rows (CollideStreamArrays::forced_rows; compute_velocity then gives the
-/// rest); with a capture, fills it (PopulationCapture, built for this block). Streaming stores are used
+/// rest); with a capture, fills it (PopulationCapture, built for this block); with an overlay, stores its
+/// set overlay_set where it says (PopulationOverlay, built for this block). Streaming stores are used
 /// when the two population sets exceed streaming_store_threshold_bytes.
 StepSummary collide_stream(Block& block, bool with_force = true, const std::uint8_t* forced_rows = nullptr,
-                           PopulationCapture* capture = nullptr);
+                           PopulationCapture* capture = nullptr, const PopulationOverlay* overlay = nullptr,
+                           int overlay_set = 0);
 
 /// Population sets (both copies) larger than this go to memory with non-temporal stores; below it they
 /// stay in cache and normal stores are faster.

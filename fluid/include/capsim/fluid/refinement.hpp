@@ -29,7 +29,9 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <initializer_list>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace capsim::fluid {
@@ -98,10 +100,11 @@ public:
     void initialize(const std::function<FlowState(const std::array<double, 3>& position)>& state);
 
     /// One fine step. On an even fine step the coarse block first advances one coarse step (its covered
-    /// nodes hold the fine state of the present time) and the interface planes of the new coarse time are
-    /// taken; then the fine block steps (reading its force field when fine_force) and its ghost layer is
-    /// filled for the new fine time. On an odd step the fine block steps, its ghost layer takes the newest
-    /// coarse planes, and the covered coarse nodes take the fine state. The coarse block reads its own force
+    /// nodes hold the fine state of the present time), the interface planes of the new coarse time are
+    /// taken and the ghost layer is built for both fine times of the coarse step; then the fine block steps
+    /// (reading its force field when fine_force), storing its ghost layer of the new fine time with the rest.
+    /// On an odd step the fine block steps likewise, and the covered coarse nodes take the fine state of
+    /// the new coarse time. The coarse block reads its own force
     /// field when coarse_force (a body force over the whole box; zero for a capsule). Without coarse_force
     /// the interface takes the coarse force as zero and the fine one as zero on the ghost layer, as the
     /// immersed boundary's forcing is (its kernel never reaches that layer), and does not read them there.
@@ -151,28 +154,32 @@ private:
         int inward = 1;               // e_i along the normal of the populations that enter the fine block
         int na = 0, nb = 0;           // coarse nodes in the plane, one beyond the box on each side
         std::array<std::vector<double>, 3> levels; // T - 2, T, T + 2: na nb states, InterfaceState::size each
-        std::vector<double> now;                   // fill_ghosts: the plane at the fine time
-        std::vector<double> along_a;               // fill_ghosts: the plane refined along its first axis
+        // Scratch of a ghost fill, one per fine time built in the same pass: the plane at that time, and the
+        // plane refined along its first axis.
+        std::array<std::vector<double>, 2> now, along_a;
+        std::vector<std::size_t> ghost_row_first; // per fine row along b: its first node in ghost_overlay_
     };
 
-    // The interface after a fine step, in one parallel region (a region per pass cost a wake-up of the
-    // threads each): after an even step the planes of the new coarse time, then the ghost layer at the
-    // midpoint T + 1; after an odd step the ghost layer at T + 2 and, beside it, the restriction of the
-    // layer the planes read.
-    void interface_after_even_step();
-    void interface_after_odd_step();
+    // The interface around the fine steps. Before an even fine step, in one parallel region: the planes
+    // of the new coarse time T + 2, then the ghost layer at the midpoint T + 1 (overlay set 0) and at T + 2
+    // (set 1, for the odd step after it). The fine steps store their ghost layer from the overlay. After an
+    // odd fine step the restriction of the layer the planes read.
+    void interface_before_even_fine_step();
+    void interface_before_odd_fine_step(); // set 1 alone, when the even step did not build it (a restore)
+    void interface_after_odd_fine_step();
     // The newest coarse interface planes: from the populations the coarse step captured (after a step),
     // or pulled from the coarse block (at the start). take_planes is its own region; rotate_plane_levels
     // (serial) then take_plane_rows (shared among the threads of a region) are its two halves.
     void take_planes(bool captured);
     int rotate_plane_levels(); // returns the rows of all planes
     void take_plane_rows(bool captured, int rows);
-    // The fine ghost layer at T + 1 (midpoint) or T + 2: the inward populations, or all of them and the
-    // velocity (for output). fill_ghosts is its own region; prepare_ghosts (serial) then fill_ghost_rows
-    // (shared among the threads of a region, ending without a barrier) are its two halves.
+    // The fine ghost layer at T + 1 (midpoint) or T + 2, either as the 5 inward populations per node into
+    // a set of ghost_overlay_, or as all 19 and the velocity into the fine block (for output: fill_ghosts,
+    // its own region). ghost_pass (serial) then fill_ghost_rows (shared among the threads of a region,
+    // ending without a barrier) are the two halves of a pass that builds one or two fine times.
     struct GhostPass; // interface_planes.cpp
-    void fill_ghosts(bool midpoint, bool all_populations);
-    GhostPass prepare_ghosts(bool midpoint, bool all_populations);
+    void fill_ghosts(bool midpoint);
+    GhostPass ghost_pass(bool all_populations, std::initializer_list<std::pair<bool, int>> fills);
     void fill_ghost_rows(const GhostPass& pass);
     // The covered coarse nodes from the fine state: all of them with every population and the velocity (for
     // output, its own region), or, shared among the threads of a region and ending without a barrier, the
@@ -206,6 +213,8 @@ private:
     std::vector<std::uint32_t>
         shell_leaving_;               // per node of shell_: bit q set if population q leaves the cover
     PopulationCapture shell_capture_; // fine: the nodes of shell_, in its order
+    PopulationOverlay ghost_overlay_; // fine: the ghost layer, 5 inward populations per node; sets T+1, T+2
+    bool overlay_ready_ = false;      // set 1 holds T + 2 of this coarse step (built before the even step)
     std::int64_t fine_steps_ = 0;
     StepSummary coarse_summary_;
     InterfaceTimes times_;
