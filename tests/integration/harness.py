@@ -17,7 +17,6 @@ import time
 import xml.etree.ElementTree as ET
 
 import h5py
-import numpy as np
 
 SOURCE, BUILD, NAME = sys.argv[1], sys.argv[2], sys.argv[3]
 HERE = os.path.join(SOURCE, "tests", "integration")
