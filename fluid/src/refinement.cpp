@@ -88,8 +88,11 @@ BlockGeometry fine_block_geometry(const RefinementBox& box) {
     return g;
 }
 
-InterfaceState interface_state(const double* f, const std::array<double, 3>& force) {
-    InterfaceState s;
+namespace {
+
+/// rho and the velocity of eq. 14 of pre-collision populations f under the force density `force`.
+inline double interface_moments(const double* f, const std::array<double, 3>& force,
+                                std::array<double, 3>& u) {
     double rho = 0.0;
     std::array<double, 3> j{0.0, 0.0, 0.0};
     for (int q = 0; q < Q; ++q) {
@@ -98,8 +101,16 @@ InterfaceState interface_state(const double* f, const std::array<double, 3>& for
             j[a] += e[q][a] * f[q];
         }
     }
-    const std::array<double, 3> u = {(j[0] + 0.5 * force[0]) / rho, (j[1] + 0.5 * force[1]) / rho,
-                                     (j[2] + 0.5 * force[2]) / rho};
+    u = {(j[0] + 0.5 * force[0]) / rho, (j[1] + 0.5 * force[1]) / rho, (j[2] + 0.5 * force[2]) / rho};
+    return rho;
+}
+
+} // namespace
+
+InterfaceState interface_state(const double* f, const std::array<double, 3>& force) {
+    InterfaceState s;
+    std::array<double, 3> u;
+    const double rho = interface_moments(f, force, u);
     s.v[0] = rho;
     for (int a = 0; a < 3; ++a) {
         s.v[1 + a] = u[a];
@@ -309,16 +320,18 @@ void TwoLevelLattice::restrict_node(const std::array<int, 3>& c, const double* f
     const double scale = 1.0 / coarse_to_fine_nonequilibrium(coarse_.tau(), fine_.tau());
     const double relax = (1.0 - 1.0 / coarse_.tau()) * scale;
     const double ff = 1.0 - 0.5 / coarse_.tau();
+    // interface_state's rho, u and non-equilibrium parts, the latter only for the populations written.
     const auto [fi, fj, fk] = fine_node(c);
-    const InterfaceState s = interface_state(f, force_at(fine_, fine_.geometry().cell_index(fi, fj, fk)));
+    std::array<double, 3> u;
+    const double rho = interface_moments(f, force_at(fine_, fine_.geometry().cell_index(fi, fj, fk)), u);
     const std::int64_t cell = coarse_.geometry().cell_index(c[0], c[1], c[2]);
     const std::int64_t at_node = coarse_.population_index(c[0], c[1], c[2]);
-    const std::array<double, 3> u{s.v[1], s.v[2], s.v[3]};
     const std::array<double, 3> force = body_force_ ? force_at(coarse_, cell) : no_force;
     const PopulationsOut populations = coarse_.populations();
     for (int q = 0; q < Q; ++q) {
         if ((written >> q) & 1u) {
-            populations.set(q, at_node, relaxed_population(q, s.v[0], u, relax * s.v[4 + q], ff, force));
+            const double neq = f[q] - d3q19::equilibrium(q, rho, u);
+            populations.set(q, at_node, relaxed_population(q, rho, u, relax * neq, ff, force));
         }
     }
     if (with_velocity) {
