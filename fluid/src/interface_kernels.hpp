@@ -41,4 +41,42 @@ inline double relaxed_population(int q, double rho, const std::array<double, 3>&
            ff * w[q] * (3.0 * (eF - uF) + 9.0 * eu * eF);
 }
 
+/// The same without a force: E_q(rho, u) + neq (the Guo term is zero; dropping it saves its arithmetic).
+inline double relaxed_population(int q, double rho, const std::array<double, 3>& u, double neq) {
+    const double eu = e[q][0] * u[0] + e[q][1] * u[1] + e[q][2] * u[2];
+    const double base = 1.0 - 1.5 * (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+    return w[q] * rho * (base + 3.0 * eu + 4.5 * eu * eu) + neq;
+}
+
+/// The 5 populations that cross a face of normal axis `normal` into a block (e_normal = inward), q ascending.
+constexpr std::array<int, 5> inward_populations(int normal, int inward) {
+    std::array<int, 5> qs{};
+    int m = 0;
+    for (int q = 0; q < d3q19::Q; ++q) {
+        if (e[q][normal] == inward) {
+            qs[m++] = q;
+        }
+    }
+    return qs;
+}
+
+/// The post-collision ghost populations of a face, `out[m]` for its inward_populations, from a state s
+/// (rho, u, the 5 non-equilibrium parts in that order): relaxed_population with the face's velocities as
+/// constants, so that the compiler folds e_q and w_q.
+template <int Normal, int Inward>
+inline void inward_relaxed(const double* s, double relax, double ff, const std::array<double, 3>& force,
+                           bool with_force, double* out) {
+    constexpr std::array<int, 5> qs = inward_populations(Normal, Inward);
+    const std::array<double, 3> u{s[1], s[2], s[3]};
+    if (with_force) {
+        for (int m = 0; m < 5; ++m) {
+            out[m] = relaxed_population(qs[m], s[0], u, relax * s[4 + m], ff, force);
+        }
+    } else {
+        for (int m = 0; m < 5; ++m) {
+            out[m] = relaxed_population(qs[m], s[0], u, relax * s[4 + m]);
+        }
+    }
+}
+
 } // namespace capsim::fluid::interface

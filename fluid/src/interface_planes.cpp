@@ -37,6 +37,26 @@ std::pair<int, int> plane_row(int r, int planes, const Rows& rows) {
     return {plane, r};
 }
 
+/// interface::inward_relaxed for plane `plane` (planes in the constructor's order: normal x, y, z, each
+/// lower side first, whose populations enter with e_normal = +1, then the upper, -1).
+inline void write_inward(int plane, const double* s, double relax, double ff,
+                         const std::array<double, 3>& force, bool with_force, double* out) {
+    switch (plane) {
+    case 0:
+        return interface::inward_relaxed<0, 1>(s, relax, ff, force, with_force, out);
+    case 1:
+        return interface::inward_relaxed<0, -1>(s, relax, ff, force, with_force, out);
+    case 2:
+        return interface::inward_relaxed<1, 1>(s, relax, ff, force, with_force, out);
+    case 3:
+        return interface::inward_relaxed<1, -1>(s, relax, ff, force, with_force, out);
+    case 4:
+        return interface::inward_relaxed<2, 1>(s, relax, ff, force, with_force, out);
+    default:
+        return interface::inward_relaxed<2, -1>(s, relax, ff, force, with_force, out);
+    }
+}
+
 } // namespace
 
 // Each pass shares out the rows of all six planes at once, and the passes after a fine step share one
@@ -273,10 +293,8 @@ void TwoLevelLattice::fill_ghost_rows(const GhostPass& pass) {
                 const std::array<double, 3> u{s[1], s[2], s[3]};
                 const std::array<double, 3> force = body_force_ ? force_at(fine_, cell) : no_force;
                 if (set >= 0) { // the 5 inward populations, in the overlay group's order (q ascending)
-                    double* out = ghost_overlay_.values(set, overlay_node++);
-                    for (int m = 0; m < c.written; ++m) {
-                        out[m] = relaxed_population(c.population[m], s[0], u, relax * s[4 + m], ff, force);
-                    }
+                    write_inward(plane, s, relax, ff, force, body_force_,
+                                 ghost_overlay_.values(set, overlay_node++));
                     continue;
                 }
                 const std::int64_t at_node = fine_.population_index(node[0], node[1], node[2]);

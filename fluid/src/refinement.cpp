@@ -267,15 +267,14 @@ TwoLevelLattice::TwoLevelLattice(const BlockGeometry& coarse, const BlockFaces& 
     std::vector<PopulationOverlay::Group> groups;
     for (std::size_t plane = 0; plane < planes_.size(); ++plane) {
         Plane& p = planes_[plane];
+        // The ghost fill's writer of each plane (interface_planes.cpp, write_inward) relies on this order.
+        CAPSIM_VERIFY(p.normal == static_cast<int>(plane) / 2 && p.inward == (plane % 2 == 0 ? 1 : -1),
+                      "interface plane " << plane << " is not in the order the ghost fill expects");
         PopulationOverlay::Group inward{};
-        int m = 0;
-        for (int q = 0; q < Q; ++q) {
-            if (e[q][p.normal] == p.inward) {
-                inward[m++] = static_cast<std::int8_t>(q);
-            }
+        const std::array<int, 5> qs = interface::inward_populations(p.normal, p.inward);
+        for (int m = 0; m < PopulationOverlay::width; ++m) {
+            inward[m] = static_cast<std::int8_t>(qs[m]);
         }
-        CAPSIM_VERIFY(m == PopulationOverlay::width,
-                      "a face of D3Q19 is crossed by 5 populations, not " << m);
         groups.push_back(inward);
         for (int jb = 0; jb < fg.extent[p.b]; ++jb) {
             p.ghost_row_first.push_back(nodes.size());
