@@ -396,6 +396,9 @@ CouplerRun::Impl::Exchange CouplerRun::Impl::exchange(std::int64_t n, bool tensi
         times_.fluid_lattice += step.from_fluid.number("lattice_seconds");
         times_.fluid_interface += step.from_fluid.number("interface_seconds");
     }
+    if (step.from_fluid.has("ahead_seconds")) {
+        times_.fluid_ahead += step.from_fluid.number("ahead_seconds");
+    }
     // Writing the recorded steps (inside the recorded links' step()) is the coupler's own work, not waiting.
     const double recorded = recording_ ? recording_->seconds() - recorded_before : 0.0;
     times_.exchange += seconds_between(t0, t1) - compute(step.from_membrane) + seconds_between(t1, t2) -

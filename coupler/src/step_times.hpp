@@ -17,6 +17,10 @@ struct StepTimes {
     double membrane = 0, fluid = 0, exchange = 0, coupler = 0;
     double fluid_ib = 0, fluid_lattice = 0, fluid_interface = 0; // parts of fluid, where the fluid says
     bool fluid_parts = false;
+    // What the fluid did ahead of its requests, while the coupler and the membrane worked (its
+    // ahead_seconds): not in fluid, nor in the total. Not kept in checkpoints: after a restart it covers the
+    // steps since.
+    double fluid_ahead = 0;
     std::int64_t steps = 0;
 
     /// Seconds of all steps together.
@@ -57,6 +61,14 @@ struct StepTimes {
                 "%.3f ms (%.1f%%) + other %.3f ms",
                 ms(fluid_ib), pct(fluid_ib), ms(fluid_lattice), pct(fluid_lattice), ms(fluid_interface),
                 pct(fluid_interface), ms(fluid - fluid_ib - fluid_lattice - fluid_interface));
+            out += text;
+        }
+        if (fluid_ahead > 0) {
+            std::snprintf(
+                text, sizeof text,
+                "; the fluid did %.3f ms of each step ahead of its request, while the coupler and the "
+                "membrane worked (not in the total)",
+                ms(fluid_ahead));
             out += text;
         }
         return out;

@@ -64,18 +64,16 @@ inline void write_inward(int plane, const double* s, double relax, double ff,
 // costs a wake-up of the threads each (tens of microseconds with OMP_WAIT_POLICY=PASSIVE, the policy of
 // coupled runs), which at a/dx = 8 was as much as the work.
 
-int TwoLevelLattice::rotate_plane_levels() {
+int TwoLevelLattice::plane_rows() const {
     int rows = 0;
-    for (Plane& p : planes_) {
-        std::swap(p.levels[0], p.levels[1]);
-        std::swap(p.levels[1], p.levels[2]);
+    for (const Plane& p : planes_) {
         rows += p.nb;
     }
     return rows;
 }
 
 void TwoLevelLattice::take_planes(bool captured) {
-    const int rows = rotate_plane_levels();
+    const int rows = plane_rows();
 #pragma omp parallel num_threads(coarse_.threads())
     take_plane_rows(captured, rows);
 }
@@ -91,7 +89,7 @@ void TwoLevelLattice::take_plane_rows(bool captured, int rows) {
     for (int r = 0; r < rows; ++r) {
         const auto [plane, ib] = plane_row(r, planes, [this](int q) { return planes_[q].nb; });
         Plane& p = planes_[plane];
-        double* out = p.levels[2].data();
+        double* out = level(p, 3).data();
         double f[Q];
         for (int ia = 0; ia < p.na; ++ia) {
             const std::array<int, 3> c = plane_node(p, ia, ib);
@@ -122,6 +120,7 @@ struct TwoLevelLattice::GhostPass {
     int rows_now = 0, rows_ghost = 0;
     std::size_t longest_run = 0; // of a ghost row's states
     bool all_populations = false;
+    int first = 0; // the levels T - 2, T, T + 2 are first, first + 1, first + 2
     // The fine times built: T + 1 (midpoint) or T + 2, each into an overlay set or (-1) the fine block.
     int fills = 0;
     std::array<bool, 2> midpoint{};
@@ -129,24 +128,27 @@ struct TwoLevelLattice::GhostPass {
 };
 
 void TwoLevelLattice::fill_ghosts(bool midpoint) {
-    const GhostPass pass = ghost_pass(true, {{midpoint, -1}});
+    const GhostPass pass = ghost_pass(true, 0, {{midpoint, -1}});
 #pragma omp parallel num_threads(fine_.threads())
     fill_ghost_rows(pass);
 }
 
-void TwoLevelLattice::interface_before_even_fine_step() {
-    const int rows = rotate_plane_levels();
-    const GhostPass pass = ghost_pass(false, {{true, 0}, {false, 1}});
+void TwoLevelLattice::interface_before_even_fine_step(bool commit) {
+    const int rows = plane_rows();
+    const GhostPass pass = ghost_pass(false, 1, {{true, 0}, {false, 1}});
 #pragma omp parallel num_threads(fine_.threads())
     {
         take_plane_rows(true, rows);
         fill_ghost_rows(pass);
     }
-    overlay_ready_ = true;
+    if (commit) {
+        level_first_ = (level_first_ + 1) % 4;
+        overlay_ready_ = true;
+    }
 }
 
 void TwoLevelLattice::interface_before_odd_fine_step() {
-    const GhostPass pass = ghost_pass(false, {{false, 1}});
+    const GhostPass pass = ghost_pass(false, 0, {{false, 1}});
 #pragma omp parallel num_threads(fine_.threads())
     fill_ghost_rows(pass);
     overlay_ready_ = true;
@@ -157,7 +159,7 @@ void TwoLevelLattice::interface_after_odd_fine_step() {
     restrict_shell_rows();
 }
 
-TwoLevelLattice::GhostPass TwoLevelLattice::ghost_pass(bool all_populations,
+TwoLevelLattice::GhostPass TwoLevelLattice::ghost_pass(bool all_populations, int first,
                                                        std::initializer_list<std::pair<bool, int>> fills) {
     // A fine step reads from a ghost node only the 5 populations that point into the block, so only those
     // are built each step (interpolation is linear per component: the others do not enter them); all 19 for
@@ -166,6 +168,7 @@ TwoLevelLattice::GhostPass TwoLevelLattice::ghost_pass(bool all_populations,
     const BlockGeometry& fg = fine_.geometry();
     GhostPass pass;
     pass.all_populations = all_populations;
+    pass.first = first;
     for (const auto& [midpoint, set] : fills) {
         CAPSIM_VERIFY(pass.fills < 2 && (set < 0) == all_populations, "a ghost pass builds at most two fine "
                                                                       "times, all populations only directly");
@@ -223,9 +226,9 @@ void TwoLevelLattice::fill_ghost_rows(const GhostPass& pass) {
             double* row = p.now[static_cast<std::size_t>(f)].data() + static_cast<std::size_t>(ib) * p.na * n;
             for (int ia = 0; ia < p.na; ++ia) {
                 const std::size_t node = static_cast<std::size_t>(ib) * p.na + ia;
-                const double* l0 = p.levels[0].data() + node * S;
-                const double* l1 = p.levels[1].data() + node * S;
-                const double* l2 = p.levels[2].data() + node * S;
+                const double* l0 = level(p, pass.first).data() + node * S;
+                const double* l1 = level(p, pass.first + 1).data() + node * S;
+                const double* l2 = level(p, pass.first + 2).data() + node * S;
                 for (int v = 0; v < n; ++v) {
                     const int at = c.component[v];
                     row[ia * n + v] = midpoint

@@ -126,8 +126,15 @@ protocol::Message FluidParticipant::setup(const protocol::Message& setup) {
     return ready;
 }
 
-void FluidParticipant::step(const protocol::Message& request, protocol::Message& reply, protocol::Endpoint&) {
+void FluidParticipant::step(const protocol::Message& request, protocol::Message& reply,
+                            protocol::Endpoint& endpoint) {
     CAPSIM_VERIFY(solver_ != nullptr, "step before setup");
+    if (!prepares_while_waiting_) {
+        // While the coupler and the membrane work on the next step, do what of it needs no forces (the
+        // coarse step and the interface pass of an even fine step): the same results, sooner.
+        endpoint.set_idle_task([this] { solver_->prepare_next_step(); });
+        prepares_while_waiting_ = true;
+    }
     const auto start = std::chrono::steady_clock::now();
     const auto positions = request.f64("positions", node_count_, 3);
     const auto forces = request.f64("forces", node_count_, 3);
@@ -140,6 +147,7 @@ void FluidParticipant::step(const protocol::Message& request, protocol::Message&
         .set("ib_seconds", times.immersed_boundary)
         .set("lattice_seconds", times.lattice)
         .set("interface_seconds", times.interface)
+        .set("ahead_seconds", times.ahead)
         .set("compute_seconds",
              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
 }

@@ -298,14 +298,16 @@ TwoLevelLattice::TwoLevelLattice(const BlockGeometry& coarse, const BlockFaces& 
 }
 
 void TwoLevelLattice::initialize(const std::function<FlowState(const std::array<double, 3>&)>& state) {
+    prepared_ = false; // the state is set anew: nothing done ahead to undo
     initialize_flow(coarse_, state);
     initialize_flow(fine_, state);
     coarse_.duplicate_populations();
     fine_.duplicate_populations();
     take_planes(false);
+    level_first_ = (level_first_ + 1) % 4; // the planes taken are level 2
     for (Plane& p : planes_) {
-        p.levels[0] = p.levels[2];
-        p.levels[1] = p.levels[2];
+        level(p, 0) = level(p, 2);
+        level(p, 1) = level(p, 2);
     }
     coarse_summary_ = summarize(coarse_);
     fine_steps_ = 0;
@@ -373,12 +375,13 @@ void TwoLevelLattice::restrict_to_coarse() {
 }
 
 void TwoLevelLattice::serialize(StateArchive& archive) {
+    undo_prepared();
     coarse_.serialize(archive, "coarse");
     fine_.serialize(archive, "fine");
     for (std::size_t i = 0; i < planes_.size(); ++i) {
-        for (std::size_t level = 0; level < planes_[i].levels.size(); ++level) {
-            archive.array("interface/plane" + std::to_string(i) + "/level" + std::to_string(level),
-                          std::span<double>(planes_[i].levels[level]));
+        for (int k = 0; k < 3; ++k) { // T - 2, T, T + 2
+            archive.array("interface/plane" + std::to_string(i) + "/level" + std::to_string(k),
+                          std::span<double>(level(planes_[i], k)));
         }
     }
     archive.integer("interface/fine_steps", fine_steps_);
@@ -387,7 +390,32 @@ void TwoLevelLattice::serialize(StateArchive& archive) {
     coarse_summary_.serialize(archive, "coarse/summary");
 }
 
+void TwoLevelLattice::undo_prepared() {
+    if (!prepared_) {
+        return;
+    }
+    // The coarse step wrote the other population set and swapped: swap back; the levels and the overlay
+    // were written only where the committed state does not look (level 3, the overlay's sets).
+    coarse_.swap_populations();
+    compute_velocity(coarse_);
+    prepared_ = false;
+    overlay_ready_ = false;
+}
+
+void TwoLevelLattice::prepare_even_step() {
+    if (prepared_ || fine_steps_ % 2 != 0) {
+        return;
+    }
+    const auto start = std::chrono::steady_clock::now();
+    prepared_force_ = body_force_;
+    prepared_summary_ = collide_stream(coarse_, prepared_force_, nullptr, &plane_capture_);
+    interface_before_even_fine_step(false);
+    prepared_ = true;
+    times_.ahead += seconds_since(start);
+}
+
 void TwoLevelLattice::complete() {
+    undo_prepared();
     if (complete_) {
         return;
     }
@@ -410,9 +438,17 @@ StepSummary TwoLevelLattice::advance(bool fine_force, bool coarse_force,
         total += seconds_since(start);
     };
     if (fine_steps_ % 2 == 0) {
-        timed(times_.coarse_step,
-              [&] { coarse_summary_ = collide_stream(coarse_, coarse_force, nullptr, &plane_capture_); });
-        timed(times_.interface, [&] { interface_before_even_fine_step(); });
+        if (prepared_ && prepared_force_ == coarse_force) { // done ahead (prepare_even_step): take it
+            coarse_summary_ = prepared_summary_;
+            level_first_ = (level_first_ + 1) % 4;
+            overlay_ready_ = true;
+            prepared_ = false;
+        } else {
+            undo_prepared();
+            timed(times_.coarse_step,
+                  [&] { coarse_summary_ = collide_stream(coarse_, coarse_force, nullptr, &plane_capture_); });
+            timed(times_.interface, [&] { interface_before_even_fine_step(true); });
+        }
         timed(times_.fine_step, [&] {
             summary = collide_stream(fine_, fine_force, fine_forced_rows, nullptr, &ghost_overlay_, 0);
         });

@@ -151,6 +151,8 @@ void ShearFlowSolver::advance(std::span<const double> X, std::span<const double>
         const InterfaceTimes& after = lattice_->times();
         times_.lattice = after.coarse_step - before.coarse_step + after.fine_step - before.fine_step;
         times_.interface = after.interface - before.interface;
+        times_.ahead = after.ahead - ahead_counted_;
+        ahead_counted_ = after.ahead;
         check_finite(lattice_->coarse(), lattice_->coarse_summary());
     } else {
         last_ = collide_stream(block, true, forced_rows_.data());
@@ -167,6 +169,12 @@ void ShearFlowSolver::advance(std::span<const double> X, std::span<const double>
     constexpr std::int64_t mass_sweep_every = 64;
     if (lattice_ && step_ % mass_sweep_every == 0) {
         cached_mass_ = lattice_->totals().mass;
+    }
+}
+
+void ShearFlowSolver::prepare_next_step() {
+    if (lattice_) {
+        lattice_->prepare_even_step();
     }
 }
 

@@ -2,6 +2,7 @@
 // the scaling between the levels, flows that cross the interface, and conservation.
 
 #include "capsim/core/error.hpp"
+#include "capsim/core/state_archive.hpp"
 #include "capsim/fluid/immersed_boundary.hpp"
 #include "capsim/fluid/lattice.hpp"
 #include "capsim/fluid/lattice_boltzmann.hpp"
@@ -267,6 +268,68 @@ TwoLevelLattice periodic_lattice(double tau_f) {
 }
 
 } // namespace
+
+TEST_CASE("The coarse step done ahead of an even fine step gives the same bits, and is undone for output") {
+    // The fluid participant does the next even step's coarse step and interface pass while it waits for
+    // its request (prepare_even_step). Taken by advance() it must give the state of a lattice that did not
+    // prepare, to the bit; complete() (output) and serialize() (checkpoints) must see the state after the
+    // last advance, and stepping on after them must not change a bit either.
+    TwoLevelLattice plain = periodic_lattice(1.0);
+    TwoLevelLattice ahead = periodic_lattice(1.0);
+    std::array<double, 3> total{};
+    spread_random_forces(plain, 40, false, 3, total);
+    spread_random_forces(ahead, 40, false, 3, total);
+    const auto same = [&](const char* when) {
+        INFO(when);
+        CHECK(plain.fine().copy_populations() == ahead.fine().copy_populations());
+        CHECK(plain.coarse().copy_populations() == ahead.coarse().copy_populations());
+        CHECK(plain.coarse_summary().mass == ahead.coarse_summary().mass);
+    };
+    for (int step = 0; step < 9; ++step) {
+        ahead.prepare_even_step(); // does nothing before an odd step
+        ahead.prepare_even_step(); // nor a second time
+        plain.advance(true);
+        ahead.advance(true);
+    }
+    same("after 9 fine steps, each prepared");
+    CHECK(ahead.times().ahead > 0.0);
+    // After an odd step the next is even: prepare, then output. complete() undoes the coarse step first.
+    plain.advance(true);
+    ahead.advance(true);
+    ahead.prepare_even_step();
+    plain.complete();
+    ahead.complete();
+    same("output after a prepared coarse step");
+    // Prepared again, then a checkpoint of both: the same saved state but for the coarse velocity (which
+    // the undo recomputes from the populations) and the coarse block's other population set (which holds
+    // the undone step's output): no step reads either. A lattice restored from it steps on as the one that
+    // never prepared.
+    ahead.prepare_even_step();
+    capsim::MemoryStateArchive saved_plain, saved_ahead;
+    plain.serialize(saved_plain);
+    ahead.serialize(saved_ahead);
+    same("checkpoint after a prepared coarse step");
+    REQUIRE(saved_plain.arrays().size() == saved_ahead.arrays().size());
+    for (const auto& [name, values] : saved_plain.arrays()) {
+        INFO(name);
+        if (name != "coarse/velocity" && name != "coarse/previous_populations") {
+            CHECK(saved_ahead.arrays().at(name) == values);
+        }
+    }
+    TwoLevelLattice restored = periodic_lattice(1.0);
+    saved_ahead.rewind();
+    restored.serialize(saved_ahead);
+    for (int step = 0; step < 4; ++step) {
+        ahead.prepare_even_step();
+        restored.prepare_even_step();
+        plain.advance(true);
+        ahead.advance(true);
+        restored.advance(true);
+    }
+    same("4 steps after the output and the checkpoint");
+    CHECK(restored.fine().copy_populations() == plain.fine().copy_populations());
+    CHECK(restored.coarse().copy_populations() == plain.coarse().copy_populations());
+}
 
 TEST_CASE("Mass and momentum of the two levels under a capsule's forcing") {
     // The interface of Dupuis & Chopard and Yu & Girimaji interpolates the coarse state onto the fine ghost

@@ -84,6 +84,7 @@ struct InterfaceTimes {
     double coarse_step = 0.0;
     double fine_step = 0.0;
     double interface = 0.0;
+    double ahead = 0.0; ///< prepare_even_step: the next coarse step and interface pass, done ahead
 };
 
 /// Coarse block over the domain and fine block in the refinement box, advanced one fine step at a time.
@@ -112,6 +113,15 @@ public:
     /// forcing on the fine block (CollideStreamArrays::forced_rows).
     StepSummary advance(bool fine_force, bool coarse_force = false,
                         const std::uint8_t* fine_forced_rows = nullptr);
+
+    /// Does ahead of time what the next fine step would do first when it is even: the coarse step and the
+    /// interface pass (planes, ghost layer), neither of which reads the fine block's force. advance() then
+    /// takes them as they are, so that the results are the same to the bit; complete(), serialize() and
+    /// initialize() first undo them (the coarse block's populations go back, its velocity is recomputed
+    /// from them), so that what they see and save is the state after the last advance(). Called while the
+    /// fluid waits for its next request, it lets the coarse step overlap the membrane's and the
+    /// coupler's work. Does nothing before an odd step or when done already.
+    void prepare_even_step();
 
     /// Between outputs the steps keep only what they read: after an odd fine step only the outermost covered
     /// coarse layer holds the fine state, and only in the populations that stream out of the covered region;
@@ -153,7 +163,9 @@ private:
         int fine_normal = 0;          // fine index of the ghost layer along the normal
         int inward = 1;               // e_i along the normal of the populations that enter the fine block
         int na = 0, nb = 0;           // coarse nodes in the plane, one beyond the box on each side
-        std::array<std::vector<double>, 3> levels; // T - 2, T, T + 2: na nb states, InterfaceState::size each
+        // The states at T - 2, T, T + 2 and a fourth buffer for the next coarse time: na nb states of
+        // InterfaceState::size each; level k is levels[(level_first_ + k) % 4].
+        std::array<std::vector<double>, 4> levels;
         // Scratch of a ghost fill, one per fine time built in the same pass: the plane at that time, and the
         // plane refined along its first axis.
         std::array<std::vector<double>, 2> now, along_a;
@@ -161,25 +173,34 @@ private:
     };
 
     // The interface around the fine steps. Before an even fine step, in one parallel region: the planes
-    // of the new coarse time T + 2, then the ghost layer at the midpoint T + 1 (overlay set 0) and at T + 2
-    // (set 1, for the odd step after it). The fine steps store their ghost layer from the overlay. After an
-    // odd fine step the restriction of the layer the planes read.
-    void interface_before_even_fine_step();
+    // of the new coarse time T + 2 (into level 3), then the ghost layer at the midpoint T + 1 (overlay set
+    // 0) and at T + 2 (set 1, for the odd step after it) from levels 1 to 3; with `commit` the levels then
+    // move on by one. The fine steps store their ghost layer from the overlay. After an odd fine step the
+    // restriction of the layer the planes read.
+    void interface_before_even_fine_step(bool commit);
+    const std::vector<double>& level(const Plane& p, int k) const {
+        return p.levels[static_cast<std::size_t>((level_first_ + k) % 4)];
+    }
+    std::vector<double>& level(Plane& p, int k) {
+        return p.levels[static_cast<std::size_t>((level_first_ + k) % 4)];
+    }
+    void undo_prepared();                  // prepare_even_step's work, if any
     void interface_before_odd_fine_step(); // set 1 alone, when the even step did not build it (a restore)
     void interface_after_odd_fine_step();
-    // The newest coarse interface planes: from the populations the coarse step captured (after a step),
-    // or pulled from the coarse block (at the start). take_planes is its own region; rotate_plane_levels
-    // (serial) then take_plane_rows (shared among the threads of a region) are its two halves.
+    // The newest coarse interface planes, into level 3: from the populations the coarse step captured
+    // (after a step), or pulled from the coarse block (at the start). take_planes is its own region;
+    // take_plane_rows is shared among the threads of a region.
     void take_planes(bool captured);
-    int rotate_plane_levels(); // returns the rows of all planes
+    int plane_rows() const; // the rows of all planes
     void take_plane_rows(bool captured, int rows);
-    // The fine ghost layer at T + 1 (midpoint) or T + 2, either as the 5 inward populations per node into
-    // a set of ghost_overlay_, or as all 19 and the velocity into the fine block (for output: fill_ghosts,
-    // its own region). ghost_pass (serial) then fill_ghost_rows (shared among the threads of a region,
-    // ending without a barrier) are the two halves of a pass that builds one or two fine times.
+    // The fine ghost layer at T + 1 (midpoint) or T + 2 of the levels first ... first + 2, either as the 5
+    // inward populations per node into a set of ghost_overlay_, or as all 19 and the velocity into the fine
+    // block (for output: fill_ghosts, its own region). ghost_pass (serial) then fill_ghost_rows (shared among
+    // the threads of a region, ending without a barrier) are the two halves of a pass that builds one or
+    // two fine times.
     struct GhostPass; // interface_planes.cpp
     void fill_ghosts(bool midpoint);
-    GhostPass ghost_pass(bool all_populations, std::initializer_list<std::pair<bool, int>> fills);
+    GhostPass ghost_pass(bool all_populations, int first, std::initializer_list<std::pair<bool, int>> fills);
     void fill_ghost_rows(const GhostPass& pass);
     // The covered coarse nodes from the fine state: all of them with every population and the velocity (for
     // output, its own region), or, shared among the threads of a region and ending without a barrier, the
@@ -215,6 +236,10 @@ private:
     PopulationCapture shell_capture_; // fine: the nodes of shell_, in its order
     PopulationOverlay ghost_overlay_; // fine: the ghost layer, 5 inward populations per node; sets T+1, T+2
     bool overlay_ready_ = false;      // set 1 holds T + 2 of this coarse step (built before the even step)
+    int level_first_ = 0;             // Plane::levels rotation
+    bool prepared_ = false;           // prepare_even_step has done the coarse step and the interface pass
+    bool prepared_force_ = false;     // with the coarse force read (body_force_ then)
+    StepSummary prepared_summary_;    // its coarse step's summary
     std::int64_t fine_steps_ = 0;
     StepSummary coarse_summary_;
     InterfaceTimes times_;

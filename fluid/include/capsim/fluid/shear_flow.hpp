@@ -54,6 +54,7 @@ struct FluidStepTimes {
     double immersed_boundary = 0.0;
     double lattice = 0.0;
     double interface = 0.0;
+    double ahead = 0.0; ///< the part of this step done by prepare_next_step() before it (not in the others)
 };
 
 class ShearFlowSolver {
@@ -67,6 +68,12 @@ public:
     /// a node too close to a wall or outside the block or a non-finite force, and naming the cell for a
     /// NaN/Inf density or velocity (after which the solver must not be advanced).
     void advance(std::span<const double> X, std::span<const double> F, std::span<double> U);
+
+    /// Does ahead what the next advance() would do first without its nodes and forces: with two grids,
+    /// before an even fine step, the coarse step and the interface pass (TwoLevelLattice::prepare_even_step).
+    /// For a caller that waits for the nodes and forces (the fluid participant, between requests); the
+    /// results are the same to the bit, and the time it took is the next step's FluidStepTimes::ahead.
+    void prepare_next_step();
 
     FluidHealth health() const;
     /// The time split of the last advance().
@@ -122,6 +129,7 @@ private:
     double initial_mass_ = 0.0;
     StepSummary last_;
     FluidStepTimes times_;
+    double ahead_counted_ = 0.0; // InterfaceTimes::ahead at the end of the last advance()
 };
 
 } // namespace capsim::fluid
