@@ -211,6 +211,50 @@ TEST_CASE("A fluid restored from its saved state continues bit for bit, on one b
     }
 }
 
+TEST_CASE("A fluid that works ahead between requests answers as one that does not, outputs between") {
+    // The fluid participant calls prepare_next_step() while it waits (the coarse step and the interface
+    // pass of an even fine step, TwoLevelLattice::prepare_even_step). Its replies, its health and the
+    // blocks it writes must be those of a fluid that does not, with outputs (complete_blocks) after even
+    // and after odd fine steps, some of them after the work done ahead.
+    ShearFlowConfig config = small_config();
+    config.nx = config.ny = config.nz = 24;
+    config.refinement = RefinementBox{{6, 6, 6}, {18, 18, 18}};
+    ShearFlowSolver plain(config);
+    ShearFlowSolver ahead(config);
+    std::vector<double> X = {11.1, 12.2, 11.3, 12.9, 11.3, 12.2, 11.2, 13.1, 12.7};
+    std::vector<double> U(X.size()), V(X.size());
+    std::mt19937 rng(4);
+    std::uniform_real_distribution<double> f(-1e-4, 1e-4);
+    for (int s = 0; s < 16; ++s) {
+        std::vector<double> F(X.size());
+        for (double& v : F) {
+            v = f(rng);
+        }
+        ahead.prepare_next_step();
+        if (s % 5 == 3 || s % 7 == 2) { // outputs after odd and after even fine steps
+            plain.complete_blocks();
+            ahead.complete_blocks();
+            for (std::size_t b = 0; b < plain.blocks().size(); ++b) {
+                INFO("step " << s << ", block " << b);
+                CHECK(plain.blocks()[b]->copy_populations() == ahead.blocks()[b]->copy_populations());
+            }
+        }
+        plain.advance(X, F, U);
+        ahead.advance(X, F, V);
+        INFO("step " << s);
+        for (std::size_t b = 0; b < plain.blocks().size(); ++b) {
+            INFO("block " << b);
+            CHECK(plain.blocks()[b]->copy_populations() == ahead.blocks()[b]->copy_populations());
+        }
+        REQUIRE(U == V);
+        CHECK(plain.health().max_mach == ahead.health().max_mach);
+        CHECK(plain.health().relative_mass_drift == ahead.health().relative_mass_drift);
+        for (std::size_t i = 0; i < X.size(); ++i) {
+            X[i] += U[i];
+        }
+    }
+}
+
 TEST_CASE("A fluid state of another size is refused, naming the array") {
     ShearFlowSolver a(small_config());
     capsim::MemoryStateArchive saved;
