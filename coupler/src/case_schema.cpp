@@ -158,6 +158,11 @@ const std::vector<Key>& schema() {
         k.push_back(declare("numerics", "membrane_threads", &CaseConfig::numerics,
                             &NumericsConfig::membrane_threads,
                             "OpenMP threads of the membrane; 0: its default", Range{0.0, 1024.0}));
+        k.push_back(declare("numerics", "fluid_works_ahead", &CaseConfig::numerics,
+                            &NumericsConfig::fluid_works_ahead,
+                            "two grids: the fluid does the coarse step and the interface pass of every even "
+                            "fine step while it waits for its request, beside the membrane's work (the "
+                            "same results to the bit); false: it starts each step when the request comes"));
         k.push_back(declare("output", "diagnostics_every", &CaseConfig::output,
                             &OutputConfig::diagnostics_every, "steps between rows of diagnostics.h5 / .csv",
                             Range{1.0, 1e9}));

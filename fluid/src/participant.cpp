@@ -91,6 +91,7 @@ protocol::Message FluidParticipant::setup(const protocol::Message& setup) {
         config.precision = population_precision_from_name(setup.text("precision"));
     }
     config.threads = setup.has("threads") ? static_cast<int>(setup.integer_in("threads", 0, max_threads)) : 0;
+    works_ahead_ = !setup.has("work_ahead") || setup.integer_in("work_ahead", 0, 1) == 1;
     if (setup.has_array("refinement_box")) {
         const auto box = setup.f64("refinement_box", 2, 3);
         RefinementBox r;
@@ -129,7 +130,7 @@ protocol::Message FluidParticipant::setup(const protocol::Message& setup) {
 void FluidParticipant::step(const protocol::Message& request, protocol::Message& reply,
                             protocol::Endpoint& endpoint) {
     CAPSIM_VERIFY(solver_ != nullptr, "step before setup");
-    if (!prepares_while_waiting_) {
+    if (works_ahead_ && !prepares_while_waiting_) {
         // While the coupler and the membrane work on the next step, do what of it needs no forces (the
         // coarse step and the interface pass of an even fine step): the same results, sooner.
         endpoint.set_idle_task([this] { solver_->prepare_next_step(); });

@@ -50,4 +50,5 @@ add_test(NAME integration:fuzz
 set_tests_properties(integration:fuzz PROPERTIES LABELS integration TIMEOUT 600 RUN_SERIAL TRUE)
 
 # The step arrays through shared segments on one host (issue 11, item 3).
-capsim_integration_tests(shared_memory_tests.py NAMES shared_memory_identical shared_memory_not_offered)
+capsim_integration_tests(shared_memory_tests.py NAMES shared_memory_identical shared_memory_not_offered
+                         fluid_works_ahead_identical)

@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Integration tests of the shared-memory data path (issue 11, item 3; PROTOCOL.md §2.4): the real
 executables on the tiny case on two grids, with the step arrays through shared segments and inside the
-messages, and with a participant that does not offer the segment. CTest runs one test per invocation:
+messages, and with a participant that does not offer the segment; and the fluid working ahead between its
+requests or not. CTest runs one test per invocation:
 
     shared_memory_tests.py SOURCE_DIR BUILD_DIR TEST_NAME
 """
@@ -47,6 +48,27 @@ def test_shared_memory_identical(runs):
     check(np.array_equal(u_shared, u_inline), "the recorded velocities differ between the data paths")
     print(f"{len(h5_shared)} columns of {len(h5_shared['step'])} rows and {u_shared.size} recorded velocity "
           "values identical")
+
+
+def test_fluid_works_ahead_identical(runs):
+    """The fluid works ahead between requests (the coarse step and the interface pass of every even fine
+    step, while the membrane computes: numerics.fluid_works_ahead, default true) or not: every diagnostic
+    column and every recorded velocity is the same to the bit, with the tiny case's fluid outputs between
+    steps, and timing.txt says how much was done ahead only when it was."""
+    folder, _, h5_ahead, u_ahead = two_grid_run(runs, "", "ahead")
+    with open(os.path.join(folder, "timing.txt")) as f:
+        timing_ahead = f.read()
+    vti = glob.glob(os.path.join(folder, "vtk", "*.vti"))
+    shutil.rmtree(folder)
+    folder, _, h5_plain, u_plain = two_grid_run(runs, "fluid_works_ahead = false\n", "plain")
+    with open(os.path.join(folder, "timing.txt")) as f:
+        timing_plain = f.read()
+    check(vti, "the run wrote no fluid output between its steps")
+    check("ahead of its request" in timing_ahead and "ahead of its request" not in timing_plain,
+          f"timing.txt does not say what was done ahead:\n{timing_ahead}\n{timing_plain}")
+    differing = [name for name in h5_ahead if not np.array_equal(h5_ahead[name], h5_plain[name])]
+    check(not differing, f"these diagnostic columns differ with and without the work ahead: {differing}")
+    check(np.array_equal(u_ahead, u_plain), "the recorded velocities differ with and without the work ahead")
 
 
 def test_shared_memory_not_offered(runs):

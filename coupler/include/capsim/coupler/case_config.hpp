@@ -46,6 +46,9 @@ struct NumericsConfig {
     Interval refinement;   ///< fine block [lower, upper]^3 in units of a (paper: [3, 7]); none
     int fluid_threads = 0; ///< 0: the fluid's OpenMP default
     int membrane_threads = 0;
+    /// Two grids: the fluid does the coarse step and the interface pass of an even fine step while it waits
+    /// for its request (the same results; off: each step waits for its request to start).
+    bool fluid_works_ahead = true;
 };
 
 struct OutputConfig {
