@@ -295,9 +295,10 @@ int main(int argc, char** argv) {
         std::printf("  %-34s %s\n", what, timing.empty() ? "the run failed" : timing.c_str());
     }
     // The data path and the threads of each process, paper case (double), coupled step. The step arrays
-    // through shared segments (the default over ipc) or inside the ZeroMQ messages; the membrane on one
-    // thread (its 4098 nodes take 0.5 ms, and a second thread must be woken for each of its regions); the
-    // fluid's threads spinning a while before they sleep (only the fluid's: the first section above spins
+    // through shared segments (the default over ipc) or inside the ZeroMQ messages; the fluid doing the
+    // coarse step and the interface pass of its even steps while it waits (the default) or not; the membrane
+    // on one thread (its 4098 nodes take 0.5 ms, and a second thread must be woken for each of its regions);
+    // the fluid's threads spinning a while before they sleep (only the fluid's: the first section above spins
     // all three processes' threads, and the membrane's then take the fluid's cores).
     std::printf("Data path and threads, paper case, coupled step:\n");
     const std::string fluid_program = CAPSIM_BENCH_BUILD_DIR "/bin/capsim-fluid";
@@ -305,6 +306,7 @@ int main(int argc, char** argv) {
     const std::tuple<const char*, std::string, std::string> layouts[] = {
         {"arrays inside the messages", "", "[transport]\nshared_memory = false\n"},
         {"shared memory (the default)", "", ""},
+        {"as the default, fluid not working ahead", "fluid_works_ahead = false\n", ""},
         {"shared memory, membrane 1 thread", one_thread, ""},
         {"as above, fluid spins 10^5", one_thread,
          "[fluid]\ncommand = \"/usr/bin/env OMP_WAIT_POLICY=ACTIVE GOMP_SPINCOUNT=100000 " + fluid_program +
