@@ -95,11 +95,25 @@ stop_all() {
         fi
         nap 0.05
     done
+    local killed=0
     for role in "${!run_pids[@]}"; do
         if alive "${run_pids[$role]}"; then
             signal_role KILL "$role"
             say "$role did not stop within 4.5 s: killed"
+            killed=1
         fi
+    done
+    # A killed process is gone only once the kernel has run it again, which on a loaded machine can take a
+    # while: wait for that (2 s at most), so that the launcher does not exit before what it killed.
+    clock_ms start
+    while [ "$killed" = 1 ]; do
+        killed=0
+        for role in "${!run_pids[@]}"; do
+            if alive "${run_pids[$role]}"; then killed=1; fi
+        done
+        clock_ms now
+        [ $((now - start)) -lt 2000 ] || break
+        [ "$killed" = 0 ] || nap 0.01
     done
     sweep_groups
 }
