@@ -296,7 +296,7 @@ int main(int argc, char** argv) {
     }
     // The data path and the threads of each process, paper case (double), coupled step. The step arrays
     // through shared segments (the default over ipc) or inside the ZeroMQ messages; the fluid doing the
-    // coarse step and the interface pass of its even steps while it waits (the default) or not; the membrane
+    // coarse step and the interface pass of its even steps while it waits, or not (the default); the membrane
     // on one thread (its 4098 nodes take 0.5 ms, and a second thread must be woken for each of its regions);
     // the fluid's threads spinning a while before they sleep (only the fluid's: the first section above spins
     // all three processes' threads, and the membrane's then take the fluid's cores).
@@ -306,7 +306,7 @@ int main(int argc, char** argv) {
     const std::tuple<const char*, std::string, std::string> layouts[] = {
         {"arrays inside the messages", "", "[transport]\nshared_memory = false\n"},
         {"shared memory (the default)", "", ""},
-        {"as the default, fluid not working ahead", "fluid_works_ahead = false\n", ""},
+        {"as the default, fluid working ahead", "fluid_works_ahead = true\n", ""},
         {"shared memory, membrane 1 thread", one_thread, ""},
         {"as above, fluid spins 10^5", one_thread,
          "[fluid]\ncommand = \"/usr/bin/env OMP_WAIT_POLICY=ACTIVE GOMP_SPINCOUNT=100000 " + fluid_program +

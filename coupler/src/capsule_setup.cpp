@@ -113,8 +113,8 @@ protocol::Message fluid_setup(const CaseConfig& config, const DerivedParameters&
         .set("ib_kernel", config.numerics.kernel)
         .set("start_step", start_step)
         .set("threads", config.numerics.fluid_threads);
-    if (!config.numerics.fluid_works_ahead) {
-        setup.set("work_ahead", 0); // optional: a setup without it lets the fluid work ahead
+    if (config.numerics.fluid_works_ahead) {
+        setup.set("work_ahead", 1); // optional: a setup without it asks the fluid not to work ahead
     }
     if (config.numerics.precision != protocol::default_population_precision) {
         setup.set("precision", config.numerics.precision); // optional: a setup without it means double

@@ -91,7 +91,7 @@ protocol::Message FluidParticipant::setup(const protocol::Message& setup) {
         config.precision = population_precision_from_name(setup.text("precision"));
     }
     config.threads = setup.has("threads") ? static_cast<int>(setup.integer_in("threads", 0, max_threads)) : 0;
-    works_ahead_ = !setup.has("work_ahead") || setup.integer_in("work_ahead", 0, 1) == 1;
+    works_ahead_ = setup.has("work_ahead") && setup.integer_in("work_ahead", 0, 1) == 1;
     if (setup.has_array("refinement_box")) {
         const auto box = setup.f64("refinement_box", 2, 3);
         RefinementBox r;

@@ -47,8 +47,9 @@ struct NumericsConfig {
     int fluid_threads = 0; ///< 0: the fluid's OpenMP default
     int membrane_threads = 0;
     /// Two grids: the fluid does the coarse step and the interface pass of an even fine step while it waits
-    /// for its request (the same results; off: each step waits for its request to start).
-    bool fluid_works_ahead = true;
+    /// for its request (the same results). Off by default: on two cores it gained nothing measurable
+    /// (docs/fluid.md), the fluid then taking the cores the membrane needs.
+    bool fluid_works_ahead = false;
 };
 
 struct OutputConfig {

@@ -37,7 +37,7 @@ private:
     std::unique_ptr<ShearFlowSolver> solver_;
     std::size_t node_count_ = 0;
     std::vector<double> velocities_;
-    bool works_ahead_ = true;             // the setup's work_ahead (PROTOCOL.md)
+    bool works_ahead_ = false;            // the setup's work_ahead (PROTOCOL.md)
     bool prepares_while_waiting_ = false; // the endpoint's idle task is ShearFlowSolver::prepare_next_step
 };
 
