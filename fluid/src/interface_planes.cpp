@@ -142,8 +142,7 @@ void TwoLevelLattice::interface_before_even_fine_step(bool commit) {
         fill_ghost_rows(pass);
     }
     if (commit) {
-        level_first_ = (level_first_ + 1) % 4;
-        overlay_ready_ = true;
+        commit_coarse_time();
     }
 }
 

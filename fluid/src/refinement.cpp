@@ -121,16 +121,6 @@ InterfaceState interface_state(const double* f, const std::array<double, 3>& for
     return s;
 }
 
-void post_collision_populations(const InterfaceState& s, double neq_scale, double tau,
-                                const std::array<double, 3>& force, double* out) {
-    const double relax = (1.0 - 1.0 / tau) * neq_scale;
-    const double ff = 1.0 - 0.5 / tau;
-    const std::array<double, 3> u{s.v[1], s.v[2], s.v[3]};
-    for (int q = 0; q < Q; ++q) {
-        out[q] = relaxed_population(q, s.v[0], u, relax * s.v[4 + q], ff, force);
-    }
-}
-
 void pull_node(const Block& block, const PopulationsIn& set, int i, int j, int k, double* out) {
     const BlockGeometry& g = block.geometry();
     const std::int64_t here = block.population_index(i, j, k);
@@ -315,13 +305,16 @@ void TwoLevelLattice::initialize(const std::function<FlowState(const std::array<
     overlay_ready_ = false;
 }
 
-void TwoLevelLattice::restrict_node(const std::array<int, 3>& c, const double* f, std::uint32_t written,
-                                    bool with_velocity) {
-    // The post-collision coarse populations of `written` (post_collision_populations, per population).
+TwoLevelLattice::Relaxation TwoLevelLattice::restriction_relaxation() const {
     const double scale = 1.0 / coarse_to_fine_nonequilibrium(coarse_.tau(), fine_.tau());
-    const double relax = (1.0 - 1.0 / coarse_.tau()) * scale;
-    const double ff = 1.0 - 0.5 / coarse_.tau();
-    // interface_state's rho, u and non-equilibrium parts, the latter only for the populations written.
+    return {(1.0 - 1.0 / coarse_.tau()) * scale, 1.0 - 0.5 / coarse_.tau()};
+}
+
+void TwoLevelLattice::restrict_node(const Relaxation& relaxation, const std::array<int, 3>& c,
+                                    const double* f, std::uint32_t written, bool with_velocity) {
+    // The post-collision coarse populations of `written`: E_q + (1 - 1/tau_c) (2 tau_c / tau_f) neq_q + Guo's
+    // term, from interface_state's rho, u and non-equilibrium parts (only those of the populations written).
+    const auto [relax, ff] = relaxation;
     const auto [fi, fj, fk] = fine_node(c);
     std::array<double, 3> u;
     const double rho = interface_moments(f, force_at(fine_, fine_.geometry().cell_index(fi, fj, fk)), u);
@@ -349,15 +342,17 @@ void TwoLevelLattice::restrict_shell_rows() {
     // of the populations on a face of the layer); the coarse step's own values of the rest, and of the
     // nodes inside the layer, are never read before the next restriction.
     const auto nodes = static_cast<std::int64_t>(shell_.size());
+    const Relaxation relaxation = restriction_relaxation();
 #pragma omp for schedule(static) nowait
     for (std::int64_t n = 0; n < nodes; ++n) {
         const auto at = static_cast<std::size_t>(n);
-        restrict_node(shell_[at], shell_capture_.populations(at), shell_leaving_[at], false);
+        restrict_node(relaxation, shell_[at], shell_capture_.populations(at), shell_leaving_[at], false);
     }
 }
 
 void TwoLevelLattice::restrict_to_coarse() {
     const PopulationsIn previous = fine_.previous_populations();
+    const Relaxation relaxation = restriction_relaxation();
     const int k0 = cell_lower_[2] + 1;
     const int k1 = cell_upper_[2] - 1;
 #pragma omp parallel for schedule(static) num_threads(fine_.threads())
@@ -368,7 +363,7 @@ void TwoLevelLattice::restrict_to_coarse() {
                 const std::array<int, 3> c{i, j, k};
                 const auto [fi, fj, fk] = fine_node(c);
                 pull_node(fine_, previous, fi, fj, fk, f);
-                restrict_node(c, f, all_populations, true);
+                restrict_node(relaxation, c, f, all_populations, true);
             }
         }
     }
@@ -440,8 +435,7 @@ StepSummary TwoLevelLattice::advance(bool fine_force, bool coarse_force,
     if (fine_steps_ % 2 == 0) {
         if (prepared_ && prepared_force_ == coarse_force) { // done ahead (prepare_even_step): take it
             coarse_summary_ = prepared_summary_;
-            level_first_ = (level_first_ + 1) % 4;
-            overlay_ready_ = true;
+            commit_coarse_time();
             prepared_ = false;
         } else {
             undo_prepared();

@@ -131,7 +131,6 @@ public:
 
     /// The width values of node n of the constructor's list in set `set`, in the order of its group.
     double* values(int set, std::size_t n) { return values_[set].data() + slot_[n] * width; }
-    std::size_t size() const { return slot_.size(); }
     bool fits(const BlockGeometry& g) const { return extent_ == g.extent && !row_start_.empty(); }
 
     // The kernel's view (CollideStreamArrays::overlay_*) of set `set`.

@@ -70,11 +70,6 @@ struct InterfaceState {
 /// The state of pre-collision populations f (19) under the force density `force` (block units).
 InterfaceState interface_state(const double* f, const std::array<double, 3>& force);
 
-/// Post-collision populations of a node of relaxation time tau from a state whose non-equilibrium part is
-/// multiplied by `neq_scale`: E_i + (1 - 1/tau) neq_scale neq_i + Guo's F_i (eq. 13) under `force`.
-void post_collision_populations(const InterfaceState& state, double neq_scale, double tau,
-                                const std::array<double, 3>& force, double* out);
-
 /// The 19 pre-collision populations of node (i, j, k) of `block`: the pull of the population set `set`
 /// (the block's layout) with the block's face rules (periodic and interface faces wrap, walls bounce back).
 void pull_node(const Block& block, const PopulationsIn& set, int i, int j, int k, double* out);
@@ -184,7 +179,13 @@ private:
     std::vector<double>& level(Plane& p, int k) {
         return p.levels[static_cast<std::size_t>((level_first_ + k) % 4)];
     }
-    void undo_prepared();                  // prepare_even_step's work, if any
+    void undo_prepared(); // prepare_even_step's work, if any
+    // The planes taken into level 3 become level 2 (the levels move on by one), and the overlay's sets,
+    // built from them, are the ghost layers of this coarse step.
+    void commit_coarse_time() {
+        level_first_ = (level_first_ + 1) % 4;
+        overlay_ready_ = true;
+    }
     void interface_before_odd_fine_step(); // set 1 alone, when the even step did not build it (a restore)
     void interface_after_odd_fine_step();
     // The newest coarse interface planes, into level 3: from the populations the coarse step captured
@@ -207,8 +208,13 @@ private:
     // layer the planes read with only the populations that leave the covered region.
     void restrict_to_coarse();
     void restrict_shell_rows();
-    void restrict_node(const std::array<int, 3>& c, const double* f, std::uint32_t written,
-                       bool with_velocity);
+    struct Relaxation {
+        double relax; // (1 - 1/tau_c) times the fine-to-coarse factor 2 tau_c / tau_f of neq
+        double ff;    // 1 - 1/(2 tau_c), Guo's factor
+    };
+    Relaxation restriction_relaxation() const;
+    void restrict_node(const Relaxation& relaxation, const std::array<int, 3>& c, const double* f,
+                       std::uint32_t written, bool with_velocity);
     /// The coarse node (i, j, k) at (ia, ib) of plane p.
     std::array<int, 3> plane_node(const Plane& p, int ia, int ib) const {
         std::array<int, 3> c;
