@@ -355,8 +355,12 @@ CouplerRun::Impl::Exchange CouplerRun::Impl::exchange(std::int64_t n, bool tensi
     Exchange step;
     const double recorded_before = recording_ ? recording_->seconds() : 0.0;
     const auto t0 = Clock::now();
+    // One copy of the positions goes to both participants, and the membrane's forces go on to the fluid as
+    // they arrived: the protocol lends arrays to ZeroMQ instead of copying them (codec.hpp).
+    const protocol::Array positions("positions", std::vector<double>(X_.begin(), X_.end()),
+                                    static_cast<std::uint32_t>(N), 3);
     protocol::Message to_membrane(protocol::MessageType::step, n, time);
-    to_membrane.add_f64("positions", X_, 3);
+    to_membrane.add(positions);
     if (tensions) {
         to_membrane.set("tensions", 1);
     }
@@ -366,7 +370,7 @@ CouplerRun::Impl::Exchange CouplerRun::Impl::exchange(std::int64_t n, bool tensi
     verify_finite(step.F, "the membrane force", n);
 
     protocol::Message to_fluid(protocol::MessageType::step, n, time);
-    to_fluid.add_f64("positions", X_, 3).add_f64("forces", step.F, 3);
+    to_fluid.add(positions).add(step.from_membrane.array("forces"));
     step.from_fluid = fluid.step(to_fluid);
     const auto t2 = Clock::now();
     step.U = step.from_fluid.f64("velocities", N, 3);

@@ -77,7 +77,7 @@ void decode_attributes(FrameView frame, Message& message) {
 
 } // namespace
 
-std::vector<Frame> encode(const Message& message, std::span<std::byte> shared) {
+std::vector<OutFrame> encode(const Message& message, std::span<std::byte> shared) {
     const auto& arrays = message.arrays();
     CAPSIM_VERIFY(arrays.size() <= max_arrays_per_message,
                   message.describe() << " has " << arrays.size() << " arrays; at most "
@@ -93,7 +93,7 @@ std::vector<Frame> encode(const Message& message, std::span<std::byte> shared) {
                   message.describe() << " has " << attributes.size() << " bytes of attributes; at most "
                                      << max_attribute_bytes << " are allowed");
 
-    std::vector<Frame> frames;
+    std::vector<OutFrame> frames;
     frames.reserve(2 + arrays.size());
     Frame header(header_fixed_bytes + array_descriptor_bytes * arrays.size(), std::byte{0});
     std::memcpy(header.data(), magic.data(), magic.size());
@@ -119,9 +119,9 @@ std::vector<Frame> encode(const Message& message, std::span<std::byte> shared) {
                                static_cast<std::uint32_t>(ArrayPlacement::shared_segment));
         }
     }
-    frames.push_back(std::move(header));
+    frames.push_back({std::move(header), {}, nullptr});
     const auto attribute_bytes = std::as_bytes(std::span(attributes));
-    frames.emplace_back(attribute_bytes.begin(), attribute_bytes.end());
+    frames.push_back({Frame(attribute_bytes.begin(), attribute_bytes.end()), {}, nullptr});
     for (std::size_t i = 0; i < arrays.size(); ++i) {
         const auto bytes = arrays[i].bytes();
         if (in_segment) {
@@ -130,15 +130,16 @@ std::vector<Frame> encode(const Message& message, std::span<std::byte> shared) {
             }
             Frame offset(shared_offset_bytes);
             put<std::uint64_t>(offset, 0, offsets[i]);
-            frames.push_back(std::move(offset));
+            frames.push_back({std::move(offset), {}, nullptr});
         } else {
-            frames.emplace_back(bytes.begin(), bytes.end());
+            frames.push_back({{}, bytes, arrays[i].storage()});
         }
     }
     return frames;
 }
 
-Message decode(std::span<const FrameView> frames, std::span<const std::byte> shared) {
+Message decode(std::span<const FrameView> frames, std::span<const std::byte> shared,
+               std::shared_ptr<const void> frames_storage) {
     CAPSIM_VERIFY(!frames.empty(), "malformed message: no frames");
     const FrameView header = frames[0];
     CAPSIM_VERIFY(header.size() >= 8 && std::memcmp(header.data(), magic.data(), magic.size()) == 0,
@@ -187,7 +188,8 @@ Message decode(std::span<const FrameView> frames, std::span<const std::byte> sha
         // rows x cols fits in 64 bits (both are 32-bit); the byte count might not, so compare value counts.
         const std::uint64_t count = std::uint64_t{rows} * cols;
         FrameView data = frames[2 + i];
-        if (placement == static_cast<std::uint32_t>(ArrayPlacement::shared_segment)) {
+        const bool in_segment = placement == static_cast<std::uint32_t>(ArrayPlacement::shared_segment);
+        if (in_segment) {
             CAPSIM_VERIFY(!shared.empty(), "malformed message: array '"
                                                << name << "' lies in a shared segment, and none was agreed");
             CAPSIM_VERIFY(data.size() == shared_offset_bytes,
@@ -209,7 +211,9 @@ Message decode(std::span<const FrameView> frames, std::span<const std::byte> sha
                       "malformed message: array '" << name << "' declares " << rows << " x " << cols
                                                    << " values of " << element << " bytes, its frame has "
                                                    << data.size() << " bytes");
-        if (static_cast<Dtype>(dtype) == Dtype::float64) {
+        if (frames_storage && !in_segment && reinterpret_cast<std::uintptr_t>(data.data()) % element == 0) {
+            message.add(Array(name, static_cast<Dtype>(dtype), frames_storage, data, rows, cols));
+        } else if (static_cast<Dtype>(dtype) == Dtype::float64) {
             std::vector<double> values(std::size_t{rows} * cols);
             if (!data.empty()) {
                 std::memcpy(values.data(), data.data(), data.size());

@@ -53,6 +53,19 @@ void verify_address(const std::string& address) {
     }
 }
 
+/// A ZeroMQ message over `frame`'s bytes: an array's values are not copied but lent to ZeroMQ, with a
+/// reference to their storage that ZeroMQ's I/O thread drops once it has sent them (zmq_msg_init_data).
+zmq::message_t zero_copy_message(const OutFrame& frame) {
+    const std::span<const std::byte> bytes = frame.bytes();
+    if (!frame.storage || bytes.empty()) {
+        return zmq::message_t(bytes.data(), bytes.size());
+    }
+    auto* lent = new std::shared_ptr<const void>(frame.storage);
+    return zmq::message_t(
+        const_cast<std::byte*>(bytes.data()), bytes.size(),
+        [](void*, void* hint) { delete static_cast<std::shared_ptr<const void>*>(hint); }, lent);
+}
+
 double seconds(std::chrono::milliseconds ms) {
     return static_cast<double>(ms.count()) / 1000.0;
 }
@@ -206,13 +219,15 @@ struct Endpoint::Impl {
                 break;
             }
         }
+        // The arrays of the message view the received parts (no copy) and keep them alive.
+        auto received = std::make_shared<const std::vector<zmq::message_t>>(std::move(parts));
         std::vector<FrameView> views;
-        views.reserve(parts.size());
-        for (const auto& p : parts) {
+        views.reserve(received->size());
+        for (const auto& p : *received) {
             views.emplace_back(static_cast<const std::byte*>(p.data()), p.size());
         }
         try {
-            return decode(views, shared ? shared->half(incoming()) : std::span<std::byte>{});
+            return decode(views, shared ? shared->half(incoming()) : std::span<std::byte>{}, received);
         } catch (const capsim::Error& e) {
             throw PeerError(peer_role + " sent a message this program cannot read: " + e.what(), peer_role);
         }
@@ -285,15 +300,16 @@ void Endpoint::send(const Message& message) {
     // Only steps and their replies alternate strictly (PROTOCOL.md §4), so only they may use the segment.
     const bool through_segment =
         m.shared && (message.type() == MessageType::step || message.type() == MessageType::step_reply);
-    const std::vector<Frame> frames =
+    const std::vector<OutFrame> frames =
         encode(message, through_segment ? m.shared->half(m.outgoing()) : std::span<std::byte>{});
     for (std::size_t i = 0; i < frames.size(); ++i) {
         const auto flags = i + 1 < frames.size() ? zmq::send_flags::sndmore : zmq::send_flags::none;
+        zmq::message_t part = zero_copy_message(frames[i]);
         std::optional<std::size_t> sent;
         for (bool interrupted = true; interrupted;) {
             interrupted = false;
             try {
-                sent = m.socket.send(zmq::const_buffer(frames[i].data(), frames[i].size()), flags);
+                sent = m.socket.send(part, flags); // on failure the part stays ours, to send again
             } catch (const zmq::error_t& e) {
                 if (e.num() != EINTR) {
                     throw PeerError("cannot send " + message.describe() + " to the " + m.peer_role + ": " +
@@ -400,11 +416,12 @@ void Endpoint::keep_alive(std::int64_t step) {
     if (Clock::now() - m.last_send < m.options.heartbeat_interval) {
         return;
     }
-    const std::vector<Frame> frames = encode(Message(MessageType::heartbeat, step, 0.0));
+    const std::vector<OutFrame> frames = encode(Message(MessageType::heartbeat, step, 0.0));
     for (std::size_t i = 0; i < frames.size(); ++i) {
         const auto flags = i + 1 < frames.size() ? zmq::send_flags::sndmore | zmq::send_flags::dontwait
                                                  : zmq::send_flags::dontwait;
-        if (!m.socket.send(zmq::const_buffer(frames[i].data(), frames[i].size()), flags)) {
+        const auto bytes = frames[i].bytes();
+        if (!m.socket.send(zmq::const_buffer(bytes.data(), bytes.size()), flags)) {
             return; // no connection right now: the next real send reports it
         }
     }

@@ -83,46 +83,60 @@ bool is_valid_attribute_key(std::string_view key) noexcept {
 
 // ---- Array ----------------------------------------------------------------------------------------------
 
-Array::Array(std::string name, std::vector<double> values, std::uint32_t rows, std::uint32_t cols)
-    : name_(std::move(name))
-    , values_(std::move(values))
-    , rows_(rows)
-    , cols_(cols) {
-    verify_array_name(name_);
-    verify_shape(name_, std::get<0>(values_).size(), rows_, cols_);
+namespace {
+
+/// A vector moved into shared storage, and its bytes.
+template <class T>
+std::pair<std::shared_ptr<const void>, std::span<const std::byte>> owned(std::vector<T>&& values) {
+    auto storage = std::make_shared<const std::vector<T>>(std::move(values));
+    const auto bytes = std::as_bytes(std::span(*storage));
+    return {std::move(storage), bytes};
 }
+
+std::size_t dtype_size(Dtype dtype) {
+    return dtype == Dtype::float64 ? sizeof(double) : sizeof(std::int32_t);
+}
+
+} // namespace
+
+Array::Array(std::string name, std::vector<double> values, std::uint32_t rows, std::uint32_t cols)
+    : Array(std::move(name), Dtype::float64, owned(std::move(values)), rows, cols) {}
 
 Array::Array(std::string name, std::vector<std::int32_t> values, std::uint32_t rows, std::uint32_t cols)
+    : Array(std::move(name), Dtype::int32, owned(std::move(values)), rows, cols) {}
+
+Array::Array(std::string name, Dtype dtype, std::shared_ptr<const void> storage,
+             std::span<const std::byte> bytes, std::uint32_t rows, std::uint32_t cols)
+    : Array(std::move(name), dtype, {std::move(storage), bytes}, rows, cols) {}
+
+Array::Array(std::string name, Dtype dtype,
+             std::pair<std::shared_ptr<const void>, std::span<const std::byte>> storage, std::uint32_t rows,
+             std::uint32_t cols)
     : name_(std::move(name))
-    , values_(std::move(values))
+    , dtype_(dtype)
+    , storage_(std::move(storage.first))
+    , bytes_(storage.second)
     , rows_(rows)
     , cols_(cols) {
     verify_array_name(name_);
-    verify_shape(name_, std::get<1>(values_).size(), rows_, cols_);
-}
-
-Dtype Array::dtype() const {
-    return values_.index() == 0 ? Dtype::float64 : Dtype::int32;
-}
-
-std::size_t Array::byte_size() const {
-    return size() * (dtype() == Dtype::float64 ? 8 : 4);
+    CAPSIM_VERIFY(dtype_ == Dtype::float64 || dtype_ == Dtype::int32,
+                  "array '" << name_ << "' has unknown dtype " << static_cast<std::uint32_t>(dtype_));
+    const std::size_t element = dtype_size(dtype_);
+    CAPSIM_VERIFY(bytes_.size() % element == 0,
+                  "array '" << name_ << "' has " << bytes_.size() << " bytes, not a whole number of values");
+    CAPSIM_VERIFY(reinterpret_cast<std::uintptr_t>(bytes_.data()) % element == 0,
+                  "array '" << name_ << "' lies at an address not aligned for its values");
+    verify_shape(name_, bytes_.size() / element, rows_, cols_);
 }
 
 std::span<const double> Array::f64() const {
-    const auto* values = std::get_if<0>(&values_);
-    CAPSIM_VERIFY(values != nullptr, "array '" << name_ << "' holds int32 values, float64 expected");
-    return *values;
+    CAPSIM_VERIFY(dtype_ == Dtype::float64, "array '" << name_ << "' holds int32 values, float64 expected");
+    return {reinterpret_cast<const double*>(bytes_.data()), size()};
 }
 
 std::span<const std::int32_t> Array::i32() const {
-    const auto* values = std::get_if<1>(&values_);
-    CAPSIM_VERIFY(values != nullptr, "array '" << name_ << "' holds float64 values, int32 expected");
-    return *values;
-}
-
-std::span<const std::byte> Array::bytes() const {
-    return std::visit([](const auto& v) { return std::as_bytes(std::span(v)); }, values_);
+    CAPSIM_VERIFY(dtype_ == Dtype::int32, "array '" << name_ << "' holds float64 values, int32 expected");
+    return {reinterpret_cast<const std::int32_t*>(bytes_.data()), size()};
 }
 
 // ---- Message --------------------------------------------------------------------------------------------

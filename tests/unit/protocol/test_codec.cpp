@@ -12,6 +12,15 @@ std::vector<FrameView> views(const std::vector<Frame>& frames) {
     return {frames.begin(), frames.end()};
 }
 
+/// Copies of the frames' bytes, to take apart.
+std::vector<Frame> copied(const std::vector<OutFrame>& frames) {
+    std::vector<Frame> copies;
+    for (const auto& f : frames) {
+        copies.emplace_back(f.bytes().begin(), f.bytes().end());
+    }
+    return copies;
+}
+
 Message sample() {
     Message m(MessageType::step_reply, 1234, 1234.0);
     m.set("energy", 1.5e-3).set("solver", "capsim-membrane");
@@ -30,7 +39,7 @@ void poke(Frame& frame, std::size_t offset, T value) {
 
 TEST_CASE("encode and decode round-trip every field bit for bit") {
     const Message in = sample();
-    const auto frames = encode(in);
+    const auto frames = copied(encode(in));
     REQUIRE(frames.size() == 4);
     CHECK(frames[0].size() == header_fixed_bytes + 2 * array_descriptor_bytes);
     const Message out = decode(views(frames));
@@ -48,13 +57,56 @@ TEST_CASE("encode and decode round-trip every field bit for bit") {
 TEST_CASE("an empty array and an empty attribute set are valid") {
     Message m(MessageType::shutdown);
     m.add_f64("nothing", std::span<const double>{}, 3);
-    const Message out = decode(views(encode(m)));
+    const Message out = decode(views(copied(encode(m))));
     CHECK(out.array("nothing").rows() == 0);
     CHECK(out.attributes().empty());
 }
 
+TEST_CASE("encode lends the arrays' values instead of copying them") {
+    const Message in = sample();
+    const auto frames = encode(in);
+    REQUIRE(frames.size() == 4);
+    CHECK(frames[0].storage == nullptr); // the header and the attributes are written
+    CHECK(frames[1].storage == nullptr);
+    CHECK(frames[2].bytes().data() == in.array("forces").bytes().data());
+    CHECK(frames[2].storage == in.array("forces").storage());
+    CHECK(frames[3].bytes().data() == in.array("triangles").bytes().data());
+}
+
+TEST_CASE(
+    "decode views a frame aligned for its values when given the frames' storage, and copies otherwise") {
+    const Message in = sample();
+    auto frames = std::make_shared<std::vector<Frame>>(copied(encode(in)));
+    const auto list = views(*frames);
+
+    const Message viewing = decode(list, {}, frames);
+    CHECK(viewing.array("forces").bytes().data() == (*frames)[2].data());
+    CHECK(viewing.array("forces").storage() == frames);
+    const Message copying = decode(list); // no storage given: every array owns a copy
+    CHECK(copying.array("forces").bytes().data() != (*frames)[2].data());
+
+    // The same forces frame one byte into a buffer: not aligned for float64, so decode copies it.
+    Frame shifted(1 + (*frames)[2].size());
+    std::memcpy(shifted.data() + 1, (*frames)[2].data(), (*frames)[2].size());
+    auto misaligned = list;
+    misaligned[2] = FrameView(shifted).subspan(1);
+    const Message copied_back = decode(misaligned, {}, frames);
+    CHECK(copied_back.array("forces").bytes().data() != misaligned[2].data());
+    const auto f = copied_back.f64("forces", 2, 3);
+    const auto g = in.f64("forces", 2, 3);
+    CHECK(std::memcmp(f.data(), g.data(), f.size_bytes()) == 0);
+}
+
+TEST_CASE("an array refuses storage not aligned for its values") {
+    auto storage = std::make_shared<std::vector<double>>(4, 1.0);
+    const auto bytes = std::as_bytes(std::span(*storage)).subspan(4, 16);
+    CHECK_THROWS_WITH(Array("x", Dtype::float64, storage, bytes, 2, 1),
+                      Catch::Contains("array 'x' lies at an address not aligned for its values"));
+    CHECK(Array("x", Dtype::int32, storage, bytes, 2, 2).i32().size() == 4);
+}
+
 TEST_CASE("decode refuses malformed messages without trusting any length") {
-    auto frames = encode(sample());
+    auto frames = copied(encode(sample()));
     auto refuse = [](std::vector<Frame> f, const std::string& why) {
         CHECK_THROWS_WITH(decode(views(f)), Catch::Contains(why));
     };
@@ -132,14 +184,15 @@ TEST_CASE("decode refuses malformed messages without trusting any length") {
 TEST_CASE("arrays placed in a shared half travel as offsets and decode to the same bits") {
     const Message in = sample();
     std::vector<std::byte> half(1024, std::byte{0xff});
-    const auto frames = encode(in, half);
+    const auto frames = copied(encode(in, half));
     REQUIRE(frames.size() == 4);
     CHECK(frames[2].size() == 8); // the offsets, not the values
     CHECK(frames[3].size() == 8);
     // forces (48 bytes) at 0, triangles at the next 64-byte boundary.
     CHECK(std::memcmp(half.data(), in.array("forces").bytes().data(), 48) == 0);
     CHECK(std::memcmp(half.data() + 64, in.array("triangles").bytes().data(), 12) == 0);
-    const Message out = decode(views(frames), half);
+    // Given the frames' storage too, arrays in the half are still copied (the next test's reason).
+    const Message out = decode(views(frames), half, std::make_shared<int>(0));
     CHECK(out.attributes() == in.attributes());
     const auto f = out.f64("forces", 2, 3);
     CHECK(std::memcmp(f.data(), in.f64("forces", 2, 3).data(), f.size_bytes()) == 0);
@@ -153,17 +206,17 @@ TEST_CASE("arrays that do not all fit in the shared half go inline") {
     const Message in = sample();
     std::vector<std::byte> half(100); // both fit: the forces at 0, the triangles at 64 to 76
     std::vector<std::byte> small(40); // not even the forces
-    const auto frames = encode(in, small);
+    const auto frames = copied(encode(in, small));
     CHECK(frames[2].size() == 48);
     CHECK(frames[3].size() == 12);
     const Message out = decode(views(frames), small); // inline arrays decode with or without a segment
     CHECK(out.f64("forces", 2, 3)[5] == 3.25);
-    CHECK(decode(views(encode(in, half)), half).array("triangles").i32()[2] == 2);
+    CHECK(decode(views(copied(encode(in, half))), half).array("triangles").i32()[2] == 2);
 }
 
 TEST_CASE("decode refuses an array in a shared segment that is not there or too short") {
     std::vector<std::byte> half(1024);
-    auto frames = encode(sample(), half);
+    auto frames = copied(encode(sample(), half));
     const std::size_t placement = header_fixed_bytes + 28; // the forces' descriptor
     SECTION("no segment agreed") {
         CHECK_THROWS_WITH(decode(views(frames)), Catch::Contains("array 'forces' lies in a shared segment, "

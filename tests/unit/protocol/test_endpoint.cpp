@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <future>
 #include <iostream>
+#include <limits>
 #include <sys/wait.h>
 #include <thread>
 #include <unistd.h>
@@ -68,6 +69,47 @@ TEST_CASE("messages cross loopback tcp (wildcard port read back) and ipc both wa
     const Message got = membrane.receive("step 7");
     CHECK(got.step() == 7);
     CHECK(got.f64("positions", 1, 3)[2] == 2.0);
+}
+
+TEST_CASE("an array lent to ZeroMQ outlives its message and is given back once sent") {
+    // The array's storage poisons its values (NaN, from the end back) when it is let go. 32 MiB take
+    // milliseconds to cross a socket: were the values let go when the message is gone, right after
+    // send(), the end of what arrives would be NaN.
+    TempDir dir;
+    const std::string transport = GENERATE(as<std::string>{}, "tcp", "ipc");
+    const std::string address =
+        transport == "tcp" ? std::string("tcp://127.0.0.1:*") : "ipc://" + (dir.path / "fluid.sock").string();
+    Endpoint coupler = Endpoint::bind(address, "fluid", quick(5000ms));
+    Endpoint fluid = Endpoint::connect(coupler.address(), "coupler", quick(5000ms));
+    fluid.send(Message(MessageType::hello));
+    (void)coupler.receive("its hello");
+    constexpr std::size_t count = std::size_t{1} << 22;
+    std::weak_ptr<const void> lent;
+    {
+        std::shared_ptr<std::vector<double>> x(new std::vector<double>(count), [](std::vector<double>* v) {
+            std::fill(v->rbegin(), v->rend(), std::numeric_limits<double>::quiet_NaN());
+            delete v;
+        });
+        for (std::size_t i = 0; i < count; ++i) {
+            (*x)[i] = 0.25 * static_cast<double>(i);
+        }
+        Message request(MessageType::step, 3, 3.0);
+        request.add(Array("positions", Dtype::float64, x, std::as_bytes(std::span(*x)), count / 4, 4));
+        lent = x;
+        coupler.send(request);
+    } // the message is gone; its array lives on while ZeroMQ sends it
+    const Message got = fluid.receive("step 3");
+    const auto values = got.f64("positions", count / 4, 4);
+    std::size_t wrong = 0;
+    for (std::size_t i = 0; i < count; ++i) {
+        wrong += values[i] != 0.25 * static_cast<double>(i) ? 1 : 0;
+    }
+    CHECK(wrong == 0);
+    const auto deadline = std::chrono::steady_clock::now() + 2s;
+    while (!lent.expired() && std::chrono::steady_clock::now() < deadline) {
+        std::this_thread::sleep_for(1ms);
+    }
+    CHECK(lent.expired()); // ZeroMQ gave the lent values back once they were sent
 }
 
 TEST_CASE("a silent peer is named, with what was awaited, after the deadline") {
@@ -167,9 +209,9 @@ TEST_CASE("a raw ZeroMQ peer of another protocol version is refused with both ve
     raw.connect(coupler.address());
     auto frames = encode(Message(MessageType::hello));
     const std::uint16_t version = 2;
-    std::memcpy(frames[0].data() + 4, &version, sizeof version);
-    raw.send(zmq::buffer(frames[0]), zmq::send_flags::sndmore);
-    raw.send(zmq::buffer(frames[1]), zmq::send_flags::none);
+    std::memcpy(frames[0].written.data() + 4, &version, sizeof version);
+    raw.send(zmq::buffer(frames[0].written), zmq::send_flags::sndmore);
+    raw.send(zmq::buffer(frames[1].written), zmq::send_flags::none);
     CHECK_THROWS_WITH(coupler.receive("its hello"),
                       Catch::Contains("membrane sent a message this program cannot read") &&
                           Catch::Contains("version 2, this program speaks version 1"));

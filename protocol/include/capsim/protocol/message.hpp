@@ -3,13 +3,14 @@
 // text attributes (key = value) and named arrays of float64 or int32. Their wire form is in codec.hpp
 // and protocol/PROTOCOL.md; this header knows nothing of ZeroMQ.
 
+#include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
 #include <string_view>
 #include <utility>
-#include <variant>
 #include <vector>
 
 namespace capsim::protocol {
@@ -43,28 +44,43 @@ bool is_known_message_type(std::uint16_t value) noexcept;
 enum class Dtype : std::uint32_t { float64 = 1, int32 = 2 };
 
 /// A named two-dimensional array (rows x cols, row-major). Positions, forces and velocities are N x 3.
+/// The values are shared, never copied by the protocol: an array made from a vector owns it, one that
+/// decode() made may view a received ZeroMQ frame, and the frames that send() hands to ZeroMQ view the
+/// array's values (storage() keeps them alive until ZeroMQ lets them go).
 class Array {
 public:
     Array(std::string name, std::vector<double> values, std::uint32_t rows, std::uint32_t cols);
     Array(std::string name, std::vector<std::int32_t> values, std::uint32_t rows, std::uint32_t cols);
+    /// An array over `bytes`, which `storage` keeps alive: rows x cols values of `dtype`, little-endian, at
+    /// an address aligned for the dtype (refused otherwise).
+    Array(std::string name, Dtype dtype, std::shared_ptr<const void> storage,
+          std::span<const std::byte> bytes, std::uint32_t rows, std::uint32_t cols);
 
     const std::string& name() const { return name_; }
-    Dtype dtype() const;
+    Dtype dtype() const { return dtype_; }
     std::uint32_t rows() const { return rows_; }
     std::uint32_t cols() const { return cols_; }
     std::size_t size() const { return std::size_t{rows_} * cols_; }
-    std::size_t byte_size() const;
+    std::size_t byte_size() const { return bytes_.size(); }
 
     /// The values; throws capsim::Error when the array holds the other dtype.
     std::span<const double> f64() const;
     std::span<const std::int32_t> i32() const;
 
     /// The raw little-endian bytes, for the codec.
-    std::span<const std::byte> bytes() const;
+    std::span<const std::byte> bytes() const { return bytes_; }
+    /// What keeps bytes() alive: whoever holds it may read them after the array is gone.
+    const std::shared_ptr<const void>& storage() const { return storage_; }
 
 private:
+    Array(std::string name, Dtype dtype,
+          std::pair<std::shared_ptr<const void>, std::span<const std::byte>> storage, std::uint32_t rows,
+          std::uint32_t cols);
+
     std::string name_;
-    std::variant<std::vector<double>, std::vector<std::int32_t>> values_;
+    Dtype dtype_;
+    std::shared_ptr<const void> storage_;
+    std::span<const std::byte> bytes_;
     std::uint32_t rows_;
     std::uint32_t cols_;
 };
