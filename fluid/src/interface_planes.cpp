@@ -62,7 +62,10 @@ inline void write_inward(int plane, const double* s, double relax, double ff,
 // Each pass shares out the rows of all six planes at once, and the passes after a fine step share one
 // parallel region (interface_after_even_step, interface_after_odd_step): a region per plane or per pass
 // costs a wake-up of the threads each (tens of microseconds with OMP_WAIT_POLICY=PASSIVE, the policy of
-// coupled runs), which at a/dx = 8 was as much as the work.
+// coupled runs), which at a/dx = 8 was as much as the work. Each thread takes one contiguous run of the
+// rows (schedule(static)): dealt round-robin, neighbouring rows, whose plane states, refined planes and
+// overlay entries lie next to each other, went to different threads, and the lines they share moved between
+// the cores at every row (at paper size, 2 threads: 0.36 to 0.41 ms per fine step against 0.24 to 0.26).
 
 int TwoLevelLattice::plane_rows() const {
     int rows = 0;
@@ -85,7 +88,7 @@ void TwoLevelLattice::take_plane_rows(bool captured, int rows) {
     const PopulationsIn previous = coarse_.previous_populations();
     const BlockGeometry& g = coarse_.geometry();
     const int planes = static_cast<int>(planes_.size());
-#pragma omp for schedule(static, 1)
+#pragma omp for schedule(static)
     for (int r = 0; r < rows; ++r) {
         const auto [plane, ib] = plane_row(r, planes, [this](int q) { return planes_[q].nb; });
         Plane& p = planes_[plane];
@@ -213,7 +216,7 @@ void TwoLevelLattice::fill_ghost_rows(const GhostPass& pass) {
     // The planes at the fine time: T + 2 as they are, T + 1 quadratic in time; then along the first
     // in-plane axis: fine index i even sits on coarse node i/2 + 1 of a plane's rows, odd lies midway
     // between (i - 1)/2 + 1 and the next (cubic through the two nodes either side).
-#pragma omp for schedule(static, 1)
+#pragma omp for schedule(static)
     for (int r = 0; r < pass.rows_now; ++r) {
         const auto [plane, ib] = plane_row(r, planes, coarse_rows);
         Plane& p = planes_[plane];
@@ -253,7 +256,7 @@ void TwoLevelLattice::fill_ghost_rows(const GhostPass& pass) {
     }
     // Along the second in-plane axis, then the fine post-collision populations of the ghost node, into the
     // overlay (the nodes of ghost_overlay_, in the order they were listed: plane, row, node) or the block.
-#pragma omp for schedule(static, 1) nowait
+#pragma omp for schedule(static) nowait
     for (int r = 0; r < pass.rows_ghost; ++r) {
         const auto [plane, jb] = plane_row(r, planes, fine_rows);
         const Plane& p = planes_[plane];
