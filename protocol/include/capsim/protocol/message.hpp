@@ -44,9 +44,10 @@ bool is_known_message_type(std::uint16_t value) noexcept;
 enum class Dtype : std::uint32_t { float64 = 1, int32 = 2 };
 
 /// A named two-dimensional array (rows x cols, row-major). Positions, forces and velocities are N x 3.
-/// The values are shared, never copied by the protocol: an array made from a vector owns it, one that
-/// decode() made may view a received ZeroMQ frame, and the frames that send() hands to ZeroMQ view the
-/// array's values (storage() keeps them alive until ZeroMQ lets them go).
+/// The values are shared, not copied, when an array is copied or sent: an array made from a vector owns
+/// it, one that decode() made views the received ZeroMQ frame where the frame is aligned for its values
+/// (codec.hpp says when it copies instead), and the frames that send() hands to ZeroMQ view the array's
+/// values (storage() keeps them alive until ZeroMQ lets them go).
 class Array {
 public:
     Array(std::string name, std::vector<double> values, std::uint32_t rows, std::uint32_t cols);
