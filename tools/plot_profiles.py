@@ -112,7 +112,13 @@ def label(run):
     g = re.search(r"^G\s*=\s*([0-9.eE+-]+)", text, re.M)
     b = re.search(r"^bending\s*=\s*([0-9.eE+-]+)", text, re.M)
     solver = re.search(r'^solver\s*=\s*"([^"]+)"', text, re.M)
+    radius = re.search(r"^radius\s*=\s*([0-9.eE+-]+)", text, re.M)
+    tau = re.search(r"^tau\s*=\s*([0-9.eE+-]+)", text, re.M)
     parts = [f"G = {g.group(1)}" if g else os.path.basename(run.rstrip("/"))]
+    if radius:
+        parts.append(f"a/dx_f = {radius.group(1)}")
+    if tau:
+        parts.append(f"tau_f = {tau.group(1)}")
     if solver:
         parts.append(solver.group(1))
     parts.append(f"bending {b.group(1)}" if b else ("no bending" if solver else "finite elements"))
@@ -151,7 +157,7 @@ def main():
             ax.set_title(f"kt = {when:.3g}", fontsize=9)
             ax.tick_params(labelsize=7)
             if c == 0:
-                ax.set_ylabel(label(run) + "\nz / a", fontsize=8)
+                ax.set_ylabel(label(run).replace(", a/dx_f", "\na/dx_f") + "\nz / a", fontsize=8)
     for ax in axes[-1]:
         ax.set_xlabel("x / a", fontsize=8)
     fig.tight_layout()
