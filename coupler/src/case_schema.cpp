@@ -129,9 +129,12 @@ const std::vector<Key>& schema() {
                             "side of the cubic box in units of a (paper: 10)", Range{3.0, 100.0}));
         k.push_back(declare("numerics", "radius", &CaseConfig::numerics, &NumericsConfig::radius,
                             "capsule radius a in fine lattice spacings (paper: 12)", Range{2.0, 128.0}));
-        k.push_back(declare("numerics", "tau", &CaseConfig::numerics, &NumericsConfig::tau,
-                            "BGK relaxation time of the fine grid; nu = (tau - 1/2) / 3",
-                            Range{0.5, 10.0, true, false}));
+        k.push_back(
+            declare("numerics", "tau", &CaseConfig::numerics, &NumericsConfig::tau,
+                    "BGK relaxation time of the fine grid; nu = (tau - 1/2) / 3. At a given Re the steps "
+                    "to a given kt go as 1 / (tau - 1/2), and D's error as (tau - 1/2)^2 "
+                    "(docs/validation.md, \"The relaxation time\")",
+                    Range{0.5, 10.0, true, false}));
         k.push_back(declare("numerics", "refinement", &CaseConfig::numerics, &NumericsConfig::refinement,
                             "two grids: a fine block over [lower, upper] on every axis, in units of a, and a "
                             "coarse grid (spacing 2 dx_f) over the box (paper: [3, 7]); \"none\": one "
