@@ -44,16 +44,6 @@ T get(FrameView frame, std::size_t offset) {
     return value;
 }
 
-std::size_t dtype_bytes(std::uint32_t dtype) {
-    switch (static_cast<Dtype>(dtype)) {
-    case Dtype::float64:
-        return 8;
-    case Dtype::int32:
-        return 4;
-    }
-    return 0;
-}
-
 /// Splits "key=value\n" lines; rejects anything that set() would not have produced.
 void decode_attributes(FrameView frame, Message& message) {
     const std::string_view text(reinterpret_cast<const char*>(frame.data()), frame.size());
@@ -183,7 +173,7 @@ Message decode(std::span<const FrameView> frames, std::span<const std::byte> sha
         const auto rows = get<std::uint32_t>(header, at + 20);
         const auto cols = get<std::uint32_t>(header, at + 24);
         const auto placement = get<std::uint32_t>(header, at + 28);
-        const std::size_t element = dtype_bytes(dtype);
+        const std::size_t element = dtype_bytes(static_cast<Dtype>(dtype));
         CAPSIM_VERIFY(element != 0, "malformed message: array '" << name << "' has unknown dtype " << dtype);
         // rows x cols fits in 64 bits (both are 32-bit); the byte count might not, so compare value counts.
         const std::uint64_t count = std::uint64_t{rows} * cols;
@@ -211,21 +201,15 @@ Message decode(std::span<const FrameView> frames, std::span<const std::byte> sha
                       "malformed message: array '" << name << "' declares " << rows << " x " << cols
                                                    << " values of " << element << " bytes, its frame has "
                                                    << data.size() << " bytes");
-        if (frames_storage && !in_segment && reinterpret_cast<std::uintptr_t>(data.data()) % element == 0) {
-            message.add(Array(name, static_cast<Dtype>(dtype), frames_storage, data, rows, cols));
-        } else if (static_cast<Dtype>(dtype) == Dtype::float64) {
-            std::vector<double> values(std::size_t{rows} * cols);
-            if (!data.empty()) {
-                std::memcpy(values.data(), data.data(), data.size());
-            }
-            message.add(Array(name, std::move(values), rows, cols));
-        } else {
-            std::vector<std::int32_t> values(std::size_t{rows} * cols);
-            if (!data.empty()) {
-                std::memcpy(values.data(), data.data(), data.size());
-            }
-            message.add(Array(name, std::move(values), rows, cols));
+        // An aligned inline frame is viewed where it lies; otherwise (a misaligned frame, or values in the
+        // shared half, which the peer writes again after the reply) the array owns a copy of the bytes.
+        std::shared_ptr<const void> storage = frames_storage;
+        if (!storage || in_segment || reinterpret_cast<std::uintptr_t>(data.data()) % element != 0) {
+            auto copy = std::make_shared<const std::vector<std::byte>>(data.begin(), data.end());
+            data = *copy;
+            storage = std::move(copy);
         }
+        message.add(Array(name, static_cast<Dtype>(dtype), std::move(storage), data, rows, cols));
     }
     return message;
 }

@@ -93,10 +93,6 @@ std::pair<std::shared_ptr<const void>, std::span<const std::byte>> owned(std::ve
     return {std::move(storage), bytes};
 }
 
-std::size_t dtype_size(Dtype dtype) {
-    return dtype == Dtype::float64 ? sizeof(double) : sizeof(std::int32_t);
-}
-
 } // namespace
 
 Array::Array(std::string name, std::vector<double> values, std::uint32_t rows, std::uint32_t cols)
@@ -119,9 +115,9 @@ Array::Array(std::string name, Dtype dtype,
     , rows_(rows)
     , cols_(cols) {
     verify_array_name(name_);
-    CAPSIM_VERIFY(dtype_ == Dtype::float64 || dtype_ == Dtype::int32,
+    const std::size_t element = dtype_bytes(dtype_);
+    CAPSIM_VERIFY(element != 0,
                   "array '" << name_ << "' has unknown dtype " << static_cast<std::uint32_t>(dtype_));
-    const std::size_t element = dtype_size(dtype_);
     CAPSIM_VERIFY(bytes_.size() % element == 0,
                   "array '" << name_ << "' has " << bytes_.size() << " bytes, not a whole number of values");
     CAPSIM_VERIFY(reinterpret_cast<std::uintptr_t>(bytes_.data()) % element == 0,

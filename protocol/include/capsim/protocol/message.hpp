@@ -43,6 +43,17 @@ bool is_known_message_type(std::uint16_t value) noexcept;
 
 enum class Dtype : std::uint32_t { float64 = 1, int32 = 2 };
 
+/// Bytes per value of `dtype`; 0 for a number that is no Dtype (one read off the wire).
+constexpr std::size_t dtype_bytes(Dtype dtype) noexcept {
+    switch (dtype) {
+    case Dtype::float64:
+        return sizeof(double);
+    case Dtype::int32:
+        return sizeof(std::int32_t);
+    }
+    return 0;
+}
+
 /// A named two-dimensional array (rows x cols, row-major). Positions, forces and velocities are N x 3.
 /// The values are shared, not copied, when an array is copied or sent: an array made from a vector owns
 /// it, one that decode() made views the received ZeroMQ frame where the frame is aligned for its values
