@@ -1,6 +1,7 @@
 // Lattice Boltzmann throughput against the memory roofline (issue 3, item 5).
 //
-// For periodic boxes of 64^3 and 128^3 and the paper's block sizes (60^3 coarse, 48^3 fine), at 1 and 2
+// For periodic boxes of 64^3 and 128^3, the paper's block sizes (60^3 coarse, 48^3 fine) and a box that fits
+// in cache (32^3: the kernel's rate without the memory), at 1 and 2
 // threads, it measures million lattice updates per second (MLUPS) of collide_stream and compares them with
 // a STREAM-like copy bandwidth measured in the same run:
 //   roofline ratio = MLUPS * bytes moved per update / copy bandwidth.
@@ -42,6 +43,8 @@ using capsim::bench::copy_bandwidth;
 using capsim::bench::load_average;
 using capsim::bench::now;
 
+constexpr int in_cache_size = 32;
+
 struct Measurement {
     double mlups;
     int steps;
@@ -76,6 +79,35 @@ Measurement measure(Block& block, bool coupled, bool streaming) {
         t = now();
     }
     return {static_cast<double>(block.cells()) * steps / (t - t0) / 1e6, steps};
+}
+
+/// MLUPS of the in-place AA-pattern step (collide_stream_in_place) on the block's current set, over pairs
+/// of even and odd steps, with the force and velocity arrays when `coupled`.
+Measurement measure_in_place(Block& block, bool coupled) {
+    InPlaceArrays arrays;
+    arrays.populations = block.population_array<double>();
+    arrays.population_stride = block.population_stride();
+    arrays.population_row = block.population_row();
+    arrays.force = coupled ? block.force().data() : nullptr;
+    arrays.velocity = coupled ? block.velocity().data() : nullptr;
+    KernelOptions options;
+    options.threads = block.threads();
+    const auto pair = [&] {
+        collide_stream_in_place(block.geometry(), block.faces(), block.tau(), arrays, InPlaceStep::even,
+                                options);
+        collide_stream_in_place(block.geometry(), block.faces(), block.tau(), arrays, InPlaceStep::odd,
+                                options);
+    };
+    pair(); // warm-up
+    int pairs = 0;
+    const double t0 = now();
+    double t = t0;
+    while (pairs < 2 || t - t0 < 0.25) {
+        pair();
+        ++pairs;
+        t = now();
+    }
+    return {2.0 * static_cast<double>(block.cells()) * pairs / (t - t0) / 1e6, 2 * pairs};
 }
 
 /// The lattice Boltzmann step's memory access without its arithmetic: every population array is copied
@@ -126,6 +158,67 @@ double pull_copy_mlups(Block& block) {
     return static_cast<double>(block.cells()) * sweeps / (t - t0) / 1e6;
 }
 
+/// The memory access of the AA pattern (Bailey et al. 2009) without its arithmetic, for comparison with the
+/// two-set pull above: one population set, updated in place. An even step reads and writes each node's own 19
+/// values (stream q at the node); an odd step reads and writes, for each node x, stream q at x + e_q (the
+/// values its neighbours left for it and it leaves for them). Each value is read once and written back once
+/// per step, to a line just read (no read for ownership): 304 bytes per update, as for the pull. Rows of
+/// nodes are split among the threads as in the kernel; every line belongs to one node row, so the threads
+/// share none. Returns MLUPS over pairs of even and odd steps.
+double aa_pattern_mlups(Block& block) {
+    const auto& g = block.geometry();
+    const int ny = g.extent[1];
+    const int nz = g.extent[2];
+    const int prow = block.population_row();
+    const std::int64_t stride = block.population_stride();
+    double* const a = block.population_array<double>();
+    const auto sweep = [&](bool odd) {
+#pragma omp parallel num_threads(block.threads())
+        {
+            std::vector<double> buffer(static_cast<std::size_t>(19) * prow + 8);
+#pragma omp for schedule(static)
+            for (std::int64_t r = 0; r < static_cast<std::int64_t>(ny) * nz; ++r) {
+                const int j = static_cast<int>(r % ny);
+                const int k = static_cast<int>(r / ny);
+                double* at[19];
+                for (int q = 0; q < 19; ++q) {
+                    const int sx = odd ? d3q19::e[q][0] : 0;
+                    const int js = odd ? (j + d3q19::e[q][1] + ny) % ny : j;
+                    const int ks = odd ? (k + d3q19::e[q][2] + nz) % nz : k;
+                    // The x-shift reaches one value into the neighbouring row's padding or end, as the pull
+                    // does; a pattern without arithmetic writes back what it read, so nothing changes.
+                    at[q] = a + q * stride + (js + static_cast<std::int64_t>(ny) * ks) * prow + sx;
+                }
+                for (int q = 0; q < 19; ++q) {
+                    double* b = buffer.data() + q * prow;
+                    for (int i = 0; i < prow; i += 8) {
+                        __builtin_prefetch(
+                            reinterpret_cast<const void*>(reinterpret_cast<std::uintptr_t>(at[q] + i) + 4096),
+                            1, 0);
+                        std::memcpy(b + i, at[q] + i, 8 * sizeof(double));
+                    }
+                }
+                for (int q = 0; q < 19; ++q) {
+                    std::memcpy(at[q], buffer.data() + q * prow,
+                                sizeof(double) * static_cast<std::size_t>(prow));
+                }
+            }
+        }
+    };
+    sweep(false);
+    sweep(true);
+    int pairs = 0;
+    const double t0 = now();
+    double t = t0;
+    while (pairs < 2 || t - t0 < 0.25) {
+        sweep(false);
+        sweep(true);
+        ++pairs;
+        t = now();
+    }
+    return 2.0 * static_cast<double>(block.cells()) * pairs / (t - t0) / 1e6;
+}
+
 } // namespace
 
 int main() {
@@ -133,7 +226,9 @@ int main() {
     std::printf("load average at start: %s (other work on the machine lowers every figure)\n",
                 load_average().c_str());
     const int max_threads = std::min(2, omp_get_max_threads());
-    const int sizes[] = {64, 128, 60, 48};
+    // 32^3 (10 MB in both sets) is the box that stays in the host's last-level cache: its rate is the
+    // kernel's own, without the memory; it is left out of the goal, which is about the memory roofline.
+    const int sizes[] = {64, 128, 60, 48, in_cache_size};
     struct Case {
         int size = 0;
         int threads = 1;
@@ -141,6 +236,8 @@ int main() {
         bool default_streaming = true;
         double mlups[2][2] = {{0, 0}, {0, 0}}; // [streaming][coupled], best over the rounds
         double pull_copy = 0.0;                // MLUPS of the access pattern alone
+        double aa_pattern = 0.0;               // MLUPS of the AA pattern's access alone
+        double in_place[2] = {0, 0};           // MLUPS of the in-place step [coupled]
         std::unique_ptr<Block> single;         // the same block with single-precision populations
         bool single_streaming = true;
         double single_mlups[2] = {0, 0}; // [coupled], with the solver's choice of stores
@@ -181,6 +278,11 @@ int main() {
         }
         for (Case& c : cases) {
             c.pull_copy = std::max(c.pull_copy, pull_copy_mlups(*c.block));
+            c.aa_pattern = std::max(c.aa_pattern, aa_pattern_mlups(*c.block));
+            for (const int coupled : {1, 0}) {
+                c.in_place[coupled] =
+                    std::max(c.in_place[coupled], measure_in_place(*c.block, coupled != 0).mlups);
+            }
             for (const int streaming : {1, 0}) {
                 for (const int coupled : {1, 0}) {
                     c.mlups[streaming][coupled] = std::max(
@@ -205,6 +307,8 @@ int main() {
     std::printf("\n%-6s %-7s %-8s %12s %7s %12s %7s\n", "box", "threads", "stores", "MLUPS(352B)", "ratio",
                 "MLUPS(304B)", "ratio");
     double worst_goal_ratio = 1e30;
+    double one_thread_in_cache = 0.0;    // solver's step, 1 thread, the in-cache box
+    double one_thread_from_memory = 0.0; // the same, best of the boxes that live in memory
     for (const Case& c : cases) {
         for (const int streaming : {1, 0}) {
             const double r_coupled = c.mlups[streaming][1] * 352e-3 / bandwidth[c.threads];
@@ -214,20 +318,43 @@ int main() {
                         (std::to_string(c.size) + "^3").c_str(), c.threads, streaming != 0 ? "NT" : "normal",
                         c.mlups[streaming][1], r_coupled, c.mlups[streaming][0], r_bare,
                         is_default ? "   <- used by the solver" : "");
-            if (is_default && c.threads == 2) {
+            if (is_default && c.threads == 2 && c.size != in_cache_size) {
                 worst_goal_ratio = std::min(worst_goal_ratio, r_coupled);
+            }
+            if (c.threads == 1 && c.size == in_cache_size && streaming == 0) { // normal stores stay in cache
+                one_thread_in_cache = c.mlups[streaming][1];
+            } else if (c.threads == 1 && c.size != in_cache_size && is_default) {
+                one_thread_from_memory = std::max(one_thread_from_memory, c.mlups[streaming][1]);
             }
         }
     }
     std::printf(
         "\nThe same memory access without the arithmetic (19 shifted streams in, 19 out, non-temporal):\n");
-    std::printf("%-6s %-7s %12s %9s %7s %22s\n", "box", "threads", "MLUPS(304B)", "GB/s", "ratio",
-                "bare step / this copy");
+    std::printf("%-6s %-7s %12s %9s %7s %22s %14s %7s\n", "box", "threads", "MLUPS(304B)", "GB/s", "ratio",
+                "bare step / this copy", "AA in place", "ratio");
     for (const Case& c : cases) {
         const double gbs = c.pull_copy * 304e-3;
-        std::printf("%-6s %-7d %12.1f %9.1f %7.2f %22.2f\n", (std::to_string(c.size) + "^3").c_str(),
-                    c.threads, c.pull_copy, gbs, gbs / bandwidth[c.threads],
-                    c.mlups[c.default_streaming ? 1 : 0][0] / c.pull_copy);
+        std::printf("%-6s %-7d %12.1f %9.1f %7.2f %22.2f %14.1f %7.2f\n",
+                    (std::to_string(c.size) + "^3").c_str(), c.threads, c.pull_copy, gbs,
+                    gbs / bandwidth[c.threads], c.mlups[c.default_streaming ? 1 : 0][0] / c.pull_copy,
+                    c.aa_pattern, c.aa_pattern * 304e-3 / bandwidth[c.threads]);
+    }
+    std::printf(
+        "\nThe in-place AA-pattern step (one population set, normal stores, the same collision; not yet "
+        "used by the solver):\n");
+    std::printf("%-6s %-7s %12s %7s %12s %7s %22s\n", "box", "threads", "MLUPS(352B)", "ratio", "MLUPS(304B)",
+                "ratio", "over the pull: solver's / bare");
+    double worst_in_place = 1e30;
+    for (const Case& c : cases) {
+        const int ds = c.default_streaming ? 1 : 0;
+        const double r_coupled = c.in_place[1] * 352e-3 / bandwidth[c.threads];
+        std::printf("%-6s %-7d %12.1f %7.2f %12.1f %7.2f %14.2f / %.2f\n",
+                    (std::to_string(c.size) + "^3").c_str(), c.threads, c.in_place[1], r_coupled,
+                    c.in_place[0], c.in_place[0] * 304e-3 / bandwidth[c.threads],
+                    c.in_place[1] / c.mlups[ds][1], c.in_place[0] / c.mlups[ds][0]);
+        if (c.threads == 2 && c.size != in_cache_size) {
+            worst_in_place = std::min(worst_in_place, r_coupled);
+        }
     }
     std::printf("\nSingle-precision populations (floats of f - w_i; 200 B per solver's update, 152 B bare), "
                 "the solver's stores:\n");
@@ -245,6 +372,15 @@ int main() {
     std::printf(
         "\nroofline ratio at 2 threads, solver's step (352 B/update), worst box: %.2f   goal >= 0.80: %s\n",
         worst_goal_ratio, worst_goal_ratio >= 0.8 ? "met" : "NOT MET");
+    if (max_threads == 2) {
+        // What the goal asks of each thread, against what one thread does with and without the memory.
+        std::printf("per thread the goal needs %.1f MLUPS (solver's step); one thread reaches %.1f in cache "
+                    "(%d^3) and at best %.1f from memory\n",
+                    0.8 * bandwidth[2] / 352e-3 / 2.0, one_thread_in_cache, in_cache_size,
+                    one_thread_from_memory);
+    }
+    std::printf("the same for the in-place AA step (not yet the solver's): %.2f   goal >= 0.80: %s\n",
+                worst_in_place, worst_in_place >= 0.8 ? "met" : "NOT MET");
     std::printf("load average at end: %s\n", load_average().c_str());
     return 0;
 }
