@@ -9,6 +9,10 @@
 // solver runs also reads the force density (3 doubles) and writes the velocity (3 doubles): 352.
 // Goal: ratio >= 0.8 at 2 threads.
 //
+// Beside the kernel, the memory access alone (no arithmetic) of the two-set pull and of the in-place AA
+// pattern, and what the goal asks of each thread against what one thread does in cache and from memory
+// (issue 11, item 5: the kernel runs no faster in cache than from memory, docs/fluid.md).
+//
 // Single-precision populations (issue 11, item 4): the same steps with the populations stored as floats
 // (152 bytes per bare update, 200 for the solver's step), in the same run, as MLUPS, roofline ratio and the
 // speed-up over double.
@@ -79,35 +83,6 @@ Measurement measure(Block& block, bool coupled, bool streaming) {
         t = now();
     }
     return {static_cast<double>(block.cells()) * steps / (t - t0) / 1e6, steps};
-}
-
-/// MLUPS of the in-place AA-pattern step (collide_stream_in_place) on the block's current set, over pairs
-/// of even and odd steps, with the force and velocity arrays when `coupled`.
-Measurement measure_in_place(Block& block, bool coupled) {
-    InPlaceArrays arrays;
-    arrays.populations = block.population_array<double>();
-    arrays.population_stride = block.population_stride();
-    arrays.population_row = block.population_row();
-    arrays.force = coupled ? block.force().data() : nullptr;
-    arrays.velocity = coupled ? block.velocity().data() : nullptr;
-    KernelOptions options;
-    options.threads = block.threads();
-    const auto pair = [&] {
-        collide_stream_in_place(block.geometry(), block.faces(), block.tau(), arrays, InPlaceStep::even,
-                                options);
-        collide_stream_in_place(block.geometry(), block.faces(), block.tau(), arrays, InPlaceStep::odd,
-                                options);
-    };
-    pair(); // warm-up
-    int pairs = 0;
-    const double t0 = now();
-    double t = t0;
-    while (pairs < 2 || t - t0 < 0.25) {
-        pair();
-        ++pairs;
-        t = now();
-    }
-    return {2.0 * static_cast<double>(block.cells()) * pairs / (t - t0) / 1e6, 2 * pairs};
 }
 
 /// The lattice Boltzmann step's memory access without its arithmetic: every population array is copied
@@ -237,7 +212,6 @@ int main() {
         double mlups[2][2] = {{0, 0}, {0, 0}}; // [streaming][coupled], best over the rounds
         double pull_copy = 0.0;                // MLUPS of the access pattern alone
         double aa_pattern = 0.0;               // MLUPS of the AA pattern's access alone
-        double in_place[2] = {0, 0};           // MLUPS of the in-place step [coupled]
         std::unique_ptr<Block> single;         // the same block with single-precision populations
         bool single_streaming = true;
         double single_mlups[2] = {0, 0}; // [coupled], with the solver's choice of stores
@@ -279,10 +253,6 @@ int main() {
         for (Case& c : cases) {
             c.pull_copy = std::max(c.pull_copy, pull_copy_mlups(*c.block));
             c.aa_pattern = std::max(c.aa_pattern, aa_pattern_mlups(*c.block));
-            for (const int coupled : {1, 0}) {
-                c.in_place[coupled] =
-                    std::max(c.in_place[coupled], measure_in_place(*c.block, coupled != 0).mlups);
-            }
             for (const int streaming : {1, 0}) {
                 for (const int coupled : {1, 0}) {
                     c.mlups[streaming][coupled] = std::max(
@@ -339,23 +309,6 @@ int main() {
                     gbs / bandwidth[c.threads], c.mlups[c.default_streaming ? 1 : 0][0] / c.pull_copy,
                     c.aa_pattern, c.aa_pattern * 304e-3 / bandwidth[c.threads]);
     }
-    std::printf(
-        "\nThe in-place AA-pattern step (one population set, normal stores, the same collision; not yet "
-        "used by the solver):\n");
-    std::printf("%-6s %-7s %12s %7s %12s %7s %22s\n", "box", "threads", "MLUPS(352B)", "ratio", "MLUPS(304B)",
-                "ratio", "over the pull: solver's / bare");
-    double worst_in_place = 1e30;
-    for (const Case& c : cases) {
-        const int ds = c.default_streaming ? 1 : 0;
-        const double r_coupled = c.in_place[1] * 352e-3 / bandwidth[c.threads];
-        std::printf("%-6s %-7d %12.1f %7.2f %12.1f %7.2f %14.2f / %.2f\n",
-                    (std::to_string(c.size) + "^3").c_str(), c.threads, c.in_place[1], r_coupled,
-                    c.in_place[0], c.in_place[0] * 304e-3 / bandwidth[c.threads],
-                    c.in_place[1] / c.mlups[ds][1], c.in_place[0] / c.mlups[ds][0]);
-        if (c.threads == 2 && c.size != in_cache_size) {
-            worst_in_place = std::min(worst_in_place, r_coupled);
-        }
-    }
     std::printf("\nSingle-precision populations (floats of f - w_i; 200 B per solver's update, 152 B bare), "
                 "the solver's stores:\n");
     std::printf("%-6s %-7s %-8s %12s %7s %12s %7s %22s\n", "box", "threads", "stores", "MLUPS(200B)", "ratio",
@@ -375,12 +328,10 @@ int main() {
     if (max_threads == 2) {
         // What the goal asks of each thread, against what one thread does with and without the memory.
         std::printf("per thread the goal needs %.1f MLUPS (solver's step); one thread reaches %.1f in cache "
-                    "(%d^3) and at best %.1f from memory\n",
+                    "(%d^3, normal stores) and at best %.1f from memory\n",
                     0.8 * bandwidth[2] / 352e-3 / 2.0, one_thread_in_cache, in_cache_size,
                     one_thread_from_memory);
     }
-    std::printf("the same for the in-place AA step (not yet the solver's): %.2f   goal >= 0.80: %s\n",
-                worst_in_place, worst_in_place >= 0.8 ? "met" : "NOT MET");
     std::printf("load average at end: %s\n", load_average().c_str());
     return 0;
 }

@@ -1,5 +1,5 @@
 capsim_add_module(fluid
-    SOURCES src/block.cpp src/collide_stream.cpp src/collide_in_place.cpp src/population_capture.cpp src/lattice_boltzmann.cpp
+    SOURCES src/block.cpp src/collide_stream.cpp src/population_capture.cpp src/lattice_boltzmann.cpp
             src/immersed_boundary.cpp src/refinement.cpp src/interface_planes.cpp src/shear_flow.cpp
             src/participant.cpp
     PUBLIC_DEPS capsim::core capsim::protocol

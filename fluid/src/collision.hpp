@@ -1,7 +1,7 @@
 #pragma once
-// The BGK collision with Guo forcing over a chunk of nodes, and the index arithmetic of streaming, shared by
-// the two-set pull kernel (collide_stream.cpp) and the in-place AA-pattern kernel (collide_in_place.cpp), so
-// that both relax with the same arithmetic to the last bit. Internal to capsim::fluid.
+// The pieces of the stream-collide kernel (collide_stream.cpp) that do not depend on how the populations
+// are laid out: the BGK collision with Guo forcing over a chunk of nodes, the index arithmetic of streaming
+// through a face, and the threads' totals. Internal to capsim::fluid.
 
 #include "capsim/fluid/lattice.hpp"
 #include "capsim/fluid/lattice_boltzmann.hpp"

@@ -84,38 +84,6 @@ StepSummary collide_stream(const BlockGeometry& geometry, const BlockFaces& face
 StepSummary collide_stream(const BlockGeometry& geometry, const BlockFaces& faces, double tau,
                            const SingleCollideStreamArrays& arrays, const KernelOptions& options);
 
-/// The AA pattern (Bailey, Myre, Walsh, Lilja and Wilson, ICPP 2009): one population set, updated in place
-/// by two kinds of step in turn, so that a step moves the 304 bytes per node of the pull into and out of
-/// half the memory, and every line it writes is one it has just read (no read for ownership, normal
-/// stores). The layout alternates:
-///   before an even step (and after an odd one), array q at node x holds f_q(x), the population streamed
-///   into x, not yet collided;
-///   an even step collides each node's own 19 values and writes f*_q(x) into array opposite(q) at x;
-///   an odd step takes f_q(x) = f*_q(x - e_q) from array opposite(q) at x - e_q, collides, and writes
-///   f*_q(x) into array q at x + e_q, where the next even step reads it.
-/// Both steps read and write only the values of their own node, so the rows can go to threads in any
-/// split. At a moving wall the odd step bounces the population back as collide_stream does (halfway, with
-/// the same wall term): it reads f*_opposite(q)(x) + 2 w_q (e_q . u_w)/c_s^2 from array q at x, and writes a
-/// population that would leave through the wall into array opposite(q) at x, with the wall term of
-/// opposite(q). The collision is collide_stream's to the last bit, so a pair of in-place steps gives the
-/// populations two pull steps give.
-enum class InPlaceStep { even, odd };
-
-struct InPlaceArrays {
-    double* populations = nullptr; ///< one set, 19 arrays population_stride apart (Block's layout)
-    std::int64_t population_stride = 0;
-    int population_row = 0;        ///< padded row length (whole 64-byte lines)
-    const double* force = nullptr; ///< force density, SoA 3 * cells; nullptr: no forcing
-    double* velocity = nullptr;    ///< velocity of eq. 14 out, SoA 3 * cells; nullptr: not written
-};
-
-/// One in-place step of the AA pattern on a block with periodic and moving-wall faces (interface faces are
-/// refused: the two-level interface is written for the two-set layout). Uses options.threads; its stores
-/// are always normal ones.
-StepSummary collide_stream_in_place(const BlockGeometry& geometry, const BlockFaces& faces, double tau,
-                                    const InPlaceArrays& arrays, InPlaceStep step,
-                                    const KernelOptions& options);
-
 /// Nodes of one block whose pulled populations a step copies out as it passes them
 /// (CollideStreamArrays::capture_*): after collide_stream(block, ..., &capture) populations(n) holds the Q
 /// values f_i(x, t+1) that pull_node would read at node n of the list from the set the step read.
