@@ -463,15 +463,29 @@ StepSummary TwoLevelLattice::advance(bool fine_force, bool coarse_force,
 
 namespace {
 
-/// Adds weight * (sum_i f_i, sum_i e_i f_i) of node p of `block` to `t`.
-void add_node(const Block& block, std::int64_t p, double weight, TwoLevelLattice::Totals& t) {
+/// Adds sum_i weight[i] (sum_q f_q, sum_q e_q f_q) over the nodes i0 <= i < i1 of row (j, k) of `block` to
+/// `t`, population by population along the row (a vectorised sum per population; 19 additions chained node
+/// after node took milliseconds per sweep at paper size). Nodes of weight 0 are left out, not multiplied.
+void add_row(const Block& block, int j, int k, int i0, int i1, const double* weight,
+             TwoLevelLattice::Totals& t) {
     const PopulationsIn f = block.populations();
+    const std::int64_t p0 = block.population_index(0, j, k);
+    double mass = 0.0;
+    std::array<double, 3> momentum{0.0, 0.0, 0.0};
     for (int q = 0; q < Q; ++q) {
-        const double v = weight * f.get(q, p);
-        t.mass += v;
-        for (int a = 0; a < 3; ++a) {
-            t.momentum[a] += e[q][a] * v;
+        double sum = 0.0;
+#pragma omp simd reduction(+ : sum)
+        for (int i = i0; i < i1; ++i) {
+            sum += weight[i] > 0.0 ? weight[i] * f.get(q, p0 + i) : 0.0;
         }
+        mass += sum;
+        for (int a = 0; a < 3; ++a) {
+            momentum[a] += e[q][a] * sum;
+        }
+    }
+    t.mass += mass;
+    for (int a = 0; a < 3; ++a) {
+        t.momentum[a] += momentum[a];
     }
 }
 
@@ -480,30 +494,33 @@ void add_node(const Block& block, std::int64_t p, double weight, TwoLevelLattice
 TwoLevelLattice::Totals TwoLevelLattice::totals() const {
     Totals t;
     const BlockGeometry& fg = fine_.geometry();
-    for (int k = 1; k + 1 < fg.extent[2]; ++k) {
+    const std::vector<double> ones(static_cast<std::size_t>(fg.extent[0]), 1.0);
+    for (int k = 1; k + 1 < fg.extent[2]; ++k) { // the fine block without its ghost layer
         for (int j = 1; j + 1 < fg.extent[1]; ++j) {
-            for (int i = 1; i + 1 < fg.extent[0]; ++i) {
-                add_node(fine_, fine_.population_index(i, j, k), 1.0, t);
-            }
+            add_row(fine_, j, k, 1, fg.extent[0] - 1, ones.data(), t);
         }
     }
-    // Part of coarse cell [2m, 2m + 2] along an axis covered by the fine nodes' cells [lower + 1.5, upper
-    // - 1.5].
-    const auto covered_part = [this](int a, int m) {
+    // A coarse node stands for 8 fine cells, less the part of its cell [2m, 2m + 2] along each axis that the
+    // fine nodes' cells [lower + 1.5, upper - 1.5] cover.
+    const BlockGeometry& cg = coarse_.geometry();
+    std::array<std::vector<double>, 3> covered;
+    for (int a = 0; a < 3; ++a) {
         const double lo = box_.lower[a] + 1.5;
         const double hi = box_.upper[a] - 1.5;
-        return std::max(0.0, std::min(2.0 * m + 2.0, hi) - std::max(2.0 * m, lo)) / 2.0;
-    };
-    const BlockGeometry& cg = coarse_.geometry();
+        for (int m = 0; m < cg.extent[a]; ++m) {
+            covered[a].push_back(std::max(0.0, std::min(2.0 * m + 2.0, hi) - std::max(2.0 * m, lo)) / 2.0);
+        }
+    }
+    std::vector<double> weight(static_cast<std::size_t>(cg.extent[0]));
     for (int k = 0; k < cg.extent[2]; ++k) {
         for (int j = 0; j < cg.extent[1]; ++j) {
+            const double covered_yz =
+                covered[1][static_cast<std::size_t>(j)] * covered[2][static_cast<std::size_t>(k)];
             for (int i = 0; i < cg.extent[0]; ++i) {
-                const double weight =
-                    8.0 * (1.0 - covered_part(0, i) * covered_part(1, j) * covered_part(2, k));
-                if (weight > 0.0) {
-                    add_node(coarse_, coarse_.population_index(i, j, k), weight, t);
-                }
+                weight[static_cast<std::size_t>(i)] =
+                    8.0 * (1.0 - covered[0][static_cast<std::size_t>(i)] * covered_yz);
             }
+            add_row(coarse_, j, k, 0, cg.extent[0], weight.data(), t);
         }
     }
     return t;

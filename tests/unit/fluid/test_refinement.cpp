@@ -208,6 +208,56 @@ TEST_CASE("The coarse step done ahead of an even fine step gives the same bits, 
     CHECK(restored.coarse().copy_populations() == plain.coarse().copy_populations());
 }
 
+TEST_CASE("The two levels' totals are the node-by-node sums over the fine interior and the coarse nodes' "
+          "uncovered parts") {
+    // totals() sums along rows, population by population; the reference here goes node by node. A coarse
+    // node of the box [8, 24]^3 stands for 8 fine cells less the part of its cell [2m, 2m + 2] inside the
+    // fine nodes' cells [9.5, 22.5] along each axis. Both sum ~10^5 terms of O(0.1): they agree to a few
+    // 1e-14 of the total, and 1e-12 leaves room for the order of the sums, not for a wrong weight (one
+    // coarse node is 1e-4 of the mass).
+    TwoLevelLattice lattice = periodic_lattice(1.0);
+    std::array<double, 3> total{};
+    spread_random_forces(lattice, 40, false, 5, total);
+    for (int step = 0; step < 20; ++step) {
+        lattice.advance(true);
+    }
+    double mass = 0.0;
+    std::array<double, 3> momentum{0.0, 0.0, 0.0};
+    const auto add = [&](const Block& block, int i, int j, int k, double weight) {
+        for (int q = 0; q < Q; ++q) {
+            const double v = weight * block.populations().get(q, block.population_index(i, j, k));
+            mass += v;
+            for (int a = 0; a < 3; ++a) {
+                momentum[a] += d3q19::e[q][a] * v;
+            }
+        }
+    };
+    const auto& fe = lattice.fine().geometry().extent;
+    for (int k = 1; k + 1 < fe[2]; ++k) {
+        for (int j = 1; j + 1 < fe[1]; ++j) {
+            for (int i = 1; i + 1 < fe[0]; ++i) {
+                add(lattice.fine(), i, j, k, 1.0);
+            }
+        }
+    }
+    const auto covered = [](int m) {
+        return std::max(0.0, std::min(2.0 * m + 2, 22.5) - std::max(2.0 * m, 9.5)) / 2;
+    };
+    for (int k = 0; k < 16; ++k) {
+        for (int j = 0; j < 16; ++j) {
+            for (int i = 0; i < 16; ++i) {
+                add(lattice.coarse(), i, j, k, 8.0 * (1.0 - covered(i) * covered(j) * covered(k)));
+            }
+        }
+    }
+    const auto t = lattice.totals();
+    CHECK(std::abs(t.mass - mass) <= 1e-12 * mass);
+    for (int a = 0; a < 3; ++a) {
+        CHECK(std::abs(t.momentum[a] - momentum[a]) <= 1e-12 * mass);
+    }
+    CHECK(mass == Approx(32.0 * 32.0 * 32.0).epsilon(1e-6)); // the volume of the box at rest density
+}
+
 TEST_CASE("Mass and momentum of the two levels under a capsule's forcing") {
     // The interface of Dupuis & Chopard and Yu & Girimaji interpolates the coarse state onto the fine ghost
     // layer; it does not balance the fluxes through the interface, so mass and momentum are conserved to the
