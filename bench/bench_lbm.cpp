@@ -11,7 +11,7 @@
 //
 // Beside the kernel, the memory access alone (no arithmetic) of the two-set pull and of the in-place AA
 // pattern, and what the goal asks of each thread against what one thread does in cache and from memory
-// (issue 11, item 5: the kernel runs no faster in cache than from memory, docs/fluid.md).
+// (issue 11, item 5: the kernel runs no faster in cache than from memory; docs/fluid.md).
 //
 // Single-precision populations (issue 11, item 4): the same steps with the populations stored as floats
 // (152 bytes per bare update, 200 for the solver's step), in the same run, as MLUPS, roofline ratio and the
