@@ -23,16 +23,13 @@ struct Kinematics {
     bool valid; ///< false for a collapsed (lambda2 <= 1e-10 lambda1) or non-finite deformed triangle
 };
 
-inline Kinematics kinematics(const ReferenceElement& e, const double* x) {
-    const double* x0 = x + 3 * e.node[0];
-    const double* x1 = x + 3 * e.node[1];
-    const double* x2 = x + 3 * e.node[2];
+/// The deformation of an element with deformed edges x1 - x0 = edge1 and x2 - x0 = edge2.
+inline Kinematics kinematics_of_edges(const double (&edge1)[3], const double (&edge2)[3], double inv00,
+                                      double inv01, double inv11) {
     Kinematics k;
     for (int d = 0; d < 3; ++d) {
-        const double d1 = x1[d] - x0[d];
-        const double d2 = x2[d] - x0[d];
-        k.f0[d] = d1 * e.inv00;
-        k.f1[d] = d1 * e.inv01 + d2 * e.inv11;
+        k.f0[d] = edge1[d] * inv00;
+        k.f1[d] = edge1[d] * inv01 + edge2[d] * inv11;
     }
     k.c00 = k.f0[0] * k.f0[0] + k.f0[1] * k.f0[1] + k.f0[2] * k.f0[2];
     k.c01 = k.f0[0] * k.f1[0] + k.f0[1] * k.f1[1] + k.f0[2] * k.f1[2];
@@ -49,8 +46,18 @@ inline Kinematics kinematics(const ReferenceElement& e, const double* x) {
     k.lambda2 = j / k.lambda1;
     // J carries a round-off of a few eps lambda1^2: below 1e-10 lambda1^2 (lambda2 / lambda1 < 1e-10) the
     // triangle has collapsed onto a segment or a point and its stretches are noise. NaN fails too.
-    k.valid = j > 1e-10 * lambda1_squared && lambda1_squared < std::numeric_limits<double>::infinity();
+    // (& rather than &&: no branch, so that the element loop vectorises.)
+    k.valid = (j > 1e-10 * lambda1_squared) & (lambda1_squared < std::numeric_limits<double>::infinity());
     return k;
+}
+
+inline Kinematics kinematics(const ReferenceElement& e, const double* x) {
+    double edge1[3], edge2[3];
+    for (int d = 0; d < 3; ++d) {
+        edge1[d] = x[3 * e.node[1] + d] - x[3 * e.node[0] + d];
+        edge2[d] = x[3 * e.node[2] + d] - x[3 * e.node[0] + d];
+    }
+    return kinematics_of_edges(edge1, edge2, e.inv00, e.inv01, e.inv11);
 }
 
 /// The second Piola-Kirchhoff tension S = S1 v1 v1^T + S2 (I - v1 v1^T) in the reference plane.
@@ -61,11 +68,9 @@ struct Stress {
     double s00, s01, s11;
 };
 
-inline Stress second_piola_kirchhoff(const Kinematics& k, double s1, double s2) {
-    const double d = k.half_difference;
-    const double r = k.radius;
-    const double vx = d >= 0.0 ? d + r : k.c01;
-    const double vy = d >= 0.0 ? k.c01 : r - d;
+inline Stress second_piola_kirchhoff(double d, double r, double c01, double s1, double s2) {
+    const double vx = d >= 0.0 ? d + r : c01;
+    const double vy = d >= 0.0 ? c01 : r - d;
     const double norm2 = vx * vx + vy * vy;
     const double w = norm2 > 0.0 ? (s1 - s2) / norm2 : 0.0;
     return {s2 + w * vx * vx, w * vx * vy, s2 + w * vy * vy};
@@ -79,9 +84,28 @@ void verify_deformed(const ReferenceElement& e, const Kinematics& k) {
                                                << k.lambda1 << ", lambda2 = " << k.lambda2);
 }
 
-/// Energy of all elements and, when `forces` is not null, the nodal forces. Each element writes its three
-/// nodal forces to its own slots of `element_forces` (9 per element); then each node sums its slots in a
-/// fixed order (`node_slots`, CSR by node), so the forces do not depend on the thread count.
+/// Elements per block of the element loop: the block's scratch (30 values per element, value by value)
+/// stays in L1, and each pass over it is a loop the compiler vectorises.
+constexpr int element_block = 128;
+
+/// One block of elements, value by value: their deformed edges and reference shape, their deformation, the
+/// law's values and the nodal forces of corners 1 and 2 (corner 0's is minus their sum).
+struct ElementBlock {
+    double edge1[3][element_block], edge2[3][element_block]; // x1 - x0, x2 - x0
+    double inv00[element_block], inv01[element_block], inv11[element_block], area[element_block];
+    double f0[3][element_block], f1[3][element_block];
+    double half_difference[element_block], radius[element_block], c01[element_block];
+    double lambda1[element_block], lambda2[element_block];
+    double W[element_block], dW1[element_block], dW2[element_block];
+    double g1[3][element_block], g2[3][element_block];
+    std::int32_t degenerate[element_block]; // 1 for a degenerate element
+};
+
+/// Energy of all elements and, when `forces` is not null, the nodal forces. The elements go in blocks:
+/// gather the edges, the deformation (vectorised), the law for the whole block, the stress and the forces
+/// (vectorised). Each element writes its three nodal forces to its own slots of `element_forces` (9 per
+/// element); then each node sums its slots in a fixed order (`node_slots`, CSR by node), so the forces do
+/// not depend on the thread count.
 double evaluate(std::span<const ReferenceElement> elements, std::span<const std::int32_t> slot_begin,
                 std::span<const std::int32_t> node_slots, const MembraneLaw& law, const double* x,
                 double* forces) {
@@ -89,6 +113,7 @@ double evaluate(std::span<const ReferenceElement> elements, std::span<const std:
     std::int64_t bad = -1; // the first degenerate element, if any
     const auto element_count = static_cast<std::int64_t>(elements.size());
     const auto node_count = static_cast<std::int64_t>(slot_begin.size()) - 1;
+    const std::int64_t blocks = (element_count + element_block - 1) / element_block;
     const bool with_forces = forces != nullptr;
     // Scratch, not zeroed (every slot is written below): 72 bytes per element.
     const auto element_forces =
@@ -97,34 +122,80 @@ double evaluate(std::span<const ReferenceElement> elements, std::span<const std:
     const bool parallel = elements.size() >= 2048;
 #pragma omp parallel if (parallel)
     {
+        ElementBlock b;
 #pragma omp for schedule(static) reduction(+ : energy)
-        for (std::int64_t i = 0; i < element_count; ++i) {
-            const ReferenceElement& e = elements[static_cast<std::size_t>(i)];
-            const Kinematics k = kinematics(e, x);
-            if (!k.valid) [[unlikely]] {
-#pragma omp critical(capsim_membrane_degenerate)
-                bad = bad < 0 ? i : std::min(bad, i);
-                if (with_forces) {
-                    std::fill_n(out + 9 * i, 9, 0.0);
+        for (std::int64_t block = 0; block < blocks; ++block) {
+            const std::int64_t first = block * element_block;
+            const int n = static_cast<int>(std::min<std::int64_t>(element_block, element_count - first));
+            const ReferenceElement* e = elements.data() + first;
+            for (int i = 0; i < n; ++i) {
+                const double* x0 = x + 3 * e[i].node[0];
+                const double* x1 = x + 3 * e[i].node[1];
+                const double* x2 = x + 3 * e[i].node[2];
+                for (int d = 0; d < 3; ++d) {
+                    b.edge1[d][i] = x1[d] - x0[d];
+                    b.edge2[d][i] = x2[d] - x0[d];
                 }
-                continue;
+                b.inv00[i] = e[i].inv00;
+                b.inv01[i] = e[i].inv01;
+                b.inv11[i] = e[i].inv11;
+                b.area[i] = e[i].area;
             }
-            const StrainEnergyDensity w = law.energy_density(k.lambda1, k.lambda2);
-            energy += e.area * w.W;
+            int degenerate = 0;
+#pragma omp simd reduction(+ : degenerate)
+            for (int i = 0; i < n; ++i) {
+                const double edge1[3] = {b.edge1[0][i], b.edge1[1][i], b.edge1[2][i]};
+                const double edge2[3] = {b.edge2[0][i], b.edge2[1][i], b.edge2[2][i]};
+                const Kinematics k = kinematics_of_edges(edge1, edge2, b.inv00[i], b.inv01[i], b.inv11[i]);
+                // A degenerate element takes the rest state (F = 0, stretches 1): finite values that give
+                // it no energy and no force. The first one is reported after the loop.
+                const bool ok = k.valid;
+                for (int d = 0; d < 3; ++d) {
+                    b.f0[d][i] = ok ? k.f0[d] : 0.0;
+                    b.f1[d][i] = ok ? k.f1[d] : 0.0;
+                }
+                b.half_difference[i] = ok ? k.half_difference : 0.0;
+                b.radius[i] = ok ? k.radius : 0.0;
+                b.c01[i] = ok ? k.c01 : 0.0;
+                b.lambda1[i] = ok ? k.lambda1 : 1.0;
+                b.lambda2[i] = ok ? k.lambda2 : 1.0;
+                b.degenerate[i] = ok ? 0 : 1;
+                degenerate += ok ? 0 : 1;
+            }
+            if (degenerate > 0) [[unlikely]] {
+                const std::int64_t at = first + (std::find(b.degenerate, b.degenerate + n, 1) - b.degenerate);
+#pragma omp critical(capsim_membrane_degenerate)
+                bad = bad < 0 ? at : std::min(bad, at);
+            }
+            law.energy_densities(n, b.lambda1, b.lambda2, b.W, b.dW1, b.dW2);
+            double block_energy = 0.0; // W(1, 1) = 0: a degenerate element adds none
+#pragma omp simd reduction(+ : block_energy)
+            for (int i = 0; i < n; ++i) {
+                block_energy += b.area[i] * b.W[i];
+            }
+            energy += block_energy;
             if (!with_forces) {
                 continue;
             }
-            const Stress s = second_piola_kirchhoff(k, w.dW_dlambda1 / k.lambda1, w.dW_dlambda2 / k.lambda2);
-            // f_1 = -A0 P grad N_1, f_2 = -A0 P grad N_2, f_0 = -(f_1 + f_2), P = F S.
-            double* f = out + 9 * i;
-            for (int d = 0; d < 3; ++d) {
-                const double p0 = k.f0[d] * s.s00 + k.f1[d] * s.s01;
-                const double p1 = k.f0[d] * s.s01 + k.f1[d] * s.s11;
-                const double g1 = -e.area * (p0 * e.inv00 + p1 * e.inv01);
-                const double g2 = -e.area * (p1 * e.inv11);
-                f[3 + d] = g1;
-                f[6 + d] = g2;
-                f[d] = -(g1 + g2);
+#pragma omp simd
+            for (int i = 0; i < n; ++i) {
+                const Stress s = second_piola_kirchhoff(b.half_difference[i], b.radius[i], b.c01[i],
+                                                        b.dW1[i] / b.lambda1[i], b.dW2[i] / b.lambda2[i]);
+                // f_1 = -A0 P grad N_1, f_2 = -A0 P grad N_2, P = F S (zero for a degenerate element).
+                for (int d = 0; d < 3; ++d) {
+                    const double p0 = b.f0[d][i] * s.s00 + b.f1[d][i] * s.s01;
+                    const double p1 = b.f0[d][i] * s.s01 + b.f1[d][i] * s.s11;
+                    b.g1[d][i] = -b.area[i] * (p0 * b.inv00[i] + p1 * b.inv01[i]);
+                    b.g2[d][i] = -b.area[i] * (p1 * b.inv11[i]);
+                }
+            }
+            for (int i = 0; i < n; ++i) { // f_0 = -(f_1 + f_2), into the element's 9 slots
+                double* f = out + 9 * (first + i);
+                for (int d = 0; d < 3; ++d) {
+                    f[3 + d] = b.g1[d][i];
+                    f[6 + d] = b.g2[d][i];
+                    f[d] = -(b.g1[d][i] + b.g2[d][i]);
+                }
             }
         }
         if (with_forces) {

@@ -20,15 +20,37 @@ public:
         , e_(p.E) {}
     std::string_view name() const override { return "neo-hookean"; }
     StrainEnergyDensity energy_density(double l1, double l2) const override {
-        const double log_j = std::log(l1 * l2);
+        return from_log_j(l1, l2, std::log(l1 * l2));
+    }
+    void energy_densities(int n, const double* l1, const double* l2, double* W, double* dW1,
+                          double* dW2) const override {
+        // The logarithms first, one call each (libm's log has no vector form without -ffast-math), then
+        // the rest in a vectorised loop over the pairs.
+        for (int i = 0; i < n; ++i) {
+            W[i] = std::log(l1[i] * l2[i]);
+        }
+#pragma omp simd
+        for (int i = 0; i < n; ++i) {
+            const StrainEnergyDensity w = from_log_j(l1[i], l2[i], W[i]);
+            W[i] = w.W;
+            dW1[i] = w.dW_dlambda1;
+            dW2[i] = w.dW_dlambda2;
+        }
+    }
+    double shear_modulus() const override {
+        return e_ / 3.0;
+    }
+    double area_modulus() const override {
+        return e_;
+    }
+
+private:
+    StrainEnergyDensity from_log_j(double l1, double l2, double log_j) const {
         const double a = 1.0 - 2.0 * log_j;
         return {e_ / 6.0 * (l1 * l1 + l2 * l2 - 2.0 - 2.0 * log_j * (1.0 - log_j)), e_ / 3.0 * (l1 - a / l1),
                 e_ / 3.0 * (l2 - a / l2)};
     }
-    double shear_modulus() const override { return e_ / 3.0; }
-    double area_modulus() const override { return e_; }
 
-private:
     double e_;
 };
 

@@ -24,8 +24,22 @@ public:
         return {w, 0.5 * e_ * l1 * (i1 + 1.0 - s2 + c_ * s2 * i2),
                 0.5 * e_ * l2 * (i1 + 1.0 - s1 + c_ * s1 * i2)};
     }
-    double shear_modulus() const override { return e_ / 2.0; }
-    double area_modulus() const override { return (1.0 + 2.0 * c_) * e_ / 2.0; }
+    void energy_densities(int n, const double* l1, const double* l2, double* W, double* dW1,
+                          double* dW2) const override {
+#pragma omp simd
+        for (int i = 0; i < n; ++i) {
+            const StrainEnergyDensity w = energy_density(l1[i], l2[i]);
+            W[i] = w.W;
+            dW1[i] = w.dW_dlambda1;
+            dW2[i] = w.dW_dlambda2;
+        }
+    }
+    double shear_modulus() const override {
+        return e_ / 2.0;
+    }
+    double area_modulus() const override {
+        return (1.0 + 2.0 * c_) * e_ / 2.0;
+    }
 
 private:
     double e_;

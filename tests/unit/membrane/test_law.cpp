@@ -72,3 +72,24 @@ TEST_CASE("unknown law names and bad parameters are refused naming the key") {
                       Contains("area ratio 'C' must be finite and >= 0"));
     CHECK_THROWS_WITH(make_law("neo-hookean", {.E = 1.0, .C = 10.0}), Contains("'C' must be 0"));
 }
+
+TEST_CASE("a law's values for many pairs at once are its values pair by pair") {
+    // energy_densities is what the finite elements call, a block of elements at a time; the laws give it
+    // a vectorised loop. The same operations on the same values: equal to a few ulps (FMA contraction may
+    // differ between the loops), 1e-15 relative. 37 pairs: whole vectors and a tail.
+    const auto law = GENERATE(as<std::string>{}, "neo-hookean", "skalak");
+    const auto m = make_law(law, {.E = 1.3, .C = law == "skalak" ? 5.0 : 0.0});
+    constexpr int n = 37;
+    double l1[n], l2[n], W[n], dW1[n], dW2[n];
+    for (int i = 0; i < n; ++i) {
+        l1[i] = 0.6 + 0.037 * i;
+        l2[i] = 1.5 - 0.021 * i;
+    }
+    m->energy_densities(n, l1, l2, W, dW1, dW2);
+    for (int i = 0; i < n; ++i) {
+        const StrainEnergyDensity w = m->energy_density(l1[i], l2[i]);
+        CHECK(W[i] == Approx(w.W).epsilon(1e-15).margin(1e-16));
+        CHECK(dW1[i] == Approx(w.dW_dlambda1).epsilon(1e-15));
+        CHECK(dW2[i] == Approx(w.dW_dlambda2).epsilon(1e-15));
+    }
+}

@@ -37,6 +37,11 @@ public:
     /// W and its partial derivatives; W is symmetric in its arguments and W(1, 1) = 0.
     /// Requires lambda1 > 0 and lambda2 > 0 (not checked here: the callers guard degenerate elements).
     virtual StrainEnergyDensity energy_density(double lambda1, double lambda2) const = 0;
+    /// energy_density at n pairs of stretches at once, into the arrays W, dW_dlambda1 and dW_dlambda2: the
+    /// finite elements call it once per block of elements. The laws override it with a loop the compiler
+    /// vectorises. Pairs with a stretch <= 0 or not finite give values nobody uses; they must not trap.
+    virtual void energy_densities(int n, const double* lambda1, const double* lambda2, double* W,
+                                  double* dW_dlambda1, double* dW_dlambda2) const;
     /// Surface shear modulus G_s of the linearised law (small strain).
     virtual double shear_modulus() const = 0;
     /// Surface area-dilation modulus K_s of the linearised law: isotropic tension = K_s * (relative area
