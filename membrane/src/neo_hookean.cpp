@@ -29,20 +29,10 @@ public:
         for (int i = 0; i < n; ++i) {
             W[i] = std::log(l1[i] * l2[i]);
         }
-#pragma omp simd
-        for (int i = 0; i < n; ++i) {
-            const StrainEnergyDensity w = from_log_j(l1[i], l2[i], W[i]);
-            W[i] = w.W;
-            dW1[i] = w.dW_dlambda1;
-            dW2[i] = w.dW_dlambda2;
-        }
+        store_densities(n, W, dW1, dW2, [&](int i) { return from_log_j(l1[i], l2[i], W[i]); });
     }
-    double shear_modulus() const override {
-        return e_ / 3.0;
-    }
-    double area_modulus() const override {
-        return e_;
-    }
+    double shear_modulus() const override { return e_ / 3.0; }
+    double area_modulus() const override { return e_; }
 
 private:
     StrainEnergyDensity from_log_j(double l1, double l2, double log_j) const {

@@ -26,20 +26,10 @@ public:
     }
     void energy_densities(int n, const double* l1, const double* l2, double* W, double* dW1,
                           double* dW2) const override {
-#pragma omp simd
-        for (int i = 0; i < n; ++i) {
-            const StrainEnergyDensity w = energy_density(l1[i], l2[i]);
-            W[i] = w.W;
-            dW1[i] = w.dW_dlambda1;
-            dW2[i] = w.dW_dlambda2;
-        }
+        store_densities(n, W, dW1, dW2, [&](int i) { return energy_density(l1[i], l2[i]); });
     }
-    double shear_modulus() const override {
-        return e_ / 2.0;
-    }
-    double area_modulus() const override {
-        return (1.0 + 2.0 * c_) * e_ / 2.0;
-    }
+    double shear_modulus() const override { return e_ / 2.0; }
+    double area_modulus() const override { return (1.0 + 2.0 * c_) * e_ / 2.0; }
 
 private:
     double e_;
