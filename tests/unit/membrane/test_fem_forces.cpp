@@ -160,8 +160,18 @@ TEST_CASE("bad input to the finite elements is refused with the element or the s
         for (int d = 0; d < 3; ++d) { // node 2 of triangle 5 onto node 1: lambda2 = 0
             x[3 * v[2] + d] = x[3 * v[1] + d];
         }
+        // Both triangles on the edge (v1, v2) collapse; the message names the first of them.
+        std::size_t first = mesh.triangle_count();
+        for (std::size_t t = 0; t < mesh.triangle_count() && first == mesh.triangle_count(); ++t) {
+            int shared = 0;
+            for (int k = 0; k < 3; ++k) {
+                shared += mesh.triangles[3 * t + k] == v[1] || mesh.triangles[3 * t + k] == v[2] ? 1 : 0;
+            }
+            first = shared == 2 ? t : first;
+        }
         CHECK_THROWS_WITH(membrane.compute_forces(x, forces),
-                          Contains("degenerate or not finite in the deformed configuration"));
+                          Contains("degenerate or not finite in the deformed configuration") &&
+                              Contains("membrane element " + std::to_string(first) + " "));
     }
     SECTION("a non-finite position") {
         std::vector<double> x = mesh.nodes;
