@@ -3,8 +3,8 @@
 //   - bare: the lattice steps alone (coarse and fine collide-stream, no interface, no forcing);
 //   - fluid: the fluid participant's whole step (ShearFlowSolver::advance: stencils, spreading, both
 //     blocks, the interface, interpolation) with a capsule's nodes and forces, in this process (libgomp's
-//     default: threads spin a while after a region) and in one under the launcher's policy for the fluid
-//     (threads spin 10^5 iterations, then sleep);
+//     default: threads spin a while after a region) and in one whose threads sleep at once (PASSIVE, the
+//     launcher's policy for the three processes);
 //   - coupled: the whole coupling step through the real three processes (./capsim run of the case cut to
 //     about 2000 steps), from the run's timing.txt, with its split.
 // Printed in ms per coupling step and MLUPS, beside the goals of issue 11: the coupled step <= 1.3 x the bare
@@ -189,13 +189,13 @@ constexpr Case cases[] = {{"default", 8, "icosahedron", 4, 2562, dp},
                           {"paper", 12, "octahedron", 5, 4098, dp},
                           {"paper-single", 12, "octahedron", 5, 4098, sp}};
 
-/// fluid_step(cases[index]) in a process of its own under the launcher's OpenMP policy for the fluid
-/// (threads spin 10^5 iterations after a region, then sleep; tools/launch.sh), which libgomp reads when a
-/// process starts: this program run with --fluid-step INDEX. -1 when that failed.
-double fluid_step_as_launched(int index) {
+/// fluid_step(cases[index]) in a process of its own under the launcher's OpenMP policy, PASSIVE (threads
+/// sleep as soon as a region ends), which libgomp reads when a process starts: this program run with
+/// --fluid-step INDEX. -1 when that failed.
+double fluid_step_passive(int index) {
     const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
     const std::string command =
-        "OMP_WAIT_POLICY=ACTIVE GOMP_SPINCOUNT=100000 '" + self + "' --fluid-step " + std::to_string(index);
+        "OMP_WAIT_POLICY=PASSIVE '" + self + "' --fluid-step " + std::to_string(index);
     double ms = -1;
     if (FILE* pipe = popen(command.c_str(), "r")) {
         if (std::fscanf(pipe, "%lf", &ms) != 1) {
@@ -231,7 +231,7 @@ int main(int argc, char** argv) {
         const double bare = bare_step(c);
         const FluidStep alone = fluid_step(c);
         const double fluid = alone.ms;
-        const double fluid_as_launched = fluid_step_as_launched(index);
+        const double fluid_passive = fluid_step_passive(index);
         const std::string timing = coupled_run(c, scratch / c.name);
         const std::optional<CoupledSplit> split = parse_split(timing);
         if (!split) {
@@ -249,12 +249,12 @@ int main(int argc, char** argv) {
         std::printf(
             "%s (a/dx_f = %d, %d nodes, %.0f node updates per step): bare lattice %.3f ms (%.1f MLUPS); "
             "fluid participant %.3f ms (%.1f MLUPS, %.2f x bare; immersed boundary %.3f + lattice %.3f + "
-            "interface %.3f ms; %.3f ms with its threads as the launcher starts them); coupled %.3f "
+            "interface %.3f ms; %.3f ms with its threads PASSIVE, as the launcher starts it); coupled %.3f "
             "ms "
             "(%.1f MLUPS)\n  %s\n",
             c.name, c.radius, c.nodes, updates, bare, updates / bare / 1e3, fluid, updates / fluid / 1e3,
             fluid / bare, alone.split.immersed_boundary, alone.split.lattice, alone.split.interface,
-            fluid_as_launched, coupled, updates / coupled / 1e3, timing.c_str());
+            fluid_passive, coupled, updates / coupled / 1e3, timing.c_str());
         // What stands between the coupled step and the bare lattice, in units of the bare step: the serial
         // parts outside the fluid (the membrane, the exchanges, the coupler's own work), then the fluid's
         // immersed boundary and interface, then what the fluid's lattice takes beyond the bare one.
@@ -279,15 +279,12 @@ int main(int argc, char** argv) {
         }
     }
     // The processes take turns on the cores. OpenMP threads that sleep at once when a parallel region ends
-    // (PASSIVE) leave the cores to the other processes, but each of the fluid's many regions per step then
-    // pays a wake-up; threads that spin a while first (GOMP_SPINCOUNT iterations, then sleep) catch the next
-    // region of the same step. The launcher spins the fluid's threads 10^5 iterations and lets the others
-    // sleep at once; an OMP_WAIT_POLICY in its environment applies to all three. The default case's coupled
-    // step under each:
+    // (PASSIVE, the launcher's default) leave the cores to the other processes, but each of the fluid's many
+    // regions per step then pays a wake-up; threads that spin a while first (GOMP_SPINCOUNT iterations, then
+    // sleep) catch the next region of the same step. The default case's coupled step under each policy:
     std::printf("OpenMP wait policy of the three processes, default case, coupled step:\n");
     const std::pair<const char*, const char*> policies[] = {
-        {"the launcher's (fluid spins 10^5)", ""},
-        {"all PASSIVE", "OMP_WAIT_POLICY=PASSIVE"},
+        {"PASSIVE (the launcher's default)", "OMP_WAIT_POLICY=PASSIVE"},
         {"spin 10^4, then sleep", "OMP_WAIT_POLICY=ACTIVE GOMP_SPINCOUNT=10000"},
         {"spin 10^5, then sleep", "OMP_WAIT_POLICY=ACTIVE GOMP_SPINCOUNT=100000"},
         {"spin 10^6, then sleep", "OMP_WAIT_POLICY=ACTIVE GOMP_SPINCOUNT=1000000"}};
@@ -300,9 +297,9 @@ int main(int argc, char** argv) {
     // The data path and the threads of each process, paper case (double), coupled step. The step arrays
     // through shared segments (the default over ipc) or inside the ZeroMQ messages; the fluid doing the
     // coarse step and the interface pass of its even steps while it waits, or not (the default); the membrane
-    // on one thread (a second thread must be woken for each of its regions); the fluid's threads sleeping at
-    // once instead of spinning 10^5 iterations first (the launcher's policy for the fluid alone: the first
-    // section above spins all three processes' threads, and the membrane's then take the fluid's cores).
+    // on one thread (its 4098 nodes take 0.5 ms, and a second thread must be woken for each of its regions);
+    // the fluid's threads spinning a while before they sleep (only the fluid's: the first section above spins
+    // all three processes' threads, and the membrane's then take the fluid's cores).
     std::printf("Data path and threads, paper case, coupled step:\n");
     const std::string fluid_program = CAPSIM_BENCH_BUILD_DIR "/bin/capsim-fluid";
     const std::string one_thread = "membrane_threads = 1\n";
@@ -311,8 +308,9 @@ int main(int argc, char** argv) {
         {"shared memory (the default)", "", ""},
         {"as the default, fluid working ahead", "fluid_works_ahead = true\n", ""},
         {"shared memory, membrane 1 thread", one_thread, ""},
-        {"as the default, fluid PASSIVE", "",
-         "[fluid]\ncommand = \"/usr/bin/env OMP_WAIT_POLICY=PASSIVE " + fluid_program + "\"\n"}};
+        {"as above, fluid spins 10^5", one_thread,
+         "[fluid]\ncommand = \"/usr/bin/env OMP_WAIT_POLICY=ACTIVE GOMP_SPINCOUNT=100000 " + fluid_program +
+             "\"\n"}};
     for (const auto& [what, numerics, tables] : layouts) {
         const std::string timing =
             coupled_run(cases[2], scratch / ("layout-" + std::to_string(k++)), "", numerics, tables);

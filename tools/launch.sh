@@ -224,17 +224,9 @@ start_participant() {
     [ -z "$keys" ] || curve=(--curve-keys "$keys")
     write_launcher_file "$run_dir/$role.command" "$(printf '%q ' "${command[@]}" --endpoint "$endpoint" "${curve[@]}")
 " append
-    # The membrane and the fluid take turns on the same cores. The membrane's idle OpenMP threads sleep at
-    # once (GOMP spins for a while by default, stealing the fluid's cores). The fluid's spin for 10^5
-    # iterations first: its many parallel regions of one step then start without a wake-up each, and between
-    # steps they sleep before the membrane has long needed the core. Measured against sleeping at once: 9 to
-    # 12% faster coupled steps in the default case, 3 to 7% at paper size (docs/fluid.md, "The fluid's
-    # threads spin a while"). An OMP_WAIT_POLICY in the environment applies to both.
-    local policy=(OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-PASSIVE}")
-    if [ "$role" = fluid ] && [ -z "${OMP_WAIT_POLICY:-}" ]; then
-        policy=(OMP_WAIT_POLICY=ACTIVE GOMP_SPINCOUNT="${GOMP_SPINCOUNT:-100000}")
-    fi
-    env "${policy[@]}" \
+    # The membrane and the fluid take turns on the same cores, so idle OpenMP threads must sleep instead of
+    # spinning (GOMP spins for a while by default, stealing the other process's cores).
+    OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE} \
         setsid "${command[@]}" --endpoint "$endpoint" "${curve[@]}" >>"$run_dir/$role.log" 2>&1 {nap_fd}<&- &
     run_pids[$role]=$!
     run_groups[$role]=$!

@@ -61,8 +61,8 @@ inline void write_inward(int plane, const double* s, double relax, double ff,
 
 // Each pass shares out the rows of all six planes at once, and the passes after a fine step share one
 // parallel region (interface_after_even_step, interface_after_odd_step): a region per plane or per pass
-// costs a wake-up of the threads each (tens of microseconds with OMP_WAIT_POLICY=PASSIVE; coupled runs now
-// let the fluid's threads spin a while first, tools/launch.sh), which at a/dx = 8 was as much as the work.
+// costs a wake-up of the threads each (tens of microseconds with OMP_WAIT_POLICY=PASSIVE, the policy of
+// coupled runs), which at a/dx = 8 was as much as the work.
 // Each thread takes one contiguous run of the rows (schedule(static)): dealt round-robin, neighbouring rows,
 // whose plane states, refined planes and overlay entries lie next to each other, went to different threads,
 // and the lines they share moved between the cores at every row (at paper size, 2 threads: 0.36 to 0.41 ms
