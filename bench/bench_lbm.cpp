@@ -49,15 +49,28 @@ using capsim::bench::now;
 
 constexpr int in_cache_size = 32;
 
-struct Measurement {
-    double mlups;
-    int steps;
-};
+/// MLUPS of `call`, which updates `updates` nodes each time: after `warm_up` calls (pages mapped, caches and
+/// TLB in steady state), calls are timed until at least `calls` of them and 0.25 s have passed.
+template <class Call>
+double timed_mlups(double updates, int warm_up, int calls, Call call) {
+    for (int w = 0; w < warm_up; ++w) {
+        call();
+    }
+    int done = 0;
+    const double t0 = now();
+    double t = t0;
+    while (done < calls || t - t0 < 0.25) {
+        call();
+        ++done;
+        t = now();
+    }
+    return updates * done / (t - t0) / 1e6;
+}
 
 /// MLUPS of collide_stream on the block (with the force and velocity arrays when `coupled`), whose
 /// populations are stored as Real.
 template <class Real = double>
-Measurement measure(Block& block, bool coupled, bool streaming) {
+double measure(Block& block, bool coupled, bool streaming) {
     CollideStreamArraysOf<Real> arrays;
     arrays.population_stride = block.population_stride();
     arrays.population_row = block.population_row();
@@ -72,17 +85,7 @@ Measurement measure(Block& block, bool coupled, bool streaming) {
         collide_stream(block.geometry(), block.faces(), block.tau(), arrays, options);
         block.swap_populations();
     };
-    step();
-    step(); // warm-up: pages mapped, caches and TLB in steady state
-    int steps = 0;
-    const double t0 = now();
-    double t = t0;
-    while (steps < 3 || t - t0 < 0.25) {
-        step();
-        ++steps;
-        t = now();
-    }
-    return {static_cast<double>(block.cells()) * steps / (t - t0) / 1e6, steps};
+    return timed_mlups(static_cast<double>(block.cells()), 2, 3, step);
 }
 
 /// The lattice Boltzmann step's memory access without its arithmetic: every population array is copied
@@ -121,16 +124,7 @@ double pull_copy_mlups(Block& block) {
         }
         block.swap_populations();
     };
-    sweep();
-    int sweeps = 0;
-    const double t0 = now();
-    double t = t0;
-    while (sweeps < 3 || t - t0 < 0.25) {
-        sweep();
-        ++sweeps;
-        t = now();
-    }
-    return static_cast<double>(block.cells()) * sweeps / (t - t0) / 1e6;
+    return timed_mlups(static_cast<double>(block.cells()), 1, 3, sweep);
 }
 
 /// The memory access of the AA pattern (Bailey et al. 2009) without its arithmetic, for comparison with the
@@ -180,18 +174,10 @@ double aa_pattern_mlups(Block& block) {
             }
         }
     };
-    sweep(false);
-    sweep(true);
-    int pairs = 0;
-    const double t0 = now();
-    double t = t0;
-    while (pairs < 2 || t - t0 < 0.25) {
+    return timed_mlups(2.0 * static_cast<double>(block.cells()), 1, 2, [&] {
         sweep(false);
         sweep(true);
-        ++pairs;
-        t = now();
-    }
-    return 2.0 * static_cast<double>(block.cells()) * pairs / (t - t0) / 1e6;
+    });
 }
 
 } // namespace
@@ -255,14 +241,13 @@ int main() {
             c.aa_pattern = std::max(c.aa_pattern, aa_pattern_mlups(*c.block));
             for (const int streaming : {1, 0}) {
                 for (const int coupled : {1, 0}) {
-                    c.mlups[streaming][coupled] = std::max(
-                        c.mlups[streaming][coupled], measure(*c.block, coupled != 0, streaming != 0).mlups);
+                    c.mlups[streaming][coupled] = std::max(c.mlups[streaming][coupled],
+                                                           measure(*c.block, coupled != 0, streaming != 0));
                 }
             }
             for (const int coupled : {1, 0}) {
-                c.single_mlups[coupled] =
-                    std::max(c.single_mlups[coupled],
-                             measure<float>(*c.single, coupled != 0, c.single_streaming).mlups);
+                c.single_mlups[coupled] = std::max(
+                    c.single_mlups[coupled], measure<float>(*c.single, coupled != 0, c.single_streaming));
             }
         }
     }

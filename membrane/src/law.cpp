@@ -26,12 +26,8 @@ constexpr std::array law_table{
 
 void MembraneLaw::energy_densities(int n, const double* lambda1, const double* lambda2, double* W,
                                    double* dW_dlambda1, double* dW_dlambda2) const {
-    for (int i = 0; i < n; ++i) {
-        const StrainEnergyDensity w = energy_density(lambda1[i], lambda2[i]);
-        W[i] = w.W;
-        dW_dlambda1[i] = w.dW_dlambda1;
-        dW_dlambda2[i] = w.dW_dlambda2;
-    }
+    detail::store_densities(n, W, dW_dlambda1, dW_dlambda2,
+                            [&](int i) { return energy_density(lambda1[i], lambda2[i]); });
 }
 
 std::vector<std::string> law_names() {
