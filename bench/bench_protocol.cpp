@@ -33,7 +33,7 @@ public:
             .set("topology_hash", setup.text("topology_hash"));
         return ready;
     }
-    void step(const Message& request, Message& reply, Endpoint&) override {
+    void step(const Message& request, Message& reply, StepContext&) override {
         reply.add_f64("velocities", request.f64("positions", nodes_, 3), 3);
     }
 

@@ -4,6 +4,7 @@
 #include "capsim/core/error.hpp"
 #include "capsim/io/state_file.hpp"
 #include "capsim/io/vtk.hpp"
+#include "capsim/protocol/step_messages.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -128,36 +129,36 @@ protocol::Message FluidParticipant::setup(const protocol::Message& setup) {
 }
 
 void FluidParticipant::step(const protocol::Message& request, protocol::Message& reply,
-                            protocol::Endpoint& endpoint) {
+                            protocol::StepContext& context) {
     CAPSIM_VERIFY(solver_ != nullptr, "step before setup");
     if (works_ahead_ && !prepares_while_waiting_) {
         // While the coupler and the membrane work on the next step, do what of it needs no forces (the
         // coarse step and the interface pass of an even fine step): the same results, sooner.
-        endpoint.set_idle_task([this] { solver_->prepare_next_step(); });
+        context.set_idle_task([this] { solver_->prepare_next_step(); });
         prepares_while_waiting_ = true;
     }
     const auto start = std::chrono::steady_clock::now();
-    const auto positions = request.f64("positions", node_count_, 3);
-    const auto forces = request.f64("forces", node_count_, 3);
-    solver_->advance(positions, forces, velocities_);
+    const auto asked = protocol::FluidStepRequest::read(request, node_count_);
+    solver_->advance(asked.positions, asked.forces, velocities_);
     const FluidHealth health = solver_->health();
     const FluidStepTimes& times = solver_->last_step_times();
-    reply.add_f64("velocities", velocities_, 3)
-        .set("max_mach", health.max_mach)
-        .set("mass_drift", health.relative_mass_drift)
-        .set("ib_seconds", times.immersed_boundary)
-        .set("lattice_seconds", times.lattice)
-        .set("interface_seconds", times.interface)
-        .set("ahead_seconds", times.ahead)
-        .set("compute_seconds",
-             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    protocol::FluidStepReply answer;
+    answer.velocities = velocities_;
+    answer.max_mach = health.max_mach;
+    answer.mass_drift = health.relative_mass_drift;
+    answer.ib_seconds = times.immersed_boundary;
+    answer.lattice_seconds = times.lattice;
+    answer.interface_seconds = times.interface;
+    answer.ahead_seconds = times.ahead;
+    answer.compute_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    answer.write(reply);
 }
 
 void FluidParticipant::control(const protocol::Message& request, protocol::Message& ack,
-                               protocol::Endpoint& endpoint) {
+                               protocol::StepContext& context) {
     CAPSIM_VERIFY(solver_ != nullptr, to_string(request.type()) << " before setup");
     const std::string& path = request.text("path");
-    endpoint.keep_alive(request.step());
+    context.keep_alive(request.step());
     switch (request.type()) {
     case protocol::MessageType::checkpoint:
         save_checkpoint(path, request.step());
@@ -176,9 +177,9 @@ void FluidParticipant::control(const protocol::Message& request, protocol::Messa
         break;
     }
     default:
-        Participant::control(request, ack, endpoint);
+        Participant::control(request, ack, context);
     }
-    endpoint.keep_alive(request.step());
+    context.keep_alive(request.step());
 }
 
 namespace {

@@ -63,17 +63,19 @@ protocol::Message MembraneParticipant::setup(const protocol::Message& setup) {
 }
 
 void MembraneParticipant::step(const protocol::Message& request, protocol::Message& reply,
-                               protocol::Endpoint&) {
-    answer_step(membrane_.get(), forces_, request, reply, [&](std::span<const double> positions) {
-        if (request.has("tensions") && request.integer("tensions") == 1) {
-            membrane_->element_tensions(positions, tension1_, tension2_);
-            for (std::size_t e = 0; e < tension1_.size(); ++e) {
-                tensions_[2 * e] = tension1_[e];
-                tensions_[2 * e + 1] = tension2_[e];
-            }
-            reply.add_f64("tensions", tensions_, 2);
-        }
-    });
+                               protocol::StepContext&) {
+    answer_step(membrane_.get(), forces_, request, reply,
+                [&](const protocol::MembraneStepRequest& asked) -> std::span<const double> {
+                    if (!asked.tensions) {
+                        return {};
+                    }
+                    membrane_->element_tensions(asked.positions, tension1_, tension2_);
+                    for (std::size_t e = 0; e < tension1_.size(); ++e) {
+                        tensions_[2 * e] = tension1_[e];
+                        tensions_[2 * e + 1] = tension2_[e];
+                    }
+                    return tensions_;
+                });
 }
 
 } // namespace capsim::membrane

@@ -30,8 +30,9 @@ protocol::Message SpringMembraneParticipant::setup(const protocol::Message& setu
 }
 
 void SpringMembraneParticipant::step(const protocol::Message& request, protocol::Message& reply,
-                                     protocol::Endpoint&) {
-    answer_step(membrane_.get(), forces_, request, reply, [](std::span<const double>) {});
+                                     protocol::StepContext&) {
+    answer_step(membrane_.get(), forces_, request, reply,
+                [](const protocol::MembraneStepRequest&) { return std::span<const double>{}; });
 }
 
 } // namespace capsim::membrane

@@ -152,6 +152,53 @@ void verify_conventions(const Conventions& expected, const Conventions& declared
                                                                 << " declares '" << declared.kernel << "'");
 }
 
+void verify_identity(const ParticipantIdentity& identity, const std::string& role,
+                     const Conventions& expected) {
+    CAPSIM_VERIFY(identity.role == role, "the process at the " << role << " endpoint says it is a '"
+                                                               << identity.role << "', not a '" << role
+                                                               << "'");
+    verify_conventions(expected, identity.conventions, role);
+}
+
+namespace {
+
+/// When the setup asks for `key`, the ready must report the same value (`absent`: what a ready without the
+/// key reports).
+void verify_echo(const Message& setup, const Message& ready, const std::string& role, const std::string& key,
+                 const std::string& what, const std::string& absent) {
+    if (!setup.has(key)) {
+        return;
+    }
+    const std::string& asked = setup.text(key);
+    const std::string& in_use = ready.has(key) ? ready.text(key) : absent;
+    CAPSIM_VERIFY(in_use == asked, what << " mismatch: the coupler asked for " << key << " = " << asked
+                                        << ", the " << role << " reports " << key << " = " << in_use);
+}
+
+} // namespace
+
+void verify_ready(const Message& setup, const Message& ready, const ParticipantIdentity& identity,
+                  const std::string& role) {
+    for (const char* key : {"node_count", "topology_hash"}) {
+        const std::string& ours = setup.text(key);
+        const std::string theirs = ready.has(key) ? ready.text(key) : std::string("(none)");
+        const std::string what = std::string(key) == "node_count" ? "node count" : "mesh topology hash";
+        CAPSIM_VERIFY(ours == theirs, what << " mismatch: the coupler has " << key << " = " << ours
+                                           << ", the " << role << " reports " << key << " = " << theirs);
+    }
+    // The kernel asked for must be the kernel in use: the ready echoes it. A participant that offers one
+    // kernel only (its hello says which) may leave the echo out.
+    const bool only_kernel = setup.has("ib_kernel") && identity.conventions.kernel == setup.text("ib_kernel");
+    verify_echo(setup, ready, role, "ib_kernel", "immersed-boundary kernel",
+                only_kernel ? identity.conventions.kernel : std::string("(none)"));
+    // So must the storage precision asked for: a fluid that leaves it out of ready stores double (the
+    // default, and all a fluid without the option has).
+    verify_echo(setup, ready, role, "precision", "population precision",
+                std::string(default_population_precision));
+    // And the shared segment: the steps use it only when the participant has mapped it.
+    verify_echo(setup, ready, role, std::string(shared_memory_key), "shared-memory data path", "(none)");
+}
+
 // ---- coupler side ---------------------------------------------------------------------------------------
 
 CouplerLink::CouplerLink(Endpoint endpoint, std::string role)
@@ -162,10 +209,7 @@ const ParticipantIdentity& CouplerLink::await_hello(const Conventions& expected)
     hello_ = endpoint_.receive("its hello");
     try {
         identity_ = read_hello(hello_);
-        CAPSIM_VERIFY(identity_.role == role_, "the process at the " << role_ << " endpoint says it is a '"
-                                                                     << identity_.role << "', not a '"
-                                                                     << role_ << "'");
-        verify_conventions(expected, identity_.conventions, role_);
+        verify_identity(identity_, role_, expected);
     } catch (const capsim::Error& e) {
         refuse(e.what()); // a hello that does not fit the case: the participant's fault
     }
@@ -180,26 +224,11 @@ Message CouplerLink::setup(const Message& setup) {
     }
     endpoint_.send(setup);
     Message ready = await_reply(setup, MessageType::ready);
-    for (const char* key : {"node_count", "topology_hash"}) {
-        const std::string& ours = setup.text(key);
-        const std::string theirs = ready.has(key) ? ready.text(key) : std::string("(none)");
-        if (ours != theirs) {
-            const std::string what = std::string(key) == "node_count" ? "node count" : "mesh topology hash";
-            refuse(what + " mismatch: the coupler has " + key + " = " + ours + ", the " + role_ +
-                   " reports " + key + " = " + theirs);
-        }
+    try {
+        verify_ready(setup, ready, identity_, role_);
+    } catch (const capsim::Error& e) {
+        refuse(e.what()); // a ready that does not confirm the setup: the participant's fault
     }
-    // The kernel asked for must be the kernel in use: the ready echoes it. A participant that offers one
-    // kernel only (its hello says which) may leave the echo out.
-    const bool only_kernel =
-        setup.has("ib_kernel") && identity_.conventions.kernel == setup.text("ib_kernel");
-    verify_echo(setup, ready, "ib_kernel", "immersed-boundary kernel",
-                only_kernel ? identity_.conventions.kernel : std::string("(none)"));
-    // So must the storage precision asked for: a fluid that leaves it out of ready stores double (the
-    // default, and all a fluid without the option has).
-    verify_echo(setup, ready, "precision", "population precision", std::string(default_population_precision));
-    // And the shared segment: the steps use it only when the participant has mapped it.
-    verify_echo(setup, ready, std::string(shared_memory_key), "shared-memory data path", "(none)");
     if (segment) {
         endpoint_.share(std::move(segment));
     }
@@ -209,19 +238,6 @@ Message CouplerLink::setup(const Message& setup) {
 void CouplerLink::refuse(const std::string& reason) {
     abort(reason);
     throw PeerError(reason, role_);
-}
-
-void CouplerLink::verify_echo(const Message& setup, const Message& ready, const std::string& key,
-                              const std::string& what, const std::string& absent) {
-    if (!setup.has(key)) {
-        return;
-    }
-    const std::string& asked = setup.text(key);
-    const std::string& in_use = ready.has(key) ? ready.text(key) : absent;
-    if (in_use != asked) {
-        refuse(what + " mismatch: the coupler asked for " + key + " = " + asked + ", the " + role_ +
-               " reports " + key + " = " + in_use);
-    }
 }
 
 Message CouplerLink::step(const Message& request) {
@@ -289,7 +305,7 @@ void CouplerLink::abort(const std::string& reason) noexcept {
 
 // ---- participant side -----------------------------------------------------------------------------------
 
-void Participant::control(const Message& request, Message& /*ack*/, Endpoint& /*endpoint*/) {
+void Participant::control(const Message& request, Message& /*ack*/, StepContext& /*context*/) {
     fail(identity().solver + " does not support " + to_string(request.type()));
 }
 

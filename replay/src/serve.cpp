@@ -51,7 +51,7 @@ protocol::Message ReplayedParticipant::setup(const protocol::Message& setup) {
 }
 
 void ReplayedParticipant::step(const protocol::Message& request, protocol::Message& reply,
-                               protocol::Endpoint&) {
+                               protocol::StepContext&) {
     const auto found = index_.find(request.step());
     CAPSIM_VERIFY(found != index_.end(),
                   "step " << request.step() << " is not in the recording " << recording_.path()

@@ -79,7 +79,8 @@ protocol::Message LinearFlowFluid::setup(const protocol::Message& setup) {
     return ready;
 }
 
-void LinearFlowFluid::step(const protocol::Message& request, protocol::Message& reply, protocol::Endpoint&) {
+void LinearFlowFluid::step(const protocol::Message& request, protocol::Message& reply,
+                           protocol::StepContext&) {
     const auto X = request.f64("positions", node_count_, 3);
     for (std::size_t n = 0; n < node_count_; ++n) {
         for (int i = 0; i < 3; ++i) {
@@ -114,7 +115,7 @@ protocol::Message PrescribedForceMembrane::setup(const protocol::Message& setup)
 }
 
 void PrescribedForceMembrane::step(const protocol::Message& request, protocol::Message& reply,
-                                   protocol::Endpoint&) {
+                                   protocol::StepContext&) {
     const auto X = request.f64("positions", node_count_, 3);
     membrane::volume_gradient(X, triangles_, forces_);
     for (double& f : forces_) {

@@ -49,7 +49,7 @@ public:
         }
         return ready;
     }
-    void step(const Message& request, Message& reply, Endpoint&) override {
+    void step(const Message& request, Message& reply, StepContext&) override {
         if (fail_at_step_2 && request.step() == 2) {
             capsim::fail("inverted element 17 at step 2");
         }
@@ -63,9 +63,9 @@ public:
         }
         reply.add_f64("forces", f, 3);
     }
-    void control(const Message& request, Message& ack, Endpoint& endpoint) override {
+    void control(const Message& request, Message& ack, StepContext& context) override {
         if (request.type() != MessageType::output) {
-            Participant::control(request, ack, endpoint); // refuses
+            Participant::control(request, ack, context); // refuses
         }
         ack.set("wrote", request.text("path"));
     }

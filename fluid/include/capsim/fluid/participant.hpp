@@ -21,13 +21,13 @@ public:
     /// velocities (N x 3), max_mach, mass_drift, compute_seconds and its parts ib_seconds, lattice_seconds,
     /// interface_seconds.
     void step(const protocol::Message& request, protocol::Message& reply,
-              protocol::Endpoint& endpoint) override;
+              protocol::StepContext& context) override;
     /// output: writes density, velocity and force of the block to the request's `path` (.vti).
     /// checkpoint: writes the state after the request's step - 1 to `path`, labelled with the solver, its
     /// build, the setup's fingerprint and the step. restore: reads such a file, refusing one of another
     /// solver, build, setup or step with both values.
     void control(const protocol::Message& request, protocol::Message& ack,
-                 protocol::Endpoint& endpoint) override;
+                 protocol::StepContext& context) override;
 
 private:
     void save_checkpoint(const std::string& path, std::int64_t step);

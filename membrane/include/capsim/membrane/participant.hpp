@@ -5,6 +5,7 @@
 #include "capsim/core/error.hpp"
 #include "capsim/membrane/fem.hpp"
 #include "capsim/protocol/session.hpp"
+#include "capsim/protocol/step_messages.hpp"
 
 #include <chrono>
 #include <memory>
@@ -27,19 +28,20 @@ protocol::ParticipantIdentity membrane_identity(std::string solver);
 
 /// The step every membrane answers (PROTOCOL.md §6): the forces F = -dW/dX (N x 3) and the energy W at the
 /// request's positions, computed by membrane.compute_forces(positions, forces), and the time it took in
-/// compute_seconds. `extra(positions)` adds what one solver adds to its reply (the finite elements'
-/// tensions) inside the timed part.
+/// compute_seconds. `extra(request)` returns what one solver adds to its reply inside the timed part: the
+/// finite elements' tensions where the request asks for them (T x 2), or nothing.
 template <class Membrane, class Extra>
 void answer_step(const Membrane* membrane, std::vector<double>& forces, const protocol::Message& request,
                  protocol::Message& reply, Extra&& extra) {
     CAPSIM_VERIFY(membrane != nullptr, "step before setup");
     const auto start = std::chrono::steady_clock::now();
-    const std::span<const double> positions = request.f64("positions", membrane->node_count(), 3);
-    const double energy = membrane->compute_forces(positions, forces);
-    reply.add_f64("forces", forces, 3).set("energy", energy);
-    extra(positions);
-    reply.set("compute_seconds",
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    const auto asked = protocol::MembraneStepRequest::read(request, membrane->node_count());
+    protocol::MembraneStepReply answer;
+    answer.energy = membrane->compute_forces(asked.positions, forces);
+    answer.forces = forces;
+    answer.tensions = extra(asked);
+    answer.compute_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    answer.write(reply);
 }
 
 class MembraneParticipant final : public protocol::Participant {
@@ -51,7 +53,7 @@ public:
     protocol::Message setup(const protocol::Message& setup) override;
     /// forces (N x 3) and energy; with tensions=1 also the principal tensions per element (T x 2).
     void step(const protocol::Message& request, protocol::Message& reply,
-              protocol::Endpoint& endpoint) override;
+              protocol::StepContext& context) override;
 
 private:
     std::unique_ptr<FiniteElementMembrane> membrane_;

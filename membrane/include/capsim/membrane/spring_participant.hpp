@@ -19,7 +19,7 @@ public:
     protocol::Message setup(const protocol::Message& setup) override;
     /// forces (N x 3) and energy.
     void step(const protocol::Message& request, protocol::Message& reply,
-              protocol::Endpoint& endpoint) override;
+              protocol::StepContext& context) override;
 
 private:
     std::unique_ptr<SpringNetworkMembrane> membrane_;

@@ -7,6 +7,7 @@
 #include "capsim/core/error.hpp"
 #include "capsim/protocol/curve.hpp"
 #include "capsim/protocol/message.hpp"
+#include "capsim/protocol/step_context.hpp"
 
 #include <chrono>
 #include <functional>
@@ -62,7 +63,7 @@ struct EndpointOptions {
     std::optional<CurveSettings> curve;
 };
 
-class Endpoint {
+class Endpoint final : public StepContext {
 public:
     /// Coupler side: binds `address` (ipc://path or tcp://host:port, port * for any) for the participant
     /// playing `peer_role`. Only one peer may connect.
@@ -103,7 +104,7 @@ public:
 
     /// Sends a heartbeat for `step` when nothing was sent for heartbeat_interval; cheap to call often
     /// from long computations and output writing.
-    void keep_alive(std::int64_t step);
+    void keep_alive(std::int64_t step) override;
 
     /// From now on, steps and step replies sent carry their arrays in `segment` (the sender's half), and
     /// arrays received may lie in it (shared_segment.hpp). Both ends call it once the handshake agreed on
@@ -112,7 +113,7 @@ public:
 
     /// A task receive() runs whenever it wakes while waiting (at least every 200 ms), e.g. the coupler's
     /// heartbeats to its other participant, which must not time out while this one computes.
-    void set_idle_task(std::function<void()> task);
+    void set_idle_task(std::function<void()> task) override;
 
 private:
     struct Impl;

@@ -78,6 +78,17 @@ ParticipantIdentity read_hello(const Message& hello);
 void verify_conventions(const Conventions& expected, const Conventions& declared,
                         const std::string& peer_role);
 
+/// Throws capsim::Error when a participant that says it is `identity` cannot play `role` under the
+/// `expected` conventions: another role, or a convention that differs (verify_conventions).
+void verify_identity(const ParticipantIdentity& identity, const std::string& role,
+                     const Conventions& expected);
+
+/// Throws capsim::Error naming the first thing the participant's `ready` does not confirm of `setup`: the
+/// node count and topology hash, and the ib_kernel, precision and shared segment where the setup asks for
+/// them, with both values.
+void verify_ready(const Message& setup, const Message& ready, const ParticipantIdentity& identity,
+                  const std::string& role);
+
 /// The coupler's side of one participant, as the time loop sees it. CouplerLink talks to the process; a
 /// layer around a link (the coupler's recording, coupler/exchange_recording.hpp) implements the same
 /// interface and forwards to it.
@@ -133,11 +144,6 @@ private:
     Message await_reply(const Message& request, MessageType expected);
     /// Aborts the participant with `reason` and throws PeerError blaming it.
     [[noreturn]] void refuse(const std::string& reason);
-    /// When the setup asks for `key`, the ready must report the same value (`absent`: what a ready without
-    /// the key reports); else refuse("<what> mismatch: the coupler asked for key = .., the <role> reports
-    /// key = ..").
-    void verify_echo(const Message& setup, const Message& ready, const std::string& key,
-                     const std::string& what, const std::string& absent);
 
     Endpoint endpoint_;
     std::string role_;
@@ -155,9 +161,9 @@ public:
     /// checks only through what this returns).
     virtual Message setup(const Message& setup) = 0;
     /// Computes one step; `reply` is a step_reply with the request's step and time, to be filled.
-    virtual void step(const Message& request, Message& reply, Endpoint& endpoint) = 0;
+    virtual void step(const Message& request, Message& reply, StepContext& context) = 0;
     /// Control requests; the default refuses them (the coupler then stops with the reason).
-    virtual void control(const Message& request, Message& ack, Endpoint& endpoint);
+    virtual void control(const Message& request, Message& ack, StepContext& context);
 };
 
 /// Exit statuses of serve(). exit_coupler_failed tells the launcher that the participant stopped because

@@ -21,7 +21,7 @@ public:
     protocol::ParticipantIdentity identity() const override;
     protocol::Message setup(const protocol::Message& setup) override;
     void step(const protocol::Message& request, protocol::Message& reply,
-              protocol::Endpoint& endpoint) override;
+              protocol::StepContext& context) override;
 
     /// Requests that differed beyond the tolerance so far.
     int differing_requests() const { return differing_; }

@@ -27,7 +27,7 @@ public:
     protocol::ParticipantIdentity identity() const override;
     protocol::Message setup(const protocol::Message& setup) override;
     void step(const protocol::Message& request, protocol::Message& reply,
-              protocol::Endpoint& endpoint) override;
+              protocol::StepContext& context) override;
 
 private:
     LinearFlow flow_;
@@ -48,7 +48,7 @@ public:
     protocol::ParticipantIdentity identity() const override;
     protocol::Message setup(const protocol::Message& setup) override;
     void step(const protocol::Message& request, protocol::Message& reply,
-              protocol::Endpoint& endpoint) override;
+              protocol::StepContext& context) override;
 
 private:
     double pressure_;

@@ -1,0 +1,145 @@
+#include "capsim/protocol/step_messages.hpp"
+
+#include "capsim/core/names.hpp"
+
+#include <algorithm>
+
+namespace capsim::protocol {
+
+namespace k = step_key;
+
+namespace {
+
+constexpr std::string_view membrane_reply_keys[] = {k::forces, k::tensions, k::energy, k::compute_seconds,
+                                                    k::stop_signal};
+constexpr std::string_view fluid_reply_keys[] = {k::velocities,        k::max_mach,      k::mass_drift,
+                                                 k::compute_seconds,   k::ib_seconds,    k::lattice_seconds,
+                                                 k::interface_seconds, k::ahead_seconds, k::stop_signal};
+
+std::optional<double> optional_number(const Message& message, std::string_view key) {
+    if (!message.has(key)) {
+        return std::nullopt;
+    }
+    return message.number(key);
+}
+
+void set_optional(Message& message, std::string_view key, const std::optional<double>& value) {
+    if (value) {
+        message.set(std::string(key), *value);
+    }
+}
+
+/// The common attributes of a reply, and the keys of `message` outside `known`.
+void read_common(StepReplyCommon& reply, const Message& message, std::span<const std::string_view> known) {
+    reply.compute_seconds = optional_number(message, k::compute_seconds);
+    if (message.has(k::stop_signal)) {
+        reply.stop_signal = static_cast<int>(message.integer_in(k::stop_signal, 1, 64));
+    }
+    for (const auto& [key, value] : message.attributes()) {
+        if (std::find(known.begin(), known.end(), key) == known.end()) {
+            reply.unknown_keys.push_back(key);
+        }
+    }
+}
+
+void write_common(const StepReplyCommon& reply, Message& message) {
+    set_optional(message, k::compute_seconds, reply.compute_seconds);
+    if (reply.stop_signal) {
+        message.set(std::string(k::stop_signal), *reply.stop_signal);
+    }
+}
+
+} // namespace
+
+void MembraneStepRequest::write(Message& message) const {
+    message.add_f64(std::string(k::positions), positions, 3);
+    if (tensions) {
+        message.set(std::string(k::tensions), 1);
+    }
+}
+
+MembraneStepRequest MembraneStepRequest::read(const Message& message, std::size_t node_count) {
+    MembraneStepRequest request;
+    request.positions = message.f64(k::positions, node_count, 3);
+    request.tensions = message.has(k::tensions) && message.integer(k::tensions) == 1;
+    return request;
+}
+
+void FluidStepRequest::write(Message& message) const {
+    message.add_f64(std::string(k::positions), positions, 3).add_f64(std::string(k::forces), forces, 3);
+}
+
+FluidStepRequest FluidStepRequest::read(const Message& message, std::size_t node_count) {
+    return {message.f64(k::positions, node_count, 3), message.f64(k::forces, node_count, 3)};
+}
+
+void MembraneStepReply::write(Message& message) const {
+    message.add_f64(std::string(k::forces), forces, 3);
+    if (!tensions.empty()) {
+        message.add_f64(std::string(k::tensions), tensions, 2);
+    }
+    set_optional(message, k::energy, energy);
+    write_common(*this, message);
+}
+
+MembraneStepReply MembraneStepReply::read(const Message& message, std::size_t node_count,
+                                          std::size_t triangle_count, bool tensions_asked) {
+    MembraneStepReply reply;
+    reply.forces = message.f64(k::forces, node_count, 3);
+    if (tensions_asked && message.has_array(k::tensions)) {
+        reply.tensions = message.f64(k::tensions, triangle_count, 2);
+    }
+    reply.energy = optional_number(message, k::energy);
+    read_common(reply, message, keys());
+    return reply;
+}
+
+std::span<const std::string_view> MembraneStepReply::keys() {
+    return membrane_reply_keys;
+}
+
+void FluidStepReply::write(Message& message) const {
+    message.add_f64(std::string(k::velocities), velocities, 3);
+    set_optional(message, k::max_mach, max_mach);
+    set_optional(message, k::mass_drift, mass_drift);
+    set_optional(message, k::ib_seconds, ib_seconds);
+    set_optional(message, k::lattice_seconds, lattice_seconds);
+    set_optional(message, k::interface_seconds, interface_seconds);
+    set_optional(message, k::ahead_seconds, ahead_seconds);
+    write_common(*this, message);
+}
+
+FluidStepReply FluidStepReply::read(const Message& message, std::size_t node_count) {
+    FluidStepReply reply;
+    reply.velocities = message.f64(k::velocities, node_count, 3);
+    reply.max_mach = optional_number(message, k::max_mach);
+    reply.mass_drift = optional_number(message, k::mass_drift);
+    reply.ib_seconds = optional_number(message, k::ib_seconds);
+    reply.lattice_seconds = optional_number(message, k::lattice_seconds);
+    reply.interface_seconds = optional_number(message, k::interface_seconds);
+    reply.ahead_seconds = optional_number(message, k::ahead_seconds);
+    read_common(reply, message, keys());
+    return reply;
+}
+
+std::span<const std::string_view> FluidStepReply::keys() {
+    return fluid_reply_keys;
+}
+
+std::string describe_unknown_key(std::string_view role, std::string_view key,
+                                 std::span<const std::string_view> known) {
+    std::vector<std::string> names(known.begin(), known.end());
+    std::string text = "the " + std::string(role) + "'s step_reply carries the attribute '" +
+                       std::string(key) + "', which this coupler does not know: ignored (PROTOCOL.md §10)";
+    const std::string closest = closest_name(key, names);
+    if (!closest.empty()) {
+        text += "; did you mean '" + closest + "'?";
+    }
+    text += " known:";
+    for (const auto& name : names) {
+        text += " " + name;
+    }
+    return text;
+}
+
+} // namespace capsim::protocol
