@@ -1,13 +1,14 @@
 #pragma once
-// The coupler's whole run (DESIGN §2): bind one endpoint per participant, hand out their setup, then for
-// each fine time step n
+// The coupler's whole run (docs/architecture.md, the coupling loop): a link per participant from a
+// LinkFactory, their setups, then for each fine time step n the coupling step (coupling_step.hpp)
 //   1. membrane <- X^n;  F^n, energy -> coupler
 //   2. fluid <- X^n, F^n;  U^n, health -> coupler
-//   3. diagnostics, outputs;  X^{n+1} = X^n + dt U^n (eq. 4, or Adams-Bashforth 2)
+//   3. the observers (run_observer.hpp): diagnostics, outputs, guards;  X^{n+1} = X^n + dt U^n (eq. 4)
 // and stop everything cleanly at the end, on a signal, or when anything fails. Checkpoints of all three
 // processes on the case's schedule and before a stop by a signal; a restart goes on from the newest.
 
 #include "capsim/coupler/case_config.hpp"
+#include "capsim/coupler/participant_links.hpp"
 
 #include <filesystem>
 #include <memory>
@@ -18,9 +19,11 @@ class CouplerRun {
 public:
     /// Prepares the run of `config` in `run_dir` (which must exist): derives the numbers, builds the mesh.
     /// With `restart`, the run goes on from the newest complete checkpoint in run_dir/checkpoint
-    /// (checkpoints.hpp), which must belong to this case file and this build. Throws capsim::Error for a
+    /// (checkpoints.hpp), which must belong to this case file and this build. The participants are reached
+    /// through `links`; none: sockets for the processes the launcher starts. Throws capsim::Error for a
     /// case that cannot run or a checkpoint that cannot be restored.
-    CouplerRun(CaseConfig config, std::filesystem::path run_dir, bool restart = false);
+    CouplerRun(CaseConfig config, std::filesystem::path run_dir, bool restart = false,
+               std::unique_ptr<LinkFactory> links = nullptr);
     ~CouplerRun();
     CouplerRun(const CouplerRun&) = delete;
     CouplerRun& operator=(const CouplerRun&) = delete;

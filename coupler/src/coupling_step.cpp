@@ -1,0 +1,137 @@
+#include "coupling_step.hpp"
+
+#include "capsim/core/error.hpp"
+#include "capsim/core/stop_signal.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <iostream>
+
+namespace capsim::coupler::detail {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_between(Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double>(b - a).count();
+}
+
+void verify_finite(std::span<const double> values, const char* what, std::int64_t step) {
+    for (std::size_t i = 0; i < values.size(); ++i) {
+        CAPSIM_VERIFY(std::isfinite(values[i]), what << " of node " << i / 3 << " (component " << i % 3
+                                                     << ") is " << values[i] << " at step " << step);
+    }
+}
+
+} // namespace
+
+CouplingStep::CouplingStep(protocol::ParticipantLink& membrane, protocol::ParticipantLink& fluid,
+                           std::vector<double> positions, std::size_t triangle_count,
+                           std::unique_ptr<NodeIntegrator> integrator, VolumeBudget volume,
+                           const ExchangeRecording* recording, StepTimes& times)
+    : membrane_(membrane)
+    , fluid_(fluid)
+    , links_{&membrane, &fluid}
+    , positions_(std::move(positions))
+    , integrator_(std::move(integrator))
+    , volume_(std::move(volume))
+    , recording_(recording)
+    , times_(times)
+    , triangle_count_(triangle_count) {}
+
+const StepState& CouplingStep::exchange(std::int64_t n, double kt, bool last, bool tensions) {
+    const std::size_t N = positions_.size() / 3;
+    const double time = static_cast<double>(n);
+    const double recorded_before = recording_ ? recording_->seconds() : 0.0;
+    const auto t0 = Clock::now();
+    // One copy of the positions goes to both participants, and the membrane's forces go on to the fluid as
+    // they arrived: the protocol lends arrays to ZeroMQ instead of copying them (codec.hpp).
+    const protocol::Array positions("positions", std::vector<double>(positions_.begin(), positions_.end()),
+                                    static_cast<std::uint32_t>(N), 3);
+    protocol::Message to_membrane(protocol::MessageType::step, n, time);
+    to_membrane.add(positions);
+    if (tensions) {
+        to_membrane.set(std::string(protocol::step_key::tensions), 1);
+    }
+    from_membrane_ = membrane_.step(to_membrane);
+    const auto t1 = Clock::now();
+    membrane_reply_ = protocol::MembraneStepReply::read(from_membrane_, N, triangle_count_, tensions);
+    verify_finite(membrane_reply_.forces, "the membrane force", n);
+
+    protocol::Message to_fluid(protocol::MessageType::step, n, time);
+    to_fluid.add(positions).add(from_membrane_.array(protocol::step_key::forces));
+    from_fluid_ = fluid_.step(to_fluid);
+    const auto t2 = Clock::now();
+    fluid_reply_ = protocol::FluidStepReply::read(from_fluid_, N);
+    verify_finite(fluid_reply_.velocities, "the fluid velocity", n);
+    report_unknown_keys(membrane_reply_, membrane_, protocol::MembraneStepReply::keys());
+    report_unknown_keys(fluid_reply_, fluid_, protocol::FluidStepReply::keys());
+
+    add_times(seconds_between(t0, t1), seconds_between(t1, t2),
+              recording_ ? recording_->seconds() - recorded_before : 0.0);
+    heed_stop_signals(n);
+    state_.step = n;
+    state_.kt = kt;
+    state_.last = last;
+    state_.positions = positions_;
+    state_.membrane = &membrane_reply_;
+    state_.fluid = &fluid_reply_;
+    return state_;
+}
+
+void CouplingStep::report_unknown_keys(const protocol::StepReplyCommon& reply,
+                                       const protocol::ParticipantLink& link,
+                                       std::span<const std::string_view> known) {
+    for (const std::string& key : reply.unknown_keys) {
+        if (reported_keys_.insert(link.role() + "/" + key).second) {
+            std::cout << "capsim-coupler: " << protocol::describe_unknown_key(link.role(), key, known)
+                      << '\n';
+        }
+    }
+}
+
+void CouplingStep::add_times(double membrane_round_trip, double fluid_round_trip, double recorded) {
+    const double membrane_compute = membrane_reply_.compute_seconds.value_or(0.0);
+    const double fluid_compute = fluid_reply_.compute_seconds.value_or(0.0);
+    times_.membrane += membrane_compute;
+    times_.fluid += fluid_compute;
+    const auto& f = fluid_reply_;
+    if (f.ib_seconds && f.lattice_seconds && f.interface_seconds) {
+        times_.fluid_parts = true;
+        times_.fluid_ib += *f.ib_seconds;
+        times_.fluid_lattice += *f.lattice_seconds;
+        times_.fluid_interface += *f.interface_seconds;
+    }
+    times_.fluid_ahead += f.ahead_seconds.value_or(0.0);
+    // Writing the recorded steps (inside the recorded links' step()) is the coupler's own work, not waiting.
+    times_.exchange += membrane_round_trip - membrane_compute + fluid_round_trip - fluid_compute - recorded;
+    times_.coupler += recorded;
+}
+
+void CouplingStep::heed_stop_signals(std::int64_t n) const {
+    for (const auto& [link, reply] : {std::pair<protocol::ParticipantLink*, const protocol::StepReplyCommon*>{
+                                          &membrane_, &membrane_reply_},
+                                      {&fluid_, &fluid_reply_}}) {
+        if (reply->stop_signal && !stop_requested()) {
+            std::cout << "capsim-coupler: the " << link->role() << " got signal " << *reply->stop_signal
+                      << " at step " << n << ": the run stops after it\n";
+            request_stop(*reply->stop_signal);
+        }
+    }
+}
+
+void CouplingStep::advance() {
+    volume_.add_flux(positions_, fluid_reply_.velocities);
+    integrator_->advance(positions_, fluid_reply_.velocities);
+    volume_.restore(positions_);
+    verify_finite(positions_, "the position", state_.step + 1);
+}
+
+void CouplingStep::serialize(StateArchive& archive) {
+    archive.array("nodes/positions", std::span<double>(positions_));
+    integrator_->serialize(archive);
+    volume_.serialize(archive);
+}
+
+} // namespace capsim::coupler::detail

@@ -1,0 +1,78 @@
+#pragma once
+// One coupling step of the run (docs/architecture.md, the data flow of one step): the exchange
+//   1. membrane <- X^n;  F^n, energy -> coupler
+//   2. fluid <- X^n, F^n;  U^n, health -> coupler
+// and the integration X^{n+1} = X^n + dt U^n (seed eq. 4, or Adams-Bashforth 2) with the volume budget
+// (volume_budget.hpp). What watches the run is not here: the observers see each step's StepState.
+
+#include "step_times.hpp"
+
+#include "capsim/coupler/exchange_recording.hpp"
+#include "capsim/coupler/integrator.hpp"
+#include "capsim/coupler/run_observer.hpp"
+#include "capsim/coupler/volume_budget.hpp"
+#include "capsim/protocol/session.hpp"
+
+#include <cstdint>
+#include <memory>
+#include <set>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace capsim::coupler::detail {
+
+class CouplingStep {
+public:
+    /// The step between `membrane` and `fluid` for the nodes `positions` (X^0, N x 3) of a membrane of
+    /// `triangle_count` elements;
+    /// `recording` (or none) is the layer the links record through, whose writing time is the coupler's.
+    CouplingStep(protocol::ParticipantLink& membrane, protocol::ParticipantLink& fluid,
+                 std::vector<double> positions, std::size_t triangle_count,
+                 std::unique_ptr<NodeIntegrator> integrator, VolumeBudget volume,
+                 const ExchangeRecording* recording, StepTimes& times);
+
+    /// The exchange of step n (time n in fine steps, kt = n k): X^n to both participants, with element
+    /// tensions asked of the membrane when `tensions`. The state views the replies until the next exchange.
+    const StepState& exchange(std::int64_t n, double kt, bool last, bool tensions);
+    /// X^{n+1} from the last exchange's U^n, the volume flux counted and, with keep_volume, the volume kept.
+    void advance();
+
+    std::span<const double> positions() const { return positions_; }
+    /// F^n and U^n of the last exchange.
+    std::span<const double> forces() const { return membrane_reply_.forces; }
+    std::span<const double> velocities() const { return fluid_reply_.velocities; }
+    VolumeBudget& volume() { return volume_; }
+    /// Every link, in the order of a step.
+    std::span<protocol::ParticipantLink* const> links() const { return links_; }
+    /// The nodes, the integrator's history and the volume budget (checkpoints).
+    void serialize(StateArchive& archive);
+
+private:
+    /// A participant that got a stop signal says so in its replies: the run stops after this step, with a
+    /// checkpoint, as if the coupler had got the signal (PROTOCOL.md §8).
+    void heed_stop_signals(std::int64_t n) const;
+    /// Says once in the log each attribute a reply of `role` carries that its type does not know.
+    void report_unknown_keys(const protocol::StepReplyCommon& reply, const protocol::ParticipantLink& link,
+                             std::span<const std::string_view> known);
+    /// The participants' own compute times and the rest of each round trip, the recording's writes excepted.
+    void add_times(double membrane_round_trip, double fluid_round_trip, double recorded);
+
+    protocol::ParticipantLink& membrane_;
+    protocol::ParticipantLink& fluid_;
+    protocol::ParticipantLink* links_[2];
+    std::vector<double> positions_;
+    std::unique_ptr<NodeIntegrator> integrator_;
+    VolumeBudget volume_;
+    const ExchangeRecording* recording_;
+    StepTimes& times_;
+    std::size_t triangle_count_;
+    protocol::Message from_membrane_; ///< the replies as received: the read ones below view them
+    protocol::Message from_fluid_;
+    protocol::MembraneStepReply membrane_reply_;
+    protocol::FluidStepReply fluid_reply_;
+    std::set<std::string> reported_keys_;
+    StepState state_;
+};
+
+} // namespace capsim::coupler::detail

@@ -1,0 +1,60 @@
+#include "observers.hpp"
+
+#include <filesystem>
+#include <sstream>
+#include <vector>
+
+namespace capsim::coupler::detail {
+
+namespace {
+
+class FluidFields final : public RunObserver {
+public:
+    FluidFields(RunOutputs& outputs, protocol::ParticipantLink& fluid, std::int64_t every, std::int64_t steps,
+                double shear_rate)
+        : outputs_(outputs)
+        , fluid_(fluid)
+        , every_(every)
+        , steps_(steps)
+        , shear_rate_(shear_rate) {}
+
+    bool due(std::int64_t n) const override { return (n + 1) % every_ == 0 || n + 1 == steps_; }
+    void after_step(const StepState& state) override {
+        // The fluid's state after step n belongs to time n + 1.
+        const std::int64_t n = state.step + 1;
+        const auto file = outputs_.fluid_file(n);
+        protocol::Message request(protocol::MessageType::output, n, static_cast<double>(n));
+        request.set("path", file.string());
+        const protocol::Message ack = fluid_.control(request);
+        // The fluid names the files it wrote, coarsest block first, separated by commas.
+        std::vector<std::filesystem::path> files;
+        if (ack.has("files")) {
+            std::istringstream list(ack.text("files"));
+            for (std::string item; std::getline(list, item, ',');) {
+                files.emplace_back(item);
+            }
+        }
+        if (files.empty()) {
+            files.push_back(file);
+        }
+        for (std::size_t b = 0; b < files.size(); ++b) {
+            outputs_.add_fluid_file(static_cast<double>(n) * shear_rate_, files[b], b);
+        }
+    }
+
+private:
+    RunOutputs& outputs_;
+    protocol::ParticipantLink& fluid_;
+    std::int64_t every_;
+    std::int64_t steps_;
+    double shear_rate_;
+};
+
+} // namespace
+
+std::unique_ptr<RunObserver> make_fluid_fields(RunOutputs& outputs, protocol::ParticipantLink& fluid,
+                                               std::int64_t every, std::int64_t steps, double shear_rate) {
+    return std::make_unique<FluidFields>(outputs, fluid, every, steps, shear_rate);
+}
+
+} // namespace capsim::coupler::detail

@@ -1,0 +1,82 @@
+#include "socket_links.hpp"
+
+#include "capsim/core/error.hpp"
+#include "capsim/core/names.hpp"
+
+#include <chrono>
+#include <cmath>
+
+namespace capsim::coupler {
+
+protocol::ParticipantLink& InProcessLinks::open(protocol::Role role, const CaseConfig& /*config*/) {
+    const auto found = participants_.find(role);
+    CAPSIM_VERIFY(found != participants_.end() && found->second != nullptr,
+                  "no in-process participant for the role " << protocol::role_name(role));
+    return links_.emplace_back(*found->second, protocol::to_string(role));
+}
+
+namespace detail {
+
+namespace {
+
+/// After a stop signal the coupler still waits this long for each reply: the step under way is finished and
+/// a checkpoint written before the run stops (the participants keep answering for 3 s, participant_main.hpp).
+constexpr std::chrono::milliseconds coupler_stop_grace{2'500};
+
+class SocketLinks final : public LinkFactory {
+public:
+    SocketLinks(const CaseConfig& config, const std::filesystem::path& run_dir)
+        : endpoints_(config.transport, run_dir) {
+        options_.receive_timeout =
+            std::chrono::milliseconds(std::llround(config.transport.receive_timeout * 1000));
+        options_.stop_grace = coupler_stop_grace;
+    }
+
+    protocol::ParticipantLink& open(protocol::Role role, const CaseConfig& config) override {
+        const std::string name = protocol::to_string(role);
+        if (role == protocol::Role::membrane) {
+            const auto& solver =
+                entry_named(membrane_solvers, "membrane solver", config.membrane_solver.solver);
+            return links_.emplace_back(
+                endpoints_.bind(name, options_, config.membrane.command, solver.program));
+        }
+        return links_.emplace_back(endpoints_.bind(name, options_, config.fluid.command, "capsim-fluid"));
+    }
+
+    protocol::Message transport_setup(protocol::Message setup, const protocol::ParticipantLink& link,
+                                      std::size_t node_count) const override {
+        return endpoints_.offer_shared_memory(std::move(setup), link, node_count);
+    }
+
+    bool sharing(const protocol::ParticipantLink& link) const override { return endpoints_.sharing(link); }
+
+    void keep_each_other_alive(const std::int64_t* step) override {
+        for (protocol::CouplerLink& waiting : links_) {
+            waiting.endpoint().set_idle_task([this, &waiting, step] {
+                for (protocol::CouplerLink& other : links_) {
+                    if (&other != &waiting) {
+                        other.keep_alive(*step);
+                    }
+                }
+            });
+        }
+    }
+
+    void release() noexcept override { endpoints_.remove_keys(); }
+
+private:
+    ParticipantEndpoints endpoints_;
+    protocol::EndpointOptions options_;
+    std::deque<protocol::CouplerLink> links_;
+};
+
+} // namespace
+
+std::unique_ptr<LinkFactory> make_socket_links(const CaseConfig& config,
+                                               const std::filesystem::path& run_dir) {
+    return std::make_unique<SocketLinks>(config, run_dir);
+}
+
+} // namespace detail
+
+} // namespace capsim::coupler
