@@ -33,6 +33,15 @@ if(CAPSIM_BUILD_BENCH)
     add_subdirectory(bench)
 endif()
 
+# The physics never links ZeroMQ, not even through the protocol (docs/architecture.md, modules): checked here
+# on the link graph, and on the built programs by the test build:physics_without_zeromq.
+set(capsim_physics_targets capsim_fluid capsim_membrane)
+if(CAPSIM_BUILD_BENCH)
+    list(APPEND capsim_physics_targets bench_lbm bench_ibm bench_refinement bench_membrane)
+endif()
+capsim_forbid_links(TARGETS ${capsim_physics_targets}
+                    FORBIDDEN capsim_protocol capsim::protocol cppzmq cppzmq-static libzmq libzmq-static zmq)
+
 if(CAPSIM_BUILD_TESTS)
     enable_testing()
     add_subdirectory(tests)

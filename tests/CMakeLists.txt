@@ -32,3 +32,17 @@ add_test(NAME tools:sweep_values COMMAND /usr/bin/python3 "${PROJECT_SOURCE_DIR}
                                          "${PROJECT_SOURCE_DIR}")
 set_tests_properties(tools:sweep_values PROPERTIES LABELS unit)
 add_subdirectory(regression)
+
+# The physics links no ZeroMQ: its unit tests and benchmarks, as built, need no libzmq; capsim-fluid, which
+# does (its participant adapter), shows that the check can fail.
+set(capsim_physics_programs $<TARGET_FILE:test_fluid> $<TARGET_FILE:test_membrane_fem>)
+if(CAPSIM_BUILD_BENCH)
+    list(APPEND capsim_physics_programs $<TARGET_FILE:bench_lbm> $<TARGET_FILE:bench_ibm>
+         $<TARGET_FILE:bench_refinement> $<TARGET_FILE:bench_membrane>)
+endif()
+add_test(NAME build:physics_without_zeromq
+         COMMAND "${PROJECT_SOURCE_DIR}/tools/check-no-zeromq.sh" ${capsim_physics_programs})
+add_test(NAME build:zeromq_check_fails_on_a_participant
+         COMMAND "${PROJECT_SOURCE_DIR}/tools/check-no-zeromq.sh" $<TARGET_FILE:capsim-fluid>)
+set_tests_properties(build:physics_without_zeromq build:zeromq_check_fails_on_a_participant PROPERTIES LABELS unit)
+set_tests_properties(build:zeromq_check_fails_on_a_participant PROPERTIES WILL_FAIL TRUE)

@@ -6,6 +6,6 @@ capsim_add_unit_test(test_coupler_record SOURCES test_record_schedule.cpp DEPS c
 capsim_add_unit_test(test_coupler_checkpoints SOURCES test_checkpoints.cpp DEPS capsim::coupler)
 # The coupling loop in one process against the launcher's run of the same case (it runs ./capsim run).
 capsim_add_unit_test(test_coupler_in_process SOURCES test_in_process.cpp
-                     DEPS capsim::coupler capsim::fluid capsim::membrane capsim::io)
+                     DEPS capsim::coupler capsim::fluid_participant capsim::membrane_participant capsim::io)
 target_compile_definitions(test_coupler_in_process PRIVATE CAPSIM_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                            CAPSIM_TEST_BUILD_DIR="${CMAKE_BINARY_DIR}")
