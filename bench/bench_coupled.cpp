@@ -1,4 +1,4 @@
-// The coupled step against the bare lattice (issue 11, item 1), in one run, for the default case (two grids,
+// The coupled step against the bare lattice, in one run, for the default case (two grids,
 // a/dx_f = 8, 2562 nodes) and the paper's sphere case (two grids, a/dx_f = 12, 4098 nodes), at 2 threads:
 //   - bare: the lattice steps alone (coarse and fine collide-stream, no interface, no forcing);
 //   - fluid: the fluid participant's whole step (ShearFlowSolver::advance: stencils, spreading, both
@@ -7,11 +7,11 @@
 //     launcher's policy for the three processes);
 //   - coupled: the whole coupling step through the real three processes (./capsim run of the case cut to
 //     about 2000 steps), from the run's timing.txt, with its split.
-// Printed in ms per coupling step and MLUPS, beside the goals of issue 11: the coupled step <= 1.3 x the bare
-// step, with what stands between them (the parts outside the fluid, the fluid's immersed boundary and
-// interface, its lattice beyond the bare one), and the exchange wait <= 2 x the bare ZeroMQ round trip of
+// Printed in ms per coupling step and MLUPS, beside the goals of docs/performance.md: the coupled step <= 1.3
+// x the bare step, with what stands between them (the parts outside the fluid, the fluid's immersed boundary
+// and interface, its lattice beyond the bare one), and the exchange wait <= 2 x the bare ZeroMQ round trip of
 // the same bytes (bare_zeromq.hpp), measured in this run after each coupled run.
-// Each case in double and in single-precision populations (numerics.precision, issue 11 item 4), with the
+// Each case in double and in single-precision populations (numerics.precision, docs/fluid.md), with the
 // speed-up of single over double of each of the three.
 
 #include "bare_zeromq.hpp"

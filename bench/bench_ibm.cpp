@@ -1,7 +1,7 @@
-// Immersed-boundary cost per coupling step (issue 3, item 5): stencils, clearing last step's cells,
-// spreading and interpolation for 4098 nodes on a sphere of radius 12 (the paper's capsule, a = 12 fine
-// spacings, octahedral mesh of 4098 nodes) at the centre of the paper's 48^3 fine block.
-// Goal: interpolation + spreading <= 0.5 ms at 2 threads.
+// Immersed-boundary cost per coupling step (eqs. 5-7; docs/performance.md): stencils, clearing last step's
+// cells, spreading and interpolation for 4098 nodes on a sphere of radius 12 (the paper's capsule, a = 12
+// fine spacings, octahedral mesh of 4098 nodes) at the centre of the paper's 48^3 fine block. Goal:
+// interpolation + spreading <= 0.5 ms at 2 threads.
 
 #include "bench_util.hpp"
 

@@ -1,4 +1,4 @@
-// Lattice Boltzmann throughput against the memory roofline (issue 3, item 5).
+// Lattice Boltzmann throughput against the memory roofline (docs/performance.md).
 //
 // For periodic boxes of 64^3 and 128^3, the paper's block sizes (60^3 coarse, 48^3 fine) and a box that fits
 // in cache (32^3: the kernel's rate without the memory), at 1 and 2
@@ -11,9 +11,9 @@
 //
 // Beside the kernel, the memory access alone (no arithmetic) of the two-set pull and of the in-place AA
 // pattern, and what the goal asks of each thread against what one thread does in cache and from memory
-// (issue 11, item 5: the kernel runs no faster in cache than from memory; docs/fluid.md).
+// (the kernel runs no faster in cache than from memory; docs/performance.md).
 //
-// Single-precision populations (issue 11, item 4): the same steps with the populations stored as floats
+// Single-precision populations (docs/fluid.md): the same steps with the populations stored as floats
 // (152 bytes per bare update, 200 for the solver's step), in the same run, as MLUPS, roofline ratio and the
 // speed-up over double.
 

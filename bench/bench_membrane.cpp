@@ -1,6 +1,6 @@
 // Membrane force evaluation on the paper's mesh (octahedron level 5: 8192 elements, 4098 nodes), on 1 and
-// 2 threads. Goal (issue 2): >= 10 million element evaluations per second on one core, i.e. <= 0.85 ms
-// per force evaluation of the 8192 elements.
+// 2 threads. Goal (docs/performance.md): >= 10 million element evaluations per second on one core, i.e. <=
+// 0.85 ms per force evaluation of the 8192 elements.
 
 #include "capsim/membrane/fem.hpp"
 #include "capsim/membrane/mesh.hpp"

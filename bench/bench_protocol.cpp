@@ -2,7 +2,7 @@
 // step requests carrying N x 3 positions and N x 3 forces with N x 3 velocities, as the fluid does.
 // Prints the median round trip per node count and transport beside a bare ZeroMQ ping-pong of the same
 // bytes between two processes (the floor set by the transport and the scheduler), and the budget the
-// coupler needs: the two exchanges of a coupling step under 15% of the step (issue 4).
+// coupler needs: the two exchanges of a coupling step under 15% of the step (docs/performance.md).
 #include "bare_zeromq.hpp"
 #include "bench_util.hpp"
 

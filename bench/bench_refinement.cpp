@@ -1,11 +1,11 @@
 // The two-level fluid at the paper's size (box 120^3 fine spacings, a = 12: coarse 60^3 nodes of spacing 2,
 // fine block [36, 84]^3 with 47^3 nodes): the bare lattice steps, the same with the Yu-Girimaji interface,
 // and the fluid participant's whole step with the immersed boundary (4098 nodes on the capsule's sphere).
-// Printed per fine step (one coupling step: one fine step, half a coarse step) beside the goals of issue 7,
-// with the roofline ratio: MLUPS * bytes per update / the copy bandwidth measured in the same run. Bytes per
-// update: 19 populations read and written and the velocity written (328), and the force read on the fine
-// block when the immersed boundary spreads into it (352). The interface's own traffic is not counted: its
-// time lowers the ratio, as it should.
+// Printed per fine step (one coupling step: one fine step, half a coarse step) beside the goals of
+// docs/performance.md, with the roofline ratio: MLUPS * bytes per update / the copy bandwidth measured in the
+// same run. Bytes per update: 19 populations read and written and the velocity written (328), and the force
+// read on the fine block when the immersed boundary spreads into it (352). The interface's own traffic is not
+// counted: its time lowers the ratio, as it should.
 
 #include "bench_util.hpp"
 #include "copy_bandwidth.hpp"

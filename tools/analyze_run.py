@@ -10,7 +10,7 @@
   G), and theta at the first rows (theory: 45 degrees as kt -> 0);
 - the largest |volume change| and the largest area change over the run; the rates of the volume's change
   and of the node velocities' flux through the membrane, d(V/V0)/d(kt) over the second half of the run,
-  and the volume keep_volume restored (issue 12);
+  and the volume keep_volume restored (docs/validation.md);
 - small-deformation theory for a sphere: D = 25 G / 4 (neo-Hookean), D = G (5/2)(2 + 3C)/(1 + 2C) (Skalak).
 """
 import json

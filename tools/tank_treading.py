@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The tank-treading period of a run's membrane, beside the period of its swinging (issue 9):
+"""The tank-treading period of a run's membrane, beside the period of its swinging (docs/validation.md, oblate capsules):
 
     tools/tank_treading.py RUN [--since KT]
 

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The volume budget of finished runs (issue 12), from their diagnostics.h5 (Debian's h5py and numpy):
+"""The volume budget of finished runs (docs/validation.md), from their diagnostics.h5 (Debian's h5py and numpy):
 
     tools/volume_budget.py RUN_FOLDER [RUN_FOLDER...] [--from KT] [--keys capsule.C,numerics.kernel,...]
 

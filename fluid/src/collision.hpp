@@ -48,7 +48,7 @@ struct RowStats {
 /// One thread's totals over its rows, chunk by chunk. The threads' totals are merged in thread order after
 /// the step (merge_totals), not in the order the threads finish: the mass sum and the choice among rows of
 /// equal largest speed are then the same in every run, so a replayed fluid reproduces its recorded replies
-/// bit for bit (issue 8).
+/// bit for bit (capsim-replay; protocol/RECORDING.md).
 struct ThreadTotals {
     double mass = 0.0;
     double max_speed2 = -1.0;

@@ -28,11 +28,12 @@ bool Hid::reset() {
 QuietHdf5::QuietHdf5() {
     // The first use turns HDF5's printing off for the whole process: every failure capsim sees becomes a
     // capsim::Error naming the file, and a handle closed later (a destructor after a failed flush on a full
-    // disk) would otherwise print a stack of 20 frames on the terminal (issue 10, item 7). It also keeps
-    // HDF5 from closing its files again at exit: after a close that failed for a full disk, HDF5 1.10's exit
-    // handler crashed in H5F__close_cb, which turned a named write failure into a segmentation fault. capsim
-    // closes every file itself (the writers' close() and destructors), so the handler has nothing to do;
-    // H5dont_atexit only works before the library's first call, and is harmless after it.
+    // disk) would otherwise print a stack of 20 frames on the terminal (docs/running.md, a full disk). It
+    // also keeps HDF5 from closing its files again at exit: after a close that failed for a full disk,
+    // HDF5 1.10's exit handler crashed in H5F__close_cb, which turned a named write failure into a
+    // segmentation fault. capsim closes every file itself (the writers' close() and destructors), so the
+    // handler has nothing to do; H5dont_atexit only works before the library's first call, and is harmless
+    // after it.
     static const bool silenced = [] {
         H5dont_atexit();
         H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);

@@ -1,4 +1,4 @@
-// capsim-membrane-spring: the membrane role played by a spring network with bending (issue 8, item 4;
+// capsim-membrane-spring: the membrane role played by a spring network with bending (docs/membrane.md;
 // membrane/spring_network.hpp). Chosen in a case with [membrane] solver = "spring-network".
 //   capsim-membrane-spring --endpoint ADDRESS [--receive-timeout SECONDS] [--curve-keys FILE]
 #include "capsim/membrane/spring_participant.hpp"

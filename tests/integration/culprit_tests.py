@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Integration tests of who the launcher names when a run fails (issue 10, item 3): the process that failed,
+"""Integration tests of who the launcher names when a run fails (docs/running.md): the process that failed,
 with the lines of its log that say why, not the coupler that reported it; and nothing left running, not even
 the children of a participant's wrapper script. CTest runs one test per invocation:
 

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Integration tests of write failures (issue 10, item 7): the real executables on a file system that is full
+"""Integration tests of write failures (docs/running.md): the real executables on a file system that is full
 or read-only. Each run must stop with one sentence that names the file and the system's reason, leave no
 process behind, print no HDF5 error stack and keep what it wrote before readable. The small file systems
 are tmpfs mounts, which need root (or a user namespace that allows mounting): without either the tests are

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Fuzzing of the participants (issue 10): thousands of mutated protocol messages, from a seeded and so
+"""Fuzzing of the participants (protocol/PROTOCOL.md): thousands of mutated protocol messages, from a seeded and so
 reproducible generator, against capsim-membrane and capsim-fluid; no crash and no hang allowed.
 
     fuzz_participants.py BUILD_DIR RECORDING [--messages N] [--seed S]

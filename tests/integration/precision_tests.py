@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Integration tests of the fluid's storage precision (issue 11, item 4): the real executables on the tiny
+"""Integration tests of the fluid's storage precision (docs/fluid.md): the real executables on the tiny
 case on two grids, in double and in single precision, and a fluid that cannot store single refused. CTest
 runs one test per invocation:
 

@@ -82,7 +82,7 @@ def recorded_tiny_run(runs):
 def test_replay_drive(runs):
     """capsim-replay drive: the membrane and the fluid reproduce their recorded replies bit for bit with the
     same build; a modulus or a tau changed by 1% is caught at the first step, with the difference printed;
-    bad recordings and a refused setup end with a clear message, never a crash (issue 8)."""
+    bad recordings and a refused setup end with a clear message, never a crash (protocol/RECORDING.md)."""
     folder = recorded_tiny_run(runs)
     recording = os.path.join(folder, "exchange.h5")
     steps = int(attrs_steps(folder))
@@ -123,7 +123,7 @@ def test_replay_drive(runs):
 def test_replay_serve(runs):
     """capsim-replay serve stands in for either participant: the coupler and the other participant give the
     diagnostics of the original run bit for bit; a recording of another case is refused, naming the
-    attribute (issue 8)."""
+    attribute (protocol/RECORDING.md)."""
     folder = recorded_tiny_run(runs)
     with h5py.File(os.path.join(folder, "diagnostics.h5"), "r") as f:
         original = {k: f[k][()] for k in f}
@@ -150,7 +150,7 @@ def test_replay_serve(runs):
 
 
 def test_standins(runs):
-    """The stand-in fluid validates the membrane alone (issue 8): an unstressed sphere in pure rotation keeps
+    """The stand-in fluid validates the membrane alone (protocol/RECORDING.md): an unstressed sphere in pure rotation keeps
     its shape with no force, and in simple shear the membrane's forces after one step are those of the
     affine deformation x -> (1 + A) x, computed here by the Python membrane of examples/ (an independent
     implementation of the same finite elements). The stand-in membrane (zero forces) lets the fluid carry

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Checkpoint and restart of the three real processes (issue 10, item 1), started by the real launcher:
+"""Checkpoint and restart of the three real processes (docs/running.md), started by the real launcher:
 
     restart_tests.py SOURCE_DIR BUILD_DIR TEST_NAME
 

@@ -173,7 +173,7 @@ def test_deep_run_folder(runs):
 
 def test_keep_volume(runs):
     """keep_volume and Peskin's kernel reach the run: the fluid confirms the kernel, the volume stays at V0 to
-    round-off, and the diagnostics report the flux and the volume restored (issue 12)."""
+    round-off, and the diagnostics report the flux and the volume restored (docs/validation.md, volume)."""
     code, out, err = run(make_case(runs, "[capsule]\nkeep_volume = true\n[numerics]\nkernel = \"peskin4\"\n"),
                          runs)
     check(code == 0, f"exit {code}\n{out}\n{err}")
@@ -190,7 +190,7 @@ def test_keep_volume(runs):
 
 
 def test_case_attacks(runs):
-    """A corpus of hostile case files (tests/data/case-attacks/, issue 10): each is refused by capsim-coupler
+    """A corpus of hostile case files (tests/data/case-attacks/): each is refused by capsim-coupler
     --check within seconds with the message its first line expects and the file's name, or, marked
     "(accepted)", checked without running anything it holds ($(...) in a name is data)."""
     corpus = os.path.join(SOURCE, "tests", "data", "case-attacks")
@@ -239,7 +239,7 @@ def test_committed_cases(runs):
 def test_slow_membrane(runs):
     """A membrane that computes one step for 4 s while heartbeating, with a receive timeout of 2 s: the
     coupler waits for it, and the fluid, idle meanwhile, hears the coupler's heartbeats and does not time
-    out (issue 10, item 6); the run ends normally."""
+    out; the run ends normally."""
     fake = os.path.join(HERE, "fake_participant.py")
     case = make_case(runs, f'[transport]\nreceive_timeout = 2\n[membrane]\n'
                            f'command = "/usr/bin/python3 {fake} --mode slow-at-step --step 5 --seconds 4"\n')
@@ -339,7 +339,7 @@ def test_participant_error(runs):
 
 
 def test_curve(runs):
-    """tcp runs with CURVE by default (issue 10, item 2): each participant gets a key file of its own (mode
+    """tcp runs with CURVE by default (docs/running.md): each participant gets a key file of its own (mode
     0600, removed when the run ends); a process with another key, or with none, is refused before anything
     it says is read, and the run stops naming it."""
     tcp = '[transport]\nkind = "tcp"\nport = 0\n'
@@ -374,7 +374,7 @@ def test_curve(runs):
 
 
 def test_command_no_shell(runs):
-    """A participant's command is split into words as a shell would and run without one (issue 10, item 4):
+    """A participant's command is split into words as a shell would and run without one (docs/running.md):
     quotes keep a path with a blank together, and $(...), ; and | are plain characters of a word."""
     folder = os.path.join(runs, "with blank")
     os.makedirs(folder)
@@ -390,7 +390,7 @@ def test_command_no_shell(runs):
 
 
 def test_spring_membrane(runs):
-    """The spring-network membrane (capsim-membrane-spring, issue 8) chosen with one line of the case: it
+    """The spring-network membrane (capsim-membrane-spring, docs/membrane.md) chosen with one line of the case: it
     runs, its D follows the finite elements' within 10% on the tiny case (kt 0.6, small strains, bending off:
     the network is mapped to the same G_s and K_s; measured about 1%), and bending makes the capsule stiffer
     (a smaller D)."""

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Integration tests of the shared-memory data path (issue 11, item 3; PROTOCOL.md §2.4): the real
+"""Integration tests of the shared-memory data path (PROTOCOL.md §2.4): the real
 executables on the tiny case on two grids, with the step arrays through shared segments and inside the
 messages, and with a participant that does not offer the segment; and the fluid working ahead between its
 requests or not. CTest runs one test per invocation:

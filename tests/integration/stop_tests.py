@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """How a run ends when a process dies, freezes or is signalled, through the real launcher (./capsim run) and
 the real executables: every process stops within the issue's seconds, the launcher names the culprit and
-exits with the right status, and the outputs stay readable (issue 10):
+exits with the right status, and the outputs stay readable (docs/running.md):
 
     stop_tests.py SOURCE_DIR BUILD_DIR TEST_NAME
 """

@@ -109,7 +109,7 @@ TEST_CASE("the refinement box of the paper and the boxes that are refused, namin
 }
 
 TEST_CASE("a fluid larger than the memory available is refused before anything is allocated") {
-    // Issue 10, item 5: the estimate (2 x 19 populations + 7 fields, doubles) against MemAvailable, given
+    // The estimate (2 x 19 populations + 7 fields, doubles) against MemAvailable, given
     // here so that the test does not depend on the machine.
     CaseConfig c;
     DerivedParameters d = derive_parameters(c, 2562, 5120);

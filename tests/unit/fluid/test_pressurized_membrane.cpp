@@ -1,7 +1,8 @@
-// The leak of the immersed boundary (issue 12), isolated: a spherical membrane held still in fluid at rest,
-// with nodal forces -P dV/dX (a uniform tension's inward pull, which a pressure jump P balances). The fluid
-// keeps its mass, but the velocity interpolated at the nodes has a steady inward flux: the membrane would
-// leak. docs/validation.md ("Volume of stiff membranes") gives the study; this test guards its law.
+// The leak of the immersed boundary (docs/validation.md, volume of stiff membranes), isolated: a spherical
+// membrane held still in fluid at rest, with nodal forces -P dV/dX (a uniform tension's inward pull, which a
+// pressure jump P balances). The fluid keeps its mass, but the velocity interpolated at the nodes has a
+// steady inward flux: the membrane would leak. docs/validation.md ("Volume of stiff membranes") gives the
+// study; this test guards its law.
 #include "capsim/fluid/shear_flow.hpp"
 #include "capsim/membrane/diagnostics.hpp"
 #include "capsim/membrane/mesh.hpp"

@@ -188,9 +188,9 @@ void check_restart(const ShearFlowConfig& config, std::vector<double> X, int hal
 } // namespace
 
 TEST_CASE("A fluid restored from its saved state continues bit for bit, on one block and on two") {
-    // Checkpoint and restart (issue 10): the state of serialize() is all the next steps read. Random forces
-    // on four nodes that drift with the flow; the saved solver and a fresh one restored from its state must
-    // give the same velocities and health to the last bit. On two grids the restore falls once after an
+    // Checkpoint and restart (docs/running.md): the state of serialize() is all the next steps read. Random
+    // forces on four nodes that drift with the flow; the saved solver and a fresh one restored from its state
+    // must give the same velocities and health to the last bit. On two grids the restore falls once after an
     // even and once after an odd fine step (the coarse block steps on every other one).
     SECTION("one block") {
         check_restart(small_config(), {3.1, 2.2, 5.3, 4.9, 3.3, 6.2, 1.2, 5.1, 7.7, 6.4, 0.3, 4.4}, 10);
@@ -267,10 +267,11 @@ TEST_CASE("A fluid state of another size is refused, naming the array") {
 }
 
 TEST_CASE("Sparse forcing gives the populations of the dense path to the last bit") {
-    // Issue 11: the rows the immersed boundary does not reach take the bare step. A capsule-like set of 400
-    // nodes on a sphere of radius 5 in a 24^3 box between moving walls, random forces each step, 1000 steps:
-    // the dense path (every row reads the force and writes the velocity) and the sparse one must agree
-    // bitwise in every population, and in the velocity of every forced row (interpolation reads only those).
+    // Sparse forcing (docs/fluid.md): the rows the immersed boundary does not reach take the bare step. A
+    // capsule-like set of 400 nodes on a sphere of radius 5 in a 24^3 box between moving walls, random forces
+    // each step, 1000 steps: the dense path (every row reads the force and writes the velocity) and the
+    // sparse one must agree bitwise in every population, and in the velocity of every forced row
+    // (interpolation reads only those).
     const BlockGeometry g{{24, 24, 24}, {0.0, 0.0, 0.0}, 1.0};
     const BlockFaces faces = shear_faces({-0.01, 0, 0}, {0.01, 0, 0});
     const PopulationPrecision precision =

@@ -1,5 +1,5 @@
-// Single-precision populations (issue 11, item 4): storage shifted by the rest equilibrium, arithmetic in
-// double. Against double precision on the flows of the double tests: Poiseuille (the issue's 1e-5), a slow
+// Single-precision populations (docs/fluid.md): storage shifted by the rest equilibrium, arithmetic in
+// double. Against double precision on the flows of the double tests: Poiseuille (1e-5 of u_max), a slow
 // Poiseuille flow that only the shift resolves, and the two-grid solver under a capsule's forcing.
 
 #include "capsim/core/error.hpp"

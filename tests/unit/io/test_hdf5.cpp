@@ -125,7 +125,7 @@ TEST_CASE("bad HDF5 time-series input is refused with the path, column or key na
                       Catch::Contains("a row of 5 values") && Catch::Contains("d.h5"));
     series.close();
 
-    // The system's reason, not HDF5's stack of descriptions (issue 10, item 7: one sentence naming the file).
+    // The system's reason, not HDF5's stack of descriptions (one sentence naming the file: docs/running.md).
     const std::string unwritable = "/nonexistent-capsim-folder/d.h5";
     CHECK_THROWS_WITH(Hdf5TimeSeries(unwritable, columns),
                       Catch::Contains("HDF5 could not create '" + unwritable + ".tmp'") &&

@@ -350,7 +350,7 @@ TEST_CASE("ack child", "[.ack-child]") {
 
 TEST_CASE("a participant's last ack is never lost when it waits for the coupler to hang up") {
     // Exiting right after the send loses most acks (16 of 100 arrived on the 2-core machine, 2026-12-18): the
-    // defect of issue 10, item 6, reproduced. Waiting for the coupler to hang up (serve() does, 0.5 s at
+    // defect reproduced. Waiting for the coupler to hang up (serve() does, 0.5 s at
     // most) must deliver every one.
     const int trials = 60;
     const int without = acks_delivered(trials, false);

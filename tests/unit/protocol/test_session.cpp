@@ -291,7 +291,7 @@ TEST_CASE("the setup's fingerprint ignores its start step and sees any other cha
 }
 
 TEST_CASE("an abort or a shutdown to a participant that never connected does not wait the receive timeout") {
-    // Issue 10, item 3: the coupler refusing a process at its endpoint (a wrong CURVE key) then told the
+    // The defect: the coupler refusing a process at its endpoint (a wrong CURVE key) then told the
     // participant that never came, and waited 30 s for a connection to take the message.
     EndpointOptions options = quick();
     options.receive_timeout = 10'000ms;

@@ -1,9 +1,10 @@
 #pragma once
-// The state of a solver for checkpoint and exact restart (issue 10): each object that keeps state between
-// steps writes one function, serialize(StateArchive&), that names its arrays and numbers; the same function
-// saves the state into a writing archive and restores it from a reading one, so that what is saved and what
-// is restored can never drift apart (the idea of waLBerla's pack/unpack pairs and Boost's serialize, in one
-// function). Arrays travel as they are, every bit: a restored solver continues exactly as the saved one.
+// The state of a solver for checkpoint and exact restart (docs/architecture.md, checkpoints): each object
+// that keeps state between steps writes one function, serialize(StateArchive&), that names its arrays and
+// numbers; the same function saves the state into a writing archive and restores it from a reading one, so
+// that what is saved and what is restored can never drift apart (the idea of waLBerla's pack/unpack pairs and
+// Boost's serialize, in one function). Arrays travel as they are, every bit: a restored solver continues
+// exactly as the saved one.
 //
 // A reading archive refuses a name it does not hold and an array of another length, naming both; the file
 // format is the archive's (io/state_file.hpp: HDF5), the objects never see it.

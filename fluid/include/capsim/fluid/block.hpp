@@ -14,7 +14,7 @@
 // rows padded to whole 64-byte lines (8 doubles or 16 floats: aligned rows for streaming stores);
 // copy_populations() and restore_populations() give them without padding, q-major: [q * cells + n].
 //
-// Storage precision (issue 11, item 4). Populations are stored in double, or in single precision shifted by
+// Storage precision (docs/fluid.md). Populations are stored in double, or in single precision shifted by
 // the rest equilibrium: a float holds f_i - w_i rho0 (rho0 = 1), the deviation that carries the flow, so that
 // its 24-bit mantissa resolves the deviation and not the weight (a slow flow has f_i - w_i of order w_i u;
 // stored unshifted, f_i would keep only about 7 significant digits of which the first are the weight's).

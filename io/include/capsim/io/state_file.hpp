@@ -1,8 +1,8 @@
 #pragma once
-// Checkpoint files (issue 10): a StateArchive (capsim/core/state_archive.hpp) in one HDF5 file, so that a
-// checkpoint can be opened with h5py like every other file capsim writes. Each array, integer and number is a
-// dataset under its name ("coarse/populations", "step"); the labels (which solver, which build, which setup,
-// which step) are string attributes of the file.
+// Checkpoint files (docs/architecture.md, checkpoints): a StateArchive (capsim/core/state_archive.hpp) in one
+// HDF5 file, so that a checkpoint can be opened with h5py like every other file capsim writes. Each array,
+// integer and number is a dataset under its name ("coarse/populations", "step"); the labels (which solver,
+// which build, which setup, which step) are string attributes of the file.
 //
 // A checkpoint is never half there. The writer builds "<path>.tmp", and commit() syncs it to the disk and
 // renames it onto <path>; a writer destroyed before commit() removes its .tmp. commit_folder() does the same

@@ -1,5 +1,5 @@
 #pragma once
-// A spring-network membrane with bending resistance, the second membrane solver (issue 8, item 4), after
+// A spring-network membrane with bending resistance, the second membrane solver (docs/membrane.md), after
 // Fedosov, Caswell & Karniadakis (2010, "A multiscale red blood cell model with accurate mechanics, rheology,
 // and dynamics", Biophys. J. 98; here "FCK") in its stress-free form: every mesh edge is a spring whose rest
 // length is its length in the reference mesh. The energy of positions x is
