@@ -17,7 +17,7 @@ endfunction()
 capsim_add_physics_test(early_sphere regression tests/regression/cases/early-sphere.toml
     initial_slope=0.47:0.53 early_theta_deg=44:46 max_volume_change=0:0.002)
 
-# Issue 12's guard of a stiff membrane's volume: the Skalak sphere of the leak study (C = 100, G = 0.3,
+# The guard of a stiff membrane's volume: the Skalak sphere of the leak study (C = 100, G = 0.3,
 # a/dx_f = 8, two grids) to kt = 1.5, about 20 s each (docs/validation.md, "Volume of stiff membranes").
 # Without keep_volume: the liquid inside is compressed once by the membrane's pressure jump and the
 # immersed boundary then leaks steadily; measured d(V/V0)/d(kt) = -5.7e-4 over kt 0.75 to 1.5 and
@@ -30,7 +30,7 @@ capsim_add_physics_test(volume_leak_sk regression tests/regression/cases/sphere-
 capsim_add_physics_test(keep_volume_sk regression tests/regression/cases/sphere-sk-C100-G0.3-a8-keep-volume.toml
     max_volume_change=0:1e-11 volume_restored=1.5e-3:3e-3)
 
-# Issue 4's acceptance on one block. G = 0.0125 at the paper's a/dx = 12 with 4098 nodes (the case file of
+# The acceptance runs on one block (docs/validation.md, spheres on one grid). G = 0.0125 at the paper's a/dx = 12 with 4098 nodes (the case file of
 # cases/; about 7 minutes): steady D within 8% of 25 G / 4 (small-deformation theory; measured 6.0%; at
 # a/dx = 8 it is 8.1%). G = 0.2 at a/dx = 8 with 2562 nodes (about 4 minutes): steady D within 10% of 0.50,
 # the boundary-element value (Ramanujan & Pozrikidis 1998; measured 0.502), and steady to 1% over the last
@@ -40,10 +40,10 @@ capsim_add_physics_test(sphere_nh_G0.0125 long cases/sphere-nh-G0.0125.toml
 capsim_add_physics_test(sphere_nh_G0.2 long tests/regression/cases/sphere-nh-G0.2-a8.toml
     steady_D=0.45:0.55 steady_D_change=-0.01:0.01 max_volume_change=0:0.01)
 
-# Issue 7's acceptance of the two grids: the same capsule on the paper's two grids (fine block over [3a, 7a],
+# The two grids against one (docs/validation.md): the same capsule on the paper's two grids (fine block over [3a, 7a],
 # a/dx_f = 8) and on one grid of the fine spacing, at G = 0.05 (the default case, which runs on two grids,
 # against its one-grid form; 1.5 and 4 minutes) and G = 0.2 (3.5 and 10 minutes): steady D within 1% and
-# theta within 0.5 degrees of the one grid, the issue's bounds. Both grids resolve the capsule alike; what
+# theta within 0.5 degrees of the one grid, the bounds set for them. Both grids resolve the capsule alike; what
 # differs is the coarse flow outside [3a, 7a] and the interface (measured: D +0.03% and -0.15%).
 capsim_add_physics_test(two_grids_G0.05 long cases/default.toml
     --against tests/regression/cases/sphere-nh-G0.05-a8.toml steady_D_rel=-0.01:0.01 steady_theta_deg_diff=-0.5:0.5)
@@ -51,8 +51,8 @@ capsim_add_physics_test(two_grids_G0.2 long tests/regression/cases/sphere-nh-G0.
     --against tests/regression/cases/sphere-nh-G0.2-a8.toml steady_D_rel=-0.01:0.01
     steady_theta_deg_diff=-0.5:0.5)
 
-# Issue 7's acceptance at the paper's resolution on its two grids: NH G = 0.2, a/dx_f = 12, 4098 nodes,
-# refinement [3a, 7a], to kt = 8 (about 12 minutes on 2 cores): steady D within 3% of 0.50 (the issue's
-# bound; boundary elements, DESIGN §9), steady to 1% over the last quarter, volume drift at most 1%.
+# The paper's sphere at the paper's resolution on its two grids: NH G = 0.2, a/dx_f = 12, 4098 nodes,
+# refinement [3a, 7a], to kt = 8 (about 12 minutes on 2 cores): steady D within 3% of 0.50 (the bound
+# set for it; boundary elements, Ramanujan & Pozrikidis 1998), steady to 1% over the last quarter, volume drift at most 1%.
 capsim_add_physics_test(paper_sphere_nh_G0.2 long cases/two-grids/sphere-nh-G0.2.toml
     steady_D=0.485:0.515 steady_D_change=-0.01:0.01 max_volume_change=0:0.01)

@@ -8,7 +8,7 @@
 
 using namespace capsim::coupler;
 
-TEST_CASE("derived numbers follow DESIGN section 3 for the paper's geometry") {
+TEST_CASE("derived numbers for the paper's geometry") {
     CaseConfig c;
     c.numerics.radius = 12;
     c.numerics.tau = 1.0;

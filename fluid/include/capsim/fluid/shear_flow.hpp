@@ -1,6 +1,7 @@
 #pragma once
 // The fluid of one capsim run on a single block: the paper's shear flow between two moving walls with the
-// immersed boundary, as the fluid process calls it once per coupling step (DESIGN.md section 2, step 4).
+// immersed boundary, as the fluid process calls it once per coupling step (docs/architecture.md, one coupling
+// step).
 //
 // Box [0, nx] x [0, ny] x [0, nz] in fine-lattice units (spacing 1, dt 1, rho0 1), periodic in x and y,
 // walls on z = 0 and z = nz moving with (-k nz/2, 0, 0) and (+k nz/2, 0, 0): the undisturbed flow is
