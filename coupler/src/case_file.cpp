@@ -176,6 +176,55 @@ void check_combinations(const CaseConfig& c, const toml::value& root, Problems& 
     }
 }
 
+/// The index of the last character of the TOML string that opens at text[i] (a quote), counting the newlines
+/// it holds into `line`. An unterminated one-line string ends before its newline.
+std::size_t string_end(const std::string& text, std::size_t i, unsigned& line) {
+    const char quote = text[i];
+    const std::size_t width = text.compare(i, 3, std::string(3, quote)) == 0 ? 3 : 1;
+    const std::string closing(width, quote);
+    for (std::size_t j = i + width; j < text.size(); ++j) {
+        if (text.compare(j, width, closing) == 0) {
+            return j + width - 1;
+        }
+        if (quote == '"' && text[j] == '\\' && j + 1 < text.size()) {
+            ++j; // an escaped character (a line-ending backslash escapes the newline)
+        }
+        if (text[j] == '\n') {
+            if (width == 1) {
+                return j - 1;
+            }
+            ++line;
+        }
+    }
+    return text.size() - 1;
+}
+
+/// Refuses arrays and inline tables nested deeper than any case file needs, before the TOML parser sees the
+/// text: toml11 parses nesting by recursion, and a few thousand levels (a 12 KB file of '[', or of
+/// "a = {b = ") exhaust its stack. Brackets in strings and comments do not count.
+void check_nesting(const std::string& text, const std::string& path) {
+    constexpr int max_depth = 32;
+    int depth = 0;
+    unsigned line = 1;
+    for (std::size_t i = 0; i < text.size(); ++i) {
+        const char c = text[i];
+        if (c == '\n') {
+            ++line;
+        } else if (c == '#') {
+            i = std::min(text.find('\n', i), text.size()) - 1;
+        } else if (c == '"' || c == '\'') {
+            i = string_end(text, i, line);
+        } else if (c == '[' || c == '{') {
+            CAPSIM_VERIFY(++depth <= max_depth, "case file " << path << ": line " << line
+                                                             << ": arrays and inline tables nested more than "
+                                                             << max_depth << " levels deep; at most "
+                                                             << max_depth << " are allowed");
+        } else if (c == ']' || c == '}') {
+            depth = std::max(depth - 1, 0);
+        }
+    }
+}
+
 } // namespace
 
 std::vector<std::string> command_words(const std::string& command) {
@@ -223,6 +272,7 @@ std::vector<std::string> command_words(const std::string& command) {
 }
 
 CaseConfig parse_case(const std::string& text, const std::string& path) {
+    check_nesting(text, path);
     std::istringstream stream(text);
     toml::value root;
     try {

@@ -153,6 +153,34 @@ TEST_CASE("a TOML syntax error names the file") {
                       Catch::Contains("case file bad.toml is not valid TOML"));
 }
 
+TEST_CASE("nesting deeper than 32 levels is refused before parsing, naming the file and the line") {
+    // Built with append: GCC 12 at -O3 reports a false -Wrestrict for "text" + std::string(...).
+    std::string arrays = "[capsule]\n# [[[[ in a comment\nG = ";
+    arrays.append(6000, '[').append(6000, ']').append("\n");
+    CHECK_THROWS_WITH(parse_case(arrays, "deep.toml"),
+                      Catch::Contains("case file deep.toml: line 3: arrays and inline tables nested more "
+                                      "than 32 levels deep"));
+    std::string tables = "[flow]\nRe = 0.1\n[capsule]\nG = ";
+    for (int i = 0; i < 5000; ++i) {
+        tables.append("{a = ");
+    }
+    tables.append("1").append(5000, '}').append("\n");
+    CHECK_THROWS_WITH(parse_case(tables, "t.toml"),
+                      Catch::Contains("t.toml: line 4: arrays and inline tables"));
+    // 32 levels pass the check and reach the parser (which refuses the value's type); brackets in strings
+    // and comments do not count, and the lines of a multi-line string do.
+    std::string deepest = "[capsule]\nG = ";
+    deepest.append(32, '[').append(32, ']').append("\n");
+    CHECK_THROWS_WITH(parse_case(deepest, "ok.toml"), Catch::Contains("'capsule.G' must be a number"));
+    std::string quoted = "[case]\nname = \"";
+    quoted.append(40, '[').append("\\\"\"\n[membrane]\ncommand = '''\n").append(40, '{');
+    quoted.append("\n'''\n# ").append(40, '[').append("\n[capsule]\nG = 0.2\n");
+    CHECK(parse_case(quoted, "q.toml").capsule.G == 0.2);
+    quoted.append("C = ").append(33, '[').append("\n");
+    CHECK_THROWS_WITH(parse_case(quoted, "q.toml"),
+                      Catch::Contains("q.toml: line 10: arrays and inline tables nested more than 32"));
+}
+
 TEST_CASE("the reference lists every key with its default and range") {
     const std::string ref = capsim::coupler::case_reference();
     CHECK_THAT(ref, Catch::Contains("| `numerics.tau` | number | `1` | (0.5, 10] |"));
