@@ -140,6 +140,13 @@ void check_combinations(const CaseConfig& c, const toml::value& root, Problems& 
     if (c.capsule.shape != "mesh" && !c.capsule.mesh_file.empty()) {
         problems.add(line_of("capsule", "mesh_file"), "'capsule.mesh_file' needs capsule.shape = \"mesh\"");
     }
+    // C has no default: a Skalak membrane without it would silently be one of no area resistance.
+    if (c.capsule.law == "skalak" && !(root.contains("capsule") && root.at("capsule").contains("C"))) {
+        problems.add(line_of("capsule", "law"),
+                     "capsule.law = \"skalak\" needs 'capsule.C', the area-dilation "
+                     "to shear modulus ratio (allowed: " +
+                         find_key("capsule", "C")->range->text() + ")");
+    }
     if (c.capsule.law != "skalak" && c.capsule.C != 0.0) {
         problems.add(line_of("capsule", "C"), "'capsule.C' applies to law = \"skalak\" only");
     }
@@ -387,6 +394,16 @@ std::string case_reference() {
                allowed + " | " + key.doc + " |\n";
     }
     return out;
+}
+
+std::vector<std::string> differing_keys(const CaseConfig& a, const CaseConfig& b) {
+    std::vector<std::string> keys;
+    for (const auto& key : schema()) {
+        if (key.default_text(a) != key.default_text(b)) {
+            keys.push_back(key.full_name());
+        }
+    }
+    return keys;
 }
 
 } // namespace capsim::coupler

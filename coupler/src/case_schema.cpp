@@ -104,8 +104,11 @@ const std::vector<Key>& schema() {
         k.push_back(declare("capsule", "law", &CaseConfig::capsule, &CapsuleConfig::law,
                             "membrane law: neo-Hookean (eq. 1) or Skalak (eq. 2)", {},
                             membrane::law_names()));
-        k.push_back(declare("capsule", "C", &CaseConfig::capsule, &CapsuleConfig::C,
-                            "Skalak area-dilation to shear modulus ratio (skalak only)", Range{0.0, 1e5}));
+        k.push_back(
+            declare("capsule", "C", &CaseConfig::capsule, &CapsuleConfig::C,
+                    "Skalak area-dilation to shear modulus ratio; law = \"skalak\" needs it (no default), "
+                    "neo-hookean has none",
+                    Range{0.0, 1e5}));
         k.push_back(declare("capsule", "G", &CaseConfig::capsule, &CapsuleConfig::G,
                             "capillary number G = mu k a / E", Range{0.0, 10.0, true, false}));
         k.push_back(declare("capsule", "mesh_base", &CaseConfig::capsule, &CapsuleConfig::mesh_base,

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 using capsim::coupler::parse_case;
 using capsim::coupler::read_case_file;
@@ -67,6 +68,23 @@ TEST_CASE("defaults apply and the name defaults to the file's stem") {
     CHECK(c.capsule.law == "neo-hookean");
     CHECK(c.transport.kind == "ipc");
     CHECK(c.transport.receive_timeout == 30.0);
+}
+
+TEST_CASE("the defaults are the default case, cases/default.toml") {
+    const auto file = read_case_file(CAPSIM_SOURCE_DIR "/cases/default.toml");
+    CHECK(capsim::coupler::differing_keys(file, capsim::coupler::CaseConfig{}) == std::vector<std::string>{});
+    // A case that sets one key runs the default case with that key changed: two grids, Re 0.1.
+    const auto one_key = parse_case("[capsule]\nG = 0.1\n", "g.toml");
+    CHECK(capsim::coupler::differing_keys(one_key, file) == std::vector<std::string>{"capsule.G"});
+}
+
+TEST_CASE("a Skalak membrane without C is refused, naming the key, the file and the range") {
+    CHECK_THROWS_WITH(
+        parse_case("[capsule]\nG = 0.1\nlaw = \"skalak\"\n", "sk.toml"),
+        Catch::Contains("case file sk.toml: 1 problem\n  line 3: capsule.law = \"skalak\" needs "
+                        "'capsule.C'") &&
+            Catch::Contains("(allowed: [0, 100000])"));
+    CHECK(parse_case("[capsule]\nlaw = \"skalak\"\nC = 0\n", "sk.toml").capsule.law == "skalak");
 }
 
 TEST_CASE("a case file that sets nothing, or is too large to be one, is refused") {

@@ -8,8 +8,21 @@
 
 using namespace capsim::coupler;
 
-TEST_CASE("derived numbers follow DESIGN section 3 for the paper's geometry") {
+namespace {
+
+/// The cases below are on one grid at Re 0.05 unless they say otherwise (the default case has two grids at
+/// Re 0.1: cases/default.toml).
+CaseConfig one_grid_case() {
     CaseConfig c;
+    c.numerics.refinement = {};
+    c.flow.Re = 0.05;
+    return c;
+}
+
+} // namespace
+
+TEST_CASE("the lattice units of the paper's geometry: viscosity, shear rate, modulus, wall speed, steps") {
+    CaseConfig c = one_grid_case();
     c.numerics.radius = 12;
     c.numerics.tau = 1.0;
     c.flow.Re = 0.05;
@@ -31,7 +44,7 @@ TEST_CASE("derived numbers follow DESIGN section 3 for the paper's geometry") {
 }
 
 TEST_CASE("risky combinations are warned about") {
-    CaseConfig c;
+    CaseConfig c = one_grid_case();
     c.numerics.radius = 4;
     c.numerics.tau = 0.52;
     c.flow.Re = 0.5;
@@ -53,7 +66,7 @@ TEST_CASE("risky combinations are warned about") {
 }
 
 TEST_CASE("a run too long for any machine is refused with its numbers; a long one is warned about") {
-    CaseConfig c; // a/dx = 8, box 10a: 512,000 nodes
+    CaseConfig c = one_grid_case(); // a/dx = 8, box 10a: 512,000 nodes
     c.numerics.radius = 8;
     c.numerics.tau = 0.5000001; // nu = 3.3e-8: 1.5e11 steps for kt = 4, about 125 years
     CHECK_THROWS_WITH(derive_parameters(c, 642, 1280),
@@ -72,7 +85,8 @@ TEST_CASE("a run too long for any machine is refused with its numbers; a long on
 }
 
 TEST_CASE("walls faster than the Mach limit of a run are refused up front with the advice") {
-    CaseConfig c; // a/dx = 8, box 10a, tau 1: the wall speed is Re nu box / (2 a) = 0.104 Re, Mach 0.18 Re
+    // a/dx = 8, box 10a, tau 1: the wall speed is Re nu box / (2 a) = 0.104 Re, Mach 0.18 Re.
+    CaseConfig c = one_grid_case();
     c.flow.Re = 0.5;
     CHECK(derive_parameters(c, 642, 1280).max_mach < max_mach_allowed); // Mach 0.09
     c.flow.Re = 9.0;                                                    // Mach 1.6
@@ -83,7 +97,7 @@ TEST_CASE("walls faster than the Mach limit of a run are refused up front with t
 }
 
 TEST_CASE("the refinement box of the paper and the boxes that are refused, naming both boxes") {
-    CaseConfig c;
+    CaseConfig c = one_grid_case();
     c.numerics.radius = 12;
     c.flow.box = 10;
     c.numerics.refinement = {true, 3.0, 7.0};
@@ -109,9 +123,9 @@ TEST_CASE("the refinement box of the paper and the boxes that are refused, namin
 }
 
 TEST_CASE("a fluid larger than the memory available is refused before anything is allocated") {
-    // Issue 10, item 5: the estimate (2 x 19 populations + 7 fields, doubles) against MemAvailable, given
-    // here so that the test does not depend on the machine.
-    CaseConfig c;
+    // The estimate (2 x 19 populations + 7 fields, doubles) against MemAvailable, given here so that the
+    // test does not depend on the machine.
+    CaseConfig c = one_grid_case();
     DerivedParameters d = derive_parameters(c, 2562, 5120);
     const double need = d.fluid_memory_bytes;
     CHECK_THROWS_WITH(check_memory(c, d, 0.9 * need),
@@ -132,7 +146,7 @@ TEST_CASE("a fluid larger than the memory available is refused before anything i
 TEST_CASE("a membrane too stiff for the explicit coupling is warned about with its numbers") {
     // The tiny case (a = 4, 162 nodes, edges 1.2 spacings, tau 1, Re 0.1): the Skalak membrane at C = 100 ran
     // at G = 0.01 and 0.0075 and blew up at G = 0.0065 (docs/validation.md); the limit 8 x 1.2 = 9.6.
-    CaseConfig c;
+    CaseConfig c = one_grid_case();
     c.numerics.radius = 4;
     c.flow.box = 6;
     c.flow.Re = 0.1;

@@ -1,7 +1,8 @@
 #pragma once
 // A case as validated structs (config flows one way: case file -> these -> constructors). Every key, its
 // type, default, range and meaning is declared once, in case_schema.cpp; case_reference() prints them.
-// The defaults are the member initialisers below.
+// The defaults are the member initialisers below, and they are the default case, cases/default.toml: a case
+// file that sets one key runs that case with the key changed (a unit test compares the two).
 
 #include "capsim/protocol/ib_kernels.hpp"
 #include "capsim/protocol/population_precisions.hpp"
@@ -18,13 +19,13 @@ struct CapsuleConfig {
     double C = 0.0;                        ///< Skalak's area-dilation ratio
     double G = 0.05;                       ///< capillary number G = mu k a / E
     std::string mesh_base = "icosahedron"; ///< octahedron | icosahedron, each face split into 4^level
-    int mesh_level = 3;
+    int mesh_level = 4;
     std::string mesh_file;    ///< a closed .off surface in units of a, for shape = "mesh"
     bool keep_volume = false; ///< restore the enclosed volume after every step (volume_budget.hpp)
 };
 
 struct FlowConfig {
-    double Re = 0.05;    ///< k a^2 / nu
+    double Re = 0.1;     ///< k a^2 / nu
     double kt_end = 4.0; ///< dimensionless end time
     double box = 10.0;   ///< side of the cubic box in units of a
 };
@@ -43,8 +44,8 @@ struct NumericsConfig {
     std::string kernel{protocol::paper_ib_kernel}; ///< the immersed-boundary kernel (ib_kernels.hpp)
     /// Storage of the fluid's populations: double | single (population_precisions.hpp).
     std::string precision{protocol::default_population_precision};
-    Interval refinement;   ///< fine block [lower, upper]^3 in units of a (paper: [3, 7]); none
-    int fluid_threads = 0; ///< 0: the fluid's OpenMP default
+    Interval refinement{true, 3.0, 7.0}; ///< fine block [lower, upper]^3 in units of a (the paper's); none
+    int fluid_threads = 0;               ///< 0: the fluid's OpenMP default
     int membrane_threads = 0;
     /// Two grids: the fluid does the coarse step and the interface pass of an even fine step while it waits
     /// for its request (the same results). Off by default: on two cores it gained nothing measurable
@@ -53,10 +54,10 @@ struct NumericsConfig {
 };
 
 struct OutputConfig {
-    int diagnostics_every = 10;       ///< steps between diagnostic rows
+    int diagnostics_every = 20;       ///< steps between diagnostic rows
     int flush_every = 200;            ///< steps between flushes of diagnostics.h5/.csv
     double surface_every_kt = 0.5;    ///< membrane .vtp interval in kt; 0: never
-    double fluid_every_kt = 0.0;      ///< fluid .vti interval in kt; 0: never
+    double fluid_every_kt = 2.0;      ///< fluid .vti interval in kt; 0: never
     double progress_interval = 1.0;   ///< seconds between progress lines
     double checkpoint_every_kt = 5.0; ///< checkpoint interval in kt; 0: only on a stop signal
     int checkpoints_kept = 2;         ///< the newest checkpoints kept in checkpoint/
@@ -86,8 +87,8 @@ struct RoleConfig {
 };
 
 /// The membrane solvers capsim has, declared once (the case's choices and the launcher's program): the
-/// finite elements of the paper (capsim-membrane) and the spring network with bending (issue 8,
-/// capsim-membrane-spring, membrane/spring_network.hpp).
+/// finite elements of the paper (capsim-membrane) and the spring network with bending
+/// (capsim-membrane-spring, membrane/spring_network.hpp).
 struct MembraneSolverName {
     const char* name;
     const char* program;
@@ -141,5 +142,8 @@ CaseConfig parse_case(const std::string& text, const std::string& path);
 
 /// The reference of every key (Markdown), generated from the declarations.
 std::string case_reference();
+
+/// The full names of the keys ("flow.Re") whose values differ between two cases, in declaration order.
+std::vector<std::string> differing_keys(const CaseConfig& a, const CaseConfig& b);
 
 } // namespace capsim::coupler
