@@ -1,7 +1,7 @@
 # shellcheck shell=bash
 # ./capsim run [CASE]: starts the three processes of a case and follows them (sourced by ./capsim).
 # ./capsim run --restart RUN: the same in the run folder RUN, from its newest complete checkpoint (its case
-#    file as run, RUN/case.toml; the logs are appended to).
+#    file as run, RUN/case.toml; the logs are appended to). A finished run (one with timing.txt) is refused.
 #
 # 1. makes the run folder runs/<case>-<time>[-k]/ (mode 0700; mkdir is atomic, so two runs started in the
 #    same second get different folders) with the case file as run;
@@ -219,7 +219,8 @@ start_participant() {
     fi
     local command=("${fields[@]:4}")
     [ "${#command[@]}" -gt 0 ] || command=("$bin/$program" --receive-timeout "$timeout")
-    # tcp with CURVE: every participant gets the key file the coupler made for it (protocol/PROTOCOL.md §1).
+    # tcp with CURVE: every participant gets the key file the coupler made for it (protocol/PROTOCOL.md,
+    # "Processes and transport").
     local curve=()
     [ -z "$keys" ] || curve=(--curve-keys "$keys")
     write_launcher_file "$run_dir/$role.command" "$(printf '%q ' "${command[@]}" --endpoint "$endpoint" "${curve[@]}")
@@ -240,10 +241,19 @@ cmd_run() {
         run_dir=${2%/}
         [ -d "$run_dir" ] || die "no run folder '$run_dir'"
         [ -f "$run_dir/case.toml" ] || die "'$run_dir' has no case.toml: not a run folder"
+        [ $# -le 2 ] || die "./capsim run --restart takes one run folder, not '$2', then '$3'"
+        # The coupler writes timing.txt (then motion.txt and summary.txt) only when the run reached its end:
+        # a restart would cut the finished run's diagnostics back to its newest checkpoint and leave those
+        # files describing the run it no longer is.
+        if [ -f "$run_dir/timing.txt" ]; then
+            say "'$run_dir' is a finished run (its timing.txt and summary.txt were written at its end):"
+            die "a restart would cut it back to its newest checkpoint. To run the case further, run a copy of $run_dir/case.toml with a larger flow.kt_end"
+        fi
         build
         start_and_follow "$run_dir/case.toml" --restart
         return
     fi
+    [ $# -le 1 ] || die "./capsim run takes one case file, not $# ('$1', then '$2'); ./capsim sweep runs several"
     local case_file=${1:-"$root/cases/default.toml"}
     [ -f "$case_file" ] || die "no case file '$case_file'"
     build

@@ -62,11 +62,15 @@ def read_reference(path):
 
 
 def main():
-    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("runs", nargs="+")
-    p.add_argument("-o", "--output")
-    p.add_argument("--reference")
-    p.add_argument("--title", default="")
+    summary = __doc__.split("\n\n")[0].replace("\n", " ").rstrip(":") + "."
+    p = argparse.ArgumentParser(prog="./capsim plot", description=summary)
+    p.add_argument("runs", nargs="+", metavar="RUN_FOLDER",
+                   help="a run folder (with diagnostics.h5); several are overlaid")
+    p.add_argument("-o", "--output", metavar="FILE.png",
+                   help="the figure (default RUN_FOLDER/plot.png of the first run)")
+    p.add_argument("--reference", metavar="CSV",
+                   help="curves to add: columns kt and D, optionally theta_deg and label (one curve per label)")
+    p.add_argument("--title", default="", metavar="TEXT", help="the figure's title (default none)")
     args = p.parse_args()
     fig, (ax_D, ax_theta) = plt.subplots(2, 1, sharex=True, figsize=(6.4, 6.4))
     for folder in args.runs:

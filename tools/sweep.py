@@ -17,7 +17,8 @@ The table, DIR/sweep.csv and DIR/sweep.md, has one line per run: the swept value
 amplitude of D and theta (paper Fig. 9), the period, the flips, the wall time and the run folder. With one
 swept key, DIR/sweep.png shows the means and amplitudes against its values. Values are TOML (numbers,
 true/false, text, or arrays such as [2.5, 7.5]: a comma inside brackets belongs to the array). Defaults:
---jobs 1, --out sweeps/<case>.
+--jobs 1, --out RUNS/sweeps/<case>, where RUNS is the runs folder of ./capsim run: CAPSIM_RUNS_DIR, else the
+checkout's runs/.
 
 --slurm writes DIR/sweep.slurm instead of running: a Slurm job array with one task per run (a task skips a
 finished run); --table then makes the table and figure from the run folders without running anything.
@@ -132,6 +133,11 @@ def read_motion(folder):
             "wall_s": wall}
 
 
+def runs_folder():
+    """The runs folder of ./capsim run (tools/launch.sh): CAPSIM_RUNS_DIR, else the checkout's runs/."""
+    return os.environ.get("CAPSIM_RUNS_DIR") or os.path.join(SOURCE, "runs")
+
+
 class Sweep:
     """The case files, runs and results of one sweep folder."""
 
@@ -143,7 +149,7 @@ class Sweep:
                 fail(f"{case_path}: {e}")
         self.case_path = case_path
         self.name = os.path.splitext(os.path.basename(case_path))[0]
-        self.out = out or os.path.join(SOURCE, "sweeps", self.name)
+        self.out = os.path.abspath(out or os.path.join(runs_folder(), "sweeps", self.name))
         os.makedirs(os.path.join(self.out, "cases"), exist_ok=True)
         build = os.environ.get("CAPSIM_BUILD_DIR", os.path.join(SOURCE, "build"))
         self.coupler = os.path.join(build, "bin", "capsim-coupler")
@@ -306,15 +312,26 @@ def bisect(sweep, spec, width, jobs):
 
 
 def main():
-    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("case")
-    p.add_argument("--set", action="append", default=[], dest="sets")
-    p.add_argument("--bisect")
-    p.add_argument("--until", type=float)
-    p.add_argument("--jobs", type=int, default=1)
-    p.add_argument("--out")
-    p.add_argument("--slurm", action="store_true")
-    p.add_argument("--table", action="store_true")
+    summary = __doc__.split("\n\n")[0].replace("\n", " ").rstrip(":") + "."
+    p = argparse.ArgumentParser(prog="./capsim sweep", description=summary,
+                                epilog="environment: CAPSIM_RUNS_DIR (the default --out is under it), "
+                                       "CAPSIM_BUILD_DIR (the capsim-coupler that checks the cases), "
+                                       "CAPSIM_SWEEP_RUNNER (the program that runs one case file; default "
+                                       "./capsim run)")
+    p.add_argument("case", metavar="CASE", help="the case file the sweep starts from")
+    p.add_argument("--set", action="append", default=[], dest="sets", metavar="TABLE.KEY=V1,V2,...",
+                   help="a key and its values (TOML); repeated, every combination of the values is run")
+    p.add_argument("--bisect", metavar="TABLE.KEY=LO:HI",
+                   help="bisect the key over [LO, HI] on the motion mode (with --until, without --set)")
+    p.add_argument("--until", type=float, metavar="WIDTH", help="--bisect stops when the bracket is narrower")
+    p.add_argument("--jobs", type=int, default=1, metavar="N", help="runs at a time (default 1)")
+    p.add_argument("--out", metavar="DIR",
+                   help="the sweep folder: cases/, runs/, the table and the figure (default "
+                        "RUNS/sweeps/<case>, RUNS being CAPSIM_RUNS_DIR, else the checkout's runs/)")
+    p.add_argument("--slurm", action="store_true",
+                   help="write DIR/sweep.slurm, a Slurm job array of one task per run, and run nothing")
+    p.add_argument("--table", action="store_true",
+                   help="make the table and the figure from the runs already in DIR, and run nothing")
     args = p.parse_args()
     if not os.path.isfile(args.case):
         fail(f"no case file '{args.case}'")

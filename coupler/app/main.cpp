@@ -1,4 +1,4 @@
-// capsim-coupler: owns the membrane nodes and the time loop of a run (DESIGN §2).
+// capsim-coupler: owns the membrane nodes and the time loop of a run.
 //   capsim-coupler --case FILE --run-dir DIR [--restart]   (--restart: from the newest checkpoint in DIR)
 //   capsim-coupler --case-reference          prints every case-file key
 //   capsim-coupler --check FILE              validates a case file and prints its derived numbers
@@ -19,11 +19,22 @@
 
 namespace {
 
+constexpr const char* usage_text =
+    "usage: capsim-coupler --case FILE --run-dir DIR [--restart] | --check FILE | --motion RUN_DIR |\n"
+    "                      --run-folder-prefix FILE | --case-reference | --help\n";
+
+constexpr const char* options_text =
+    "The coupler of a run (the launcher, ./capsim run, starts it with the membrane and the fluid).\n"
+    "  --case FILE --run-dir DIR  runs the case FILE in the run folder DIR\n"
+    "  --restart                  with --case: goes on from the newest checkpoint in DIR\n"
+    "  --check FILE               validates a case file and prints its derived numbers; runs nothing\n"
+    "  --motion RUN_DIR           the motion mode of a run, from RUN_DIR/diagnostics.h5\n"
+    "  --run-folder-prefix FILE   the safe prefix of a run folder for the case's name\n"
+    "  --case-reference           the reference of every case-file key (docs/case-file.md)\n"
+    "  -h, --help                 this text\n";
+
 int usage(const char* why) {
-    std::cerr
-        << "capsim-coupler: " << why << "\n"
-        << "usage: capsim-coupler --case FILE --run-dir DIR [--restart] | --check FILE | --motion RUN_DIR | "
-           "--case-reference\n";
+    std::cerr << "capsim-coupler: " << why << "\n" << usage_text;
     return 64;
 }
 
@@ -44,6 +55,10 @@ int main(int argc, char** argv) {
         if (arg == "--restart") {
             restart = true;
             continue;
+        }
+        if (arg == "--help" || arg == "-h") {
+            std::cout << usage_text << options_text;
+            return 0;
         }
         if (arg == "--case-reference") {
             std::cout << capsim::coupler::case_reference();

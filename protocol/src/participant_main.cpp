@@ -11,17 +11,32 @@
 namespace capsim::protocol {
 
 int participant_main(int argc, const char* const* argv, std::string_view program, Participant& participant) {
+    const auto print_usage = [&](std::ostream& out) {
+        out << "usage: " << program
+            << " --endpoint ADDRESS [--receive-timeout SECONDS] [--curve-keys FILE]\n";
+    };
     // The reason comes in pieces, printed one after the other (concatenating them trips a false
     // -Wrestrict of GCC 12 at -O3).
     const auto usage = [&](std::string_view why, std::string_view what = {}, std::string_view rest = {}) {
-        std::cerr << program << ": " << why << what << rest << "\nusage: " << program
-                  << " --endpoint ADDRESS [--receive-timeout SECONDS] [--curve-keys FILE]\n";
+        std::cerr << program << ": " << why << what << rest << "\n";
+        print_usage(std::cerr);
         return 64;
     };
     std::string endpoint, curve_keys;
     double timeout = 30.0;
     for (int i = 1; i < argc; i += 2) {
         const std::string_view arg = argv[i];
+        if (arg == "--help" || arg == "-h") {
+            print_usage(std::cout);
+            std::cout
+                << "Plays its role of the capsim protocol (protocol/PROTOCOL.md) for the coupler at "
+                   "ADDRESS;\nthe launcher, ./capsim run, starts it.\n"
+                   "  --endpoint ADDRESS         the coupler's endpoint (ipc://PATH or tcp://HOST:PORT)\n"
+                   "  --receive-timeout SECONDS  how long a receive waits for the coupler (default 30)\n"
+                   "  --curve-keys FILE          tcp with CURVE: the key file the coupler made for it\n"
+                   "  -h, --help                 this text\n";
+            return 0;
+        }
         if (i + 1 >= argc) {
             return usage("'", arg, "' needs a value");
         }

@@ -21,6 +21,20 @@ constexpr const char* usage_text =
     "       capsim-replay serve --recording FILE --role membrane|fluid [--rtol R] [--atol A]\n"
     "                           --endpoint ADDRESS [--receive-timeout SECONDS]\n";
 
+constexpr const char* options_text =
+    "drive: plays the coupler towards one participant (capsim's own for ROLE, or --command) and compares\n"
+    "each reply with the recorded one; serve: answers a coupler from the recording (protocol/RECORDING.md).\n"
+    "  --recording FILE           the exchange recording, RUN/exchange.h5\n"
+    "  --role membrane|fluid      the role replayed against (drive) or played (serve)\n"
+    "  --command CMD              drive: the participant's program and arguments (it gets --endpoint)\n"
+    "  --endpoint ADDRESS         drive: bind here and wait for a participant started by hand;\n"
+    "                             serve: the coupler's endpoint\n"
+    "  --rtol R, --atol A         a value differs when |got - recorded| > A + R |recorded| (default 0, 0)\n"
+    "  --perturb KEY=FACTOR       drive: multiply the setup attribute KEY by FACTOR (repeatable)\n"
+    "  --all-steps                drive: compare at every recorded step, not up to the first gap\n"
+    "  --receive-timeout SECONDS  how long a receive waits for the peer (default 30)\n"
+    "  -h, --help                 this text\n";
+
 int usage(const std::string& why) {
     std::cerr << "capsim-replay: " << why << "\n" << usage_text;
     return 64;
@@ -36,6 +50,12 @@ bool parse_number(const std::string& text, double& value) {
 } // namespace
 
 int main(int argc, char** argv) {
+    for (int i = 1; i < argc; ++i) {
+        if (std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h") {
+            std::cout << usage_text << options_text;
+            return 0;
+        }
+    }
     if (argc < 2) {
         return usage("drive or serve?");
     }

@@ -18,6 +18,15 @@ int main(int argc, char** argv) {
                "       capsim-standin membrane [--pressure P] --endpoint ADDRESS\n";
         return 64;
     };
+    for (int i = 1; i < argc; ++i) {
+        if (std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h") {
+            std::cout
+                << "usage: capsim-standin fluid --flow shear|rotation|strain [--rate K] --endpoint ADDRESS\n"
+                   "       capsim-standin membrane [--pressure P] --endpoint ADDRESS\n"
+                   "A stand-in participant (replay/standins.hpp); both take --receive-timeout SECONDS.\n";
+            return 0;
+        }
+    }
     if (argc < 2 || (std::string(argv[1]) != "fluid" && std::string(argv[1]) != "membrane")) {
         return usage("fluid or membrane?");
     }

@@ -19,7 +19,7 @@ capsim_integration_tests(run_tests.py NAMES
     refuse_version refuse_node_count refuse_units participant_error two_runs deep_run_folder
     keep_volume case_attacks committed_cases slow_membrane curve command_no_shell spring_membrane)
 
-# A process that dies, freezes or is signalled, and the launcher's bounds on stopping the rest (issue 10).
+# A process that dies, freezes or is signalled, and the launcher's bounds on stopping the rest.
 capsim_integration_tests(stop_tests.py NAMES
     kill_membrane kill_fluid stuck_membrane interrupt hangup hangup_closed_terminal early_signal stuck_coupler
     launcher_killed)
@@ -27,28 +27,31 @@ capsim_integration_tests(stop_tests.py NAMES
 # The exchange recording, its replay and the stand-in participants.
 capsim_integration_tests(replay_tests.py NAMES recording replay_drive replay_serve standins stored_recording)
 
-# Checkpoint and restart of the three processes (issue 10, item 1).
+# Checkpoint and restart of the three processes.
 capsim_integration_tests(restart_tests.py NAMES
-    restart_killed restart_stopped restart_participant_signal restart_refused)
+    restart_killed restart_stopped restart_participant_signal restart_refused restart_finished)
 
-# The fluid's storage precision (issue 11, item 4).
+# The command lines: help of every program and command, refused arguments, the sweep's folder, test labels.
+capsim_integration_tests(launcher_tests.py NAMES help run_arguments test_labels sweep_folder)
+
+# The fluid's storage precision.
 capsim_integration_tests(precision_tests.py NAMES single_precision precision_refused)
 
-# Who the launcher names when a run fails, and nothing left behind (issue 10, item 3).
+# Who the launcher names when a run fails, and nothing left behind.
 capsim_integration_tests(culprit_tests.py NAMES never_connected fluid_out_of_memory coupler_stopped)
 
-# Write failures on a full or read-only file system (issue 10, item 7), on tmpfs mounts, which need root;
+# Write failures on a full or read-only file system, on tmpfs mounts, which need root;
 # skipped (not passed) where mounting is not allowed.
 capsim_integration_tests(disk_tests.py NAMES disk_full disk_full_at_start read_only
     PROPERTIES SKIP_RETURN_CODE 77)
 
-# Issue 10's fuzz test: 2000 mutated messages against each participant (seeded, reproducible), no crash
+# The fuzz test: 2000 mutated messages against each participant (seeded, reproducible), no crash
 # and no hang; about 100 s on 2 cores.
 add_test(NAME integration:fuzz
          COMMAND ${CAPSIM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_participants.py ${CMAKE_BINARY_DIR}
                  ${PROJECT_SOURCE_DIR}/tests/data/tiny-exchange.h5)
 set_tests_properties(integration:fuzz PROPERTIES LABELS integration TIMEOUT 600 RUN_SERIAL TRUE)
 
-# The step arrays through shared segments on one host (issue 11, item 3).
+# The step arrays through shared segments on one host.
 capsim_integration_tests(shared_memory_tests.py NAMES shared_memory_identical shared_memory_not_offered
                          fluid_works_ahead_identical)

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Checkpoint and restart of the three real processes (issue 10, item 1), started by the real launcher:
+"""Checkpoint and restart of the three real processes, started by the real launcher:
 
     restart_tests.py SOURCE_DIR BUILD_DIR TEST_NAME
 
@@ -19,8 +19,8 @@ import xml.etree.ElementTree as ET
 import h5py
 import numpy as np
 
-from harness import (BUILD, SOURCE, STOP_WITHIN, TWO_GRIDS, check, launcher_env, make_case, pids, run,
-                     run_folder, running, start, started, wait_for, main)
+from harness import (BUILD, SOURCE, STOP_WITHIN, TWO_GRIDS, check, finished_run, launcher_env, make_case, pids,
+                     run, run_folder, running, start, started, wait_for, main)
 
 # The tiny case for kt 3 (2880 steps, a few seconds), a checkpoint every kt 0.5, the fluid's files every
 # kt 0.25: long enough to stop it after its first checkpoint, short enough to run twice.
@@ -192,12 +192,30 @@ def test_restart_refused(runs):
           f"the newest complete checkpoint {newest}:\n{log[-1500:]}")
     check(not any(c.endswith(".partial") for c in checkpoints(folder)), "the torn checkpoint was not removed")
 
-    # No complete checkpoint at all.
+    # No complete checkpoint at all (in a run that has not finished: the restart above finished this one).
+    shutil.rmtree(folder)
+    shutil.copytree(saved, folder, ignore=SOCKETS)
     shutil.rmtree(os.path.join(folder, "checkpoint"))
     code, out, err = restart(folder)
     log = open(os.path.join(folder, "coupler.log")).read()
     check(code != 0 and "no complete checkpoint in" in log, f"a run without checkpoints restarted:\n{log[-800:]}")
     print("another build, another case and no checkpoint refused; the torn checkpoint ignored")
+
+
+def test_restart_finished(runs):
+    """A finished run is refused by --restart, with a message saying so, and left as it was: a restart from
+    its newest checkpoint would cut its diagnostics back and leave motion.txt, summary.txt and plot.png
+    describing the run it no longer is."""
+    folder, _ = finished_run(runs, "[output]\ncheckpoint_every_kt = 0.1\n")
+    check(complete(folder), "the finished run has no checkpoint to restart from")
+    names = ("diagnostics.h5", "diagnostics.csv", "summary.txt", "motion.txt", "timing.txt", "plot.png")
+    before = {name: open(os.path.join(folder, name), "rb").read() for name in names}
+    code, out, err = restart(folder)
+    check(code != 0, f"a finished run was restarted: exit {code}\n{out}\n{err}")
+    check(f"'{folder}' is a finished run" in err and "a larger flow.kt_end" in err, f"no reason given:\n{err}")
+    for name in names:
+        check(open(os.path.join(folder, name), "rb").read() == before[name], f"the restart changed {name}")
+    print("the finished run was refused and left as it was")
 
 
 if __name__ == "__main__":
