@@ -1,4 +1,4 @@
-// The coupled step against the bare lattice (issue 11, item 1), in one run, for the default case (two grids,
+// The coupled step against the bare lattice, in one run, for the default case (two grids,
 // a/dx_f = 8, 2562 nodes) and the paper's sphere case (two grids, a/dx_f = 12, 4098 nodes), at 2 threads:
 //   - bare: the lattice steps alone (coarse and fine collide-stream, no interface, no forcing);
 //   - fluid: the fluid participant's whole step (ShearFlowSolver::advance: stencils, spreading, both
@@ -7,11 +7,11 @@
 //     launcher's policy for the three processes);
 //   - coupled: the whole coupling step through the real three processes (./capsim run of the case cut to
 //     about 2000 steps), from the run's timing.txt, with its split.
-// Printed in ms per coupling step and MLUPS, beside the goals of issue 11: the coupled step <= 1.3 x the bare
-// step, with what stands between them (the parts outside the fluid, the fluid's immersed boundary and
-// interface, its lattice beyond the bare one), and the exchange wait <= 2 x the bare ZeroMQ round trip of
+// Printed in ms per coupling step and MLUPS, beside the goals of the coupled code: the coupled step <= 1.3 x
+// the bare step, with what stands between them (the parts outside the fluid, the fluid's immersed boundary
+// and interface, its lattice beyond the bare one), and the exchange wait <= 2 x the bare ZeroMQ round trip of
 // the same bytes (bare_zeromq.hpp), measured in this run after each coupled run.
-// Each case in double and in single-precision populations (numerics.precision, issue 11 item 4), with the
+// Each case in double and in single-precision populations (numerics.precision), with the
 // speed-up of single over double of each of the three.
 
 #include "bare_zeromq.hpp"
@@ -209,6 +209,7 @@ double fluid_step_passive(int index) {
 } // namespace
 
 int main(int argc, char** argv) {
+    capsim::bench::goals().take_flag(argc, argv);
     if (argc == 3 && std::string(argv[1]) == "--bare-echo") {
         return capsim::bench::bare_echo(argv[2]);
     }
@@ -264,14 +265,15 @@ int main(int argc, char** argv) {
             "  goal coupled <= 1.3 x bare: %.2f x, %s; beyond the bare lattice: membrane + exchange "
             "wait + coupler %.3f ms (%.2f x bare), the fluid's immersed boundary + interface %.3f ms "
             "(%.2f x), its lattice beyond the bare one %.3f ms (%.2f x), the rest of its step %.3f ms\n",
-            coupled / bare, coupled / bare <= 1.3 ? "met" : "not met", outside, outside / bare,
+            coupled / bare, capsim::bench::goals().verdict(coupled / bare <= 1.3), outside, outside / bare,
             split->immersed_boundary + split->interface, (split->immersed_boundary + split->interface) / bare,
             split->lattice - bare, (split->lattice - bare) / bare,
             split->fluid - split->immersed_boundary - split->lattice - split->interface);
         std::printf(
             "  goal exchange wait <= 2 x the bare ZeroMQ round trip: %.3f ms per exchange against %.3f "
             "ms for the same bytes between two idle processes, measured now: %.2f x, %s\n",
-            exchange, round_trip, exchange / round_trip, exchange <= 2 * round_trip ? "met" : "not met");
+            exchange, round_trip, exchange / round_trip,
+            capsim::bench::goals().verdict(exchange <= 2 * round_trip));
         if (c.precision == sp && last_double[2] > 0) {
             std::printf(
                 "  single over double: bare %.2f x, fluid participant %.2f x, coupled %.2f x faster\n",
@@ -318,5 +320,5 @@ int main(int argc, char** argv) {
     }
     std::filesystem::remove_all(scratch);
     std::printf("load average at the end %s\n", capsim::bench::load_average().c_str());
-    return 0;
+    return capsim::bench::goals().finish();
 }

@@ -1,4 +1,4 @@
-// Immersed-boundary cost per coupling step (issue 3, item 5): stencils, clearing last step's cells,
+// Immersed-boundary cost per coupling step against its goal: stencils, clearing last step's cells,
 // spreading and interpolation for 4098 nodes on a sphere of radius 12 (the paper's capsule, a = 12 fine
 // spacings, octahedral mesh of 4098 nodes) at the centre of the paper's 48^3 fine block.
 // Goal: interpolation + spreading <= 0.5 ms at 2 threads.
@@ -23,7 +23,8 @@ using capsim::bench::load_average;
 using capsim::bench::median;
 using capsim::bench::now;
 
-int main() {
+int main(int argc, char** argv) {
+    capsim::bench::goals().take_flag(argc, argv);
     std::printf("bench_ibm: immersed boundary on the fine block, 4098 nodes, sphere of radius 12 in 48^3\n");
     std::printf("load average at start: %s (other work on the machine lowers every figure)\n",
                 load_average().c_str());
@@ -97,7 +98,7 @@ int main() {
     }
     std::printf("(medians of 2900 repetitions)\n\n");
     std::printf("spread + interpolate at %d threads: %.3f ms   goal <= 0.5 ms: %s\n", max_threads,
-                goal_figure, goal_figure <= 0.5 ? "met" : "NOT MET");
+                goal_figure, capsim::bench::goals().verdict(goal_figure <= 0.5));
     std::printf("load average at end: %s\n", load_average().c_str());
-    return 0;
+    return capsim::bench::goals().finish();
 }

@@ -4,6 +4,8 @@
 // millisecond; the VTK snapshots are written every few hundred steps, so tens of milliseconds are fine.
 //   ./capsim bench io
 
+#include "bench_util.hpp"
+
 #include "capsim/io/hdf5.hpp"
 #include "capsim/io/pvd.hpp"
 #include "capsim/io/time_series.hpp"
@@ -42,7 +44,7 @@ std::string numbered(const char* format, long n) {
 
 void report(const char* figure, double value, const char* unit, double goal) {
     std::printf("%-58s %10.3f %-3s (goal: < %g %s) %s\n", figure, value, unit, goal, unit,
-                value < goal ? "met" : "NOT MET");
+                capsim::bench::goals().verdict(value < goal));
 }
 
 void bench_surface(const std::string& folder) {
@@ -139,7 +141,8 @@ void bench_diagnostics(const std::string& folder, int flush_every) {
 
 } // namespace
 
-int main() {
+int main(int argc, char** argv) {
+    capsim::bench::goals().take_flag(argc, argv);
     std::string pattern = (std::filesystem::temp_directory_path() / "capsim-bench-io-XXXXXX").string();
     if (::mkdtemp(pattern.data()) == nullptr) {
         std::perror("mkdtemp");
@@ -156,5 +159,5 @@ int main() {
     bench_diagnostics(folder, 1);
     bench_diagnostics(folder, 10);
     std::filesystem::remove_all(folder);
-    return 0;
+    return capsim::bench::goals().finish();
 }

@@ -1,4 +1,4 @@
-// Lattice Boltzmann throughput against the memory roofline (issue 3, item 5).
+// Lattice Boltzmann throughput against the memory roofline, and its goal.
 //
 // For periodic boxes of 64^3 and 128^3, the paper's block sizes (60^3 coarse, 48^3 fine) and a box that fits
 // in cache (32^3: the kernel's rate without the memory), at 1 and 2
@@ -11,9 +11,9 @@
 //
 // Beside the kernel, the memory access alone (no arithmetic) of the two-set pull and of the in-place AA
 // pattern, and what the goal asks of each thread against what one thread does in cache and from memory
-// (issue 11, item 5: the kernel runs no faster in cache than from memory; docs/fluid.md).
+// (the kernel runs no faster in cache than from memory; docs/fluid.md).
 //
-// Single-precision populations (issue 11, item 4): the same steps with the populations stored as floats
+// Single-precision populations: the same steps with the populations stored as floats
 // (152 bytes per bare update, 200 for the solver's step), in the same run, as MLUPS, roofline ratio and the
 // speed-up over double.
 
@@ -182,7 +182,8 @@ double aa_pattern_mlups(Block& block) {
 
 } // namespace
 
-int main() {
+int main(int argc, char** argv) {
+    capsim::bench::goals().take_flag(argc, argv);
     std::printf("bench_lbm: D3Q19 collide_stream (pull scheme, Guo forcing) against the copy bandwidth\n");
     std::printf("load average at start: %s (other work on the machine lowers every figure)\n",
                 load_average().c_str());
@@ -309,7 +310,7 @@ int main() {
     std::printf("(speed-up: solver's step / bare step, against double with the solver's stores)\n");
     std::printf(
         "\nroofline ratio at 2 threads, solver's step (352 B/update), worst box: %.2f   goal >= 0.80: %s\n",
-        worst_goal_ratio, worst_goal_ratio >= 0.8 ? "met" : "NOT MET");
+        worst_goal_ratio, capsim::bench::goals().verdict(worst_goal_ratio >= 0.8));
     if (max_threads == 2) {
         // What the goal asks of each thread, against what one thread does with and without the memory.
         std::printf("per thread the goal needs %.1f MLUPS (solver's step); one thread reaches %.1f in cache "
@@ -318,5 +319,5 @@ int main() {
                     one_thread_from_memory);
     }
     std::printf("load average at end: %s\n", load_average().c_str());
-    return 0;
+    return capsim::bench::goals().finish();
 }

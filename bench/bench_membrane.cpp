@@ -1,6 +1,8 @@
 // Membrane force evaluation on the paper's mesh (octahedron level 5: 8192 elements, 4098 nodes), on 1 and
-// 2 threads. Goal (issue 2): >= 10 million element evaluations per second on one core, i.e. <= 0.85 ms
+// 2 threads. Goal: >= 10 million element evaluations per second on one core, i.e. <= 0.85 ms
 // per force evaluation of the 8192 elements.
+
+#include "bench_util.hpp"
 
 #include "capsim/membrane/fem.hpp"
 #include "capsim/membrane/mesh.hpp"
@@ -63,7 +65,8 @@ Timing time_forces(const FiniteElementMembrane& membrane, const std::vector<doub
 
 } // namespace
 
-int main() {
+int main(int argc, char** argv) {
+    capsim::bench::goals().take_flag(argc, argv);
     const TriangleMesh mesh = make_sphere(BasePolyhedron::octahedron, 5, 12.0);
     const std::vector<double> x = deformed(mesh);
     const double elements = static_cast<double>(mesh.triangle_count());
@@ -78,12 +81,13 @@ int main() {
         const FiniteElementMembrane membrane(mesh, make_law(law_name, parameters));
         for (const int threads : {1, 2}) {
             const Timing t = time_forces(membrane, x, threads);
-            std::printf("  %-11s %d thread%s: median %6.3f ms = %6.2f M/s, best %6.3f ms = %6.2f M/s%s\n",
+            const char* verdict =
+                threads == 1 ? capsim::bench::goals().verdict(elements / t.median >= goal_rate) : "";
+            std::printf("  %-11s %d thread%s: median %6.3f ms = %6.2f M/s, best %6.3f ms = %6.2f M/s%s%s\n",
                         law_name, threads, threads == 1 ? " " : "s", 1e3 * t.median,
                         elements / t.median / 1e6, 1e3 * t.best, elements / t.best / 1e6,
-                        threads == 1 ? (elements / t.median >= goal_rate ? "   goal met" : "   goal NOT met")
-                                     : "");
+                        threads == 1 ? "   goal " : "", verdict);
         }
     }
-    return 0;
+    return capsim::bench::goals().finish();
 }

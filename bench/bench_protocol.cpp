@@ -2,7 +2,7 @@
 // step requests carrying N x 3 positions and N x 3 forces with N x 3 velocities, as the fluid does.
 // Prints the median round trip per node count and transport beside a bare ZeroMQ ping-pong of the same
 // bytes between two processes (the floor set by the transport and the scheduler), and the budget the
-// coupler needs: the two exchanges of a coupling step under 15% of the step (issue 4).
+// coupler needs: the two exchanges of a coupling step under 15% of the step.
 #include "bare_zeromq.hpp"
 #include "bench_util.hpp"
 
@@ -72,6 +72,7 @@ double round_trip(const std::string& address, std::size_t nodes) {
 } // namespace
 
 int main(int argc, char** argv) {
+    capsim::bench::goals().take_flag(argc, argv);
     self = argv[0];
     capsim::keep_freed_memory(); // as the capsim executables do
     if (argc == 3 && std::string(argv[1]) == "--echo") {
@@ -86,6 +87,7 @@ int main(int argc, char** argv) {
     const std::string folder = mkdtemp(dir);
     std::printf("coupling round trip (request: positions + forces, reply: velocities), median of 2000\n");
     std::fflush(stdout);
+    double default_case_ipc = 0.0; // the round trip of the default case's 2562 nodes
     for (std::size_t nodes : {642u, 2562u, 4098u}) {
         const double ipc = round_trip("ipc://" + folder + "/bench.sock", nodes);
         const double tcp = round_trip("tcp://127.0.0.1:*", nodes);
@@ -93,10 +95,13 @@ int main(int argc, char** argv) {
             median(capsim::bench::bare_round_trips(self, "ipc://" + folder + "/bare.sock", nodes, 2001));
         std::printf("  N = %5zu  ipc %6.1f us  tcp %6.1f us  bare ZeroMQ ipc %6.1f us  capsim/bare %.2f\n",
                     nodes, ipc * 1e6, tcp * 1e6, bare * 1e6, ipc / bare);
+        default_case_ipc = nodes == 2562u ? ipc : default_case_ipc;
     }
     std::printf(
         "goal: a step's two round trips under 15%% of the step (the default case, 2562 nodes, takes about\n"
         "5.5 ms a step here: under 0.4 ms each); capsim/bare near 1 means the protocol adds little to the\n"
-        "transport itself\n");
+        "transport itself: %s (ipc, 2562 nodes, %.3f ms)\n",
+        capsim::bench::goals().verdict(default_case_ipc < 0.4e-3), default_case_ipc * 1e3);
     std::filesystem::remove_all(folder);
+    return capsim::bench::goals().finish();
 }

@@ -1,11 +1,12 @@
 // The two-level fluid at the paper's size (box 120^3 fine spacings, a = 12: coarse 60^3 nodes of spacing 2,
 // fine block [36, 84]^3 with 47^3 nodes): the bare lattice steps, the same with the Yu-Girimaji interface,
 // and the fluid participant's whole step with the immersed boundary (4098 nodes on the capsule's sphere).
-// Printed per fine step (one coupling step: one fine step, half a coarse step) beside the goals of issue 7,
-// with the roofline ratio: MLUPS * bytes per update / the copy bandwidth measured in the same run. Bytes per
-// update: 19 populations read and written and the velocity written (328), and the force read on the fine
-// block when the immersed boundary spreads into it (352). The interface's own traffic is not counted: its
-// time lowers the ratio, as it should.
+// Printed per fine step (one coupling step: one fine step, half a coarse step) beside the goal (the
+// interface at most 15% of the lattice), with the roofline ratio: MLUPS * bytes per update / the copy
+// bandwidth measured in the same run.
+// Bytes per update: 19 populations read and written and the velocity written (328), and the force read on the
+// fine block when the immersed boundary spreads into it (352). The interface's own traffic is not counted:
+// its time lowers the ratio, as it should.
 
 #include "bench_util.hpp"
 #include "copy_bandwidth.hpp"
@@ -45,6 +46,7 @@ ShearFlowConfig config(int threads) {
 } // namespace
 
 int main(int argc, char** argv) {
+    capsim::bench::goals().take_flag(argc, argv);
     // Optional arguments: the thread counts to measure (default 1 and 2), e.g. one count for a profile.
     std::vector<int> thread_counts;
     for (int i = 1; i < argc; ++i) {
@@ -146,13 +148,15 @@ int main(int argc, char** argv) {
         std::printf(
             "threads %d: bare lattice %.3f ms (%.1f MLUPS, roofline ratio %.2f); with interface %.3f ms "
             "(%.1f MLUPS, ratio %.2f): lattice %.3f ms + interface %.3f ms = %.1f%% of the lattice "
-            "(goal <= 15%%), the whole step %+.1f%% over the bare lattice; fluid participant's step with the "
+            "(goal <= 15%%: %s), the whole step %+.1f%% over the bare lattice; fluid participant's step with "
+            "the "
             "immersed boundary %.3f ms (%.1f MLUPS, ratio %.2f)\n",
             threads, 1e3 * b, updates / b / 1e6, roofline(b, updates, bare_bytes), 1e3 * with_interface,
             updates / with_interface / 1e6, roofline(with_interface, updates, bare_bytes), 1e3 * lbm,
-            1e3 * interface, 100.0 * interface / lbm, 100.0 * (with_interface / b - 1.0), 1e3 * whole,
-            updates / whole / 1e6, roofline(whole, updates, coupled_bytes));
+            1e3 * interface, 100.0 * interface / lbm, capsim::bench::goals().verdict(interface <= 0.15 * lbm),
+            100.0 * (with_interface / b - 1.0), 1e3 * whole, updates / whole / 1e6,
+            roofline(whole, updates, coupled_bytes));
     }
     std::printf("load average at the end %s\n", capsim::bench::load_average().c_str());
-    return 0;
+    return capsim::bench::goals().finish();
 }

@@ -1,14 +1,17 @@
 #pragma once
 // Small helpers the benchmarks share: a clock, the machine's load (printed beside every figure, since
-// other work on a 2-core machine lowers them all) and the median of repeated timings.
+// other work on a 2-core machine lowers them all), the median of repeated timings, and the verdicts on the
+// goals with the exit status they give under --require-goals.
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <numbers>
 #include <random>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace capsim::bench {
@@ -30,6 +33,50 @@ inline double median(std::vector<double> values) {
     std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2),
                      values.end());
     return values[values.size() / 2];
+}
+
+/// The verdicts on a benchmark's goals. Each printed goal takes its "met" or "NOT MET" from verdict(); by
+/// default a benchmark exits 0 whatever they say (a 2-core machine shared with other work cannot meet some
+/// goals, and the figures are worth having all the same); with --require-goals on its command line it
+/// exits 1 when any goal was not met, for CI. One per process: goals().
+class Goals {
+public:
+    /// Takes --require-goals out of the command line (the benchmark parses the rest).
+    void take_flag(int& argc, char** argv) {
+        int kept = 1;
+        for (int i = 1; i < argc; ++i) {
+            if (std::string_view(argv[i]) == "--require-goals") {
+                required_ = true;
+            } else {
+                argv[kept++] = argv[i];
+            }
+        }
+        argc = kept;
+    }
+
+    const char* verdict(bool met) {
+        ++count_;
+        missed_ += met ? 0 : 1;
+        return met ? "met" : "NOT MET";
+    }
+
+    /// Prints how many goals were met; returns the exit status.
+    int finish() const {
+        const bool fail = missed_ > 0 && required_;
+        std::printf("goals: %d of %d met%s\n", count_ - missed_, count_,
+                    fail ? " (--require-goals: exit 1)" : "");
+        return fail ? 1 : 0;
+    }
+
+private:
+    bool required_ = false;
+    int count_ = 0;
+    int missed_ = 0;
+};
+
+inline Goals& goals() {
+    static Goals instance;
+    return instance;
 }
 
 /// n points on the sphere of `radius` about `centre` (a Fibonacci lattice, node-major X) with small random

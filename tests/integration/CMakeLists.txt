@@ -31,8 +31,9 @@ capsim_integration_tests(replay_tests.py NAMES recording replay_drive replay_ser
 capsim_integration_tests(restart_tests.py NAMES
     restart_killed restart_stopped restart_participant_signal restart_refused restart_finished)
 
-# The command lines: help of every program and command, refused arguments, the sweep's folder, test labels.
-capsim_integration_tests(launcher_tests.py NAMES help run_arguments test_labels sweep_folder)
+# The command lines: help of every program and command, refused arguments, the sweep's folder, test labels,
+# the benchmarks' --require-goals.
+capsim_integration_tests(launcher_tests.py NAMES help run_arguments test_labels sweep_folder bench_goals)
 
 # The fluid's storage precision.
 capsim_integration_tests(precision_tests.py NAMES single_precision precision_refused)

@@ -98,5 +98,26 @@ def test_sweep_folder(runs):
     check(not os.path.exists(os.path.join(SOURCE, "sweeps", "sweep-home-test")), "the sweep wrote into the checkout")
 
 
+def test_bench_goals(runs):
+    """A benchmark prints how many of its goals were met; it exits 0 whatever they are, and with
+    --require-goals (through ./capsim bench) 1 exactly when one is NOT MET (bench_membrane: about 10 s)."""
+    env = launcher_env(runs)
+    if not os.path.exists(os.path.join(BUILD, "bench", "bench_membrane")):
+        print("no benchmarks in this build (CAPSIM_BUILD_BENCH=OFF)")
+        return
+    results = [subprocess.run([CAPSIM, "bench"] + flags + ["membrane"], capture_output=True, text=True, env=env,
+                              timeout=300) for flags in ([], ["--require-goals"])]
+    for done, required in zip(results, (False, True)):
+        m = re.search(r"goals: (\d+) of (\d+) met", done.stdout)
+        check(m is not None and int(m.group(2)) == 2, f"no count of the two goals:\n{done.stdout}{done.stderr}")
+        missed = "NOT met" in done.stdout or "NOT MET" in done.stdout
+        check(missed == (m.group(1) != m.group(2)), f"the count disagrees with the verdicts:\n{done.stdout}")
+        expected = 1 if required and missed else 0
+        check(done.returncode == expected, f"exit {done.returncode}, expected {expected} (required: {required}, "
+              f"a goal missed: {missed}):\n{done.stdout}{done.stderr}")
+    done = subprocess.run([CAPSIM, "bench", "--require-goal", "membrane"], capture_output=True, text=True, env=env)
+    check(done.returncode != 0 and "unknown bench option '--require-goal'" in done.stderr, done.stderr)
+
+
 if __name__ == "__main__":
     sys.exit(main(globals()))
