@@ -45,6 +45,7 @@ ShearFlowConfig config(int threads) {
 } // namespace
 
 int main(int argc, char** argv) {
+    capsim::bench::goals().take_flag(argc, argv);
     // Optional arguments: the thread counts to measure (default 1 and 2), e.g. one count for a profile.
     std::vector<int> thread_counts;
     for (int i = 1; i < argc; ++i) {
@@ -146,13 +147,15 @@ int main(int argc, char** argv) {
         std::printf(
             "threads %d: bare lattice %.3f ms (%.1f MLUPS, roofline ratio %.2f); with interface %.3f ms "
             "(%.1f MLUPS, ratio %.2f): lattice %.3f ms + interface %.3f ms = %.1f%% of the lattice "
-            "(goal <= 15%%), the whole step %+.1f%% over the bare lattice; fluid participant's step with the "
+            "(goal <= 15%%: %s), the whole step %+.1f%% over the bare lattice; fluid participant's step with "
+            "the "
             "immersed boundary %.3f ms (%.1f MLUPS, ratio %.2f)\n",
             threads, 1e3 * b, updates / b / 1e6, roofline(b, updates, bare_bytes), 1e3 * with_interface,
             updates / with_interface / 1e6, roofline(with_interface, updates, bare_bytes), 1e3 * lbm,
-            1e3 * interface, 100.0 * interface / lbm, 100.0 * (with_interface / b - 1.0), 1e3 * whole,
-            updates / whole / 1e6, roofline(whole, updates, coupled_bytes));
+            1e3 * interface, 100.0 * interface / lbm, capsim::bench::goals().verdict(interface <= 0.15 * lbm),
+            100.0 * (with_interface / b - 1.0), 1e3 * whole, updates / whole / 1e6,
+            roofline(whole, updates, coupled_bytes));
     }
     std::printf("load average at the end %s\n", capsim::bench::load_average().c_str());
-    return 0;
+    return capsim::bench::goals().finish();
 }

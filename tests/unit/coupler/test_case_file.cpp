@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 using capsim::coupler::parse_case;
 using capsim::coupler::read_case_file;
@@ -67,6 +68,23 @@ TEST_CASE("defaults apply and the name defaults to the file's stem") {
     CHECK(c.capsule.law == "neo-hookean");
     CHECK(c.transport.kind == "ipc");
     CHECK(c.transport.receive_timeout == 30.0);
+}
+
+TEST_CASE("the defaults are the default case, cases/default.toml") {
+    const auto file = read_case_file(CAPSIM_SOURCE_DIR "/cases/default.toml");
+    CHECK(capsim::coupler::differing_keys(file, capsim::coupler::CaseConfig{}) == std::vector<std::string>{});
+    // A case that sets one key runs the default case with that key changed: two grids, Re 0.1.
+    const auto one_key = parse_case("[capsule]\nG = 0.1\n", "g.toml");
+    CHECK(capsim::coupler::differing_keys(one_key, file) == std::vector<std::string>{"capsule.G"});
+}
+
+TEST_CASE("a Skalak membrane without C is refused, naming the key, the file and the range") {
+    CHECK_THROWS_WITH(
+        parse_case("[capsule]\nG = 0.1\nlaw = \"skalak\"\n", "sk.toml"),
+        Catch::Contains("case file sk.toml: 1 problem\n  line 3: capsule.law = \"skalak\" needs "
+                        "'capsule.C'") &&
+            Catch::Contains("(allowed: [0, 100000])"));
+    CHECK(parse_case("[capsule]\nlaw = \"skalak\"\nC = 0\n", "sk.toml").capsule.law == "skalak");
 }
 
 TEST_CASE("a case file that sets nothing, or is too large to be one, is refused") {
@@ -151,6 +169,34 @@ TEST_CASE("inconsistent combinations are refused") {
 TEST_CASE("a TOML syntax error names the file") {
     CHECK_THROWS_WITH(parse_case("[capsule\nG = 1\n", "bad.toml"),
                       Catch::Contains("case file bad.toml is not valid TOML"));
+}
+
+TEST_CASE("nesting deeper than 32 levels is refused before parsing, naming the file and the line") {
+    // Built with append: GCC 12 at -O3 reports a false -Wrestrict for "text" + std::string(...).
+    std::string arrays = "[capsule]\n# [[[[ in a comment\nG = ";
+    arrays.append(6000, '[').append(6000, ']').append("\n");
+    CHECK_THROWS_WITH(parse_case(arrays, "deep.toml"),
+                      Catch::Contains("case file deep.toml: line 3: arrays and inline tables nested more "
+                                      "than 32 levels deep"));
+    std::string tables = "[flow]\nRe = 0.1\n[capsule]\nG = ";
+    for (int i = 0; i < 5000; ++i) {
+        tables.append("{a = ");
+    }
+    tables.append("1").append(5000, '}').append("\n");
+    CHECK_THROWS_WITH(parse_case(tables, "t.toml"),
+                      Catch::Contains("t.toml: line 4: arrays and inline tables"));
+    // 32 levels pass the check and reach the parser (which refuses the value's type); brackets in strings
+    // and comments do not count, and the lines of a multi-line string do.
+    std::string deepest = "[capsule]\nG = ";
+    deepest.append(32, '[').append(32, ']').append("\n");
+    CHECK_THROWS_WITH(parse_case(deepest, "ok.toml"), Catch::Contains("'capsule.G' must be a number"));
+    std::string quoted = "[case]\nname = \"";
+    quoted.append(40, '[').append("\\\"\"\n[membrane]\ncommand = '''\n").append(40, '{');
+    quoted.append("\n'''\n# ").append(40, '[').append("\n[capsule]\nG = 0.2\n");
+    CHECK(parse_case(quoted, "q.toml").capsule.G == 0.2);
+    quoted.append("C = ").append(33, '[').append("\n");
+    CHECK_THROWS_WITH(parse_case(quoted, "q.toml"),
+                      Catch::Contains("q.toml: line 10: arrays and inline tables nested more than 32"));
 }
 
 TEST_CASE("the reference lists every key with its default and range") {
