@@ -3,6 +3,7 @@
 #include "capsim/core/error.hpp"
 #include "capsim/core/process.hpp"
 #include "capsim/membrane/law.hpp"
+#include "capsim/protocol/setup_messages.hpp"
 
 namespace capsim::coupler {
 
@@ -76,56 +77,53 @@ protocol::Conventions expected_conventions(const CaseConfig& config, const std::
 
 protocol::Message membrane_setup(const CaseConfig& config, const DerivedParameters& derived,
                                  const membrane::TriangleMesh& reference, std::int64_t start_step) {
-    protocol::Message setup(protocol::MessageType::setup, start_step, static_cast<double>(start_step));
-    setup.set("node_count", static_cast<std::int64_t>(reference.node_count()))
-        .set("topology_hash", membrane::topology_hash_text(reference))
-        .set("law", config.capsule.law)
-        .set("modulus_E", derived.modulus_E)
-        .set("area_ratio_C", config.capsule.C)
-        .set("start_step", start_step)
-        .set("threads", config.numerics.membrane_threads);
+    protocol::MembraneSetup setup;
+    setup.node_count = static_cast<std::int64_t>(reference.node_count());
+    setup.topology_hash = membrane::topology_hash_text(reference);
+    setup.start_step = start_step;
+    setup.threads = config.numerics.membrane_threads;
+    setup.law = config.capsule.law;
+    setup.modulus_E = derived.modulus_E;
+    setup.area_ratio_C = config.capsule.C;
     if (config.membrane_solver.solver == "spring-network") {
         // The reduced moduli of the case in lattice units: G_s from the law, a the capsule's radius.
         const double G_s =
             membrane::make_law(config.capsule.law, {derived.modulus_E, config.capsule.C})->shear_modulus();
         const double a = derived.radius;
         const MembraneSolverConfig& s = config.membrane_solver;
-        setup.set("bending_modulus", s.bending * G_s * a * a)
-            .set("global_area_modulus", s.global_area_modulus * G_s)
-            .set("volume_modulus", s.volume_modulus * G_s / a)
-            .set("spring_x0", s.spring_x0);
+        setup.bending_modulus = s.bending * G_s * a * a;
+        setup.global_area_modulus = s.global_area_modulus * G_s;
+        setup.volume_modulus = s.volume_modulus * G_s / a;
+        setup.spring_x0 = s.spring_x0;
     }
-    setup.add_f64("reference_nodes", reference.nodes, 3);
-    setup.add_i32("triangles", reference.triangles, 3);
-    return setup;
+    setup.reference_nodes = reference.nodes;
+    setup.triangles = reference.triangles;
+    return setup.write();
 }
 
 protocol::Message fluid_setup(const CaseConfig& config, const DerivedParameters& derived,
                               const membrane::TriangleMesh& reference, std::int64_t start_step) {
-    protocol::Message setup(protocol::MessageType::setup, start_step, static_cast<double>(start_step));
-    setup.set("node_count", static_cast<std::int64_t>(reference.node_count()))
-        .set("topology_hash", membrane::topology_hash_text(reference))
-        .set("nx", derived.nx)
-        .set("ny", derived.ny)
-        .set("nz", derived.nz)
-        .set("tau", config.numerics.tau)
-        .set("shear_rate", derived.shear_rate)
-        .set("ib_kernel", config.numerics.kernel)
-        .set("start_step", start_step)
-        .set("threads", config.numerics.fluid_threads);
-    if (config.numerics.fluid_works_ahead) {
-        setup.set("work_ahead", 1); // optional: a setup without it asks the fluid not to work ahead
-    }
+    protocol::FluidSetup setup;
+    setup.node_count = static_cast<std::int64_t>(reference.node_count());
+    setup.topology_hash = membrane::topology_hash_text(reference);
+    setup.start_step = start_step;
+    setup.threads = config.numerics.fluid_threads;
+    setup.nx = derived.nx;
+    setup.ny = derived.ny;
+    setup.nz = derived.nz;
+    setup.tau = config.numerics.tau;
+    setup.shear_rate = derived.shear_rate;
+    setup.ib_kernel = config.numerics.kernel;
+    setup.work_ahead = config.numerics.fluid_works_ahead;
     if (config.numerics.precision != protocol::default_population_precision) {
-        setup.set("precision", config.numerics.precision); // optional: a setup without it means double
+        setup.precision = config.numerics.precision;
     }
     if (derived.refined) {
         const double lo = derived.refinement_lower;
         const double hi = derived.refinement_upper;
-        const double box[6] = {lo, lo, lo, hi, hi, hi}; // lower corner, upper corner
-        setup.add_f64("refinement_box", box, 3);
+        setup.refinement_box = std::array<double, 6>{lo, lo, lo, hi, hi, hi}; // lower corner, upper corner
     }
-    return setup;
+    return setup.write();
 }
 
 } // namespace capsim::coupler

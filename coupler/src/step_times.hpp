@@ -11,8 +11,9 @@
 
 namespace capsim::coupler::detail {
 
-/// Per-step time split (DESIGN §2): what the participants report as their own compute time, the rest of
-/// each round trip (messages, waiting), and the coupler's own work (its outputs and the recording included).
+/// Per-step time split (docs/architecture.md, one coupling step): what the participants report as their own
+/// compute time, the rest of each round trip (messages, waiting), and the coupler's own work (its outputs and
+/// the recording included).
 struct StepTimes {
     double membrane = 0, fluid = 0, exchange = 0, coupler = 0;
     double fluid_ib = 0, fluid_lattice = 0, fluid_interface = 0; // parts of fluid, where the fluid says

@@ -4,10 +4,12 @@
 #include "capsim/core/error.hpp"
 #include "capsim/io/state_file.hpp"
 #include "capsim/io/vtk.hpp"
+#include "capsim/protocol/setup_messages.hpp"
 #include "capsim/protocol/step_messages.hpp"
 
 #include <chrono>
 #include <cmath>
+#include <iostream>
 #include <string>
 
 namespace capsim::fluid {
@@ -75,30 +77,30 @@ protocol::ParticipantIdentity FluidParticipant::identity() const {
     return id;
 }
 
-protocol::Message FluidParticipant::setup(const protocol::Message& setup) {
+protocol::Message FluidParticipant::setup(const protocol::Message& message) {
+    const protocol::FluidSetup setup = protocol::FluidSetup::read(message);
+    for (const std::string& key : setup.unknown_keys) {
+        std::cerr << "capsim-fluid: " << protocol::describe_unknown_setup_key("fluid", key) << '\n';
+    }
     ShearFlowConfig config;
-    // Ranges a receiver can hold; the solver's own checks (validate) then judge the values.
-    constexpr std::int64_t max_extent = 1 << 16;
-    constexpr std::int64_t max_threads = 1024;
-    config.nx = static_cast<int>(setup.integer_in("nx", 1, max_extent));
-    config.ny = static_cast<int>(setup.integer_in("ny", 1, max_extent));
-    config.nz = static_cast<int>(setup.integer_in("nz", 1, max_extent));
-    config.tau = setup.number("tau");
-    config.shear_rate = setup.number("shear_rate");
-    if (setup.has("ib_kernel")) {
-        config.kernel = delta_kernel_from_name(setup.text("ib_kernel"));
+    config.nx = static_cast<int>(setup.nx);
+    config.ny = static_cast<int>(setup.ny);
+    config.nz = static_cast<int>(setup.nz);
+    config.tau = setup.tau;
+    config.shear_rate = setup.shear_rate;
+    if (setup.ib_kernel) {
+        config.kernel = delta_kernel_from_name(*setup.ib_kernel);
     }
-    if (setup.has("precision")) {
-        config.precision = population_precision_from_name(setup.text("precision"));
+    if (setup.precision) {
+        config.precision = population_precision_from_name(*setup.precision);
     }
-    config.threads = setup.has("threads") ? static_cast<int>(setup.integer_in("threads", 0, max_threads)) : 0;
-    works_ahead_ = setup.has("work_ahead") && setup.integer_in("work_ahead", 0, 1) == 1;
-    if (setup.has_array("refinement_box")) {
-        const auto box = setup.f64("refinement_box", 2, 3);
+    config.threads = static_cast<int>(setup.threads);
+    works_ahead_ = setup.work_ahead;
+    if (setup.refinement_box) {
         RefinementBox r;
         for (int a = 0; a < 3; ++a) {
             for (int side = 0; side < 2; ++side) {
-                const double v = box[3 * side + a];
+                const double v = (*setup.refinement_box)[static_cast<std::size_t>(3 * side + a)];
                 CAPSIM_VERIFY(v == std::round(v) && std::abs(v) < 1e9,
                               "setup refinement_box has the bound " << v
                                                                     << "; bounds are whole fine spacings");
@@ -108,24 +110,23 @@ protocol::Message FluidParticipant::setup(const protocol::Message& setup) {
         config.refinement = r;
     }
     solver_ = std::make_unique<ShearFlowSolver>(config);
-    setup_fingerprint_ = protocol::setup_fingerprint(setup);
-    node_count_ = static_cast<std::size_t>(setup.integer_in("node_count", 1, std::int64_t{1} << 28));
+    setup_fingerprint_ = protocol::setup_fingerprint(message);
+    node_count_ = static_cast<std::size_t>(setup.node_count);
     velocities_.assign(3 * node_count_, 0.0);
-    protocol::Message ready(protocol::MessageType::ready, setup.step(), setup.time());
-    ready.set("node_count", static_cast<std::int64_t>(node_count_))
-        .set("topology_hash", setup.text("topology_hash"))
-        .set("ib_kernel", delta_kernel_name(config.kernel)) // the kernel in use
-        .set("precision", population_precision_name(config.precision));
+    protocol::ParticipantReady ready;
+    ready.node_count = setup.node_count;
+    ready.topology_hash = setup.topology_hash;
+    ready.ib_kernel = delta_kernel_name(config.kernel); // the kernel in use
+    ready.precision = population_precision_name(config.precision);
     // The blocks, coarsest first, one row each: origin of the box (3), node counts (3), spacing.
-    std::vector<double> blocks;
     for (const Block* b : solver_->blocks()) {
         const BlockGeometry& g = b->geometry();
-        blocks.insert(blocks.end(), g.origin.begin(), g.origin.end());
-        blocks.insert(blocks.end(), {static_cast<double>(g.extent[0]), static_cast<double>(g.extent[1]),
-                                     static_cast<double>(g.extent[2]), g.spacing});
+        ready.blocks.insert(ready.blocks.end(), g.origin.begin(), g.origin.end());
+        ready.blocks.insert(ready.blocks.end(),
+                            {static_cast<double>(g.extent[0]), static_cast<double>(g.extent[1]),
+                             static_cast<double>(g.extent[2]), g.spacing});
     }
-    ready.add_f64("blocks", blocks, 7);
-    return ready;
+    return ready.write(message);
 }
 
 void FluidParticipant::step(const protocol::Message& request, protocol::Message& reply,

@@ -4,6 +4,7 @@
 #include "capsim/core/error.hpp"
 #include "capsim/membrane/law.hpp"
 
+#include <iostream>
 #include <omp.h>
 
 namespace capsim::membrane {
@@ -22,44 +23,48 @@ protocol::ParticipantIdentity MembraneParticipant::identity() const {
     return membrane_identity("capsim-membrane");
 }
 
-TriangleMesh setup_mesh(const protocol::Message& setup) {
-    const auto& nodes = setup.array("reference_nodes");
-    const auto& triangles = setup.array("triangles");
-    CAPSIM_VERIFY(nodes.cols() == 3 && triangles.cols() == 3,
-                  "reference_nodes must be N x 3 and triangles T x 3, got "
-                      << nodes.rows() << " x " << nodes.cols() << " and " << triangles.rows() << " x "
-                      << triangles.cols());
+protocol::MembraneSetup read_membrane_setup(const protocol::Message& message, std::string_view solver) {
+    protocol::MembraneSetup setup = protocol::MembraneSetup::read(message);
+    for (const std::string& key : setup.unknown_keys) {
+        std::cerr << solver << ": " << protocol::describe_unknown_setup_key("membrane", key) << '\n';
+    }
+    return setup;
+}
+
+TriangleMesh setup_mesh(const protocol::MembraneSetup& setup) {
     TriangleMesh mesh;
-    mesh.nodes.assign(nodes.f64().begin(), nodes.f64().end());
-    mesh.triangles.assign(triangles.i32().begin(), triangles.i32().end());
+    mesh.nodes.assign(setup.reference_nodes.begin(), setup.reference_nodes.end());
+    mesh.triangles.assign(setup.triangles.begin(), setup.triangles.end());
     verify_closed_surface(mesh);
+    CAPSIM_VERIFY(static_cast<std::int64_t>(mesh.node_count()) == setup.node_count,
+                  "the setup's node_count is " << setup.node_count << ", its reference_nodes hold "
+                                               << mesh.node_count() << " nodes");
     return mesh;
 }
 
-std::unique_ptr<MembraneLaw> setup_law(const protocol::Message& setup) {
-    const LawParameters parameters{setup.number("modulus_E"),
-                                   setup.has("area_ratio_C") ? setup.number("area_ratio_C") : 0.0};
-    return make_law(setup.text("law"), parameters);
+std::unique_ptr<MembraneLaw> setup_law(const protocol::MembraneSetup& setup) {
+    return make_law(setup.law, LawParameters{setup.modulus_E, setup.area_ratio_C});
 }
 
 protocol::Message membrane_ready(const protocol::Message& setup, const TriangleMesh& mesh) {
-    protocol::Message ready(protocol::MessageType::ready, setup.step(), setup.time());
-    ready.set("node_count", static_cast<std::int64_t>(mesh.node_count()))
-        .set("topology_hash", topology_hash_text(mesh));
-    return ready;
+    protocol::ParticipantReady ready;
+    ready.node_count = static_cast<std::int64_t>(mesh.node_count());
+    ready.topology_hash = topology_hash_text(mesh);
+    return ready.write(setup);
 }
 
-protocol::Message MembraneParticipant::setup(const protocol::Message& setup) {
+protocol::Message MembraneParticipant::setup(const protocol::Message& message) {
+    const protocol::MembraneSetup setup = read_membrane_setup(message, "capsim-membrane");
     const TriangleMesh mesh = setup_mesh(setup);
-    if (const auto threads = setup.has("threads") ? setup.integer_in("threads", 0, 1024) : 0; threads > 0) {
-        omp_set_num_threads(static_cast<int>(threads));
+    if (setup.threads > 0) {
+        omp_set_num_threads(static_cast<int>(setup.threads));
     }
     membrane_ = std::make_unique<FiniteElementMembrane>(mesh, setup_law(setup));
     forces_.assign(mesh.nodes.size(), 0.0);
     tension1_.assign(mesh.triangle_count(), 0.0);
     tension2_.assign(mesh.triangle_count(), 0.0);
     tensions_.assign(2 * mesh.triangle_count(), 0.0);
-    return membrane_ready(setup, mesh);
+    return membrane_ready(message, mesh);
 }
 
 void MembraneParticipant::step(const protocol::Message& request, protocol::Message& reply,

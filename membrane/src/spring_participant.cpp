@@ -10,23 +10,21 @@ protocol::ParticipantIdentity SpringMembraneParticipant::identity() const {
     return membrane_identity("capsim-membrane-spring");
 }
 
-protocol::Message SpringMembraneParticipant::setup(const protocol::Message& setup) {
+protocol::Message SpringMembraneParticipant::setup(const protocol::Message& message) {
+    const protocol::MembraneSetup setup = read_membrane_setup(message, "capsim-membrane-spring");
     const TriangleMesh mesh = setup_mesh(setup);
     // The continuum law the network stands for gives its small-strain moduli (spring_network.hpp).
     const auto law = setup_law(setup);
     SpringNetworkParameters p;
     p.shear_modulus = law->shear_modulus();
     p.area_modulus = law->area_modulus();
-    const auto optional = [&](const char* key, double fallback) {
-        return setup.has(key) ? setup.number(key) : fallback;
-    };
-    p.x0 = optional("spring_x0", p.x0);
-    p.bending_modulus = optional("bending_modulus", 0.0);
-    p.global_area_modulus = optional("global_area_modulus", 0.0);
-    p.volume_modulus = optional("volume_modulus", 0.0);
+    p.x0 = setup.spring_x0.value_or(p.x0);
+    p.bending_modulus = setup.bending_modulus.value_or(0.0);
+    p.global_area_modulus = setup.global_area_modulus.value_or(0.0);
+    p.volume_modulus = setup.volume_modulus.value_or(0.0);
     membrane_ = std::make_unique<SpringNetworkMembrane>(mesh, p);
     forces_.assign(mesh.nodes.size(), 0.0);
-    return membrane_ready(setup, mesh);
+    return membrane_ready(message, mesh);
 }
 
 void SpringMembraneParticipant::step(const protocol::Message& request, protocol::Message& reply,

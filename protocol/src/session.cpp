@@ -3,6 +3,7 @@
 #include "capsim/core/fingerprint.hpp"
 #include "capsim/core/stop_signal.hpp"
 #include "capsim/protocol/population_precisions.hpp"
+#include "capsim/protocol/setup_messages.hpp"
 #include "capsim/protocol/shared_segment.hpp"
 
 #include <algorithm>
@@ -179,21 +180,22 @@ void verify_echo(const Message& setup, const Message& ready, const std::string& 
 
 void verify_ready(const Message& setup, const Message& ready, const ParticipantIdentity& identity,
                   const std::string& role) {
-    for (const char* key : {"node_count", "topology_hash"}) {
+    for (const std::string_view key : {setup_key::node_count, setup_key::topology_hash}) {
         const std::string& ours = setup.text(key);
         const std::string theirs = ready.has(key) ? ready.text(key) : std::string("(none)");
-        const std::string what = std::string(key) == "node_count" ? "node count" : "mesh topology hash";
+        const std::string what = key == setup_key::node_count ? "node count" : "mesh topology hash";
         CAPSIM_VERIFY(ours == theirs, what << " mismatch: the coupler has " << key << " = " << ours
                                            << ", the " << role << " reports " << key << " = " << theirs);
     }
     // The kernel asked for must be the kernel in use: the ready echoes it. A participant that offers one
     // kernel only (its hello says which) may leave the echo out.
-    const bool only_kernel = setup.has("ib_kernel") && identity.conventions.kernel == setup.text("ib_kernel");
-    verify_echo(setup, ready, role, "ib_kernel", "immersed-boundary kernel",
+    const bool only_kernel =
+        setup.has(setup_key::ib_kernel) && identity.conventions.kernel == setup.text(setup_key::ib_kernel);
+    verify_echo(setup, ready, role, std::string(setup_key::ib_kernel), "immersed-boundary kernel",
                 only_kernel ? identity.conventions.kernel : std::string("(none)"));
     // So must the storage precision asked for: a fluid that leaves it out of ready stores double (the
     // default, and all a fluid without the option has).
-    verify_echo(setup, ready, role, "precision", "population precision",
+    verify_echo(setup, ready, role, std::string(setup_key::precision), "population precision",
                 std::string(default_population_precision));
     // And the shared segment: the steps use it only when the participant has mapped it.
     verify_echo(setup, ready, role, std::string(shared_memory_key), "shared-memory data path", "(none)");

@@ -1,8 +1,8 @@
 #pragma once
-// The per-step figures of the capsule (DESIGN §5): Taylor deformation D_xz and inclination theta in the
-// shear plane, from the equivalent ellipsoid and from the profile y = y_centroid; area and volume change;
-// energy; maximum stretch; centroid. theta is unwrapped in time so that a tumbling capsule's angle keeps
-// decreasing past -pi/2 instead of jumping by pi.
+// The per-step figures of the capsule (docs/membrane.md, Diagnostics): Taylor deformation D_xz and
+// inclination theta in the shear plane, from the equivalent ellipsoid and from the profile y = y_centroid;
+// area and volume change; energy; maximum stretch; centroid. theta is unwrapped in time so that a tumbling
+// capsule's angle keeps decreasing past -pi/2 instead of jumping by pi.
 
 #include "capsim/core/state_archive.hpp"
 #include "capsim/membrane/fem.hpp"

@@ -1,6 +1,6 @@
 #pragma once
-// The checkpoints of a run folder (issue 10, DESIGN §6-7): checkpoint/step-<n>/ holds one file per process,
-// the state of the whole run at the start of step n (after n steps):
+// The checkpoints of a run folder (docs/architecture.md, Checkpoints; docs/running.md): checkpoint/step-<n>/
+// holds one file per process, the state of the whole run at the start of step n (after n steps):
 //   coupler.h5   the nodes, the integrator's history, the volume budget, the diagnostics' unwrapping state
 //                and the time split so far, labelled with the case's and the builds' fingerprints;
 //   fluid.h5     the fluid's own state (PROTOCOL.md `checkpoint`), and likewise for any participant that

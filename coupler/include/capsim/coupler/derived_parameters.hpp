@@ -1,5 +1,5 @@
 #pragma once
-// The numbers that follow from a case (DESIGN §3), printed at start-up and stored with the run, with
+// The numbers that follow from a case (docs/case-file.md), printed at start-up and stored with the run, with
 // warnings for combinations known to be inaccurate or unstable (after OpenLB's unit-converter report).
 // Fine lattice units throughout: dx_f = dt_f = 1, rho0 = 1.
 

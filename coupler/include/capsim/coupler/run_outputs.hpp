@@ -1,5 +1,5 @@
 #pragma once
-// What a run leaves in its folder besides the logs (DESIGN §6): diagnostics.h5 and diagnostics.csv (the
+// What a run leaves in its folder besides the logs (docs/running.md): diagnostics.h5 and diagnostics.csv (the
 // same rows), the membrane surface as vtk/membrane_<step>.vtp with vtk/membrane.pvd, and the fluid block
 // series vtk/fluid.pvd over the .vti files the fluid writes. Each file stays readable after a crash: the
 // diagnostics up to the last flush, the .pvd series up to the last file written.

@@ -1,5 +1,5 @@
 #pragma once
-// The capsule's volume budget, step by step (issue 12). The immersed boundary moves the nodes with the fluid
+// The capsule's volume budget, step by step. The immersed boundary moves the nodes with the fluid
 // velocity interpolated at them (seed eq. 4), and that velocity field need not be free of flux through the
 // membrane: the enclosed volume V then drifts although both liquids are incompressible. This class keeps
 // the two parts of the drift apart:

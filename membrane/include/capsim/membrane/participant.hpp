@@ -5,6 +5,7 @@
 #include "capsim/core/error.hpp"
 #include "capsim/membrane/fem.hpp"
 #include "capsim/protocol/session.hpp"
+#include "capsim/protocol/setup_messages.hpp"
 #include "capsim/protocol/step_messages.hpp"
 
 #include <chrono>
@@ -15,10 +16,13 @@
 
 namespace capsim::membrane {
 
-/// What every membrane solver reads from its setup (PROTOCOL.md §6): the reference mesh (reference_nodes,
-/// triangles; checked to be a closed, outward-oriented surface), and the law with its modulus and C.
-TriangleMesh setup_mesh(const protocol::Message& setup);
-std::unique_ptr<MembraneLaw> setup_law(const protocol::Message& setup);
+/// The setup of a membrane (PROTOCOL.md §6), read and checked (setup_messages.hpp); the attributes it does
+/// not know are said on stderr, prefixed with `solver`.
+protocol::MembraneSetup read_membrane_setup(const protocol::Message& message, std::string_view solver);
+/// What every membrane solver builds from its setup: the reference mesh (checked to be a closed,
+/// outward-oriented surface of node_count nodes), and the law with its modulus and C.
+TriangleMesh setup_mesh(const protocol::MembraneSetup& setup);
+std::unique_ptr<MembraneLaw> setup_law(const protocol::MembraneSetup& setup);
 /// The ready of a membrane built from `setup`: the node count and the topology hash of the mesh it read.
 protocol::Message membrane_ready(const protocol::Message& setup, const TriangleMesh& mesh);
 /// The identity of capsim's membranes: role "membrane", the `solver`'s name, this build, no kernel, and

@@ -1,5 +1,5 @@
 #pragma once
-// ZeroMQ CURVE on tcp (issue 10, item 2): the coupler's endpoints are CURVE servers that accept one client
+// ZeroMQ CURVE on tcp: the coupler's endpoints are CURVE servers that accept one client
 // key each, the key of the participant the coupler made it for; a participant is a CURVE client that knows
 // the coupler's public key. Keys are the 40-character Z85 text of ZeroMQ (RFC 32). Everything on the wire is
 // then encrypted and authenticated: a process without the participant's secret key cannot connect, and a

@@ -1,5 +1,5 @@
 #pragma once
-// The shared-memory data path of a same-host participant (issue 11, item 3; PROTOCOL.md §2.4): a file in
+// The shared-memory data path of a same-host participant (PROTOCOL.md §2.4): a file in
 // the run folder that the coupler and one participant both map. It has two halves, one per direction; the
 // arrays of a step and of its reply are written into the sender's half, and the ZeroMQ message carries
 // only the header, the attributes and each array's offset. Step and reply alternate (the coupler sends the

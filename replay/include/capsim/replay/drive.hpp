@@ -1,6 +1,6 @@
 #pragma once
 // capsim-replay drive: plays the coupler towards one live participant from a recording, and compares every
-// reply with the recorded one (issue 8).
+// reply with the recorded one.
 
 #include "capsim/replay/compare.hpp"
 

@@ -1,5 +1,5 @@
 #pragma once
-// Stand-in participants (issue 8): a fluid that answers with the velocity of a prescribed linear flow at the
+// Stand-in participants: a fluid that answers with the velocity of a prescribed linear flow at the
 // nodes, and a membrane that answers with prescribed forces, so that either physical side can be validated
 // without the other. capsim-standin serves them (app/standin.cpp).
 

@@ -1,0 +1,107 @@
+#pragma once
+// The setup and ready messages of both roles as types (PROTOCOL.md §6 and §7), like the step messages
+// (step_messages.hpp): each key declared once, a writer for the coupler and a validating reader for the
+// participant. A reader checks the required keys and the ranges a receiver can hold, gives the optional
+// ones as std::optional, and lists the attributes it does not declare (PROTOCOL.md §10 lets a receiver
+// ignore them; capsim's participants say each in their log). The arrays a reader returns view the message,
+// which must outlive them.
+
+#include "capsim/protocol/message.hpp"
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace capsim::protocol {
+
+namespace setup_key {
+inline constexpr std::string_view node_count = "node_count";
+inline constexpr std::string_view topology_hash = "topology_hash";
+inline constexpr std::string_view start_step = "start_step";
+inline constexpr std::string_view threads = "threads";
+// membrane
+inline constexpr std::string_view law = "law";
+inline constexpr std::string_view modulus_E = "modulus_E";
+inline constexpr std::string_view area_ratio_C = "area_ratio_C";
+inline constexpr std::string_view bending_modulus = "bending_modulus";
+inline constexpr std::string_view global_area_modulus = "global_area_modulus";
+inline constexpr std::string_view volume_modulus = "volume_modulus";
+inline constexpr std::string_view spring_x0 = "spring_x0";
+inline constexpr std::string_view reference_nodes = "reference_nodes";
+inline constexpr std::string_view triangles = "triangles";
+// fluid
+inline constexpr std::string_view nx = "nx";
+inline constexpr std::string_view ny = "ny";
+inline constexpr std::string_view nz = "nz";
+inline constexpr std::string_view tau = "tau";
+inline constexpr std::string_view shear_rate = "shear_rate";
+inline constexpr std::string_view ib_kernel = "ib_kernel";
+inline constexpr std::string_view precision = "precision";
+inline constexpr std::string_view work_ahead = "work_ahead";
+inline constexpr std::string_view refinement_box = "refinement_box";
+inline constexpr std::string_view blocks = "blocks";
+} // namespace setup_key
+
+/// What every setup carries: the mesh's node count and topology hash (echoed in ready), the step the run
+/// starts at, and the threads the participant may use (0: its default).
+struct SetupCommon {
+    std::int64_t node_count = 0;
+    std::string topology_hash;
+    std::int64_t start_step = 0;
+    std::int64_t threads = 0;
+    /// Attribute keys of the setup that its type does not declare (transport keys are not among them).
+    std::vector<std::string> unknown_keys;
+};
+
+struct MembraneSetup : SetupCommon {
+    std::string law;         ///< a name of membrane::law_names()
+    double modulus_E = 0;    ///< E of the seed's eqs. 1-2, lattice units of force per length
+    double area_ratio_C = 0; ///< Skalak's C; 0 for neo-Hookean
+    /// The spring network's moduli in lattice units (capsim-membrane-spring; docs/membrane.md).
+    std::optional<double> bending_modulus, global_area_modulus, volume_modulus, spring_x0;
+    std::span<const double> reference_nodes; ///< N x 3, the unstressed shape
+    std::span<const std::int32_t> triangles; ///< T x 3
+
+    Message write() const;
+    static MembraneSetup read(const Message& setup);
+    static std::span<const std::string_view> keys();
+};
+
+struct FluidSetup : SetupCommon {
+    std::int64_t nx = 0, ny = 0, nz = 0; ///< lattice nodes of the box (fine spacing)
+    double tau = 0;                      ///< BGK relaxation time of the fine grid
+    double shear_rate = 0;               ///< k per fine step
+    std::optional<std::string> ib_kernel;
+    std::optional<std::string> precision; ///< none: double
+    bool work_ahead = false;
+    /// The fine block's box, lower corner then upper corner (fine units); none: one grid.
+    std::optional<std::array<double, 6>> refinement_box;
+
+    Message write() const;
+    static FluidSetup read(const Message& setup);
+    static std::span<const std::string_view> keys();
+};
+
+/// A participant's answer to its setup: what it understood (the node count and topology hash, echoed), and
+/// what it uses where the setup asked (the kernel, the precision; the shared segment is serve()'s to add).
+struct ParticipantReady {
+    std::int64_t node_count = 0;
+    std::string topology_hash;
+    std::optional<std::string> ib_kernel;
+    std::optional<std::string> precision;
+    /// The fluid's blocks, coarsest first, one row of 7 each: the lower corner of the box (3), the node
+    /// counts (3) and the spacing (PROTOCOL.md §7).
+    std::vector<double> blocks;
+
+    /// A ready answering `setup` (its step and time).
+    Message write(const Message& setup) const;
+};
+
+/// "the fluid's setup carries 'x', which this fluid does not know: ignored (PROTOCOL.md §10)".
+std::string describe_unknown_setup_key(std::string_view role, std::string_view key);
+
+} // namespace capsim::protocol
