@@ -24,7 +24,7 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 # Modules, in dependency order. A module is a folder with include/capsim/<module>/, src/ and its own
 # CMakeLists.txt that declares the target capsim::<module> through capsim_add_module().
-set(CAPSIM_MODULES core io protocol membrane fluid coupler replay)
+set(CAPSIM_MODULES core io protocol recording membrane fluid coupler replay)
 foreach(module IN LISTS CAPSIM_MODULES)
     add_subdirectory(${module})
 endforeach()

@@ -7,6 +7,6 @@ add_custom_target(capsim_build_info
     COMMENT "build info")
 
 capsim_add_module(core
-    SOURCES src/error.cpp src/names.cpp src/process.cpp src/stop_signal.cpp src/temporary_folder.cpp src/state_archive.cpp src/fingerprint.cpp
+    SOURCES src/error.cpp src/names.cpp src/process.cpp src/stop_signal.cpp src/temporary_folder.cpp src/state_archive.cpp src/fingerprint.cpp src/json.cpp
             ${build_info_source})
 add_dependencies(capsim_core capsim_build_info)

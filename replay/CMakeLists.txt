@@ -1,6 +1,6 @@
 capsim_add_module(replay
-    SOURCES src/recording.cpp src/compare.cpp src/drive.cpp src/serve.cpp src/standins.cpp
-    PUBLIC_DEPS capsim::core capsim::protocol
+    SOURCES src/compare.cpp src/drive.cpp src/serve.cpp src/standins.cpp
+    PUBLIC_DEPS capsim::core capsim::protocol capsim::recording
     PRIVATE_DEPS capsim::io capsim::membrane)
 
 capsim_add_app(capsim-replay SOURCES app/main.cpp DEPS capsim::replay)

@@ -3,22 +3,27 @@
 
     tools/analyze_run.py RUN_FOLDER [--json]
 
-- steady D and theta: means over the last quarter of the run, with their relative change across that
-  quarter (a steady tank-treading capsule changes by well under 1%);
+- steady D and theta, the motion mode and small-deformation theory as the coupler computes them (the run's
+  summary, tools/run_summary.py: the means over the motion classifier's window, the second half of the run,
+  with D's amplitude over it relative to its mean; a steady tank-treading capsule's is well under 1%);
 - the initial slope dD/d(kt), fitted over 0 < kt <= 0.03 (theory: 1/2 as kt -> 0, for any G), the mean
   slope over 0 < kt <= 0.2 (below 1/2 where the capsule nears its steady shape that early, as at small
   G), and theta at the first rows (theory: 45 degrees as kt -> 0);
 - the largest |volume change| and the largest area change over the run; the rates of the volume's change
   and of the node velocities' flux through the membrane, d(V/V0)/d(kt) over the second half of the run,
   and the volume keep_volume restored (docs/validation.md);
-- small-deformation theory for a sphere: D = 25 G / 4 (neo-Hookean), D = G (5/2)(2 + 3C)/(1 + 2C) (Skalak).
 """
 import json
 import math
 import sys
 
+import os
+
 import h5py
 import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from run_summary import read_summary  # noqa: E402
 
 
 def load(folder):
@@ -44,23 +49,25 @@ def volume_figures(d, kt):
 
 def figures(folder):
     d, attrs = load(folder)
+    summary = read_summary(folder)
     kt, D, theta = d["kt"], d["D"], d["theta"]
-    last = kt >= 0.75 * kt[-1]
+
     def slope(upto):
         rows = (kt > 0) & (kt <= upto)
         return float(np.polyfit(kt[rows], D[rows], 1)[0]) if rows.sum() >= 3 else float("nan")
 
     first = np.nonzero(kt > 0)[0][:3]
-    G = float(attrs["G"])
-    C = float(attrs.get("C", 0.0))
-    theory = G * 2.5 * (2 + 3 * C) / (1 + 2 * C) if attrs.get("law") == "skalak" else 6.25 * G
+    motion = summary["motion"]
+    theory = summary["small_deformation_D"]
     out = {
         "kt_end": float(kt[-1]),
-        "G": G,
+        "G": float(attrs["G"]),
         "law": attrs.get("law"),
-        "steady_D": float(D[last].mean()),
-        "steady_D_change": float((D[last][-1] - D[last][0]) / D[last].mean()),
-        "steady_theta_deg": float(np.degrees(theta[last].mean())),
+        "mode": motion["mode"],
+        "steady_window_kt": "%g-%g" % tuple(summary["steady"]["window_kt"]),
+        "steady_D": summary["steady"]["D"],
+        "steady_D_relative_amplitude": motion["amplitude_D"] / motion["mean_D"] if motion["mean_D"] else float("nan"),
+        "steady_theta_deg": summary["steady"]["theta_deg"],
         "initial_slope": slope(0.03),
         "early_slope": slope(0.2),
         "early_theta_deg": float(np.degrees(theta[first].mean())) if len(first) else float("nan"),
@@ -69,9 +76,9 @@ def figures(folder):
         **volume_figures(d, kt),
         "max_area_change": float(d["area_change"].max()),
         "max_element_area_change": float(d["max_area_change"].max()),
-        "small_deformation_D": theory,
+        "small_deformation_D": float("nan") if theory is None else theory,
     }
-    out["steady_D_over_theory"] = out["steady_D"] / theory
+    out["steady_D_over_theory"] = out["steady_D"] / theory if theory else float("nan")
     return out
 
 

@@ -3,7 +3,7 @@
 
     tools/run_series.py [--runs DIR] CASE ...
 
-Per run: steady D and theta (means over the last quarter), the initial slope, the largest area change of the
+Per run: steady D and theta (the run summary's: tools/run_summary.py), the initial slope, the largest area change of the
 membrane and of one element, the largest |volume change|, the wall time of the run and the load averages
 at its start and end (a figure taken while other work ran is slower than the machine). Each line is also
 appended to DIR/series.txt, so a series that is cut short keeps what it finished. A run that fails is
@@ -47,8 +47,9 @@ def main():
             line = f"{case}: FAILED (exit {done.returncode}) after {seconds:.0f} s; see {folder}"
         else:
             f = analyze_run.figures(folder)
-            line = (f"{case}: D {f['steady_D']:.4f}, theta {f['steady_theta_deg']:.2f} deg, D change over the "
-                    f"last quarter {100 * f['steady_D_change']:+.2f}%, initial slope {f['initial_slope']:.3f}, "
+            line = (f"{case}: D {f['steady_D']:.4f}, theta {f['steady_theta_deg']:.2f} deg, D's amplitude over kt "
+                    f"{f['steady_window_kt']} {100 * f['steady_D_relative_amplitude']:.2f}%, initial slope "
+                    f"{f['initial_slope']:.3f}, "
                     f"max area change {100 * f['max_area_change']:.1f}% (element {100 * f['max_element_area_change']:.1f}%), "
                     f"max |dV/V| {f['max_volume_change']:.1e}, wall {seconds / 60:.1f} min, load {load_start} -> "
                     f"{load_average()}; {folder}")

@@ -9,8 +9,8 @@ one key on the motion mode to locate a transition:
 Every combination gets its case file (DIR/cases/<tag>.toml: CASE with the swept keys set) and its run
 (DIR/runs/<tag>/<case>-<time>/, by ./capsim run). All case files are checked with capsim-coupler --check
 before the first run, so a wrong key or value stops the sweep at once with the coupler's message. A run
-counts as finished when its folder holds motion.txt and timing.txt (the coupler writes them when the run
-ends well); the sweep skips finished runs, so running the same command again resumes an interrupted sweep
+counts as finished when its folder holds a summary.json with the time split (the coupler writes it when the
+run ends well; tools/run_summary.py); the sweep skips finished runs, so running the same command again resumes an interrupted sweep
 without redoing them, and a longer list of values only runs the new ones.
 
 The table, DIR/sweep.csv and DIR/sweep.md, has one line per run: the swept values, the motion mode, mean and
@@ -38,6 +38,9 @@ import subprocess
 import sys
 import time
 import tomllib
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from run_summary import finished, read_summary  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SOURCE = os.path.dirname(HERE)
@@ -106,31 +109,19 @@ def finished_run(runs_dir):
     """The newest run folder under runs_dir that ended well, or None."""
     if not os.path.isdir(runs_dir):
         return None
-    done = [os.path.join(runs_dir, d) for d in sorted(os.listdir(runs_dir))
-            if all(os.path.isfile(os.path.join(runs_dir, d, f)) for f in ("motion.txt", "timing.txt"))]
+    done = [os.path.join(runs_dir, d) for d in sorted(os.listdir(runs_dir)) if finished(os.path.join(runs_dir, d))]
     return done[-1] if done else None
 
 
 def read_motion(folder):
-    fields = {}
-    with open(os.path.join(folder, "motion.txt")) as f:
-        for line in f:
-            if ": " in line:
-                key, value = line.rstrip("\n").split(": ", 1)
-                fields[key] = value
-    numbers = lambda text: [float(x) for x in re.findall(r"-?[0-9.]+(?:e[-+]?[0-9]+)?", text)]
-    D = numbers(fields.get("D", ""))
-    theta = numbers(fields.get("theta", ""))
-    timing = open(os.path.join(folder, "timing.txt")).read()
-    ms = re.search(r"time per step: ([0-9.]+) ms", timing)
-    steps = re.search(r"over ([0-9]+) steps", timing)
-    wall = float(ms.group(1)) * int(steps.group(1)) / 1e3 if ms and steps else float("nan")
-    return {"mode": fields.get("mode", "?"), "mean_D": D[0] if D else float("nan"),
-            "amplitude_D": D[1] if len(D) > 1 else float("nan"),
-            "mean_theta_deg": theta[0] if theta else float("nan"),
-            "amplitude_theta_deg": theta[1] if len(theta) > 1 else float("nan"),
-            "period_kt": float(fields.get("period (kt)", "nan")), "flips": int(fields.get("flips", "0")),
-            "wall_s": wall}
+    """The row of a finished run: its motion and wall time, from its summary.json (tools/run_summary.py)."""
+    summary = read_summary(folder)
+    motion = summary["motion"]
+    number = lambda value: float("nan") if value is None else value
+    return {"mode": motion["mode"], "mean_D": number(motion["mean_D"]), "amplitude_D": number(motion["amplitude_D"]),
+            "mean_theta_deg": number(motion["mean_theta_deg"]),
+            "amplitude_theta_deg": number(motion["amplitude_theta_deg"]), "period_kt": number(motion["period_kt"]),
+            "flips": motion["flips"], "wall_s": number(summary["timing"]["seconds"])}
 
 
 def runs_folder():
@@ -245,8 +236,8 @@ set -euo pipefail
 out="{sweep.out}"
 tag=$(sed -n "$((SLURM_ARRAY_TASK_ID + 1))p" "$out/tags.txt")
 [ -n "$tag" ] || {{ echo "no run for task $SLURM_ARRAY_TASK_ID" >&2; exit 1; }}
-for done in "$out/runs/$tag"/*/motion.txt; do
-    [ -f "$done" ] && [ -f "$(dirname "$done")/timing.txt" ] && {{ echo "$tag finished before"; exit 0; }}
+for done in "$out/runs/$tag"/*/summary.json; do  # a finished run's summary has its time split
+    [ -f "$done" ] && grep -q '"timing": {{' "$done" && {{ echo "$tag finished before"; exit 0; }}
 done
 mkdir -p "$out/runs/$tag"
 runner=(${{CAPSIM_SWEEP_RUNNER:-{runner}}})
@@ -281,8 +272,7 @@ def bisect(sweep, spec, width, jobs):
         if row["mode"] in ("not finished", "undetermined"):
             sweep.write_table(runs, "bisect")
             folder = sweep.finished(tag)
-            why = open(os.path.join(folder, "motion.txt")).read().split("note: ")[-1].strip() if folder else \
-                "the run did not finish"
+            why = read_summary(folder)["motion"]["note"] if folder else "the run did not finish"
             fail(f"the run at {table}.{key} = {value:g} is {row['mode']} ({why}): it cannot steer the bisection")
         return row["mode"]
 

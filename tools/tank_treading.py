@@ -6,7 +6,7 @@
 A tank-treading membrane turns around the capsule's centre while the shape stays (or swings about its mean
 inclination). The period of that turn is measured on the nodes near the shear plane (|y - y_c| < 0.15 a at
 the first surface used): each node's angle around the centroid in the (x, z) plane, unwrapped over the
-surfaces from --since on (default: the window of the run's motion.txt), a straight line fitted to it; the
+surfaces from --since on (default: the start of the motion classifier's window, from the run's summary), a straight line fitted to it; the
 period is 2 pi over the median rate, in units of kt. An oblate capsule that swings returns to the same shape
 after half a turn of its membrane (its shape has that symmetry), so its swinging period is half the
 tank-treading period (Skotheim & Secomb 2007; Walter, Rehage & Leonhard 2001): the ratio is printed.
@@ -16,13 +16,13 @@ that a node turns by less than a quarter turn between two of them (checked).
 """
 import argparse
 import os
-import re
 import sys
 
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import analyze_run  # noqa: E402 (the run's attributes, as the other tools read them)
+from run_summary import SummaryError, read_summary  # noqa: E402
 from plot_profiles import read_vtp, surfaces  # noqa: E402 (the one reader of capsim's surfaces)
 
 
@@ -62,20 +62,18 @@ def tank_treading_period(times, positions, radius, band=0.15):
 
 
 def motion_window(run):
-    """The start of motion.txt's window and its period, if it names one."""
-    path = os.path.join(run, "motion.txt")
-    if not os.path.exists(path):
+    """The start of the motion classifier's window and its period, if it names one (the run's summary)."""
+    try:
+        motion = read_summary(run)["motion"]
+    except SummaryError:
         return None, None
-    text = open(path).read()
-    start = re.search(r"^window: kt ([0-9.eE+-]+)", text, re.M)
-    period = re.search(r"^period \(kt\): ([0-9.eE+-]+)", text, re.M)
-    return (float(start.group(1)) if start else None), (float(period.group(1)) if period else None)
+    return motion["window_kt"][0], motion["period_kt"]
 
 
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("run")
-    p.add_argument("--since", type=float, default=None, help="kt from which on (default: motion.txt's window)")
+    p.add_argument("--since", type=float, default=None, help="kt from which on (default: the motion classifier's window)")
     args = p.parse_args()
     if not os.path.isdir(args.run):
         fail(f"{args.run} is not a folder")
@@ -92,8 +90,8 @@ def main():
         fail(f"{args.run}: {e}")
     print(f"tank-treading period: kt {period:.3f} (median of {nodes} nodes near the shear plane, "
           f"+-{100 * spread:.1f}%; {len(chosen)} surfaces from kt {chosen[0][0]:g} to {chosen[-1][0]:g})")
-    if swing:  # motion.txt gives 0 when it names no period (an undetermined run)
-        print(f"swinging period (motion.txt): kt {swing:.3f}, {swing / period:.3f} of the tank-treading period "
+    if swing:  # the summary gives 0 when the classifier names no period (an undetermined run)
+        print(f"swinging period (the run's summary): kt {swing:.3f}, {swing / period:.3f} of the tank-treading period "
               "(half for an oblate capsule)")
 
 

@@ -3,6 +3,7 @@
 //   capsim-coupler --case-reference          prints every case-file key
 //   capsim-coupler --check FILE              validates a case file and prints its derived numbers
 //   capsim-coupler --motion RUN_DIR          the motion mode of a run from its diagnostics.h5
+//   capsim-coupler --summary RUN_DIR         the run's summary.json, computed from its diagnostics.h5
 //   capsim-coupler --run-folder-prefix FILE  the safe prefix of a run folder for the case's name
 #include "capsim/core/error.hpp"
 #include "capsim/core/process.hpp"
@@ -12,6 +13,7 @@
 #include "capsim/coupler/coupler_run.hpp"
 #include "capsim/coupler/derived_parameters.hpp"
 #include "capsim/coupler/motion_mode.hpp"
+#include "capsim/coupler/run_summary.hpp"
 
 #include <filesystem>
 #include <iostream>
@@ -21,7 +23,7 @@ namespace {
 
 constexpr const char* usage_text =
     "usage: capsim-coupler --case FILE --run-dir DIR [--restart] | --check FILE | --motion RUN_DIR |\n"
-    "                      --run-folder-prefix FILE | --case-reference | --help\n";
+    "                      --summary RUN_DIR | --run-folder-prefix FILE | --case-reference | --help\n";
 
 constexpr const char* options_text =
     "The coupler of a run (the launcher, ./capsim run, starts it with the membrane and the fluid).\n"
@@ -29,6 +31,8 @@ constexpr const char* options_text =
     "  --restart                  with --case: goes on from the newest checkpoint in DIR\n"
     "  --check FILE               validates a case file and prints its derived numbers; runs nothing\n"
     "  --motion RUN_DIR           the motion mode of a run, from RUN_DIR/diagnostics.h5\n"
+    "  --summary RUN_DIR          a run's summary as JSON (summary.json), from RUN_DIR/diagnostics.h5 and\n"
+    "                             RUN_DIR/case.toml, for a run that is unfinished or stopped too\n"
     "  --run-folder-prefix FILE   the safe prefix of a run folder for the case's name\n"
     "  --case-reference           the reference of every case-file key (docs/case-file.md)\n"
     "  -h, --help                 this text\n";
@@ -41,7 +45,7 @@ int usage(const char* why) {
 } // namespace
 
 int main(int argc, char** argv) {
-    std::string case_path, run_dir, check_path, motion_dir, prefix_path;
+    std::string case_path, run_dir, check_path, motion_dir, summary_dir, prefix_path;
     bool restart = false;
     for (int i = 1; i < argc; ++i) {
         const std::string arg = argv[i];
@@ -66,6 +70,7 @@ int main(int argc, char** argv) {
         }
         if (!((arg == "--case" && value(case_path)) || (arg == "--run-dir" && value(run_dir)) ||
               (arg == "--check" && value(check_path)) || (arg == "--motion" && value(motion_dir)) ||
+              (arg == "--summary" && value(summary_dir)) ||
               (arg == "--run-folder-prefix" && value(prefix_path)))) {
             return usage(("unknown or incomplete argument '" + arg + "'").c_str());
         }
@@ -79,6 +84,12 @@ int main(int argc, char** argv) {
         if (!motion_dir.empty()) {
             std::cout << capsim::coupler::describe(capsim::coupler::classify_run(
                 (std::filesystem::path(motion_dir) / "diagnostics.h5").string()));
+            return 0;
+        }
+        if (!summary_dir.empty()) {
+            const std::filesystem::path run(summary_dir);
+            std::cout << capsim::coupler::to_json(capsim::coupler::summarize_run(
+                run / "diagnostics.h5", capsim::coupler::read_case_file((run / "case.toml").string())));
             return 0;
         }
         if (!check_path.empty()) {

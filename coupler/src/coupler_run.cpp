@@ -13,7 +13,6 @@
 #include "capsim/coupler/capsule_setup.hpp"
 #include "capsim/coupler/checkpoints.hpp"
 #include "capsim/coupler/derived_parameters.hpp"
-#include "capsim/coupler/exchange_recording.hpp"
 #include "capsim/coupler/integrator.hpp"
 #include "capsim/coupler/run_outputs.hpp"
 #include "capsim/coupler/volume_budget.hpp"
@@ -21,6 +20,7 @@
 #include "capsim/membrane/diagnostics.hpp"
 #include "capsim/membrane/fem.hpp"
 #include "capsim/membrane/law.hpp"
+#include "capsim/recording/exchange_recording.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -121,8 +121,8 @@ private:
     std::optional<CheckpointReader> restart_; ///< the checkpoint a restart goes on from
     std::int64_t first_step_ = 0;             ///< the step this process starts at
     std::optional<Checkpoints> checkpoints_;
-    std::unique_ptr<ExchangeRecording> recording_;
-    std::deque<RecordedLink> recorded_;             ///< the layer around each link (none: forwards)
+    std::unique_ptr<recording::ExchangeRecording> recording_;
+    std::deque<recording::RecordedLink> recorded_;  ///< the layer around each link (none: forwards)
     std::vector<protocol::ParticipantLink*> links_; ///< by role, in the order of protocol::all_roles
     std::optional<detail::CouplingStep> step_;
     std::optional<RunOutputs> outputs_;
@@ -181,10 +181,10 @@ void CouplerRun::Impl::open_links() {
         // A restart records the steps it runs to a file of its own: the first run's stays as it was.
         const std::string name =
             restart_ ? "exchange-restart-" + std::to_string(first_step_) + ".h5" : std::string("exchange.h5");
-        recording_ = std::make_unique<ExchangeRecording>(
+        recording_ = std::make_unique<recording::ExchangeRecording>(
             (run_dir / name).string(), config.record,
-            RecordingInfo{config.name, case_text, derived.steps,
-                          static_cast<std::int64_t>(reference.node_count())});
+            recording::RecordingInfo{config.name, case_text, derived.steps,
+                                     static_cast<std::int64_t>(reference.node_count())});
     }
     // The loop talks to the links; the recording is the layer around them.
     for (protocol::ParticipantLink* link : opened) {

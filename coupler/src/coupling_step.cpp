@@ -29,7 +29,7 @@ void verify_finite(std::span<const double> values, const char* what, std::int64_
 CouplingStep::CouplingStep(protocol::ParticipantLink& membrane, protocol::ParticipantLink& fluid,
                            std::vector<double> positions, std::size_t triangle_count,
                            std::unique_ptr<NodeIntegrator> integrator, VolumeBudget volume,
-                           const ExchangeRecording* recording, StepTimes& times)
+                           const recording::ExchangeRecording* recording, StepTimes& times)
     : membrane_(membrane)
     , fluid_(fluid)
     , links_{&membrane, &fluid}

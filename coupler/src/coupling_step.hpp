@@ -7,11 +7,11 @@
 
 #include "step_times.hpp"
 
-#include "capsim/coupler/exchange_recording.hpp"
 #include "capsim/coupler/integrator.hpp"
 #include "capsim/coupler/run_observer.hpp"
 #include "capsim/coupler/volume_budget.hpp"
 #include "capsim/protocol/session.hpp"
+#include "capsim/recording/exchange_recording.hpp"
 
 #include <cstdint>
 #include <memory>
@@ -30,7 +30,7 @@ public:
     CouplingStep(protocol::ParticipantLink& membrane, protocol::ParticipantLink& fluid,
                  std::vector<double> positions, std::size_t triangle_count,
                  std::unique_ptr<NodeIntegrator> integrator, VolumeBudget volume,
-                 const ExchangeRecording* recording, StepTimes& times);
+                 const recording::ExchangeRecording* recording, StepTimes& times);
 
     /// The exchange of step n (time n in fine steps, kt = n k): X^n to both participants, with element
     /// tensions asked of the membrane when `tensions`. The state views the replies until the next exchange.
@@ -64,7 +64,7 @@ private:
     std::vector<double> positions_;
     std::unique_ptr<NodeIntegrator> integrator_;
     VolumeBudget volume_;
-    const ExchangeRecording* recording_;
+    const recording::ExchangeRecording* recording_;
     StepTimes& times_;
     std::size_t triangle_count_;
     protocol::Message from_membrane_; ///< the replies as received: the read ones below view them

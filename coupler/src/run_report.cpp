@@ -1,8 +1,6 @@
 #include "run_report.hpp"
 
-#include "capsim/coupler/mesh_drift.hpp"
-#include "capsim/coupler/motion_mode.hpp"
-#include "capsim/io/hdf5.hpp"
+#include "capsim/coupler/run_summary.hpp"
 #include "capsim/io/text_file.hpp"
 
 #include <algorithm>
@@ -20,17 +18,14 @@ namespace fs = std::filesystem;
 namespace {
 
 std::string theory_line(const CaseConfig& c) {
-    if (c.capsule.shape != "sphere") {
+    const auto D = small_deformation_D(c);
+    if (!D) {
         return {};
     }
     char text[256];
-    // Barthes-Biesel & Rallison (1981), in the paper's E: NH D = 25 G / 4; SK D = G (5/2)(2 + 3C)/(1 + 2C).
-    const double D = c.capsule.law == "skalak"
-                         ? c.capsule.G * 2.5 * (2 + 3 * c.capsule.C) / (1 + 2 * c.capsule.C)
-                         : 6.25 * c.capsule.G;
     std::snprintf(text, sizeof text,
                   "small-deformation theory (Barthes-Biesel & Rallison): D = %.4f, theta -> 45 deg as G -> 0",
-                  D);
+                  *D);
     return text;
 }
 
@@ -60,36 +55,24 @@ void write_run_report(const fs::path& run_dir, const CaseConfig& config, const D
             std::cout << theory << '\n';
         }
     }
-    // The motion mode of the run (motion_mode.hpp) to motion.txt, and the run's summary to summary.txt; a
-    // failure here does not fail the run.
+    // The motion mode of the run (motion_mode.hpp) to motion.txt, and the run's summary to summary.txt and
+    // summary.json (run_summary.hpp); a failure here does not fail the run.
     try {
-        const io::TimeSeriesTable table = io::read_hdf5_time_series((run_dir / "diagnostics.h5").string());
-        const std::string motion =
-            describe(classify_motion(table.column("kt"), table.column("D"), table.column("theta")));
+        RunTiming timing;
+        timing.steps = times.steps;
+        timing.seconds = times.total();
+        timing.membrane_seconds = times.membrane;
+        timing.fluid_seconds = times.fluid;
+        timing.exchange_seconds = times.exchange;
+        timing.coupler_seconds = times.coupler;
+        timing.node_updates_per_step = derived.lattice_updates();
+        timing.text = times.report();
+        const RunSummary summary = summarize_run(run_dir / "diagnostics.h5", config, timing);
+        const std::string motion = describe(summary.motion);
         write_report_file(run_dir / "motion.txt", motion);
         std::cout << "motion " << motion.substr(0, motion.find('\n')) << " (motion.txt)\n";
-        const auto largest = [&table](const char* column) {
-            double m = 0.0;
-            for (double v : table.column(column)) {
-                m = std::max(m, std::abs(v));
-            }
-            return m;
-        };
-        const double seconds = times.total();
-        char text[512];
-        std::snprintf(
-            text, sizeof text,
-            "largest area change: %.4g (whole membrane), %.4g (one element)\n"
-            "largest |volume change|: %.3g\nlargest mass drift of the fluid: %.3g\n"
-            "wall time of the steps: %.1f s, %.1f MLUPS (%.0f node updates per step)\n",
-            largest("area_change"), largest("max_area_change"), largest("volume_change"),
-            largest("mass_drift"), seconds,
-            seconds > 0 ? static_cast<double>(times.steps) * derived.lattice_updates() / seconds / 1e6 : 0.0,
-            derived.lattice_updates());
-        const std::string mesh =
-            describe(measure_mesh_drift(table.column("kt"), table.column("max_area_change"))) + "\n";
-        write_report_file(run_dir / "summary.txt",
-                          "case: " + config.name + "\n" + motion + text + mesh + times.report() + "\n");
+        write_report_file(run_dir / "summary.txt", describe(summary));
+        write_report_file(run_dir / "summary.json", to_json(summary));
     } catch (const std::exception& e) {
         std::cerr << "capsim-coupler: no motion mode or summary: " << e.what() << '\n';
     }

@@ -3,7 +3,7 @@
 #include "capsim/core/error.hpp"
 #include "capsim/core/temporary_folder.hpp"
 #include "capsim/protocol/session.hpp"
-#include "capsim/replay/recording.hpp"
+#include "capsim/recording/recording.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -54,7 +54,7 @@ std::string own_participant(const std::string& role) {
     return (self.parent_path() / ("capsim-" + role)).string();
 }
 
-protocol::Conventions expected_of(const Recording& recording, const std::string& role) {
+protocol::Conventions expected_of(const recording::Recording& recording, const std::string& role) {
     protocol::Conventions expected = protocol::read_hello(recording.handshake(role, "hello")).conventions;
     const protocol::Message setup = recording.handshake(role, "setup");
     if (setup.has("ib_kernel")) {
@@ -69,7 +69,7 @@ protocol::Conventions expected_of(const Recording& recording, const std::string&
 
 int drive(const DriveOptions& options, std::ostream& out, std::ostream& err) {
     try {
-        const Recording recording(options.recording);
+        const recording::Recording recording(options.recording);
         const auto roles = recording.roles();
         CAPSIM_VERIFY(std::find(roles.begin(), roles.end(), options.role) != roles.end(),
                       "the recording " << options.recording << " has no " << options.role);

@@ -208,7 +208,7 @@ def test_restart_finished(runs):
     describing the run it no longer is."""
     folder, _ = finished_run(runs, "[output]\ncheckpoint_every_kt = 0.1\n")
     check(complete(folder), "the finished run has no checkpoint to restart from")
-    names = ("diagnostics.h5", "diagnostics.csv", "summary.txt", "motion.txt", "timing.txt", "plot.png")
+    names = ("diagnostics.h5", "diagnostics.csv", "summary.txt", "summary.json", "motion.txt", "timing.txt", "plot.png")
     before = {name: open(os.path.join(folder, name), "rb").read() for name in names}
     code, out, err = restart(folder)
     check(code != 0, f"a finished run was restarted: exit {code}\n{out}\n{err}")

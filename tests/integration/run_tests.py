@@ -65,7 +65,7 @@ def test_sweep(runs):
     again = subprocess.run(command, capture_output=True, text=True, env=env, timeout=60)
     check(again.returncode == 0 and "3 finished before, 0 to run" in again.stdout, again.stdout + again.stderr)
     folder = os.path.join(out, rows[1]["folder"])
-    os.remove(os.path.join(folder, "motion.txt"))
+    os.remove(os.path.join(folder, "summary.json"))
     resumed = subprocess.run(command, capture_output=True, text=True, env=env, timeout=120)
     check(resumed.returncode == 0 and "2 finished before, 1 to run" in resumed.stdout
           and "started G=0.05" in resumed.stdout, resumed.stdout + resumed.stderr)

@@ -33,12 +33,12 @@ capsim_add_physics_test(keep_volume_sk regression tests/regression/cases/sphere-
 # The acceptance runs on one block (docs/validation.md, spheres on one grid). G = 0.0125 at the paper's a/dx = 12 with 4098 nodes (the case file of
 # cases/; about 7 minutes): steady D within 8% of 25 G / 4 (small-deformation theory; measured 6.0%; at
 # a/dx = 8 it is 8.1%). G = 0.2 at a/dx = 8 with 2562 nodes (about 4 minutes): steady D within 10% of 0.50,
-# the boundary-element value (Ramanujan & Pozrikidis 1998; measured 0.502), and steady to 1% over the last
-# quarter of the run. Volume drift at most 1% in both (measured below 0.05%).
+# the boundary-element value (Ramanujan & Pozrikidis 1998; measured 0.502 as the last quarter's mean), and
+# steady to 1%: D within 1% of its mean over the second half of the run (the run summary's steady window). Volume drift at most 1% in both (measured below 0.05%).
 capsim_add_physics_test(sphere_nh_G0.0125 long cases/sphere-nh-G0.0125.toml
     steady_D_over_theory=0.92:1.08 initial_slope=0.45:0.55 early_theta_deg=44:46 max_volume_change=0:0.01)
 capsim_add_physics_test(sphere_nh_G0.2 long tests/regression/cases/sphere-nh-G0.2-a8.toml
-    steady_D=0.45:0.55 steady_D_change=-0.01:0.01 max_volume_change=0:0.01)
+    steady_D=0.45:0.55 steady_D_relative_amplitude=0:0.01 max_volume_change=0:0.01)
 
 # The two grids against one (docs/validation.md): the same capsule on the paper's two grids (fine block over [3a, 7a],
 # a/dx_f = 8) and on one grid of the fine spacing, at G = 0.05 (the default case, which runs on two grids,
@@ -53,6 +53,7 @@ capsim_add_physics_test(two_grids_G0.2 long tests/regression/cases/sphere-nh-G0.
 
 # The paper's sphere at the paper's resolution on its two grids: NH G = 0.2, a/dx_f = 12, 4098 nodes,
 # refinement [3a, 7a], to kt = 8 (about 12 minutes on 2 cores): steady D within 3% of 0.50 (the bound
-# set for it; boundary elements, Ramanujan & Pozrikidis 1998), steady to 1% over the last quarter, volume drift at most 1%.
+# set for it; boundary elements, Ramanujan & Pozrikidis 1998), steady to 1% (D within 1% of its mean over the
+# second half), volume drift at most 1%.
 capsim_add_physics_test(paper_sphere_nh_G0.2 long cases/two-grids/sphere-nh-G0.2.toml
-    steady_D=0.485:0.515 steady_D_change=-0.01:0.01 max_volume_change=0:0.01)
+    steady_D=0.485:0.515 steady_D_relative_amplitude=0:0.01 max_volume_change=0:0.01)

@@ -21,7 +21,7 @@ SOURCE, BUILD, CASE = sys.argv[1], sys.argv[2], sys.argv[3]
 sys.path.insert(0, os.path.join(SOURCE, "tools"))
 import analyze_run  # noqa: E402
 
-SHOWN = ("steady_D", "steady_theta_deg", "steady_D_change", "initial_slope", "max_volume_change",
+SHOWN = ("steady_D", "steady_theta_deg", "steady_D_relative_amplitude", "initial_slope", "max_volume_change",
          "max_area_change")
 
 

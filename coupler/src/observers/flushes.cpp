@@ -22,7 +22,7 @@ private:
 
 class RecordingFlushes final : public RunObserver {
 public:
-    explicit RecordingFlushes(ExchangeRecording& recording)
+    explicit RecordingFlushes(recording::ExchangeRecording& recording)
         : recording_(recording) {}
     bool due(std::int64_t /*n*/) const override { return false; } // the recorded links write the steps
     void after_step(const StepState& /*state*/) override {}
@@ -30,7 +30,7 @@ public:
     void close() override { recording_.close(); }
 
 private:
-    ExchangeRecording& recording_;
+    recording::ExchangeRecording& recording_;
 };
 
 class ProgressLine final : public RunObserver {
@@ -55,7 +55,7 @@ std::unique_ptr<RunObserver> make_output_flushes(RunOutputs& outputs, std::int64
     return std::make_unique<OutputFlushes>(outputs, every);
 }
 
-std::unique_ptr<RunObserver> make_recording_flushes(ExchangeRecording& recording) {
+std::unique_ptr<RunObserver> make_recording_flushes(recording::ExchangeRecording& recording) {
     return std::make_unique<RecordingFlushes>(recording);
 }
 

@@ -6,12 +6,12 @@
 
 #include "capsim/coupler/capsule_diagnostics.hpp"
 #include "capsim/coupler/derived_parameters.hpp"
-#include "capsim/coupler/exchange_recording.hpp"
 #include "capsim/coupler/progress.hpp"
 #include "capsim/coupler/run_observer.hpp"
 #include "capsim/coupler/run_outputs.hpp"
 #include "capsim/membrane/mesh.hpp"
 #include "capsim/protocol/session.hpp"
+#include "capsim/recording/exchange_recording.hpp"
 
 #include <memory>
 #include <optional>
@@ -61,6 +61,6 @@ std::unique_ptr<RunObserver> make_fluid_fields(RunOutputs& outputs, protocol::Pa
 std::unique_ptr<RunObserver> make_progress(Progress progress, const DiagnosticRows& rows);
 
 /// The exchange recording's flushes before checkpoints and its close at the end.
-std::unique_ptr<RunObserver> make_recording_flushes(ExchangeRecording& recording);
+std::unique_ptr<RunObserver> make_recording_flushes(recording::ExchangeRecording& recording);
 
 } // namespace capsim::coupler::detail

@@ -4,7 +4,6 @@ target_compile_definitions(test_coupler_case PRIVATE CAPSIM_SOURCE_DIR="${PROJEC
 capsim_add_unit_test(test_coupler_motion SOURCES test_motion_mode.cpp test_mesh_drift.cpp DEPS capsim::coupler)
 capsim_add_unit_test(test_coupler_volume SOURCES test_volume_budget.cpp DEPS capsim::coupler)
 capsim_add_unit_test(test_coupler_integrator SOURCES test_integrator.cpp DEPS capsim::coupler)
-capsim_add_unit_test(test_coupler_record SOURCES test_record_schedule.cpp DEPS capsim::coupler)
 capsim_add_unit_test(test_coupler_checkpoints SOURCES test_checkpoints.cpp DEPS capsim::coupler)
 # The coupling loop in one process against the launcher's run of the same case (it runs ./capsim run).
 capsim_add_unit_test(test_coupler_in_process SOURCES test_in_process.cpp

@@ -6,6 +6,7 @@
 
 #include "capsim/protocol/ib_kernels.hpp"
 #include "capsim/protocol/population_precisions.hpp"
+#include "capsim/recording/schedule.hpp"
 
 #include <string>
 #include <vector>
@@ -28,13 +29,6 @@ struct FlowConfig {
     double Re = 0.1;     ///< k a^2 / nu
     double kt_end = 4.0; ///< dimensionless end time
     double box = 10.0;   ///< side of the cubic box in units of a
-};
-
-/// An interval [lower, upper] in units of a, or none.
-struct Interval {
-    bool enabled = false;
-    double lower = 0.0;
-    double upper = 0.0;
 };
 
 struct NumericsConfig {
@@ -63,15 +57,8 @@ struct OutputConfig {
     int checkpoints_kept = 2;         ///< the newest checkpoints kept in checkpoint/
 };
 
-/// Which steps exchange.h5 records (exchange_recording.hpp): a step is recorded when any rule takes it.
-struct RecordConfig {
-    bool enabled = true;
-    int first = 100;      ///< the steps 0 .. first - 1
-    int every = 1000;     ///< every step n with n % every == 0; 0: none
-    int last = 0;         ///< the last steps of the run (kept in memory, written at its end)
-    Interval window;      ///< the steps in [lower, upper]; none
-    int flush_every = 10; ///< recorded steps between flushes of exchange.h5
-};
+/// Which steps exchange.h5 records: the recording's own schedule (capsim/recording/exchange_recording.hpp).
+using RecordConfig = recording::RecordSchedule;
 
 struct TransportConfig {
     std::string kind = "ipc";       ///< ipc | tcp

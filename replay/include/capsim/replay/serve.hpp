@@ -1,13 +1,13 @@
 #pragma once
-// capsim-replay serve: stands in for one participant by answering from a recording (issue 8), so that the
+// capsim-replay serve: stands in for one participant by answering from a recording, so that the
 // coupler and the other participant run without it. The coupler's setup must be the recorded one (another
 // case is refused, naming the attribute); each request is compared with the recorded request, and one that
 // differs beyond the tolerance is reported on stderr with its step and array; the reply is the recorded
 // reply. Every step the coupler asks for must be in the recording ([record] every = 1).
 
 #include "capsim/protocol/session.hpp"
+#include "capsim/recording/recording.hpp"
 #include "capsim/replay/compare.hpp"
-#include "capsim/replay/recording.hpp"
 
 #include <map>
 #include <string>
@@ -27,7 +27,7 @@ public:
     int differing_requests() const { return differing_; }
 
 private:
-    Recording recording_;
+    recording::Recording recording_;
     std::string role_;
     Tolerance tolerance_;
     std::map<std::int64_t, std::size_t> index_; // step -> recorded row

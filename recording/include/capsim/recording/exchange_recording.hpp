@@ -1,5 +1,5 @@
 #pragma once
-// The exchange recording (issue 8): what the coupler and its participants said to each other, to
+// The exchange recording: what the coupler and its participants said to each other, to
 // exchange.h5 in the run folder, so that one participant can later be driven, or stood in for, alone.
 // The layout is protocol/RECORDING.md. Recording is a layer around the link to a participant
 // (RecordedLink), not code in the time loop: the loop talks to a ParticipantLink and does not know
@@ -12,9 +12,9 @@
 // the coupler's log and not recorded. Flushed every `flush_every` recorded steps, so that a killed run's
 // file holds everything up to its last flush (io/hdf5.hpp).
 
-#include "capsim/coupler/case_config.hpp"
 #include "capsim/io/hdf5.hpp"
 #include "capsim/protocol/session.hpp"
+#include "capsim/recording/schedule.hpp"
 
 #include <cstdint>
 #include <deque>
@@ -25,11 +25,7 @@
 #include <string>
 #include <vector>
 
-namespace capsim::coupler {
-
-/// True when the schedule records `step` by its first, every or window rule (the last steps of a run are
-/// ExchangeRecording's to keep).
-bool recorded_step(const RecordConfig& schedule, std::int64_t step);
+namespace capsim::recording {
 
 /// What the root of the recording says about the run.
 struct RecordingInfo {
@@ -41,7 +37,7 @@ struct RecordingInfo {
 
 class ExchangeRecording {
 public:
-    ExchangeRecording(const std::string& path, RecordConfig schedule, const RecordingInfo& info);
+    ExchangeRecording(const std::string& path, RecordSchedule schedule, const RecordingInfo& info);
     ~ExchangeRecording();
     ExchangeRecording(const ExchangeRecording&) = delete;
     ExchangeRecording& operator=(const ExchangeRecording&) = delete;
@@ -82,7 +78,7 @@ private:
 
     io::Hdf5Recorder file_;
     std::string path_;
-    RecordConfig schedule_;
+    RecordSchedule schedule_;
     std::vector<std::string> roles_;
     std::map<std::string, RoleLayout> layouts_;
     std::deque<Exchange> last_;
@@ -115,4 +111,4 @@ private:
     ExchangeRecording* recording_;
 };
 
-} // namespace capsim::coupler
+} // namespace capsim::recording

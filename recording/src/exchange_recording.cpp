@@ -1,7 +1,8 @@
-#include "capsim/coupler/exchange_recording.hpp"
+#include "capsim/recording/exchange_recording.hpp"
 
 #include "capsim/core/build_info.hpp"
 #include "capsim/core/error.hpp"
+#include "capsim/recording/layout.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -9,11 +10,11 @@
 #include <iostream>
 #include <limits>
 
-namespace capsim::coupler {
+namespace capsim::recording {
 
 namespace {
 
-std::string schedule_text(const RecordConfig& s) {
+std::string schedule_text(const RecordSchedule& s) {
     std::string text = "first " + std::to_string(s.first) + ", every " + std::to_string(s.every) + ", last " +
                        std::to_string(s.last);
     if (s.window.enabled) {
@@ -25,7 +26,7 @@ std::string schedule_text(const RecordConfig& s) {
 
 } // namespace
 
-bool recorded_step(const RecordConfig& s, std::int64_t step) {
+bool recorded_step(const RecordSchedule& s, std::int64_t step) {
     if (!s.enabled) {
         return false;
     }
@@ -34,20 +35,21 @@ bool recorded_step(const RecordConfig& s, std::int64_t step) {
     return step < s.first || (s.every > 0 && step % s.every == 0) || window;
 }
 
-ExchangeRecording::ExchangeRecording(const std::string& path, RecordConfig schedule,
+ExchangeRecording::ExchangeRecording(const std::string& path, RecordSchedule schedule,
                                      const RecordingInfo& info)
     : file_(path)
     , path_(path)
     , schedule_(schedule) {
-    file_.set_attribute("/", "format", "capsim-exchange");
-    file_.set_attribute("/", "format_version", 1.0);
-    file_.set_attribute("/", "coupler_version", std::string(build_version()));
-    file_.set_attribute("/", "coupler_commit", std::string(build_commit()));
-    file_.set_attribute("/", "case_name", info.case_name);
-    file_.set_attribute("/", "case_text", info.case_text);
-    file_.set_attribute("/", "steps", static_cast<double>(info.steps));
-    file_.set_attribute("/", "node_count", static_cast<double>(info.node_count));
-    file_.set_attribute("/", "schedule", schedule_text(schedule_));
+    namespace root = layout::root;
+    file_.set_attribute("/", std::string(root::format), std::string(layout::format));
+    file_.set_attribute("/", std::string(root::format_version), static_cast<double>(layout::format_version));
+    file_.set_attribute("/", std::string(root::coupler_version), std::string(build_version()));
+    file_.set_attribute("/", std::string(root::coupler_commit), std::string(build_commit()));
+    file_.set_attribute("/", std::string(root::case_name), info.case_name);
+    file_.set_attribute("/", std::string(root::case_text), info.case_text);
+    file_.set_attribute("/", std::string(root::steps), static_cast<double>(info.steps));
+    file_.set_attribute("/", std::string(root::node_count), static_cast<double>(info.node_count));
+    file_.set_attribute("/", std::string(root::schedule), schedule_text(schedule_));
 }
 
 ExchangeRecording::~ExchangeRecording() {
@@ -65,21 +67,21 @@ void ExchangeRecording::handshake(const std::string& role, const std::string& na
     }
     CAPSIM_VERIFY(!flushed_, "the recording " << path_ << " got the " << name << " of the " << role
                                               << " after its first step; the handshake comes first");
-    const std::string group = "handshake/" + role + "/" + name;
-    file_.create_group(group + "/attributes");
-    file_.create_group(group + "/arrays");
-    file_.set_attribute(group, "type", protocol::to_string(message.type()));
-    file_.set_attribute(group, "step", static_cast<double>(message.step()));
-    file_.set_attribute(group, "time", message.time());
+    const std::string group = layout::handshake_group(role, name);
+    file_.create_group(layout::attributes_of(group));
+    file_.create_group(layout::arrays_of(group));
+    file_.set_attribute(group, std::string(layout::envelope::type), protocol::to_string(message.type()));
+    file_.set_attribute(group, std::string(layout::envelope::step), static_cast<double>(message.step()));
+    file_.set_attribute(group, std::string(layout::envelope::time), message.time());
     for (const auto& [key, value] : message.attributes()) {
-        file_.set_attribute(group + "/attributes", key, value);
+        file_.set_attribute(layout::attributes_of(group), key, value);
     }
     for (const protocol::Array& a : message.arrays()) {
         const std::size_t shape[2] = {a.rows(), a.cols()};
         if (a.dtype() == protocol::Dtype::int32) {
-            file_.write_array(group + "/arrays/" + a.name(), shape, a.i32());
+            file_.write_array(layout::arrays_of(group) + "/" + a.name(), shape, a.i32());
         } else {
-            file_.write_array(group + "/arrays/" + a.name(), shape, a.f64());
+            file_.write_array(layout::arrays_of(group) + "/" + a.name(), shape, a.f64());
         }
     }
 }
@@ -136,19 +138,19 @@ void ExchangeRecording::write(const Exchange& exchange) {
     if (std::find(roles_.begin(), roles_.end(), exchange.role) == roles_.end()) {
         roles_.push_back(exchange.role);
     }
-    RoleLayout& layout = layouts_[exchange.role];
-    const std::string prefix = "steps/" + exchange.role;
+    RoleLayout& role_layout = layouts_[exchange.role];
+    const std::string prefix = layout::steps_of(exchange.role);
     std::set<std::string> seen;
     const double step = static_cast<double>(exchange.request.step());
     const double time = exchange.request.time();
     // The membrane's step index is the file's first extendable dataset: a flush writes it last, so its
     // length counts the steps that are complete in every dataset (io/hdf5.hpp).
-    append(layout, prefix + "/step", {1}, std::span<const double>(&step, 1), seen);
-    append(layout, prefix + "/time", {1}, std::span<const double>(&time, 1), seen);
-    append_message(layout, prefix + "/request", exchange.request, seen);
-    append_message(layout, prefix + "/reply", exchange.reply, seen);
+    append(role_layout, layout::step_dataset(exchange.role), {1}, std::span<const double>(&step, 1), seen);
+    append(role_layout, layout::time_dataset(exchange.role), {1}, std::span<const double>(&time, 1), seen);
+    append_message(role_layout, layout::part_of(exchange.role, layout::request), exchange.request, seen);
+    append_message(role_layout, layout::part_of(exchange.role, layout::reply), exchange.reply, seen);
     // What this step lacks of the layout is a row of NaN (the file's fill value marks it too).
-    for (const auto& [dataset, shape] : layout.datasets) {
+    for (const auto& [dataset, shape] : role_layout.datasets) {
         if (!seen.contains(dataset)) {
             std::size_t size = 1;
             for (const std::size_t extent : shape) {
@@ -157,15 +159,15 @@ void ExchangeRecording::write(const Exchange& exchange) {
             file_.append(dataset, std::vector<double>(size, std::numeric_limits<double>::quiet_NaN()));
         }
     }
-    ++layout.rows;
+    ++role_layout.rows;
     if (exchange.role == roles_.back() &&
-        layout.rows % static_cast<std::size_t>(schedule_.flush_every) == 0) {
+        role_layout.rows % static_cast<std::size_t>(schedule_.flush_every) == 0) {
         file_.flush();
         flushed_ = true;
     }
 }
 
-void ExchangeRecording::append_message(RoleLayout& layout, const std::string& prefix,
+void ExchangeRecording::append_message(RoleLayout& role_layout, const std::string& prefix,
                                        const protocol::Message& message, std::set<std::string>& seen) {
     for (const protocol::Array& a : message.arrays()) {
         std::vector<double> values;
@@ -174,32 +176,33 @@ void ExchangeRecording::append_message(RoleLayout& layout, const std::string& pr
         } else {
             values.assign(a.f64().begin(), a.f64().end());
         }
-        append(layout, prefix + "/arrays/" + a.name(), {a.rows(), a.cols()}, values, seen);
+        append(role_layout, layout::arrays_of(prefix) + "/" + a.name(), {a.rows(), a.cols()}, values, seen);
     }
     for (const auto& [key, value] : message.attributes()) {
         const std::optional<double> number = protocol::parse_number(value);
         if (!number) {
-            const std::string what = prefix + "/attributes/" + key;
+            const std::string what = layout::attributes_of(prefix) + "/" + key;
             if (warned_.insert(what).second) {
                 std::cout << "capsim-coupler: the recording keeps numeric step attributes only; " << what
                           << " = '" << value << "' is not recorded\n";
             }
             continue;
         }
-        append(layout, prefix + "/attributes/" + key, {1}, std::span<const double>(&*number, 1), seen);
+        append(role_layout, layout::attributes_of(prefix) + "/" + key, {1},
+               std::span<const double>(&*number, 1), seen);
     }
 }
 
-void ExchangeRecording::append(RoleLayout& layout, const std::string& dataset,
+void ExchangeRecording::append(RoleLayout& role_layout, const std::string& dataset,
                                std::vector<std::size_t> row_shape, std::span<const double> row,
                                std::set<std::string>& seen) {
-    const auto known = layout.datasets.find(dataset);
-    if (known == layout.datasets.end()) {
+    const auto known = role_layout.datasets.find(dataset);
+    if (known == role_layout.datasets.end()) {
         if (flushed_) {
             // HDF5's single-writer mode creates nothing once the file is live (io/hdf5.hpp).
             if (warned_.insert(dataset).second) {
                 std::cout << "capsim-coupler: " << dataset << " first appears at step "
-                          << static_cast<long long>(layout.rows)
+                          << static_cast<long long>(role_layout.rows)
                           << ", after the recording's layout was fixed; "
                           << "it is not recorded\n";
             }
@@ -210,14 +213,15 @@ void ExchangeRecording::append(RoleLayout& layout, const std::string& dataset,
         for (const std::size_t extent : row_shape) {
             size *= extent;
         }
-        for (std::size_t r = 0; r < layout.rows; ++r) { // earlier steps did not have it
+        for (std::size_t r = 0; r < role_layout.rows; ++r) { // earlier steps did not have it
             file_.append(dataset, std::vector<double>(size, std::numeric_limits<double>::quiet_NaN()));
         }
-        layout.datasets.emplace(dataset, row_shape);
+        role_layout.datasets.emplace(dataset, row_shape);
     } else if (known->second != row_shape) {
         if (warned_.insert(dataset + "#shape").second) {
             std::cout << "capsim-coupler: " << dataset << " changes its shape at recorded step "
-                      << static_cast<long long>(layout.rows) << "; rows of another shape are not recorded\n";
+                      << static_cast<long long>(role_layout.rows)
+                      << "; rows of another shape are not recorded\n";
         }
         return;
     }
@@ -254,4 +258,4 @@ protocol::Message RecordedLink::step(const protocol::Message& request) {
     return reply;
 }
 
-} // namespace capsim::coupler
+} // namespace capsim::recording

@@ -1,12 +1,13 @@
-#include "capsim/replay/recording.hpp"
+#include "capsim/recording/recording.hpp"
 
 #include "capsim/core/error.hpp"
 #include "capsim/io/hdf5.hpp"
+#include "capsim/recording/layout.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-namespace capsim::replay {
+namespace capsim::recording {
 
 namespace {
 
@@ -40,48 +41,51 @@ Recording::Recording(const std::string& path)
         fail("cannot read the recording " + path + ": " + e.what());
     }
     const auto strings = file_->string_attributes("/");
-    const auto format = strings.find("format");
-    CAPSIM_VERIFY(format != strings.end() && format->second == "capsim-exchange",
+    const auto format = strings.find(std::string(layout::root::format));
+    CAPSIM_VERIFY(format != strings.end() && format->second == layout::format,
                   path << " is not a capsim exchange recording (no format = capsim-exchange at its root; "
                        << "protocol/RECORDING.md)");
-    CAPSIM_VERIFY(file_->contains("handshake"), "the recording " << path << " has no handshake");
+    CAPSIM_VERIFY(file_->contains(std::string(layout::handshake_root)),
+                  "the recording " << path << " has no handshake");
 }
 
 Recording::~Recording() = default;
 
 std::string Recording::case_name() const {
-    return file_->string_attribute("case_name");
+    return file_->string_attribute(std::string(layout::root::case_name));
 }
 
 std::string Recording::coupler_build() const {
-    return file_->string_attribute("coupler_version") + " (" + file_->string_attribute("coupler_commit") +
-           ")";
+    return file_->string_attribute(std::string(layout::root::coupler_version)) + " (" +
+           file_->string_attribute(std::string(layout::root::coupler_commit)) + ")";
 }
 
 std::vector<std::string> Recording::roles() const {
     if (roles_cache_.empty()) {
-        roles_cache_ = file_->members("handshake");
+        roles_cache_ = file_->members(std::string(layout::handshake_root));
     }
     return roles_cache_;
 }
 
 protocol::Message Recording::handshake(const std::string& role, const std::string& name) const {
-    const std::string group = "handshake/" + role + "/" + name;
+    const std::string group = layout::handshake_group(role, name);
     CAPSIM_VERIFY(file_->contains(group), "the recording " << path_ << " has no " << name << " of the "
                                                            << role << " (" << group << ")");
     const auto envelope = file_->string_attributes(group);
     const auto numbers = file_->number_attributes(group);
-    const auto type = envelope.find("type");
-    CAPSIM_VERIFY(type != envelope.end() && numbers.contains("step") && numbers.contains("time"),
+    const std::string step_key(layout::envelope::step);
+    const std::string time_key(layout::envelope::time);
+    const auto type = envelope.find(std::string(layout::envelope::type));
+    CAPSIM_VERIFY(type != envelope.end() && numbers.contains(step_key) && numbers.contains(time_key),
                   path_ << ": " << group << " lacks its type, step or time");
     protocol::Message message(type_named(type->second, path_ + ": " + group),
-                              static_cast<std::int64_t>(numbers.at("step")), numbers.at("time"));
+                              static_cast<std::int64_t>(numbers.at(step_key)), numbers.at(time_key));
     // The attributes were recorded as the text they travelled as, in the order of the message.
-    for (const auto& [key, value] : file_->string_attributes(group + "/attributes")) {
+    for (const auto& [key, value] : file_->string_attributes(layout::attributes_of(group))) {
         message.set(key, value);
     }
-    for (const std::string& name_of_array : file_->members(group + "/arrays")) {
-        const std::string dataset = group + "/arrays/" + name_of_array;
+    for (const std::string& name_of_array : file_->members(layout::arrays_of(group))) {
+        const std::string dataset = layout::arrays_of(group) + "/" + name_of_array;
         const auto shape = file_->shape(dataset);
         CAPSIM_VERIFY(shape.size() == 2, path_ << ": " << dataset << " has " << shape.size()
                                                << " dimensions, not 2 (rows, cols)");
@@ -101,7 +105,7 @@ const std::vector<std::int64_t>& Recording::steps(const std::string& role) const
             return s;
         }
     }
-    const std::string dataset = "steps/" + role + "/step";
+    const std::string dataset = layout::step_dataset(role);
     CAPSIM_VERIFY(file_->contains(dataset), "the recording " << path_ << " has no steps of the " << role);
     const io::Hdf5Array rows = file_->read(dataset);
     std::vector<std::int64_t> steps;
@@ -116,11 +120,11 @@ const std::vector<std::int64_t>& Recording::steps(const std::string& role) const
 }
 
 protocol::Message Recording::request(const std::string& role, std::size_t i) const {
-    return step_message(role, i, "request", protocol::MessageType::step);
+    return step_message(role, i, std::string(layout::request), protocol::MessageType::step);
 }
 
 protocol::Message Recording::reply(const std::string& role, std::size_t i) const {
-    return step_message(role, i, "reply", protocol::MessageType::step_reply);
+    return step_message(role, i, std::string(layout::reply), protocol::MessageType::step_reply);
 }
 
 protocol::Message Recording::step_message(const std::string& role, std::size_t i, const std::string& part,
@@ -128,10 +132,9 @@ protocol::Message Recording::step_message(const std::string& role, std::size_t i
     const auto& all = steps(role);
     CAPSIM_VERIFY(i < all.size(), "the recording " << path_ << " has " << all.size()
                                                    << " complete steps of the " << role << ", not " << i + 1);
-    const std::string prefix = "steps/" + role;
-    const double time = file_->read_row(prefix + "/time", i).at(0);
+    const double time = file_->read_row(layout::time_dataset(role), i).at(0);
     protocol::Message message(type, all[i], time);
-    const std::string arrays = prefix + "/" + part + "/arrays";
+    const std::string arrays = layout::arrays_of(layout::part_of(role, part));
     if (file_->contains(arrays)) {
         for (const std::string& name : file_->members(arrays)) {
             const std::string dataset = arrays + "/" + name;
@@ -146,7 +149,7 @@ protocol::Message Recording::step_message(const std::string& role, std::size_t i
             message.add_f64(name, row, static_cast<std::uint32_t>(shape[2]));
         }
     }
-    const std::string attributes = prefix + "/" + part + "/attributes";
+    const std::string attributes = layout::attributes_of(layout::part_of(role, part));
     if (file_->contains(attributes)) {
         for (const std::string& key : file_->members(attributes)) {
             const double value = file_->read_row(attributes + "/" + key, i).at(0);
@@ -158,4 +161,4 @@ protocol::Message Recording::step_message(const std::string& role, std::size_t i
     return message;
 }
 
-} // namespace capsim::replay
+} // namespace capsim::recording

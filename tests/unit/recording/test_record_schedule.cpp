@@ -1,10 +1,10 @@
 // Which steps exchange.h5 records: the first steps, every k-th, a window; off records none.
-#include "capsim/coupler/exchange_recording.hpp"
+#include "capsim/recording/schedule.hpp"
 
 #include <catch2/catch.hpp>
 
-using capsim::coupler::RecordConfig;
-using capsim::coupler::recorded_step;
+using RecordConfig = capsim::recording::RecordSchedule;
+using capsim::recording::recorded_step;
 
 TEST_CASE("the record schedule takes the first steps, every k-th step and a window") {
     RecordConfig s; // the default: the first 100 steps and every 1000th

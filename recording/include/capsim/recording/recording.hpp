@@ -1,5 +1,6 @@
 #pragma once
-// An exchange recording read back (protocol/RECORDING.md): the handshake messages and each recorded step's
+// An exchange recording read back (protocol/RECORDING.md; its layout in layout.hpp, which the writer
+// exchange_recording.hpp shares): the handshake messages and each recorded step's
 // request and reply as protocol messages again, as the coupler sent and received them.
 
 #include "capsim/protocol/message.hpp"
@@ -13,7 +14,7 @@ namespace capsim::io {
 class Hdf5Reader;
 }
 
-namespace capsim::replay {
+namespace capsim::recording {
 
 class Recording {
 public:
@@ -50,4 +51,4 @@ private:
     mutable std::vector<std::pair<std::string, std::vector<std::int64_t>>> steps_;
 };
 
-} // namespace capsim::replay
+} // namespace capsim::recording

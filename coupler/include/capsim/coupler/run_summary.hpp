@@ -1,0 +1,57 @@
+#pragma once
+// The derived numbers of a run, computed in one place: the motion mode and what it rests on (the steady D
+// and theta are the means over the classifier's window, motion_mode.hpp), the largest area, volume and
+// mass changes, the mesh's drift, the final state against small-deformation theory and, for a finished
+// run, the time split. The coupler writes them at the end of a run as summary.txt (for people) and
+// summary.json (for tools: sweep, plot and the validation scripts read it, never the text); `capsim-coupler
+// --summary RUN` computes the same from any run's diagnostics.h5.
+
+#include "capsim/coupler/case_config.hpp"
+#include "capsim/coupler/mesh_drift.hpp"
+#include "capsim/coupler/motion_mode.hpp"
+
+#include <filesystem>
+#include <optional>
+#include <string>
+
+namespace capsim::coupler {
+
+/// The time split of the steps (timing.txt), where the run got to its end.
+struct RunTiming {
+    std::int64_t steps = 0;
+    double seconds = 0; ///< of all steps together
+    double membrane_seconds = 0, fluid_seconds = 0, exchange_seconds = 0, coupler_seconds = 0;
+    double node_updates_per_step = 0; ///< lattice node updates of one coupling step
+    std::string text;                 ///< the line of timing.txt
+
+    double mlups() const {
+        return seconds > 0 ? static_cast<double>(steps) * node_updates_per_step / seconds / 1e6 : 0.0;
+    }
+};
+
+struct RunSummary {
+    std::string case_name;
+    MotionEvidence motion;
+    MeshDrift mesh;
+    double largest_area_change = 0, largest_element_area_change = 0;
+    double largest_volume_change = 0, largest_mass_drift = 0;
+    double final_kt = 0, final_D = 0, final_profile_D = 0, final_theta = 0; ///< the last row; theta in rad
+    std::optional<double> theory_D; ///< Barthes-Biesel & Rallison, for a sphere
+    std::optional<RunTiming> timing;
+};
+
+/// From the run's diagnostics.h5 (a killed writer's file read up to its last complete row) and its case;
+/// `timing` where the run got to its end. Throws capsim::Error naming the file when it cannot be read.
+RunSummary summarize_run(const std::filesystem::path& diagnostics_h5, const CaseConfig& config,
+                         std::optional<RunTiming> timing = std::nullopt);
+
+/// Small-deformation theory (Barthes-Biesel & Rallison 1981) in the paper's E: NH D = 25 G / 4, SK
+/// D = G (5/2)(2 + 3C)/(1 + 2C); nothing for a shape other than a sphere.
+std::optional<double> small_deformation_D(const CaseConfig& config);
+
+/// summary.txt's text (with the timing: a finished run's).
+std::string describe(const RunSummary& summary);
+/// summary.json's text (format_version 1; docs/running.md lists its fields).
+std::string to_json(const RunSummary& summary);
+
+} // namespace capsim::coupler

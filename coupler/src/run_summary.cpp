@@ -1,0 +1,155 @@
+#include "capsim/coupler/run_summary.hpp"
+
+#include "capsim/core/json.hpp"
+#include "capsim/io/hdf5.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+namespace capsim::coupler {
+
+namespace {
+
+double largest_magnitude(std::span<const double> values) {
+    double m = 0.0;
+    for (double v : values) {
+        m = std::max(m, std::abs(v));
+    }
+    return m;
+}
+
+double degrees(double radians) {
+    return radians * 180.0 / std::numbers::pi;
+}
+
+JsonObject motion_json(const MotionEvidence& e) {
+    JsonObject motion;
+    motion.text("mode", motion_mode_name(e.mode))
+        .numbers("window_kt", {e.kt_from, e.kt_to})
+        .integer("rows", e.rows)
+        .number("mean_D", e.mean_D)
+        .number("amplitude_D", e.amplitude_D)
+        .number("mean_theta_deg", degrees(e.mean_theta))
+        .number("amplitude_theta_deg", degrees(e.amplitude_theta))
+        .integer("flips", e.flips)
+        .integer("reversals", e.reversals)
+        .number("period_kt", e.period_kt)
+        .text("note", e.note);
+    return motion;
+}
+
+JsonObject mesh_json(const MeshDrift& d) {
+    JsonObject mesh;
+    mesh.flag("judged", d.judged)
+        .flag("distorting", d.distorting)
+        .numbers("early_window_kt", {d.early_from, d.early_to})
+        .number("early_max_area_change", d.early)
+        .numbers("late_window_kt", {d.late_from, d.late_to})
+        .number("late_max_area_change", d.late);
+    return mesh;
+}
+
+JsonObject timing_json(const RunTiming& t) {
+    const double per_step = 1e3 / static_cast<double>(std::max<std::int64_t>(t.steps, 1));
+    JsonObject timing;
+    timing.integer("steps", t.steps)
+        .number("seconds", t.seconds)
+        .number("ms_per_step", t.seconds * per_step)
+        .number("membrane_ms", t.membrane_seconds * per_step)
+        .number("fluid_ms", t.fluid_seconds * per_step)
+        .number("exchange_wait_ms", t.exchange_seconds * per_step)
+        .number("coupler_ms", t.coupler_seconds * per_step)
+        .number("mlups", t.mlups());
+    return timing;
+}
+
+} // namespace
+
+std::optional<double> small_deformation_D(const CaseConfig& c) {
+    if (c.capsule.shape != "sphere") {
+        return std::nullopt;
+    }
+    return c.capsule.law == "skalak" ? c.capsule.G * 2.5 * (2 + 3 * c.capsule.C) / (1 + 2 * c.capsule.C)
+                                     : 6.25 * c.capsule.G;
+}
+
+RunSummary summarize_run(const std::filesystem::path& diagnostics_h5, const CaseConfig& config,
+                         std::optional<RunTiming> timing) {
+    const io::TimeSeriesTable table = io::read_hdf5_time_series(diagnostics_h5.string());
+    RunSummary s;
+    // The case's name as the run had it (a run folder's case.toml is a copy, named for the folder).
+    const auto texts = io::Hdf5Reader(diagnostics_h5.string()).string_attributes();
+    s.case_name = texts.contains("case") ? texts.at("case") : config.name;
+    s.motion = classify_motion(table.column("kt"), table.column("D"), table.column("theta"));
+    s.mesh = measure_mesh_drift(table.column("kt"), table.column("max_area_change"));
+    s.largest_area_change = largest_magnitude(table.column("area_change"));
+    s.largest_element_area_change = largest_magnitude(table.column("max_area_change"));
+    s.largest_volume_change = largest_magnitude(table.column("volume_change"));
+    s.largest_mass_drift = largest_magnitude(table.column("mass_drift"));
+    if (const auto kt = table.column("kt"); !kt.empty()) {
+        const std::size_t last = kt.size() - 1;
+        s.final_kt = kt[last];
+        s.final_D = table.column("D")[last];
+        s.final_profile_D = table.column("D_profile")[last];
+        s.final_theta = table.column("theta")[last];
+    }
+    s.theory_D = small_deformation_D(config);
+    s.timing = std::move(timing);
+    return s;
+}
+
+std::string describe(const RunSummary& s) {
+    std::string out = "case: " + s.case_name + "\n" + describe(s.motion);
+    char text[512];
+    std::snprintf(text, sizeof text,
+                  "largest area change: %.4g (whole membrane), %.4g (one element)\n"
+                  "largest |volume change|: %.3g\nlargest mass drift of the fluid: %.3g\n",
+                  s.largest_area_change, s.largest_element_area_change, s.largest_volume_change,
+                  s.largest_mass_drift);
+    out += text;
+    if (s.timing) {
+        std::snprintf(text, sizeof text,
+                      "wall time of the steps: %.1f s, %.1f MLUPS (%.0f node updates per step)\n",
+                      s.timing->seconds, s.timing->mlups(), s.timing->node_updates_per_step);
+        out += text;
+    }
+    out += describe(s.mesh) + "\n";
+    if (s.timing) {
+        out += s.timing->text + "\n";
+    }
+    return out;
+}
+
+std::string to_json(const RunSummary& s) {
+    JsonObject root;
+    root.integer("format_version", 1).text("case", s.case_name).object("motion", motion_json(s.motion));
+    JsonObject steady; // the run's steady values: the means over the motion classifier's window
+    steady.number("D", s.motion.mean_D).number("theta_deg", degrees(s.motion.mean_theta));
+    steady.numbers("window_kt", {s.motion.kt_from, s.motion.kt_to});
+    root.object("steady", steady);
+    JsonObject last;
+    last.number("kt", s.final_kt).number("D", s.final_D).number("profile_D", s.final_profile_D);
+    last.number("theta_deg", degrees(s.final_theta));
+    root.object("final", last);
+    if (s.theory_D) {
+        root.number("small_deformation_D", *s.theory_D);
+    } else {
+        root.null("small_deformation_D");
+    }
+    JsonObject largest;
+    largest.number("area_change", s.largest_area_change)
+        .number("element_area_change", s.largest_element_area_change)
+        .number("volume_change", s.largest_volume_change)
+        .number("mass_drift", s.largest_mass_drift);
+    root.object("largest", largest).object("mesh", mesh_json(s.mesh));
+    if (s.timing) {
+        root.object("timing", timing_json(*s.timing));
+    } else {
+        root.null("timing");
+    }
+    return root.str() + "\n";
+}
+
+} // namespace capsim::coupler
