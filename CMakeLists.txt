@@ -35,7 +35,7 @@ endif()
 
 # The physics never links ZeroMQ, not even through the protocol (docs/architecture.md, modules): checked here
 # on the link graph, and on the built programs by the test build:physics_without_zeromq.
-set(capsim_physics_targets capsim_fluid capsim_membrane)
+set(capsim_physics_targets capsim_fluid capsim_capsule capsim_membrane)
 if(CAPSIM_BUILD_BENCH)
     list(APPEND capsim_physics_targets bench_lbm bench_ibm bench_refinement bench_membrane)
 endif()

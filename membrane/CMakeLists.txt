@@ -1,13 +1,20 @@
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 
-# The membrane's physics (capsim::membrane: meshes, laws, finite elements, the spring network, shape
-# diagnostics) links no ZeroMQ; the participant adapters of both solvers are a target of their own.
-capsim_add_module(membrane
-    SOURCES src/mesh_generation.cpp src/mesh_checks.cpp src/mesh_io.cpp
-            src/law.cpp src/neo_hookean.cpp src/skalak.cpp
-            src/fem.cpp src/spring_network.cpp src/diagnostics.cpp
+# The capsule's geometry (capsim::capsule): meshes, their checks and topology hash, the element kinematics
+# and the shape diagnostics (volume, inertia, stretches from two meshes), with no material law; what the
+# coupler, the membranes and the replay tools share. Its headers are those of this folder.
+capsim_add_module(capsule
+    SOURCES src/mesh_generation.cpp src/mesh_checks.cpp src/mesh_io.cpp src/element_kinematics.cpp
+            src/diagnostics.cpp
     PUBLIC_DEPS capsim::core
+    PRIVATE_DEPS Eigen3::Eigen)
+
+# The membrane's physics (capsim::membrane: the laws, the finite elements, the spring network) links no
+# ZeroMQ; the participant adapters of both solvers are a target of their own.
+capsim_add_module(membrane
+    SOURCES src/law.cpp src/neo_hookean.cpp src/skalak.cpp src/fem.cpp src/spring_network.cpp
+    PUBLIC_DEPS capsim::core capsim::capsule
     PRIVATE_DEPS Eigen3::Eigen OpenMP::OpenMP_CXX)
 
 capsim_add_module(membrane_participant

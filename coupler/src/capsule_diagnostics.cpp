@@ -56,16 +56,16 @@ double unwrap_inclination(double theta, double previous) {
     return theta + std::numbers::pi * std::round((previous - theta) / std::numbers::pi);
 }
 
-CapsuleDiagnostics::CapsuleDiagnostics(const membrane::FiniteElementMembrane& reference)
-    : membrane_(reference)
-    , element_change_(reference.element_count()) {
-    const auto& mesh = reference.reference();
+CapsuleDiagnostics::CapsuleDiagnostics(const membrane::TriangleMesh& reference)
+    : reference_(reference)
+    , element_change_(reference.triangle_count()) {
+    const auto& mesh = reference;
     reference_area_ = membrane::surface_area(mesh.nodes, mesh.triangles);
     reference_volume_ = membrane::enclosed_volume(mesh.nodes, mesh.triangles);
 }
 
 DiagnosticRow CapsuleDiagnostics::measure(std::int64_t step, double kt, std::span<const double> x) {
-    const auto& mesh = membrane_.reference();
+    const auto& mesh = reference_;
     DiagnosticRow row;
     row.step = step;
     row.kt = kt;
@@ -88,7 +88,7 @@ DiagnosticRow CapsuleDiagnostics::measure(std::int64_t step, double kt, std::spa
     for (double c : element_change_) {
         row.max_area_change = std::max(row.max_area_change, std::abs(c));
     }
-    row.max_stretch = membrane::max_principal_stretch(membrane_, x);
+    row.max_stretch = membrane::max_principal_stretch(reference_, x);
     row.centroid = membrane::centroid(x, mesh.triangles);
     return row;
 }

@@ -18,8 +18,6 @@
 #include "capsim/coupler/volume_budget.hpp"
 #include "capsim/io/text_file.hpp"
 #include "capsim/membrane/diagnostics.hpp"
-#include "capsim/membrane/fem.hpp"
-#include "capsim/membrane/law.hpp"
 #include "capsim/recording/exchange_recording.hpp"
 
 #include <chrono>
@@ -64,7 +62,6 @@ struct CouplerRun::Impl {
     std::string case_text;
     membrane::TriangleMesh reference;
     DerivedParameters derived;
-    std::unique_ptr<membrane::FiniteElementMembrane> fem; // for diagnostics (stretches), never for forces
 
     Impl(CaseConfig c, fs::path dir, bool restart, std::unique_ptr<LinkFactory> links)
         : config(std::move(c))
@@ -76,8 +73,6 @@ struct CouplerRun::Impl {
                    std::string(build_version()) + " (" + std::string(build_commit()) + ")"};
         derived = geometry.derived;
         reference = place_in_box(geometry.unit, derived);
-        fem = std::make_unique<membrane::FiniteElementMembrane>(
-            reference, membrane::make_law(config.capsule.law, {derived.modulus_E, config.capsule.C}));
         if (restart) {
             const auto latest = latest_checkpoint(run_dir);
             CAPSIM_VERIFY(latest, "no complete checkpoint in "
@@ -301,8 +296,8 @@ void CouplerRun::Impl::make_observers(const protocol::ParticipantIdentity& membr
         resume = ResumePoint{first_step_, derived.shear_rate};
     }
     outputs_.emplace(run_dir, numbers(), texts(membrane, fluid), resume);
-    auto rows = std::make_unique<detail::DiagnosticRows>(CapsuleDiagnostics(*fem), *outputs_, *step_, derived,
-                                                         config.output.diagnostics_every);
+    auto rows = std::make_unique<detail::DiagnosticRows>(CapsuleDiagnostics(reference), *outputs_, *step_,
+                                                         derived, config.output.diagnostics_every);
     rows_ = rows.get();
     // The order in which they see a step: the guard first, so that a step it refuses writes nothing.
     observers_.push_back(detail::make_mach_guard(derived.max_mach));

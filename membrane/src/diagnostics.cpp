@@ -243,10 +243,10 @@ void element_area_changes(std::span<const double> reference_nodes, std::span<con
     }
 }
 
-double max_principal_stretch(const FiniteElementMembrane& membrane, std::span<const double> x) {
-    std::vector<double> lambda1(membrane.element_count());
-    std::vector<double> lambda2(membrane.element_count());
-    membrane.element_stretches(x, lambda1, lambda2);
+double max_principal_stretch(const TriangleMesh& reference, std::span<const double> x) {
+    std::vector<double> lambda1(reference.triangle_count());
+    std::vector<double> lambda2(reference.triangle_count());
+    principal_stretches(reference, x, lambda1, lambda2);
     return *std::max_element(lambda1.begin(), lambda1.end());
 }
 

@@ -12,53 +12,11 @@
 namespace capsim::membrane {
 namespace {
 
+using detail::kinematics;
+using detail::Kinematics;
+using detail::kinematics_of_edges;
+using detail::reference_element;
 using detail::ReferenceElement;
-
-/// The deformation of one element: the columns of F (3x2), C = F^T F, and the principal stretches.
-struct Kinematics {
-    double f0[3], f1[3];
-    double c00, c01, c11;
-    double half_difference, radius; ///< d = (c00 - c11)/2, r = sqrt(d^2 + c01^2) = (lambda1^2 - lambda2^2)/2
-    double lambda1, lambda2;
-    bool valid; ///< false for a collapsed (lambda2 <= 1e-10 lambda1) or non-finite deformed triangle
-};
-
-/// The deformation of an element with deformed edges x1 - x0 = edge1 and x2 - x0 = edge2.
-inline Kinematics kinematics_of_edges(const double (&edge1)[3], const double (&edge2)[3], double inv00,
-                                      double inv01, double inv11) {
-    Kinematics k;
-    for (int d = 0; d < 3; ++d) {
-        k.f0[d] = edge1[d] * inv00;
-        k.f1[d] = edge1[d] * inv01 + edge2[d] * inv11;
-    }
-    k.c00 = k.f0[0] * k.f0[0] + k.f0[1] * k.f0[1] + k.f0[2] * k.f0[2];
-    k.c01 = k.f0[0] * k.f1[0] + k.f0[1] * k.f1[1] + k.f0[2] * k.f1[2];
-    k.c11 = k.f1[0] * k.f1[0] + k.f1[1] * k.f1[1] + k.f1[2] * k.f1[2];
-    // J = lambda1 lambda2 = |F0 x F1| (the area ratio), free of the cancellation in c00 c11 - c01^2.
-    const double n0 = k.f0[1] * k.f1[2] - k.f0[2] * k.f1[1];
-    const double n1 = k.f0[2] * k.f1[0] - k.f0[0] * k.f1[2];
-    const double n2 = k.f0[0] * k.f1[1] - k.f0[1] * k.f1[0];
-    const double j = std::sqrt(n0 * n0 + n1 * n1 + n2 * n2);
-    k.half_difference = 0.5 * (k.c00 - k.c11);
-    k.radius = std::sqrt(k.half_difference * k.half_difference + k.c01 * k.c01);
-    const double lambda1_squared = 0.5 * (k.c00 + k.c11) + k.radius;
-    k.lambda1 = std::sqrt(lambda1_squared);
-    k.lambda2 = j / k.lambda1;
-    // J carries a round-off of a few eps lambda1^2: below 1e-10 lambda1^2 (lambda2 / lambda1 < 1e-10) the
-    // triangle has collapsed onto a segment or a point and its stretches are noise. NaN fails too.
-    // (& rather than &&: no branch, so that the element loop vectorises.)
-    k.valid = (j > 1e-10 * lambda1_squared) & (lambda1_squared < std::numeric_limits<double>::infinity());
-    return k;
-}
-
-inline Kinematics kinematics(const ReferenceElement& e, const double* x) {
-    double edge1[3], edge2[3];
-    for (int d = 0; d < 3; ++d) {
-        edge1[d] = x[3 * e.node[1] + d] - x[3 * e.node[0] + d];
-        edge2[d] = x[3 * e.node[2] + d] - x[3 * e.node[0] + d];
-    }
-    return kinematics_of_edges(edge1, edge2, e.inv00, e.inv01, e.inv11);
-}
 
 /// The second Piola-Kirchhoff tension S = S1 v1 v1^T + S2 (I - v1 v1^T) in the reference plane.
 /// v1, the eigenvector of C for lambda1^2, is taken as (d + r, c01) when d >= 0 and (c01, r - d) otherwise:
@@ -219,36 +177,6 @@ double evaluate(std::span<const ReferenceElement> elements, std::span<const std:
         verify_deformed(e, kinematics(e, x));
     }
     return energy;
-}
-
-ReferenceElement reference_element(const TriangleMesh& mesh, std::size_t t) {
-    ReferenceElement e{static_cast<std::int32_t>(t), {}, 0.0, 0.0, 0.0, 0.0};
-    double edge1[3], edge2[3];
-    for (int k = 0; k < 3; ++k) {
-        e.node[k] = mesh.triangles[3 * t + k];
-    }
-    for (int d = 0; d < 3; ++d) {
-        edge1[d] = mesh.nodes[3 * e.node[1] + d] - mesh.nodes[3 * e.node[0] + d];
-        edge2[d] = mesh.nodes[3 * e.node[2] + d] - mesh.nodes[3 * e.node[0] + d];
-    }
-    // Local frame: x' along edge 1, y' in the plane of the triangle towards node 2.
-    const double l = std::sqrt(edge1[0] * edge1[0] + edge1[1] * edge1[1] + edge1[2] * edge1[2]);
-    const double p = (edge1[0] * edge2[0] + edge1[1] * edge2[1] + edge1[2] * edge2[2]) / l;
-    const double n0 = edge1[1] * edge2[2] - edge1[2] * edge2[1];
-    const double n1 = edge1[2] * edge2[0] - edge1[0] * edge2[2];
-    const double n2 = edge1[0] * edge2[1] - edge1[1] * edge2[0];
-    const double twice_area = std::sqrt(n0 * n0 + n1 * n1 + n2 * n2);
-    const double q = twice_area / l;
-    const double longest2 = std::max({l * l, p * p + q * q, (p - l) * (p - l) + q * q});
-    CAPSIM_VERIFY(twice_area > 1e-10 * longest2, "membrane reference triangle "
-                                                     << t << " (nodes " << e.node[0] << ", " << e.node[1]
-                                                     << ", " << e.node[2] << ") is degenerate: area "
-                                                     << 0.5 * twice_area);
-    e.area = 0.5 * twice_area;
-    e.inv00 = 1.0 / l;
-    e.inv01 = -p / (l * q);
-    e.inv11 = 1.0 / q;
-    return e;
 }
 
 } // namespace

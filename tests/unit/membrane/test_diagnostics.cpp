@@ -5,6 +5,8 @@
 
 #include "capsim/core/error.hpp"
 #include "capsim/membrane/diagnostics.hpp"
+#include "capsim/membrane/fem.hpp"
+#include "capsim/membrane/law.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -178,15 +180,22 @@ TEST_CASE("element area changes and the maximum principal stretch") {
     for (const double c : change) {
         CHECK(c == Approx(0.44).epsilon(1e-13)); // 1.2^2 - 1 for a homothety
     }
-    CHECK(max_principal_stretch(membrane, x) == Approx(1.2).epsilon(1e-14));
+    CHECK(max_principal_stretch(sphere, x) == Approx(1.2).epsilon(1e-14));
     // A stretch of 1.3 along x: no flat element is stretched more, and some edge lies almost along x.
     x = sphere.nodes;
     for (std::size_t i = 0; i < sphere.node_count(); ++i) {
         x[3 * i] *= 1.3;
     }
-    const double max_stretch = max_principal_stretch(membrane, x);
+    const double max_stretch = max_principal_stretch(sphere, x);
     CHECK(max_stretch <= 1.3 + 1e-14);
     CHECK(max_stretch > 1.28);
+    // The stretches from the two meshes alone are the finite elements' to the last bit.
+    std::vector<double> l1(sphere.triangle_count()), l2(sphere.triangle_count());
+    std::vector<double> m1(sphere.triangle_count()), m2(sphere.triangle_count());
+    principal_stretches(sphere, x, l1, l2);
+    membrane.element_stretches(x, m1, m2);
+    CHECK(l1 == m1);
+    CHECK(l2 == m2);
 }
 
 TEST_CASE("diagnostics refuse inconsistent arrays") {

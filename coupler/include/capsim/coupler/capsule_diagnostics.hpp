@@ -5,7 +5,7 @@
 // capsule's angle keeps decreasing past -pi/2 instead of jumping by pi.
 
 #include "capsim/core/state_archive.hpp"
-#include "capsim/membrane/fem.hpp"
+#include "capsim/membrane/mesh.hpp"
 
 #include <array>
 #include <cstdint>
@@ -42,7 +42,8 @@ struct DiagnosticRow {
 /// Keeps the reference shape and the unwrapping state between rows.
 class CapsuleDiagnostics {
 public:
-    explicit CapsuleDiagnostics(const membrane::FiniteElementMembrane& reference);
+    /// `reference` (the unstressed mesh) must outlive the diagnostics.
+    explicit CapsuleDiagnostics(const membrane::TriangleMesh& reference);
 
     /// The geometric figures at positions x (energy, max_mach and mass_drift are left for the caller).
     DiagnosticRow measure(std::int64_t step, double kt, std::span<const double> x);
@@ -54,7 +55,7 @@ public:
     }
 
 private:
-    const membrane::FiniteElementMembrane& membrane_;
+    const membrane::TriangleMesh& reference_;
     double reference_area_;
     double reference_volume_;
     std::vector<double> element_change_;

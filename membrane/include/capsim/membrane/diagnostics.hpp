@@ -7,7 +7,8 @@
 // polyhedron. Everything "of the enclosed volume" treats the capsule as a homogeneous solid of unit
 // density.
 
-#include "capsim/membrane/fem.hpp"
+#include "capsim/membrane/element_kinematics.hpp"
+#include "capsim/membrane/mesh.hpp"
 
 #include <array>
 #include <cstdint>
@@ -74,7 +75,8 @@ ShearPlaneDeformation deformation_from_profile(std::span<const double> x,
 void element_area_changes(std::span<const double> reference_nodes, std::span<const double> x,
                           std::span<const std::int32_t> triangles, std::span<double> area_change);
 
-/// Largest principal stretch lambda1 over the elements of `membrane` at positions x.
-double max_principal_stretch(const FiniteElementMembrane& membrane, std::span<const double> x);
+/// Largest principal stretch lambda1 over the triangles of `reference` at positions x (principal_stretches:
+/// the finite elements' stretches to the last bit, without a law).
+double max_principal_stretch(const TriangleMesh& reference, std::span<const double> x);
 
 } // namespace capsim::membrane

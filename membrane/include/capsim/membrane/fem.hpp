@@ -17,6 +17,7 @@
 // Sign and units: the forces are F = -dW_total/dX, the force the membrane exerts at each node (on the
 // fluid, in the immersed-boundary coupling), in the units of E * length; W_total in E * length^2.
 
+#include "capsim/membrane/element_kinematics.hpp"
 #include "capsim/membrane/law.hpp"
 #include "capsim/membrane/mesh.hpp"
 
@@ -26,18 +27,6 @@
 #include <vector>
 
 namespace capsim::membrane {
-
-namespace detail {
-/// Reference data of one element: its index in the mesh, its nodes, its area, and the inverse of the
-/// matrix of its reference edge vectors [x'_1 - x'_0, x'_2 - x'_0] = [[l, p], [0, q]] (upper triangular),
-/// whose rows are the shape-function gradients grad N_1 and grad N_2.
-struct ReferenceElement {
-    std::int32_t index;
-    std::int32_t node[3];
-    double area;
-    double inv00, inv01, inv11;
-};
-} // namespace detail
 
 class FiniteElementMembrane {
 public:
