@@ -2,6 +2,7 @@
 
 #include "capsim/core/error.hpp"
 #include "capsim/io/state_file.hpp"
+#include "capsim/protocol/control_messages.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -127,9 +128,9 @@ fs::path write_checkpoint(Checkpoints& checkpoints, std::int64_t n, const Checkp
         coupler.label(link->role() + ".solver", solver_of(identity));
         coupler.label(link->role() + ".state", state_kind(identity));
         if (state_kind(identity) == "checkpoint") {
-            protocol::Message request(protocol::MessageType::checkpoint, n, static_cast<double>(n));
-            request.set("path", (folder / (link->role() + ".h5")).string());
-            link->control(request);
+            link->control(protocol::ControlRequest{protocol::MessageType::checkpoint, n,
+                                                   (folder / (link->role() + ".h5")).string()}
+                              .write());
         }
     }
     save(coupler);
@@ -176,9 +177,9 @@ void restore_checkpoint(CheckpointReader& reader, std::span<protocol::Participan
                                         << "'s state as '" << kind << "', but this " << role
                                         << "'s capabilities make it '" << state_kind(identity) << "'");
         if (kind == "checkpoint") {
-            protocol::Message request(protocol::MessageType::restore, n, static_cast<double>(n));
-            request.set("path", (reader.checkpoint.folder / (role + ".h5")).string());
-            link->control(request);
+            link->control(protocol::ControlRequest{protocol::MessageType::restore, n,
+                                                   (reader.checkpoint.folder / (role + ".h5")).string()}
+                              .write());
         } else if (kind == "none") {
             std::cout << "capsim-coupler: the " << role << " (" << solver_of(identity)
                       << ") keeps no checkpoints and does not say it is stateless: it restarts from its "

@@ -4,6 +4,7 @@
 #include "capsim/core/error.hpp"
 #include "capsim/io/state_file.hpp"
 #include "capsim/io/vtk.hpp"
+#include "capsim/protocol/control_messages.hpp"
 #include "capsim/protocol/setup_messages.hpp"
 #include "capsim/protocol/step_messages.hpp"
 
@@ -158,7 +159,7 @@ void FluidParticipant::step(const protocol::Message& request, protocol::Message&
 void FluidParticipant::control(const protocol::Message& request, protocol::Message& ack,
                                protocol::StepContext& context) {
     CAPSIM_VERIFY(solver_ != nullptr, to_string(request.type()) << " before setup");
-    const std::string& path = request.text("path");
+    const std::string path = protocol::ControlRequest::read(request).path;
     context.keep_alive(request.step());
     switch (request.type()) {
     case protocol::MessageType::checkpoint:
@@ -170,11 +171,7 @@ void FluidParticipant::control(const protocol::Message& request, protocol::Messa
     case protocol::MessageType::output: {
         solver_->complete_blocks();
         const std::vector<std::string> files = write_block_vti(*solver_, path);
-        std::string list;
-        for (const auto& file : files) {
-            list += (list.empty() ? "" : ",") + file;
-        }
-        ack.set("files", list);
+        protocol::OutputAck{{files.begin(), files.end()}}.write(ack);
         break;
     }
     default:

@@ -1,7 +1,8 @@
 #include "observers.hpp"
 
+#include "capsim/protocol/control_messages.hpp"
+
 #include <filesystem>
-#include <sstream>
 #include <vector>
 
 namespace capsim::coupler::detail {
@@ -23,20 +24,10 @@ public:
         // The fluid's state after step n belongs to time n + 1.
         const std::int64_t n = state.step + 1;
         const auto file = outputs_.fluid_file(n);
-        protocol::Message request(protocol::MessageType::output, n, static_cast<double>(n));
-        request.set("path", file.string());
-        const protocol::Message ack = fluid_.control(request);
-        // The fluid names the files it wrote, coarsest block first, separated by commas.
-        std::vector<std::filesystem::path> files;
-        if (ack.has("files")) {
-            std::istringstream list(ack.text("files"));
-            for (std::string item; std::getline(list, item, ',');) {
-                files.emplace_back(item);
-            }
-        }
-        if (files.empty()) {
-            files.push_back(file);
-        }
+        const protocol::Message ack =
+            fluid_.control(protocol::ControlRequest{protocol::MessageType::output, n, file.string()}.write());
+        // The fluid names the files it wrote, coarsest block first.
+        const std::vector<std::filesystem::path> files = protocol::OutputAck::read(ack, file).files;
         for (std::size_t b = 0; b < files.size(); ++b) {
             outputs_.add_fluid_file(static_cast<double>(n) * shear_rate_, files[b], b);
         }

@@ -1,0 +1,47 @@
+#include "capsim/protocol/control_messages.hpp"
+
+#include "capsim/core/error.hpp"
+
+#include <sstream>
+
+namespace capsim::protocol {
+
+Message ControlRequest::write() const {
+    Message m(type, step, static_cast<double>(step));
+    m.set(std::string(control_key::path), path);
+    return m;
+}
+
+ControlRequest ControlRequest::read(const Message& m) {
+    const MessageType t = m.type();
+    CAPSIM_VERIFY(t == MessageType::output || t == MessageType::checkpoint || t == MessageType::restore,
+                  m.describe() << " is not a control request (output, checkpoint or restore)");
+    return {t, m.step(), m.text(control_key::path)};
+}
+
+void OutputAck::write(Message& ack) const {
+    std::string list;
+    for (const auto& file : files) {
+        if (!list.empty()) {
+            list += ',';
+        }
+        list += file.string();
+    }
+    ack.set(std::string(control_key::files), list);
+}
+
+OutputAck OutputAck::read(const Message& ack, const std::filesystem::path& requested) {
+    OutputAck out;
+    if (ack.has(control_key::files)) {
+        std::istringstream list(ack.text(control_key::files));
+        for (std::string item; std::getline(list, item, ',');) {
+            out.files.emplace_back(item);
+        }
+    }
+    if (out.files.empty()) {
+        out.files.push_back(requested);
+    }
+    return out;
+}
+
+} // namespace capsim::protocol
