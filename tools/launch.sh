@@ -250,7 +250,11 @@ cmd_run() {
             die "a restart would cut it back to its newest checkpoint. To run the case further, run a copy of $run_dir/case.toml with a larger flow.kt_end"
         fi
         build
-        start_and_follow "$run_dir/case.toml" --restart
+        local case_folder=()
+        if [ -f "$run_dir/case-folder" ]; then
+            case_folder=(--case-folder "$(cat "$run_dir/case-folder")")
+        fi
+        start_and_follow "$run_dir/case.toml" --restart "${case_folder[@]}"
         return
     fi
     [ $# -le 1 ] || die "./capsim run takes one case file, not $# ('$1', then '$2'); ./capsim sweep runs several"
@@ -280,15 +284,19 @@ cmd_run() {
         [ "$k" -lt 1000 ] || die "cannot make a run folder in $runs"
     done
     reason=$(cp "$case_file" "$run_dir/case.toml" 2>&1) || die "cannot write $run_dir/case.toml (${reason##*: })"
-    start_and_follow "$case_file"
+    # Paths in a case file are relative to its folder: a restart reads RUN/case.toml against this one.
+    local case_folder
+    case_folder=$(cd "$(dirname -- "$case_file")" && pwd -P) || die "cannot read the folder of '$case_file'"
+    write_launcher_file "$run_dir/case-folder" "$case_folder"
+    start_and_follow "$case_file" --case-folder "$case_folder"
 }
 
-# Starts the coupler on case file $1 in $run_dir (the rest of the arguments go to it: --restart), then the
-# participants, and follows them to the end.
+# Starts the coupler on case file $1 in $run_dir (the rest of the arguments go to it: --restart,
+# --case-folder DIR), then the participants, and follows them to the end.
 start_and_follow() {
     local case_file=$1 bin="$build_dir/bin"
     shift
-    say "run folder $run_dir${1:+ (restart from its newest checkpoint)}"
+    say "run folder $run_dir$([ "${1:-}" = --restart ] && printf ' (restart from its newest checkpoint)')"
     local reason # a restart's coupler writes them anew
     reason=$(rm -f "$run_dir/launch/membrane" "$run_dir/launch/fluid" "$run_dir/failure" 2>&1) ||
         die "cannot remove the old launch files in $run_dir/launch (${reason##*: })"

@@ -1,5 +1,6 @@
 // capsim-coupler: owns the membrane nodes and the time loop of a run.
-//   capsim-coupler --case FILE --run-dir DIR [--restart]   (--restart: from the newest checkpoint in DIR)
+//   capsim-coupler --case FILE --run-dir DIR [--restart] [--case-folder DIR]
+//                                            (--restart: from the newest checkpoint in DIR)
 //   capsim-coupler --case-reference          prints every case-file key
 //   capsim-coupler --check FILE              validates a case file and prints its derived numbers
 //   capsim-coupler --motion RUN_DIR          the motion mode of a run from its diagnostics.h5
@@ -20,13 +21,17 @@
 namespace {
 
 constexpr const char* usage_text =
-    "usage: capsim-coupler --case FILE --run-dir DIR [--restart] | --check FILE | --motion RUN_DIR |\n"
+    "usage: capsim-coupler --case FILE --run-dir DIR [--restart] [--case-folder DIR] | --check FILE |\n"
+    "                      --motion RUN_DIR |\n"
     "                      --run-folder-prefix FILE | --case-reference | --help\n";
 
 constexpr const char* options_text =
     "The coupler of a run (the launcher, ./capsim run, starts it with the membrane and the fluid).\n"
     "  --case FILE --run-dir DIR  runs the case FILE in the run folder DIR\n"
     "  --restart                  with --case: goes on from the newest checkpoint in DIR\n"
+    "  --case-folder DIR          with --case: read the case's relative paths (capsule.mesh_file) from DIR,\n"
+    "                             not from FILE's folder (a restart of RUN/case.toml: the original's "
+    "folder)\n"
     "  --check FILE               validates a case file and prints its derived numbers; runs nothing\n"
     "  --motion RUN_DIR           the motion mode of a run, from RUN_DIR/diagnostics.h5\n"
     "  --run-folder-prefix FILE   the safe prefix of a run folder for the case's name\n"
@@ -41,7 +46,7 @@ int usage(const char* why) {
 } // namespace
 
 int main(int argc, char** argv) {
-    std::string case_path, run_dir, check_path, motion_dir, prefix_path;
+    std::string case_path, run_dir, check_path, motion_dir, prefix_path, case_folder;
     bool restart = false;
     for (int i = 1; i < argc; ++i) {
         const std::string arg = argv[i];
@@ -65,7 +70,8 @@ int main(int argc, char** argv) {
             return 0;
         }
         if (!((arg == "--case" && value(case_path)) || (arg == "--run-dir" && value(run_dir)) ||
-              (arg == "--check" && value(check_path)) || (arg == "--motion" && value(motion_dir)) ||
+              (arg == "--case-folder" && value(case_folder)) || (arg == "--check" && value(check_path)) ||
+              (arg == "--motion" && value(motion_dir)) ||
               (arg == "--run-folder-prefix" && value(prefix_path)))) {
             return usage(("unknown or incomplete argument '" + arg + "'").c_str());
         }
@@ -93,7 +99,8 @@ int main(int argc, char** argv) {
         capsim::keep_freed_memory();
         capsim::stop_when_parent_dies();
         CAPSIM_VERIFY(std::filesystem::is_directory(run_dir), "run folder " << run_dir << " does not exist");
-        capsim::coupler::CouplerRun run(capsim::coupler::read_case_file(case_path), run_dir, restart);
+        capsim::coupler::CouplerRun run(capsim::coupler::read_case_file(case_path, case_folder), run_dir,
+                                        restart);
         return run.run();
     } catch (const std::exception& e) {
         std::cerr << "capsim-coupler: " << e.what() << '\n';

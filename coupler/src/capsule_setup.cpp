@@ -15,7 +15,13 @@ membrane::TriangleMesh make_unit_capsule(const CaseConfig& config) {
         mesh = membrane::make_oblate_spheroid(membrane::base_polyhedron_from_name(c.mesh_base), c.mesh_level,
                                               1.0, c.aspect_ratio);
     } else if (c.shape == "mesh") {
-        mesh = membrane::read_mesh(c.mesh_file);
+        try {
+            mesh = membrane::read_mesh(c.mesh_file);
+            membrane::verify_closed_surface(mesh);
+        } catch (const Error& e) {
+            fail("capsule.mesh_file " + c.mesh_file +
+                 " (a relative path is read from the case file's folder): " + e.what());
+        }
     } else {
         fail("unknown capsule shape '" + c.shape + "' (the case file allows sphere, oblate, mesh)");
     }
@@ -27,7 +33,7 @@ CaseGeometry prepare_case(const CaseConfig& config) {
     try {
         CaseGeometry g;
         g.unit = make_unit_capsule(config);
-        g.derived = derive_parameters(config, g.unit.node_count(), g.unit.triangle_count());
+        g.derived = derive_parameters(config, g.unit);
         check_memory(config, g.derived, available_memory_bytes());
         return g;
     } catch (const Error& e) {

@@ -278,7 +278,7 @@ std::vector<std::string> command_words(const std::string& command) {
     return words;
 }
 
-CaseConfig parse_case(const std::string& text, const std::string& path) {
+CaseConfig parse_case(const std::string& text, const std::string& path, const std::string& case_folder) {
     check_nesting(text, path);
     std::istringstream stream(text);
     toml::value root;
@@ -342,10 +342,16 @@ CaseConfig parse_case(const std::string& text, const std::string& path) {
     problems.throw_if_any(path);
     check_combinations(config, root, problems);
     problems.throw_if_any(path);
+    // A path in a case file is relative to the case file's folder, not to where the program runs.
+    const std::filesystem::path folder =
+        case_folder.empty() ? std::filesystem::path(path).parent_path() : std::filesystem::path(case_folder);
+    if (!config.capsule.mesh_file.empty() && std::filesystem::path(config.capsule.mesh_file).is_relative()) {
+        config.capsule.mesh_file = (folder / config.capsule.mesh_file).lexically_normal().string();
+    }
     return config;
 }
 
-CaseConfig read_case_file(const std::string& path) {
+CaseConfig read_case_file(const std::string& path, const std::string& case_folder) {
     std::ifstream in(path, std::ios::binary | std::ios::ate);
     CAPSIM_VERIFY(in, "cannot read case file " << path);
     // A case file is a page of keys; anything larger is not one (and would be read whole into memory).
@@ -356,7 +362,7 @@ CaseConfig read_case_file(const std::string& path) {
     in.seekg(0);
     std::stringstream text;
     text << in.rdbuf();
-    return parse_case(text.str(), path);
+    return parse_case(text.str(), path, case_folder);
 }
 
 std::string run_folder_prefix(const std::string& case_name) {

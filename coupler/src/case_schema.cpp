@@ -117,8 +117,10 @@ const std::vector<Key>& schema() {
         k.push_back(declare("capsule", "mesh_level", &CaseConfig::capsule, &CapsuleConfig::mesh_level,
                             "subdivision level (octahedron 5: 4098 nodes; icosahedron 4: 2562 nodes)",
                             Range{0.0, 7.0}));
-        k.push_back(declare("capsule", "mesh_file", &CaseConfig::capsule, &CapsuleConfig::mesh_file,
-                            "closed .off surface in units of a, centred at the origin (shape = \"mesh\")"));
+        k.push_back(
+            declare("capsule", "mesh_file", &CaseConfig::capsule, &CapsuleConfig::mesh_file,
+                    "closed .off surface in units of a, centred at the origin (shape = \"mesh\"); a relative "
+                    "path is relative to the case file's folder"));
         k.push_back(declare("capsule", "keep_volume", &CaseConfig::capsule, &CapsuleConfig::keep_volume,
                             "after every step move the nodes along the volume gradient, the least change "
                             "that restores the enclosed volume (node mean and rigid motion kept); the "

@@ -3,6 +3,7 @@
 #include "capsim/core/error.hpp"
 #include "capsim/membrane/law.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <numbers>
@@ -17,6 +18,22 @@ constexpr double kernel_reach = 2.0;                // half-width of the 4-point
 
 std::int64_t steps_for(double kt, double shear_rate) {
     return kt <= 0.0 ? 0 : std::max<std::int64_t>(1, std::llround(kt / shear_rate));
+}
+
+/// "the capsule [x0, x1] x [y0, y1] x [z0, z1]" in fine spacings, with the mesh file's name if it is one.
+std::string capsule_box_text(const CaseConfig& c, const DerivedParameters& d) {
+    std::ostringstream out;
+    out.precision(6);
+    out << "the capsule";
+    if (c.capsule.shape == "mesh") {
+        out << " of capsule.mesh_file " << c.capsule.mesh_file << " (" << d.node_count << " nodes)";
+    }
+    out << " [";
+    for (int axis = 0; axis < 3; ++axis) {
+        out << (axis > 0 ? "] x [" : "") << d.capsule_lower[axis] << ", " << d.capsule_upper[axis];
+    }
+    out << "] fine spacings";
+    return out.str();
 }
 
 /// The fine block's box in fine spacings, refused (naming both boxes) unless it lies on the coarse grid's
@@ -45,25 +62,125 @@ void derive_refinement(const CaseConfig& c, DerivedParameters& d) {
         boxes.str() << " reaches the walls or the domain's faces: it must keep one coarse cell (2 fine "
                        "spacings) inside [0, "
                     << d.nx << "]");
-    // The capsule at the centre, undeformed, plus the kernel's 2 spacings plus 1: the fine block's ghost
-    // layer lies 1 spacing inside the box.
-    const double centre = d.nx / 2.0;
+    // The undeformed capsule plus the kernel's 2 spacings plus 1: the fine block's ghost layer lies 1
+    // spacing inside the box.
     const double margin = kernel_reach + 1.0;
-    CAPSIM_VERIFY(centre - a - margin >= d.refinement_lower + 1 &&
-                      centre + a + margin <= d.refinement_upper - 1,
-                  boxes.str() << " is too small for the capsule [" << centre - a << ", " << centre + a
-                              << "] (radius " << a << " at the centre): the box must hold the capsule plus "
-                              << margin + 1 << " fine spacings on every side, i.e. at least ["
-                              << centre - a - margin - 1 << ", " << centre + a + margin + 1 << "]");
+    const double need_lower = *std::min_element(d.capsule_lower.begin(), d.capsule_lower.end()) - margin - 1;
+    const double need_upper = *std::max_element(d.capsule_upper.begin(), d.capsule_upper.end()) + margin + 1;
+    CAPSIM_VERIFY(need_lower >= d.refinement_lower && need_upper <= d.refinement_upper,
+                  boxes.str() << " is too small for " << capsule_box_text(c, d)
+                              << ": the box must hold the capsule plus " << margin + 1
+                              << " fine spacings (the kernel's reach " << kernel_reach
+                              << ", plus 2) on every side, i.e. at least [" << need_lower << ", "
+                              << need_upper << "]");
     d.refined = true;
     d.coarse_cells = static_cast<double>(d.nx / 2) * (d.ny / 2) * (d.nz / 2);
     const double n = d.refinement_upper - d.refinement_lower - 1;
     d.fine_cells = n * n * n;
 }
 
+/// Places `shape` at the centre of the box; for a mesh file, refuses one that with the kernel's reach leaves
+/// the box and warns about a centre off the origin or a size far from a.
+void place_capsule(const CaseConfig& c, const CapsuleShape& shape, DerivedParameters& d) {
+    const double box[3] = {static_cast<double>(d.nx), static_cast<double>(d.ny), static_cast<double>(d.nz)};
+    for (int axis = 0; axis < 3; ++axis) {
+        d.capsule_lower[axis] = box[axis] / 2.0 + d.radius * shape.lower[axis];
+        d.capsule_upper[axis] = box[axis] / 2.0 + d.radius * shape.upper[axis];
+    }
+    if (c.capsule.shape != "mesh") {
+        return; // a sphere or spheroid of radius a: a box too tight for it is a warning (check_and_warn)
+    }
+    const double margin = kernel_reach + 1.0;
+    for (int axis = 0; axis < 3; ++axis) {
+        CAPSIM_VERIFY(d.capsule_lower[axis] - margin >= 0 && d.capsule_upper[axis] + margin <= box[axis],
+                      capsule_box_text(c, d)
+                          << " does not fit in the box [0, " << d.nx << "] x [0, " << d.ny << "] x [0, "
+                          << d.nz << "] with the kernel's reach: it must keep " << margin
+                          << " spacings from every "
+                          << "face (its size in units of a is " << shape.extent
+                          << ", times numerics.radius = " << d.radius
+                          << "); lower numerics.radius or raise flow.box (" << c.flow.box << ")");
+    }
+    const double off = std::hypot(shape.centre[0], shape.centre[1], shape.centre[2]);
+    std::ostringstream file;
+    file << "capsule.mesh_file " << c.capsule.mesh_file << " (" << d.node_count << " nodes)";
+    if (off > 0.01) {
+        std::ostringstream text;
+        text << file.str() << " is centred at (" << shape.centre[0] << ", " << shape.centre[1] << ", "
+             << shape.centre[2] << ") a, " << off << " a from the origin: it is placed off the box's centre "
+             << "by as much (a mesh file is in units of a, centred at the origin)";
+        d.warnings.push_back(text.str());
+    }
+    if (shape.extent < 0.5 || shape.extent > 2.0) {
+        std::ostringstream text;
+        text << file.str() << " reaches " << shape.extent << " a from its centre (" << shape.extent * d.radius
+             << " fine spacings): a mesh file is in units of a, about 1 for a capsule of radius a "
+             << "(numerics.radius = " << d.radius << ")";
+        d.warnings.push_back(text.str());
+    }
+}
+
+} // namespace
+
+CapsuleShape measure_capsule(const membrane::TriangleMesh& unit) {
+    CapsuleShape shape;
+    const std::size_t n = unit.node_count();
+    CAPSIM_VERIFY(n > 0, "the capsule mesh has no nodes");
+    shape.lower = {unit.nodes[0], unit.nodes[1], unit.nodes[2]};
+    shape.upper = shape.lower;
+    for (std::size_t i = 0; i < n; ++i) {
+        for (int axis = 0; axis < 3; ++axis) {
+            const double x = unit.nodes[3 * i + axis];
+            shape.centre[axis] += x / static_cast<double>(n);
+            shape.lower[axis] = std::min(shape.lower[axis], x);
+            shape.upper[axis] = std::max(shape.upper[axis], x);
+        }
+    }
+    shape.extent = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        const double* x = &unit.nodes[3 * i];
+        shape.extent = std::max(
+            shape.extent, std::hypot(x[0] - shape.centre[0], x[1] - shape.centre[1], x[2] - shape.centre[2]));
+    }
+    // Every edge belongs to two triangles of a closed surface: the sum over the triangles' sides counts it
+    // twice.
+    double sides = 0;
+    const std::size_t t = unit.triangle_count();
+    for (std::size_t e = 0; e < t; ++e) {
+        for (int k = 0; k < 3; ++k) {
+            const double* p = &unit.nodes[3 * static_cast<std::size_t>(unit.triangles[3 * e + k])];
+            const double* q = &unit.nodes[3 * static_cast<std::size_t>(unit.triangles[3 * e + (k + 1) % 3])];
+            sides += std::hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]);
+        }
+    }
+    shape.mean_edge = t > 0 ? sides / static_cast<double>(3 * t) : 0.0;
+    return shape;
+}
+
+namespace {
+
+DerivedParameters derive(const CaseConfig& c, std::size_t node_count, std::size_t triangle_count,
+                         const CapsuleShape& shape);
+void check_and_warn(const CaseConfig& c, DerivedParameters& d, double updates, double warned_updates);
+
 } // namespace
 
 DerivedParameters derive_parameters(const CaseConfig& c, std::size_t node_count, std::size_t triangle_count) {
+    return derive(c, node_count, triangle_count, CapsuleShape{});
+}
+
+DerivedParameters derive_parameters(const CaseConfig& c, const membrane::TriangleMesh& unit) {
+    CapsuleShape shape = measure_capsule(unit);
+    if (c.capsule.shape != "mesh") {
+        shape.mean_edge = 0; // a sphere or spheroid of the case: its edge estimated as before
+    }
+    return derive(c, unit.node_count(), unit.triangle_count(), shape);
+}
+
+namespace {
+
+DerivedParameters derive(const CaseConfig& c, std::size_t node_count, std::size_t triangle_count,
+                         const CapsuleShape& shape) {
     DerivedParameters d;
     d.radius = c.numerics.radius;
     d.nx = d.ny = d.nz = static_cast<int>(std::lround(c.flow.box * d.radius));
@@ -78,12 +195,14 @@ DerivedParameters derive_parameters(const CaseConfig& c, std::size_t node_count,
     d.node_count = node_count;
     d.triangle_count = triangle_count;
     CAPSIM_VERIFY(triangle_count > 0, "the capsule mesh has no triangles");
-    // Equilateral triangles tiling a sphere of area 4 pi a^2: A_t = sqrt(3)/4 h^2.
+    // Equilateral triangles tiling a sphere of area 4 pi a^2: A_t = sqrt(3)/4 h^2; a mesh file's measured.
     const double triangle_area =
         4.0 * std::numbers::pi * d.radius * d.radius / static_cast<double>(triangle_count);
-    d.mean_edge = std::sqrt(4.0 * triangle_area / std::sqrt(3.0));
+    d.mean_edge =
+        shape.mean_edge > 0 ? shape.mean_edge * d.radius : std::sqrt(4.0 * triangle_area / std::sqrt(3.0));
     const double cells = static_cast<double>(d.nx) * d.ny * d.nz;
     d.fine_cells = cells;
+    place_capsule(c, shape, d);
     if (c.numerics.refinement.enabled) {
         derive_refinement(c, d);
     }
@@ -114,7 +233,15 @@ DerivedParameters derive_parameters(const CaseConfig& c, std::size_t node_count,
     d.surface_every = steps_for(c.output.surface_every_kt, d.shear_rate);
     d.fluid_every = steps_for(c.output.fluid_every_kt, d.shear_rate);
     d.checkpoint_every = steps_for(c.output.checkpoint_every_kt, d.shear_rate);
+    check_and_warn(c, d, updates, warned_updates);
+    return d;
+}
 
+/// The refusals and warnings of the derived numbers (the Mach number of the walls, tau, the run's size,
+/// Re, the box, the radius, the membrane's stiffness and edges), in `d.warnings`.
+void check_and_warn(const CaseConfig& c, DerivedParameters& d, double updates, double warned_updates) {
+    constexpr double nominal_updates_per_second = 2e7;
+    const auto days = [&](double n) { return n / nominal_updates_per_second / 86400.0; };
     // Each warning is one sentence built from streamed pieces.
     const auto warn = [&](auto&&... pieces) {
         std::ostringstream text;
@@ -186,13 +313,15 @@ DerivedParameters derive_parameters(const CaseConfig& c, std::size_t node_count,
     // below a spacing distorts in long runs. Nothing was measured beyond 1.2 spacings.
     if (d.mean_edge > 1.0) {
         warn(
+            c.capsule.shape == "mesh" ? "capsule.mesh_file " + c.capsule.mesh_file + ": " : std::string(),
             "membrane edges (about ", d.mean_edge,
             " spacings) are longer than the lattice spacing: the fluid can pass between the nodes (at rest, ",
             "edges of 1.2 spacings leaked 19% more than 0.3 to 0.6, in shear flow no more); for stiff ",
             "membranes edges near one spacing are recommended, as finer meshes distort in long runs");
     }
-    return d;
 }
+
+} // namespace
 
 std::string describe(const DerivedParameters& d) {
     std::ostringstream out;
@@ -219,6 +348,9 @@ std::string describe(const DerivedParameters& d) {
         << "  steps    = " << d.steps << "\n"
         << "  membrane = " << d.node_count << " nodes, " << d.triangle_count << " triangles, mean edge about "
         << d.mean_edge << " spacings\n"
+        << "  capsule  = [" << d.capsule_lower[0] << ", " << d.capsule_upper[0] << "] x ["
+        << d.capsule_lower[1] << ", " << d.capsule_upper[1] << "] x [" << d.capsule_lower[2] << ", "
+        << d.capsule_upper[2] << "] fine spacings (undeformed, at the box's centre)\n"
         << "  memory   = " << d.fluid_memory_bytes / (1 << 20) << " MiB for the fluid ("
         << d.fluid_bytes_per_node << " bytes per node)\n";
     for (const auto& warning : d.warnings) {

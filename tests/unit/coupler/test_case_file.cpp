@@ -166,6 +166,20 @@ TEST_CASE("inconsistent combinations are refused") {
                       Catch::Contains("needs 'capsule.mesh_file'"));
 }
 
+TEST_CASE("a relative capsule.mesh_file is read from the case file's folder, not the working folder") {
+    const std::string mesh = "[capsule]\nshape = \"mesh\"\nmesh_file = \"meshes/cap.off\"\n";
+    CHECK(parse_case(mesh, "/data/cases/c.toml").capsule.mesh_file == "/data/cases/meshes/cap.off");
+    CHECK(parse_case(mesh, "cases/c.toml").capsule.mesh_file == "cases/meshes/cap.off");
+    CHECK(parse_case(mesh, "c.toml").capsule.mesh_file == "meshes/cap.off");
+    // A restart reads the copy RUN/case.toml against the folder of the case it was started from.
+    CHECK(parse_case(mesh, "/runs/r/case.toml", "/data/cases").capsule.mesh_file ==
+          "/data/cases/meshes/cap.off");
+    const std::string absolute = "[capsule]\nshape = \"mesh\"\nmesh_file = \"/m/cap.off\"\n";
+    CHECK(parse_case(absolute, "/data/cases/c.toml").capsule.mesh_file == "/m/cap.off");
+    const std::string up = "[capsule]\nshape = \"mesh\"\nmesh_file = \"../m/cap.off\"\n";
+    CHECK(parse_case(up, "/data/cases/c.toml").capsule.mesh_file == "/data/m/cap.off");
+}
+
 TEST_CASE("a TOML syntax error names the file") {
     CHECK_THROWS_WITH(parse_case("[capsule\nG = 1\n", "bad.toml"),
                       Catch::Contains("case file bad.toml is not valid TOML"));

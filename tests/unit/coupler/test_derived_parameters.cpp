@@ -1,5 +1,7 @@
+#include "capsim/core/temporary_folder.hpp"
 #include "capsim/coupler/capsule_setup.hpp"
 #include "capsim/coupler/derived_parameters.hpp"
+#include "capsim/membrane/mesh.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -173,4 +175,76 @@ TEST_CASE("a membrane too stiff for the explicit coupling is warned about with i
     c.capsule.law = "neo-hookean";
     c.capsule.C = 0;
     CHECK_FALSE(warned(0.0125));
+}
+
+namespace {
+
+/// A case of capsule.shape = "mesh" whose file, in `folder`, is a unit icosphere scaled by `scale` and moved
+/// by `shift` (units of a).
+CaseConfig mesh_case(const std::string& folder, double scale, double shift = 0.0) {
+    capsim::membrane::TriangleMesh mesh =
+        capsim::membrane::make_sphere(capsim::membrane::BasePolyhedron::icosahedron, 2, 1.0);
+    for (std::size_t i = 0; i < mesh.nodes.size(); ++i) {
+        mesh.nodes[i] = scale * mesh.nodes[i] + (i % 3 == 0 ? shift : 0.0);
+    }
+    const std::string file = folder + "/capsule.off";
+    capsim::membrane::write_mesh(file, mesh);
+    CaseConfig c = one_grid_case();
+    c.path = folder + "/case.toml";
+    c.capsule.shape = "mesh";
+    c.capsule.mesh_file = file;
+    c.numerics.radius = 8;
+    return c;
+}
+
+bool has_warning(const DerivedParameters& d, const std::string& text) {
+    return std::any_of(d.warnings.begin(), d.warnings.end(),
+                       [&](const std::string& w) { return w.find(text) != std::string::npos; });
+}
+
+} // namespace
+
+TEST_CASE("a mesh file's own edges, extent and centre are measured, not a unit sphere's") {
+    const capsim::TemporaryFolder folder("capsim-mesh-");
+    // 0.4 a: the mean edge is 0.4 times a unit sphere's (in lattice spacings), the box fits.
+    const auto small = prepare_case(mesh_case(folder.path(), 0.4)).derived;
+    const auto unit = prepare_case(mesh_case(folder.path(), 1.0)).derived;
+    CHECK(small.node_count == 162);
+    CHECK(small.mean_edge == Approx(unit.mean_edge * 0.4).epsilon(1e-12));
+    CHECK(small.capsule_lower[2] == Approx(40.0 - 3.2));
+    CHECK(small.capsule_upper[0] == Approx(40.0 + 3.2));
+    CHECK(describe(small).find("capsule  = [36.8, 43.2] x [36.8, 43.2] x [36.8, 43.2] fine spacings") !=
+          std::string::npos);
+    CHECK_FALSE(has_warning(unit, "from its centre"));
+    CHECK_FALSE(has_warning(unit, "from the origin"));
+    // Icosahedron level 2 at a = 8: edges about 2 spacings, said with the file's name.
+    CHECK(has_warning(unit, "capsule.mesh_file " + folder.path() + "/capsule.off: membrane edges (about 2."));
+    CHECK(has_warning(small, "reaches 0.4 a from its centre (3.2 fine spacings)"));
+    const auto moved = prepare_case(mesh_case(folder.path(), 1.0, 0.5)).derived;
+    CHECK(has_warning(moved, "is centred at (0.5, "));
+    CHECK(has_warning(moved, ") a, 0.5 a from the origin: it is placed off the box's centre"));
+    CHECK(moved.capsule_upper[0] == Approx(40.0 + 12.0));
+}
+
+TEST_CASE("a mesh file that does not fit in the box or the fine block is refused with its numbers") {
+    const capsim::TemporaryFolder folder("capsim-mesh-");
+    // Given in lattice spacings instead of units of a: 8 a across a box of 10 a.
+    const CaseConfig big = mesh_case(folder.path(), 8.0);
+    CHECK_THROWS_WITH(prepare_case(big),
+                      Catch::Contains("case file " + folder.path() +
+                                      "/case.toml: the capsule of capsule.mesh_file " + folder.path() +
+                                      "/capsule.off (162 nodes) [-24, 104]") &&
+                          Catch::Contains("does not fit in the box [0, 80] x [0, 80] x [0, 80]") &&
+                          Catch::Contains("its size in units of a is 8"));
+    // Twice a: fits in the box, not in the paper's fine block [3, 7] a = [24, 56].
+    CaseConfig twice = mesh_case(folder.path(), 2.0);
+    twice.numerics.refinement = {true, 3.0, 7.0};
+    CHECK_THROWS_WITH(prepare_case(twice),
+                      Catch::Contains("refinement box [3, 7] a = [24, 56]") &&
+                          Catch::Contains("is too small for the capsule of capsule.mesh_file") &&
+                          Catch::Contains("[24, 56] x [24, 56] x [24, 56] fine spacings") &&
+                          Catch::Contains("at least [20, 60]"));
+    twice.capsule.mesh_file = folder.path() + "/missing.off";
+    CHECK_THROWS_WITH(prepare_case(twice),
+                      Catch::Contains("capsule.mesh_file " + folder.path() + "/missing.off"));
 }

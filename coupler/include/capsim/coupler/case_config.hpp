@@ -20,7 +20,8 @@ struct CapsuleConfig {
     double G = 0.05;                       ///< capillary number G = mu k a / E
     std::string mesh_base = "icosahedron"; ///< octahedron | icosahedron, each face split into 4^level
     int mesh_level = 4;
-    std::string mesh_file;    ///< a closed .off surface in units of a, for shape = "mesh"
+    std::string mesh_file;    ///< a closed .off surface in units of a, for shape = "mesh"; once read, joined
+                              ///< to the case file's folder if relative
     bool keep_volume = false; ///< restore the enclosed volume after every step (volume_budget.hpp)
 };
 
@@ -122,8 +123,10 @@ struct CaseConfig {
 
 /// Reads and validates a case file. Every problem (unknown key, wrong type, out-of-range or unknown
 /// value, inconsistent combination) is reported at once in one capsim::Error naming the file, the line,
-/// the key, the closest known key and the allowed values.
-CaseConfig read_case_file(const std::string& path);
+/// the key, the closest known key and the allowed values. A relative path in it (capsule.mesh_file) is
+/// relative to the case file's folder, or to `case_folder` if given (a restart reads the copy RUN/case.toml
+/// against the folder of the case file it was started from), and is returned joined to it.
+CaseConfig read_case_file(const std::string& path, const std::string& case_folder = {});
 
 /// The prefix of a run folder for a case name: letters, digits, '.', '_', '-' and '=' kept, every other
 /// character (a space, a slash, a newline, a shell metacharacter) replaced by '-', a leading '.' or '-' too,
@@ -137,8 +140,9 @@ std::string run_folder_prefix(const std::string& case_name);
 /// Throws capsim::Error for an unterminated quote or a trailing backslash.
 std::vector<std::string> command_words(const std::string& command);
 
-/// The same for text in memory; `path` is only used in messages and for the default name.
-CaseConfig parse_case(const std::string& text, const std::string& path);
+/// The same for text in memory; `path` names it in messages, gives the default name and, unless
+/// `case_folder` is given, the folder relative paths are read from.
+CaseConfig parse_case(const std::string& text, const std::string& path, const std::string& case_folder = {});
 
 /// The reference of every key (Markdown), generated from the declarations.
 std::string case_reference();

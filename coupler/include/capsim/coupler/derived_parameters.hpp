@@ -1,10 +1,12 @@
 #pragma once
-// The numbers that follow from a case (DESIGN §3), printed at start-up and stored with the run, with
+// The numbers that follow from a case, printed at start-up and stored with the run, with
 // warnings for combinations known to be inaccurate or unstable (after OpenLB's unit-converter report).
 // Fine lattice units throughout: dx_f = dt_f = 1, rho0 = 1.
 
 #include "capsim/coupler/case_config.hpp"
+#include "capsim/membrane/mesh.hpp"
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -39,7 +41,9 @@ struct DerivedParameters {
     std::int64_t checkpoint_every = 0; ///< steps between checkpoints (0: only on a stop signal)
     std::size_t node_count = 0;        ///< membrane nodes (from the mesh level; a mesh file's own count)
     std::size_t triangle_count = 0;
-    double mean_edge = 0;            ///< estimated mean membrane edge length, in lattice spacings
+    double mean_edge = 0; ///< mean membrane edge length in lattice spacings (a sphere's, estimated)
+    /// The undeformed capsule's bounding box as placed in the box, in fine spacings (a sphere: centre -/+ a).
+    std::array<double, 3> capsule_lower{}, capsule_upper{};
     double fluid_memory_bytes = 0;   ///< populations (two copies) plus macroscopic fields
     double fluid_bytes_per_node = 0; ///< the same per lattice node
     /// Two grids: the fine block's box [lower, upper] on every axis in fine spacings (even); else {0, 0}.
@@ -54,9 +58,26 @@ struct DerivedParameters {
     std::vector<std::string> warnings;
 };
 
-/// The derived numbers of `config`; `node_count`/`triangle_count` come from the mesh that will be used.
+/// The undeformed capsule in units of a, as the checks of a case see it.
+struct CapsuleShape {
+    std::array<double, 3> centre{};                          ///< the mean of the nodes
+    std::array<double, 3> lower{-1, -1, -1}, upper{1, 1, 1}; ///< bounding box
+    double extent = 1;                                       ///< largest distance of a node from `centre`
+    double mean_edge = 0;                                    ///< mean edge length (0: not measured)
+};
+
+/// The shape of `unit` (a mesh in units of a): its centre, bounding box, extent and mean edge.
+CapsuleShape measure_capsule(const membrane::TriangleMesh& unit);
+
+/// The derived numbers of `config` for a sphere of radius a whose mesh has `node_count` nodes and
+/// `triangle_count` triangles (its mean edge estimated from the count).
 DerivedParameters derive_parameters(const CaseConfig& config, std::size_t node_count,
                                     std::size_t triangle_count);
+
+/// The derived numbers of `config` for its capsule `unit` (units of a), measured: its bounding box must fit
+/// in the box and in the fine block with the kernel's reach, and its mean edge is the mesh's own. For a mesh
+/// file (capsule.shape = "mesh") an error or warning names the file and its numbers.
+DerivedParameters derive_parameters(const CaseConfig& config, const membrane::TriangleMesh& unit);
 
 /// The start-up report: one "name = value (meaning)" line each, then the warnings.
 std::string describe(const DerivedParameters& derived);
