@@ -55,7 +55,7 @@ def budget(folder, start):
         return float(np.polyfit(kt[rows], y[rows], 1)[0])
 
     nu, G, k, a = (float(attrs[key]) for key in ("nu", "G", "shear_rate", "radius"))
-    pi = float(np.mean(pressure[rows]))
+    pi = float(np.nanmean(pressure[rows]))  # nan in the row after the last step
     sphere = attrs.get("shape") == "sphere"
     return {
         "pressure": pi,

@@ -30,6 +30,30 @@ std::vector<std::string> DiagnosticRow::columns() {
             "mass_drift"};
 }
 
+std::vector<std::string> DiagnosticRow::units() {
+    const std::string ratio = "1";
+    const std::string length = "dx (fine lattice spacings)";
+    return {"steps (coupling steps, fine time steps dt)",
+            ratio + " (k t)",
+            ratio,
+            "rad (unwrapped)",
+            ratio,
+            "rad (unwrapped)",
+            ratio,
+            ratio,
+            ratio,
+            ratio + " (of V0)",
+            ratio + " (of V0)",
+            "E/a",
+            "rho0 dx^5/dt^2 (lattice units)",
+            ratio,
+            length,
+            length,
+            length,
+            ratio + " (|u|/c_s)",
+            ratio};
+}
+
 std::vector<double> DiagnosticRow::values() const {
     return {static_cast<double>(step),
             kt,

@@ -27,6 +27,22 @@ std::filesystem::path make_vtk_dir(const std::filesystem::path& run_dir) {
 
 namespace {
 
+/// The first lines of diagnostics.csv: what a row is and the unit of each column (docs/io.md).
+std::vector<std::string> csv_comments() {
+    const auto columns = DiagnosticRow::columns();
+    const auto units = DiagnosticRow::units();
+    std::string line = "units:";
+    for (std::size_t c = 0; c < columns.size(); ++c) {
+        line += (c == 0 ? " " : ", ") + columns[c] + " [" + units[c] + "]";
+    }
+    return {
+        "capsim diagnostics in fine lattice units (dx = dt = rho0 = 1); theta in radians here, in degrees "
+        "in capsim's printed lines and plots. Each row is the state X^n at the start of coupling step n; a "
+        "finished run's last row, step = the run's steps at kt = flow.kt_end, is the state after the last "
+        "step (energy, pressure_jump, max_mach and mass_drift nan there). docs/io.md",
+        line};
+}
+
 /// A restart at the start of step n keeps the rows (first column: the step) before n.
 std::optional<double> kept_rows(const std::optional<ResumePoint>& resume) {
     return resume ? std::optional<double>(static_cast<double>(resume->step) - 0.5) : std::nullopt;
@@ -53,7 +69,8 @@ RunOutputs::RunOutputs(const std::filesystem::path& run_dir,
     : run_dir_(run_dir)
     , vtk_dir_(make_vtk_dir(run_dir))
     , h5_((run_dir / "diagnostics.h5").string(), DiagnosticRow::columns(), kept_rows(resume))
-    , csv_((run_dir / "diagnostics.csv").string(), DiagnosticRow::columns(), kept_rows(resume))
+    , csv_((run_dir / "diagnostics.csv").string(), DiagnosticRow::columns(), kept_rows(resume),
+           csv_comments())
     , surface_series_((vtk_dir_ / "membrane.pvd").string(), kept_surfaces(resume))
     , keep_fluid_up_to_(kept_fluid(resume)) {
     // A restart takes up the fluid series it finds at once: they lose their entries after the restart's
@@ -88,6 +105,13 @@ void RunOutputs::close() {
     // Both are closed whatever happens to the first (each keeps what its last flush wrote); the first
     // failure is thrown.
     std::exception_ptr failure;
+    try {
+        if (before_close_) {
+            before_close_();
+        }
+    } catch (...) {
+        failure = std::current_exception();
+    }
     for (io::TimeSeriesWriter* series : std::initializer_list<io::TimeSeriesWriter*>{&h5_, &csv_}) {
         try {
             series->close();

@@ -50,13 +50,20 @@ std::vector<std::string> split(const std::string& line) {
 } // namespace
 
 CsvTimeSeries::CsvTimeSeries(const std::string& path, std::vector<std::string> columns,
-                             std::optional<double> keep_rows_up_to)
+                             std::optional<double> keep_rows_up_to, std::vector<std::string> comments)
     : path_(path)
     , columns_(std::move(columns)) {
     verify_columns(columns_, "CSV time series '" + path_ + "'");
-    // The file is first made complete (header and any kept rows) under a temporary name and renamed into
-    // place, so a restart that dies here leaves the previous file untouched.
-    std::string initial = header_line(columns_);
+    // The file is first made complete (comments, header and any kept rows) under a temporary name and
+    // renamed into place, so a restart that dies here leaves the previous file untouched.
+    std::string initial;
+    for (const std::string& comment : comments) {
+        CAPSIM_VERIFY(comment.find('\n') == std::string::npos, "a comment of CSV time series '"
+                                                                   << path_ << "' holds a line break: '"
+                                                                   << comment << "'");
+        initial += "# " + comment + "\n";
+    }
+    initial += header_line(columns_);
     if (keep_rows_up_to && std::filesystem::exists(path_)) {
         const TimeSeriesTable kept = detail::kept_rows(read_csv_time_series(path_), columns_,
                                                        *keep_rows_up_to, "CSV time series '" + path_ + "'");
@@ -115,14 +122,21 @@ void CsvTimeSeries::close() {
 TimeSeriesTable read_csv_time_series(const std::string& path) {
     const std::string text = detail::read_file(path, "CSV time series");
     const std::string where = "CSV time series '" + path + "'";
-    const std::size_t header_end = text.find('\n');
+    std::size_t header_start = 0;
+    std::size_t line_number = 1;
+    while (header_start < text.size() && text[header_start] == '#') { // comments before the header
+        const std::size_t end = text.find('\n', header_start);
+        CAPSIM_VERIFY(end != std::string::npos, where << " has no complete header line");
+        header_start = end + 1;
+        ++line_number;
+    }
+    const std::size_t header_end = text.find('\n', header_start);
     CAPSIM_VERIFY(header_end != std::string::npos, where << " has no complete header line");
     TimeSeriesTable table;
-    table.columns = split(text.substr(0, header_end));
+    table.columns = split(text.substr(header_start, header_end - header_start));
     verify_columns(table.columns, where);
     table.values.resize(table.columns.size());
 
-    std::size_t line_number = 1;
     for (std::size_t start = header_end + 1; start < text.size(); ++line_number) {
         const std::size_t end = text.find('\n', start);
         if (end == std::string::npos) {

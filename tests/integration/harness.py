@@ -17,6 +17,7 @@ import time
 import xml.etree.ElementTree as ET
 
 import h5py
+import numpy as np
 
 SOURCE, BUILD, NAME = sys.argv[1], sys.argv[2], sys.argv[3]
 HERE = os.path.join(SOURCE, "tests", "integration")
@@ -192,7 +193,7 @@ def diagnostics(folder):
         h5 = {name: f[name][()] for name in names}
         attrs = dict(f.attrs)
     with open(os.path.join(folder, "diagnostics.csv")) as f:
-        rows = list(csv.DictReader(f))
+        rows = list(csv.DictReader(line for line in f if not line.startswith("#")))  # the units come first
     return h5, rows, attrs
 
 
@@ -221,7 +222,21 @@ def check_complete_run(folder, steps_expected=None):
     check(len(steps) > 2, "too few diagnostic rows")
     check(steps[0] == 0 and all(b > a for a, b in zip(steps, steps[1:])), "steps do not increase from 0")
     if steps_expected is not None:
-        check(int(steps[-1]) == steps_expected - 1, f"last row is step {steps[-1]}, expected {steps_expected - 1}")
+        # The last step's row (the state at its start), then the state after it, at kt = steps k, which no
+        # participant has seen: its energy, pressure jump, Mach number and mass drift are NaN.
+        check([int(s) for s in steps[-2:]] == [steps_expected - 1, steps_expected],
+              f"last rows are steps {steps[-2:]}, expected {steps_expected - 1} and {steps_expected}")
+        check(abs(h5["kt"][-1] - steps_expected * attrs["shear_rate"]) < 1e-12, f"last row at kt {h5['kt'][-1]}")
+        check(all(np.isnan(h5[name][-1]) for name in ("energy", "pressure_jump", "max_mach", "mass_drift")),
+              "the row after the last step has values no participant computed")
+        check(not np.isnan(h5["energy"][-2]), "the last step's row has no energy")
+        check(h5["centroid_x"][-1] != h5["centroid_x"][-2] or h5["D"][-1] != h5["D"][-2],
+              "the row after the last step is the state before it")
+        with open(os.path.join(folder, "diagnostics.csv")) as f:
+            head = [f.readline() for _ in range(3)]
+        check(head[0].startswith("# capsim diagnostics in fine lattice units") and
+              head[1].startswith("# units: step [steps") and "theta [rad (unwrapped)]" in head[1] and
+              head[2].startswith("step,kt,D,theta,"), f"diagnostics.csv does not start with its units: {head}")
     check(abs(h5["volume_change"][-1]) < 0.01, f"volume drifted by {h5['volume_change'][-1]}")
     check(h5["D"][-1] > 0.01, f"the capsule did not deform (D = {h5['D'][-1]})")
     surfaces = check_series(os.path.join(folder, "vtk", "membrane.pvd"))

@@ -23,11 +23,17 @@ namespace capsim::coupler::detail {
 std::unique_ptr<RunObserver> make_mach_guard(double wall_mach);
 
 /// The rows of diagnostics.h5 and diagnostics.csv, every `every` steps and at the last: the capsule's shape
-/// (capsule_diagnostics.hpp), the membrane's energy, the fluid's health and the volume budget.
+/// (capsule_diagnostics.hpp), the membrane's energy, the fluid's health and the volume budget, each at the
+/// state X^n at the start of step n. A run that reaches its end adds one row more, step `steps` at kt_end:
+/// the state after the last node update, which no participant has seen (its energy, pressure_jump,
+/// max_mach and mass_drift are NaN).
 class DiagnosticRows final : public RunObserver {
 public:
     DiagnosticRows(CapsuleDiagnostics diagnostics, RunOutputs& outputs, CouplingStep& step,
                    const DerivedParameters& derived, std::int64_t every);
+    ~DiagnosticRows() override;
+    DiagnosticRows(const DiagnosticRows&) = delete;
+    DiagnosticRows& operator=(const DiagnosticRows&) = delete;
     bool due(std::int64_t n) const override { return n % every_ == 0 || n + 1 == steps_; }
     void after_step(const StepState& state) override;
     void serialize(StateArchive& archive) override { diagnostics_.serialize(archive); }
@@ -35,14 +41,20 @@ public:
     const std::optional<DiagnosticRow>& last_row() const { return last_row_; }
 
 private:
+    /// The row after the last step, when the last step's nodes were moved (the outputs call it first thing
+    /// when they close).
+    void final_row();
+
     CapsuleDiagnostics diagnostics_;
     RunOutputs& outputs_;
     CouplingStep& step_;
     double radius_; ///< a, with E the pressure jump's unit a / E
     double modulus_E_;
+    double shear_rate_;
     std::int64_t every_;
     std::int64_t steps_;
     std::optional<DiagnosticRow> last_row_;
+    std::vector<double> last_positions_; ///< X^n of the last step, to tell whether the nodes moved after it
 };
 
 /// Flushes the run's outputs every `every` steps and before checkpoints, and closes them at the end.

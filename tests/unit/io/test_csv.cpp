@@ -126,3 +126,31 @@ TEST_CASE("bad CSV input is refused with the column, the line or the path named"
     CHECK_THROWS_WITH(table.column("thetaa"),
                       Catch::Contains("unknown time-series column 'thetaa'; did you mean 'theta'?"));
 }
+
+TEST_CASE("comment lines before the header (the units) are written, skipped on reading and kept on restart") {
+    TempDir dir;
+    const std::string path = dir.file("diagnostics.csv");
+    const std::vector<std::string> comments{"units: step [steps], kt [1], D [1], theta [rad]", "second"};
+    {
+        CsvTimeSeries csv(path, columns, std::nullopt, comments);
+        for (int step = 0; step < 5; ++step) {
+            csv.append(row_of(step));
+        }
+    }
+    CHECK(content(path).rfind(
+              "# units: step [steps], kt [1], D [1], theta [rad]\n# second\nstep,kt,D,theta\n", 0) == 0);
+    const auto table = capsim::io::read_csv_time_series(path);
+    CHECK(table.columns == columns);
+    CHECK(table.row_count() == 5);
+    {
+        CsvTimeSeries restarted(path, columns, 2.0, comments); // keeps the rows of steps 0 to 2
+        restarted.append(row_of(3));
+    }
+    CHECK(content(path).rfind("# units:", 0) == 0);
+    CHECK(capsim::io::read_csv_time_series(path).row_count() == 4);
+    CHECK_THROWS_WITH(CsvTimeSeries(dir.file("bad.csv"), columns, std::nullopt, {"two\nlines"}),
+                      Catch::Contains("holds a line break"));
+    std::ofstream(dir.file("bad-row.csv")) << "# a comment\nstep,kt,D,theta\n1,2,3\n";
+    CHECK_THROWS_WITH(capsim::io::read_csv_time_series(dir.file("bad-row.csv")),
+                      Catch::Contains("line 3 has 3 values"));
+}

@@ -1,5 +1,5 @@
 #pragma once
-// The per-step figures of the capsule (DESIGN §5): Taylor deformation D_xz and inclination theta in the
+// The per-step figures of the capsule: Taylor deformation D_xz and inclination theta in the
 // shear plane, from the equivalent ellipsoid and from the profile y = y_centroid; area and volume change;
 // energy; maximum stretch; centroid. theta is unwrapped in time so that a tumbling capsule's angle keeps
 // decreasing past -pi/2 instead of jumping by pi.
@@ -36,6 +36,8 @@ struct DiagnosticRow {
 
     /// Column names in the order of values().
     static std::vector<std::string> columns();
+    /// The unit of each column, in the order of columns(): "1" for a ratio, "rad", "steps", or lattice units.
+    static std::vector<std::string> units();
     std::vector<double> values() const;
 };
 

@@ -1,5 +1,5 @@
 #pragma once
-// What a run leaves in its folder besides the logs (DESIGN §6): diagnostics.h5 and diagnostics.csv (the
+// What a run leaves in its folder besides the logs: diagnostics.h5 and diagnostics.csv (the
 // same rows), the membrane surface as vtk/membrane_<step>.vtp with vtk/membrane.pvd, and the fluid block
 // series vtk/fluid.pvd over the .vti files the fluid writes. Each file stays readable after a crash: the
 // diagnostics up to the last flush, the .pvd series up to the last file written.
@@ -10,6 +10,7 @@
 #include "capsim/io/time_series.hpp"
 
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <span>
@@ -39,8 +40,10 @@ public:
 
     void append(const DiagnosticRow& row);
     void flush();
-    /// Flushes and closes the diagnostics; safe to call more than once.
+    /// Flushes and closes the diagnostics; safe to call more than once. The first call runs `before_close`
+    /// first (a last row the run's end adds).
     void close();
+    void set_before_close(std::function<void()> before_close) { before_close_ = std::move(before_close); }
 
     /// Writes vtk/membrane_<step>.vtp (positions, velocity and force per node; tensions and area change
     /// per element where given) and adds it to vtk/membrane.pvd at time kt.
@@ -67,6 +70,7 @@ private:
     io::PvdSeries surface_series_;
     std::vector<std::unique_ptr<io::PvdSeries>> fluid_series_; // one per block
     std::optional<double> keep_fluid_up_to_;                   // a restart: the fluid entries to keep
+    std::function<void()> before_close_;
     bool closed_ = false;
 };
 

@@ -44,13 +44,15 @@ struct TimeSeriesTable {
 /// Checks a column list (see the contract above); `where` names the file in the error.
 void verify_columns(std::span<const std::string> columns, const std::string& where);
 
-/// The CSV twin of the diagnostics: a header line with the column names, then one line per row with every
-/// value printed as %.17g (so it reads back bit for bit). flush() hands the buffered lines to the
-/// operating system in one write(2); no fsync.
+/// The CSV twin of the diagnostics: the `comments`, each a line of its own starting with "# " (e.g. the
+/// columns' units), a header line with the column names, then one line per row with every value printed as
+/// %.17g (so it reads back bit for bit). flush() hands the buffered lines to the operating system in one
+/// write(2); no fsync.
 class CsvTimeSeries final : public TimeSeriesWriter {
 public:
     CsvTimeSeries(const std::string& path, std::vector<std::string> columns,
-                  std::optional<double> keep_rows_up_to = std::nullopt);
+                  std::optional<double> keep_rows_up_to = std::nullopt,
+                  std::vector<std::string> comments = {});
     ~CsvTimeSeries() override;
     CsvTimeSeries(const CsvTimeSeries&) = delete;
     CsvTimeSeries& operator=(const CsvTimeSeries&) = delete;
@@ -67,8 +69,9 @@ private:
     int fd_ = -1;
 };
 
-/// Reads a CSV time series. A last line without its line break (cut short by a killed writer) is dropped;
-/// any other malformed line throws capsim::Error naming the path and the line number.
+/// Reads a CSV time series; comment lines ('#' first) before the header are skipped. A last line without its
+/// line break (cut short by a killed writer) is dropped; any other malformed line throws capsim::Error
+/// naming the path and the line number.
 TimeSeriesTable read_csv_time_series(const std::string& path);
 
 } // namespace capsim::io
