@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -21,6 +22,48 @@ namespace capsim::coupler {
 using namespace detail;
 
 namespace {
+
+/// `text` with every byte that is not part of valid UTF-8 written as \xNN, so that an error echoing a case
+/// file's text stays printable and valid UTF-8 (a terminal, a log, a JSON report).
+std::string escape_invalid_utf8(const std::string& text) {
+    std::string out;
+    const auto byte = [&](std::size_t i) { return static_cast<unsigned char>(text[i]); };
+    for (std::size_t i = 0; i < text.size();) {
+        const unsigned char c = byte(i);
+        // The length of the sequence c opens, and the range of its second byte (no overlong forms, no
+        // surrogates, nothing above U+10FFFF).
+        std::size_t length = 0;
+        unsigned char low = 0x80, high = 0xBF;
+        if (c < 0x80) {
+            length = 1;
+        } else if (c >= 0xC2 && c <= 0xDF) {
+            length = 2;
+        } else if (c >= 0xE0 && c <= 0xEF) {
+            length = 3;
+            low = c == 0xE0 ? 0xA0 : 0x80;
+            high = c == 0xED ? 0x9F : 0xBF;
+        } else if (c >= 0xF0 && c <= 0xF4) {
+            length = 4;
+            low = c == 0xF0 ? 0x90 : 0x80;
+            high = c == 0xF4 ? 0x8F : 0xBF;
+        }
+        bool valid = length > 0 && i + length <= text.size();
+        for (std::size_t k = 1; valid && k < length; ++k) {
+            const unsigned char next = byte(i + k);
+            valid = k == 1 ? next >= low && next <= high : next >= 0x80 && next <= 0xBF;
+        }
+        if (valid) {
+            out.append(text, i, length);
+            i += length;
+        } else {
+            char escaped[8];
+            std::snprintf(escaped, sizeof escaped, "\\x%02X", c);
+            out += escaped;
+            ++i;
+        }
+    }
+    return out;
+}
 
 class Problems {
 public:
@@ -36,7 +79,7 @@ public:
         for (const auto& [line, what] : items_) {
             text += "\n  line " + std::to_string(line) + ": " + what;
         }
-        throw Error(text);
+        throw Error(escape_invalid_utf8(text));
     }
 
 private:
@@ -285,7 +328,7 @@ CaseConfig parse_case(const std::string& text, const std::string& path, const st
     try {
         root = toml::parse(stream, path);
     } catch (const std::exception& e) {
-        fail("case file " + path + " is not valid TOML:\n" + e.what());
+        fail(escape_invalid_utf8("case file " + path + " is not valid TOML:\n" + e.what()));
     }
     // An empty file (or one of comments only) would silently run every default: a wrong or truncated file
     // must not pass for the default case.

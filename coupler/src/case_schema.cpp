@@ -160,12 +160,16 @@ const std::vector<Key>& schema() {
                             {},
                             {std::begin(protocol::population_precision_names),
                              std::end(protocol::population_precision_names)}));
-        k.push_back(declare("numerics", "fluid_threads", &CaseConfig::numerics,
-                            &NumericsConfig::fluid_threads, "OpenMP threads of the fluid; 0: its default",
-                            Range{0.0, 1024.0}));
-        k.push_back(declare("numerics", "membrane_threads", &CaseConfig::numerics,
-                            &NumericsConfig::membrane_threads,
-                            "OpenMP threads of the membrane; 0: its default", Range{0.0, 1024.0}));
+        k.push_back(
+            declare("numerics", "fluid_threads", &CaseConfig::numerics, &NumericsConfig::fluid_threads,
+                    "OpenMP threads of the fluid; 0: its default; more than this machine's cores is warned "
+                    "about (a run on one host)",
+                    Range{0.0, 1024.0}));
+        k.push_back(declare(
+            "numerics", "membrane_threads", &CaseConfig::numerics, &NumericsConfig::membrane_threads,
+            "OpenMP threads of the membrane; 0: its default; more than this machine's cores is warned "
+            "about (a run on one host)",
+            Range{0.0, 1024.0}));
         k.push_back(declare("numerics", "fluid_works_ahead", &CaseConfig::numerics,
                             &NumericsConfig::fluid_works_ahead,
                             "two grids: the fluid does the coarse step and the interface pass of every even "

@@ -8,6 +8,8 @@
 #include <iomanip>
 #include <numbers>
 #include <sstream>
+#include <thread>
+#include <utility>
 
 namespace capsim::coupler {
 
@@ -267,6 +269,21 @@ void check_and_warn(const CaseConfig& c, DerivedParameters& d, double updates, d
             "the walls move at Mach ", d.max_mach,
             ": compressibility errors grow as Ma^2; lower flow.Re or numerics.tau, or raise numerics.radius ",
             "(the wall speed is Re nu box / (2 a), nu = (tau - 1/2)/3)");
+    }
+    // More threads than cores: each waits for the others at every barrier (1024 on 2 cores ran 50 times
+    // slower).
+    const unsigned cores = std::thread::hardware_concurrency(); // 0: unknown
+    const std::string& host = c.transport.host;
+    const bool here = c.transport.kind == "ipc" || host == "localhost" || host.rfind("127.", 0) == 0;
+    for (const auto& [key, threads] : {std::pair{"numerics.fluid_threads", c.numerics.fluid_threads},
+                                       std::pair{"numerics.membrane_threads", c.numerics.membrane_threads}}) {
+        if (here && cores > 0 && threads > static_cast<int>(cores)) {
+            warn(
+                key, " = ", threads, " is more than the ", cores,
+                " cores of this machine (std::thread::hardware_concurrency): the threads wait for each other "
+                "and the run slows down many times; use at most ",
+                cores, ", or 0 for the default");
+        }
     }
     if (c.numerics.tau < 0.6) {
         warn("numerics.tau = ", std::setprecision(12), c.numerics.tau, std::setprecision(6),

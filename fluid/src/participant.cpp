@@ -76,6 +76,7 @@ protocol::ParticipantIdentity FluidParticipant::identity() const {
 }
 
 protocol::Message FluidParticipant::setup(const protocol::Message& setup) {
+    (void)protocol::setup_start_step(setup); // refused here, before ready, if it is not a step
     ShearFlowConfig config;
     // Ranges a receiver can hold; the solver's own checks (validate) then judge the values.
     constexpr std::int64_t max_extent = 1 << 16;

@@ -23,6 +23,7 @@ protocol::ParticipantIdentity MembraneParticipant::identity() const {
 }
 
 TriangleMesh setup_mesh(const protocol::Message& setup) {
+    (void)protocol::setup_start_step(setup); // refused here, before ready, if it is not a step
     const auto& nodes = setup.array("reference_nodes");
     const auto& triangles = setup.array("triangles");
     CAPSIM_VERIFY(nodes.cols() == 3 && triangles.cols() == 3,

@@ -41,7 +41,7 @@ Message InProcessLink::setup(const Message& setup) {
     } catch (const capsim::Error& e) {
         throw PeerError(e.what(), role_);
     }
-    expected_step_ = setup.has("start_step") ? setup.integer("start_step") : 0;
+    expected_step_ = setup_start_step(setup);
     return ready;
 }
 

@@ -3,6 +3,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -233,4 +234,32 @@ TEST_CASE("a participant's command is split into words as a shell would, with no
     CHECK_THROWS_WITH(command_words("python3 'open"), Catch::Contains("unterminated '"));
     CHECK_THROWS_WITH(command_words("python3 \"open"), Catch::Contains("unterminated \""));
     CHECK_THROWS_WITH(command_words("python3 \\"), Catch::Contains("ends in a backslash"));
+}
+
+TEST_CASE("case-file text that is not valid UTF-8 is echoed escaped as \\xNN, never raw") {
+    const auto refused = [](const std::string& text) {
+        try {
+            (void)parse_case(text, "bad-utf8.toml");
+        } catch (const capsim::Error& e) {
+            return std::string(e.what());
+        }
+        FAIL("accepted: " << text);
+        return std::string();
+    };
+    const auto raw_bytes = [](const std::string& text) {
+        return std::any_of(text.begin(), text.end(),
+                           [](char c) { return static_cast<unsigned char>(c) >= 0x80; });
+    };
+    // A quoted key holding a lone 0xFF and a cut two-byte sequence; a bare key with 0xC3 0x28.
+    for (const std::string& text :
+         {std::string("[capsule]\n\"G\xff\xc3\" = 1\n"), std::string("[capsule]\nG\xc3\x28 = 1\n")}) {
+        const std::string message = refused(text);
+        INFO(message);
+        CHECK(message.find("bad-utf8.toml") != std::string::npos);
+        CHECK((message.find("\\xFF") != std::string::npos || message.find("\\xC3") != std::string::npos));
+        CHECK_FALSE(raw_bytes(message));
+    }
+    // Valid UTF-8 stays as it is: an unknown key named in Greek.
+    const std::string greek = refused("[capsule]\n\"\xce\xb8\" = 1\n");
+    CHECK(greek.find("unknown key 'capsule.\xce\xb8'") != std::string::npos);
 }

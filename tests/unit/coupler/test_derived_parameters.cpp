@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <string>
+#include <thread>
 
 using namespace capsim::coupler;
 
@@ -247,4 +248,22 @@ TEST_CASE("a mesh file that does not fit in the box or the fine block is refused
     twice.capsule.mesh_file = folder.path() + "/missing.off";
     CHECK_THROWS_WITH(prepare_case(twice),
                       Catch::Contains("capsule.mesh_file " + folder.path() + "/missing.off"));
+}
+
+TEST_CASE("more fluid or membrane threads than the machine has cores are warned about, naming both numbers") {
+    const unsigned cores = std::thread::hardware_concurrency();
+    if (cores == 0) {
+        WARN("the number of cores is unknown here: nothing to compare with");
+        return;
+    }
+    CaseConfig c = one_grid_case();
+    c.numerics.fluid_threads = 1024;
+    c.numerics.membrane_threads = static_cast<int>(cores);
+    const auto d = derive_parameters(c, 162, 320);
+    CHECK(has_warning(d, "numerics.fluid_threads = 1024 is more than the " + std::to_string(cores) +
+                             " cores of this machine"));
+    CHECK_FALSE(has_warning(d, "numerics.membrane_threads"));
+    c.numerics.membrane_threads = static_cast<int>(cores) + 1;
+    CHECK(has_warning(derive_parameters(c, 162, 320),
+                      "numerics.membrane_threads = " + std::to_string(cores + 1)));
 }

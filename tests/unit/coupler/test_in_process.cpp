@@ -3,6 +3,7 @@
 // over sockets. Both must write the same diagnostics to the last bit: the exchange over sockets moves
 // doubles without touching them, and the loop is the same code (docs/architecture.md, the coupling loop).
 
+#include "capsim/coupler/capsule_setup.hpp"
 #include "capsim/coupler/case_config.hpp"
 #include "capsim/coupler/coupler_run.hpp"
 #include "capsim/coupler/participant_links.hpp"
@@ -129,4 +130,23 @@ TEST_CASE(
 
     require_same_datasets(in_process / "diagnostics.h5", socket_run / "diagnostics.h5");
     fs::remove_all(root);
+}
+
+TEST_CASE("a setup whose start_step is not a step is refused by every participant before ready, naming it") {
+    const coupler::CaseConfig config = coupler::parse_case(tiny_two_grids, "tiny.toml");
+    const coupler::CaseGeometry g = coupler::prepare_case(config);
+    const membrane::TriangleMesh reference = coupler::place_in_box(g.unit, g.derived);
+    for (const char* value : {"abc", "-3"}) {
+        protocol::Message to_membrane = coupler::membrane_setup(config, g.derived, reference, 0);
+        protocol::Message to_fluid = coupler::fluid_setup(config, g.derived, reference, 0);
+        to_membrane.set("start_step", value);
+        to_fluid.set("start_step", value);
+        membrane::MembraneParticipant fem;
+        fluid::FluidParticipant fluid;
+        // (Catch's combined matchers keep references: each is written out where it is used.)
+        CHECK_THROWS_WITH(fem.setup(to_membrane),
+                          Catch::Contains("attribute 'start_step'") && Catch::Contains(value));
+        CHECK_THROWS_WITH(fluid.setup(to_fluid),
+                          Catch::Contains("attribute 'start_step'") && Catch::Contains(value));
+    }
 }

@@ -18,6 +18,8 @@
 #include "capsim/protocol/ib_kernels.hpp"
 #include "capsim/protocol/message.hpp"
 
+#include <cstdint>
+#include <limits>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -64,6 +66,14 @@ inline constexpr std::string_view shared_memory_bytes_key = "shared_memory_bytes
 bool is_transport_key(std::string_view key);
 /// `setup` without its transport keys.
 Message without_transport_keys(const Message& setup);
+
+/// The run's first step a setup names (`start_step`, 0 without it). A participant's setup() reads it, so
+/// that a value that is not a step (not an integer, or negative) is refused before `ready`, with an error
+/// reply (setup_failed) naming the key and the value.
+inline std::int64_t setup_start_step(const Message& setup) {
+    constexpr std::int64_t last_step = std::numeric_limits<std::int64_t>::max();
+    return setup.has("start_step") ? setup.integer_in("start_step", 0, last_step) : 0;
+}
 
 /// FNV-1a 64 (16 hex digits) of a setup message without its start_step and its transport keys: its attributes
 /// sorted by key, then each array's name, dtype, shape and bytes. A participant's checkpoint names the setup
