@@ -31,6 +31,9 @@ set_tests_properties(tools:tank_treading PROPERTIES LABELS unit)
 add_test(NAME tools:sweep_values COMMAND /usr/bin/python3 "${PROJECT_SOURCE_DIR}/tests/tools/test_sweep_values.py"
                                          "${PROJECT_SOURCE_DIR}")
 set_tests_properties(tools:sweep_values PROPERTIES LABELS unit)
+add_test(NAME tools:plot_runs COMMAND /usr/bin/python3 "${PROJECT_SOURCE_DIR}/tests/tools/test_plot_runs.py"
+                                      "${PROJECT_SOURCE_DIR}")
+set_tests_properties(tools:plot_runs PROPERTIES LABELS unit)
 add_subdirectory(regression)
 
 # The physics links no ZeroMQ: its unit tests and benchmarks, as built, need no libzmq; capsim-fluid, which
