@@ -244,6 +244,12 @@ def check_complete_run(folder, steps_expected=None):
     return h5, attrs
 
 
+def csv_lines(path):
+    """The lines of a diagnostics.csv after its comments: the header and the rows."""
+    with open(path) as f:
+        return sum(1 for line in f if not line.startswith("#"))
+
+
 def start_long_run(runs, extra, rows):
     """Starts a long tiny case and waits until `rows` diagnostic rows are on disk; returns the launcher's
     process, the run folder, the CSV path and the pids of the three processes."""
@@ -251,7 +257,7 @@ def start_long_run(runs, extra, rows):
     wait_for(lambda: started(runs), 30, "the participants to start")
     folder = run_folder(runs)
     csv_path = os.path.join(folder, "diagnostics.csv")
-    wait_for(lambda: os.path.exists(csv_path) and len(open(csv_path).readlines()) > rows, 60, "diagnostic rows")
+    wait_for(lambda: os.path.exists(csv_path) and csv_lines(csv_path) > rows, 60, "diagnostic rows")
     return p, folder, pids(folder)
 
 

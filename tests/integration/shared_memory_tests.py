@@ -43,7 +43,7 @@ def test_shared_memory_identical(runs):
     folder, out, h5_inline, u_inline = two_grid_run(runs, "[transport]\nshared_memory = false\n", "inline")
     check("shared memory" not in out, "a run with shared_memory = false says it uses it:\n" + out)
     check(h5_shared.keys() == h5_inline.keys(), "the two runs have different columns")
-    differing = [name for name in h5_shared if not np.array_equal(h5_shared[name], h5_inline[name])]
+    differing = [name for name in h5_shared if not np.array_equal(h5_shared[name], h5_inline[name], equal_nan=True)]
     check(not differing, f"these diagnostic columns differ between the data paths: {differing}")
     check(np.array_equal(u_shared, u_inline), "the recorded velocities differ between the data paths")
     print(f"{len(h5_shared)} columns of {len(h5_shared['step'])} rows and {u_shared.size} recorded velocity "
@@ -66,7 +66,7 @@ def test_fluid_works_ahead_identical(runs):
     check(vti, "the run wrote no fluid output between its steps")
     check("ahead of its request" in timing_ahead and "ahead of its request" not in timing_plain,
           f"timing.txt does not say what was done ahead:\n{timing_ahead}\n{timing_plain}")
-    differing = [name for name in h5_ahead if not np.array_equal(h5_ahead[name], h5_plain[name])]
+    differing = [name for name in h5_ahead if not np.array_equal(h5_ahead[name], h5_plain[name], equal_nan=True)]
     check(not differing, f"these diagnostic columns differ with and without the work ahead: {differing}")
     check(np.array_equal(u_ahead, u_plain), "the recorded velocities differ with and without the work ahead")
 

@@ -115,7 +115,7 @@ def test_hangup_closed_terminal(runs):
         check(started(runs), "the run did not start")
         folder = run_folder(runs)
         csv_path = os.path.join(folder, "diagnostics.csv")
-        wait_for(lambda: os.path.exists(csv_path) and len(open(csv_path).readlines()) > 20, 60, "diagnostic rows")
+        wait_for(lambda: os.path.exists(csv_path) and csv_lines(csv_path) > 20, 60, "diagnostic rows")
         procs = pids(folder)
     finally:
         os.close(master)  # the terminal is gone: writes to it fail from now on
