@@ -117,8 +117,10 @@ const std::vector<Key>& schema() {
         k.push_back(declare("capsule", "mesh_level", &CaseConfig::capsule, &CapsuleConfig::mesh_level,
                             "subdivision level (octahedron 5: 4098 nodes; icosahedron 4: 2562 nodes)",
                             Range{0.0, 7.0}));
-        k.push_back(declare("capsule", "mesh_file", &CaseConfig::capsule, &CapsuleConfig::mesh_file,
-                            "closed .off surface in units of a, centred at the origin (shape = \"mesh\")"));
+        k.push_back(
+            declare("capsule", "mesh_file", &CaseConfig::capsule, &CapsuleConfig::mesh_file,
+                    "closed .off surface in units of a, centred at the origin (shape = \"mesh\"); a relative "
+                    "path is relative to the case file's folder"));
         k.push_back(declare("capsule", "keep_volume", &CaseConfig::capsule, &CapsuleConfig::keep_volume,
                             "after every step move the nodes along the volume gradient, the least change "
                             "that restores the enclosed volume (node mean and rigid motion kept); the "
@@ -158,12 +160,16 @@ const std::vector<Key>& schema() {
                             {},
                             {std::begin(protocol::population_precision_names),
                              std::end(protocol::population_precision_names)}));
-        k.push_back(declare("numerics", "fluid_threads", &CaseConfig::numerics,
-                            &NumericsConfig::fluid_threads, "OpenMP threads of the fluid; 0: its default",
-                            Range{0.0, 1024.0}));
-        k.push_back(declare("numerics", "membrane_threads", &CaseConfig::numerics,
-                            &NumericsConfig::membrane_threads,
-                            "OpenMP threads of the membrane; 0: its default", Range{0.0, 1024.0}));
+        k.push_back(
+            declare("numerics", "fluid_threads", &CaseConfig::numerics, &NumericsConfig::fluid_threads,
+                    "OpenMP threads of the fluid; 0: its default; more than this machine's cores is warned "
+                    "about (a run on one host)",
+                    Range{0.0, 1024.0}));
+        k.push_back(declare(
+            "numerics", "membrane_threads", &CaseConfig::numerics, &NumericsConfig::membrane_threads,
+            "OpenMP threads of the membrane; 0: its default; more than this machine's cores is warned "
+            "about (a run on one host)",
+            Range{0.0, 1024.0}));
         k.push_back(declare("numerics", "fluid_works_ahead", &CaseConfig::numerics,
                             &NumericsConfig::fluid_works_ahead,
                             "two grids: the fluid does the coarse step and the interface pass of every even "

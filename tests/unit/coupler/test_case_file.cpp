@@ -3,6 +3,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -166,6 +167,20 @@ TEST_CASE("inconsistent combinations are refused") {
                       Catch::Contains("needs 'capsule.mesh_file'"));
 }
 
+TEST_CASE("a relative capsule.mesh_file is read from the case file's folder, not the working folder") {
+    const std::string mesh = "[capsule]\nshape = \"mesh\"\nmesh_file = \"meshes/cap.off\"\n";
+    CHECK(parse_case(mesh, "/data/cases/c.toml").capsule.mesh_file == "/data/cases/meshes/cap.off");
+    CHECK(parse_case(mesh, "cases/c.toml").capsule.mesh_file == "cases/meshes/cap.off");
+    CHECK(parse_case(mesh, "c.toml").capsule.mesh_file == "meshes/cap.off");
+    // A restart reads the copy RUN/case.toml against the folder of the case it was started from.
+    CHECK(parse_case(mesh, "/runs/r/case.toml", "/data/cases").capsule.mesh_file ==
+          "/data/cases/meshes/cap.off");
+    const std::string absolute = "[capsule]\nshape = \"mesh\"\nmesh_file = \"/m/cap.off\"\n";
+    CHECK(parse_case(absolute, "/data/cases/c.toml").capsule.mesh_file == "/m/cap.off");
+    const std::string up = "[capsule]\nshape = \"mesh\"\nmesh_file = \"../m/cap.off\"\n";
+    CHECK(parse_case(up, "/data/cases/c.toml").capsule.mesh_file == "/data/m/cap.off");
+}
+
 TEST_CASE("a TOML syntax error names the file") {
     CHECK_THROWS_WITH(parse_case("[capsule\nG = 1\n", "bad.toml"),
                       Catch::Contains("case file bad.toml is not valid TOML"));
@@ -219,4 +234,32 @@ TEST_CASE("a participant's command is split into words as a shell would, with no
     CHECK_THROWS_WITH(command_words("python3 'open"), Catch::Contains("unterminated '"));
     CHECK_THROWS_WITH(command_words("python3 \"open"), Catch::Contains("unterminated \""));
     CHECK_THROWS_WITH(command_words("python3 \\"), Catch::Contains("ends in a backslash"));
+}
+
+TEST_CASE("case-file text that is not valid UTF-8 is echoed escaped as \\xNN, never raw") {
+    const auto refused = [](const std::string& text) {
+        try {
+            (void)parse_case(text, "bad-utf8.toml");
+        } catch (const capsim::Error& e) {
+            return std::string(e.what());
+        }
+        FAIL("accepted: " << text);
+        return std::string();
+    };
+    const auto raw_bytes = [](const std::string& text) {
+        return std::any_of(text.begin(), text.end(),
+                           [](char c) { return static_cast<unsigned char>(c) >= 0x80; });
+    };
+    // A quoted key holding a lone 0xFF and a cut two-byte sequence; a bare key with 0xC3 0x28.
+    for (const std::string& text :
+         {std::string("[capsule]\n\"G\xff\xc3\" = 1\n"), std::string("[capsule]\nG\xc3\x28 = 1\n")}) {
+        const std::string message = refused(text);
+        INFO(message);
+        CHECK(message.find("bad-utf8.toml") != std::string::npos);
+        CHECK((message.find("\\xFF") != std::string::npos || message.find("\\xC3") != std::string::npos));
+        CHECK_FALSE(raw_bytes(message));
+    }
+    // Valid UTF-8 stays as it is: an unknown key named in Greek.
+    const std::string greek = refused("[capsule]\n\"\xce\xb8\" = 1\n");
+    CHECK(greek.find("unknown key 'capsule.\xce\xb8'") != std::string::npos);
 }

@@ -36,6 +36,8 @@ struct DiagnosticRow {
 
     /// Column names in the order of values().
     static std::vector<std::string> columns();
+    /// The unit of each column, in the order of columns(): "1" for a ratio, "rad", "steps", or lattice units.
+    static std::vector<std::string> units();
     std::vector<double> values() const;
 };
 
