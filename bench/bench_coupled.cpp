@@ -208,6 +208,7 @@ double fluid_step_passive(int index) {
 
 } // namespace
 
+// The measurements in the order they are printed, each a few lines: long because it is the list of them.
 int main(int argc, char** argv) {
     capsim::bench::goals().take_flag(argc, argv);
     if (argc == 3 && std::string(argv[1]) == "--bare-echo") {

@@ -44,6 +44,7 @@ ShearFlowConfig config(int threads) {
 
 } // namespace
 
+// The measurements in the order they are printed, each a few lines: long because it is the list of them.
 int main(int argc, char** argv) {
     capsim::bench::goals().take_flag(argc, argv);
     // Optional arguments: the thread counts to measure (default 1 and 2), e.g. one count for a profile.

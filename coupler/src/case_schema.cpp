@@ -92,6 +92,8 @@ double number_of(const toml::value& v) {
     return v.is_integer() ? static_cast<double>(v.as_integer()) : v.as_floating();
 }
 
+/// Every key of the case file, declared once, in the order of the reference (docs/case-file.md): a table,
+/// long because it has one entry per key, and read from top to bottom.
 const std::vector<Key>& schema() {
     static const std::vector<Key> keys = [] {
         std::vector<Key> k;

@@ -239,6 +239,26 @@ DerivedParameters derive(const CaseConfig& c, std::size_t node_count, std::size_
     return d;
 }
 
+/// More threads than cores: each waits for the others at every barrier (1024 on 2 cores ran 50 times
+/// slower). Judged only for a run on this host.
+void warn_about_threads(const CaseConfig& c, DerivedParameters& d) {
+    const unsigned cores = std::thread::hardware_concurrency(); // 0: unknown
+    const std::string& host = c.transport.host;
+    const bool here = c.transport.kind == "ipc" || host == "localhost" || host.rfind("127.", 0) == 0;
+    for (const auto& [key, threads] : {std::pair{"numerics.fluid_threads", c.numerics.fluid_threads},
+                                       std::pair{"numerics.membrane_threads", c.numerics.membrane_threads}}) {
+        if (here && cores > 0 && threads > static_cast<int>(cores)) {
+            std::ostringstream text;
+            text << key << " = " << threads << " is more than the " << cores
+                 << " cores of this machine (std::thread::hardware_concurrency): the threads wait for each "
+                    "other "
+                    "and the run slows down many times; use at most "
+                 << cores << ", or 0 for the default";
+            d.warnings.push_back(text.str());
+        }
+    }
+}
+
 /// The refusals and warnings of the derived numbers (the Mach number of the walls, tau, the run's size,
 /// Re, the box, the radius, the membrane's stiffness and edges), in `d.warnings`.
 void check_and_warn(const CaseConfig& c, DerivedParameters& d, double updates, double warned_updates) {
@@ -270,21 +290,7 @@ void check_and_warn(const CaseConfig& c, DerivedParameters& d, double updates, d
             ": compressibility errors grow as Ma^2; lower flow.Re or numerics.tau, or raise numerics.radius ",
             "(the wall speed is Re nu box / (2 a), nu = (tau - 1/2)/3)");
     }
-    // More threads than cores: each waits for the others at every barrier (1024 on 2 cores ran 50 times
-    // slower).
-    const unsigned cores = std::thread::hardware_concurrency(); // 0: unknown
-    const std::string& host = c.transport.host;
-    const bool here = c.transport.kind == "ipc" || host == "localhost" || host.rfind("127.", 0) == 0;
-    for (const auto& [key, threads] : {std::pair{"numerics.fluid_threads", c.numerics.fluid_threads},
-                                       std::pair{"numerics.membrane_threads", c.numerics.membrane_threads}}) {
-        if (here && cores > 0 && threads > static_cast<int>(cores)) {
-            warn(
-                key, " = ", threads, " is more than the ", cores,
-                " cores of this machine (std::thread::hardware_concurrency): the threads wait for each other "
-                "and the run slows down many times; use at most ",
-                cores, ", or 0 for the default");
-        }
-    }
+    warn_about_threads(c, d);
     if (c.numerics.tau < 0.6) {
         warn("numerics.tau = ", std::setprecision(12), c.numerics.tau, std::setprecision(6),
              " is close to 1/2, where BGK becomes unstable; use 0.8 to 1.5");

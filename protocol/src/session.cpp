@@ -1,5 +1,7 @@
 #include "capsim/protocol/session.hpp"
 
+#include "session_support.hpp"
+
 #include "capsim/core/fingerprint.hpp"
 #include "capsim/core/stop_signal.hpp"
 #include "capsim/protocol/population_precisions.hpp"
@@ -10,6 +12,7 @@
 #include <cmath>
 #include <iostream>
 #include <new>
+#include <optional>
 #include <sstream>
 
 namespace capsim::protocol {
@@ -20,11 +23,6 @@ constexpr std::chrono::milliseconds shutdown_wait{2'000};
 // The coupler waits this long for the ack of an abort: sockets have linger 0, so a message still queued
 // when the coupler exits would be lost, and the participant would not learn why the run stopped.
 constexpr std::chrono::milliseconds abort_wait{1'000};
-// A participant waits at most this long, after its last ack, for the coupler to hang up
-// (Endpoint::await_peer_gone): the ack leaves in microseconds, and the coupler closes at its exit, usually
-// within a few hundred milliseconds of reading it; a coupler that stays longer costs its participants this.
-constexpr std::chrono::milliseconds last_ack_wait{500};
-
 std::string join(const std::vector<std::string>& items) {
     std::string out;
     for (const auto& item : items) {
@@ -46,17 +44,6 @@ std::vector<std::string> split(const std::string& text) {
 
 bool same_number(double a, double b) {
     return std::abs(a - b) <= 1e-12 * std::max(std::abs(a), std::abs(b));
-}
-
-/// The size of the shared segment a setup asks for (shared_memory_bytes), range-checked.
-std::size_t requested_segment_bytes(const Message& setup) {
-    return static_cast<std::size_t>(setup.integer_in(shared_memory_bytes_key, 128, std::int64_t{1} << 40));
-}
-
-Message error_message(const Message& about, const std::string& code, const std::string& text) {
-    Message reply(MessageType::error, about.step(), about.time());
-    reply.set("code", code).set("text", text);
-    return reply;
 }
 
 } // namespace
@@ -222,7 +209,8 @@ Message CouplerLink::setup(const Message& setup) {
     CAPSIM_VERIFY(setup.type() == MessageType::setup, "CouplerLink::setup needs a setup message");
     std::shared_ptr<SharedSegment> segment;
     if (setup.has(shared_memory_key)) { // made before the participant is told to map it
-        segment = SharedSegment::create(setup.text(shared_memory_key), requested_segment_bytes(setup));
+        segment =
+            SharedSegment::create(setup.text(shared_memory_key), detail::requested_segment_bytes(setup));
     }
     endpoint_.send(setup);
     Message ready = await_reply(setup, MessageType::ready);
@@ -302,168 +290,6 @@ void CouplerLink::abort(const std::string& reason) noexcept {
         endpoint_.send(request, abort_wait);
         (void)endpoint_.receive("its ack of abort", abort_wait);
     } catch (...) { // best effort: the peer may be gone
-    }
-}
-
-// ---- participant side -----------------------------------------------------------------------------------
-
-void Participant::control(const Message& request, Message& /*ack*/, StepContext& /*context*/) {
-    fail(identity().solver + " does not support " + to_string(request.type()));
-}
-
-namespace {
-
-/// Acknowledges an abort (so that the coupler may exit) and reports its reason; returns exit_failure.
-int acknowledge_abort(Endpoint& endpoint, const Message& abort, const std::string& role) {
-    std::cerr << role << ": the coupler aborted the run: "
-              << (abort.has("reason") ? abort.text("reason") : "(no reason)") << '\n';
-    try {
-        endpoint.send(Message(MessageType::ack, abort.step(), abort.time()));
-        endpoint.await_peer_gone(last_ack_wait);
-    } catch (const capsim::Error&) { // the coupler may be gone already
-    }
-    return exit_failure;
-}
-
-/// After an error reply the participant waits for the coupler's abort (or shutdown), then exits.
-int wait_for_end(Endpoint& endpoint, const std::string& role) {
-    try {
-        while (true) {
-            const Message m = endpoint.receive("the coupler's abort after an error");
-            if (m.type() == MessageType::abort) {
-                return acknowledge_abort(endpoint, m, role);
-            }
-            if (m.type() == MessageType::shutdown) {
-                endpoint.send(Message(MessageType::ack, m.step(), m.time()));
-                endpoint.await_peer_gone(last_ack_wait);
-                return exit_failure;
-            }
-        }
-    } catch (const capsim::Error& e) {
-        std::cerr << role << ": " << e.what() << '\n';
-    }
-    return exit_failure;
-}
-
-} // namespace
-
-int serve(Endpoint& endpoint, Participant& participant) {
-    ParticipantIdentity identity = participant.identity();
-    if (!has_capability(identity, capability_shared_memory)) { // served here, for every participant
-        identity.capabilities.emplace_back(capability_shared_memory);
-    }
-    const std::string& role = identity.role;
-    // Runs the participant's work for `request`; an exception of its own (a capsim::Error, or any other
-    // std::exception such as std::bad_alloc) is logged and answered with an error reply of `code` (false
-    // returned). A lost coupler (PeerError) is not the participant's
-    // failure: it ends serve() below.
-    const auto attempt = [&](const Message& request, const char* code, const auto& work) {
-        try {
-            work();
-            return true;
-        } catch (const PeerError&) {
-            throw;
-        } catch (const capsim::Error& e) {
-            std::cerr << role << ": " << request.describe() << " failed: " << e.what() << '\n';
-            endpoint.send(error_message(request, code, e.what()));
-            return false;
-        } catch (const std::bad_alloc&) { // the most common of the unexpected ones, said in words
-            const std::string text = "out of memory (std::bad_alloc): the " + role +
-                                     " could not allocate what the request needs; lower the resolution or "
-                                     "run it on a host with more memory";
-            std::cerr << role << ": " << request.describe() << " failed: " << text << '\n';
-            endpoint.send(error_message(request, code, text));
-            return false;
-        } catch (const std::exception& e) { // std::length_error, ...: still an answer
-            const std::string text = std::string("unexpected failure: ") + e.what();
-            std::cerr << role << ": " << request.describe() << " failed: " << text << '\n';
-            endpoint.send(error_message(request, code, text));
-            return false;
-        }
-    };
-    try {
-        endpoint.send(make_hello(identity));
-        const Message setup = endpoint.receive("the setup");
-        if (setup.type() == MessageType::abort) {
-            return acknowledge_abort(endpoint, setup, role);
-        }
-        if (setup.type() != MessageType::setup) {
-            endpoint.send(error_message(setup, "protocol", "expected setup, got " + setup.describe()));
-            return wait_for_end(endpoint, role);
-        }
-        Message ready;
-        std::shared_ptr<SharedSegment> segment;
-        if (!attempt(setup, "setup_failed", [&] {
-                ready = participant.setup(without_transport_keys(setup));
-                if (setup.has(shared_memory_key)) {
-                    segment =
-                        SharedSegment::open(setup.text(shared_memory_key), requested_segment_bytes(setup));
-                    ready.set(std::string(shared_memory_key), setup.text(shared_memory_key));
-                }
-            })) {
-            return wait_for_end(endpoint, role);
-        }
-        endpoint.send(ready);
-        if (segment) {
-            endpoint.share(std::move(segment));
-        }
-        std::int64_t expected_step = setup.has("start_step") ? setup.integer("start_step") : 0;
-        while (true) {
-            const Message request = endpoint.receive("the next request");
-            switch (request.type()) {
-            case MessageType::step: {
-                if (request.step() != expected_step) {
-                    endpoint.send(error_message(request, "out_of_order",
-                                                "step " + std::to_string(request.step()) +
-                                                    " requested, step " + std::to_string(expected_step) +
-                                                    " expected"));
-                    return wait_for_end(endpoint, role);
-                }
-                Message reply(MessageType::step_reply, request.step(), request.time());
-                if (!attempt(request, "step_failed", [&] { participant.step(request, reply, endpoint); })) {
-                    return wait_for_end(endpoint, role);
-                }
-                if (stop_requested()) { // the coupler stops after this step, with a checkpoint (§8)
-                    reply.set("stop_signal", stop_signal());
-                }
-                endpoint.send(reply);
-                ++expected_step;
-                break;
-            }
-            case MessageType::output:
-            case MessageType::checkpoint:
-            case MessageType::restore: {
-                Message ack(MessageType::ack, request.step(), request.time());
-                if (!attempt(request, "control_failed",
-                             [&] { participant.control(request, ack, endpoint); })) {
-                    return wait_for_end(endpoint, role);
-                }
-                endpoint.send(ack);
-                if (request.type() == MessageType::restore) {
-                    expected_step = request.step();
-                }
-                break;
-            }
-            case MessageType::shutdown:
-                endpoint.send(Message(MessageType::ack, request.step(), request.time()));
-                endpoint.await_peer_gone(last_ack_wait);
-                return stop_requested() ? 128 + stop_signal() : exit_shutdown;
-            case MessageType::abort:
-                return acknowledge_abort(endpoint, request, role);
-            default:
-                endpoint.send(error_message(request, "protocol", "unexpected " + request.describe()));
-                return wait_for_end(endpoint, role);
-            }
-        }
-    } catch (const StopRequested& e) {
-        std::cerr << role << ": " << e.what() << '\n';
-        return 128 + stop_signal();
-    } catch (const PeerError& e) { // the coupler went away, fell silent or sent what cannot be read
-        std::cerr << role << ": " << e.what() << '\n';
-        return e.peer().empty() ? exit_failure : exit_coupler_failed;
-    } catch (const capsim::Error& e) {
-        std::cerr << role << ": " << e.what() << '\n';
-        return exit_failure;
     }
 }
 
