@@ -296,9 +296,12 @@ cmd_run() {
 start_and_follow() {
     local case_file=$1 bin="$build_dir/bin"
     shift
+    # The exit statuses, the failure file and the graces, declared once for the programs and the launcher.
+    # shellcheck source=../protocol/run_contract.env
+    . "$root/protocol/run_contract.env"
     say "run folder $run_dir$([ "${1:-}" = --restart ] && printf ' (restart from its newest checkpoint)')"
     local reason # a restart's coupler writes them anew
-    reason=$(rm -f "$run_dir/launch/membrane" "$run_dir/launch/fluid" "$run_dir/failure" 2>&1) ||
+    reason=$(rm -f "$run_dir/launch/membrane" "$run_dir/launch/fluid" "$run_dir/$capsim_failure_file" 2>&1) ||
         die "cannot remove the old launch files in $run_dir/launch (${reason##*: })"
 
     trap 'on_stop_signal 2' INT
@@ -321,7 +324,7 @@ start_and_follow() {
                 # A signal that came before run_pids[coupler] was set was not passed on by the trap: pass it
                 # now, and stop everything within the usual bound instead of waiting for the coupler.
                 kill -n "$stop_signal_number" "${run_pids[coupler]}" 2>/dev/null || true
-                stop_all 3
+                stop_all "$capsim_stop_grace"
                 say "interrupted before the run started"
                 return $((128 + stop_signal_number))
             fi
@@ -386,12 +389,12 @@ start_and_follow() {
         nap 0.1
     done
     if [ "$first" != coupler ] && [ "$status" = 0 ] && [ "$interrupted" = 0 ] && [ -z "${ended[coupler]:-}" ]; then
-        wait_exit coupler 5
+        wait_exit coupler "$capsim_end_wait"
         [ "$wait_result" = running ] || ended[coupler]=$wait_result
     fi
 
-    if [ "${ended[coupler]:-}" = 0 ]; then
-        stop_all 5
+    if [ "${ended[coupler]:-}" = "$capsim_exit_done" ]; then
+        stop_all "$capsim_end_wait"
         # D and theta against kt (a figure is a convenience: a failure to draw it does not fail the run).
         /usr/bin/python3 "$root/tools/plot_runs.py" -o "$run_dir/plot.png" "$run_dir" >/dev/null 2>"$run_dir/plot.log" ||
             say "no plot.png (see $run_dir/plot.log)"
@@ -399,11 +402,11 @@ start_and_follow() {
         return 0
     fi
     if [ "$interrupted" = 1 ]; then
-        stop_all 3
+        stop_all "$capsim_stop_grace"
         say "interrupted (signal $stop_signal_number); outputs in $run_dir"
         return $((128 + stop_signal_number))
     fi
-    stop_all 3
+    stop_all "$capsim_stop_grace"
     # The culprit, named with the lines of its log that say why:
     # 1. a participant killed by a signal;
     # 2. the participant the coupler blames (its file `failure`: the role, then the reason: a membrane that
@@ -412,14 +415,14 @@ start_and_follow() {
     #    a coupler stopped or hung, which cannot say so itself);
     # 4. else whoever ended first.
     local culprit=$first blamed="" why=""
-    if [ -f "$run_dir/failure" ]; then
-        blamed=$(sed -n 1p "$run_dir/failure")
-        why=$(sed -n 2p "$run_dir/failure")
+    if [ -f "$run_dir/$capsim_failure_file" ]; then
+        blamed=$(sed -n 1p "$run_dir/$capsim_failure_file")
+        why=$(sed -n 2p "$run_dir/$capsim_failure_file")
     fi
     if [ -n "${ended[coupler]:-}" ] && [ "${ended[coupler]}" != 0 ]; then culprit=coupler; fi
     local lost_coupler=""
     for role in membrane fluid; do
-        if [ "${ended[$role]:-}" = 3 ]; then culprit=coupler; lost_coupler=$role; fi
+        if [ "${ended[$role]:-}" = "$capsim_exit_coupler_failed" ]; then culprit=coupler; lost_coupler=$role; fi
     done
     case $blamed in membrane | fluid) culprit=$blamed ;; esac
     for role in membrane fluid; do
@@ -430,7 +433,7 @@ start_and_follow() {
         say "$culprit exited with $(describe_status "$status")"
     elif [ "$culprit" = "$blamed" ]; then
         say "$culprit failed: $why"
-    elif [ "$culprit" = coupler ] && [ -n "$lost_coupler" ] && [ "${ended[coupler]:-}" != 2 ]; then
+    elif [ "$culprit" = coupler ] && [ -n "$lost_coupler" ] && [ "${ended[coupler]:-}" != "$capsim_exit_failure" ]; then
         say "the coupler stopped answering: the $lost_coupler gave up on it ($(tail -n 1 "$run_dir/$lost_coupler.log" 2>/dev/null))"
     elif [ "$status" = 0 ]; then
         say "$culprit exited before the run finished; see $run_dir/$culprit.log"

@@ -15,6 +15,7 @@
 #include "capsim/coupler/derived_parameters.hpp"
 #include "capsim/coupler/motion_mode.hpp"
 #include "capsim/coupler/run_summary.hpp"
+#include "capsim/protocol/run_contract.hpp"
 
 #include <filesystem>
 #include <iostream>
@@ -45,7 +46,7 @@ constexpr const char* options_text =
 
 int usage(const char* why) {
     std::cerr << "capsim-coupler: " << why << "\n" << usage_text;
-    return 64;
+    return capsim::protocol::run_contract::exit_usage;
 }
 
 } // namespace
@@ -115,6 +116,6 @@ int main(int argc, char** argv) {
         return run.run();
     } catch (const std::exception& e) {
         std::cerr << "capsim-coupler: " << e.what() << '\n';
-        return 2;
+        return capsim::protocol::run_contract::exit_failure;
     }
 }

@@ -18,6 +18,7 @@
 #include "capsim/coupler/volume_budget.hpp"
 #include "capsim/io/text_file.hpp"
 #include "capsim/membrane/diagnostics.hpp"
+#include "capsim/protocol/run_contract.hpp"
 #include "capsim/recording/exchange_recording.hpp"
 
 #include <chrono>
@@ -359,7 +360,7 @@ int CouplerRun::Impl::finish(std::int64_t n, const std::string& failure, const s
         for (auto* link : links_) {
             link->shutdown();
         }
-        return 128 + stop_signal();
+        return protocol::run_contract::exit_signal_base + stop_signal();
     }
     if (!failure.empty()) {
         std::cerr << "capsim-coupler: error at step " << n << ": " << failure << '\n';
@@ -367,7 +368,8 @@ int CouplerRun::Impl::finish(std::int64_t n, const std::string& failure, const s
         if (protocol::role_named(failed_role)) {
             // For the launcher, which names the process that failed: its role, then the reason.
             try {
-                write_text(run_dir / "failure", failed_role + "\n" + failure + "\n");
+                write_text(run_dir / protocol::run_contract::failure_file,
+                           failed_role + "\n" + failure + "\n");
             } catch (const std::exception& e) {
                 std::cerr << "capsim-coupler: " << e.what() << '\n';
             }
@@ -375,7 +377,7 @@ int CouplerRun::Impl::finish(std::int64_t n, const std::string& failure, const s
         for (auto* link : links_) {
             link->abort("the coupler stopped the run at step " + std::to_string(n) + ": " + failure);
         }
-        return 2;
+        return protocol::run_contract::exit_failure;
     }
     if (!incomplete.empty()) { // the run itself ended, but its outputs did not
         std::cerr << "capsim-coupler: the run reached its end at step " << n << ", but " << incomplete.front()
@@ -385,7 +387,7 @@ int CouplerRun::Impl::finish(std::int64_t n, const std::string& failure, const s
         for (auto* link : links_) {
             link->abort("the coupler could not complete its outputs");
         }
-        return 2;
+        return protocol::run_contract::exit_failure;
     }
     for (auto* link : links_) {
         link->shutdown();

@@ -2,6 +2,7 @@
 
 #include "capsim/core/error.hpp"
 #include "capsim/core/names.hpp"
+#include "capsim/protocol/run_contract.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -19,17 +20,14 @@ namespace detail {
 
 namespace {
 
-/// After a stop signal the coupler still waits this long for each reply: the step under way is finished and
-/// a checkpoint written before the run stops (the participants keep answering for 3 s, participant_main.hpp).
-constexpr std::chrono::milliseconds coupler_stop_grace{2'500};
-
 class SocketLinks final : public LinkFactory {
 public:
     SocketLinks(const CaseConfig& config, const std::filesystem::path& run_dir)
         : endpoints_(config.transport, run_dir) {
         options_.receive_timeout =
             std::chrono::milliseconds(std::llround(config.transport.receive_timeout * 1000));
-        options_.stop_grace = coupler_stop_grace;
+        // After a stop signal the step under way is finished and a checkpoint written before the run stops.
+        options_.stop_grace = protocol::run_contract::coupler_stop_grace;
     }
 
     protocol::ParticipantLink& open(protocol::Role role, const CaseConfig& config) override {

@@ -5,6 +5,7 @@
 // installs the stop-signal handler, connects, and serves `participant` until the coupler ends the run.
 // Returns the process exit status (see serve(); 64 for a bad command line).
 
+#include "capsim/protocol/run_contract.hpp"
 #include "capsim/protocol/session.hpp"
 
 #include <chrono>
@@ -12,10 +13,9 @@
 
 namespace capsim::protocol {
 
-/// How long a participant goes on answering the coupler after a stop signal (EndpointOptions::stop_grace):
-/// time for the step under way, a checkpoint and the shutdown. A participant whose coupler sends nothing
-/// for this long after the signal exits with 128 + the signal's number.
-inline constexpr std::chrono::milliseconds participant_stop_grace{3'000};
+/// How long a participant goes on answering the coupler after a stop signal (run_contract.hpp): a
+/// participant whose coupler sends nothing for this long after the signal exits with 128 + its number.
+using run_contract::participant_stop_grace;
 
 int participant_main(int argc, const char* const* argv, std::string_view program, Participant& participant);
 

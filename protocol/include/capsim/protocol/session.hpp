@@ -17,6 +17,7 @@
 #include "capsim/protocol/endpoint.hpp"
 #include "capsim/protocol/ib_kernels.hpp"
 #include "capsim/protocol/message.hpp"
+#include "capsim/protocol/run_contract.hpp"
 
 #include <cstdint>
 #include <limits>
@@ -178,9 +179,9 @@ public:
 
 /// Exit statuses of serve(). exit_coupler_failed tells the launcher that the participant stopped because
 /// its coupler failed (gone, silent past the deadline, unreadable), so that it names the coupler.
-inline constexpr int exit_shutdown = 0;
-inline constexpr int exit_failure = 2;
-inline constexpr int exit_coupler_failed = 3;
+inline constexpr int exit_shutdown = run_contract::exit_done;
+inline constexpr int exit_failure = run_contract::exit_failure;
+inline constexpr int exit_coupler_failed = run_contract::exit_coupler_failed;
 
 /// Runs the participant's side of the protocol on `endpoint` until shutdown (returns 0), abort, a lost
 /// coupler (returns exit_coupler_failed), an error (returns exit_failure after reporting), or a stop signal
