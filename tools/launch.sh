@@ -254,6 +254,9 @@ cmd_run() {
         if [ -f "$run_dir/case-folder" ]; then
             case_folder=(--case-folder "$(cat "$run_dir/case-folder")")
         fi
+        if [ -f "$run_dir/case-name" ]; then
+            case_folder+=(--case-name "$(cat "$run_dir/case-name")")
+        fi
         start_and_follow "$run_dir/case.toml" --restart "${case_folder[@]}"
         return
     fi
@@ -288,7 +291,12 @@ cmd_run() {
     local case_folder
     case_folder=$(cd "$(dirname -- "$case_file")" && pwd -P) || die "cannot read the folder of '$case_file'"
     write_launcher_file "$run_dir/case-folder" "$case_folder"
-    start_and_follow "$case_file" --case-folder "$case_folder"
+    # The case's name without [case] name is the original's stem, not the copy's.
+    local stem=${case_file##*/}
+    stem=${stem%.*}
+    write_launcher_file "$run_dir/case-name" "$stem"
+    # The coupler reads the copy: an edit of the original after this line changes neither the run nor its record.
+    start_and_follow "$run_dir/case.toml" --case-folder "$case_folder" --case-name "$stem"
 }
 
 # Starts the coupler on case file $1 in $run_dir (the rest of the arguments go to it: --restart,

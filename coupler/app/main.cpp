@@ -1,5 +1,5 @@
 // capsim-coupler: owns the membrane nodes and the time loop of a run.
-//   capsim-coupler --case FILE --run-dir DIR [--restart] [--case-folder DIR]
+//   capsim-coupler --case FILE --run-dir DIR [--restart] [--case-folder DIR] [--case-name NAME]
 //                                            (--restart: from the newest checkpoint in DIR)
 //   capsim-coupler --case-reference          prints every case-file key
 //   capsim-coupler --check FILE              validates a case file and prints its derived numbers
@@ -23,7 +23,8 @@
 namespace {
 
 constexpr const char* usage_text =
-    "usage: capsim-coupler --case FILE --run-dir DIR [--restart] [--case-folder DIR] | --check FILE |\n"
+    "usage: capsim-coupler --case FILE --run-dir DIR [--restart] [--case-folder DIR] [--case-name NAME] |\n"
+    "                      --check FILE |\n"
     "                      --motion RUN_DIR | --summary RUN_DIR | --run-folder-prefix FILE | "
     "--case-reference |\n"
     "                      --help\n";
@@ -35,6 +36,9 @@ constexpr const char* options_text =
     "  --case-folder DIR          with --case: read the case's relative paths (capsule.mesh_file) from DIR,\n"
     "                             not from FILE's folder (a restart of RUN/case.toml: the original's "
     "folder)\n"
+    "  --case-name NAME           with --case: the case's name when it has no [case] name (RUN/case.toml: "
+    "the\n"
+    "                             original file's stem)\n"
     "  --check FILE               validates a case file and prints its derived numbers; runs nothing\n"
     "  --motion RUN_DIR           the motion mode of a run, from RUN_DIR/diagnostics.h5\n"
     "  --summary RUN_DIR          a run's summary as JSON (summary.json), from RUN_DIR/diagnostics.h5 and\n"
@@ -51,7 +55,7 @@ int usage(const char* why) {
 } // namespace
 
 int main(int argc, char** argv) {
-    std::string case_path, run_dir, check_path, motion_dir, summary_dir, prefix_path, case_folder;
+    std::string case_path, run_dir, check_path, motion_dir, summary_dir, prefix_path, case_folder, case_name;
     bool restart = false;
     for (int i = 1; i < argc; ++i) {
         const std::string arg = argv[i];
@@ -75,8 +79,9 @@ int main(int argc, char** argv) {
             return 0;
         }
         if (!((arg == "--case" && value(case_path)) || (arg == "--run-dir" && value(run_dir)) ||
-              (arg == "--case-folder" && value(case_folder)) || (arg == "--check" && value(check_path)) ||
-              (arg == "--motion" && value(motion_dir)) || (arg == "--summary" && value(summary_dir)) ||
+              (arg == "--case-folder" && value(case_folder)) || (arg == "--case-name" && value(case_name)) ||
+              (arg == "--check" && value(check_path)) || (arg == "--motion" && value(motion_dir)) ||
+              (arg == "--summary" && value(summary_dir)) ||
               (arg == "--run-folder-prefix" && value(prefix_path)))) {
             return usage(("unknown or incomplete argument '" + arg + "'").c_str());
         }
@@ -110,8 +115,8 @@ int main(int argc, char** argv) {
         capsim::keep_freed_memory();
         capsim::stop_when_parent_dies();
         CAPSIM_VERIFY(std::filesystem::is_directory(run_dir), "run folder " << run_dir << " does not exist");
-        capsim::coupler::CouplerRun run(capsim::coupler::read_case_file(case_path, case_folder), run_dir,
-                                        restart);
+        capsim::coupler::CouplerRun run(capsim::coupler::read_case_file(case_path, case_folder, case_name),
+                                        run_dir, restart);
         return run.run();
     } catch (const std::exception& e) {
         std::cerr << "capsim-coupler: " << e.what() << '\n';

@@ -321,7 +321,8 @@ std::vector<std::string> command_words(const std::string& command) {
     return words;
 }
 
-CaseConfig parse_case(const std::string& text, const std::string& path, const std::string& case_folder) {
+CaseConfig parse_case(const std::string& text, const std::string& path, const std::string& case_folder,
+                      const std::string& default_name) {
     check_nesting(text, path);
     std::istringstream stream(text);
     toml::value root;
@@ -338,7 +339,7 @@ CaseConfig parse_case(const std::string& text, const std::string& path, const st
                                   "run without a case file runs the default case, cases/default.toml)");
     CaseConfig config;
     config.path = path;
-    config.name = std::filesystem::path(path).stem().string();
+    config.name = default_name.empty() ? std::filesystem::path(path).stem().string() : default_name;
     Problems problems;
     const auto tables = table_names();
     for (const auto& [table_name, table] : root.as_table()) {
@@ -394,7 +395,8 @@ CaseConfig parse_case(const std::string& text, const std::string& path, const st
     return config;
 }
 
-CaseConfig read_case_file(const std::string& path, const std::string& case_folder) {
+CaseConfig read_case_file(const std::string& path, const std::string& case_folder,
+                          const std::string& default_name) {
     std::ifstream in(path, std::ios::binary | std::ios::ate);
     CAPSIM_VERIFY(in, "cannot read case file " << path);
     // A case file is a page of keys; anything larger is not one (and would be read whole into memory).
@@ -405,7 +407,7 @@ CaseConfig read_case_file(const std::string& path, const std::string& case_folde
     in.seekg(0);
     std::stringstream text;
     text << in.rdbuf();
-    return parse_case(text.str(), path, case_folder);
+    return parse_case(text.str(), path, case_folder, default_name);
 }
 
 std::string run_folder_prefix(const std::string& case_name) {

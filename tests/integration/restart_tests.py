@@ -218,5 +218,40 @@ def test_restart_finished(runs):
     print("the finished run was refused and left as it was")
 
 
+def test_case_copy_read(runs):
+    """The run reads the launcher's copy of the case file (RUN/case.toml), not the original: an edit of the
+    original right after the copy (here by a coupler wrapper, before the real coupler starts) changes neither
+    the run nor its record."""
+    case = make_case(runs, "[flow]\nkt_end = 0.3\n")
+    fake_build = os.path.join(runs, "build")
+    os.makedirs(os.path.join(fake_build, "bin"))
+    for name in os.listdir(os.path.join(BUILD, "bin")):
+        if name != "capsim-coupler":
+            os.symlink(os.path.join(BUILD, "bin", name), os.path.join(fake_build, "bin", name))
+    wrapper = os.path.join(fake_build, "bin", "capsim-coupler")
+    with open(wrapper, "w") as f:  # edits the original once the run folder has its copy, then runs the coupler
+        f.write("#!/bin/sh\ncase \"$*\" in *--run-dir*) sed -i 's/^kt_end = .*/kt_end = 0.45/' "$ORIGINAL" ;; esac\n"
+                f"exec {os.path.join(BUILD, 'bin', 'capsim-coupler')} \"$@\"\n")
+    os.chmod(wrapper, 0o755)
+    env = launcher_env(runs)
+    env.update({"CAPSIM_BUILD_DIR": fake_build, "ORIGINAL": case})
+    p = start(case, runs, env=env)
+    out, err = p.communicate(timeout=120)
+    check(p.returncode == 0, f"the run failed: {p.returncode}\n{out}\n{err}")
+    check("kt_end = 0.45" in open(case).read(), "the wrapper did not edit the original")
+    folder = run_folder(runs)
+    copy = open(os.path.join(folder, "case.toml")).read()
+    check("kt_end = 0.3" in copy, f"the run folder's copy is not the case as started:\n{copy}")
+    with h5py.File(os.path.join(folder, "diagnostics.h5"), "r") as f:
+        kt, steps, name = f["kt"][-1], int(f.attrs["steps"]), f.attrs["case"]
+    check(abs(kt - 0.3) < 1e-9, f"the run ended at kt {kt}, its case.toml says 0.3: it ran the edited original")
+    check(name == "tiny", f"the case's name is {name!r}, not the original's stem 'tiny'")
+    with h5py.File(os.path.join(folder, "exchange.h5"), "r") as f:
+        recorded = f.attrs["case_text"]
+    recorded = recorded.decode() if isinstance(recorded, bytes) else recorded
+    check(recorded == copy, f"the recording's case text is not RUN/case.toml:\n{recorded}")
+    print(f"the run followed its copy: {steps} steps to kt {kt}, the edited original ignored")
+
+
 if __name__ == "__main__":
     sys.exit(main(globals()))

@@ -112,8 +112,11 @@ struct CaseConfig {
 /// value, inconsistent combination) is reported at once in one capsim::Error naming the file, the line,
 /// the key, the closest known key and the allowed values. A relative path in it (capsule.mesh_file) is
 /// relative to the case file's folder, or to `case_folder` if given (a restart reads the copy RUN/case.toml
-/// against the folder of the case file it was started from), and is returned joined to it.
-CaseConfig read_case_file(const std::string& path, const std::string& case_folder = {});
+/// against the folder of the case file it was started from), and is returned joined to it. The case's name
+/// without [case] name is `default_name` if given (a run's copy RUN/case.toml: the original's stem), else the
+/// file's stem.
+CaseConfig read_case_file(const std::string& path, const std::string& case_folder = {},
+                          const std::string& default_name = {});
 
 /// The prefix of a run folder for a case name: letters, digits, '.', '_', '-' and '=' kept, every other
 /// character (a space, a slash, a newline, a shell metacharacter) replaced by '-', a leading '.' or '-' too,
@@ -129,7 +132,8 @@ std::vector<std::string> command_words(const std::string& command);
 
 /// The same for text in memory; `path` names it in messages, gives the default name and, unless
 /// `case_folder` is given, the folder relative paths are read from.
-CaseConfig parse_case(const std::string& text, const std::string& path, const std::string& case_folder = {});
+CaseConfig parse_case(const std::string& text, const std::string& path, const std::string& case_folder = {},
+                      const std::string& default_name = {});
 
 /// The reference of every key (Markdown), generated from the declarations.
 std::string case_reference();
