@@ -4,8 +4,10 @@
 #include "hdf5_support.hpp"
 
 #include "capsim/core/error.hpp"
+#include "capsim/core/fingerprint.hpp"
 #include "capsim/io/hdf5.hpp"
 
+#include <bit>
 #include <cerrno>
 #include <cstring>
 #include <fcntl.h>
@@ -31,6 +33,30 @@ void sync_path(const std::string& path, bool folder) {
     const int sync_error = errno;
     ::close(fd);
     CAPSIM_VERIFY(synced, "cannot sync '" << path << "' to the disk: " << std::strerror(sync_error));
+}
+
+// The checksum of a dataset is FNV-1a of its values' bytes in memory, which are the bytes the file stores
+// (float64 and int64, little-endian) on the hosts capsim builds for.
+static_assert(std::endian::native == std::endian::little, "the checksums hash little-endian values");
+
+constexpr const char* checksum_key = "fnv1a";
+
+std::string checksum_of(const void* data, std::size_t bytes) {
+    return Fingerprint().add(std::span(static_cast<const std::byte*>(data), bytes)).hex();
+}
+
+/// Writes the string attribute `key` = `value` of the object `owner` (the file, or a dataset).
+void write_string_attribute(hid_t owner, const std::string& key, const std::string& value,
+                            const std::string& what) {
+    const Hid type = owned(H5Tcopy(H5T_C_S1), H5Tclose, "make a string type");
+    check_status(H5Tset_size(type.get(), H5T_VARIABLE), "make a variable-length string type");
+    check_status(H5Tset_cset(type.get(), H5T_CSET_UTF8), "make a UTF-8 string type");
+    const Hid space = owned(H5Screate(H5S_SCALAR), H5Sclose, "make a scalar dataspace");
+    const Hid attribute =
+        owned(H5Acreate2(owner, key.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
+              "create " + what);
+    const char* text = value.c_str();
+    check_status(H5Awrite(attribute.get(), type.get(), &text), "write " + what);
 }
 
 std::string parent_folder(const std::string& path) {
@@ -65,6 +91,8 @@ struct StateFileWriter::Impl {
             check_status(H5Dwrite(dataset.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
                          "write '" + key + "' to the checkpoint '" + building + "'");
         }
+        write_string_attribute(dataset.get(), checksum_key, checksum_of(data, count * 8),
+                               "the checksum of '" + key + "' in the checkpoint '" + building + "'");
     }
 };
 
@@ -87,15 +115,8 @@ StateFileWriter::~StateFileWriter() {
 
 void StateFileWriter::label(const std::string& key, const std::string& value) {
     QuietHdf5 quiet;
-    const Hid type = owned(H5Tcopy(H5T_C_S1), H5Tclose, "make a string type");
-    check_status(H5Tset_size(type.get(), H5T_VARIABLE), "make a variable-length string type");
-    check_status(H5Tset_cset(type.get(), H5T_CSET_UTF8), "make a UTF-8 string type");
-    const Hid space = owned(H5Screate(H5S_SCALAR), H5Sclose, "make a scalar dataspace");
-    const Hid attribute =
-        owned(H5Acreate2(impl_->file.get(), key.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
-              H5Aclose, "create the label '" + key + "' of the checkpoint '" + impl_->building + "'");
-    const char* text = value.c_str();
-    check_status(H5Awrite(attribute.get(), type.get(), &text), "write the label '" + key + "'");
+    write_string_attribute(impl_->file.get(), key, value,
+                           "the label '" + key + "' of the checkpoint '" + impl_->building + "'");
 }
 
 void StateFileWriter::array(std::string_view name, std::span<double> values) {
@@ -153,10 +174,27 @@ struct StateFileReader::Impl {
         return {std::move(dataset), count};
     }
 
-    void read(const Hid& dataset, hid_t memory_type, void* data, std::string_view name) const {
+    /// Reads `count` values of 8 bytes and refuses them, naming the dataset and both checksums, when they
+    /// are not the values that were written (a flipped bit, a dataset rewritten without its checksum).
+    void read(const Hid& dataset, hid_t memory_type, void* data, std::size_t count,
+              std::string_view name) const {
+        const std::string key(name);
+        const auto stored = reader.string_attributes(key);
+        const auto checksum = stored.find(checksum_key);
+        CAPSIM_VERIFY(checksum != stored.end(), "the checkpoint '" << path << "' has no checksum of '" << key
+                                                                   << "' (attribute " << checksum_key
+                                                                   << "): it is damaged or was written "
+                                                                      "by a build that wrote none");
         QuietHdf5 quiet;
-        check_status(H5Dread(dataset.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
-                     "read '" + std::string(name) + "' from the checkpoint '" + path + "'");
+        if (count > 0) {
+            check_status(H5Dread(dataset.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
+                         "read '" + key + "' from the checkpoint '" + path + "'");
+        }
+        const std::string found = checksum_of(data, count * 8);
+        CAPSIM_VERIFY(found == checksum->second,
+                      "the dataset '" << key << "' of the checkpoint '" << path << "' has the checksum "
+                                      << found << ", but was written with " << checksum->second
+                                      << ": the file is damaged");
     }
 };
 
@@ -190,24 +228,20 @@ void StateFileReader::array(std::string_view name, std::span<double> values) {
     CAPSIM_VERIFY(count == static_cast<hssize_t>(values.size()),
                   "the checkpoint '" << impl_->path << "' holds " << count << " values of '" << name
                                      << "'; this solver needs " << values.size());
-    if (!values.empty()) {
-        impl_->read(dataset, H5T_NATIVE_DOUBLE, values.data(), name);
-    }
+    impl_->read(dataset, H5T_NATIVE_DOUBLE, values.data(), values.size(), name);
 }
 
 void StateFileReader::vector(std::string_view name, std::vector<double>& values) {
     const auto [dataset, count] = impl_->open(name);
     values.assign(static_cast<std::size_t>(count), 0.0);
-    if (count > 0) {
-        impl_->read(dataset, H5T_NATIVE_DOUBLE, values.data(), name);
-    }
+    impl_->read(dataset, H5T_NATIVE_DOUBLE, values.data(), values.size(), name);
 }
 
 void StateFileReader::integer(std::string_view name, std::int64_t& value) {
     const auto [dataset, count] = impl_->open(name);
     CAPSIM_VERIFY(count == 1, "the checkpoint '" << impl_->path << "' holds " << count << " values of '"
                                                  << name << "'; one integer expected");
-    impl_->read(dataset, H5T_NATIVE_INT64, &value, name);
+    impl_->read(dataset, H5T_NATIVE_INT64, &value, 1, name);
 }
 
 void StateFileReader::number(std::string_view name, double& value) {

@@ -113,6 +113,39 @@ TEST_CASE("a state file never committed leaves nothing; a reader refuses what do
     CHECK_THROWS_AS(StateFileReader(cut), capsim::Error);
 }
 
+TEST_CASE("a state file refuses a dataset whose bytes changed after it was written, naming it") {
+    TempDir dir;
+    const std::string path = dir.file("coupler.h5");
+    std::vector<double> x = {0.123456789, 0.987654321, 0.5};
+    std::vector<double> y = {7.25, 8.5};
+    {
+        StateFileWriter w(path);
+        w.array("nodes/positions", std::span<double>(x));
+        w.array("other", std::span<double>(y));
+        w.commit();
+    }
+    // The first value's eight bytes are stored once, contiguously: flip one bit of one of them.
+    std::string bytes;
+    {
+        std::ifstream in(path, std::ios::binary);
+        bytes.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    const std::string value(reinterpret_cast<const char*>(x.data()), sizeof(double));
+    const auto at = bytes.find(value);
+    REQUIRE(at != std::string::npos);
+    bytes[at + 3] = static_cast<char>(bytes[at + 3] ^ 0x10);
+    std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+
+    StateFileReader r(path);
+    std::vector<double> back(3);
+    CHECK_THROWS_WITH(r.array("nodes/positions", std::span<double>(back)),
+                      Catch::Contains("the dataset 'nodes/positions'") && Catch::Contains("coupler.h5") &&
+                          Catch::Contains("has the checksum") && Catch::Contains("but was written with"));
+    std::vector<double> other(2);
+    r.array("other", std::span<double>(other)); // the untouched dataset still reads
+    CHECK(same_bits(other, y));
+}
+
 TEST_CASE("commit_folder renames a complete folder into place and never over an existing one") {
     TempDir dir;
     const auto partial = dir.path() / "step-1.partial";

@@ -2,7 +2,9 @@
 // Checkpoint files (docs/architecture.md, checkpoints): a StateArchive (capsim/core/state_archive.hpp) in one
 // HDF5 file, so that a checkpoint can be opened with h5py like every other file capsim writes. Each array,
 // integer and number is a dataset under its name ("coarse/populations", "step"); the labels (which solver,
-// which build, which setup, which step) are string attributes of the file.
+// which build, which setup, which step) are string attributes of the file. Each dataset carries the FNV-1a
+// checksum of its values (capsim/core/fingerprint.hpp) as its string attribute "fnv1a": the reader refuses,
+// naming the file, the dataset and both checksums, values that are not those written (a flipped bit).
 //
 // A checkpoint is never half there. The writer builds "<path>.tmp", and commit() syncs it to the disk and
 // renames it onto <path>; a writer destroyed before commit() removes its .tmp. commit_folder() does the same
@@ -44,6 +46,7 @@ private:
 class StateFileReader final : public StateArchive {
 public:
     /// Opens a committed state file; throws capsim::Error naming the path when it is missing or unreadable.
+    /// Each read verifies the dataset's checksum and throws capsim::Error naming it when it does not match.
     explicit StateFileReader(std::string path);
     ~StateFileReader() override;
     StateFileReader(const StateFileReader&) = delete;
