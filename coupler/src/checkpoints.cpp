@@ -1,6 +1,8 @@
 #include "capsim/coupler/checkpoints.hpp"
 
+#include "capsim/core/build_info.hpp"
 #include "capsim/core/error.hpp"
+#include "capsim/core/fingerprint.hpp"
 #include "capsim/io/state_file.hpp"
 #include "capsim/protocol/control_messages.hpp"
 
@@ -99,6 +101,11 @@ fs::path Checkpoints::commit(std::int64_t n) {
 namespace {
 
 constexpr const char* coupler_kind = "capsim-coupler checkpoint";
+constexpr const char* step_dataset = "checkpoint_step";
+
+std::string input_label(const RunInput& input) {
+    return "input:" + input.name;
+}
 
 /// How a participant's state is kept: "checkpoint" (its own file), "stateless" (it needs none), "none".
 std::string state_kind(const protocol::ParticipantIdentity& identity) {
@@ -114,6 +121,22 @@ std::string solver_of(const protocol::ParticipantIdentity& identity) {
 
 } // namespace
 
+CheckpointOrigin make_origin(const std::vector<std::pair<RunInput, std::string>>& inputs) {
+    CheckpointOrigin origin;
+    origin.build = std::string(build_version()) + " (" + std::string(build_commit()) + ")";
+    Fingerprint all;
+    for (const auto& [input, bytes] : inputs) {
+        // Each input's name and length first, so that no two different lists of inputs hash the same bytes.
+        all.add(input.name).add(std::string_view("\0", 1)).add(std::to_string(bytes.size()));
+        all.add(std::string_view("\0", 1)).add(bytes);
+        RunInput kept = input;
+        kept.fingerprint = Fingerprint().add(bytes).hex();
+        origin.inputs.push_back(std::move(kept));
+    }
+    origin.case_fingerprint = all.hex();
+    return origin;
+}
+
 fs::path write_checkpoint(Checkpoints& checkpoints, std::int64_t n, const CheckpointOrigin& origin,
                           std::span<protocol::ParticipantLink* const> links,
                           const std::function<void(StateArchive&)>& save) {
@@ -123,20 +146,59 @@ fs::path write_checkpoint(Checkpoints& checkpoints, std::int64_t n, const Checkp
     coupler.label("case", origin.case_fingerprint);
     coupler.label("build", origin.build);
     coupler.label("step", std::to_string(n));
+    for (const RunInput& input : origin.inputs) {
+        coupler.label(input_label(input), input.fingerprint);
+    }
     for (protocol::ParticipantLink* link : links) {
         const auto& identity = link->identity();
         coupler.label(link->role() + ".solver", solver_of(identity));
         coupler.label(link->role() + ".state", state_kind(identity));
         if (state_kind(identity) == "checkpoint") {
             link->control(protocol::ControlRequest{protocol::MessageType::checkpoint, n,
-                                                   (folder / (link->role() + ".h5")).string()}
+                                                   (folder / (link->role() + ".h5")).string(),
+                                                   origin.case_fingerprint}
                               .write());
         }
     }
+    std::int64_t step = n;
+    coupler.integer(step_dataset, step);
     save(coupler);
     coupler.commit();
     return checkpoints.commit(n);
 }
+
+namespace {
+
+/// Refuses a checkpoint of other inputs, naming the inputs whose fingerprints differ.
+void verify_inputs(const CheckpointReader& reader, const CheckpointOrigin& expected) {
+    const std::string saved = reader.coupler.label("case");
+    if (saved == expected.case_fingerprint) {
+        return;
+    }
+    const std::string folder = reader.checkpoint.folder.string();
+    const auto& labels = reader.coupler.labels();
+    for (const RunInput& input : expected.inputs) {
+        const auto then = labels.find(input_label(input));
+        if (then == labels.end() || then->second == input.fingerprint) {
+            continue;
+        }
+        CAPSIM_VERIFY(input.name != "case.toml",
+                      "the checkpoint "
+                          << folder << " belongs to another case: its case file has the fingerprint "
+                          << then->second << ", this case file " << input.fingerprint << " (" << input.file
+                          << "; a restart must run the case file as it was run)");
+        CAPSIM_VERIFY(false, "the checkpoint " << folder << " was made with another " << input.name << ": "
+                                               << input.file << " has the fingerprint " << input.fingerprint
+                                               << ", the checkpoint's was " << then->second
+                                               << " (a restart must read the inputs it was started with)");
+    }
+    CAPSIM_VERIFY(false, "the checkpoint "
+                             << folder << " belongs to another case: its case file and inputs have the "
+                             << "fingerprint " << saved << ", this case file " << expected.case_fingerprint
+                             << " (a restart must run the case file as it was run)");
+}
+
+} // namespace
 
 CheckpointReader::CheckpointReader(CheckpointFolder where, const CheckpointOrigin& expected)
     : checkpoint(std::move(where))
@@ -144,12 +206,7 @@ CheckpointReader::CheckpointReader(CheckpointFolder where, const CheckpointOrigi
     const std::string file = coupler.path();
     CAPSIM_VERIFY(coupler.label("kind") == coupler_kind,
                   "'" << file << "' is a " << coupler.label("kind") << ", not a " << coupler_kind);
-    CAPSIM_VERIFY(coupler.label("case") == expected.case_fingerprint,
-                  "the checkpoint " << checkpoint.folder.string()
-                                    << " belongs to another case: its case file "
-                                    << "has the fingerprint " << coupler.label("case") << ", this case file "
-                                    << expected.case_fingerprint
-                                    << " (a restart must run the case file as it was run)");
+    verify_inputs(*this, expected);
     CAPSIM_VERIFY(coupler.label("build") == expected.build,
                   "the checkpoint " << checkpoint.folder.string() << " was written by capsim-coupler "
                                     << coupler.label("build") << "; this is capsim-coupler " << expected.build
@@ -158,6 +215,12 @@ CheckpointReader::CheckpointReader(CheckpointFolder where, const CheckpointOrigi
                   "the checkpoint " << checkpoint.folder.string() << " says it is of step "
                                     << coupler.label("step") << ", its folder's name says "
                                     << checkpoint.step);
+    std::int64_t step = -1;
+    coupler.integer(step_dataset, step);
+    CAPSIM_VERIFY(step == checkpoint.step, "the checkpoint '" << file << "' holds the state of step " << step
+                                                              << " (dataset " << step_dataset
+                                                              << "), but its label and folder say step "
+                                                              << checkpoint.step);
 }
 
 void restore_checkpoint(CheckpointReader& reader, std::span<protocol::ParticipantLink* const> links,
@@ -178,7 +241,8 @@ void restore_checkpoint(CheckpointReader& reader, std::span<protocol::Participan
                                         << "'s capabilities make it '" << state_kind(identity) << "'");
         if (kind == "checkpoint") {
             link->control(protocol::ControlRequest{protocol::MessageType::restore, n,
-                                                   (reader.checkpoint.folder / (role + ".h5")).string()}
+                                                   (reader.checkpoint.folder / (role + ".h5")).string(),
+                                                   reader.coupler.label("case")}
                               .write());
         } else if (kind == "none") {
             std::cout << "capsim-coupler: the " << role << " (" << solver_of(identity)

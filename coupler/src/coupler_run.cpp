@@ -6,9 +6,7 @@
 #include "socket_links.hpp"
 #include "step_times.hpp"
 
-#include "capsim/core/build_info.hpp"
 #include "capsim/core/error.hpp"
-#include "capsim/core/fingerprint.hpp"
 #include "capsim/core/stop_signal.hpp"
 #include "capsim/coupler/capsule_setup.hpp"
 #include "capsim/coupler/checkpoints.hpp"
@@ -45,12 +43,51 @@ void write_text(const fs::path& path, const std::string& text) {
     io::write_text_file(path.string(), text); // whole or not at all, a failure named with its reason
 }
 
-/// The case file's text: it goes into the recording and its fingerprint into the checkpoints.
+/// A file's bytes (the case file's text goes into the recording); every input's go into the fingerprint.
 std::string read_text(const fs::path& path) {
-    std::ifstream in(path);
+    std::ifstream in(path, std::ios::binary);
+    CAPSIM_VERIFY(in, "cannot read the input '" << path.string() << "'");
     std::stringstream text;
     text << in.rdbuf();
     return text.str();
+}
+
+/// The run folder keeps a copy of every file the case names (RUN/inputs/<name>), made at the first start;
+/// the run reads the copy, and so does a restart, whatever became of the original since. Returns the copy.
+fs::path keep_input(const fs::path& run_dir, const std::string& original, bool restart) {
+    const fs::path kept = run_dir / "inputs" / fs::path(original).filename();
+    if (!restart || !fs::exists(kept)) {
+        if (!fs::is_regular_file(original)) {
+            return original; // the case's check names it (prepare_case)
+        }
+        std::error_code error;
+        fs::create_directories(kept.parent_path(), error);
+        CAPSIM_VERIFY(!error,
+                      "cannot make the folder " << kept.parent_path().string() << ": " << error.message());
+        io::write_text_file(kept.string(), read_text(original));
+        return kept;
+    }
+    std::error_code error;
+    if (!fs::exists(original, error) || read_text(original) != read_text(kept)) {
+        std::cout << "capsim-coupler: " << original << " is not as it was when the run started; the restart "
+                  << "reads the run's copy " << kept.string() << "\n";
+    }
+    return kept;
+}
+
+/// The inputs of a run: the case file as run, then each file it names (read from the run's copies).
+std::vector<std::pair<RunInput, std::string>> run_inputs(CaseConfig& config, const std::string& case_text,
+                                                         const fs::path& run_dir, bool restart) {
+    std::vector<std::pair<RunInput, std::string>> inputs;
+    inputs.push_back({{"case.toml", config.path, ""}, case_text});
+    if (!config.capsule.mesh_file.empty()) {
+        const fs::path kept = keep_input(run_dir, config.capsule.mesh_file, restart);
+        if (fs::is_regular_file(kept)) {
+            config.capsule.mesh_file = kept.string();
+            inputs.push_back({{"capsule.mesh_file", kept.string(), ""}, read_text(kept)});
+        }
+    }
+    return inputs;
 }
 
 } // namespace
@@ -68,9 +105,8 @@ struct CouplerRun::Impl {
         , run_dir(std::move(dir))
         , factory(std::move(links))
         , case_text(read_text(config.path)) {
+        origin_ = make_origin(run_inputs(config, case_text, run_dir, restart));
         const CaseGeometry geometry = prepare_case(config);
-        origin_ = {Fingerprint().add(case_text).hex(),
-                   std::string(build_version()) + " (" + std::string(build_commit()) + ")"};
         derived = geometry.derived;
         reference = place_in_box(geometry.unit, derived);
         if (restart) {

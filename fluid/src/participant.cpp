@@ -159,14 +159,15 @@ void FluidParticipant::step(const protocol::Message& request, protocol::Message&
 void FluidParticipant::control(const protocol::Message& request, protocol::Message& ack,
                                protocol::StepContext& context) {
     CAPSIM_VERIFY(solver_ != nullptr, to_string(request.type()) << " before setup");
-    const std::string path = protocol::ControlRequest::read(request).path;
+    const protocol::ControlRequest control = protocol::ControlRequest::read(request);
+    const std::string& path = control.path;
     context.keep_alive(request.step());
     switch (request.type()) {
     case protocol::MessageType::checkpoint:
-        save_checkpoint(path, request.step());
+        save_checkpoint(control);
         break;
     case protocol::MessageType::restore:
-        restore_checkpoint(path, request.step());
+        restore_checkpoint(control);
         break;
     case protocol::MessageType::output: {
         solver_->complete_blocks();
@@ -190,22 +191,28 @@ std::string this_build() {
 
 } // namespace
 
-void FluidParticipant::save_checkpoint(const std::string& path, std::int64_t step) {
+void FluidParticipant::save_checkpoint(const protocol::ControlRequest& request) {
+    const std::int64_t step = request.step;
     // The coupler checkpoints between steps: before step n the fluid has taken n steps (counted from the
     // start of the run; a restored solver continues the count).
     CAPSIM_VERIFY(solver_->step() == step, "checkpoint asked for step "
                                                << step << ", but the fluid has taken " << solver_->step()
                                                << " steps");
-    io::StateFileWriter file(path);
+    io::StateFileWriter file(request.path);
     file.label("kind", checkpoint_kind);
     file.label("build", this_build());
     file.label("setup", setup_fingerprint_);
     file.label("step", std::to_string(step));
+    if (request.case_fingerprint) {
+        file.label("case", *request.case_fingerprint);
+    }
     solver_->serialize(file);
     file.commit();
 }
 
-void FluidParticipant::restore_checkpoint(const std::string& path, std::int64_t step) {
+void FluidParticipant::restore_checkpoint(const protocol::ControlRequest& request) {
+    const std::string& path = request.path;
+    const std::int64_t step = request.step;
     io::StateFileReader file(path);
     const auto verify = [&](const char* key, const std::string& ours, const char* meaning) {
         const std::string& saved = file.label(key);
@@ -216,7 +223,18 @@ void FluidParticipant::restore_checkpoint(const std::string& path, std::int64_t 
     verify("build", this_build(), "by the build");
     verify("setup", setup_fingerprint_, "under the setup of fingerprint");
     verify("step", std::to_string(step), "at step");
+    if (request.case_fingerprint) { // two cases of the same fluid set-up have the same setup fingerprint
+        const auto saved = file.labels().find("case");
+        const std::string label = saved == file.labels().end() ? "(none)" : saved->second;
+        CAPSIM_VERIFY(label == *request.case_fingerprint,
+                      "the checkpoint '" << path << "' was written for the case of fingerprint " << label
+                                         << "; this run's case has " << *request.case_fingerprint
+                                         << " (a fluid checkpoint of another case)");
+    }
     solver_->serialize(file);
+    CAPSIM_VERIFY(solver_->step() == step, "the checkpoint '" << path << "' is labelled step " << step
+                                                              << ", but its fluid state has taken "
+                                                              << solver_->step() << " steps");
 }
 
 } // namespace capsim::fluid

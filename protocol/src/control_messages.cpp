@@ -9,6 +9,9 @@ namespace capsim::protocol {
 Message ControlRequest::write() const {
     Message m(type, step, static_cast<double>(step));
     m.set(std::string(control_key::path), path);
+    if (case_fingerprint) {
+        m.set(std::string(control_key::case_fingerprint), *case_fingerprint);
+    }
     return m;
 }
 
@@ -16,7 +19,11 @@ ControlRequest ControlRequest::read(const Message& m) {
     const MessageType t = m.type();
     CAPSIM_VERIFY(t == MessageType::output || t == MessageType::checkpoint || t == MessageType::restore,
                   m.describe() << " is not a control request (output, checkpoint or restore)");
-    return {t, m.step(), m.text(control_key::path)};
+    ControlRequest request{t, m.step(), m.text(control_key::path), std::nullopt};
+    if (m.has(control_key::case_fingerprint)) {
+        request.case_fingerprint = m.text(control_key::case_fingerprint);
+    }
+    return request;
 }
 
 void OutputAck::write(Message& ack) const {

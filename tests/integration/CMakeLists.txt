@@ -29,7 +29,8 @@ capsim_integration_tests(replay_tests.py NAMES recording replay_drive replay_ser
 
 # Checkpoint and restart of the three processes (docs/running.md).
 capsim_integration_tests(restart_tests.py NAMES
-    restart_killed restart_stopped restart_participant_signal restart_refused restart_finished case_copy_read)
+    restart_killed restart_stopped restart_participant_signal restart_refused restart_finished case_copy_read
+    restart_mesh_changed restart_damaged)
 
 # The command lines: help of every program and command, refused arguments, the sweep's folder, test labels,
 # the benchmarks' --require-goals.

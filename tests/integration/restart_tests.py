@@ -253,5 +253,128 @@ def test_case_copy_read(runs):
     print(f"the run followed its copy: {steps} steps to kt {kt}, the edited original ignored")
 
 
+def icosphere_off(path, scale_node=None):
+    """A unit icosphere (162 nodes) as an .off mesh; `scale_node` moves one node outward by 2%."""
+    t = (1 + 5 ** 0.5) / 2
+    nodes = [np.array(v, float) for v in ((-1, t, 0), (1, t, 0), (-1, -t, 0), (1, -t, 0), (0, -1, t), (0, 1, t),
+                                          (0, -1, -t), (0, 1, -t), (t, 0, -1), (t, 0, 1), (-t, 0, -1), (-t, 0, 1))]
+    faces = [(0, 11, 5), (0, 5, 1), (0, 1, 7), (0, 7, 10), (0, 10, 11), (1, 5, 9), (5, 11, 4), (11, 10, 2),
+             (10, 7, 6), (7, 1, 8), (3, 9, 4), (3, 4, 2), (3, 2, 6), (3, 6, 8), (3, 8, 9), (4, 9, 5), (2, 4, 11),
+             (6, 2, 10), (8, 6, 7), (9, 8, 1)]
+    nodes = [v / np.linalg.norm(v) for v in nodes]
+    for _ in range(2):
+        middle = {}
+
+        def mid(a, b):
+            key = (min(a, b), max(a, b))
+            if key not in middle:
+                v = nodes[a] + nodes[b]
+                nodes.append(v / np.linalg.norm(v))
+                middle[key] = len(nodes) - 1
+            return middle[key]
+        faces = [f for a, b, c in faces for f in ((a, mid(a, b), mid(c, a)), (b, mid(b, c), mid(a, b)),
+                                                   (c, mid(c, a), mid(b, c)), (mid(a, b), mid(b, c), mid(c, a)))]
+    if scale_node is not None:
+        nodes[scale_node] = nodes[scale_node] * 1.02
+    with open(path, "w") as f:
+        f.write(f"OFF\n{len(nodes)} {len(faces)} 0\n")
+        f.writelines(f"{x!r} {y!r} {z!r}\n" for x, y, z in nodes)
+        f.writelines(f"3 {a} {b} {c}\n" for a, b, c in faces)
+
+
+def test_restart_mesh_changed(runs):
+    """A mesh_file case keeps its mesh in the run folder (RUN/inputs/<name>) and runs from that copy: a restart
+    after the original mesh changed reads the copy and says so; a copy changed since the checkpoint is
+    refused, naming the mesh (the checkpoint's fingerprint covers every input)."""
+    mesh = os.path.join(runs, "cap.off")
+    icosphere_off(mesh)
+    case = make_case(runs, LONG + '[capsule]\nshape = "mesh"\nmesh_file = "cap.off"\n')
+    for key in ("mesh_base", "mesh_level"):  # a mesh file needs neither
+        text = open(case).read()
+        open(case, "w").write("".join(l for l in text.splitlines(True) if not l.startswith(key)))
+    folder, _, _ = stopped_run(os.path.join(runs, "stopped"), case,
+                               lambda _, procs: os.kill(procs["coupler"], signal.SIGKILL))
+    kept = os.path.join(folder, "inputs", "cap.off")
+    check(os.path.exists(kept) and open(kept).read() == open(mesh).read(), "the run folder has no copy of the mesh")
+    saved = os.path.join(runs, "saved")
+    shutil.copytree(folder, saved, ignore=SOCKETS)
+
+    icosphere_off(mesh, scale_node=7)  # the original changed after the stop
+    code, out, err = restart(folder)
+    check(code == 0, f"the restart failed: {code}\n{out}\n{err}")
+    log = open(os.path.join(folder, "coupler.log")).read()
+    check(f"{mesh} is not as it was when the run started; the restart reads the run's copy {kept}" in log,
+          f"the restart does not say it reads the run's copy of the mesh:\n{log[-1500:]}")
+
+    shutil.rmtree(folder)
+    shutil.copytree(saved, folder, ignore=SOCKETS)
+    icosphere_off(kept, scale_node=7)  # the run's own copy changed: the checkpoint does not fit it
+    code, out, err = restart(folder)
+    log = open(os.path.join(folder, "coupler.log")).read()
+    check(code != 0 and "was made with another capsule.mesh_file: " + kept + " has the fingerprint" in log,
+          f"a checkpoint of another mesh was not refused naming it:\n{log[-1500:]}")
+    print("the changed original was ignored for the run's copy; a changed copy was refused")
+
+
+def test_restart_damaged(runs):
+    """A checkpoint whose coupler.h5 has a flipped byte, whose fluid.h5 comes from another case with the same
+    fluid set-up, or whose step labels were rewritten (folder and both files) is refused, naming what does
+    not fit."""
+    case = make_case(runs, LONG)
+    folder, _, _ = stopped_run(os.path.join(runs, "stopped"), case,
+                               lambda _, procs: os.kill(procs["coupler"], signal.SIGKILL))
+    newest = complete(folder)[-1]
+    saved = os.path.join(runs, "saved")
+    shutil.copytree(folder, saved, ignore=SOCKETS)
+    # Another case, the same fluid: another law (the fluid's setup does not name it).
+    other = make_case(runs, LONG + '[capsule]\nlaw = "skalak"\nC = 1\n', name="other")
+    other_folder, _, _ = stopped_run(os.path.join(runs, "other"), other,
+                                     lambda _, procs: os.kill(procs["coupler"], signal.SIGKILL))
+
+    def restore_saved():
+        shutil.rmtree(folder)
+        shutil.copytree(saved, folder, ignore=SOCKETS)
+
+    coupler_file = os.path.join(folder, "checkpoint", newest, "coupler.h5")
+    with h5py.File(coupler_file, "r") as f:
+        sets = []
+        f.visititems(lambda name, o: sets.append((o.size, name)) if isinstance(o, h5py.Dataset) else None)
+        size, name = max(sets)
+        offset = f[name].id.get_offset()
+    with open(coupler_file, "r+b") as f:
+        f.seek(offset + 8 * (size // 2) + 2)
+        byte = f.read(1)
+        f.seek(-1, 1)
+        f.write(bytes([byte[0] ^ 0x04]))
+    code, out, err = restart(folder)
+    log = open(os.path.join(folder, "coupler.log")).read()
+    check(code != 0 and f"the dataset '{name}' of the checkpoint '{coupler_file}' has the checksum" in log,
+          f"a flipped byte in {name} was not refused naming it:\n{log[-1500:]}")
+
+    restore_saved()
+    theirs = complete(other_folder)[-1]
+    check(theirs == newest, f"the other case's checkpoint is of another step ({theirs}, {newest})")
+    shutil.copy(os.path.join(other_folder, "checkpoint", theirs, "fluid.h5"),
+                os.path.join(folder, "checkpoint", newest, "fluid.h5"))
+    code, out, err = restart(folder)
+    log = open(os.path.join(folder, "coupler.log")).read()
+    check(code != 0 and "was written for the case of fingerprint" in log and "this run's case has" in log,
+          f"a fluid.h5 of another case was not refused:\n{log[-1500:]}")
+
+    restore_saved()
+    step = int(newest.split("-")[1])
+    later = step + 240  # still before the end of the case
+    moved = os.path.join(folder, "checkpoint", f"step-{later:012d}")
+    os.rename(os.path.join(folder, "checkpoint", newest), moved)
+    for name in ("coupler.h5", "fluid.h5"):
+        with h5py.File(os.path.join(moved, name), "r+") as f:
+            f.attrs["step"] = str(later)
+    code, out, err = restart(folder)
+    log = open(os.path.join(folder, "coupler.log")).read()
+    check(code != 0 and f"holds the state of step {step} (dataset checkpoint_step), but its label and folder "
+          f"say step {later}" in log, f"rewritten step labels were not refused:\n{log[-1500:]}")
+    print("a flipped byte, another case's fluid.h5 and rewritten steps were refused")
+
+
 if __name__ == "__main__":
     sys.exit(main(globals()))

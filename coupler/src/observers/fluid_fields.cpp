@@ -24,8 +24,8 @@ public:
         // The fluid's state after step n belongs to time n + 1.
         const std::int64_t n = state.step + 1;
         const auto file = outputs_.fluid_file(n);
-        const protocol::Message ack =
-            fluid_.control(protocol::ControlRequest{protocol::MessageType::output, n, file.string()}.write());
+        const protocol::Message ack = fluid_.control(
+            protocol::ControlRequest{protocol::MessageType::output, n, file.string(), {}}.write());
         // The fluid names the files it wrote, coarsest block first.
         const std::vector<std::filesystem::path> files = protocol::OutputAck::read(ack, file).files;
         for (std::size_t b = 0; b < files.size(); ++b) {

@@ -21,6 +21,8 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace capsim::coupler {
 
@@ -57,16 +59,30 @@ private:
 /// "step-000000012345", the name of step n's checkpoint folder.
 std::string checkpoint_name(std::int64_t n);
 
-/// What a checkpoint must match to be restored: the case file it was made from (its fingerprint) and the
-/// coupler's build. The participants' builds are in the checkpoint too, compared after their hellos.
+/// One input of a run: its name ("case.toml", "capsule.mesh_file"), the file read, and its bytes'
+/// fingerprint.
+struct RunInput {
+    std::string name;
+    std::string file;
+    std::string fingerprint;
+};
+
+/// What a checkpoint must match to be restored: the inputs it was made from (the fingerprint of all of them,
+/// the case file's text and every file it names, and each one's) and the coupler's build. The participants'
+/// builds are in the checkpoint too, compared after their hellos.
 struct CheckpointOrigin {
     std::string case_fingerprint;
     std::string build;
+    std::vector<RunInput> inputs;
 };
+
+/// The origin of a run on `inputs` (name, file, bytes), in their order, by the coupler's build.
+CheckpointOrigin make_origin(const std::vector<std::pair<RunInput, std::string>>& inputs);
 
 /// Writes the checkpoint of step n (the state after n steps): each participant that lists the checkpoint
 /// capability writes <role>.h5 (a `checkpoint` request), `save` writes the coupler's own state to coupler.h5
-/// with the labels of `origin` and of the participants; then the folder is committed. Returns the folder.
+/// with the labels of `origin` and of the participants, and the step as the dataset `checkpoint_step`; then
+/// the folder is committed. Each participant's request carries the case fingerprint. Returns the folder.
 std::filesystem::path write_checkpoint(Checkpoints& checkpoints, std::int64_t n,
                                        const CheckpointOrigin& origin,
                                        std::span<protocol::ParticipantLink* const> links,
@@ -74,8 +90,9 @@ std::filesystem::path write_checkpoint(Checkpoints& checkpoints, std::int64_t n,
 
 /// A checkpoint opened for a restart: its folder and the coupler's file in it.
 struct CheckpointReader {
-    /// Opens the coupler's file of `checkpoint` and refuses, naming both values, one of another case or of
-    /// another coupler build.
+    /// Opens the coupler's file of `checkpoint` and refuses, naming both values, one of another case (the
+    /// input that differs), of another coupler build, or whose step label or step dataset is not the step
+    /// of its folder's name.
     CheckpointReader(CheckpointFolder checkpoint, const CheckpointOrigin& expected);
     CheckpointFolder checkpoint;
     io::StateFileReader coupler;

@@ -6,6 +6,7 @@
 // in an HDF5 file (ShearFlowSolver::serialize, io/state_file.hpp).
 
 #include "capsim/fluid/shear_flow.hpp"
+#include "capsim/protocol/control_messages.hpp"
 #include "capsim/protocol/session.hpp"
 
 #include <memory>
@@ -24,14 +25,14 @@ public:
               protocol::StepContext& context) override;
     /// output: writes density, velocity and force of the block to the request's `path` (.vti).
     /// checkpoint: writes the state after the request's step - 1 to `path`, labelled with the solver, its
-    /// build, the setup's fingerprint and the step. restore: reads such a file, refusing one of another
-    /// solver, build, setup or step with both values.
+    /// build, the setup's fingerprint, the step and the request's case fingerprint. restore: reads such a
+    /// file, refusing one of another solver, build, setup, case or step with both values.
     void control(const protocol::Message& request, protocol::Message& ack,
                  protocol::StepContext& context) override;
 
 private:
-    void save_checkpoint(const std::string& path, std::int64_t step);
-    void restore_checkpoint(const std::string& path, std::int64_t step);
+    void save_checkpoint(const protocol::ControlRequest& request);
+    void restore_checkpoint(const protocol::ControlRequest& request);
 
     std::string setup_fingerprint_;
     std::unique_ptr<ShearFlowSolver> solver_;

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -15,13 +16,17 @@ namespace capsim::protocol {
 namespace control_key {
 inline constexpr std::string_view path = "path";
 inline constexpr std::string_view files = "files";
+inline constexpr std::string_view case_fingerprint = "case";
 } // namespace control_key
 
-/// output, checkpoint or restore at `step` (time = step): the file the participant writes or reads.
+/// output, checkpoint or restore at `step` (time = step): the file the participant writes or reads. A
+/// checkpoint or restore may carry the fingerprint of the run's case (attribute `case`): the participant
+/// labels its checkpoint with it and refuses to restore a file labelled with another one (or with none).
 struct ControlRequest {
     MessageType type = MessageType::output;
     std::int64_t step = 0;
     std::string path;
+    std::optional<std::string> case_fingerprint;
 
     Message write() const;
     /// Refuses a message of another type or without a path.
