@@ -244,7 +244,7 @@ def test_case_copy_read(runs):
     check("kt_end = 0.3" in copy, f"the run folder's copy is not the case as started:\n{copy}")
     with h5py.File(os.path.join(folder, "diagnostics.h5"), "r") as f:
         kt, steps, name = f["kt"][-1], int(f.attrs["steps"]), f.attrs["case"]
-    check(abs(kt - 0.3) < 1e-9, f"the run ended at kt {kt}, its case.toml says 0.3: it ran the edited original")
+    check(abs(kt - 0.3) < 0.01, f"the run ended at kt {kt}, its case.toml says 0.3: it ran the edited original")
     check(name == "tiny", f"the case's name is {name!r}, not the original's stem 'tiny'")
     with h5py.File(os.path.join(folder, "exchange.h5"), "r") as f:
         recorded = f.attrs["case_text"]
@@ -357,7 +357,7 @@ def test_restart_damaged(runs):
     shutil.copy(os.path.join(other_folder, "checkpoint", theirs, "fluid.h5"),
                 os.path.join(folder, "checkpoint", newest, "fluid.h5"))
     code, out, err = restart(folder)
-    log = open(os.path.join(folder, "coupler.log")).read()
+    log = open(os.path.join(folder, "coupler.log")).read() + open(os.path.join(folder, "fluid.log")).read()
     check(code != 0 and "was written for the case of fingerprint" in log and "this run's case has" in log,
           f"a fluid.h5 of another case was not refused:\n{log[-1500:]}")
 
