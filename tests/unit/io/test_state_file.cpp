@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <sstream>
 #include <vector>
 
 using capsim::io::StateFileReader;
@@ -128,7 +129,9 @@ TEST_CASE("a state file refuses a dataset whose bytes changed after it was writt
     std::string bytes;
     {
         std::ifstream in(path, std::ios::binary);
-        bytes.assign(std::istreambuf_iterator<char>(in), {});
+        std::stringstream text;
+        text << in.rdbuf();
+        bytes = text.str();
     }
     const std::string value(reinterpret_cast<const char*>(x.data()), sizeof(double));
     const auto at = bytes.find(value);
