@@ -230,7 +230,7 @@ def test_case_copy_read(runs):
             os.symlink(os.path.join(BUILD, "bin", name), os.path.join(fake_build, "bin", name))
     wrapper = os.path.join(fake_build, "bin", "capsim-coupler")
     with open(wrapper, "w") as f:  # edits the original once the run folder has its copy, then runs the coupler
-        f.write("#!/bin/sh\ncase \"$*\" in *--run-dir*) sed -i 's/^kt_end = .*/kt_end = 0.45/' "$ORIGINAL" ;; esac\n"
+        f.write("#!/bin/sh\ncase \"$*\" in *--run-dir*) sed -i 's/^kt_end = .*/kt_end = 0.45/' \"$ORIGINAL\" ;; esac\n"
                 f"exec {os.path.join(BUILD, 'bin', 'capsim-coupler')} \"$@\"\n")
     os.chmod(wrapper, 0o755)
     env = launcher_env(runs)
