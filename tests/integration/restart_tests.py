@@ -233,13 +233,15 @@ def test_case_copy_read(runs):
         f.write("#!/bin/sh\ncase \"$*\" in *--run-dir*) sed -i 's/^kt_end = .*/kt_end = 0.45/' \"$ORIGINAL\" ;; esac\n"
                 f"exec {os.path.join(BUILD, 'bin', 'capsim-coupler')} \"$@\"\n")
     os.chmod(wrapper, 0o755)
-    env = launcher_env(runs)
+    run_root = os.path.join(runs, "runs")  # the run folder alone in it, beside the stand-in build
+    os.makedirs(run_root)
+    env = launcher_env(run_root)
     env.update({"CAPSIM_BUILD_DIR": fake_build, "ORIGINAL": case})
-    p = start(case, runs, env=env)
+    p = start(case, run_root, env=env)
     out, err = p.communicate(timeout=120)
     check(p.returncode == 0, f"the run failed: {p.returncode}\n{out}\n{err}")
     check("kt_end = 0.45" in open(case).read(), "the wrapper did not edit the original")
-    folder = run_folder(runs)
+    folder = run_folder(run_root)
     copy = open(os.path.join(folder, "case.toml")).read()
     check("kt_end = 0.3" in copy, f"the run folder's copy is not the case as started:\n{copy}")
     with h5py.File(os.path.join(folder, "diagnostics.h5"), "r") as f:
