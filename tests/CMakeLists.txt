@@ -36,7 +36,7 @@ add_test(NAME tools:plot_runs COMMAND /usr/bin/python3 "${PROJECT_SOURCE_DIR}/te
 set_tests_properties(tools:plot_runs PROPERTIES LABELS unit)
 add_subdirectory(regression)
 
-# Packaging: the version written beside CMake's (CITATION.cff) is CMake's.
+# Packaging: the version written beside CMake's (CITATION.cff, the Python package) is CMake's.
 add_test(NAME packaging:versions COMMAND /usr/bin/python3 "${PROJECT_SOURCE_DIR}/tests/packaging/check_versions.py"
                                          "${PROJECT_SOURCE_DIR}" "${PROJECT_VERSION}")
 set_tests_properties(packaging:versions PROPERTIES LABELS unit)

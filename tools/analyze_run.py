@@ -4,7 +4,7 @@
     tools/analyze_run.py RUN_FOLDER [--json]
 
 - steady D and theta, the motion mode and small-deformation theory as the coupler computes them (the run's
-  summary, tools/run_summary.py: the means over the motion classifier's window, the second half of the run,
+  summary, capsim.read_summary of python/capsim: the means over the motion classifier's window, the second half of the run,
   with D's amplitude over it relative to its mean; a steady tank-treading capsule's is well under 1%);
 - the initial slope dD/d(kt), fitted over 0 < kt <= 0.03 (theory: 1/2 as kt -> 0, for any G), the mean
   slope over 0 < kt <= 0.2 (below 1/2 where the capsule nears its steady shape that early, as at small
@@ -14,23 +14,14 @@
   and the volume keep_volume restored (docs/validation.md);
 """
 import json
-import math
+import os
 import sys
 
-import os
-
-import h5py
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from run_summary import read_summary  # noqa: E402
-
-
-def load(folder):
-    with h5py.File(f"{folder}/diagnostics.h5", "r", swmr=True) as f:
-        data = {name: f[name][()] for name in f["/"]}
-        attrs = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()}
-    return data, attrs
+# The capsim package of this checkout (python/capsim): the readers of the run folder.
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "python"))
+from capsim import load_diagnostics, read_summary  # noqa: E402
 
 
 def volume_figures(d, kt):
@@ -48,7 +39,7 @@ def volume_figures(d, kt):
 
 
 def figures(folder):
-    d, attrs = load(folder)
+    d, attrs = load_diagnostics(folder)
     summary = read_summary(folder)
     kt, D, theta = d["kt"], d["D"], d["theta"]
 

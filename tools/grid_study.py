@@ -15,10 +15,12 @@ resolutions are printed, so that where D stops changing can be read off whether 
 docs/validation.md); it is printed as "(given)", not as a run of this study.
 """
 import math
+import os
 import re
 import sys
 
-import analyze_run
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "python"))
+from capsim import load_diagnostics  # noqa: E402
 
 
 def resolution(folder):
@@ -31,7 +33,7 @@ def resolution(folder):
 
 
 def window_mean(folder, kt0, kt1):
-    d, _ = analyze_run.load(folder)
+    d, _ = load_diagnostics(folder)
     rows = (d["kt"] >= kt0) & (d["kt"] <= kt1)
     if rows.sum() < 3:
         sys.exit(f"{folder}: fewer than 3 diagnostics rows in kt [{kt0}, {kt1}] (the run reached kt "

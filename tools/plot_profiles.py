@@ -20,6 +20,9 @@ import zlib
 
 import numpy as np
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "python"))
+import capsim  # noqa: E402 (the readers of the run folder)
+
 TYPES = {"Float64": "<f8", "Float32": "<f4", "Int64": "<i8", "Int32": "<i4", "UInt64": "<u8"}
 
 
@@ -62,13 +65,11 @@ def read_vtp(path):
 
 
 def surfaces(run):
-    """(kt, path) of every surface of a run, in time order."""
-    pvd = os.path.join(run, "vtk", "membrane.pvd")
-    if not os.path.exists(pvd):
-        fail(f"{run} has no vtk/membrane.pvd")
-    out = [(float(d.get("timestep")), os.path.join(run, "vtk", d.get("file")))
-           for d in ET.parse(pvd).getroot().iter("DataSet")]
-    return sorted(out)
+    """(kt, path) of every surface of a run, in time order (the capsim package's reader of vtk/membrane.pvd)."""
+    try:
+        return capsim.surfaces(run)
+    except FileNotFoundError as e:
+        fail(str(e))
 
 
 def section(points, triangles, y):

@@ -28,8 +28,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import analyze_run  # noqa: E402
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "python"))
+from capsim import load_diagnostics  # noqa: E402
 
 
 def label_fields(folder, attrs):
@@ -87,7 +87,7 @@ def amplitude(kt, values):
 def load_run(folder):
     if not os.path.isfile(os.path.join(folder, "diagnostics.h5")):
         sys.exit(f"plot: {folder} is not a run folder (no diagnostics.h5)")
-    d, attrs = analyze_run.load(folder)
+    d, attrs = load_diagnostics(folder)
     if len(d.get("kt", [])) == 0:
         sys.exit(f"plot: {folder}/diagnostics.h5 has no diagnostics rows (the run died before its first row)")
     return d, attrs

@@ -1,42 +1,7 @@
-"""A run folder's summary, as the coupler computes it (coupler/include/capsim/coupler/run_summary.hpp): the
-motion mode and its evidence, the steady D and theta (the means over the motion classifier's window), the
-largest changes, the mesh's drift and, for a finished run, the time split. The coupler writes it as
-summary.json when a run ends; for a run without one (still running, killed, stopped), `capsim-coupler
---summary RUN` computes the same from the run's diagnostics.h5. Tools read the summary here and never
-parse the text files or define "steady" again."""
-import json
+"""The run's summary for the tools: the capsim package's (python/capsim/summary.py), used in place from this
+checkout. Kept so that the tools and scripts that import run_summary go on working."""
 import os
-import subprocess
+import sys
 
-
-class SummaryError(Exception):
-    pass
-
-
-def coupler_program(build=None):
-    build = build or os.environ.get("CAPSIM_BUILD_DIR") or os.path.join(
-        os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "build")
-    return os.path.join(build, "bin", "capsim-coupler")
-
-
-def finished(run):
-    """Whether the run got to its end: its summary.json has the time split of all its steps."""
-    path = os.path.join(run, "summary.json")
-    if not os.path.isfile(path):
-        return False
-    with open(path) as f:
-        return json.load(f).get("timing") is not None
-
-
-def read_summary(run, build=None):
-    """The summary of the run folder `run`: its summary.json, else the coupler's --summary of its
-    diagnostics.h5 (timing then null). Raises SummaryError with the coupler's message when neither can be
-    had."""
-    path = os.path.join(run, "summary.json")
-    if os.path.isfile(path):
-        with open(path) as f:
-            return json.load(f)
-    done = subprocess.run([coupler_program(build), "--summary", run], capture_output=True, text=True)
-    if done.returncode != 0:
-        raise SummaryError(f"{run}: no summary.json, and {done.stderr.strip() or done.stdout.strip()}")
-    return json.loads(done.stdout)
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "python"))
+from capsim.summary import SummaryError, coupler_program, finished, read_summary  # noqa: E402,F401

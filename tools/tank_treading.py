@@ -21,8 +21,8 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import analyze_run  # noqa: E402 (the run's attributes, as the other tools read them)
-from run_summary import SummaryError, read_summary  # noqa: E402
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "python"))
+from capsim import SummaryError, load_diagnostics, read_summary  # noqa: E402 (the readers of the run folder)
 from plot_profiles import read_vtp, surfaces  # noqa: E402 (the one reader of capsim's surfaces)
 
 
@@ -81,7 +81,7 @@ def main():
     since = args.since if args.since is not None else (start if start is not None else 0.0)
     if not os.path.exists(os.path.join(args.run, "diagnostics.h5")):
         fail(f"{args.run} is not a run folder: it has no diagnostics.h5")
-    radius = float(analyze_run.load(args.run)[1]["radius"])
+    radius = float(load_diagnostics(args.run)[1]["radius"])
     chosen = [(kt, path) for kt, path in surfaces(args.run) if kt >= since]
     try:
         period, spread, nodes = tank_treading_period([kt for kt, _ in chosen],

@@ -56,3 +56,7 @@ set_tests_properties(integration:fuzz PROPERTIES LABELS integration TIMEOUT 600 
 # The step arrays through shared segments on one host (PROTOCOL.md §2.4).
 capsim_integration_tests(shared_memory_tests.py NAMES shared_memory_identical shared_memory_not_offered
                          fluid_works_ahead_identical)
+
+# The Python package python/ (capsim), installed into a temporary folder with pip, reads a run folder
+# (docs/installing.md).
+capsim_integration_tests(python_package_tests.py NAMES python_package)

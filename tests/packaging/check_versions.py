@@ -1,6 +1,6 @@
 #!/usr/bin/python3
-"""The version is the project's (CMakeLists.txt's project VERSION) everywhere else it is written: CITATION.cff,
-so they cannot drift.
+"""The version is the project's (CMakeLists.txt's project VERSION) everywhere else it is written: CITATION.cff
+and the Python package (python/capsim/__init__.py, which python/pyproject.toml reads), so they cannot drift.
 
     check_versions.py SOURCE_DIR PROJECT_VERSION
 """
@@ -10,7 +10,8 @@ import sys
 
 source, project_version = sys.argv[1], sys.argv[2]
 found = {}
-for path, pattern in (("CITATION.cff", r"^version:\s*\"?([^\s\"]+)\"?\s*$"),):
+for path, pattern in (("CITATION.cff", r"^version:\s*\"?([^\s\"]+)\"?\s*$"),
+                      ("python/capsim/__init__.py", r"^__version__\s*=\s*\"([^\"]+)\"")):
     with open(os.path.join(source, path)) as f:
         match = re.search(pattern, f.read(), re.MULTILINE)
     found[path] = match.group(1) if match else None
