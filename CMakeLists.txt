@@ -28,6 +28,8 @@ set(CAPSIM_MODULES core io protocol recording membrane fluid coupler replay)
 foreach(module IN LISTS CAPSIM_MODULES)
     add_subdirectory(${module})
 endforeach()
+capsim_install_package()
+install(FILES LICENSE CITATION.cff README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 
 if(CAPSIM_BUILD_BENCH)
     add_subdirectory(bench)

@@ -13,24 +13,58 @@ if(CAPSIM_NATIVE)
     target_compile_options(capsim_options INTERFACE $<$<CXX_COMPILER_ID:GNU,Clang>:-march=native>)
 endif()
 
+# Installation (docs/installing.md): the programs into bin/, the libraries into lib/, their public headers
+# into include/, and the CMake package capsim (lib/cmake/capsim) whose targets capsim::<module> a project
+# gets from find_package(capsim). Every library and program is installed where it is declared, below.
+include(GNUInstallDirs)
+set(CAPSIM_INSTALL_CMAKEDIR "${CMAKE_INSTALL_LIBDIR}/cmake/capsim")
+
+# capsim_install_library(TARGET NAME INCLUDE_DIR): installs the library TARGET as capsim::NAME of the
+# exported package, with the headers of INCLUDE_DIR (a folder that holds capsim/<module>/).
+function(capsim_install_library target name include_dir)
+    target_include_directories(${target} INTERFACE "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>")
+    set_target_properties(${target} PROPERTIES EXPORT_NAME ${name})
+    install(TARGETS ${target} EXPORT capsim-targets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+            LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+    install(DIRECTORY "${include_dir}/" DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+endfunction()
+
 # capsim_add_module(NAME SOURCES ... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
 # Declares the library capsim_<NAME> with the alias capsim::<NAME>; its public headers live in
-# <module>/include/capsim/<NAME>/.
+# <module>/include/capsim/<NAME>/. The shared options (capsim_options: warnings, -march=native) stay in the
+# build: the installed library carries none of them to its users.
 function(capsim_add_module name)
     cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
     add_library(capsim_${name} ${ARG_SOURCES})
     add_library(capsim::${name} ALIAS capsim_${name})
-    target_include_directories(capsim_${name} PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
-    target_link_libraries(capsim_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE capsim_options ${ARG_PRIVATE_DEPS})
+    target_include_directories(capsim_${name} PUBLIC "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>")
+    target_link_libraries(capsim_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE $<BUILD_INTERFACE:capsim_options>
+                                                                           ${ARG_PRIVATE_DEPS})
     set_target_properties(capsim_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+    capsim_install_library(capsim_${name} ${name} "${CMAKE_CURRENT_SOURCE_DIR}/include")
 endfunction()
 
-# capsim_add_app(TARGET SOURCES ... DEPS ...): a thin executable over module libraries, built into bin/.
+# capsim_add_app(TARGET SOURCES ... DEPS ...): a thin executable over module libraries, built into bin/ and
+# installed into bin/.
 function(capsim_add_app target)
     cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
     add_executable(${target} ${ARG_SOURCES})
     target_link_libraries(${target} PRIVATE capsim_options ${ARG_DEPS})
     set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
+    install(TARGETS ${target} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endfunction()
+
+# capsim_install_package(): the export of every installed library as the package capsim, with its version
+# and the packages its libraries need (cmake/capsimConfig.cmake.in). Called once, after the modules.
+function(capsim_install_package)
+    include(CMakePackageConfigHelpers)
+    install(EXPORT capsim-targets NAMESPACE capsim:: FILE capsimTargets.cmake DESTINATION ${CAPSIM_INSTALL_CMAKEDIR})
+    configure_package_config_file("${PROJECT_SOURCE_DIR}/cmake/capsimConfig.cmake.in"
+                                  "${PROJECT_BINARY_DIR}/capsimConfig.cmake" INSTALL_DESTINATION ${CAPSIM_INSTALL_CMAKEDIR})
+    write_basic_package_version_file("${PROJECT_BINARY_DIR}/capsimConfigVersion.cmake"
+                                     COMPATIBILITY SameMinorVersion)
+    install(FILES "${PROJECT_BINARY_DIR}/capsimConfig.cmake" "${PROJECT_BINARY_DIR}/capsimConfigVersion.cmake"
+            DESTINATION ${CAPSIM_INSTALL_CMAKEDIR})
 endfunction()
 
 # capsim_add_unit_test(TARGET SOURCES ... DEPS ... [LABELS ...]): a Catch2 executable whose test cases are

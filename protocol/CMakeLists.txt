@@ -10,4 +10,5 @@ capsim_add_module(protocol
 # no ZeroMQ, so that capsim::fluid and capsim::membrane name it without linking the protocol.
 add_library(capsim_protocol_names INTERFACE)
 add_library(capsim::protocol_names ALIAS capsim_protocol_names)
-target_include_directories(capsim_protocol_names INTERFACE "${CMAKE_CURRENT_SOURCE_DIR}/include")
+target_include_directories(capsim_protocol_names INTERFACE "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>")
+capsim_install_library(capsim_protocol_names protocol_names "${CMAKE_CURRENT_SOURCE_DIR}/include")

@@ -36,10 +36,15 @@ add_test(NAME tools:plot_runs COMMAND /usr/bin/python3 "${PROJECT_SOURCE_DIR}/te
 set_tests_properties(tools:plot_runs PROPERTIES LABELS unit)
 add_subdirectory(regression)
 
-# Packaging: the version written beside CMake's (CITATION.cff, the Python package) is CMake's.
+# Packaging: the version written beside CMake's (CITATION.cff, the Python package) is CMake's; the build,
+# installed to a temporary prefix, serves a project of its own through find_package(capsim)
+# (docs/installing.md).
 add_test(NAME packaging:versions COMMAND /usr/bin/python3 "${PROJECT_SOURCE_DIR}/tests/packaging/check_versions.py"
                                          "${PROJECT_SOURCE_DIR}" "${PROJECT_VERSION}")
 set_tests_properties(packaging:versions PROPERTIES LABELS unit)
+add_test(NAME packaging:install COMMAND "${PROJECT_SOURCE_DIR}/tests/packaging/check_install.sh"
+                                        "${PROJECT_SOURCE_DIR}" "${CMAKE_BINARY_DIR}")
+set_tests_properties(packaging:install PROPERTIES LABELS integration TIMEOUT 180)
 
 # The physics links no ZeroMQ: its unit tests and benchmarks, as built, need no libzmq; capsim-fluid, which
 # does (its participant adapter), shows that the check can fail.
