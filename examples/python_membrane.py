@@ -10,8 +10,16 @@ with numpy, and answers the coupler over one ZeroMQ DEALER socket. Use it from a
 
 (the launcher appends --endpoint ADDRESS), or check it against a recording of capsim's own membrane:
 
+    A=$(/usr/bin/python3 -c 'import sys, h5py; print(1e-10 * abs(h5py.File(sys.argv[1], "r")[
+        "steps/membrane/reply/arrays/forces"][()]).max())' RUN/exchange.h5)
     ./capsim replay drive --recording RUN/exchange.h5 --role membrane \\
-        --command "/usr/bin/python3 examples/python_membrane.py" --rtol 1e-10 --atol 1e-20
+        --command "/usr/bin/python3 examples/python_membrane.py" --rtol 1e-10 --atol "$A"
+
+The absolute tolerance is 1e-10 times the largest recorded force, as the test integration:replay_drive
+uses: the two membranes agree to round-off, and round-off is relative to the largest forces, not to each
+element. A node whose force is near zero (on a sphere at rest, every node at step 0) differs by about
+1e-17 absolutely, which an atol of 1e-20 and any rtol refuse at step 0. (For the tiny case's recording,
+tests/data/tiny-exchange.h5, A is 1.5e-14.)
 
 The mechanics, in the strain invariants of each triangle (C = F^T F in the triangle's reference plane,
 I1 = tr C - 2, I2 = det C - 1): the second Piola-Kirchhoff tension is S = 2 (W_1 1 + W_2 det(C) C^-1) with

@@ -25,7 +25,8 @@ capsim_integration_tests(stop_tests.py NAMES
     launcher_killed)
 
 # The exchange recording, its replay and the stand-in participants.
-capsim_integration_tests(replay_tests.py NAMES recording replay_drive replay_serve standins stored_recording)
+capsim_integration_tests(replay_tests.py NAMES recording replay_drive replay_serve standins stored_recording
+                         documented_python_replay)
 
 # Checkpoint and restart of the three processes (docs/running.md).
 capsim_integration_tests(restart_tests.py NAMES

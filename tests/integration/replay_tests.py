@@ -5,12 +5,14 @@ stand-in participants, and the recording stored in tests/data. CTest runs one te
 
     replay_tests.py SOURCE_DIR BUILD_DIR TEST_NAME
 """
+import ast
 import os
 import re
 import shutil
 import signal
 import subprocess
 import sys
+import textwrap
 
 import h5py
 import numpy as np
@@ -217,6 +219,27 @@ def test_stored_recording(runs):
               f"{role} against the stored recording: {done.returncode}\n{done.stdout[-2000:]}\n{done.stderr}")
         check("coupler 0.1.0 (" in done.stdout and f"the {role} now: capsim-{role}" in done.stdout,
               "the builds then and now are not named:\n" + done.stdout[:600])
+
+
+def test_documented_python_replay(runs):
+    """The command that examples/python_membrane.py documents for checking it against a recording, as written
+    there (its tolerance computed from the recording), passes on the stored recording; with --atol 1e-20
+    instead, round-off fails it at step 0, as the docstring says."""
+    with open(os.path.join(SOURCE, "examples", "python_membrane.py")) as f:
+        doc = ast.get_docstring(ast.parse(f.read()))  # as its reader sees it: "\\" is one backslash
+    block = re.search(r"^( *)A=\$\(.*?--atol \"\$A\"$", doc, re.MULTILINE | re.DOTALL)
+    check(block is not None, "examples/python_membrane.py documents no replay command with --atol \"$A\"")
+    script = textwrap.dedent(block.group(0)).replace("RUN/exchange.h5",
+                                                     os.path.join(SOURCE, "tests", "data", "tiny-exchange.h5"))
+    env = launcher_env(runs)
+    done = subprocess.run(["bash", "-c", "set -eo pipefail\n" + script], capture_output=True, text=True,
+                          cwd=SOURCE, env=env, timeout=180)
+    check(done.returncode == 0 and "passed: 20 steps of the membrane within rtol 1e-10" in done.stdout,
+          f"the documented command: {done.returncode}\n{script}\n{done.stdout[-1500:]}\n{done.stderr[-1500:]}")
+    strict = re.sub(r'--atol "\$A"', "--atol 1e-20", script)
+    done = subprocess.run(["bash", "-c", strict], capture_output=True, text=True, cwd=SOURCE, env=env, timeout=180)
+    check(done.returncode == 1 and "first step beyond the tolerance (rtol 1e-10, atol 1e-20): 0" in done.stdout,
+          f"with --atol 1e-20: {done.returncode}\n{done.stdout[-1500:]}")
 
 
 if __name__ == "__main__":
