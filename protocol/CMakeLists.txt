@@ -10,7 +10,8 @@ capsim_add_module(protocol
 # no ZeroMQ, so that capsim::fluid and capsim::membrane name it without linking the protocol.
 add_library(capsim_protocol_names INTERFACE)
 add_library(capsim::protocol_names ALIAS capsim_protocol_names)
-target_include_directories(capsim_protocol_names INTERFACE "${CMAKE_CURRENT_SOURCE_DIR}/include")
+target_include_directories(capsim_protocol_names INTERFACE "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>")
+capsim_install_library(capsim_protocol_names protocol_names "${CMAKE_CURRENT_SOURCE_DIR}/include")
 
 # The run's contract (run_contract.env, which the launcher sources) as C++ constants: one line per value.
 set(run_contract_env "${CMAKE_CURRENT_SOURCE_DIR}/run_contract.env")
@@ -35,5 +36,6 @@ file(CONFIGURE OUTPUT "${run_contract_header}" CONTENT
 namespace capsim::protocol::run_contract::values {
 ${run_contract_values}} // namespace capsim::protocol::run_contract::values
 ")
-target_include_directories(capsim_protocol PUBLIC "${CMAKE_CURRENT_BINARY_DIR}/generated")
-target_include_directories(capsim_protocol_names INTERFACE "${CMAKE_CURRENT_BINARY_DIR}/generated")
+target_include_directories(capsim_protocol PUBLIC "$<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>")
+target_include_directories(capsim_protocol_names INTERFACE "$<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>")
+install(FILES "${run_contract_header}" DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/capsim/protocol)
