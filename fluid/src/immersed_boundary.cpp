@@ -78,53 +78,83 @@ std::array<double, 4> axis_weights(DeltaKernel kernel, double a) {
     return {peskin4_delta(a + 1.0), peskin4_delta(a), peskin4_delta(a - 1.0), peskin4_delta(a - 2.0)};
 }
 
-/// Depth, in spacings from the block face, of the plane a node must keep the kernel's half-width from: 0 for
-/// a wall, 1/2 for an interface face (the plane of its ghost layer, half a spacing inside the block box).
-double ghost_depth(const Face& face) {
-    return face.kind == FaceKind::interface ? 0.5 : 0.0;
+/// How far along each axis a node may go, from the fills of its faces (ghost_fill.hpp).
+struct AxisReach {
+    std::array<bool, 3> crossed_both{}; // both faces let stencils cross: the node lies in [0, extent)
+    std::array<bool, 6> crosses{};      // per face
+    std::array<double, 6> depth{};      // per face that is not crossed: the plane to keep the half-width from
+};
+
+AxisReach reach_of(const FaceFills& fills) {
+    AxisReach r;
+    for (int f = 0; f < 6; ++f) {
+        r.crosses[f] = fills[f] != nullptr && fills[f]->stencils_cross();
+        // A wall's plane is the face itself; a fill's ghost layer lies ghost_depth inside it.
+        r.depth[f] = fills[f] == nullptr || r.crosses[f] ? 0.0 : fills[f]->ghost_depth();
+    }
+    for (int a = 0; a < 3; ++a) {
+        r.crossed_both[a] = r.crosses[2 * a] && r.crosses[2 * a + 1];
+    }
+    return r;
 }
 
 /// Why node n cannot be placed; only called once a node has been found invalid.
-[[noreturn]] void refuse_node(const BlockGeometry& g, const BlockFaces& faces, std::span<const double> x,
+[[noreturn]] void refuse_node(const BlockGeometry& g, const FaceFills& fills, std::span<const double> x,
                               std::int64_t n) {
     const double* p = x.data() + 3 * n;
     for (int a = 0; a < 3; ++a) {
         CAPSIM_VERIFY(std::isfinite(p[a]), "immersed-boundary node " << n << " has position (" << p[0] << ", "
                                                                      << p[1] << ", " << p[2] << ")");
     }
+    const AxisReach reach = reach_of(fills);
     for (int a = 0; a < 3; ++a) {
         const double t = (p[a] - g.origin[a]) / g.spacing;
         const double lo = g.origin[a];
         const double hi = g.origin[a] + g.extent[a] * g.spacing;
-        if (faces[2 * a].kind == FaceKind::periodic) {
+        if (reach.crossed_both[a]) {
             CAPSIM_VERIFY(t >= 0.0 && t < g.extent[a],
                           "immersed-boundary node " << n << " at (" << p[0] << ", " << p[1] << ", " << p[2]
                                                     << ") is outside the block: " << axis_name[a]
                                                     << " must lie in [" << lo << ", " << hi << ")");
-        } else {
-            // The edge a node must keep kernel_half_width from: a wall's plane, or the plane of the ghost
-            // layer of an interface face (the kernel must not reach the nodes that the interface fills).
-            const double lo_edge = ghost_depth(faces[2 * a]);
-            const double hi_edge = g.extent[a] - ghost_depth(faces[2 * a + 1]);
-            const bool low = t - lo_edge < hi_edge - t;
-            const FaceSide side = static_cast<FaceSide>(2 * a + (low ? 0 : 1));
-            const bool interface = faces[static_cast<int>(side)].kind == FaceKind::interface;
-            const double edge = g.origin[a] + (low ? lo_edge : hi_edge) * g.spacing;
-            CAPSIM_VERIFY(t >= lo_edge + kernel_half_width && t <= hi_edge - kernel_half_width,
-                          "immersed-boundary node "
-                              << n << " at (" << p[0] << ", " << p[1] << ", " << p[2] << ") is "
-                              << (low ? t - lo_edge : hi_edge - t) << " spacings from "
-                              << (interface ? "the interface layer of face " : "the face ") << face_name(side)
-                              << " (" << axis_name[a] << " = " << edge
-                              << ") of the block; the kernel reaches 2 spacings, so nodes must keep "
-                                 "at least that distance ("
-                              << axis_name[a] << " in [" << lo + (lo_edge + kernel_half_width) * g.spacing
-                              << ", " << hi - (g.extent[a] - hi_edge + kernel_half_width) * g.spacing
-                              << "])");
+            continue;
         }
+        // The edge a node must keep kernel_half_width from: a wall's plane, or the plane of the ghost layer
+        // of an interface face (the kernel must not reach the nodes that the interface fills); a crossed
+        // face asks only that the node be inside the block.
+        const double lo_edge = reach.depth[2 * a];
+        const double hi_edge = g.extent[a] - reach.depth[2 * a + 1];
+        const double lo_keep = reach.crosses[2 * a] ? 0.0 : kernel_half_width;
+        const double hi_keep = reach.crosses[2 * a + 1] ? 0.0 : kernel_half_width;
+        const bool low = t - lo_edge - lo_keep < hi_edge - hi_keep - t;
+        const FaceSide side = static_cast<FaceSide>(2 * a + (low ? 0 : 1));
+        const bool interface = reach.depth[static_cast<int>(side)] > 0.0;
+        const double edge = g.origin[a] + (low ? lo_edge : hi_edge) * g.spacing;
+        CAPSIM_VERIFY(
+            t >= lo_edge + lo_keep && (reach.crosses[2 * a + 1] ? t < hi_edge : t <= hi_edge - hi_keep),
+            "immersed-boundary node " << n << " at (" << p[0] << ", " << p[1] << ", " << p[2] << ") is "
+                                      << (low ? t - lo_edge : hi_edge - t) << " spacings from "
+                                      << (interface ? "the interface layer of face " : "the face ")
+                                      << face_name(side) << " (" << axis_name[a] << " = " << edge
+                                      << ") of the block; the kernel reaches 2 spacings, so nodes must keep "
+                                         "at least that distance ("
+                                      << axis_name[a] << " in [" << lo + (lo_edge + lo_keep) * g.spacing
+                                      << ", " << hi - (g.extent[a] - hi_edge + hi_keep) * g.spacing << "])");
     }
     fail("immersed-boundary node " + std::to_string(n) + " was refused for no reason found");
 }
+
+/// The ghost layer of an interface face for compute_stencils(geometry, faces, ...): filled from elsewhere
+/// (the coarse-to-fine interface), never reached by a stencil.
+class FilledLayer final : public GhostFill {
+public:
+    std::string name() const override { return "ghost layer"; }
+    StepFill before_step(Block&) override { return {}; }
+    void after_step(Block&) override {}
+    bool stencils_cross() const override { return false; }
+    int same_block_cell(int, int) const override { return -1; }
+    void fill_cells(const GhostFrame&, FaceSide, std::span<double>) const override {}
+    void sum_cells(const GhostFrame&, FaceSide, std::span<double>) const override {}
+};
 
 /// z-plane ranges owned by each thread, balanced by the number of stencils whose middle plane falls in them.
 std::vector<int> plane_partition(const BlockGeometry& g, std::span<const NodeStencil> stencils, int threads) {
@@ -233,32 +263,38 @@ double delta(DeltaKernel kernel, double r) {
     return kernel == DeltaKernel::cosine ? cosine_delta(r) : peskin4_delta(r);
 }
 
-void compute_stencils(const BlockGeometry& g, const BlockFaces& faces, DeltaKernel kernel,
-                      std::span<const double> positions, std::vector<NodeStencil>& stencils, int threads) {
+void compute_stencils(const BlockGeometry& g, const FaceFills& fills, DeltaKernel kernel,
+                      std::span<const double> positions, std::vector<NodeStencil>& stencils, int threads,
+                      const GhostFrame* frame) {
     CAPSIM_VERIFY(positions.size() % 3 == 0, "node positions have "
                                                  << positions.size()
                                                  << " values, not a multiple of 3 (x y z per node)");
+    CAPSIM_VERIFY(frame == nullptr || frame->block().extent == g.extent,
+                  "compute_stencils got a ghost frame of another block");
     const auto nodes = static_cast<std::int64_t>(positions.size() / 3);
     stencils.resize(static_cast<std::size_t>(nodes));
-    std::array<bool, 3> periodic{};
+    const AxisReach reach = reach_of(fills);
     std::array<double, 3> lowest{};
     std::array<double, 3> highest{};
+    std::array<int, 3> shift{}; // block index to the index the stencil holds (a frame's low margin)
     for (int a = 0; a < 3; ++a) {
-        periodic[a] = faces[2 * a].kind == FaceKind::periodic;
-        lowest[a] = periodic[a] ? 0.0 : kernel_half_width + ghost_depth(faces[2 * a]);
+        lowest[a] = reach.crosses[2 * a] ? 0.0 : kernel_half_width + reach.depth[2 * a];
         highest[a] =
-            periodic[a] ? g.extent[a] : g.extent[a] - kernel_half_width - ghost_depth(faces[2 * a + 1]);
+            reach.crosses[2 * a + 1] ? g.extent[a] : g.extent[a] - kernel_half_width - reach.depth[2 * a + 1];
+        shift[a] = frame != nullptr ? frame->margin(static_cast<FaceSide>(2 * a)) : 0;
     }
     std::int64_t bad = std::numeric_limits<std::int64_t>::max();
-#pragma omp parallel for schedule(static) num_threads(resolve_threads(threads)) reduction(min : bad)
+    std::int64_t unowned = std::numeric_limits<std::int64_t>::max();
+#pragma omp parallel for schedule(static) num_threads(resolve_threads(threads)) reduction(min : bad, unowned)
     for (std::int64_t n = 0; n < nodes; ++n) {
         NodeStencil& s = stencils[n];
+        s.crosses_x = false;
         for (int a = 0; a < 3; ++a) {
             const double t = (positions[3 * n + a] - g.origin[a]) / g.spacing;
-            // Periodic axes take [0, n) (half-open, so that a node maps to one place); walls take the closed
-            // range 2 spacings in. NaN fails both comparisons.
+            // Beside a crossed face the range ends at the face, half-open above (so that a node of a
+            // periodic axis maps to one place); beside the others it is closed, 2 spacings in. NaN fails.
             const bool inside =
-                periodic[a] ? (t >= lowest[a] && t < highest[a]) : (t >= lowest[a] && t <= highest[a]);
+                t >= lowest[a] && (reach.crosses[2 * a + 1] ? t < highest[a] : t <= highest[a]);
             if (!inside) {
                 bad = std::min(bad, n);
                 break;
@@ -271,17 +307,33 @@ void compute_stencils(const BlockGeometry& g, const BlockFaces& faces, DeltaKern
             std::array<double, 4>& wa = a == 0 ? s.wx : (a == 1 ? s.wy : s.wz);
             for (int m = 0; m < 4; ++m) {
                 int i = base + m;
-                if (periodic[a]) {
-                    i = (i % g.extent[a] + g.extent[a]) % g.extent[a];
+                if (i < 0 || i >= g.extent[a]) { // beyond a face: what its fill makes the cell
+                    s.crosses_x = s.crosses_x || a == 0;
+                    if (frame == nullptr) {
+                        i = fills[2 * a + (i < 0 ? 0 : 1)]->same_block_cell(i, g.extent[a]);
+                        unowned = i < 0 ? std::min(unowned, n) : unowned;
+                    }
                 }
-                idx[m] = i;
+                idx[m] = i + shift[a];
                 wa[m] = wgt[m];
             }
         }
     }
     if (bad != std::numeric_limits<std::int64_t>::max()) {
-        refuse_node(g, faces, positions, bad);
+        refuse_node(g, fills, positions, bad);
     }
+    CAPSIM_VERIFY(unowned == std::numeric_limits<std::int64_t>::max(),
+                  "immersed-boundary node " << unowned << " at (" << positions[3 * unowned] << ", "
+                                            << positions[3 * unowned + 1] << ", "
+                                            << positions[3 * unowned + 2]
+                                            << ") reaches cells that another block owns: its stencils need a "
+                                               "ghost frame (GhostFrame)");
+}
+
+void compute_stencils(const BlockGeometry& g, const BlockFaces& faces, DeltaKernel kernel,
+                      std::span<const double> positions, std::vector<NodeStencil>& stencils, int threads) {
+    static FilledLayer layer;
+    compute_stencils(g, default_fills(faces, &layer), kernel, positions, stencils, threads);
 }
 
 void spread_forces(const BlockGeometry& g, std::span<const NodeStencil> stencils,
@@ -309,7 +361,7 @@ void spread_forces(const BlockGeometry& g, std::span<const NodeStencil> stencils
                        const double Fx = forces[3 * n] * w;
                        const double Fy = forces[3 * n + 1] * w;
                        const double Fz = forces[3 * n + 2] * w;
-                       if (s.ix[3] == s.ix[0] + 3) { // no wrap: four neighbouring cells as one vector
+                       if (!s.crosses_x) { // four neighbouring cells as one vector
                            const Vec4 wx = load4(s.wx.data());
                            double* p = fx + row + s.ix[0];
                            store4(p, load4(p) + Fx * wx);
@@ -381,7 +433,7 @@ void interpolate_velocity(const BlockGeometry& g, std::span<const NodeStencil> s
 #pragma omp parallel for schedule(static) num_threads(resolve_threads(threads))
     for (std::int64_t n = 0; n < nodes; ++n) {
         const NodeStencil& s = stencils[n];
-        const bool contiguous = s.ix[3] == s.ix[0] + 3;
+        const bool contiguous = !s.crosses_x;
         double Ux = 0.0;
         double Uy = 0.0;
         double Uz = 0.0;
@@ -392,7 +444,7 @@ void interpolate_velocity(const BlockGeometry& g, std::span<const NodeStencil> s
                 double rx = 0.0;
                 double ry = 0.0;
                 double rz = 0.0;
-                if (contiguous) { // no wrap: four neighbouring cells as one vector
+                if (contiguous) { // four neighbouring cells as one vector
                     const Vec4 wx = load4(s.wx.data());
                     rx = sum4(wx * load4(ux + row + s.ix[0]));
                     ry = sum4(wx * load4(uy + row + s.ix[0]));

@@ -17,6 +17,7 @@
 // Peskin's 4-point kernel (Peskin, Acta Numerica 2002) has the same support and both moment conditions.
 
 #include "capsim/fluid/block.hpp"
+#include "capsim/fluid/ghost_fill.hpp"
 #include "capsim/protocol/ib_kernels.hpp"
 
 #include <array>
@@ -61,16 +62,31 @@ double cosine_delta(double r);
 double peskin4_delta(double r);
 double delta(DeltaKernel kernel, double r);
 
-/// Cells and 1-D weights a node reaches: the cells are (ix[a], iy[b], iz[c]) with periodic wrap applied,
-/// and the weight of that cell is wx[a] wy[b] wz[c].
+/// Cells and 1-D weights a node reaches: the cells are (ix[a], iy[b], iz[c]), and the weight of that cell is
+/// wx[a] wy[b] wz[c]. Beyond a face the cells are what the face's fill makes them: cells of the same block
+/// (the periodic wrap), or the ghost cells of a GhostFrame (then every index is a frame index).
 struct NodeStencil {
     std::array<std::int32_t, 4> ix{}, iy{}, iz{};
     std::array<double, 4> wx{}, wy{}, wz{};
+    /// The stencil reaches across an x face. Its four x cells are then taken one by one, in order (a
+    /// wrapped row is not four neighbouring cells), in a frame too, so that spreading and interpolation
+    /// do the same arithmetic on ghost cells as on the wrapped cells.
+    bool crosses_x = false;
 };
 
-/// Stencils of the nodes at `positions` (3N, node-major, fine-lattice coordinates). Throws capsim::Error
-/// naming the node and its position when it is not finite, lies outside the block along a periodic axis,
-/// or is closer than kernel_half_width spacings to a non-periodic face (a wall).
+/// Stencils of the nodes at `positions` (3N, node-major, fine-lattice coordinates). Along an axis whose two
+/// faces let stencils cross (GhostFill::stencils_cross: the periodic wrap) a node must lie in the block,
+/// [origin, origin + extent spacing); beside any other face it must keep kernel_half_width spacings from
+/// it (a wall) or from the plane of its ghost layer (GhostFill::ghost_depth). Cells beyond a crossed face
+/// are resolved by its fill (same_block_cell) or, with `frame`, are the frame's ghost cells: the indices
+/// are then frame indices, for spreading into and interpolating from a frame field. Throws capsim::Error
+/// naming the node and its position when it is not finite or out of place, and when a face's cells
+/// belong to another block and no frame is given.
+void compute_stencils(const BlockGeometry& geometry, const FaceFills& fills, DeltaKernel kernel,
+                      std::span<const double> positions, std::vector<NodeStencil>& stencils, int threads = 0,
+                      const GhostFrame* frame = nullptr);
+/// The same with the fills of the faces (default_fills): periodic faces wrap, an interface face is a
+/// ghost layer that no stencil may reach, a wall is a wall.
 void compute_stencils(const BlockGeometry& geometry, const BlockFaces& faces, DeltaKernel kernel,
                       std::span<const double> positions, std::vector<NodeStencil>& stencils, int threads = 0);
 
@@ -79,7 +95,8 @@ void compute_stencils(const BlockGeometry& geometry, const BlockFaces& faces, De
 void mark_stencil_rows(const BlockGeometry& geometry, std::span<const NodeStencil> stencils,
                        std::span<std::uint8_t> rows);
 
-/// Adds the nodal forces (3N) into the force density field (SoA, 3 * cells). No atomics: each thread owns a
+/// Adds the nodal forces (3N) into the force density field (SoA, 3 * cells; with frame stencils a frame
+/// field over the frame's geometry, then GhostFrame::sum). No atomics: each thread owns a
 /// slab of z-planes and adds, in node order, only into its own cells, so the result does not depend on the
 /// number of threads. Throws capsim::Error naming the node when a force is not finite.
 void spread_forces(const BlockGeometry& geometry, std::span<const NodeStencil> stencils,
@@ -91,7 +108,8 @@ void spread_forces(const BlockGeometry& geometry, std::span<const NodeStencil> s
 void clear_stencil_region(const BlockGeometry& geometry, std::span<const NodeStencil> stencils,
                           std::span<double> force_density, int threads = 0);
 
-/// Interpolates the velocity field (SoA, 3 * cells) at the nodes into `velocities` (3N).
+/// Interpolates the velocity field (SoA, 3 * cells; with frame stencils a frame field over the frame's
+/// geometry, its ghost cells filled by GhostFrame::fill) at the nodes into `velocities` (3N).
 void interpolate_velocity(const BlockGeometry& geometry, std::span<const NodeStencil> stencils,
                           std::span<const double> velocity_field, std::span<double> velocities,
                           int threads = 0);
