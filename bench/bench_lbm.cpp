@@ -13,6 +13,8 @@
 // pattern, and what the goal asks of each thread against what one thread does in cache and from memory
 // (the kernel runs no faster in cache than from memory; docs/performance.md).
 //
+// `bench_lbm ghost-layer` runs only the last part: the kernel's periodic wrap against a ghost layer.
+//
 // Single-precision populations (docs/fluid.md): the same steps with the populations stored as floats
 // (152 bytes per bare update, 200 for the solver's step), in the same run, as MLUPS, roofline ratio and the
 // speed-up over double.
@@ -21,6 +23,7 @@
 #include "copy_bandwidth.hpp"
 
 #include "capsim/fluid/block.hpp"
+#include "capsim/fluid/ghost_fill.hpp"
 #include "capsim/fluid/lattice.hpp"
 #include "capsim/fluid/lattice_boltzmann.hpp"
 
@@ -182,7 +185,70 @@ double aa_pattern_mlups(Block& block) {
 
 } // namespace
 
-int main() {
+/// The periodic wrap of the kernel's gather against the same box as a ghost layer (ghost_fill.hpp,
+/// PeriodicLayout::ghost_layer: a block one node longer on each side of every axis, its faces filled by a
+/// copy of the 5 inward populations before each step), for the solver's step at 48^3 (the paper's fine
+/// block) on 2 threads, in alternating rounds; MLUPS counted over the 48^3 owned nodes in both. This
+/// decided that the lattice keeps the in-kernel wrap (docs/performance.md).
+void ghost_layer_comparison() {
+    const int n = 48;
+    const int threads = std::min(2, omp_get_max_threads());
+    const auto flow = [](const std::array<double, 3>& x) {
+        FlowState s;
+        s.velocity = {0.01 * std::sin(0.1 * x[2]), 0.0, 0.005 * std::cos(0.1 * x[0])};
+        return s;
+    };
+    Block wrapped(BlockGeometry{{n, n, n}, {0, 0, 0}, 1.0}, periodic_faces(), 0.8, threads);
+    BlockFaces ghost_faces;
+    for (Face& f : ghost_faces) {
+        f.kind = FaceKind::interface;
+    }
+    Block ghosted(BlockGeometry{{n + 2, n + 2, n + 2}, {-1, -1, -1}, 1.0}, ghost_faces, 0.8, threads);
+    std::vector<PeriodicFill> fills;
+    FaceFills face_fills{};
+    for (int f = 0; f < 6; ++f) {
+        fills.emplace_back(static_cast<FaceSide>(f), PeriodicLayout::ghost_layer);
+    }
+    for (int f = 0; f < 6; ++f) {
+        face_fills[f] = &fills[f];
+    }
+    for (Block* b : {&wrapped, &ghosted}) {
+        initialize_flow(*b, flow);
+        std::fill(b->force().begin(), b->force().end(), 1e-7);
+    }
+    const double owned = static_cast<double>(n) * n * n;
+    double best[3] = {0, 0, 0}; // in-kernel step, ghost fill + step, the ghost fill alone
+    std::printf(
+        "\nThe periodic wrap in the kernel's gather against a ghost layer (48^3, %d threads, solver's "
+        "step, MLUPS of the owned nodes; load average %s):\n",
+        threads, load_average().c_str());
+    for (int round = 0; round < 5; ++round) {
+        const double a = timed_mlups(owned, 2, 3, [&] { collide_stream(wrapped, true); });
+        const double b = timed_mlups(owned, 2, 3, [&] {
+            fill_before_step(face_fills, ghosted);
+            collide_stream(ghosted, true);
+        });
+        const double c = timed_mlups(owned, 2, 3, [&] { fill_before_step(face_fills, ghosted); });
+        std::printf(
+            "  round %d: in the kernel %.1f, ghost layer %.1f (%+.1f%% time per step), the fill alone "
+            "%.1f%% of the in-kernel step\n",
+            round, a, b, 100.0 * (a / b - 1.0), 100.0 * a / c);
+        best[0] = std::max(best[0], a);
+        best[1] = std::max(best[1], b);
+        best[2] = std::max(best[2], c);
+    }
+    std::printf(
+        "best: in the kernel %.1f MLUPS, ghost layer %.1f MLUPS: the ghost layer takes %+.1f%% time per "
+        "step, its fill alone %.1f%%; load average %s\n",
+        best[0], best[1], 100.0 * (best[0] / best[1] - 1.0), 100.0 * best[0] / best[2],
+        load_average().c_str());
+}
+
+int main(int argc, char** argv) {
+    if (argc > 1 && std::string(argv[1]) == "ghost-layer") {
+        ghost_layer_comparison();
+        return 0;
+    }
     std::printf("bench_lbm: D3Q19 collide_stream (pull scheme, Guo forcing) against the copy bandwidth\n");
     std::printf("load average at start: %s (other work on the machine lowers every figure)\n",
                 load_average().c_str());
@@ -317,6 +383,7 @@ int main() {
                     0.8 * bandwidth[2] / 352e-3 / 2.0, one_thread_in_cache, in_cache_size,
                     one_thread_from_memory);
     }
+    ghost_layer_comparison();
     std::printf("load average at end: %s\n", load_average().c_str());
     return 0;
 }

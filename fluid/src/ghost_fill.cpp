@@ -20,11 +20,13 @@ bool low_side(FaceSide side) {
     return static_cast<int>(side) % 2 == 0;
 }
 
-/// Copies the stored populations (every velocity, the current set) of the layer `from` along `axis` into
+/// Copies the stored populations of the current set that point into the block through the face (e_axis =
+/// inward: the 5 that the step pulls from a ghost node into the block; on an edge or a corner the others
+/// come through the fills of the other faces, taken after this one) of the layer `from` along `axis` into
 /// the layer `to`, over the block's whole extent in the other two axes: the raw stored values, so that the
 /// copy is exact in either precision.
 template <class Real>
-void copy_layer(Block& block, int axis, int from, int to) {
+void copy_layer(Block& block, int axis, int from, int to, int inward) {
     Real* f = block.population_array<Real>();
     const std::array<int, 3> n = block.geometry().extent;
     const int a = axis == 0 ? 1 : 0;
@@ -41,7 +43,9 @@ void copy_layer(Block& block, int axis, int from, int to) {
             const std::int64_t s = block.population_index(source[0], source[1], source[2]);
             const std::int64_t t = block.population_index(target[0], target[1], target[2]);
             for (int q = 0; q < d3q19::Q; ++q) {
-                f[q * stride + t] = f[q * stride + s];
+                if (d3q19::e[q][axis] == inward) {
+                    f[q * stride + t] = f[q * stride + s];
+                }
             }
         }
     }
@@ -97,10 +101,11 @@ StepFill PeriodicFill::before_step(Block& block) {
     // Ghost 0 is owned node n - 2 (one period, n - 2 nodes, below it), ghost n - 1 is owned node 1.
     const int to = low_side(side_) ? 0 : n - 1;
     const int from = low_side(side_) ? n - 2 : 1;
+    const int inward = low_side(side_) ? 1 : -1;
     if (block.precision() == PopulationPrecision::single_precision) {
-        copy_layer<float>(block, axis, from, to);
+        copy_layer<float>(block, axis, from, to, inward);
     } else {
-        copy_layer<double>(block, axis, from, to);
+        copy_layer<double>(block, axis, from, to, inward);
     }
     return {};
 }

@@ -75,9 +75,9 @@ enum class PeriodicLayout {
     /// (docs/performance.md, "The periodic wrap as a ghost layer").
     in_kernel,
     /// The block carries a ghost layer on the face (FaceKind::interface; one more node on each side of the
-    /// axis than the period): before each step all 19 populations of the owned layer at the other end of the
-    /// period are copied into it, over the block's whole extent in the other axes (so that, with the faces
-    /// taken in FaceSide order, edges and corners come through too).
+    /// axis than the period): before each step the 5 populations that point into the block, of the owned
+    /// layer at the other end of the period, are copied into it over the block's whole extent in the other
+    /// axes (with the faces taken in FaceSide order, edges and corners come through too).
     ghost_layer,
 };
 
