@@ -1,6 +1,7 @@
 // The passes of the two-level lattice over its six interface planes (refinement.hpp): take_planes keeps the
 // coarse side's states at three coarse times, fill_ghosts builds the fine block's ghost layer from them by
-// interpolation in time and along both in-plane axes (Yu & Girimaji 2006; docs/fluid.md "Two grids").
+// interpolation in time and along both in-plane axes (Yu & Girimaji 2006; docs/fluid.md "Two grids"); the
+// fine block's fill (CoarseToFineFill) calls them around the fine step.
 
 #include "interface_kernels.hpp"
 
@@ -9,6 +10,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cstdint>
 #include <utility>
 #include <vector>
@@ -25,6 +27,10 @@ using interface::relaxed_population;
 using interface::S;
 
 namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
 
 /// The plane and the row within it of row `r` of the planes taken one after the other, `rows(p)` rows each.
 template <class Rows>
@@ -314,6 +320,51 @@ void TwoLevelLattice::fill_ghost_rows(const GhostPass& pass) {
             }
         }
     }
+}
+
+// The interface as the fine block's fill (refinement.hpp, CoarseToFineFill): the passes above, called around
+// the fine step.
+
+FaceFills TwoLevelLattice::fine_fills() {
+    fill_.lattice_ = this; // after a move of the lattice
+    FaceFills fills;
+    fills.fill(&fill_);
+    return fills;
+}
+
+StepFill CoarseToFineFill::before_step(Block& fine) {
+    TwoLevelLattice& l = *lattice_;
+    CAPSIM_VERIFY(&fine == &l.fine_, "the coarse-to-fine fill serves its own lattice's fine block");
+    const auto start = std::chrono::steady_clock::now();
+    StepFill fill;
+    fill.overlay = &l.ghost_overlay_;
+    if (l.fine_steps_ % 2 == 0) {
+        // The coarse step has just been taken (or done ahead, with this pass: the overlay is ready then).
+        if (!l.overlay_ready_) {
+            l.interface_before_even_fine_step(true);
+        }
+        fill.overlay_set = 0;
+    } else {
+        if (!l.overlay_ready_) { // right after a restore
+            l.interface_before_odd_fine_step();
+        }
+        fill.overlay_set = 1;
+        fill.capture = &l.shell_capture_;
+    }
+    l.times_.interface += seconds_since(start);
+    return fill;
+}
+
+void CoarseToFineFill::after_step(Block& fine) {
+    TwoLevelLattice& l = *lattice_;
+    if (l.fine_steps_ % 2 == 0) {
+        return;
+    }
+    (void)fine;
+    const auto start = std::chrono::steady_clock::now();
+    l.interface_after_odd_fine_step();
+    l.overlay_ready_ = false;
+    l.times_.interface += seconds_since(start);
 }
 
 } // namespace capsim::fluid

@@ -181,7 +181,8 @@ TwoLevelLattice::TwoLevelLattice(const BlockGeometry& coarse, const BlockFaces& 
                                  const RefinementBox& box, int threads, PopulationPrecision precision)
     : box_(validated(box, coarse))
     , coarse_(coarse, coarse_faces, coarse_tau(tau_fine), threads, precision)
-    , fine_(fine_block_geometry(box), interface_faces(), tau_fine, threads, precision) {
+    , fine_(fine_block_geometry(box), interface_faces(), tau_fine, threads, precision)
+    , coarse_fills_(default_fills(coarse_faces)) {
     for (int a = 0; a < 3; ++a) {
         cell_lower_[a] = box.lower[a] / 2;
         cell_upper_[a] = box.upper[a] / 2;
@@ -403,7 +404,7 @@ void TwoLevelLattice::prepare_even_step() {
     }
     const auto start = std::chrono::steady_clock::now();
     prepared_force_ = body_force_;
-    prepared_summary_ = collide_stream(coarse_, prepared_force_, nullptr, &plane_capture_);
+    prepared_summary_ = coarse_step(prepared_force_);
     interface_before_even_fine_step(false);
     prepared_ = true;
     times_.ahead += seconds_since(start);
@@ -420,6 +421,15 @@ void TwoLevelLattice::complete() {
     }
     fill_ghosts(!same_time);
     complete_ = true;
+}
+
+StepSummary TwoLevelLattice::coarse_step(bool coarse_force) {
+    // The coarse block's own faces (periodic in the kernel, walls) give no capture: the step captures the
+    // interface planes for the fine block's fill.
+    fill_before_step(coarse_fills_, coarse_);
+    const StepSummary summary = collide_stream(coarse_, coarse_force, nullptr, &plane_capture_);
+    fill_after_step(coarse_fills_, coarse_);
+    return summary;
 }
 
 StepSummary TwoLevelLattice::advance(bool fine_force, bool coarse_force,
@@ -439,24 +449,17 @@ StepSummary TwoLevelLattice::advance(bool fine_force, bool coarse_force,
             prepared_ = false;
         } else {
             undo_prepared();
-            timed(times_.coarse_step,
-                  [&] { coarse_summary_ = collide_stream(coarse_, coarse_force, nullptr, &plane_capture_); });
-            timed(times_.interface, [&] { interface_before_even_fine_step(true); });
+            timed(times_.coarse_step, [&] { coarse_summary_ = coarse_step(coarse_force); });
         }
-        timed(times_.fine_step, [&] {
-            summary = collide_stream(fine_, fine_force, fine_forced_rows, nullptr, &ghost_overlay_, 0);
-        });
-    } else {
-        if (!overlay_ready_) { // right after a restore
-            timed(times_.interface, [&] { interface_before_odd_fine_step(); });
-        }
-        timed(times_.fine_step, [&] {
-            summary =
-                collide_stream(fine_, fine_force, fine_forced_rows, &shell_capture_, &ghost_overlay_, 1);
-        });
-        timed(times_.interface, [&] { interface_after_odd_fine_step(); });
-        overlay_ready_ = false;
     }
+    // The fine block's faces: the interface builds (or has built ahead) the ghost layer this step stores.
+    const FaceFills fills = fine_fills();
+    const StepFill fill = fill_before_step(fills, fine_);
+    timed(times_.fine_step, [&] {
+        summary =
+            collide_stream(fine_, fine_force, fine_forced_rows, fill.capture, fill.overlay, fill.overlay_set);
+    });
+    fill_after_step(fills, fine_);
     ++fine_steps_;
     return summary;
 }

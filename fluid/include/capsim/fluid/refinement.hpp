@@ -23,6 +23,7 @@
 // the centred cubic (-1/16, 9/16, 9/16, -1/16) along each axis that needs it.
 
 #include "capsim/fluid/block.hpp"
+#include "capsim/fluid/ghost_fill.hpp"
 #include "capsim/fluid/lattice.hpp"
 #include "capsim/fluid/lattice_boltzmann.hpp"
 
@@ -80,6 +81,34 @@ struct InterfaceTimes {
     double fine_step = 0.0;
     double interface = 0.0;
     double ahead = 0.0; ///< prepare_even_step: the next coarse step and interface pass, done ahead
+};
+
+class TwoLevelLattice;
+
+/// The fine block's faces filled from the coarse block (the interface above) as one GhostFill, which serves
+/// all six faces: its passes build the six planes in one parallel region, and a ghost node on an edge or a
+/// corner belongs to the face of the lowest axis. Before an even fine step it takes the planes of the new
+/// coarse time and builds the ghost layer of both fine times of the coarse step (unless prepare_even_step
+/// did so ahead); before an odd step it gives the second (building it after a restore) and captures the
+/// covered layer the restriction reads; after an odd step it restricts the fine state to that layer. The
+/// step stores the ghost layer from its PopulationOverlay. No stencil may reach the ghost layer: the
+/// immersed boundary keeps 2 spacings from it.
+class CoarseToFineFill final : public GhostFill {
+public:
+    explicit CoarseToFineFill(TwoLevelLattice& lattice)
+        : lattice_(&lattice) {}
+    std::string name() const override { return "coarse-to-fine interface"; }
+    StepFill before_step(Block& fine) override;
+    void after_step(Block& fine) override;
+    bool stencils_cross() const override { return false; }
+    int same_block_cell(int, int) const override { return -1; }
+    // No stencil reaches the ghost layer, so no frame has ghost cells beyond these faces.
+    void fill_cells(const GhostFrame&, FaceSide, std::span<double>) const override {}
+    void sum_cells(const GhostFrame&, FaceSide, std::span<double>) const override {}
+
+private:
+    friend class TwoLevelLattice;
+    TwoLevelLattice* lattice_;
 };
 
 /// Coarse block over the domain and fine block in the refinement box, advanced one fine step at a time.
@@ -146,12 +175,21 @@ public:
 
     const InterfaceTimes& times() const { return times_; }
 
+    /// The fills of the coarse block's faces (default_fills: its periodic faces wrap in the kernel) and of
+    /// the fine block's (the CoarseToFineFill on all six). The fill points back at this lattice, so take
+    /// the fine fills again after moving the lattice.
+    const FaceFills& coarse_fills() const { return coarse_fills_; }
+    FaceFills fine_fills();
+
     /// Saves or restores (StateArchive) the whole two-level state: both blocks (Block::serialize), the three
     /// time levels of every interface plane, the fine step count and the coarse summary. A restored lattice
     /// steps on exactly as the saved one.
     void serialize(StateArchive& archive);
 
 private:
+    friend class CoarseToFineFill;
+    StepSummary coarse_step(bool coarse_force); // the coarse block's step through its fills, captured
+
     struct Plane {
         int normal = 0, a = 1, b = 2; // axes: normal, first and second in-plane
         int coarse_normal = 0;        // coarse index of the plane along its normal
@@ -251,6 +289,8 @@ private:
     InterfaceTimes times_;
     bool complete_ = true; // every covered coarse node holds the fine state, every ghost node all populations
     bool body_force_ = false; // the last advance's coarse_force: the interface reads the force fields
+    FaceFills coarse_fills_{};
+    CoarseToFineFill fill_{*this};
 };
 
 } // namespace capsim::fluid
