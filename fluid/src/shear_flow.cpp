@@ -56,49 +56,52 @@ void validate(const ShearFlowConfig& c) {
     }
 }
 
+namespace {
+
+std::unique_ptr<BlockSet> make_blocks(const ShearFlowConfig& c) {
+    if (c.refinement) {
+        const BlockGeometry coarse{{c.nx / 2, c.ny / 2, c.nz / 2}, {0.0, 0.0, 0.0}, 2.0};
+        return std::make_unique<TwoLevelBlockSet>(coarse, faces_of(c), c.tau, *c.refinement, c.threads,
+                                                  c.precision);
+    }
+    return std::make_unique<SingleBlockSet>(geometry_of(c), faces_of(c), c.tau, c.threads, c.precision);
+}
+
+} // namespace
+
 ShearFlowSolver::ShearFlowSolver(const ShearFlowConfig& config)
-    : config_(validated(config)) {
+    : config_(validated(config))
+    , blocks_(make_blocks(config_)) {
     const double k = config.shear_rate;
     const double middle = config.nz / 2.0;
-    const auto shear = [k, middle](const std::array<double, 3>& x) {
+    blocks_->initialize([k, middle](const std::array<double, 3>& x) {
         FlowState s;
         s.velocity = {k * (x[2] - middle), 0.0, 0.0};
         s.velocity_gradient[0][2] = k;
         return s;
-    };
-    if (config.refinement) {
-        const BlockGeometry coarse{{config.nx / 2, config.ny / 2, config.nz / 2}, {0.0, 0.0, 0.0}, 2.0};
-        lattice_ = std::make_unique<TwoLevelLattice>(coarse, faces_of(config), config.tau, *config.refinement,
-                                                     config.threads, config.precision);
-        lattice_->initialize(shear);
-        last_ = summarize(lattice_->fine());
-        initial_mass_ = cached_mass_ = lattice_->totals().mass;
-    } else {
-        single_ = std::make_unique<Block>(geometry_of(config), faces_of(config), config.tau, config.threads,
-                                          config.precision);
-        initialize_flow(*single_, shear);
-        last_ = summarize(*single_);
-        initial_mass_ = last_.mass;
-    }
+    });
+    last_ = summarize(blocks_->finest());
+    const std::optional<double> swept = blocks_->swept_mass();
+    has_swept_mass_ = swept.has_value();
+    cached_mass_ = swept.value_or(0.0);
+    initial_mass_ = swept.value_or(last_.mass);
 }
 
 std::vector<const Block*> ShearFlowSolver::blocks() const {
-    if (lattice_) {
-        return {&lattice_->coarse(), &lattice_->fine()};
-    }
-    return {single_.get()};
+    return {blocks_->blocks().begin(), blocks_->blocks().end()};
 }
 
-void ShearFlowSolver::check_finite(const Block& block, const StepSummary& summary) const {
+void ShearFlowSolver::check_finite(std::size_t index, const StepSummary& summary) const {
     if (summary.nonfinite_row < 0) {
         return;
     }
+    const Block& block = *blocks_->blocks()[index];
     const BlockGeometry& g = block.geometry();
     const auto n = block.cells();
     const int nx = g.extent[0];
     const std::vector<double> rho = block.density();
     auto u = block.velocity();
-    const char* which = lattice_ ? (&block == &lattice_->fine() ? "fine block " : "coarse block ") : "";
+    const std::string which = blocks_->block_name(index);
     for (int i = 0; i < nx; ++i) {
         const std::int64_t c = summary.nonfinite_row * nx + i;
         const bool bad = !std::isfinite(rho[c]) || !std::isfinite(u[c]) || !std::isfinite(u[n + c]) ||
@@ -119,7 +122,7 @@ void ShearFlowSolver::advance(std::span<const double> X, std::span<const double>
     CAPSIM_VERIFY(X.size() == F.size() && X.size() == U.size(),
                   "advance got " << X.size() << " position, " << F.size() << " force and " << U.size()
                                  << " velocity values; all three must be 3 per node");
-    Block& block = ib_block();
+    Block& block = blocks_->finest();
     const BlockGeometry& g = block.geometry();
     const int threads = block.threads();
     using Clock = std::chrono::steady_clock;
@@ -128,11 +131,11 @@ void ShearFlowSolver::advance(std::span<const double> X, std::span<const double>
     };
     const auto t0 = Clock::now();
     try {
-        compute_stencils(g, block.faces(), config_.kernel, X, stencils_, threads);
+        // The finest block's fills decide what a stencil may reach: the periodic wrap resolves its cells in
+        // the block, the coarse-to-fine interface's ghost layer keeps the nodes 2 spacings off.
+        compute_stencils(g, blocks_->finest_fills(), config_.kernel, X, stencils_, threads);
     } catch (const Error& error) {
-        CAPSIM_VERIFY(false, "at step " << step_ + 1 << ": " << error.what()
-                                        << (lattice_ ? " (the fine block of the refinement box " : "")
-                                        << (lattice_ ? describe(lattice_->box()) + ")" : std::string()));
+        CAPSIM_VERIFY(false, "at step " << step_ + 1 << ": " << error.what() << blocks_->finest_context());
     }
     if (force_field_dirty_) {
         std::fill(block.force().begin(), block.force().end(), 0.0);
@@ -145,64 +148,56 @@ void ShearFlowSolver::advance(std::span<const double> X, std::span<const double>
     forced_rows_.assign(static_cast<std::size_t>(g.extent[1]) * g.extent[2], 0);
     mark_stencil_rows(g, stencils_, forced_rows_);
     const auto t1 = Clock::now();
-    if (lattice_) {
-        const InterfaceTimes before = lattice_->times();
-        last_ = lattice_->advance(true, false, forced_rows_.data());
-        const InterfaceTimes& after = lattice_->times();
-        times_.lattice = after.coarse_step - before.coarse_step + after.fine_step - before.fine_step;
-        times_.interface = after.interface - before.interface;
-        times_.ahead = after.ahead - ahead_counted_;
-        ahead_counted_ = after.ahead;
-        check_finite(lattice_->coarse(), lattice_->coarse_summary());
-    } else {
-        last_ = collide_stream(block, true, forced_rows_.data());
-        times_.lattice = seconds(t1, Clock::now());
+    BlockSetTimes times;
+    last_ = blocks_->advance(forced_rows_.data(), times);
+    times_.lattice = times.lattice;
+    times_.interface = times.interface;
+    times_.ahead = times.ahead;
+    const std::vector<const StepSummary*> summaries = blocks_->summaries(last_);
+    for (std::size_t b = 0; b < summaries.size(); ++b) {
+        check_finite(b, *summaries[b]);
     }
-    check_finite(block, last_);
     const auto t2 = Clock::now();
     interpolate_velocity(g, stencils_, block.velocity(), U, threads);
     times_.immersed_boundary = seconds(t0, t1) + seconds(t2, Clock::now());
     std::swap(stencils_, previous_stencils_);
     ++step_;
-    // The two-level mass needs a sweep over both blocks (about a step's memory traffic): taken after every
-    // mass_sweep_every-th coarse step, when both blocks are at the same time.
+    // A mass that needs a sweep over the blocks (about a step's memory traffic) is taken after every
+    // mass_sweep_every-th step, when two levels are at the same time.
     constexpr std::int64_t mass_sweep_every = 64;
-    if (lattice_ && step_ % mass_sweep_every == 0) {
-        cached_mass_ = lattice_->totals().mass;
+    if (step_ % mass_sweep_every == 0) {
+        if (const std::optional<double> swept = blocks_->swept_mass()) {
+            cached_mass_ = *swept;
+        }
     }
 }
 
 void ShearFlowSolver::prepare_next_step() {
-    if (lattice_) {
-        lattice_->prepare_even_step();
-    }
+    blocks_->prepare_next_step();
 }
 
 void ShearFlowSolver::complete_blocks() {
-    if (lattice_) {
-        lattice_->complete();
-    }
-    compute_velocity(ib_block());
+    blocks_->complete();
+    compute_velocity(blocks_->finest());
 }
 
 FluidHealth ShearFlowSolver::health() const {
     FluidHealth h;
-    h.total_mass = lattice_ ? cached_mass_ : last_.mass;
+    h.total_mass = has_swept_mass_ ? cached_mass_ : last_.mass;
     h.relative_mass_drift = (h.total_mass - initial_mass_) / initial_mass_;
-    // The largest speed of the fine (or only) block and, with two levels, of the coarse block.
-    std::vector<std::pair<const Block*, const StepSummary*>> candidates = {{&block(), &last_}};
-    if (lattice_) {
-        candidates.emplace_back(&lattice_->coarse(), &lattice_->coarse_summary());
-    }
+    // The largest speed of the finest block, then of the coarser ones (a tie goes to the finer block).
+    const std::vector<const StepSummary*> summaries = blocks_->summaries(last_);
     double best = -1.0;
     // The step's summary has the largest |u|^2 and its row; the cell is found from the populations (the
     // velocity field of a row outside the immersed boundary's is not written: sparse forcing).
-    for (const auto& [b, summary] : candidates) {
-        const BlockGeometry& g = b->geometry();
+    for (std::size_t b = summaries.size(); b-- > 0;) {
+        const Block& block = *blocks_->blocks()[b];
+        const StepSummary& summary = *summaries[b];
+        const BlockGeometry& g = block.geometry();
         const int nx = g.extent[0];
-        for (int i = 0; i < nx && summary->max_speed_row >= 0; ++i) {
-            const auto cell = g.cell_of_index(summary->max_speed_row * nx + i);
-            const auto u = node_velocity(*b, cell[0], cell[1], cell[2]);
+        for (int i = 0; i < nx && summary.max_speed_row >= 0; ++i) {
+            const auto cell = g.cell_of_index(summary.max_speed_row * nx + i);
+            const auto u = node_velocity(block, cell[0], cell[1], cell[2]);
             const double u2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
             if (u2 > best) {
                 best = u2;
@@ -220,11 +215,7 @@ void ShearFlowSolver::serialize(StateArchive& archive) {
     archive.number("initial_mass", initial_mass_);
     archive.number("cached_mass", cached_mass_);
     last_.serialize(archive, "summary");
-    if (lattice_) {
-        lattice_->serialize(archive);
-    } else {
-        single_->serialize(archive, "block");
-    }
+    blocks_->serialize(archive);
     if (archive.reading()) {
         CAPSIM_VERIFY(step_ >= 0, "restored fluid step " << step_ << " must not be negative");
         previous_stencils_.clear();

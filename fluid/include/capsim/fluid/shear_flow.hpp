@@ -8,6 +8,7 @@
 // u = (k (z - nz/2), 0, 0).
 
 #include "capsim/fluid/block.hpp"
+#include "capsim/fluid/block_set.hpp"
 #include "capsim/fluid/immersed_boundary.hpp"
 #include "capsim/fluid/lattice_boltzmann.hpp"
 #include "capsim/fluid/refinement.hpp"
@@ -83,17 +84,18 @@ public:
     std::int64_t step() const { return step_; }
 
     const ShearFlowConfig& config() const { return config_; }
-    /// The block the immersed boundary works on: the fine block with a refinement box, else the only one.
-    const Block& block() const { return lattice_ ? lattice_->fine() : *single_; }
+    /// The block the immersed boundary works on: the finest (the fine block with a refinement box, else the
+    /// only one).
+    const Block& block() const { return blocks_->finest(); }
     /// Every block, coarsest first (one, or the coarse and the fine block).
     std::vector<const Block*> blocks() const;
+    /// The blocks with their fills (block_set.hpp).
+    const BlockSet& block_set() const { return *blocks_; }
     /// After advance() the velocity field is current only in the rows the immersed boundary reaches (sparse
     /// forcing), and with two grids the covered coarse nodes and the ghost layer hold only what the steps
     /// read. This completes every block (TwoLevelLattice::complete, then compute_velocity) for output and
     /// for velocity().
     void complete_blocks();
-    /// The two-level lattice, or nullptr for one block.
-    const TwoLevelLattice* two_level() const { return lattice_.get(); }
     double wall_speed() const { return config_.shear_rate * config_.nz / 2.0; }
 
     // Plain arrays for output and checkpoints. Cell index i + nx (j + ny k).
@@ -115,13 +117,12 @@ public:
     void serialize(StateArchive& archive);
 
 private:
-    Block& ib_block() { return lattice_ ? lattice_->fine() : *single_; }
-    void check_finite(const Block& block, const StepSummary& summary) const;
+    void check_finite(std::size_t block, const StepSummary& summary) const;
 
     ShearFlowConfig config_;
-    std::unique_ptr<Block> single_;
-    std::unique_ptr<TwoLevelLattice> lattice_;
-    double cached_mass_ = 0.0; // two levels: the mass of the last sweep (every mass_sweep_every steps)
+    std::unique_ptr<BlockSet> blocks_;
+    bool has_swept_mass_ = false; // the mass needs a sweep over the blocks (BlockSet::swept_mass)
+    double cached_mass_ = 0.0;    // the mass of the last sweep (every mass_sweep_every steps)
     std::vector<NodeStencil> stencils_;
     std::vector<NodeStencil> previous_stencils_;
     std::vector<std::uint8_t> forced_rows_; // rows of the immersed-boundary block that the stencils reach
@@ -130,7 +131,6 @@ private:
     double initial_mass_ = 0.0;
     StepSummary last_;
     FluidStepTimes times_;
-    double ahead_counted_ = 0.0; // InterfaceTimes::ahead at the end of the last advance()
 };
 
 } // namespace capsim::fluid
