@@ -168,24 +168,36 @@ BlockFaces interface_faces() {
 }
 
 const RefinementBox& validated(const RefinementBox& box, const BlockGeometry& coarse) {
-    CAPSIM_VERIFY(coarse.spacing == 2.0 && coarse.origin == (std::array<double, 3>{0.0, 0.0, 0.0}),
-                  "the coarse block of a two-level lattice has spacing 2 and origin 0 (got spacing "
+    // The origin is 0, or -2 along an axis where the coarse block carries a ghost layer (a periodic face as
+    // PeriodicLayout::ghost_layer): the box is validated against the domain the owned nodes cover.
+    bool origin_ok = true;
+    std::array<int, 3> domain{};
+    for (int a = 0; a < 3; ++a) {
+        const int ghost = coarse.origin[a] == -2.0 ? 1 : 0;
+        origin_ok = origin_ok && (coarse.origin[a] == 0.0 || ghost == 1);
+        domain[a] = 2 * (coarse.extent[a] - 2 * ghost);
+    }
+    CAPSIM_VERIFY(coarse.spacing == 2.0 && origin_ok,
+                  "the coarse block of a two-level lattice has spacing 2 and origin 0 (or -2 beside a ghost "
+                  "layer; got spacing "
                       << coarse.spacing << ")");
-    validate_refinement(box, {2 * coarse.extent[0], 2 * coarse.extent[1], 2 * coarse.extent[2]});
+    validate_refinement(box, domain);
     return box;
 }
 
 } // namespace
 
 TwoLevelLattice::TwoLevelLattice(const BlockGeometry& coarse, const BlockFaces& coarse_faces, double tau_fine,
-                                 const RefinementBox& box, int threads, PopulationPrecision precision)
+                                 const RefinementBox& box, int threads, PopulationPrecision precision,
+                                 const FaceFills* coarse_fills)
     : box_(validated(box, coarse))
     , coarse_(coarse, coarse_faces, coarse_tau(tau_fine), threads, precision)
     , fine_(fine_block_geometry(box), interface_faces(), tau_fine, threads, precision)
-    , coarse_fills_(default_fills(coarse_faces)) {
+    , coarse_fills_(coarse_fills != nullptr ? *coarse_fills : default_fills(coarse_faces)) {
     for (int a = 0; a < 3; ++a) {
-        cell_lower_[a] = box.lower[a] / 2;
-        cell_upper_[a] = box.upper[a] / 2;
+        const auto origin = static_cast<int>(coarse.origin[a]);
+        cell_lower_[a] = (box.lower[a] - origin) / 2;
+        cell_upper_[a] = (box.upper[a] - origin) / 2;
     }
     for (int normal = 0; normal < 3; ++normal) {
         for (int side = 0; side < 2; ++side) {
@@ -511,7 +523,8 @@ TwoLevelLattice::Totals TwoLevelLattice::totals() const {
         const double lo = box_.lower[a] + 1.5;
         const double hi = box_.upper[a] - 1.5;
         for (int m = 0; m < cg.extent[a]; ++m) {
-            covered[a].push_back(std::max(0.0, std::min(2.0 * m + 2.0, hi) - std::max(2.0 * m, lo)) / 2.0);
+            const double from = cg.origin[a] + 2.0 * m;
+            covered[a].push_back(std::max(0.0, std::min(from + 2.0, hi) - std::max(from, lo)) / 2.0);
         }
     }
     std::vector<double> weight(static_cast<std::size_t>(cg.extent[0]));

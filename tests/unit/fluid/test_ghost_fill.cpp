@@ -5,6 +5,7 @@
 #include "capsim/fluid/ghost_fill.hpp"
 #include "capsim/fluid/immersed_boundary.hpp"
 #include "capsim/fluid/lattice_boltzmann.hpp"
+#include "capsim/fluid/refinement.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -117,6 +118,72 @@ TEST_CASE("The periodic wrap as a ghost layer gives the kernel's wrap to the las
     CHECK(differing == 0);
     // The flow did move: the populations are not the initial ones.
     CHECK(summarize(wrapped).max_speed2 > 1e-4);
+}
+
+TEST_CASE(
+    "The periodic wrap as a ghost layer of the coarse block gives the kernel's wrap to the last bit (two "
+    "grids)") {
+    const bool walls = GENERATE(false, true);
+    const std::array<int, 3> n{10, 10, 10}; // coarse nodes of the periodic box (20 fine spacings)
+    const BlockFaces faces = walls ? shear_faces({-0.02, 0.0, 0.0}, {0.02, 0.0, 0.0}) : periodic_faces();
+    const RefinementBox box{{6, 4, 6}, {14, 16, 14}};
+    TwoLevelLattice wrapped(BlockGeometry{n, {0.0, 0.0, 0.0}, 2.0}, faces, 0.9, box, 2);
+    // The coarse block with one ghost node beyond every periodic face (origin -2 along those axes).
+    BlockGeometry gg{n, {0.0, 0.0, 0.0}, 2.0};
+    std::array<int, 3> lift{0, 0, 0};
+    FaceFills fills{};
+    std::vector<std::unique_ptr<PeriodicFill>> owned;
+    for (int f = 0; f < 6; ++f) {
+        if (faces[f].kind == FaceKind::periodic) {
+            owned.push_back(
+                std::make_unique<PeriodicFill>(static_cast<FaceSide>(f), PeriodicLayout::ghost_layer));
+            fills[f] = owned.back().get();
+        }
+    }
+    for (int a = 0; a < 3; ++a) {
+        if (faces[2 * a].kind == FaceKind::periodic) {
+            gg.extent[a] += 2;
+            gg.origin[a] = -2.0;
+            lift[a] = 1;
+        }
+    }
+    TwoLevelLattice ghosted(gg, with_ghost_layers(faces), 0.9, box, 2, PopulationPrecision::double_precision,
+                            &fills);
+    const std::array<int, 3> fine_extent{2 * n[0], 2 * n[1], 2 * n[2]};
+    const auto state = [&fine_extent](const std::array<double, 3>& x) { return wave(x, fine_extent); };
+    wrapped.initialize(state);
+    ghosted.initialize(state);
+    // A force in the fine block, the same in both (the immersed boundary's place).
+    std::vector<double> force(wrapped.fine().force().size());
+    for (std::size_t c = 0; c < force.size(); ++c) {
+        force[c] = 1e-4 * std::sin(0.37 * static_cast<double>(c));
+    }
+    std::copy(force.begin(), force.end(), wrapped.fine().force().begin());
+    std::copy(force.begin(), force.end(), ghosted.fine().force().begin());
+    int differing = 0;
+    for (int step = 0; step < 24; ++step) {
+        if (step % 3 == 0) {
+            ghosted.prepare_even_step(); // the coarse step done ahead: through the fills too
+        }
+        wrapped.advance(true);
+        ghosted.advance(true);
+        differing += wrapped.fine().copy_populations() != ghosted.fine().copy_populations();
+        const auto fw = wrapped.coarse().populations();
+        const auto fg = ghosted.coarse().populations();
+        for (int k = 0; k < n[2]; ++k) {
+            for (int j = 0; j < n[1]; ++j) {
+                for (int i = 0; i < n[0]; ++i) {
+                    const std::int64_t p = wrapped.coarse().population_index(i, j, k);
+                    const std::int64_t pg =
+                        ghosted.coarse().population_index(i + lift[0], j + lift[1], k + lift[2]);
+                    for (int q = 0; q < d3q19::Q; ++q) {
+                        differing += fw.get(q, p) != fg.get(q, pg);
+                    }
+                }
+            }
+        }
+    }
+    CHECK(differing == 0);
 }
 
 namespace {

@@ -114,11 +114,15 @@ private:
 /// Coarse block over the domain and fine block in the refinement box, advanced one fine step at a time.
 class TwoLevelLattice {
 public:
-    /// `coarse` is the coarse block's geometry (spacing 2) and faces; `tau_fine` the fine relaxation time.
-    /// Throws capsim::Error for an invalid box (validate_refinement) or blocks.
+    /// `coarse` is the coarse block's geometry (spacing 2, origin 0) and faces; `tau_fine` the fine
+    /// relaxation time. `coarse_fills`: the fills of the coarse block's faces (default: default_fills, the
+    /// kernel's wrap); a coarse block with a ghost layer beyond a periodic face (PeriodicLayout::ghost_layer)
+    /// has one more node on each side of that axis and origin -2 along it. Throws capsim::Error for an
+    /// invalid box (validate_refinement, against the owned nodes' domain) or blocks.
     TwoLevelLattice(const BlockGeometry& coarse, const BlockFaces& coarse_faces, double tau_fine,
                     const RefinementBox& box, int threads = 0,
-                    PopulationPrecision precision = PopulationPrecision::double_precision);
+                    PopulationPrecision precision = PopulationPrecision::double_precision,
+                    const FaceFills* coarse_fills = nullptr);
 
     /// Sets both blocks to the post-collision state of the flow (initialize_flow) and the interface
     /// history to that state.
