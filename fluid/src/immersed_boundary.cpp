@@ -140,7 +140,10 @@ AxisReach reach_of(const FaceFills& fills) {
                                       << axis_name[a] << " in [" << lo + (lo_edge + lo_keep) * g.spacing
                                       << ", " << hi - (g.extent[a] - hi_edge + hi_keep) * g.spacing << "])");
     }
-    fail("immersed-boundary node " + std::to_string(n) + " was refused for no reason found");
+    // In place: then a cell it reaches beyond a face belongs to another block and no frame was given.
+    fail("immersed-boundary node " + std::to_string(n) + " at (" + std::to_string(p[0]) + ", " +
+         std::to_string(p[1]) + ", " + std::to_string(p[2]) +
+         ") reaches cells that another block owns: its stencils need a ghost frame (GhostFrame)");
 }
 
 /// The ghost layer of an interface face for compute_stencils(geometry, faces, ...): filled from elsewhere
@@ -277,24 +280,27 @@ void compute_stencils(const BlockGeometry& g, const FaceFills& fills, DeltaKerne
     std::array<double, 3> lowest{};
     std::array<double, 3> highest{};
     std::array<int, 3> shift{}; // block index to the index the stencil holds (a frame's low margin)
+    std::array<bool, 3> half_open{};
+    std::array<int, 3> extent = g.extent;
     for (int a = 0; a < 3; ++a) {
+        half_open[a] = reach.crosses[2 * a + 1];
         lowest[a] = reach.crosses[2 * a] ? 0.0 : kernel_half_width + reach.depth[2 * a];
         highest[a] =
             reach.crosses[2 * a + 1] ? g.extent[a] : g.extent[a] - kernel_half_width - reach.depth[2 * a + 1];
         shift[a] = frame != nullptr ? frame->margin(static_cast<FaceSide>(2 * a)) : 0;
     }
+    // A node out of place, or one whose cells beyond a face another block owns (with no frame), is `bad`.
     std::int64_t bad = std::numeric_limits<std::int64_t>::max();
-    std::int64_t unowned = std::numeric_limits<std::int64_t>::max();
-#pragma omp parallel for schedule(static) num_threads(resolve_threads(threads)) reduction(min : bad, unowned)
+#pragma omp parallel for schedule(static) num_threads(resolve_threads(threads)) reduction(min                \
+                                                                                          : bad)             \
+    firstprivate(lowest, highest, shift, half_open, extent)
     for (std::int64_t n = 0; n < nodes; ++n) {
         NodeStencil& s = stencils[n];
-        s.crosses_x = false;
         for (int a = 0; a < 3; ++a) {
             const double t = (positions[3 * n + a] - g.origin[a]) / g.spacing;
             // Beside a crossed face the range ends at the face, half-open above (so that a node of a
             // periodic axis maps to one place); beside the others it is closed, 2 spacings in. NaN fails.
-            const bool inside =
-                t >= lowest[a] && (reach.crosses[2 * a + 1] ? t < highest[a] : t <= highest[a]);
+            const bool inside = t >= lowest[a] && (half_open[a] ? t < highest[a] : t <= highest[a]);
             if (!inside) {
                 bad = std::min(bad, n);
                 break;
@@ -307,12 +313,9 @@ void compute_stencils(const BlockGeometry& g, const FaceFills& fills, DeltaKerne
             std::array<double, 4>& wa = a == 0 ? s.wx : (a == 1 ? s.wy : s.wz);
             for (int m = 0; m < 4; ++m) {
                 int i = base + m;
-                if (i < 0 || i >= g.extent[a]) { // beyond a face: what its fill makes the cell
-                    s.crosses_x = s.crosses_x || a == 0;
-                    if (frame == nullptr) {
-                        i = fills[2 * a + (i < 0 ? 0 : 1)]->same_block_cell(i, g.extent[a]);
-                        unowned = i < 0 ? std::min(unowned, n) : unowned;
-                    }
+                if ((i < 0 || i >= extent[a]) && frame == nullptr) { // beyond a face: what its fill makes it
+                    i = fills[2 * a + (i < 0 ? 0 : 1)]->same_block_cell(i, extent[a]);
+                    bad = i < 0 ? std::min(bad, n) : bad;
                 }
                 idx[m] = i + shift[a];
                 wa[m] = wgt[m];
@@ -322,12 +325,6 @@ void compute_stencils(const BlockGeometry& g, const FaceFills& fills, DeltaKerne
     if (bad != std::numeric_limits<std::int64_t>::max()) {
         refuse_node(g, fills, positions, bad);
     }
-    CAPSIM_VERIFY(unowned == std::numeric_limits<std::int64_t>::max(),
-                  "immersed-boundary node " << unowned << " at (" << positions[3 * unowned] << ", "
-                                            << positions[3 * unowned + 1] << ", "
-                                            << positions[3 * unowned + 2]
-                                            << ") reaches cells that another block owns: its stencils need a "
-                                               "ghost frame (GhostFrame)");
 }
 
 void compute_stencils(const BlockGeometry& g, const BlockFaces& faces, DeltaKernel kernel,
@@ -336,8 +333,30 @@ void compute_stencils(const BlockGeometry& g, const BlockFaces& faces, DeltaKern
     compute_stencils(g, default_fills(faces, &layer), kernel, positions, stencils, threads);
 }
 
-void spread_forces(const BlockGeometry& g, std::span<const NodeStencil> stencils,
-                   std::span<const double> forces, std::span<double> force_density, int threads) {
+namespace {
+
+/// Whether a stencil's four x cells are neighbours in memory, taken as one vector: in a block, when they
+/// are four successive indices (a wrapped stencil is not); in a frame, also only when none lies beyond an x
+/// face, so that a stencil across one does the arithmetic of the wrapped stencil on the ghost cells.
+struct InBlock {
+    bool operator()(const NodeStencil& s) const { return s.ix[3] == s.ix[0] + 3; }
+};
+struct InFrame {
+    int first, end; // the owned x cells of the frame
+    bool operator()(const NodeStencil& s) const {
+        return s.ix[3] == s.ix[0] + 3 && s.ix[0] >= first && s.ix[3] < end;
+    }
+};
+
+InFrame owned_x(const GhostFrame& frame) {
+    const int first = frame.margin(FaceSide::x_low);
+    return {first, first + frame.block().extent[0]};
+}
+
+template <class Contiguous>
+void spread_with(const BlockGeometry& g, std::span<const NodeStencil> stencils,
+                 std::span<const double> forces, std::span<double> force_density, int threads,
+                 Contiguous contiguous) {
     const std::int64_t cells = g.cells();
     CAPSIM_VERIFY(forces.size() == 3 * stencils.size(),
                   "nodal forces have " << forces.size() << " values; 3 * " << stencils.size()
@@ -361,7 +380,7 @@ void spread_forces(const BlockGeometry& g, std::span<const NodeStencil> stencils
                        const double Fx = forces[3 * n] * w;
                        const double Fy = forces[3 * n + 1] * w;
                        const double Fz = forces[3 * n + 2] * w;
-                       if (!s.crosses_x) { // four neighbouring cells as one vector
+                       if (contiguous(s)) { // four neighbouring cells as one vector
                            const Vec4 wx = load4(s.wx.data());
                            double* p = fx + row + s.ix[0];
                            store4(p, load4(p) + Fx * wx);
@@ -378,6 +397,18 @@ void spread_forces(const BlockGeometry& g, std::span<const NodeStencil> stencils
                            fz[cell] += Fz * s.wx[a];
                        }
                    });
+}
+
+} // namespace
+
+void spread_forces(const BlockGeometry& g, std::span<const NodeStencil> stencils,
+                   std::span<const double> forces, std::span<double> force_density, int threads) {
+    spread_with(g, stencils, forces, force_density, threads, InBlock{});
+}
+
+void spread_forces(const GhostFrame& frame, std::span<const NodeStencil> stencils,
+                   std::span<const double> forces, std::span<double> frame_force_density, int threads) {
+    spread_with(frame.geometry(), stencils, forces, frame_force_density, threads, owned_x(frame));
 }
 
 void clear_stencil_region(const BlockGeometry& g, std::span<const NodeStencil> stencils,
@@ -416,8 +447,12 @@ void clear_stencil_region(const BlockGeometry& g, std::span<const NodeStencil> s
     }
 }
 
-void interpolate_velocity(const BlockGeometry& g, std::span<const NodeStencil> stencils,
-                          std::span<const double> velocity_field, std::span<double> velocities, int threads) {
+namespace {
+
+template <class Contiguous>
+void interpolate_with(const BlockGeometry& g, std::span<const NodeStencil> stencils,
+                      std::span<const double> velocity_field, std::span<double> velocities, int threads,
+                      Contiguous is_contiguous) {
     const std::int64_t cells = g.cells();
     CAPSIM_VERIFY(static_cast<std::int64_t>(velocity_field.size()) == 3 * cells,
                   "velocity field has " << velocity_field.size() << " values; the block needs 3 * " << cells);
@@ -433,7 +468,7 @@ void interpolate_velocity(const BlockGeometry& g, std::span<const NodeStencil> s
 #pragma omp parallel for schedule(static) num_threads(resolve_threads(threads))
     for (std::int64_t n = 0; n < nodes; ++n) {
         const NodeStencil& s = stencils[n];
-        const bool contiguous = !s.crosses_x;
+        const bool contiguous = is_contiguous(s);
         double Ux = 0.0;
         double Uy = 0.0;
         double Uz = 0.0;
@@ -465,6 +500,19 @@ void interpolate_velocity(const BlockGeometry& g, std::span<const NodeStencil> s
         velocities[3 * n + 1] = Uy;
         velocities[3 * n + 2] = Uz;
     }
+}
+
+} // namespace
+
+void interpolate_velocity(const BlockGeometry& g, std::span<const NodeStencil> stencils,
+                          std::span<const double> velocity_field, std::span<double> velocities, int threads) {
+    interpolate_with(g, stencils, velocity_field, velocities, threads, InBlock{});
+}
+
+void interpolate_velocity(const GhostFrame& frame, std::span<const NodeStencil> stencils,
+                          std::span<const double> frame_velocity_field, std::span<double> velocities,
+                          int threads) {
+    interpolate_with(frame.geometry(), stencils, frame_velocity_field, velocities, threads, owned_x(frame));
 }
 
 } // namespace capsim::fluid

@@ -221,7 +221,7 @@ std::vector<double> spread_framed(const BlockGeometry& g, const FaceFills& fills
     std::vector<NodeStencil> stencils;
     compute_stencils(g, fills, DeltaKernel::cosine, X, stencils, threads, &frame);
     std::vector<double> framed(3 * frame.cells(), 0.0);
-    spread_forces(frame.geometry(), stencils, F, framed, threads);
+    spread_forces(frame, stencils, F, framed, threads);
     frame.sum(fills, framed);
     std::vector<double> field(3 * g.cells(), 0.0);
     frame.copy_out(framed, field);
@@ -292,7 +292,7 @@ TEST_CASE("Interpolation from filled ghost cells gives the wrapped interpolation
     frame.fill(fills, framed_velocity);
     compute_stencils(g, fills, DeltaKernel::peskin4, X, stencils, threads, &frame);
     std::vector<double> framed(X.size());
-    interpolate_velocity(frame.geometry(), stencils, framed_velocity, framed, threads);
+    interpolate_velocity(frame, stencils, framed_velocity, framed, threads);
     CHECK(framed == wrapped);
 }
 
@@ -315,7 +315,7 @@ TEST_CASE("A face whose cells another block owns needs a ghost frame") {
     std::vector<NodeStencil> stencils;
     const std::vector<double> middle = {6.0, 5.0, 7.0};
     compute_stencils(g, fills, DeltaKernel::cosine, middle, stencils);
-    CHECK_FALSE(stencils[0].crosses_x);
+    CHECK(stencils[0].ix == std::array<std::int32_t, 4>{4, 5, 6, 7});
     const std::vector<double> across = {11.5, 5.0, 7.0};
     CHECK_THROWS_WITH(compute_stencils(g, fills, DeltaKernel::cosine, across, stencils),
                       Catch::Contains("another block owns") && Catch::Contains("ghost frame"));
@@ -323,7 +323,6 @@ TEST_CASE("A face whose cells another block owns needs a ghost frame") {
     CHECK(frame.margin(FaceSide::x_high) == 2);
     CHECK(frame.margin(FaceSide::x_low) == 0);
     compute_stencils(g, fills, DeltaKernel::cosine, across, stencils, 0, &frame);
-    CHECK(stencils[0].crosses_x);
     CHECK(stencils[0].ix == std::array<std::int32_t, 4>{10, 11, 12, 13}); // 12, 13: the ghost cells
     const std::vector<double> near_wall = {1.5, 5.0, 7.0};
     CHECK_THROWS_WITH(compute_stencils(g, fills, DeltaKernel::cosine, near_wall, stencils, 0, &frame),

@@ -68,10 +68,6 @@ double delta(DeltaKernel kernel, double r);
 struct NodeStencil {
     std::array<std::int32_t, 4> ix{}, iy{}, iz{};
     std::array<double, 4> wx{}, wy{}, wz{};
-    /// The stencil reaches across an x face. Its four x cells are then taken one by one, in order (a
-    /// wrapped row is not four neighbouring cells), in a frame too, so that spreading and interpolation
-    /// do the same arithmetic on ghost cells as on the wrapped cells.
-    bool crosses_x = false;
 };
 
 /// Stencils of the nodes at `positions` (3N, node-major, fine-lattice coordinates). Along an axis whose two
@@ -95,8 +91,7 @@ void compute_stencils(const BlockGeometry& geometry, const BlockFaces& faces, De
 void mark_stencil_rows(const BlockGeometry& geometry, std::span<const NodeStencil> stencils,
                        std::span<std::uint8_t> rows);
 
-/// Adds the nodal forces (3N) into the force density field (SoA, 3 * cells; with frame stencils a frame
-/// field over the frame's geometry, then GhostFrame::sum). No atomics: each thread owns a
+/// Adds the nodal forces (3N) into the force density field (SoA, 3 * cells). No atomics: each thread owns a
 /// slab of z-planes and adds, in node order, only into its own cells, so the result does not depend on the
 /// number of threads. Throws capsim::Error naming the node when a force is not finite.
 void spread_forces(const BlockGeometry& geometry, std::span<const NodeStencil> stencils,
@@ -108,10 +103,19 @@ void spread_forces(const BlockGeometry& geometry, std::span<const NodeStencil> s
 void clear_stencil_region(const BlockGeometry& geometry, std::span<const NodeStencil> stencils,
                           std::span<double> force_density, int threads = 0);
 
-/// Interpolates the velocity field (SoA, 3 * cells; with frame stencils a frame field over the frame's
-/// geometry, its ghost cells filled by GhostFrame::fill) at the nodes into `velocities` (3N).
+/// Interpolates the velocity field (SoA, 3 * cells) at the nodes into `velocities` (3N).
 void interpolate_velocity(const BlockGeometry& geometry, std::span<const NodeStencil> stencils,
                           std::span<const double> velocity_field, std::span<double> velocities,
+                          int threads = 0);
+
+/// Spreading into a frame field (SoA over frame.cells(); the stencils computed with the frame), then
+/// GhostFrame::sum, and interpolation from a frame field whose ghost cells GhostFrame::fill has filled. A
+/// stencil whose x cells reach beyond an x face takes them one by one, in order, as a wrapped stencil
+/// does, so that the arithmetic is the wrapped stencil's.
+void spread_forces(const GhostFrame& frame, std::span<const NodeStencil> stencils,
+                   std::span<const double> forces, std::span<double> frame_force_density, int threads = 0);
+void interpolate_velocity(const GhostFrame& frame, std::span<const NodeStencil> stencils,
+                          std::span<const double> frame_velocity_field, std::span<double> velocities,
                           int threads = 0);
 
 } // namespace capsim::fluid
