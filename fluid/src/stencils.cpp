@@ -10,6 +10,7 @@
 #include <limits>
 #include <numbers>
 #include <omp.h>
+#include <vector>
 
 namespace capsim::fluid {
 
@@ -153,21 +154,33 @@ void compute_stencils(const BlockGeometry& g, const FaceFills& fills, DeltaKerne
     const AxisReach reach = reach_of(fills);
     std::array<double, 3> lowest{};
     std::array<double, 3> highest{};
-    std::array<int, 3> shift{}; // block index to the index the stencil holds (a frame's low margin)
     std::array<bool, 3> half_open{};
-    std::array<int, 3> extent = g.extent;
+    // Per axis, the index a stencil holds for each cell index -2 ... extent + 1 (kernel_half_width beyond
+    // either face), looked up as the stencil is built: in the block the cell itself, beyond a face what its
+    // fill makes it (same_block_cell; -1: another block owns it), in a frame the frame index.
+    const auto half = static_cast<int>(kernel_half_width);
+    std::array<std::vector<std::int32_t>, 3> cells;
+    std::array<const std::int32_t*, 3> cell_of{};
     for (int a = 0; a < 3; ++a) {
         half_open[a] = reach.crosses[2 * a + 1];
         lowest[a] = reach.crosses[2 * a] ? 0.0 : kernel_half_width + reach.depth[2 * a];
         highest[a] =
             reach.crosses[2 * a + 1] ? g.extent[a] : g.extent[a] - kernel_half_width - reach.depth[2 * a + 1];
-        shift[a] = frame != nullptr ? frame->margin(static_cast<FaceSide>(2 * a)) : 0;
+        const int n = g.extent[a];
+        const int shift = frame != nullptr ? frame->margin(static_cast<FaceSide>(2 * a)) : 0;
+        for (int i = -half; i < n + half; ++i) {
+            const GhostFill* beyond = i < 0 ? fills[2 * a] : (i >= n ? fills[2 * a + 1] : nullptr);
+            const bool resolve =
+                beyond != nullptr && frame == nullptr && reach.crosses[2 * a + (i < 0 ? 0 : 1)];
+            cells[a].push_back(resolve ? beyond->same_block_cell(i, n) : i + shift);
+        }
+        cell_of[a] = cells[a].data() + half;
     }
     // A node out of place, or one whose cells beyond a face another block owns (with no frame), is `bad`.
     std::int64_t bad = std::numeric_limits<std::int64_t>::max();
 #pragma omp parallel for schedule(static) num_threads(resolve_threads(threads)) reduction(min                \
                                                                                           : bad)             \
-    firstprivate(lowest, highest, shift, half_open, extent)
+    firstprivate(lowest, highest, half_open, cell_of)
     for (std::int64_t n = 0; n < nodes; ++n) {
         NodeStencil& s = stencils[n];
         for (int a = 0; a < 3; ++a) {
@@ -186,12 +199,9 @@ void compute_stencils(const BlockGeometry& g, const FaceFills& fills, DeltaKerne
             std::array<std::int32_t, 4>& idx = a == 0 ? s.ix : (a == 1 ? s.iy : s.iz);
             std::array<double, 4>& wa = a == 0 ? s.wx : (a == 1 ? s.wy : s.wz);
             for (int m = 0; m < 4; ++m) {
-                int i = base + m;
-                if ((i < 0 || i >= extent[a]) && frame == nullptr) { // beyond a face: what its fill makes it
-                    i = fills[2 * a + (i < 0 ? 0 : 1)]->same_block_cell(i, extent[a]);
-                    bad = i < 0 ? std::min(bad, n) : bad;
-                }
-                idx[m] = i + shift[a];
+                const std::int32_t i = cell_of[a][base + m];
+                bad = i < 0 ? std::min(bad, n) : bad;
+                idx[m] = i;
                 wa[m] = wgt[m];
             }
         }

@@ -42,12 +42,14 @@ std::string face_name(FaceSide side);
 
 /// What happens to the populations that would stream in through a face.
 enum class FaceKind {
-    periodic,    ///< they come from the opposite face (both faces of the axis must be periodic)
+    /// They come from the opposite face (both faces of the axis must be periodic), wrapped by the kernel's
+    /// gather: the fast path of PeriodicFill (ghost_fill.hpp, PeriodicLayout::in_kernel).
+    periodic,
     moving_wall, ///< halfway bounce-back with the moving-wall term (wall on the face plane)
     /// The outermost layer of nodes on this face is a ghost layer: its post-collision populations are
-    /// supplied from outside the block before every step (by the coarse block through the refinement
-    /// interface, or later by a neighbouring block of a domain decomposition). The step pulls from it like
-    /// from any node; what the step itself computes on the ghost layer is overwritten by the next fill.
+    /// supplied before every step by the face's GhostFill (ghost_fill.hpp: the coarse-to-fine interface, a
+    /// periodic ghost layer, later a neighbouring block on another rank). The step pulls from it like from
+    /// any node; what the step itself computes on the ghost layer is overwritten by the next fill.
     interface,
 };
 
