@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <limits>
 #include <numbers>
 #include <omp.h>
 
@@ -38,92 +37,6 @@ inline void store4(double* p, const Vec4& v) {
 
 inline double sum4(const Vec4& v) {
     return (v[0] + v[1]) + (v[2] + v[3]);
-}
-
-const char axis_name[] = "xyz";
-
-/// sin(pi a / 2) and cos(pi a / 2) for a in [0, 1), from Taylor polynomials on |x| <= pi/4 around the
-/// midpoint a = 1/2 (truncation below 5e-17): the library calls would cost more than the rest of the stencil.
-void sin_cos_half_pi(double a, double& s, double& c) {
-    const double x = 0.5 * std::numbers::pi * (a - 0.5);
-    const double y = x * x;
-    const double sx =
-        x * (1.0 + y * (-1.0 / 6 +
-                        y * (1.0 / 120 +
-                             y * (-1.0 / 5040 +
-                                  y * (1.0 / 362880 + y * (-1.0 / 39916800 + y * (1.0 / 6227020800.0 -
-                                                                                  y / 1307674368000.0)))))));
-    const double cx =
-        1.0 +
-        y * (-0.5 + y * (1.0 / 24 +
-                         y * (-1.0 / 720 +
-                              y * (1.0 / 40320 + y * (-1.0 / 3628800 +
-                                                      y * (1.0 / 479001600 + y * (-1.0 / 87178291200.0 +
-                                                                                  y / 20922789888000.0)))))));
-    // pi a / 2 = pi/4 + x
-    s = std::numbers::sqrt2 * 0.5 * (sx + cx);
-    c = std::numbers::sqrt2 * 0.5 * (cx - sx);
-}
-
-/// The four 1-D weights phi(a + 1), phi(a), phi(a - 1), phi(a - 2) for the fractional offset a in [0, 1).
-std::array<double, 4> axis_weights(DeltaKernel kernel, double a) {
-    if (kernel == DeltaKernel::cosine) {
-        // cos(pi (a + 1) / 2) = -sin(pi a / 2), cos(pi (a - 1) / 2) = sin(pi a / 2), cos(pi (a - 2) / 2) =
-        // -cos(pi a / 2): one sine and one cosine per axis instead of four cosines.
-        double s = 0.0;
-        double c = 0.0;
-        sin_cos_half_pi(a, s, c);
-        return {0.25 * (1.0 - s), 0.25 * (1.0 + c), 0.25 * (1.0 + s), 0.25 * (1.0 - c)};
-    }
-    return {peskin4_delta(a + 1.0), peskin4_delta(a), peskin4_delta(a - 1.0), peskin4_delta(a - 2.0)};
-}
-
-/// Depth, in spacings from the block face, of the plane a node must keep the kernel's half-width from: 0 for
-/// a wall, 1/2 for an interface face (the plane of its ghost layer, half a spacing inside the block box).
-double ghost_depth(const Face& face) {
-    return face.kind == FaceKind::interface ? 0.5 : 0.0;
-}
-
-/// Why node n cannot be placed; only called once a node has been found invalid.
-[[noreturn]] void refuse_node(const BlockGeometry& g, const BlockFaces& faces, std::span<const double> x,
-                              std::int64_t n) {
-    const double* p = x.data() + 3 * n;
-    for (int a = 0; a < 3; ++a) {
-        CAPSIM_VERIFY(std::isfinite(p[a]), "immersed-boundary node " << n << " has position (" << p[0] << ", "
-                                                                     << p[1] << ", " << p[2] << ")");
-    }
-    for (int a = 0; a < 3; ++a) {
-        const double t = (p[a] - g.origin[a]) / g.spacing;
-        const double lo = g.origin[a];
-        const double hi = g.origin[a] + g.extent[a] * g.spacing;
-        if (faces[2 * a].kind == FaceKind::periodic) {
-            CAPSIM_VERIFY(t >= 0.0 && t < g.extent[a],
-                          "immersed-boundary node " << n << " at (" << p[0] << ", " << p[1] << ", " << p[2]
-                                                    << ") is outside the block: " << axis_name[a]
-                                                    << " must lie in [" << lo << ", " << hi << ")");
-        } else {
-            // The edge a node must keep kernel_half_width from: a wall's plane, or the plane of the ghost
-            // layer of an interface face (the kernel must not reach the nodes that the interface fills).
-            const double lo_edge = ghost_depth(faces[2 * a]);
-            const double hi_edge = g.extent[a] - ghost_depth(faces[2 * a + 1]);
-            const bool low = t - lo_edge < hi_edge - t;
-            const FaceSide side = static_cast<FaceSide>(2 * a + (low ? 0 : 1));
-            const bool interface = faces[static_cast<int>(side)].kind == FaceKind::interface;
-            const double edge = g.origin[a] + (low ? lo_edge : hi_edge) * g.spacing;
-            CAPSIM_VERIFY(t >= lo_edge + kernel_half_width && t <= hi_edge - kernel_half_width,
-                          "immersed-boundary node "
-                              << n << " at (" << p[0] << ", " << p[1] << ", " << p[2] << ") is "
-                              << (low ? t - lo_edge : hi_edge - t) << " spacings from "
-                              << (interface ? "the interface layer of face " : "the face ") << face_name(side)
-                              << " (" << axis_name[a] << " = " << edge
-                              << ") of the block; the kernel reaches 2 spacings, so nodes must keep "
-                                 "at least that distance ("
-                              << axis_name[a] << " in [" << lo + (lo_edge + kernel_half_width) * g.spacing
-                              << ", " << hi - (g.extent[a] - hi_edge + kernel_half_width) * g.spacing
-                              << "])");
-        }
-    }
-    fail("immersed-boundary node " + std::to_string(n) + " was refused for no reason found");
 }
 
 /// z-plane ranges owned by each thread, balanced by the number of stencils whose middle plane falls in them.
@@ -233,59 +146,30 @@ double delta(DeltaKernel kernel, double r) {
     return kernel == DeltaKernel::cosine ? cosine_delta(r) : peskin4_delta(r);
 }
 
-void compute_stencils(const BlockGeometry& g, const BlockFaces& faces, DeltaKernel kernel,
-                      std::span<const double> positions, std::vector<NodeStencil>& stencils, int threads) {
-    CAPSIM_VERIFY(positions.size() % 3 == 0, "node positions have "
-                                                 << positions.size()
-                                                 << " values, not a multiple of 3 (x y z per node)");
-    const auto nodes = static_cast<std::int64_t>(positions.size() / 3);
-    stencils.resize(static_cast<std::size_t>(nodes));
-    std::array<bool, 3> periodic{};
-    std::array<double, 3> lowest{};
-    std::array<double, 3> highest{};
-    for (int a = 0; a < 3; ++a) {
-        periodic[a] = faces[2 * a].kind == FaceKind::periodic;
-        lowest[a] = periodic[a] ? 0.0 : kernel_half_width + ghost_depth(faces[2 * a]);
-        highest[a] =
-            periodic[a] ? g.extent[a] : g.extent[a] - kernel_half_width - ghost_depth(faces[2 * a + 1]);
+namespace {
+
+/// Whether a stencil's four x cells are neighbours in memory, taken as one vector: in a block, when they
+/// are four successive indices (a wrapped stencil is not); in a frame, also only when none lies beyond an x
+/// face, so that a stencil across one does the arithmetic of the wrapped stencil on the ghost cells.
+struct InBlock {
+    bool operator()(const NodeStencil& s) const { return s.ix[3] == s.ix[0] + 3; }
+};
+struct InFrame {
+    int first, end; // the owned x cells of the frame
+    bool operator()(const NodeStencil& s) const {
+        return s.ix[3] == s.ix[0] + 3 && s.ix[0] >= first && s.ix[3] < end;
     }
-    std::int64_t bad = std::numeric_limits<std::int64_t>::max();
-#pragma omp parallel for schedule(static) num_threads(resolve_threads(threads)) reduction(min : bad)
-    for (std::int64_t n = 0; n < nodes; ++n) {
-        NodeStencil& s = stencils[n];
-        for (int a = 0; a < 3; ++a) {
-            const double t = (positions[3 * n + a] - g.origin[a]) / g.spacing;
-            // Periodic axes take [0, n) (half-open, so that a node maps to one place); walls take the closed
-            // range 2 spacings in. NaN fails both comparisons.
-            const bool inside =
-                periodic[a] ? (t >= lowest[a] && t < highest[a]) : (t >= lowest[a] && t <= highest[a]);
-            if (!inside) {
-                bad = std::min(bad, n);
-                break;
-            }
-            const double sn = t - 0.5; // position in node indices
-            const double fl = std::floor(sn);
-            const auto base = static_cast<int>(fl) - 1;
-            const std::array<double, 4> wgt = axis_weights(kernel, sn - fl);
-            std::array<std::int32_t, 4>& idx = a == 0 ? s.ix : (a == 1 ? s.iy : s.iz);
-            std::array<double, 4>& wa = a == 0 ? s.wx : (a == 1 ? s.wy : s.wz);
-            for (int m = 0; m < 4; ++m) {
-                int i = base + m;
-                if (periodic[a]) {
-                    i = (i % g.extent[a] + g.extent[a]) % g.extent[a];
-                }
-                idx[m] = i;
-                wa[m] = wgt[m];
-            }
-        }
-    }
-    if (bad != std::numeric_limits<std::int64_t>::max()) {
-        refuse_node(g, faces, positions, bad);
-    }
+};
+
+InFrame owned_x(const GhostFrame& frame) {
+    const int first = frame.margin(FaceSide::x_low);
+    return {first, first + frame.block().extent[0]};
 }
 
-void spread_forces(const BlockGeometry& g, std::span<const NodeStencil> stencils,
-                   std::span<const double> forces, std::span<double> force_density, int threads) {
+template <class Contiguous>
+void spread_with(const BlockGeometry& g, std::span<const NodeStencil> stencils,
+                 std::span<const double> forces, std::span<double> force_density, int threads,
+                 Contiguous contiguous) {
     const std::int64_t cells = g.cells();
     CAPSIM_VERIFY(forces.size() == 3 * stencils.size(),
                   "nodal forces have " << forces.size() << " values; 3 * " << stencils.size()
@@ -309,7 +193,7 @@ void spread_forces(const BlockGeometry& g, std::span<const NodeStencil> stencils
                        const double Fx = forces[3 * n] * w;
                        const double Fy = forces[3 * n + 1] * w;
                        const double Fz = forces[3 * n + 2] * w;
-                       if (s.ix[3] == s.ix[0] + 3) { // no wrap: four neighbouring cells as one vector
+                       if (contiguous(s)) { // four neighbouring cells as one vector
                            const Vec4 wx = load4(s.wx.data());
                            double* p = fx + row + s.ix[0];
                            store4(p, load4(p) + Fx * wx);
@@ -326,6 +210,18 @@ void spread_forces(const BlockGeometry& g, std::span<const NodeStencil> stencils
                            fz[cell] += Fz * s.wx[a];
                        }
                    });
+}
+
+} // namespace
+
+void spread_forces(const BlockGeometry& g, std::span<const NodeStencil> stencils,
+                   std::span<const double> forces, std::span<double> force_density, int threads) {
+    spread_with(g, stencils, forces, force_density, threads, InBlock{});
+}
+
+void spread_forces(const GhostFrame& frame, std::span<const NodeStencil> stencils,
+                   std::span<const double> forces, std::span<double> frame_force_density, int threads) {
+    spread_with(frame.geometry(), stencils, forces, frame_force_density, threads, owned_x(frame));
 }
 
 void clear_stencil_region(const BlockGeometry& g, std::span<const NodeStencil> stencils,
@@ -364,8 +260,12 @@ void clear_stencil_region(const BlockGeometry& g, std::span<const NodeStencil> s
     }
 }
 
-void interpolate_velocity(const BlockGeometry& g, std::span<const NodeStencil> stencils,
-                          std::span<const double> velocity_field, std::span<double> velocities, int threads) {
+namespace {
+
+template <class Contiguous>
+void interpolate_with(const BlockGeometry& g, std::span<const NodeStencil> stencils,
+                      std::span<const double> velocity_field, std::span<double> velocities, int threads,
+                      Contiguous is_contiguous) {
     const std::int64_t cells = g.cells();
     CAPSIM_VERIFY(static_cast<std::int64_t>(velocity_field.size()) == 3 * cells,
                   "velocity field has " << velocity_field.size() << " values; the block needs 3 * " << cells);
@@ -381,7 +281,7 @@ void interpolate_velocity(const BlockGeometry& g, std::span<const NodeStencil> s
 #pragma omp parallel for schedule(static) num_threads(resolve_threads(threads))
     for (std::int64_t n = 0; n < nodes; ++n) {
         const NodeStencil& s = stencils[n];
-        const bool contiguous = s.ix[3] == s.ix[0] + 3;
+        const bool contiguous = is_contiguous(s);
         double Ux = 0.0;
         double Uy = 0.0;
         double Uz = 0.0;
@@ -392,7 +292,7 @@ void interpolate_velocity(const BlockGeometry& g, std::span<const NodeStencil> s
                 double rx = 0.0;
                 double ry = 0.0;
                 double rz = 0.0;
-                if (contiguous) { // no wrap: four neighbouring cells as one vector
+                if (contiguous) { // four neighbouring cells as one vector
                     const Vec4 wx = load4(s.wx.data());
                     rx = sum4(wx * load4(ux + row + s.ix[0]));
                     ry = sum4(wx * load4(uy + row + s.ix[0]));
@@ -413,6 +313,19 @@ void interpolate_velocity(const BlockGeometry& g, std::span<const NodeStencil> s
         velocities[3 * n + 1] = Uy;
         velocities[3 * n + 2] = Uz;
     }
+}
+
+} // namespace
+
+void interpolate_velocity(const BlockGeometry& g, std::span<const NodeStencil> stencils,
+                          std::span<const double> velocity_field, std::span<double> velocities, int threads) {
+    interpolate_with(g, stencils, velocity_field, velocities, threads, InBlock{});
+}
+
+void interpolate_velocity(const GhostFrame& frame, std::span<const NodeStencil> stencils,
+                          std::span<const double> frame_velocity_field, std::span<double> velocities,
+                          int threads) {
+    interpolate_with(frame.geometry(), stencils, frame_velocity_field, velocities, threads, owned_x(frame));
 }
 
 } // namespace capsim::fluid

@@ -168,23 +168,36 @@ BlockFaces interface_faces() {
 }
 
 const RefinementBox& validated(const RefinementBox& box, const BlockGeometry& coarse) {
-    CAPSIM_VERIFY(coarse.spacing == 2.0 && coarse.origin == (std::array<double, 3>{0.0, 0.0, 0.0}),
-                  "the coarse block of a two-level lattice has spacing 2 and origin 0 (got spacing "
+    // The origin is 0, or -2 along an axis where the coarse block carries a ghost layer (a periodic face as
+    // PeriodicLayout::ghost_layer): the box is validated against the domain the owned nodes cover.
+    bool origin_ok = true;
+    std::array<int, 3> domain{};
+    for (int a = 0; a < 3; ++a) {
+        const int ghost = coarse.origin[a] == -2.0 ? 1 : 0;
+        origin_ok = origin_ok && (coarse.origin[a] == 0.0 || ghost == 1);
+        domain[a] = 2 * (coarse.extent[a] - 2 * ghost);
+    }
+    CAPSIM_VERIFY(coarse.spacing == 2.0 && origin_ok,
+                  "the coarse block of a two-level lattice has spacing 2 and origin 0 (or -2 beside a ghost "
+                  "layer; got spacing "
                       << coarse.spacing << ")");
-    validate_refinement(box, {2 * coarse.extent[0], 2 * coarse.extent[1], 2 * coarse.extent[2]});
+    validate_refinement(box, domain);
     return box;
 }
 
 } // namespace
 
 TwoLevelLattice::TwoLevelLattice(const BlockGeometry& coarse, const BlockFaces& coarse_faces, double tau_fine,
-                                 const RefinementBox& box, int threads, PopulationPrecision precision)
+                                 const RefinementBox& box, int threads, PopulationPrecision precision,
+                                 const FaceFills* coarse_fills)
     : box_(validated(box, coarse))
     , coarse_(coarse, coarse_faces, coarse_tau(tau_fine), threads, precision)
-    , fine_(fine_block_geometry(box), interface_faces(), tau_fine, threads, precision) {
+    , fine_(fine_block_geometry(box), interface_faces(), tau_fine, threads, precision)
+    , coarse_fills_(coarse_fills != nullptr ? *coarse_fills : default_fills(coarse_faces)) {
     for (int a = 0; a < 3; ++a) {
-        cell_lower_[a] = box.lower[a] / 2;
-        cell_upper_[a] = box.upper[a] / 2;
+        const auto origin = static_cast<int>(coarse.origin[a]);
+        cell_lower_[a] = (box.lower[a] - origin) / 2;
+        cell_upper_[a] = (box.upper[a] - origin) / 2;
     }
     for (int normal = 0; normal < 3; ++normal) {
         for (int side = 0; side < 2; ++side) {
@@ -403,7 +416,7 @@ void TwoLevelLattice::prepare_even_step() {
     }
     const auto start = std::chrono::steady_clock::now();
     prepared_force_ = body_force_;
-    prepared_summary_ = collide_stream(coarse_, prepared_force_, nullptr, &plane_capture_);
+    prepared_summary_ = coarse_step(prepared_force_);
     interface_before_even_fine_step(false);
     prepared_ = true;
     times_.ahead += seconds_since(start);
@@ -420,6 +433,15 @@ void TwoLevelLattice::complete() {
     }
     fill_ghosts(!same_time);
     complete_ = true;
+}
+
+StepSummary TwoLevelLattice::coarse_step(bool coarse_force) {
+    // The coarse block's own faces (periodic in the kernel, walls) give no capture: the step captures the
+    // interface planes for the fine block's fill.
+    fill_before_step(coarse_fills_, coarse_);
+    const StepSummary summary = collide_stream(coarse_, coarse_force, nullptr, &plane_capture_);
+    fill_after_step(coarse_fills_, coarse_);
+    return summary;
 }
 
 StepSummary TwoLevelLattice::advance(bool fine_force, bool coarse_force,
@@ -439,91 +461,19 @@ StepSummary TwoLevelLattice::advance(bool fine_force, bool coarse_force,
             prepared_ = false;
         } else {
             undo_prepared();
-            timed(times_.coarse_step,
-                  [&] { coarse_summary_ = collide_stream(coarse_, coarse_force, nullptr, &plane_capture_); });
-            timed(times_.interface, [&] { interface_before_even_fine_step(true); });
+            timed(times_.coarse_step, [&] { coarse_summary_ = coarse_step(coarse_force); });
         }
-        timed(times_.fine_step, [&] {
-            summary = collide_stream(fine_, fine_force, fine_forced_rows, nullptr, &ghost_overlay_, 0);
-        });
-    } else {
-        if (!overlay_ready_) { // right after a restore
-            timed(times_.interface, [&] { interface_before_odd_fine_step(); });
-        }
-        timed(times_.fine_step, [&] {
-            summary =
-                collide_stream(fine_, fine_force, fine_forced_rows, &shell_capture_, &ghost_overlay_, 1);
-        });
-        timed(times_.interface, [&] { interface_after_odd_fine_step(); });
-        overlay_ready_ = false;
     }
+    // The fine block's faces: the interface builds (or has built ahead) the ghost layer this step stores.
+    const FaceFills fills = fine_fills();
+    const StepFill fill = fill_before_step(fills, fine_);
+    timed(times_.fine_step, [&] {
+        summary =
+            collide_stream(fine_, fine_force, fine_forced_rows, fill.capture, fill.overlay, fill.overlay_set);
+    });
+    fill_after_step(fills, fine_);
     ++fine_steps_;
     return summary;
-}
-
-namespace {
-
-/// Adds sum_i weight[i] (sum_q f_q, sum_q e_q f_q) over the nodes i0 <= i < i1 of row (j, k) of `block` to
-/// `t`, population by population along the row (a vectorised sum per population; 19 additions chained node
-/// after node took milliseconds per sweep at paper size). Nodes of weight 0 are left out, not multiplied.
-void add_row(const Block& block, int j, int k, int i0, int i1, const double* weight,
-             TwoLevelLattice::Totals& t) {
-    const PopulationsIn f = block.populations();
-    const std::int64_t p0 = block.population_index(0, j, k);
-    double mass = 0.0;
-    std::array<double, 3> momentum{0.0, 0.0, 0.0};
-    for (int q = 0; q < Q; ++q) {
-        double sum = 0.0;
-#pragma omp simd reduction(+ : sum)
-        for (int i = i0; i < i1; ++i) {
-            sum += weight[i] > 0.0 ? weight[i] * f.get(q, p0 + i) : 0.0;
-        }
-        mass += sum;
-        for (int a = 0; a < 3; ++a) {
-            momentum[a] += e[q][a] * sum;
-        }
-    }
-    t.mass += mass;
-    for (int a = 0; a < 3; ++a) {
-        t.momentum[a] += momentum[a];
-    }
-}
-
-} // namespace
-
-TwoLevelLattice::Totals TwoLevelLattice::totals() const {
-    Totals t;
-    const BlockGeometry& fg = fine_.geometry();
-    const std::vector<double> ones(static_cast<std::size_t>(fg.extent[0]), 1.0);
-    for (int k = 1; k + 1 < fg.extent[2]; ++k) { // the fine block without its ghost layer
-        for (int j = 1; j + 1 < fg.extent[1]; ++j) {
-            add_row(fine_, j, k, 1, fg.extent[0] - 1, ones.data(), t);
-        }
-    }
-    // A coarse node stands for 8 fine cells, less the part of its cell [2m, 2m + 2] along each axis that the
-    // fine nodes' cells [lower + 1.5, upper - 1.5] cover.
-    const BlockGeometry& cg = coarse_.geometry();
-    std::array<std::vector<double>, 3> covered;
-    for (int a = 0; a < 3; ++a) {
-        const double lo = box_.lower[a] + 1.5;
-        const double hi = box_.upper[a] - 1.5;
-        for (int m = 0; m < cg.extent[a]; ++m) {
-            covered[a].push_back(std::max(0.0, std::min(2.0 * m + 2.0, hi) - std::max(2.0 * m, lo)) / 2.0);
-        }
-    }
-    std::vector<double> weight(static_cast<std::size_t>(cg.extent[0]));
-    for (int k = 0; k < cg.extent[2]; ++k) {
-        for (int j = 0; j < cg.extent[1]; ++j) {
-            const double covered_yz =
-                covered[1][static_cast<std::size_t>(j)] * covered[2][static_cast<std::size_t>(k)];
-            for (int i = 0; i < cg.extent[0]; ++i) {
-                weight[static_cast<std::size_t>(i)] =
-                    8.0 * (1.0 - covered[0][static_cast<std::size_t>(i)] * covered_yz);
-            }
-            add_row(coarse_, j, k, 0, cg.extent[0], weight.data(), t);
-        }
-    }
-    return t;
 }
 
 } // namespace capsim::fluid
