@@ -5,8 +5,10 @@ set -euo pipefail
 status=0
 for program in "$@"; do
     [ -x "$program" ] || { echo "no program $program"; status=1; continue; }
-    if ldd "$program" | grep -q 'libzmq'; then
-        echo "$program links ZeroMQ:"; ldd "$program" | grep 'libzmq'; status=1
+    # ldd's whole output first: `ldd | grep -q` under pipefail fails when grep stops reading early.
+    deps=$(ldd "$program")
+    if grep -q 'libzmq' <<<"$deps"; then
+        echo "$program links ZeroMQ:"; grep 'libzmq' <<<"$deps"; status=1
     else
         echo "$program: no ZeroMQ"
     fi
