@@ -296,7 +296,7 @@ cmd_run() {
     stem=${stem%.*}
     write_launcher_file "$run_dir/case-name" "$stem"
     # The coupler reads the copy: an edit of the original after this line changes neither the run nor its record.
-    start_and_follow "$run_dir/case.toml" --case-folder "$case_folder" --case-name "$stem"
+    start_and_follow "$run_dir/case.toml" --case-folder "$case_folder" --case-name "$stem" --case-origin "$case_file"
 }
 
 # Starts the coupler on case file $1 in $run_dir (the rest of the arguments go to it: --restart,

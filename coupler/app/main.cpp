@@ -24,7 +24,8 @@
 namespace {
 
 constexpr const char* usage_text =
-    "usage: capsim-coupler --case FILE --run-dir DIR [--restart] [--case-folder DIR] [--case-name NAME] |\n"
+    "usage: capsim-coupler --case FILE --run-dir DIR [--restart] [--case-folder DIR] [--case-name NAME]\n"
+    "                      [--case-origin FILE] |\n"
     "                      --check FILE |\n"
     "                      --motion RUN_DIR | --summary RUN_DIR | --run-folder-prefix FILE | "
     "--case-reference |\n"
@@ -40,6 +41,8 @@ constexpr const char* options_text =
     "  --case-name NAME           with --case: the case's name when it has no [case] name (RUN/case.toml: "
     "the\n"
     "                             original file's stem)\n"
+    "  --case-origin FILE         with --case: the case file the run's copy was made from, named in a "
+    "refusal\n"
     "  --check FILE               validates a case file and prints its derived numbers; runs nothing\n"
     "  --motion RUN_DIR           the motion mode of a run, from RUN_DIR/diagnostics.h5\n"
     "  --summary RUN_DIR          a run's summary as JSON (summary.json), from RUN_DIR/diagnostics.h5 and\n"
@@ -56,7 +59,8 @@ int usage(const char* why) {
 } // namespace
 
 int main(int argc, char** argv) {
-    std::string case_path, run_dir, check_path, motion_dir, summary_dir, prefix_path, case_folder, case_name;
+    std::string case_path, run_dir, check_path, motion_dir, summary_dir, prefix_path, case_folder, case_name,
+        case_origin;
     bool restart = false;
     for (int i = 1; i < argc; ++i) {
         const std::string arg = argv[i];
@@ -81,8 +85,8 @@ int main(int argc, char** argv) {
         }
         if (!((arg == "--case" && value(case_path)) || (arg == "--run-dir" && value(run_dir)) ||
               (arg == "--case-folder" && value(case_folder)) || (arg == "--case-name" && value(case_name)) ||
-              (arg == "--check" && value(check_path)) || (arg == "--motion" && value(motion_dir)) ||
-              (arg == "--summary" && value(summary_dir)) ||
+              (arg == "--case-origin" && value(case_origin)) || (arg == "--check" && value(check_path)) ||
+              (arg == "--motion" && value(motion_dir)) || (arg == "--summary" && value(summary_dir)) ||
               (arg == "--run-folder-prefix" && value(prefix_path)))) {
             return usage(("unknown or incomplete argument '" + arg + "'").c_str());
         }
@@ -116,8 +120,9 @@ int main(int argc, char** argv) {
         capsim::keep_freed_memory();
         capsim::stop_when_parent_dies();
         CAPSIM_VERIFY(std::filesystem::is_directory(run_dir), "run folder " << run_dir << " does not exist");
-        capsim::coupler::CouplerRun run(capsim::coupler::read_case_file(case_path, case_folder, case_name),
-                                        run_dir, restart);
+        capsim::coupler::CouplerRun run(
+            capsim::coupler::read_case_file(case_path, case_folder, case_name, case_origin), run_dir,
+            restart);
         return run.run();
     } catch (const std::exception& e) {
         std::cerr << "capsim-coupler: " << e.what() << '\n';

@@ -396,7 +396,15 @@ CaseConfig parse_case(const std::string& text, const std::string& path, const st
 }
 
 CaseConfig read_case_file(const std::string& path, const std::string& case_folder,
-                          const std::string& default_name) {
+                          const std::string& default_name, const std::string& origin) {
+    if (!origin.empty()) {
+        try {
+            return read_case_file(path, case_folder, default_name);
+        } catch (const capsim::Error& e) { // the user's file named beside the copy the run reads
+            throw capsim::Error(std::string(e.what()) + "\n  (" + path + " is the run's copy of " + origin +
+                                ")");
+        }
+    }
     std::ifstream in(path, std::ios::binary | std::ios::ate);
     CAPSIM_VERIFY(in, "cannot read case file " << path);
     // A case file is a page of keys; anything larger is not one (and would be read whole into memory).

@@ -114,9 +114,9 @@ struct CaseConfig {
 /// relative to the case file's folder, or to `case_folder` if given (a restart reads the copy RUN/case.toml
 /// against the folder of the case file it was started from), and is returned joined to it. The case's name
 /// without [case] name is `default_name` if given (a run's copy RUN/case.toml: the original's stem), else the
-/// file's stem.
+/// file's stem. With `origin` (the case file a run's copy was made from) a refusal names it too.
 CaseConfig read_case_file(const std::string& path, const std::string& case_folder = {},
-                          const std::string& default_name = {});
+                          const std::string& default_name = {}, const std::string& origin = {});
 
 /// The prefix of a run folder for a case name: letters, digits, '.', '_', '-' and '=' kept, every other
 /// character (a space, a slash, a newline, a shell metacharacter) replaced by '-', a leading '.' or '-' too,
