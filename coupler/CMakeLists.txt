@@ -8,6 +8,6 @@ capsim_add_module(coupler
             src/observers/mach_guard.cpp src/observers/diagnostic_rows.cpp src/observers/surfaces.cpp
             src/observers/fluid_fields.cpp src/observers/flushes.cpp
     PUBLIC_DEPS capsim::core capsim::capsule capsim::membrane capsim::protocol capsim::recording capsim::io
-    PRIVATE_DEPS toml11::toml11)
+    PRIVATE_DEPS capsim::fluid toml11::toml11)
 
 capsim_add_app(capsim-coupler SOURCES app/main.cpp DEPS capsim::coupler)

@@ -1,6 +1,8 @@
 #include "capsim/coupler/derived_parameters.hpp"
 
 #include "capsim/core/error.hpp"
+#include "capsim/fluid/immersed_boundary.hpp"
+#include "capsim/fluid/shear_flow.hpp"
 #include "capsim/membrane/law.hpp"
 
 #include <algorithm>
@@ -15,8 +17,8 @@ namespace capsim::coupler {
 
 namespace {
 
-constexpr double sound_speed = 0.57735026918962576; // c_s = 1/sqrt(3) in lattice units
-constexpr double kernel_reach = 2.0;                // half-width of the 4-point kernels, in spacings
+constexpr double sound_speed = 0.57735026918962576;       // c_s = 1/sqrt(3) in lattice units
+constexpr double kernel_reach = fluid::kernel_half_width; // of the 4-point kernels, in spacings
 
 std::int64_t steps_for(double kt, double shear_rate) {
     return kt <= 0.0 ? 0 : std::max<std::int64_t>(1, std::llround(kt / shear_rate));
@@ -79,6 +81,26 @@ void derive_refinement(const CaseConfig& c, DerivedParameters& d) {
     d.coarse_cells = static_cast<double>(d.nx / 2) * (d.ny / 2) * (d.nz / 2);
     const double n = d.refinement_upper - d.refinement_lower - 1;
     d.fine_cells = n * n * n;
+}
+
+/// The fluid's configuration for the case's derived numbers (what its setup will give it), for its memory.
+fluid::ShearFlowConfig fluid_config(const CaseConfig& c, const DerivedParameters& d) {
+    fluid::ShearFlowConfig f;
+    f.nx = d.nx;
+    f.ny = d.ny;
+    f.nz = d.nz;
+    f.tau = c.numerics.tau;
+    f.shear_rate = d.shear_rate;
+    f.precision = c.numerics.precision == protocol::single_population_precision
+                      ? fluid::PopulationPrecision::single_precision
+                      : fluid::PopulationPrecision::double_precision;
+    if (d.refined) {
+        fluid::RefinementBox box;
+        box.lower = {d.refinement_lower, d.refinement_lower, d.refinement_lower};
+        box.upper = {d.refinement_upper, d.refinement_upper, d.refinement_upper};
+        f.refinement = box;
+    }
+    return f;
 }
 
 /// Places `shape` at the centre of the box; for a mesh file, refuses one that with the kernel's reach leaves
@@ -186,7 +208,7 @@ DerivedParameters derive(const CaseConfig& c, std::size_t node_count, std::size_
     DerivedParameters d;
     d.radius = c.numerics.radius;
     d.nx = d.ny = d.nz = static_cast<int>(std::lround(c.flow.box * d.radius));
-    d.nu = (c.numerics.tau - 0.5) / 3.0;
+    d.nu = fluid::lattice_viscosity(c.numerics.tau);
     d.Re = c.flow.Re;
     d.G = c.capsule.G;
     d.shear_rate = d.Re * d.nu / (d.radius * d.radius);
@@ -208,11 +230,9 @@ DerivedParameters derive(const CaseConfig& c, std::size_t node_count, std::size_
     if (c.numerics.refinement.enabled) {
         derive_refinement(c, d);
     }
-    // Two population sets (8 or 4 bytes per value) and the force, velocity and density fields in double.
-    const double population_bytes =
-        c.numerics.precision == protocol::single_population_precision ? sizeof(float) : sizeof(double);
-    d.fluid_bytes_per_node = 2 * 19 * population_bytes + 7 * sizeof(double);
-    d.fluid_memory_bytes = (d.coarse_cells + d.fine_cells) * d.fluid_bytes_per_node;
+    // What the fluid allocates for its blocks, by its own layout (padding, alignment, both population sets).
+    d.fluid_memory_bytes = static_cast<double>(fluid::allocated_bytes(fluid_config(c, d)));
+    d.fluid_bytes_per_node = d.fluid_memory_bytes / (d.coarse_cells + d.fine_cells);
 
     // The run takes kt_end / k steps, k = Re nu / a^2: with tau near 1/2 (nu -> 0), a small Re or a large
     // radius that is more than any machine can do, and for tau nearer still it overflows the step counter.

@@ -23,12 +23,16 @@ namespace {
 
 constexpr std::size_t huge_page = std::size_t{2} << 20;
 
+std::size_t rounded_to_huge_pages(std::int64_t count, std::size_t element_bytes) {
+    return (static_cast<std::size_t>(count) * element_bytes + huge_page - 1) / huge_page * huge_page;
+}
+
 /// Zero-filled-later storage aligned to 2 MiB (so the kernel may ask for transparent huge pages: the 2x19
 /// population streams otherwise cost one TLB entry per 4 KiB each) and never touched here: the caller
 /// first-touches it with the kernel's schedule.
-detail::AlignedArray allocate(std::int64_t count, std::size_t element_bytes = sizeof(double)) {
-    const std::size_t bytes =
-        (static_cast<std::size_t>(count) * element_bytes + huge_page - 1) / huge_page * huge_page;
+detail::AlignedArray allocate(std::int64_t count, std::size_t element_bytes, std::size_t& allocated) {
+    const std::size_t bytes = rounded_to_huge_pages(count, element_bytes);
+    allocated += bytes;
     void* p = std::aligned_alloc(huge_page, bytes);
     if (p == nullptr) {
         throw std::bad_alloc();
@@ -134,6 +138,25 @@ void validate_block(const BlockGeometry& geometry, const BlockFaces& faces) {
                   "block spacing is " << geometry.spacing << "; it must be positive");
 }
 
+BlockStorage block_storage(const BlockGeometry& geometry, PopulationPrecision precision) {
+    const std::size_t bytes =
+        precision == PopulationPrecision::single_precision ? sizeof(float) : sizeof(double);
+    const int line = static_cast<int>(64 / bytes); // elements per cache line
+    const int nx = geometry.extent[0];
+    const std::int64_t rows = static_cast<std::int64_t>(geometry.extent[1]) * geometry.extent[2];
+    BlockStorage storage;
+    storage.population_row = (nx + line - 1) / line * line;
+    // Successive population arrays start 3 cache lines apart modulo 4 KiB, so the 19 source and 19
+    // destination streams of one node do not all fall into the same L1 set.
+    const std::int64_t page = 4096 / static_cast<std::int64_t>(bytes);
+    const std::int64_t padded = storage.population_row * rows;
+    storage.population_stride = (padded + page - 1) / page * page + 3 * line;
+    storage.population_values = 2 * d3q19::Q * storage.population_stride + line;
+    storage.allocated_bytes = rounded_to_huge_pages(storage.population_values, bytes) +
+                              2 * rounded_to_huge_pages(3 * geometry.cells(), sizeof(double));
+    return storage;
+}
+
 Block::Block(const BlockGeometry& geometry, const BlockFaces& faces, double tau, int threads,
              PopulationPrecision precision)
     : geometry_(geometry)
@@ -149,19 +172,16 @@ Block::Block(const BlockGeometry& geometry, const BlockFaces& faces, double tau,
     const std::int64_t rows = static_cast<std::int64_t>(geometry.extent[1]) * geometry.extent[2];
     const std::size_t bytes = population_bytes();
     const int line = static_cast<int>(64 / bytes); // elements per cache line
-    population_row_ = (nx + line - 1) / line * line;
-    // Successive population arrays start 3 cache lines apart modulo 4 KiB, so the 19 source and 19
-    // destination streams of one node do not all fall into the same L1 set.
-    const std::int64_t page = 4096 / static_cast<std::int64_t>(bytes);
-    const std::int64_t padded = population_row_ * rows;
-    population_stride_ = (padded + page - 1) / page * page + 3 * line;
+    const BlockStorage storage = block_storage(geometry, precision);
+    population_row_ = storage.population_row;
+    population_stride_ = storage.population_stride;
     const std::int64_t set = d3q19::Q * population_stride_;
-    population_storage_ = allocate(2 * set + line, bytes);
+    population_storage_ = allocate(storage.population_values, bytes, allocated_bytes_);
     char* const base = reinterpret_cast<char*>(population_storage_.get());
     current_ = base;
     next_ = base + static_cast<std::size_t>(set + line) * bytes;
-    force_ = allocate(3 * cells());
-    velocity_ = allocate(3 * cells());
+    force_ = allocate(3 * cells(), sizeof(double), allocated_bytes_);
+    velocity_ = allocate(3 * cells(), sizeof(double), allocated_bytes_);
 
     // First touch with the kernel's split of the rows (j, k) among the threads.
     const std::int64_t n = cells();

@@ -58,9 +58,14 @@ void validate(const ShearFlowConfig& c) {
 
 namespace {
 
+/// The coarse block of two grids: spacing 2 over the box.
+BlockGeometry coarse_geometry_of(const ShearFlowConfig& c) {
+    return {{c.nx / 2, c.ny / 2, c.nz / 2}, {0.0, 0.0, 0.0}, 2.0};
+}
+
 std::unique_ptr<BlockSet> make_blocks(const ShearFlowConfig& c) {
     if (c.refinement) {
-        const BlockGeometry coarse{{c.nx / 2, c.ny / 2, c.nz / 2}, {0.0, 0.0, 0.0}, 2.0};
+        const BlockGeometry coarse = coarse_geometry_of(c);
         return std::make_unique<TwoLevelBlockSet>(coarse, faces_of(c), c.tau, *c.refinement, c.threads,
                                                   c.precision);
     }
@@ -68,6 +73,14 @@ std::unique_ptr<BlockSet> make_blocks(const ShearFlowConfig& c) {
 }
 
 } // namespace
+
+std::size_t allocated_bytes(const ShearFlowConfig& c) {
+    if (c.refinement) {
+        return block_storage(coarse_geometry_of(c), c.precision).allocated_bytes +
+               block_storage(fine_block_geometry(*c.refinement), c.precision).allocated_bytes;
+    }
+    return block_storage(geometry_of(c), c.precision).allocated_bytes;
+}
 
 ShearFlowSolver::ShearFlowSolver(const ShearFlowConfig& config)
     : config_(validated(config))

@@ -324,3 +324,30 @@ TEST_CASE("Sparse forcing gives the populations of the dense path to the last bi
     }
     CHECK(mismatched == 0);
 }
+
+TEST_CASE("allocated_bytes is what the solver's blocks allocate, on one grid and two, in both precisions") {
+    // The coupler's memory check takes this figure (derived_parameters.cpp); it must be the allocation's own,
+    // padding and huge-page rounding included, not an estimate of bytes per node.
+    for (const auto precision :
+         {PopulationPrecision::double_precision, PopulationPrecision::single_precision}) {
+        for (const bool two_grids : {false, true}) {
+            ShearFlowConfig config;
+            config.nx = config.ny = config.nz = 40;
+            config.tau = 1.0;
+            config.shear_rate = 1e-4;
+            config.precision = precision;
+            if (two_grids) {
+                config.refinement = RefinementBox{{12, 12, 12}, {28, 28, 28}};
+            }
+            const ShearFlowSolver solver(config);
+            std::size_t allocated = 0;
+            for (const Block* block : solver.blocks()) {
+                allocated += block->allocated_bytes();
+            }
+            INFO("two grids " << two_grids << ", single precision "
+                              << (precision == PopulationPrecision::single_precision));
+            CHECK(allocated == allocated_bytes(config));
+            CHECK(allocated >= static_cast<std::size_t>(2 * 19 * 40 * 40 * 40 / (two_grids ? 8 : 1)) * 4);
+        }
+    }
+}

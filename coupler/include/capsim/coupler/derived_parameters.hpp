@@ -44,7 +44,7 @@ struct DerivedParameters {
     double mean_edge = 0; ///< mean membrane edge length in lattice spacings (a sphere's, estimated)
     /// The undeformed capsule's bounding box as placed in the box, in fine spacings (a sphere: centre -/+ a).
     std::array<double, 3> capsule_lower{}, capsule_upper{};
-    double fluid_memory_bytes = 0;   ///< populations (two copies) plus macroscopic fields
+    double fluid_memory_bytes = 0;   ///< what the fluid allocates for its blocks (fluid::allocated_bytes)
     double fluid_bytes_per_node = 0; ///< the same per lattice node
     /// Two grids: the fine block's box [lower, upper] on every axis in fine spacings (even); else {0, 0}.
     bool refined = false;

@@ -141,6 +141,17 @@ struct BlockGeometry {
 /// interface face (a ghost layer and a node that it feeds).
 void validate_block(const BlockGeometry& geometry, const BlockFaces& faces);
 
+/// The storage of a block of `geometry` in `precision`, as Block lays it out and allocates it: rows padded to
+/// whole cache lines, the 19 arrays of a set spaced to stagger their L1 sets, two sets, the force and the
+/// velocity (3 doubles per node each), every allocation rounded up to 2 MiB (huge pages).
+struct BlockStorage {
+    int population_row = 0;             ///< padded row length, in values
+    std::int64_t population_stride = 0; ///< distance between two velocities' arrays, in values
+    std::int64_t population_values = 0; ///< both sets and the gap between them, in values
+    std::size_t allocated_bytes = 0;    ///< what the block allocates in all
+};
+BlockStorage block_storage(const BlockGeometry& geometry, PopulationPrecision precision);
+
 namespace detail {
 struct FreeAligned {
     void operator()(double* p) const noexcept;
@@ -165,6 +176,8 @@ public:
     /// Bytes of one stored population: 8 in double, 4 in single precision.
     std::size_t population_bytes() const;
     std::int64_t cells() const { return geometry_.cells(); }
+    /// The bytes this block allocated (its populations, force and velocity, rounded as allocated).
+    std::size_t allocated_bytes() const { return allocated_bytes_; }
 
     /// Padded row length of the population arrays (whole 64-byte lines: a multiple of 8 nodes in double, of
     /// 16 in single precision).
@@ -237,6 +250,7 @@ private:
     double tau_;
     int threads_;
     PopulationPrecision precision_;
+    std::size_t allocated_bytes_ = 0;
     int population_row_;
     std::int64_t population_stride_;
     detail::AlignedArray population_storage_;

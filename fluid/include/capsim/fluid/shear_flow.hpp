@@ -41,6 +41,17 @@ struct ShearFlowConfig {
 /// refinement box, even extents and a box that validate_refinement accepts.
 void validate(const ShearFlowConfig& config);
 
+/// The bytes the solver of `config` allocates for its blocks (block_storage of each; the two-grid
+/// interface's plane buffers, a few planes of each face, are not counted): what the coupler's memory check
+/// compares with the machine's.
+std::size_t allocated_bytes(const ShearFlowConfig& config);
+
+/// The kinematic viscosity of BGK with relaxation time tau on its own grid, nu = (tau - 1/2) / 3 (seed eq.
+/// 12).
+constexpr double lattice_viscosity(double tau) {
+    return (tau - 0.5) / 3.0;
+}
+
 struct FluidHealth {
     double total_mass = 0.0;
     double relative_mass_drift = 0.0; ///< (mass - initial mass) / initial mass
