@@ -244,6 +244,7 @@ void ghost_layer_comparison() {
         load_average().c_str());
 }
 
+// The measurements in the order they are printed, each a few lines: long because it is the list of them.
 int main(int argc, char** argv) {
     capsim::bench::goals().take_flag(argc, argv);
     if (argc > 1 && std::string(argv[1]) == "ghost-layer") {

@@ -159,6 +159,8 @@ void gather(const Step<Real>& st, int j, int k, int i0, int i1, int padded, int 
     prefetch_stream(s + i0, padded);
 }
 
+/// Long: the kernel's one parallel region (rows, gather, collision, totals), kept whole so that its hot
+/// loop is one piece for the compiler and the profile.
 template <class Real, bool with_force, bool with_velocity>
 StepSummary run(const Step<Real>& st, int threads) {
     const std::int64_t rows = static_cast<std::int64_t>(st.ny) * st.nz;

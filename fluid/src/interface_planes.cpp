@@ -209,6 +209,8 @@ TwoLevelLattice::GhostPass TwoLevelLattice::ghost_pass(bool all_populations, int
     return pass;
 }
 
+/// Long: one parallel pass over the ghost rows that interpolates in space and time and rescales in one sweep,
+/// its steps kept together so that each row is read once (docs/fluid.md, two grids).
 void TwoLevelLattice::fill_ghost_rows(const GhostPass& pass) {
     const BlockGeometry& fg = fine_.geometry();
     const double scale = coarse_to_fine_nonequilibrium(coarse_.tau(), fine_.tau());
