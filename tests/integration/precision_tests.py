@@ -6,6 +6,7 @@ runs one test per invocation:
     precision_tests.py SOURCE_DIR BUILD_DIR TEST_NAME
 """
 import os
+import re
 import shutil
 import sys
 
@@ -24,16 +25,25 @@ def two_grid_run(runs, extra, name):
     return folder, out, h5, attrs, fluid_setup, ready
 
 
+def memory_mib(out):
+    """The fluid's memory in MiB from the coupler's derived numbers ("memory   = 12 MiB for the fluid (...)")."""
+    found = re.search(r"memory\s+= ([0-9.]+) MiB for the fluid", out)
+    check(found is not None, "no memory line:\n" + out)
+    return float(found.group(1))
+
+
 def test_single_precision(runs):
     """The same case in double and in single precision: the setup asks for single, the fluid confirms it,
-    the run says so, the fluid's memory halves its populations' share, and the capsule deforms the same to
+    the run says so, the memory line gives no more for single than for double (what the fluid allocates; on a
+    case this small the 2 MiB rounding of every allocation hides the smaller populations, and test_fluid checks
+    the figure against the blocks' own allocation), and the capsule deforms the same to
     float's rounding: D within 1e-6 of its largest value at every row (a float resolves the deviations of
     the populations to 6e-8 of themselves; measured 3e-9 in D over this short run)."""
     folder, out, h5_d, attrs_d, setup_d, ready_d = two_grid_run(runs, "", "double")
     check("precision" not in setup_d, "a double run's setup carries precision: a fluid without the option "
           "would not understand it")
     check(ready_d.get("precision") == "double", f"the fluid's ready says precision = {ready_d.get('precision')}")
-    check("(360 bytes per node)" in out, "no memory line of 360 bytes per node:\n" + out)
+    memory_d = memory_mib(out)
     shutil.rmtree(folder)
 
     folder, out, h5_s, attrs_s, setup_s, ready_s = two_grid_run(runs, '[numerics]\nprecision = "single"\n',
@@ -41,7 +51,8 @@ def test_single_precision(runs):
     check(setup_s.get("precision") == "single" and ready_s.get("precision") == "single",
           f"setup {setup_s.get('precision')}, ready {ready_s.get('precision')}")
     check(attrs_s.get("precision") == "single", f"diagnostics.h5 says precision = {attrs_s.get('precision')}")
-    check("(208 bytes per node)" in out, "no memory line of 208 bytes per node:\n" + out)
+    memory_s = memory_mib(out)
+    check(0 < memory_s <= memory_d, f"the fluid's memory: {memory_s} MiB in single, {memory_d} MiB in double")
     check(len(h5_s["D"]) == len(h5_d["D"]), "the two runs have different rows")
     difference = np.abs(h5_s["D"] - h5_d["D"]).max() / np.abs(h5_d["D"]).max()
     check(0 < difference < 1e-6, f"D of single and double differ by {difference} of the largest D")
