@@ -43,9 +43,10 @@ CaseGeometry prepare_case(const CaseConfig& config) {
 }
 
 void check_memory(const CaseConfig& config, DerivedParameters& derived, std::optional<double> available) {
-    const std::string& host = config.transport.host;
-    const bool here = config.transport.kind == "ipc" || host == "localhost" || host.rfind("127.", 0) == 0;
-    if (!here || !available) {
+    // The launcher starts capsim's fluid on this host whatever the transport (a tcp host that is not loopback
+    // only makes the endpoints reachable from elsewhere): its memory is this machine's. Another program in
+    // [fluid] command may run anywhere and allocate anything: not judged.
+    if (!config.fluid.command.empty() || !available) {
         return;
     }
     const double gib = 1024.0 * 1024.0 * 1024.0;

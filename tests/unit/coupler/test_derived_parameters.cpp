@@ -126,8 +126,8 @@ TEST_CASE("the refinement box of the paper and the boxes that are refused, namin
 }
 
 TEST_CASE("a fluid larger than the memory available is refused before anything is allocated") {
-    // The estimate (2 x 19 populations + 7 fields, doubles) against MemAvailable, given here so that the
-    // test does not depend on the machine.
+    // What the fluid allocates (fluid::allocated_bytes) against MemAvailable, given here so that the test
+    // does not depend on the machine.
     CaseConfig c = one_grid_case();
     DerivedParameters d = derive_parameters(c, 2562, 5120);
     const double need = d.fluid_memory_bytes;
@@ -141,8 +141,12 @@ TEST_CASE("a fluid larger than the memory available is refused before anything i
     check_memory(c, d, 10 * need);
     CHECK(d.warnings.empty());
     check_memory(c, d, std::nullopt); // unknown: no check
+    // tcp on an address other than loopback: the launcher still starts capsim's fluid on this host, so its
+    // memory is this machine's (accepted before, and the fluid then ran out of memory here).
     c.transport.kind = "tcp";
-    c.transport.host = "10.0.0.7"; // the fluid may run on a host of its own: its memory is not known here
+    c.transport.host = "10.0.0.7";
+    CHECK_THROWS_WITH(check_memory(c, d, 0.1 * need), Catch::Contains("the fluid needs"));
+    c.fluid.command = "ssh big-host capsim-fluid"; // another program, wherever it runs: not judged
     CHECK_NOTHROW(check_memory(c, d, 0.1 * need));
 }
 

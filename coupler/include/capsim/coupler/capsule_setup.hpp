@@ -23,8 +23,9 @@ struct CaseGeometry {
 CaseGeometry prepare_case(const CaseConfig& config);
 
 /// Refuses a case whose fluid would need more memory than `available` (bytes; nothing: unknown, no check),
-/// naming both and what to change, before anything is allocated; warns in `derived` above half of it. Only
-/// for a fluid on this host (ipc, or tcp on loopback): one elsewhere has memory of its own.
+/// naming both and what to change, before anything is allocated; warns in `derived` above half of it. For
+/// capsim's own fluid, which the launcher starts on this host over any transport; a fluid of another program
+/// ([fluid] command) is not judged.
 void check_memory(const CaseConfig& config, DerivedParameters& derived, std::optional<double> available);
 
 /// `unit` scaled by a and moved to the centre of the box of `derived`, in fine lattice units.
