@@ -339,6 +339,7 @@ CaseConfig parse_case(const std::string& text, const std::string& path, const st
                                   "run without a case file runs the default case, cases/default.toml)");
     CaseConfig config;
     config.path = path;
+    config.text = text;
     config.name = default_name.empty() ? std::filesystem::path(path).stem().string() : default_name;
     Problems problems;
     const auto tables = table_names();

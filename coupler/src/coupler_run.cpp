@@ -44,7 +44,7 @@ void write_text(const fs::path& path, const std::string& text) {
     io::write_text_file(path.string(), text); // whole or not at all, a failure named with its reason
 }
 
-/// A file's bytes (the case file's text goes into the recording); every input's go into the fingerprint.
+/// A file's bytes: every input's go into the fingerprint.
 std::string read_text(const fs::path& path) {
     std::ifstream in(path, std::ios::binary);
     CAPSIM_VERIFY(in, "cannot read the input '" << path.string() << "'");
@@ -77,10 +77,10 @@ fs::path keep_input(const fs::path& run_dir, const std::string& original, bool r
 }
 
 /// The inputs of a run: the case file as run, then each file it names (read from the run's copies).
-std::vector<std::pair<RunInput, std::string>> run_inputs(CaseConfig& config, const std::string& case_text,
-                                                         const fs::path& run_dir, bool restart) {
+std::vector<std::pair<RunInput, std::string>> run_inputs(CaseConfig& config, const fs::path& run_dir,
+                                                         bool restart) {
     std::vector<std::pair<RunInput, std::string>> inputs;
-    inputs.push_back({{"case.toml", config.path, ""}, case_text});
+    inputs.push_back({{"case.toml", config.path, ""}, config.text});
     if (!config.capsule.mesh_file.empty()) {
         const fs::path kept = keep_input(run_dir, config.capsule.mesh_file, restart);
         if (fs::is_regular_file(kept)) {
@@ -97,16 +97,14 @@ struct CouplerRun::Impl {
     CaseConfig config;
     fs::path run_dir;
     std::unique_ptr<LinkFactory> factory;
-    std::string case_text;
     membrane::TriangleMesh reference;
     DerivedParameters derived;
 
     Impl(CaseConfig c, fs::path dir, bool restart, std::unique_ptr<LinkFactory> links)
         : config(std::move(c))
         , run_dir(std::move(dir))
-        , factory(std::move(links))
-        , case_text(read_text(config.path)) {
-        origin_ = make_origin(run_inputs(config, case_text, run_dir, restart));
+        , factory(std::move(links)) {
+        origin_ = make_origin(run_inputs(config, run_dir, restart));
         const CaseGeometry geometry = prepare_case(config);
         derived = geometry.derived;
         reference = place_in_box(geometry.unit, derived);
@@ -215,7 +213,7 @@ void CouplerRun::Impl::open_links() {
             restart_ ? "exchange-restart-" + std::to_string(first_step_) + ".h5" : std::string("exchange.h5");
         recording_ = std::make_unique<recording::ExchangeRecording>(
             (run_dir / name).string(), config.record,
-            recording::RecordingInfo{config.name, case_text, derived.steps,
+            recording::RecordingInfo{config.name, config.text, derived.steps,
                                      static_cast<std::int64_t>(reference.node_count())});
     }
     // The loop talks to the links; the recording is the layer around them.

@@ -85,7 +85,9 @@ void CouplingStep::report_unknown_keys(const protocol::StepReplyCommon& reply,
                                        std::span<const std::string_view> known) {
     for (const std::string& key : reply.unknown_keys) {
         if (reported_keys_.insert(link.role() + "/" + key).second) {
-            std::cout << "capsim-coupler: " << protocol::describe_unknown_key(link.role(), key, known)
+            std::cout << "capsim-coupler: "
+                      << protocol::describe_unknown_attribute(link.role(), protocol::MessageType::step_reply,
+                                                              key, known)
                       << '\n';
         }
     }

@@ -81,7 +81,10 @@ protocol::ParticipantIdentity FluidParticipant::identity() const {
 protocol::Message FluidParticipant::setup(const protocol::Message& message) {
     const protocol::FluidSetup setup = protocol::FluidSetup::read(message);
     for (const std::string& key : setup.unknown_keys) {
-        std::cerr << "capsim-fluid: " << protocol::describe_unknown_setup_key("fluid", key) << '\n';
+        std::cerr << "capsim-fluid: "
+                  << protocol::describe_unknown_attribute("fluid", protocol::MessageType::setup, key,
+                                                          protocol::FluidSetup::keys())
+                  << '\n';
     }
     ShearFlowConfig config;
     config.nx = static_cast<int>(setup.nx);

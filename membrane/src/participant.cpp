@@ -26,7 +26,10 @@ protocol::ParticipantIdentity MembraneParticipant::identity() const {
 protocol::MembraneSetup read_membrane_setup(const protocol::Message& message, std::string_view solver) {
     protocol::MembraneSetup setup = protocol::MembraneSetup::read(message);
     for (const std::string& key : setup.unknown_keys) {
-        std::cerr << solver << ": " << protocol::describe_unknown_setup_key("membrane", key) << '\n';
+        std::cerr << solver << ": "
+                  << protocol::describe_unknown_attribute("membrane", protocol::MessageType::setup, key,
+                                                          protocol::MembraneSetup::keys())
+                  << '\n';
     }
     return setup;
 }

@@ -1,8 +1,8 @@
 #include "capsim/protocol/control_messages.hpp"
 
-#include "capsim/core/error.hpp"
+#include "message_fields.hpp"
 
-#include <sstream>
+#include "capsim/core/error.hpp"
 
 namespace capsim::protocol {
 
@@ -27,21 +27,14 @@ ControlRequest ControlRequest::read(const Message& m) {
 }
 
 void OutputAck::write(Message& ack) const {
-    std::string list;
-    for (const auto& file : files) {
-        if (!list.empty()) {
-            list += ',';
-        }
-        list += file.string();
-    }
-    ack.set(std::string(control_key::files), list);
+    ack.set(std::string(control_key::files),
+            detail::join_list(std::vector<std::string>(files.begin(), files.end())));
 }
 
 OutputAck OutputAck::read(const Message& ack, const std::filesystem::path& requested) {
     OutputAck out;
     if (ack.has(control_key::files)) {
-        std::istringstream list(ack.text(control_key::files));
-        for (std::string item; std::getline(list, item, ',');) {
+        for (const std::string& item : detail::split_list(ack.text(control_key::files))) {
             out.files.emplace_back(item);
         }
     }

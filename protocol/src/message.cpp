@@ -1,6 +1,7 @@
 #include "capsim/protocol/message.hpp"
 
 #include "capsim/core/error.hpp"
+#include "capsim/core/names.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -68,6 +69,21 @@ std::string to_string(MessageType type) {
         return "ack";
     }
     return "unknown(" + std::to_string(static_cast<unsigned>(type)) + ")";
+}
+
+std::string describe_unknown_attribute(std::string_view role, MessageType type, std::string_view key,
+                                       std::span<const std::string_view> known) {
+    const std::vector<std::string> names(known.begin(), known.end());
+    std::string text = "the " + std::string(role) + "'s " + to_string(type) + " carries the attribute '" +
+                       std::string(key) + "', which capsim does not know: ignored (PROTOCOL.md §10)";
+    if (const std::string closest = closest_name(key, names); !closest.empty()) {
+        text += "; did you mean '" + closest + "'?";
+    }
+    text += " known:";
+    for (const auto& name : names) {
+        text += " " + name;
+    }
+    return text;
 }
 
 bool is_known_message_type(std::uint16_t value) noexcept {

@@ -1,5 +1,6 @@
 #include "capsim/protocol/session.hpp"
 
+#include "message_fields.hpp"
 #include "session_support.hpp"
 
 #include "capsim/core/fingerprint.hpp"
@@ -23,25 +24,6 @@ constexpr std::chrono::milliseconds shutdown_wait{2'000};
 // The coupler waits this long for the ack of an abort: sockets have linger 0, so a message still queued
 // when the coupler exits would be lost, and the participant would not learn why the run stopped.
 constexpr std::chrono::milliseconds abort_wait{1'000};
-std::string join(const std::vector<std::string>& items) {
-    std::string out;
-    for (const auto& item : items) {
-        out += (out.empty() ? "" : ",") + item;
-    }
-    return out;
-}
-
-std::vector<std::string> split(const std::string& text) {
-    std::vector<std::string> out;
-    std::stringstream stream(text);
-    for (std::string item; std::getline(stream, item, ',');) {
-        if (!item.empty()) {
-            out.push_back(item);
-        }
-    }
-    return out;
-}
-
 bool same_number(double a, double b) {
     return std::abs(a - b) <= 1e-12 * std::max(std::abs(a), std::abs(b));
 }
@@ -94,7 +76,7 @@ Message make_hello(const ParticipantIdentity& identity) {
     hello.set("role", identity.role)
         .set("solver", identity.solver)
         .set("solver_version", identity.version)
-        .set("capabilities", join(identity.capabilities))
+        .set("capabilities", detail::join_list(identity.capabilities))
         .set("units.dx", identity.conventions.dx)
         .set("units.dt", identity.conventions.dt)
         .set("units.rho0", identity.conventions.rho0)
@@ -109,7 +91,7 @@ ParticipantIdentity read_hello(const Message& hello) {
     identity.role = hello.text("role");
     identity.solver = hello.text("solver");
     identity.version = hello.text("solver_version");
-    identity.capabilities = split(hello.has("capabilities") ? hello.text("capabilities") : "");
+    identity.capabilities = detail::split_list(hello.has("capabilities") ? hello.text("capabilities") : "");
     identity.conventions.dx = hello.number("units.dx");
     identity.conventions.dt = hello.number("units.dt");
     identity.conventions.rho0 = hello.number("units.rho0");
@@ -133,7 +115,7 @@ void verify_conventions(const Conventions& expected, const Conventions& declared
                                                         << peer_role << ": the coupler expects '"
                                                         << expected.force << "', the " << peer_role
                                                         << " declares '" << declared.force << "'");
-    const std::vector<std::string> offered = split(declared.kernel);
+    const std::vector<std::string> offered = detail::split_list(declared.kernel);
     CAPSIM_VERIFY(std::find(offered.begin(), offered.end(), expected.kernel) != offered.end(),
                   "immersed-boundary kernel mismatch with the " << peer_role << ": the coupler expects '"
                                                                 << expected.kernel << "', the " << peer_role

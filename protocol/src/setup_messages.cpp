@@ -1,5 +1,7 @@
 #include "capsim/protocol/setup_messages.hpp"
 
+#include "message_fields.hpp"
+
 #include "capsim/core/error.hpp"
 #include "capsim/protocol/session.hpp"
 
@@ -8,6 +10,8 @@
 namespace capsim::protocol {
 
 namespace k = setup_key;
+using detail::optional_number;
+using detail::set_optional;
 
 namespace {
 
@@ -15,7 +19,6 @@ namespace {
 constexpr std::int64_t max_nodes = std::int64_t{1} << 28;
 constexpr std::int64_t max_extent = 1 << 16;
 constexpr std::int64_t max_threads = 1024;
-constexpr std::int64_t max_step = std::int64_t{1} << 50;
 
 constexpr std::string_view membrane_keys[] = {
     k::node_count,   k::topology_hash,   k::start_step,          k::threads,        k::law,      k::modulus_E,
@@ -35,23 +38,9 @@ void write_common(const SetupCommon& s, Message& m) {
 void read_common(SetupCommon& s, const Message& m, std::span<const std::string_view> known) {
     s.node_count = m.integer_in(k::node_count, 1, max_nodes);
     s.topology_hash = m.text(k::topology_hash);
-    s.start_step = m.has(k::start_step) ? m.integer_in(k::start_step, 0, max_step) : 0;
+    s.start_step = setup_start_step(m);
     s.threads = m.has(k::threads) ? m.integer_in(k::threads, 0, max_threads) : 0;
-    for (const auto& [name, value] : m.attributes()) {
-        if (std::find(known.begin(), known.end(), name) == known.end() && !is_transport_key(name)) {
-            s.unknown_keys.push_back(name);
-        }
-    }
-}
-
-std::optional<double> optional_number(const Message& m, std::string_view name) {
-    return m.has(name) ? std::optional<double>(m.number(name)) : std::nullopt;
-}
-
-void set_optional(Message& m, std::string_view name, const std::optional<double>& value) {
-    if (value) {
-        m.set(key(name), *value);
-    }
+    s.unknown_keys = detail::unknown_attributes(m, known);
 }
 
 } // namespace
@@ -160,11 +149,6 @@ Message ParticipantReady::write(const Message& setup) const {
         m.add_f64(key(k::blocks), blocks, 7);
     }
     return m;
-}
-
-std::string describe_unknown_setup_key(std::string_view role, std::string_view name) {
-    return "the " + std::string(role) + "'s setup carries '" + std::string(name) + "', which this " +
-           std::string(role) + " does not know: ignored (PROTOCOL.md §10)";
 }
 
 } // namespace capsim::protocol

@@ -1,12 +1,12 @@
 #include "capsim/protocol/step_messages.hpp"
 
-#include "capsim/core/names.hpp"
-
-#include <algorithm>
+#include "message_fields.hpp"
 
 namespace capsim::protocol {
 
 namespace k = step_key;
+using detail::optional_number;
+using detail::set_optional;
 
 namespace {
 
@@ -16,30 +16,13 @@ constexpr std::string_view fluid_reply_keys[] = {k::velocities,        k::max_ma
                                                  k::compute_seconds,   k::ib_seconds,    k::lattice_seconds,
                                                  k::interface_seconds, k::ahead_seconds, k::stop_signal};
 
-std::optional<double> optional_number(const Message& message, std::string_view key) {
-    if (!message.has(key)) {
-        return std::nullopt;
-    }
-    return message.number(key);
-}
-
-void set_optional(Message& message, std::string_view key, const std::optional<double>& value) {
-    if (value) {
-        message.set(std::string(key), *value);
-    }
-}
-
 /// The common attributes of a reply, and the keys of `message` outside `known`.
 void read_common(StepReplyCommon& reply, const Message& message, std::span<const std::string_view> known) {
     reply.compute_seconds = optional_number(message, k::compute_seconds);
     if (message.has(k::stop_signal)) {
         reply.stop_signal = static_cast<int>(message.integer_in(k::stop_signal, 1, 64));
     }
-    for (const auto& [key, value] : message.attributes()) {
-        if (std::find(known.begin(), known.end(), key) == known.end()) {
-            reply.unknown_keys.push_back(key);
-        }
-    }
+    reply.unknown_keys = detail::unknown_attributes(message, known);
 }
 
 void write_common(const StepReplyCommon& reply, Message& message) {
@@ -124,22 +107,6 @@ FluidStepReply FluidStepReply::read(const Message& message, std::size_t node_cou
 
 std::span<const std::string_view> FluidStepReply::keys() {
     return fluid_reply_keys;
-}
-
-std::string describe_unknown_key(std::string_view role, std::string_view key,
-                                 std::span<const std::string_view> known) {
-    std::vector<std::string> names(known.begin(), known.end());
-    std::string text = "the " + std::string(role) + "'s step_reply carries the attribute '" +
-                       std::string(key) + "', which this coupler does not know: ignored (PROTOCOL.md §10)";
-    const std::string closest = closest_name(key, names);
-    if (!closest.empty()) {
-        text += "; did you mean '" + closest + "'?";
-    }
-    text += " known:";
-    for (const auto& name : names) {
-        text += " " + name;
-    }
-    return text;
 }
 
 } // namespace capsim::protocol

@@ -45,7 +45,8 @@ TEST_CASE("a misspelled optional key of a step reply is caught, with the key it 
     // The Mach guard reads max_mach: the typo must not pass as "this fluid reports no Mach number" unsaid.
     REQUIRE_FALSE(read.max_mach.has_value());
     REQUIRE(read.unknown_keys == std::vector<std::string>{"max_mac"});
-    const std::string said = describe_unknown_key("fluid", "max_mac", FluidStepReply::keys());
+    const std::string said =
+        describe_unknown_attribute("fluid", MessageType::step_reply, "max_mac", FluidStepReply::keys());
     REQUIRE(said.find("'max_mac'") != std::string::npos);
     REQUIRE(said.find("did you mean 'max_mach'?") != std::string::npos);
 

@@ -97,6 +97,8 @@ struct MembraneSolverConfig {
 struct CaseConfig {
     std::string path; ///< the case file, for messages
     std::string name; ///< [case] name; default: the file's stem
+    std::string
+        text; ///< the file's text as read and parsed (the recording keeps it, checkpoints its fingerprint)
     CapsuleConfig capsule;
     FlowConfig flow;
     NumericsConfig numerics;

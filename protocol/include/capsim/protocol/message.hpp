@@ -38,6 +38,12 @@ enum class MessageType : std::uint16_t {
 /// The lower-case wire name of a type ("step_reply"), or "unknown(17)".
 std::string to_string(MessageType type);
 
+/// "the fluid's step_reply carries the attribute 'max_mac', which capsim does not know: ignored
+/// (PROTOCOL.md §10); did you mean 'max_mach'? known: ...": what a typed reader (step_messages.hpp,
+/// setup_messages.hpp) says of an attribute of a `type` message from `role` outside its `known` keys.
+std::string describe_unknown_attribute(std::string_view role, MessageType type, std::string_view key,
+                                       std::span<const std::string_view> known);
+
 /// True for the numbers listed in MessageType.
 bool is_known_message_type(std::uint16_t value) noexcept;
 

@@ -3,8 +3,8 @@
 // (step_messages.hpp): each key declared once, a writer for the coupler and a validating reader for the
 // participant. A reader checks the required keys and the ranges a receiver can hold, gives the optional
 // ones as std::optional, and lists the attributes it does not declare (PROTOCOL.md §10 lets a receiver
-// ignore them; capsim's participants say each in their log). The arrays a reader returns view the message,
-// which must outlive them.
+// ignore them; capsim's participants say each in their log, describe_unknown_attribute in message.hpp). The
+// arrays a reader returns view the message, which must outlive them.
 
 #include "capsim/protocol/message.hpp"
 
@@ -100,8 +100,5 @@ struct ParticipantReady {
     /// A ready answering `setup` (its step and time).
     Message write(const Message& setup) const;
 };
-
-/// "the fluid's setup carries 'x', which this fluid does not know: ignored (PROTOCOL.md §10)".
-std::string describe_unknown_setup_key(std::string_view role, std::string_view key);
 
 } // namespace capsim::protocol

@@ -3,7 +3,8 @@
 // with a writer and a validating reader. A reader checks the arrays it needs (name, shape), gives the
 // optional attributes as std::optional, and lists the attributes it does not know: PROTOCOL.md §10 lets a
 // receiver ignore them, and the coupler says each one once in its log with the closest known key, so that a
-// misspelled optional key (max_mac for max_mach) does not switch a feature off without a word.
+// misspelled optional key (max_mac for max_mach) does not switch a feature off without a word
+// (describe_unknown_attribute, message.hpp).
 
 #include "capsim/protocol/message.hpp"
 
@@ -85,10 +86,5 @@ struct FluidStepReply : StepReplyCommon {
     static FluidStepReply read(const Message& message, std::size_t node_count);
     static std::span<const std::string_view> keys();
 };
-
-/// "the fluid's step_reply carries 'max_mac', which this coupler does not know: ignored (did you mean
-/// 'max_mach'? known: ...)", the sentence for an unknown key of a reply of `role`.
-std::string describe_unknown_key(std::string_view role, std::string_view key,
-                                 std::span<const std::string_view> known);
 
 } // namespace capsim::protocol
