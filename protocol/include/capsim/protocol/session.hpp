@@ -70,9 +70,10 @@ Message without_transport_keys(const Message& setup);
 
 /// The run's first step a setup names (`start_step`, 0 without it). A participant's setup() reads it, so
 /// that a value that is not a step (not an integer, or negative) is refused before `ready`, with an error
-/// reply (setup_failed) naming the key and the value.
+/// reply (setup_failed) naming the key and the value. Steps travel with their time, a double equal to the
+/// step: at most 2^50, well inside the integers a double holds exactly.
 inline std::int64_t setup_start_step(const Message& setup) {
-    constexpr std::int64_t last_step = std::numeric_limits<std::int64_t>::max();
+    constexpr std::int64_t last_step = std::int64_t{1} << 50;
     return setup.has("start_step") ? setup.integer_in("start_step", 0, last_step) : 0;
 }
 
