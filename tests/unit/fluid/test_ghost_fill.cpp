@@ -17,6 +17,21 @@ using namespace capsim::fluid;
 
 namespace {
 
+/// A ghost-layer PeriodicFill for every periodic face of `faces`, and the block's fills pointing at them.
+struct GhostLayerFills {
+    explicit GhostLayerFills(const BlockFaces& faces) {
+        for (int f = 0; f < 6; ++f) {
+            if (faces[f].kind == FaceKind::periodic) {
+                owned.push_back(
+                    std::make_unique<PeriodicFill>(static_cast<FaceSide>(f), PeriodicLayout::ghost_layer));
+                fills[f] = owned.back().get();
+            }
+        }
+    }
+    std::vector<std::unique_ptr<PeriodicFill>> owned;
+    FaceFills fills{};
+};
+
 /// A moving flow in the box [0, n): a wave in each component (so that every face sees populations cross
 /// it in every direction), with its gradient for the non-equilibrium part.
 FlowState wave(const std::array<double, 3>& x, const std::array<int, 3>& n) {
@@ -67,15 +82,8 @@ TEST_CASE("The periodic wrap as a ghost layer gives the kernel's wrap to the las
     const auto state = [&n](const std::array<double, 3>& x) { return wave(x, n); };
     initialize_flow(wrapped, state);
     initialize_flow(ghosted, state);
-    FaceFills fills{};
-    std::vector<std::unique_ptr<PeriodicFill>> owned;
-    for (int f = 0; f < 6; ++f) {
-        if (faces[f].kind == FaceKind::periodic) {
-            owned.push_back(
-                std::make_unique<PeriodicFill>(static_cast<FaceSide>(f), PeriodicLayout::ghost_layer));
-            fills[f] = owned.back().get();
-        }
-    }
+    GhostLayerFills ghost_layers(faces);
+    FaceFills& fills = ghost_layers.fills;
     // A body force that varies over the box, the same on the owned nodes of both.
     for (int k = 0; k < n[2]; ++k) {
         for (int j = 0; j < n[1]; ++j) {
@@ -131,15 +139,8 @@ TEST_CASE(
     // The coarse block with one ghost node beyond every periodic face (origin -2 along those axes).
     BlockGeometry gg{n, {0.0, 0.0, 0.0}, 2.0};
     std::array<int, 3> lift{0, 0, 0};
-    FaceFills fills{};
-    std::vector<std::unique_ptr<PeriodicFill>> owned;
-    for (int f = 0; f < 6; ++f) {
-        if (faces[f].kind == FaceKind::periodic) {
-            owned.push_back(
-                std::make_unique<PeriodicFill>(static_cast<FaceSide>(f), PeriodicLayout::ghost_layer));
-            fills[f] = owned.back().get();
-        }
-    }
+    GhostLayerFills ghost_layers(faces);
+    FaceFills& fills = ghost_layers.fills;
     for (int a = 0; a < 3; ++a) {
         if (faces[2 * a].kind == FaceKind::periodic) {
             gg.extent[a] += 2;
