@@ -2,11 +2,12 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 # The capsule's geometry (capsim::capsule): meshes, their checks and topology hash, the element kinematics
-# and the shape diagnostics (volume, inertia, stretches from two meshes), with no material law; what the
-# coupler, the membranes and the replay tools share. Its headers are those of this folder.
+# and the shape diagnostics (volume, inertia, stretches from two meshes), with no material law, and the
+# contact between capsules and with the walls (docs/contact.md); what the coupler, the membranes and the
+# replay tools share. Its headers are those of this folder.
 capsim_add_module(capsule
     SOURCES src/mesh_generation.cpp src/mesh_checks.cpp src/mesh_io.cpp src/element_kinematics.cpp
-            src/diagnostics.cpp
+            src/diagnostics.cpp src/contact.cpp src/surface_inside.cpp
     PUBLIC_DEPS capsim::core
     PRIVATE_DEPS Eigen3::Eigen)
 
