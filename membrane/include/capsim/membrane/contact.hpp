@@ -68,8 +68,8 @@ ContactInteraction contact_walls(double z, const ContactParameters& parameters, 
 
 /// Adds the contact forces to `forces` (3N, node-major) for the nodes at `positions` (3N) whose capsules
 /// are `capsule_ids` (N): every pair of nodes of different capsules closer than r_c, and every node closer
-/// than r_c to a wall. Pairs are found with cell lists (bins no smaller than r_c; their number bounded by
-/// 8N, so memory and cost stay linear in N). Each node's contact force is summed over its partners in
+/// than r_c to a wall. Pairs are found with cell lists (bins no smaller than r_c; at most 8N + 27 of them,
+/// so memory and cost stay linear in N). Each node's contact force is summed over its partners in
 /// ascending node index, then the walls, and added once: the result is bit for bit that of the same sums
 /// over all N^2 pairs (contact_pair, contact_walls), whatever the binning. Serial by design (see
 /// docs/contact.md). Refuses (capsim::Error, with the nodes and values) arrays of the wrong size,
