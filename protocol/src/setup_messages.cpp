@@ -6,6 +6,7 @@
 #include "capsim/protocol/session.hpp"
 
 #include <algorithm>
+#include <utility>
 
 namespace capsim::protocol {
 
@@ -20,9 +21,18 @@ constexpr std::int64_t max_nodes = std::int64_t{1} << 28;
 constexpr std::int64_t max_extent = 1 << 16;
 constexpr std::int64_t max_threads = 1024;
 
-constexpr std::string_view membrane_keys[] = {
-    k::node_count,   k::topology_hash,   k::start_step,          k::threads,        k::law,      k::modulus_E,
-    k::area_ratio_C, k::bending_modulus, k::global_area_modulus, k::volume_modulus, k::spring_x0};
+constexpr std::string_view membrane_keys[] = {k::node_count,
+                                              k::topology_hash,
+                                              k::start_step,
+                                              k::threads,
+                                              k::law,
+                                              k::modulus_E,
+                                              k::area_ratio_C,
+                                              k::bending_modulus,
+                                              k::global_area_modulus,
+                                              k::volume_modulus,
+                                              k::spring_x0,
+                                              k::capsule_laws};
 constexpr std::string_view fluid_keys[] = {
     k::node_count, k::topology_hash, k::start_step, k::threads,   k::nx,        k::ny,
     k::nz,         k::tau,           k::shear_rate, k::ib_kernel, k::precision, k::work_ahead};
@@ -43,7 +53,116 @@ void read_common(SetupCommon& s, const Message& m, std::span<const std::string_v
     s.unknown_keys = detail::unknown_attributes(m, known);
 }
 
+/// The array `name` of `m`, refused unless it has `cols` columns.
+const Array& array_of_columns(const Message& m, std::string_view name, std::uint32_t cols) {
+    const Array& array = m.array(name);
+    CAPSIM_VERIFY(array.cols() == cols, "array '" << name << "' of " << m.describe() << " must have " << cols
+                                                  << " columns, got " << array.rows() << " x "
+                                                  << array.cols());
+    return array;
+}
+
+/// The setup's capsule keys come all three or none (PROTOCOL.md §6): a membrane that read some of them
+/// would compute capsules nobody described.
+void verify_all_capsule_keys(const MembraneSetup& s) {
+    const std::pair<std::string_view, bool> present[] = {{k::capsule_sizes, !s.capsule_sizes.empty()},
+                                                         {k::capsule_laws, !s.capsule_laws.empty()},
+                                                         {k::capsule_moduli, !s.capsule_moduli.empty()}};
+    std::vector<std::string> has, lacks;
+    for (const auto& [name, there] : present) {
+        (there ? has : lacks).emplace_back(name);
+    }
+    CAPSIM_VERIFY(lacks.empty(),
+                  "a membrane setup of several capsules carries capsule_sizes, capsule_laws and "
+                  "capsule_moduli together (PROTOCOL.md §6); this one has "
+                      << detail::join_list(has) << " but not " << detail::join_list(lacks));
+}
+
+/// K from capsule_sizes, checked against the other two keys.
+std::size_t verified_capsule_count(const MembraneSetup& s) {
+    CAPSIM_VERIFY(s.capsule_sizes.size() % 2 == 0 && s.capsule_moduli.size() % 2 == 0,
+                  "capsule_sizes and capsule_moduli must be K x 2, got "
+                      << s.capsule_sizes.size() << " and " << s.capsule_moduli.size() << " values");
+    const std::size_t count = s.capsule_sizes.size() / 2;
+    CAPSIM_VERIFY(s.capsule_laws.size() == count && s.capsule_moduli.size() == 2 * count,
+                  "capsule_sizes describes "
+                      << count << " capsules, capsule_laws names " << s.capsule_laws.size() << " ('"
+                      << detail::join_list(s.capsule_laws) << "') and capsule_moduli has "
+                      << s.capsule_moduli.size() / 2 << " rows");
+    return count;
+}
+
+/// The capsules of capsule_sizes, their counts positive and adding up to the mesh's.
+std::vector<CapsuleSetup> sized_capsules(const MembraneSetup& s, std::size_t count) {
+    std::vector<CapsuleSetup> capsules(count);
+    std::int64_t nodes = 0, triangles = 0;
+    for (std::size_t c = 0; c < count; ++c) {
+        CapsuleSetup& capsule = capsules[c];
+        capsule.node_offset = nodes;
+        capsule.node_count = s.capsule_sizes[2 * c];
+        capsule.triangle_offset = triangles;
+        capsule.triangle_count = s.capsule_sizes[2 * c + 1];
+        CAPSIM_VERIFY(capsule.node_count > 0 && capsule.triangle_count > 0,
+                      "capsule_sizes: capsule " << c << " has " << capsule.node_count << " nodes and "
+                                                << capsule.triangle_count << " triangles; both must be > 0");
+        nodes += capsule.node_count;
+        triangles += capsule.triangle_count;
+        capsule.law = s.capsule_laws[c];
+        capsule.modulus_E = s.capsule_moduli[2 * c];
+        capsule.area_ratio_C = s.capsule_moduli[2 * c + 1];
+    }
+    const auto triangle_rows = static_cast<std::int64_t>(s.triangles.size() / 3);
+    CAPSIM_VERIFY(nodes == s.node_count && triangles == triangle_rows,
+                  "capsule_sizes adds up to " << nodes << " nodes and " << triangles
+                                              << " triangles, the setup has node_count " << s.node_count
+                                              << " and " << triangle_rows << " rows of triangles");
+    return capsules;
+}
+
+/// Each capsule's triangles index its own nodes only: a triangle across two capsules would tie them into
+/// one surface that neither capsule's solver holds.
+void verify_capsule_triangles(const MembraneSetup& s, const std::vector<CapsuleSetup>& capsules) {
+    for (std::size_t c = 0; c < capsules.size(); ++c) {
+        const CapsuleSetup& capsule = capsules[c];
+        const std::int64_t first = capsule.node_offset, end = capsule.node_offset + capsule.node_count;
+        for (std::int64_t t = capsule.triangle_offset; t < capsule.triangle_offset + capsule.triangle_count;
+             ++t) {
+            for (std::int64_t corner = 0; corner < 3; ++corner) {
+                const std::int64_t node = s.triangles[static_cast<std::size_t>(3 * t + corner)];
+                CAPSIM_VERIFY(node >= first && node < end,
+                              "capsule " << c << "'s triangle " << t - capsule.triangle_offset << " (row "
+                                         << t << " of triangles) indexes node " << node
+                                         << ", outside the capsule's nodes [" << first << ", " << end << ")");
+            }
+        }
+    }
+}
+
+/// The scalar law of a setup of several capsules is capsule 0's (PROTOCOL.md §6), so that a reader of one
+/// capsule sees a valid setup; a difference means a writer that got one of them wrong.
+void verify_first_capsule_scalars(const MembraneSetup& s, const CapsuleSetup& first) {
+    CAPSIM_VERIFY(s.law == first.law && s.modulus_E == first.modulus_E &&
+                      s.area_ratio_C == first.area_ratio_C,
+                  "the setup's law, modulus_E and area_ratio_C ("
+                      << s.law << ", " << s.modulus_E << ", " << s.area_ratio_C
+                      << ") must be capsule 0's of capsule_laws "
+                         "and capsule_moduli ("
+                      << first.law << ", " << first.modulus_E << ", " << first.area_ratio_C << ")");
+}
+
 } // namespace
+
+std::vector<CapsuleSetup> MembraneSetup::capsules() const {
+    if (capsule_sizes.empty() && capsule_laws.empty() && capsule_moduli.empty()) {
+        return {CapsuleSetup{0, node_count, 0, static_cast<std::int64_t>(triangles.size() / 3), law,
+                             modulus_E, area_ratio_C}};
+    }
+    verify_all_capsule_keys(*this);
+    std::vector<CapsuleSetup> capsules = sized_capsules(*this, verified_capsule_count(*this));
+    verify_capsule_triangles(*this, capsules);
+    verify_first_capsule_scalars(*this, capsules.front());
+    return capsules;
+}
 
 Message MembraneSetup::write() const {
     Message m(MessageType::setup, start_step, static_cast<double>(start_step));
@@ -59,6 +178,16 @@ Message MembraneSetup::write() const {
     set_optional(m, k::spring_x0, spring_x0);
     m.add_f64(key(k::reference_nodes), reference_nodes, 3);
     m.add_i32(key(k::triangles), triangles, 3);
+    // Several capsules only: a setup of one capsule stays as it was on the wire.
+    if (!capsule_sizes.empty()) {
+        m.add_i32(key(k::capsule_sizes), capsule_sizes, 2);
+    }
+    if (!capsule_laws.empty()) {
+        m.set(key(k::capsule_laws), detail::join_list(capsule_laws));
+    }
+    if (!capsule_moduli.empty()) {
+        m.add_f64(key(k::capsule_moduli), capsule_moduli, 2);
+    }
     return m;
 }
 
@@ -80,6 +209,16 @@ MembraneSetup MembraneSetup::read(const Message& m) {
                       << triangles.cols());
     s.reference_nodes = nodes.f64();
     s.triangles = triangles.i32();
+    if (m.has_array(k::capsule_sizes)) {
+        s.capsule_sizes = array_of_columns(m, k::capsule_sizes, 2).i32();
+    }
+    if (m.has(k::capsule_laws)) {
+        s.capsule_laws = detail::split_list(m.text(k::capsule_laws));
+    }
+    if (m.has_array(k::capsule_moduli)) {
+        s.capsule_moduli = array_of_columns(m, k::capsule_moduli, 2).f64();
+    }
+    s.capsules(); // refuses capsule keys that do not describe the mesh before anyone builds from them
     return s;
 }
 

@@ -10,8 +10,8 @@ using detail::set_optional;
 
 namespace {
 
-constexpr std::string_view membrane_reply_keys[] = {k::forces, k::tensions, k::energy, k::compute_seconds,
-                                                    k::stop_signal};
+constexpr std::string_view membrane_reply_keys[] = {k::forces,   k::tensions,        k::energy,
+                                                    k::energies, k::compute_seconds, k::stop_signal};
 constexpr std::string_view fluid_reply_keys[] = {k::velocities,        k::max_mach,      k::mass_drift,
                                                  k::compute_seconds,   k::ib_seconds,    k::lattice_seconds,
                                                  k::interface_seconds, k::ahead_seconds, k::stop_signal};
@@ -61,16 +61,24 @@ void MembraneStepReply::write(Message& message) const {
     if (!tensions.empty()) {
         message.add_f64(std::string(k::tensions), tensions, 2);
     }
+    if (!energies.empty()) {
+        message.add_f64(std::string(k::energies), energies, 1);
+    }
     set_optional(message, k::energy, energy);
     write_common(*this, message);
 }
 
 MembraneStepReply MembraneStepReply::read(const Message& message, std::size_t node_count,
-                                          std::size_t triangle_count, bool tensions_asked) {
+                                          std::size_t triangle_count, bool tensions_asked,
+                                          std::optional<std::size_t> capsule_count) {
     MembraneStepReply reply;
     reply.forces = message.f64(k::forces, node_count, 3);
     if (tensions_asked && message.has_array(k::tensions)) {
         reply.tensions = message.f64(k::tensions, triangle_count, 2);
+    }
+    if (message.has_array(k::energies)) {
+        const Array& energies = message.array(k::energies);
+        reply.energies = message.f64(k::energies, capsule_count.value_or(energies.rows()), 1);
     }
     reply.energy = optional_number(message, k::energy);
     read_common(reply, message, keys());

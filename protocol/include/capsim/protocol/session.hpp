@@ -57,6 +57,10 @@ inline constexpr std::string_view capability_stateless = "stateless";
 /// "shared_memory": the participant can take the step arrays through a shared segment (shared_segment.hpp);
 /// serve() offers it for every participant it runs.
 inline constexpr std::string_view capability_shared_memory = "shared_memory";
+/// "capsules": a membrane that computes several capsules from one setup (PROTOCOL.md §6: capsule_sizes,
+/// capsule_laws, capsule_moduli). A membrane without it would read such a setup as one capsule of capsule 0's
+/// law over the whole mesh, so a run of several capsules needs a membrane that lists it.
+inline constexpr std::string_view capability_capsules = "capsules";
 bool has_capability(const ParticipantIdentity& identity, std::string_view capability);
 
 /// The setup keys that agree on the shared-memory data path (PROTOCOL.md §2.4): the segment's file and its

@@ -33,6 +33,10 @@ inline constexpr std::string_view volume_modulus = "volume_modulus";
 inline constexpr std::string_view spring_x0 = "spring_x0";
 inline constexpr std::string_view reference_nodes = "reference_nodes";
 inline constexpr std::string_view triangles = "triangles";
+// membrane, several capsules (PROTOCOL.md §6): all three or none
+inline constexpr std::string_view capsule_sizes = "capsule_sizes";
+inline constexpr std::string_view capsule_laws = "capsule_laws";
+inline constexpr std::string_view capsule_moduli = "capsule_moduli";
 // fluid
 inline constexpr std::string_view nx = "nx";
 inline constexpr std::string_view ny = "ny";
@@ -57,18 +61,42 @@ struct SetupCommon {
     std::vector<std::string> unknown_keys;
 };
 
+/// One capsule of a membrane setup (PROTOCOL.md §6): its nodes are the rows [node_offset, node_offset +
+/// node_count) of reference_nodes, its triangles the rows [triangle_offset, triangle_offset + triangle_count)
+/// of triangles (indices global: rows of reference_nodes), and its law.
+struct CapsuleSetup {
+    std::int64_t node_offset = 0, node_count = 0;
+    std::int64_t triangle_offset = 0, triangle_count = 0;
+    std::string law;
+    double modulus_E = 0;
+    double area_ratio_C = 0;
+};
+
 struct MembraneSetup : SetupCommon {
-    std::string law;         ///< a name of membrane::law_names()
+    std::string law;         ///< a name of membrane::law_names(); capsule 0's where the setup has several
     double modulus_E = 0;    ///< E of the seed's eqs. 1-2, lattice units of force per length
     double area_ratio_C = 0; ///< Skalak's C; 0 for neo-Hookean
     /// The spring network's moduli in lattice units (capsim-membrane-spring; docs/membrane.md).
     std::optional<double> bending_modulus, global_area_modulus, volume_modulus, spring_x0;
     std::span<const double> reference_nodes; ///< N x 3, the unstressed shape
     std::span<const std::int32_t> triangles; ///< T x 3
+    /// Several capsules (PROTOCOL.md §6), all three or none (empty: one capsule of the scalar keys): per
+    /// capsule its node and triangle counts (K x 2), its law's name (K) and its modulus_E and area_ratio_C
+    /// (K x 2), in capsule order. The writer writes those that are set; the reader refuses some without the
+    /// others.
+    std::span<const std::int32_t> capsule_sizes;
+    std::vector<std::string> capsule_laws;
+    std::span<const double> capsule_moduli;
 
     Message write() const;
+    /// Refuses, besides the required keys, capsule keys that do not describe the mesh (capsules()).
     static MembraneSetup read(const Message& setup);
     static std::span<const std::string_view> keys();
+    /// The capsules in capsule order: one per row of capsule_sizes, or the whole mesh with the scalar law
+    /// when the setup has no capsule keys. Throws capsim::Error naming the key, the capsule and the values
+    /// when the keys are partial, disagree on K, do not add up to node_count and the triangle rows, when the
+    /// scalar law is not capsule 0's, or when a capsule's triangle indexes a node outside that capsule.
+    std::vector<CapsuleSetup> capsules() const;
 };
 
 struct FluidSetup : SetupCommon {

@@ -24,6 +24,7 @@ inline constexpr std::string_view forces = "forces";
 inline constexpr std::string_view velocities = "velocities";
 inline constexpr std::string_view tensions = "tensions";
 inline constexpr std::string_view energy = "energy";
+inline constexpr std::string_view energies = "energies";
 inline constexpr std::string_view max_mach = "max_mach";
 inline constexpr std::string_view mass_drift = "mass_drift";
 inline constexpr std::string_view compute_seconds = "compute_seconds";
@@ -66,11 +67,16 @@ struct MembraneStepReply : StepReplyCommon {
     std::span<const double> forces;   ///< N x 3, F^n = -dW/dX^n on the fluid
     std::span<const double> tensions; ///< T x 2 where the request asked for them (else empty)
     std::optional<double> energy;     ///< W of the whole membrane
+    /// Each capsule's W, K x 1, where the membrane sends them (capsim's: for K > 1; PROTOCOL.md §6), else
+    /// empty; `energy` is their sum.
+    std::span<const double> energies;
 
     void write(Message& message) const;
-    /// Refuses a reply without forces of N x 3, or, when `tensions_asked`, tensions that are not T x 2.
+    /// Refuses a reply without forces of N x 3, or, when `tensions_asked`, tensions that are not T x 2, or
+    /// energies that are not K x 1 (`capsule_count` K; without it, any count of one column).
     static MembraneStepReply read(const Message& message, std::size_t node_count, std::size_t triangle_count,
-                                  bool tensions_asked);
+                                  bool tensions_asked,
+                                  std::optional<std::size_t> capsule_count = std::nullopt);
     /// The keys this type knows.
     static std::span<const std::string_view> keys();
 };
