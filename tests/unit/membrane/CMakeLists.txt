@@ -7,3 +7,5 @@ capsim_add_unit_test(test_membrane_fem SOURCES test_fem_forces.cpp test_fem_tens
                      DEPS capsim::membrane Eigen3::Eigen OpenMP::OpenMP_CXX)
 capsim_add_unit_test(test_membrane_diagnostics SOURCES test_diagnostics.cpp DEPS capsim::membrane Eigen3::Eigen)
 capsim_add_unit_test(test_membrane_spring SOURCES test_spring_network.cpp DEPS capsim::membrane Eigen3::Eigen)
+capsim_add_unit_test(test_membrane_participant SOURCES test_participant_capsules.cpp
+                     DEPS capsim::membrane_participant Eigen3::Eigen)
