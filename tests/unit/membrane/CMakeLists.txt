@@ -8,3 +8,5 @@ capsim_add_unit_test(test_membrane_fem SOURCES test_fem_forces.cpp test_fem_tens
 capsim_add_unit_test(test_membrane_diagnostics SOURCES test_diagnostics.cpp DEPS capsim::membrane Eigen3::Eigen)
 capsim_add_unit_test(test_membrane_spring SOURCES test_spring_network.cpp DEPS capsim::membrane Eigen3::Eigen)
 capsim_add_unit_test(test_membrane_contact SOURCES test_contact.cpp DEPS capsim::capsule)
+capsim_add_unit_test(test_membrane_participant SOURCES test_participant_capsules.cpp
+                     DEPS capsim::membrane_participant Eigen3::Eigen)
