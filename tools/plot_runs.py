@@ -29,7 +29,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "python"))
-from capsim import load_diagnostics  # noqa: E402
+from capsim import capsule_columns, capsule_names, load_diagnostics  # noqa: E402
 
 
 def label_fields(folder, attrs):
@@ -126,7 +126,14 @@ def main():
     loaded = [load_run(folder) for folder in args.runs]
     names = args.label or labels([(folder, attrs) for folder, (_, attrs) in zip(args.runs, loaded)])
     fig, (ax_D, ax_theta) = plt.subplots(2, 1, sharex=True, figsize=(6.4, 6.4))
-    for (d, attrs), name in zip(loaded, names):
+    # A run of several capsules draws a curve per capsule, labelled with the capsule's name.
+    curves = []
+    for (data, attrs), name in zip(loaded, names):
+        capsules = capsule_names(data, attrs)
+        for capsule in capsules:
+            label = name if len(capsules) == 1 else f"{name}: {capsule}" if name else capsule
+            curves.append((capsule_columns(data, attrs, capsule), label))
+    for d, name in curves:
         ax_D.plot(d["kt"], d["D"], lw=1.2, label=name)
         # theta is undefined for a shape with no deformation (the first row of a sphere): left out.
         defined = d["D"] > 1e-6

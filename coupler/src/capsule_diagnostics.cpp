@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <numbers>
 
 namespace capsim::coupler {
@@ -74,6 +75,79 @@ std::vector<double> DiagnosticRow::values() const {
             centroid[2],
             max_mach,
             mass_drift};
+}
+
+namespace {
+
+/// The columns that describe the run rather than a capsule, in DiagnosticRow::columns().
+bool run_column(const std::string& column) {
+    return column == "step" || column == "kt" || column == "max_mach" || column == "mass_drift";
+}
+
+/// The one-capsule list `one` (columns(), units() or values()) laid out for `count` capsules: the run's
+/// columns, then `together` (several capsules only), then each capsule's (of_capsule(c), renamed by
+/// suffix).
+template <class T, class Suffix>
+std::vector<T> per_capsule(std::size_t count, const std::vector<T>& one, const std::vector<T>& together,
+                           Suffix&& suffix, const std::function<std::vector<T>(std::size_t)>& of_capsule) {
+    if (count == 1) {
+        return one;
+    }
+    const auto columns = DiagnosticRow::columns();
+    std::vector<T> out;
+    for (std::size_t k = 0; k < columns.size(); ++k) {
+        if (run_column(columns[k])) {
+            out.push_back(one[k]);
+        }
+    }
+    out.insert(out.end(), together.begin(), together.end());
+    for (std::size_t c = 0; c < count; ++c) {
+        const std::vector<T> values = of_capsule(c);
+        for (std::size_t k = 0; k < columns.size(); ++k) {
+            if (!run_column(columns[k])) {
+                out.push_back(suffix(values[k], c));
+            }
+        }
+    }
+    return out;
+}
+
+} // namespace
+
+std::vector<std::string> ContactRow::columns() {
+    return {"contact_pairs", "contact_wall_contacts", "contact_max_force", "contact_min_distance",
+            "overlapping_nodes"};
+}
+
+std::vector<std::string> ContactRow::units() {
+    return {"node pairs", "nodes", "rho0 dx^4/dt^2 (a nodal force)", "dx (inf: no pair in reach)", "nodes"};
+}
+
+std::vector<double> ContactRow::values() const {
+    return {pairs, wall_contacts, max_force, min_distance, overlapping_nodes};
+}
+
+std::vector<std::string> diagnostic_columns(std::span<const std::string> names) {
+    return per_capsule<std::string>(
+        names.size(), DiagnosticRow::columns(), ContactRow::columns(),
+        [&](const std::string& column, std::size_t c) {
+            std::string name = column;
+            return name.append("@").append(names[c]);
+        },
+        [](std::size_t) { return DiagnosticRow::columns(); });
+}
+
+std::vector<std::string> diagnostic_units(std::span<const std::string> names) {
+    return per_capsule<std::string>(
+        names.size(), DiagnosticRow::units(), ContactRow::units(),
+        [](const std::string& unit, std::size_t) { return unit; },
+        [](std::size_t) { return DiagnosticRow::units(); });
+}
+
+std::vector<double> diagnostic_values(std::span<const DiagnosticRow> rows, const ContactRow& contact) {
+    return per_capsule<double>(
+        rows.size(), rows.front().values(), contact.values(), [](double value, std::size_t) { return value; },
+        [&](std::size_t c) { return rows[c].values(); });
 }
 
 double unwrap_inclination(double theta, double previous) {

@@ -2,13 +2,17 @@
 
 #include "capsim/core/error.hpp"
 #include "capsim/core/process.hpp"
+#include "capsim/membrane/contact.hpp"
 #include "capsim/membrane/law.hpp"
 #include "capsim/protocol/setup_messages.hpp"
 
+#include <cmath>
+#include <limits>
+#include <sstream>
+
 namespace capsim::coupler {
 
-membrane::TriangleMesh make_unit_capsule(const CaseConfig& config) {
-    const auto& c = config.capsule;
+membrane::TriangleMesh make_unit_capsule(const CapsuleConfig& c) {
     membrane::TriangleMesh mesh;
     if (c.shape == "sphere") {
         mesh = membrane::make_sphere(membrane::base_polyhedron_from_name(c.mesh_base), c.mesh_level, 1.0);
@@ -27,14 +31,20 @@ membrane::TriangleMesh make_unit_capsule(const CaseConfig& config) {
         fail("unknown capsule shape '" + c.shape + "' (the case file allows sphere, oblate, mesh)");
     }
     membrane::verify_closed_surface(mesh);
-    return mesh;
+    return rotated(mesh, c.orientation);
 }
 
 CaseGeometry prepare_case(const CaseConfig& config) {
     try {
         CaseGeometry g;
-        g.unit = make_unit_capsule(config);
-        g.derived = derive_parameters(config, g.unit);
+        for (const CapsuleConfig& capsule : config.capsule_list()) {
+            g.units.push_back(make_unit_capsule(capsule));
+        }
+        g.derived = derive_parameters(config, g.units);
+        if (g.units.size() > 1) {
+            // Touching capsules are refused: the kernel spreads each node's force over 2 spacings around it.
+            check_capsules_apart(place_capsules(config, g.units, g.derived), g.derived, 1.0);
+        }
         check_memory(config, g.derived, available_memory_bytes());
         return g;
     } catch (const Error& e) {
@@ -67,13 +77,121 @@ void check_memory(const CaseConfig& config, DerivedParameters& derived, std::opt
     }
 }
 
-membrane::TriangleMesh place_in_box(const membrane::TriangleMesh& unit, const DerivedParameters& derived) {
+membrane::TriangleMesh place_in_box(const membrane::TriangleMesh& unit, const DerivedParameters& derived,
+                                    const std::array<double, 3>& centre) {
     membrane::TriangleMesh placed = unit;
-    const double centre[3] = {derived.nx / 2.0, derived.ny / 2.0, derived.nz / 2.0};
+    const double box_centre[3] = {derived.nx / 2.0, derived.ny / 2.0, derived.nz / 2.0};
     for (std::size_t i = 0; i < placed.nodes.size(); ++i) {
-        placed.nodes[i] = centre[i % 3] + derived.radius * unit.nodes[i];
+        // centre + unit: at the box's centre the unit mesh's coordinates exactly, as before there were lists.
+        placed.nodes[i] = box_centre[i % 3] + derived.radius * (centre[i % 3] + unit.nodes[i]);
     }
     return placed;
+}
+
+CapsuleSet place_capsules(const CaseConfig& config, std::span<const membrane::TriangleMesh> units,
+                          const DerivedParameters& derived) {
+    const auto list = config.capsule_list();
+    std::vector<std::string> names;
+    std::vector<membrane::TriangleMesh> meshes;
+    for (std::size_t i = 0; i < list.size(); ++i) {
+        names.push_back(capsule_name(list[i], i));
+        meshes.push_back(place_in_box(units[i], derived, list[i].centre));
+    }
+    return CapsuleSet(std::move(names), std::move(meshes));
+}
+
+namespace {
+
+/// Whether the bounding boxes of two capsules, widened by `gap`, meet (along a periodic axis, in any image).
+bool boxes_within(const CapsuleNumbers& a, const CapsuleNumbers& b, double gap, const double* period) {
+    for (int axis = 0; axis < 3; ++axis) {
+        const double centre_a = (a.lower[axis] + a.upper[axis]) / 2,
+                     half_a = (a.upper[axis] - a.lower[axis]) / 2;
+        const double centre_b = (b.lower[axis] + b.upper[axis]) / 2,
+                     half_b = (b.upper[axis] - b.lower[axis]) / 2;
+        double delta = centre_a - centre_b;
+        if (period[axis] > 0) {
+            delta -= period[axis] * std::round(delta / period[axis]);
+        }
+        if (std::abs(delta) > half_a + half_b + gap) {
+            return false;
+        }
+    }
+    return true;
+}
+
+/// "(x, y, z) a": the centre of a capsule's bounding box from the box's centre in units of a, as
+/// capsule.centre gives it.
+std::string capsule_centre_text(const CapsuleNumbers& capsule, const DerivedParameters& d) {
+    const double middle[3] = {d.nx / 2.0, d.ny / 2.0, d.nz / 2.0};
+    std::ostringstream text;
+    text.precision(4);
+    text << "(";
+    for (int axis = 0; axis < 3; ++axis) {
+        text << (axis > 0 ? ", " : "")
+             << ((capsule.lower[axis] + capsule.upper[axis]) / 2 - middle[axis]) / d.radius;
+    }
+    text << ") a";
+    return text.str();
+}
+
+} // namespace
+
+void check_capsules_apart(const CapsuleSet& capsules, const DerivedParameters& derived, double min_gap) {
+    // Across the periodic faces on one grid; two grids keep every capsule inside the fine block.
+    const double period[3] = {derived.refined ? 0.0 : static_cast<double>(derived.nx),
+                              derived.refined ? 0.0 : static_cast<double>(derived.ny), 0.0};
+    for (std::size_t a = 0; a < capsules.size(); ++a) {
+        for (std::size_t b = a + 1; b < capsules.size(); ++b) {
+            if (!boxes_within(derived.capsules[a], derived.capsules[b], min_gap, period)) {
+                continue;
+            }
+            // B in the periodic image nearest to A, then the two as one set of nodes for the contact's cell
+            // lists (their nearest pair, in time linear in the nodes) and the winding number (a capsule
+            // inside the other, or surfaces that cross between nodes farther apart than the gap).
+            const membrane::TriangleMesh& A = capsules.mesh(a);
+            membrane::TriangleMesh B = capsules.mesh(b);
+            for (int axis = 0; axis < 2; ++axis) {
+                if (period[axis] > 0) {
+                    const auto& na = derived.capsules[a];
+                    const auto& nb = derived.capsules[b];
+                    const double delta =
+                        (nb.lower[axis] + nb.upper[axis] - na.lower[axis] - na.upper[axis]) / 2;
+                    const double shift = -period[axis] * std::round(delta / period[axis]);
+                    for (std::size_t i = static_cast<std::size_t>(axis); i < B.nodes.size(); i += 3) {
+                        B.nodes[i] += shift;
+                    }
+                }
+            }
+            std::vector<double> both(A.nodes);
+            both.insert(both.end(), B.nodes.begin(), B.nodes.end());
+            std::vector<std::int32_t> ids(A.node_count(), 0);
+            ids.resize(A.node_count() + B.node_count(), 1);
+            membrane::ContactParameters probe;
+            probe.cutoff = min_gap;
+            std::vector<double> unused(both.size(), 0.0);
+            double nearest = std::numeric_limits<double>::infinity();
+            try {
+                nearest = membrane::add_contact_forces(both, ids, probe, unused).min_distance;
+            } catch (const Error&) {
+                nearest = 0.0; // two nodes at the same place
+            }
+            const membrane::CapsuleSurface surfaces[] = {{A.nodes, A.triangles}, {B.nodes, B.triangles}};
+            const auto inside = membrane::nodes_inside_other_capsules(surfaces);
+            CAPSIM_VERIFY(nearest >= min_gap && inside[1] == 0 && inside[2] == 0,
+                          "capsules " << capsules.name(a) << " and " << capsules.name(b)
+                                      << " overlap or touch: " << inside[1] << " nodes of "
+                                      << capsules.name(a) << " lie inside " << capsules.name(b) << " and "
+                                      << inside[2] << " of " << capsules.name(b) << " inside "
+                                      << capsules.name(a) << ", and their nearest nodes are "
+                                      << (std::isfinite(nearest) ? std::to_string(nearest) : "more than 1")
+                                      << " fine spacings apart; capsules must start at least " << min_gap
+                                      << " spacing apart (centres "
+                                      << capsule_centre_text(derived.capsules[a], derived) << " and "
+                                      << capsule_centre_text(derived.capsules[b], derived)
+                                      << "): move their centres apart");
+        }
+    }
 }
 
 protocol::Conventions expected_conventions(const CaseConfig& config, const std::string& role) {
@@ -83,19 +201,20 @@ protocol::Conventions expected_conventions(const CaseConfig& config, const std::
 }
 
 protocol::Message membrane_setup(const CaseConfig& config, const DerivedParameters& derived,
-                                 const membrane::TriangleMesh& reference, std::int64_t start_step) {
+                                 const CapsuleSet& capsules, std::int64_t start_step) {
+    const membrane::TriangleMesh& reference = capsules.combined();
     protocol::MembraneSetup setup;
     setup.node_count = static_cast<std::int64_t>(reference.node_count());
     setup.topology_hash = membrane::topology_hash_text(reference);
     setup.start_step = start_step;
     setup.threads = config.numerics.membrane_threads;
-    setup.law = config.capsule.law;
+    const CapsuleConfig& first = config.capsule_list().front();
+    setup.law = first.law;
     setup.modulus_E = derived.modulus_E;
-    setup.area_ratio_C = config.capsule.C;
+    setup.area_ratio_C = first.C;
     if (config.membrane_solver.solver == "spring-network") {
         // The reduced moduli of the case in lattice units: G_s from the law, a the capsule's radius.
-        const double G_s =
-            membrane::make_law(config.capsule.law, {derived.modulus_E, config.capsule.C})->shear_modulus();
+        const double G_s = membrane::make_law(first.law, {derived.modulus_E, first.C})->shear_modulus();
         const double a = derived.radius;
         const MembraneSolverConfig& s = config.membrane_solver;
         setup.bending_modulus = s.bending * G_s * a * a;
@@ -105,6 +224,21 @@ protocol::Message membrane_setup(const CaseConfig& config, const DerivedParamete
     }
     setup.reference_nodes = reference.nodes;
     setup.triangles = reference.triangles;
+    // Several capsules: each one's size, law and moduli (PROTOCOL.md §6); one capsule's setup is as before.
+    std::vector<std::int32_t> sizes;
+    std::vector<double> moduli;
+    if (capsules.size() > 1) {
+        for (std::size_t c = 0; c < capsules.size(); ++c) {
+            const CapsuleConfig& capsule = config.capsule_list()[c];
+            sizes.push_back(static_cast<std::int32_t>(capsules.mesh(c).node_count()));
+            sizes.push_back(static_cast<std::int32_t>(capsules.mesh(c).triangle_count()));
+            setup.capsule_laws.push_back(capsule.law);
+            moduli.push_back(derived.capsules.at(c).modulus_E);
+            moduli.push_back(capsule.C);
+        }
+        setup.capsule_sizes = sizes;
+        setup.capsule_moduli = moduli;
+    }
     return setup.write();
 }
 

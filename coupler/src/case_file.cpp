@@ -132,6 +132,24 @@ std::string check_value(const Key& key, const toml::value& v) {
         }
         return {};
     }
+    case Kind::vector3: {
+        if (!v.is_array() || v.as_array().size() != 3 ||
+            !std::all_of(v.as_array().begin(), v.as_array().end(),
+                         [](const toml::value& x) { return x.is_integer() || x.is_floating(); })) {
+            return where + " must be [x, y, z] (three numbers), not " + type_name(v);
+        }
+        for (const toml::value& x : v.as_array()) {
+            const double component = number_of(x);
+            if (!std::isfinite(component) || (key.range && !key.range->contains(component))) {
+                return where + " = " +
+                       format_value(std::array<double, 3>{number_of(v.as_array().at(0)),
+                                                          number_of(v.as_array().at(1)),
+                                                          number_of(v.as_array().at(2))}) +
+                       " is out of range; each component in " + (key.range ? key.range->text() : "finite");
+            }
+        }
+        return {};
+    }
     case Kind::text:
         if (!v.is_string()) {
             return where + " must be a string, not " + type_name(v);
@@ -165,6 +183,43 @@ std::string unknown_key_message(const std::string& table, const std::string& nam
     return text + " keys of [" + table + "]: " + join_names(keys);
 }
 
+/// The checks of one capsule's keys among themselves; `prefix` is how the messages name its table
+/// ("capsule", "capsules[2]"), `line_of` gives the line of one of its keys, `C_given` whether C was set.
+template <class LineOf>
+void check_capsule(const CapsuleConfig& capsule, const std::string& prefix, LineOf&& line_of, bool C_given,
+                   Problems& problems) {
+    const std::string p = prefix + ".";
+    if (capsule.shape == "sphere" && capsule.aspect_ratio != 1.0) {
+        problems.add(line_of("aspect_ratio"),
+                     "'" + p + "aspect_ratio' = " + format_value(capsule.aspect_ratio) + " needs " + p +
+                         "shape = \"oblate\" (a sphere has aspect ratio 1)");
+    }
+    if (capsule.shape == "mesh" && capsule.mesh_file.empty()) {
+        problems.add(line_of("shape"), p + "shape = \"mesh\" needs '" + p + "mesh_file'");
+    }
+    if (capsule.shape != "mesh" && !capsule.mesh_file.empty()) {
+        problems.add(line_of("mesh_file"), "'" + p + "mesh_file' needs " + p + "shape = \"mesh\"");
+    }
+    // C has no default: a Skalak membrane without it would silently be one of no area resistance.
+    if (capsule.law == "skalak" && !C_given) {
+        problems.add(line_of("law"), p + "law = \"skalak\" needs '" + p +
+                                         "C', the area-dilation to shear modulus ratio (allowed: " +
+                                         find_key("capsule", "C")->range->text() + ")");
+    }
+    if (capsule.law != "skalak" && capsule.C != 0.0) {
+        problems.add(line_of("C"), "'" + p + "C' applies to law = \"skalak\" only");
+    }
+    const auto allowed = [](char ch) {
+        return (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') ||
+               ch == '_' || ch == '-';
+    };
+    // A name becomes part of column names and file names: letters, digits, _ and - only.
+    if (capsule.name.size() > 32 || !std::all_of(capsule.name.begin(), capsule.name.end(), allowed)) {
+        problems.add(line_of("name"), "'" + p + "name' = \"" + capsule.name +
+                                          "\": a capsule's name has at most 32 letters, digits, _ or -");
+    }
+}
+
 void check_combinations(const CaseConfig& c, const toml::value& root, Problems& problems) {
     const auto line_of = [&](const char* table, const char* key) -> unsigned {
         if (root.contains(table) && root.at(table).is_table() && root.at(table).contains(key)) {
@@ -172,26 +227,10 @@ void check_combinations(const CaseConfig& c, const toml::value& root, Problems& 
         }
         return 1;
     };
-    if (c.capsule.shape == "sphere" && c.capsule.aspect_ratio != 1.0) {
-        problems.add(line_of("capsule", "aspect_ratio"),
-                     "'capsule.aspect_ratio' = " + format_value(c.capsule.aspect_ratio) +
-                         " needs capsule.shape = \"oblate\" (a sphere has aspect ratio 1)");
-    }
-    if (c.capsule.shape == "mesh" && c.capsule.mesh_file.empty()) {
-        problems.add(line_of("capsule", "shape"), "capsule.shape = \"mesh\" needs 'capsule.mesh_file'");
-    }
-    if (c.capsule.shape != "mesh" && !c.capsule.mesh_file.empty()) {
-        problems.add(line_of("capsule", "mesh_file"), "'capsule.mesh_file' needs capsule.shape = \"mesh\"");
-    }
-    // C has no default: a Skalak membrane without it would silently be one of no area resistance.
-    if (c.capsule.law == "skalak" && !(root.contains("capsule") && root.at("capsule").contains("C"))) {
-        problems.add(line_of("capsule", "law"),
-                     "capsule.law = \"skalak\" needs 'capsule.C', the area-dilation "
-                     "to shear modulus ratio (allowed: " +
-                         find_key("capsule", "C")->range->text() + ")");
-    }
-    if (c.capsule.law != "skalak" && c.capsule.C != 0.0) {
-        problems.add(line_of("capsule", "C"), "'capsule.C' applies to law = \"skalak\" only");
+    if (!root.contains(capsule_list_table)) { // with a list, [capsule] is what its entries start from
+        check_capsule(
+            c.capsule, "capsule", [&](const char* key) { return line_of("capsule", key); },
+            root.contains("capsule") && root.at("capsule").contains("C"), problems);
     }
     const MembraneSolverConfig spring_defaults;
     if (c.membrane_solver.solver != "spring-network") {
@@ -275,6 +314,84 @@ void check_nesting(const std::string& text, const std::string& path) {
     }
 }
 
+/// [capsule] and every [[capsules]] entry, for what applies to each (a relative mesh_file).
+std::vector<CapsuleConfig*> capsule_tables(CaseConfig& config) {
+    std::vector<CapsuleConfig*> tables{&config.capsule};
+    for (CapsuleConfig& capsule : config.capsules) {
+        tables.push_back(&capsule);
+    }
+    return tables;
+}
+
+/// Checks one key of a capsule table and sets it on `config.capsule`; false with the problem added if not.
+bool assign_capsule_key(const std::string& prefix, const std::string& name, const toml::value& value,
+                        CaseConfig& config, Problems& problems) {
+    const Key* key = find_key("capsule", name);
+    if (key == nullptr) {
+        std::string text = "unknown key '" + prefix + "." + name + "'";
+        if (const std::string closest = closest_name(name, key_names("capsule")); !closest.empty()) {
+            text += "; did you mean '" + prefix + "." + closest + "'?";
+        }
+        problems.add(value.location().line(),
+                     text + " keys of a capsule: " + join_names(key_names("capsule")));
+        return false;
+    }
+    std::string problem = check_value(*key, value);
+    if (!problem.empty()) {
+        // The checks name the key as [capsule]'s: name the entry instead.
+        problem.replace(problem.find("capsule."), 8, prefix + ".");
+        problems.add(value.location().line(), problem);
+        return false;
+    }
+    key->assign(config, value);
+    return true;
+}
+
+/// The capsules of the run: each [[capsules]] entry is [capsule] (or the defaults) with the entry's keys
+/// set; without the list, [capsule] alone. Names default to capsule1, capsule2, ... and must be unique.
+void read_capsule_list(const toml::value& root, CaseConfig& config, Problems& problems) {
+    if (!root.contains(capsule_list_table)) {
+        config.capsules = {config.capsule};
+    } else if (!root.at(capsule_list_table).is_array() ||
+               !std::all_of(root.at(capsule_list_table).as_array().begin(),
+                            root.at(capsule_list_table).as_array().end(),
+                            [](const toml::value& v) { return v.is_table(); })) {
+        problems.add(root.at(capsule_list_table).location().line(),
+                     "'capsules' must be a list of tables, each opened by [[capsules]]");
+        return;
+    }
+    const bool template_C = root.contains("capsule") && root.at("capsule").contains("C");
+    std::size_t index = 0;
+    for (const toml::value& entry : root.contains(capsule_list_table) ? root.at(capsule_list_table).as_array()
+                                                                      : std::vector<toml::value>{}) {
+        const std::string prefix = "capsules[" + std::to_string(index++) + "]";
+        CaseConfig one;
+        one.capsule = config.capsule;
+        for (const auto& [name, value] : entry.as_table()) {
+            assign_capsule_key(prefix, name, value, one, problems);
+        }
+        const auto line_of = [&](const char* key) -> unsigned {
+            return entry.contains(key) ? entry.at(key).location().line() : entry.location().line();
+        };
+        check_capsule(one.capsule, prefix, line_of, template_C || entry.contains("C"), problems);
+        config.capsules.push_back(one.capsule);
+    }
+    if (root.contains(capsule_list_table) && config.capsules.empty()) {
+        problems.add(root.at(capsule_list_table).location().line(), "'capsules' holds no capsule");
+    }
+    for (std::size_t i = 0; i < config.capsules.size(); ++i) {
+        CapsuleConfig& capsule = config.capsules[i];
+        capsule.name = capsule_name(capsule, i);
+        for (std::size_t j = 0; j < i; ++j) {
+            if (config.capsules[j].name == capsule.name) {
+                problems.add(1, "two capsules are named \"" + capsule.name + "\" (capsules[" +
+                                    std::to_string(j) + "] and capsules[" + std::to_string(i) +
+                                    "]): names must be unique");
+            }
+        }
+    }
+}
+
 } // namespace
 
 std::vector<std::string> command_words(const std::string& command) {
@@ -345,6 +462,9 @@ CaseConfig parse_case(const std::string& text, const std::string& path, const st
     const auto tables = table_names();
     for (const auto& [table_name, table] : root.as_table()) {
         const unsigned table_line = table.location().line();
+        if (table_name == capsule_list_table) {
+            continue; // read after [capsule], which its entries start from
+        }
         if (std::find(tables.begin(), tables.end(), table_name) == tables.end()) {
             std::string hint;
             for (const auto& key : schema()) {
@@ -384,14 +504,17 @@ CaseConfig parse_case(const std::string& text, const std::string& path, const st
             key->assign(config, value);
         }
     }
+    read_capsule_list(root, config, problems);
     problems.throw_if_any(path);
     check_combinations(config, root, problems);
     problems.throw_if_any(path);
     // A path in a case file is relative to the case file's folder, not to where the program runs.
     const std::filesystem::path folder =
         case_folder.empty() ? std::filesystem::path(path).parent_path() : std::filesystem::path(case_folder);
-    if (!config.capsule.mesh_file.empty() && std::filesystem::path(config.capsule.mesh_file).is_relative()) {
-        config.capsule.mesh_file = (folder / config.capsule.mesh_file).lexically_normal().string();
+    for (CapsuleConfig* capsule : capsule_tables(config)) {
+        if (!capsule->mesh_file.empty() && std::filesystem::path(capsule->mesh_file).is_relative()) {
+            capsule->mesh_file = (folder / capsule->mesh_file).lexically_normal().string();
+        }
     }
     return config;
 }
@@ -417,6 +540,10 @@ CaseConfig read_case_file(const std::string& path, const std::string& case_folde
     std::stringstream text;
     text << in.rdbuf();
     return parse_case(text.str(), path, case_folder, default_name);
+}
+
+std::string capsule_name(const CapsuleConfig& capsule, std::size_t index) {
+    return capsule.name.empty() ? "capsule" + std::to_string(index + 1) : capsule.name;
 }
 
 std::string run_folder_prefix(const std::string& case_name) {
@@ -458,9 +585,29 @@ std::string case_reference() {
 
 std::vector<std::string> differing_keys(const CaseConfig& a, const CaseConfig& b) {
     std::vector<std::string> keys;
+    const auto list_a = a.capsule_list();
+    const auto list_b = b.capsule_list();
+    const bool one_each = list_a.size() == 1 && list_b.size() == 1;
     for (const auto& key : schema()) {
-        if (key.default_text(a) != key.default_text(b)) {
-            keys.push_back(key.full_name());
+        if (key.table != "capsule") {
+            if (key.default_text(a) != key.default_text(b)) {
+                keys.push_back(key.full_name());
+            }
+            continue;
+        }
+        // A capsule's keys: as [capsule]'s when both cases hold one capsule, else entry by entry.
+        for (std::size_t i = 0; i < std::max(list_a.size(), list_b.size()); ++i) {
+            CaseConfig one_a, one_b;
+            one_a.capsule = i < list_a.size() ? list_a[i] : CapsuleConfig{};
+            one_b.capsule = i < list_b.size() ? list_b[i] : CapsuleConfig{};
+            for (CapsuleConfig* capsule : {&one_a.capsule, &one_b.capsule}) { // a name by default, as read
+                capsule->name = capsule_name(*capsule, i);
+            }
+            if (i >= list_a.size() || i >= list_b.size() ||
+                key.default_text(one_a) != key.default_text(one_b)) {
+                keys.push_back(one_each ? key.full_name()
+                                        : "capsules[" + std::to_string(i) + "]." + key.name);
+            }
         }
     }
     return keys;

@@ -27,6 +27,8 @@ constexpr Kind kind_of() {
         return Kind::boolean;
     } else if constexpr (std::is_same_v<T, Interval>) {
         return Kind::interval;
+    } else if constexpr (std::is_same_v<T, std::array<double, 3>>) {
+        return Kind::vector3;
     } else {
         static_assert(std::is_same_v<T, std::string>);
         return Kind::text;
@@ -51,6 +53,10 @@ Key declare(std::string table, std::string name, S CaseConfig::*section, T S::*m
                 interval = {true, number_of(v.as_array().at(0)), number_of(v.as_array().at(1))};
             }
             (c.*section).*member = interval;
+        } else if constexpr (std::is_same_v<T, std::array<double, 3>>) {
+            for (std::size_t i = 0; i < 3; ++i) {
+                ((c.*section).*member)[i] = number_of(v.as_array().at(i));
+            }
         } else {
             (c.*section).*member = v.as_string().str;
         }
@@ -84,6 +90,13 @@ std::string format_value(const Interval& v) {
     }
     std::string text = "[";
     text.append(format_value(v.lower)).append(", ").append(format_value(v.upper)).append("]");
+    return text;
+}
+
+std::string format_value(const std::array<double, 3>& v) {
+    std::string text = "[";
+    text.append(format_value(v[0])).append(", ").append(format_value(v[1])).append(", ");
+    text.append(format_value(v[2])).append("]");
     return text;
 }
 
@@ -127,6 +140,30 @@ const std::vector<Key>& schema() {
                             "after every step move the nodes along the volume gradient, the least change "
                             "that restores the enclosed volume (node mean and rigid motion kept); the "
                             "volume it restores is the diagnostics' volume_correction"));
+        k.push_back(declare("capsule", "name", &CaseConfig::capsule, &CapsuleConfig::name,
+                            "the capsule's name in the outputs (letters, digits, _ and -; unique in the "
+                            "case); empty: capsule1, capsule2, ... in the order of the list"));
+        k.push_back(declare("capsule", "centre", &CaseConfig::capsule, &CapsuleConfig::centre,
+                            "where the capsule's centre starts, [x, y, z] in units of a from the box's "
+                            "centre (x the flow, z the shear direction)",
+                            Range{-50.0, 50.0}));
+        k.push_back(declare("capsule", "orientation", &CaseConfig::capsule, &CapsuleConfig::orientation,
+                            "the unit capsule rotated about x, then y, then z by these angles in degrees "
+                            "before it is placed (an oblate spheroid's axis is z unrotated)",
+                            Range{-360.0, 360.0}));
+        k.push_back(declare("contact", "enabled", &CaseConfig::contact, &ContactConfig::enabled,
+                            "repel the nodes of different capsules from each other (and from the walls, "
+                            "with contact.walls) when closer than contact.cutoff (docs/contact.md)"));
+        k.push_back(declare("contact", "walls", &CaseConfig::contact, &ContactConfig::walls,
+                            "the walls z = 0 and z = nz repel every node closer than contact.cutoff"));
+        k.push_back(declare("contact", "cutoff", &CaseConfig::contact, &ContactConfig::cutoff,
+                            "range r_c of the repulsion in fine lattice spacings; keep the membrane's edges "
+                            "below about 1.7 r_c (a node can pass between nodes farther apart)",
+                            Range{0.1, 10.0}));
+        k.push_back(declare("contact", "strength", &CaseConfig::contact, &ContactConfig::strength,
+                            "force scale eps of U = eps (r_c - r)^2 / r in units of E dx_f (E: the largest "
+                            "of the capsules' moduli); F(r_c / 2) = 3 eps",
+                            Range{0.0, 100.0}));
         k.push_back(declare("flow", "Re", &CaseConfig::flow, &FlowConfig::Re,
                             "Reynolds number k a^2 / nu (the paper neglects inertia: keep it <= 0.1)",
                             Range{0.0, 10.0, true, false}));
@@ -274,6 +311,9 @@ std::vector<std::string> table_names() {
     for (const auto& key : schema()) {
         if (std::find(names.begin(), names.end(), key.table) == names.end()) {
             names.push_back(key.table);
+            if (key.table == "capsule") {
+                names.push_back(capsule_list_table);
+            }
         }
     }
     return names;
@@ -319,6 +359,8 @@ const char* kind_name(Kind kind) {
         return "a string";
     case Kind::interval:
         return "an interval [lower, upper] or \"none\"";
+    case Kind::vector3:
+        return "a vector [x, y, z] of three numbers";
     }
     return "?";
 }

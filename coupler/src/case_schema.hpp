@@ -14,7 +14,7 @@
 
 namespace capsim::coupler::detail {
 
-enum class Kind { number, integer, boolean, text, interval };
+enum class Kind { number, integer, boolean, text, interval, vector3 };
 
 struct Range {
     double min;
@@ -47,6 +47,8 @@ struct Key {
 
 /// [case] name sets CaseConfig::name directly; it is declared here apart because it has no section.
 constexpr const char* case_table = "case";
+/// [[capsules]], the list of capsules: each entry takes the keys of [capsule] (case_file.cpp reads it).
+constexpr const char* capsule_list_table = "capsules";
 
 /// Every key, in the order of the reference.
 const std::vector<Key>& schema();
@@ -68,5 +70,6 @@ std::string format_value(int v);
 std::string format_value(bool v);
 std::string format_value(const std::string& v);
 std::string format_value(const Interval& v);
+std::string format_value(const std::array<double, 3>& v);
 
 } // namespace capsim::coupler::detail

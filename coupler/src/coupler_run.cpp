@@ -81,14 +81,56 @@ std::vector<std::pair<RunInput, std::string>> run_inputs(CaseConfig& config, con
                                                          bool restart) {
     std::vector<std::pair<RunInput, std::string>> inputs;
     inputs.push_back({{"case.toml", config.path, ""}, config.text});
-    if (!config.capsule.mesh_file.empty()) {
-        const fs::path kept = keep_input(run_dir, config.capsule.mesh_file, restart);
+    const std::string original_template = config.capsule.mesh_file;
+    for (std::size_t i = 0; i < config.capsules.size(); ++i) {
+        CapsuleConfig& capsule = config.capsules[i];
+        if (capsule.mesh_file.empty()) {
+            continue;
+        }
+        const std::string original = capsule.mesh_file;
+        const fs::path kept = keep_input(run_dir, original, restart);
         if (fs::is_regular_file(kept)) {
-            config.capsule.mesh_file = kept.string();
-            inputs.push_back({{"capsule.mesh_file", kept.string(), ""}, read_text(kept)});
+            capsule.mesh_file = kept.string();
+            if (original == original_template) {
+                config.capsule.mesh_file = kept.string();
+            }
+            // Each file once, however many capsules share it; named as the case names it.
+            const std::string key = config.capsules.size() == 1
+                                        ? "capsule.mesh_file"
+                                        : "capsules[" + std::to_string(i) + "].mesh_file";
+            const bool seen = std::any_of(inputs.begin(), inputs.end(), [&](const auto& input) {
+                return input.first.file == kept.string();
+            });
+            if (!seen) {
+                inputs.push_back({{key, kept.string(), ""}, read_text(kept)});
+            }
         }
     }
     return inputs;
+}
+
+/// The contact of the case in lattice units (docs/contact.md), or none: off, or one capsule and no walls.
+std::optional<membrane::ContactParameters> contact_parameters(const CaseConfig& config,
+                                                              const DerivedParameters& derived) {
+    const ContactConfig& c = config.contact;
+    if (!c.enabled || (derived.capsules.size() == 1 && !c.walls)) {
+        return std::nullopt;
+    }
+    double stiffest = 0.0;
+    for (const CapsuleNumbers& capsule : derived.capsules) {
+        stiffest = std::max(stiffest, capsule.modulus_E);
+    }
+    membrane::ContactParameters p;
+    p.cutoff = c.cutoff;
+    p.strength = c.strength * stiffest; // E dx_f, dx_f = 1
+    p.walls = c.walls;
+    p.z_lower = 0.0;
+    p.z_upper = derived.nz;
+    if (!derived.refined) { // one grid is periodic in x and y
+        p.period_x = derived.nx;
+        p.period_y = derived.ny;
+    }
+    return p;
 }
 
 } // namespace
@@ -97,17 +139,23 @@ struct CouplerRun::Impl {
     CaseConfig config;
     fs::path run_dir;
     std::unique_ptr<LinkFactory> factory;
-    membrane::TriangleMesh reference;
     DerivedParameters derived;
+    std::optional<CapsuleSet> capsules; ///< the capsules placed, their nodes at the start
+
+    /// All capsules as one mesh: what the participants are set up with.
+    const membrane::TriangleMesh& reference() const { return capsules->combined(); }
 
     Impl(CaseConfig c, fs::path dir, bool restart, std::unique_ptr<LinkFactory> links)
         : config(std::move(c))
         , run_dir(std::move(dir))
         , factory(std::move(links)) {
+        if (config.capsules.empty()) { // a config built in code: [capsule] alone
+            config.capsules = {config.capsule};
+        }
         origin_ = make_origin(run_inputs(config, run_dir, restart));
         const CaseGeometry geometry = prepare_case(config);
         derived = geometry.derived;
-        reference = place_in_box(geometry.unit, derived);
+        capsules.emplace(place_capsules(config, geometry.units, derived));
         if (restart) {
             const auto latest = latest_checkpoint(run_dir);
             CAPSIM_VERIFY(latest, "no complete checkpoint in "
@@ -214,7 +262,7 @@ void CouplerRun::Impl::open_links() {
         recording_ = std::make_unique<recording::ExchangeRecording>(
             (run_dir / name).string(), config.record,
             recording::RecordingInfo{config.name, config.text, derived.steps,
-                                     static_cast<std::int64_t>(reference.node_count())});
+                                     static_cast<std::int64_t>(reference().node_count())});
     }
     // The loop talks to the links; the recording is the layer around them.
     for (protocol::ParticipantLink* link : opened) {
@@ -283,10 +331,16 @@ void CouplerRun::Impl::handshake() {
     }
     protocol::ParticipantLink& membrane = *links_[0];
     protocol::ParticipantLink& fluid = *links_[1];
-    const std::size_t nodes = reference.node_count();
+    const std::size_t nodes = reference().node_count();
+    CAPSIM_VERIFY(
+        capsules->size() == 1 || protocol::has_capability(membrane.identity(), protocol::capability_capsules),
+        "the case holds " << capsules->size() << " capsules, and the membrane (" << membrane.identity().solver
+                          << ") does not say it computes several (capability \""
+                          << protocol::capability_capsules << "\", PROTOCOL.md §5)");
     membrane.setup(
-        factory->transport_setup(membrane_setup(config, derived, reference, first_step_), membrane, nodes));
-    fluid.setup(factory->transport_setup(fluid_setup(config, derived, reference, first_step_), fluid, nodes));
+        factory->transport_setup(membrane_setup(config, derived, *capsules, first_step_), membrane, nodes));
+    fluid.setup(
+        factory->transport_setup(fluid_setup(config, derived, reference(), first_step_), fluid, nodes));
     std::cout << "membrane: " << membrane.identity().solver << " " << membrane.identity().version
               << "; fluid: " << fluid.identity().solver << " " << fluid.identity().version << "\n";
     std::string shared;
@@ -299,12 +353,19 @@ void CouplerRun::Impl::handshake() {
         std::cout << "capsim-coupler: the step arrays of " << shared << " go through shared memory\n";
     }
     say_how_participants_keep_state();
-    step_.emplace(membrane, fluid, reference.nodes, reference.triangle_count(),
-                  make_integrator(config.numerics.integrator),
-                  VolumeBudget(reference.triangles,
-                               membrane::enclosed_volume(reference.nodes, reference.triangles),
-                               config.capsule.keep_volume),
-                  recording_.get(), times_);
+    std::vector<VolumeBudget> volumes;
+    for (std::size_t c = 0; c < capsules->size(); ++c) {
+        const membrane::TriangleMesh& mesh = capsules->mesh(c);
+        volumes.emplace_back(mesh.triangles, membrane::enclosed_volume(mesh.nodes, mesh.triangles),
+                             config.capsule_list()[c].keep_volume);
+    }
+    // One grid is periodic in x and y: a capsule may cross those faces, and the fluid sees its nodes wrapped.
+    const std::array<double, 3> period =
+        derived.refined
+            ? std::array<double, 3>{0.0, 0.0, 0.0}
+            : std::array<double, 3>{static_cast<double>(derived.nx), static_cast<double>(derived.ny), 0.0};
+    step_.emplace(membrane, fluid, *capsules, make_integrator(config.numerics.integrator), std::move(volumes),
+                  period, contact_parameters(config, derived), recording_.get(), times_);
     make_observers(membrane.identity(), fluid.identity());
     if (restart_) {
         restore_checkpoint(*restart_, links_, [this](StateArchive& archive) { serialize(archive); });
@@ -330,15 +391,15 @@ void CouplerRun::Impl::make_observers(const protocol::ParticipantIdentity& membr
     if (restart_) {
         resume = ResumePoint{first_step_, derived.shear_rate};
     }
-    outputs_.emplace(run_dir, numbers(), texts(membrane, fluid), resume);
-    auto rows = std::make_unique<detail::DiagnosticRows>(CapsuleDiagnostics(reference), *outputs_, *step_,
-                                                         derived, config.output.diagnostics_every);
+    outputs_.emplace(run_dir, numbers(), texts(membrane, fluid), capsules->names(), resume);
+    auto rows = std::make_unique<detail::DiagnosticRows>(*capsules, *outputs_, *step_, derived,
+                                                         config.output.diagnostics_every);
     rows_ = rows.get();
     // The order in which they see a step: the guard first, so that a step it refuses writes nothing.
     observers_.push_back(detail::make_mach_guard(derived.max_mach));
     observers_.push_back(std::move(rows));
     observers_.push_back(detail::make_output_flushes(*outputs_, config.output.flush_every));
-    observers_.push_back(detail::make_surfaces(*outputs_, reference, derived.surface_every, derived.steps));
+    observers_.push_back(detail::make_surfaces(*outputs_, reference(), derived.surface_every, derived.steps));
     if (derived.fluid_every > 0 && protocol::has_capability(fluid, protocol::capability_output)) {
         observers_.push_back(detail::make_fluid_fields(*outputs_, *links_[1], derived.fluid_every,
                                                        derived.steps, derived.shear_rate));
@@ -426,12 +487,15 @@ int CouplerRun::Impl::finish(std::int64_t n, const std::string& failure, const s
     for (auto* link : links_) {
         link->shutdown();
     }
-    write_run_report(run_dir, config, derived, times_, rows_ ? rows_->last_row() : std::nullopt);
+    write_run_report(run_dir, config, derived, times_, *capsules,
+                     rows_ ? rows_->last_rows() : std::vector<DiagnosticRow>{},
+                     step_ ? step_->contact() : std::nullopt);
     return 0;
 }
 
 std::vector<std::pair<std::string, double>> CouplerRun::Impl::numbers() const {
     const auto& d = derived;
+    const CapsuleConfig& first = config.capsules.front(); // of several, the first's (docs/io.md)
     return {{"radius", d.radius},
             {"nx", d.nx},
             {"ny", d.ny},
@@ -442,8 +506,9 @@ std::vector<std::pair<std::string, double>> CouplerRun::Impl::numbers() const {
             {"modulus_E", d.modulus_E},
             {"Re", d.Re},
             {"G", d.G},
-            {"C", config.capsule.C},
-            {"aspect_ratio", config.capsule.aspect_ratio},
+            {"C", first.C},
+            {"aspect_ratio", first.aspect_ratio},
+            {"capsule_count", static_cast<double>(capsules->size())},
             {"wall_speed", d.wall_speed},
             {"max_mach", d.max_mach},
             {"steps", static_cast<double>(d.steps)},
@@ -455,13 +520,19 @@ std::vector<std::pair<std::string, double>> CouplerRun::Impl::numbers() const {
 std::vector<std::pair<std::string, std::string>>
 CouplerRun::Impl::texts(const protocol::ParticipantIdentity& m,
                         const protocol::ParticipantIdentity& f) const {
+    const CapsuleConfig& first = config.capsules.front();
+    std::string names;
+    for (const std::string& name : capsules->names()) {
+        names.append(names.empty() ? "" : ",").append(name);
+    }
     return {{"case", config.name},
-            {"law", config.capsule.law},
-            {"shape", config.capsule.shape},
+            {"capsule_names", names},
+            {"law", first.law},
+            {"shape", first.shape},
             {"integrator", config.numerics.integrator},
             {"kernel", config.numerics.kernel},
             {"precision", config.numerics.precision},
-            {"keep_volume", config.capsule.keep_volume ? "true" : "false"},
+            {"keep_volume", first.keep_volume ? "true" : "false"},
             {"membrane_solver", m.solver + " " + m.version},
             {"fluid_solver", f.solver + " " + f.version},
             {"theta_unit", "radian"},

@@ -27,18 +27,51 @@ void verify_finite(std::span<const double> values, const char* what, std::int64_
 } // namespace
 
 CouplingStep::CouplingStep(protocol::ParticipantLink& membrane, protocol::ParticipantLink& fluid,
-                           std::vector<double> positions, std::size_t triangle_count,
-                           std::unique_ptr<NodeIntegrator> integrator, VolumeBudget volume,
+                           const CapsuleSet& capsules, std::unique_ptr<NodeIntegrator> integrator,
+                           std::vector<VolumeBudget> volumes, std::array<double, 3> period,
+                           std::optional<membrane::ContactParameters> contact,
                            const recording::ExchangeRecording* recording, StepTimes& times)
     : membrane_(membrane)
     , fluid_(fluid)
     , links_{&membrane, &fluid}
-    , positions_(std::move(positions))
+    , capsules_(capsules)
+    , positions_(capsules.combined().nodes)
     , integrator_(std::move(integrator))
-    , volume_(std::move(volume))
+    , volumes_(std::move(volumes))
+    , period_(period)
+    , contact_(contact)
+    , capsule_of_node_(capsules.capsule_of_nodes())
     , recording_(recording)
-    , times_(times)
-    , triangle_count_(triangle_count) {}
+    , times_(times) {
+    CAPSIM_VERIFY(volumes_.size() == capsules.size(),
+                  capsules.size() << " capsules need as many volume budgets, not " << volumes_.size());
+}
+
+protocol::Array CouplingStep::fluid_positions(const protocol::Array& positions) const {
+    const auto inside = [this](std::size_t i) {
+        const double period = period_[i % 3];
+        return period == 0.0 || (positions_[i] >= 0.0 && positions_[i] < period);
+    };
+    std::size_t i = 0;
+    while (i < positions_.size() && inside(i)) {
+        ++i;
+    }
+    if (i == positions_.size()) {
+        return positions; // the same array, not copied: the one-capsule run of old sends it twice
+    }
+    std::vector<double> wrapped(positions_.begin(), positions_.end());
+    for (std::size_t k = 0; k < wrapped.size(); ++k) {
+        const double period = period_[k % 3];
+        if (period != 0.0) {
+            wrapped[k] -= period * std::floor(wrapped[k] / period);
+            if (wrapped[k] >= period) { // round-off of a node just below 0
+                wrapped[k] = 0.0;
+            }
+        }
+    }
+    return protocol::Array("positions", std::move(wrapped), static_cast<std::uint32_t>(positions_.size() / 3),
+                           3);
+}
 
 const StepState& CouplingStep::exchange(std::int64_t n, double kt, bool last, bool tensions) {
     const std::size_t N = positions_.size() / 3;
@@ -56,11 +89,14 @@ const StepState& CouplingStep::exchange(std::int64_t n, double kt, bool last, bo
     }
     from_membrane_ = membrane_.step(to_membrane);
     const auto t1 = Clock::now();
-    membrane_reply_ = protocol::MembraneStepReply::read(from_membrane_, N, triangle_count_, tensions);
+    membrane_reply_ = protocol::MembraneStepReply::read(
+        from_membrane_, N, capsules_.combined().triangle_count(), tensions,
+        capsules_.size() > 1 ? std::optional(capsules_.size()) : std::nullopt);
     verify_finite(membrane_reply_.forces, "the membrane force", n);
 
     protocol::Message to_fluid(protocol::MessageType::step, n, time);
-    to_fluid.add(positions).add(from_membrane_.array(protocol::step_key::forces));
+    to_fluid.add(fluid_positions(positions))
+        .add(fluid_forces(from_membrane_.array(protocol::step_key::forces)));
     from_fluid_ = fluid_.step(to_fluid);
     const auto t2 = Clock::now();
     fluid_reply_ = protocol::FluidStepReply::read(from_fluid_, N);
@@ -78,6 +114,43 @@ const StepState& CouplingStep::exchange(std::int64_t n, double kt, bool last, bo
     state_.membrane = &membrane_reply_;
     state_.fluid = &fluid_reply_;
     return state_;
+}
+
+protocol::Array CouplingStep::fluid_forces(const protocol::Array& membrane_forces) {
+    if (!contact_) {
+        return membrane_forces;
+    }
+    // One capsule meets only the walls: the nodes' heights tell at once whether any is within reach.
+    if (capsules_.size() == 1) {
+        const auto [lowest, highest] = [this] {
+            double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+            for (std::size_t i = 2; i < positions_.size(); i += 3) {
+                lo = std::min(lo, positions_[i]);
+                hi = std::max(hi, positions_[i]);
+            }
+            return std::pair{lo, hi};
+        }();
+        if (!contact_->walls || (lowest - contact_->z_lower >= contact_->cutoff &&
+                                 contact_->z_upper - highest >= contact_->cutoff)) {
+            last_contact_ = {};
+            return membrane_forces;
+        }
+    }
+    std::vector<double> forces(membrane_reply_.forces.begin(), membrane_reply_.forces.end());
+    const membrane::ContactStats stats =
+        membrane::add_contact_forces(positions_, capsule_of_node_, *contact_, forces);
+    ContactSummary& r = contact_totals_;
+    last_contact_ = stats;
+    if (stats.pairs == 0 && stats.wall_contacts == 0) {
+        return membrane_forces; // nothing acted: the membrane's array itself
+    }
+    ++r.steps_acting;
+    r.pair_contacts += stats.pairs;
+    r.wall_contacts += stats.wall_contacts;
+    r.max_force = std::max(r.max_force, stats.max_force);
+    r.min_distance = std::min(r.min_distance, stats.min_distance);
+    return protocol::Array(std::string(protocol::step_key::forces), std::move(forces), membrane_forces.rows(),
+                           3);
 }
 
 void CouplingStep::report_unknown_keys(const protocol::StepReplyCommon& reply,
@@ -124,16 +197,34 @@ void CouplingStep::heed_stop_signals(std::int64_t n) const {
 }
 
 void CouplingStep::advance() {
-    volume_.add_flux(positions_, fluid_reply_.velocities);
+    const std::span<double> positions(positions_);
+    for (std::size_t c = 0; c < capsules_.size(); ++c) {
+        volumes_[c].add_flux(capsules_.of_nodes(c, positions),
+                             capsules_.of_nodes(c, fluid_reply_.velocities));
+    }
     integrator_->advance(positions_, fluid_reply_.velocities);
-    volume_.restore(positions_);
+    for (std::size_t c = 0; c < capsules_.size(); ++c) {
+        volumes_[c].restore(capsules_.of_nodes(c, positions));
+    }
     verify_finite(positions_, "the position", state_.step + 1);
 }
 
 void CouplingStep::serialize(StateArchive& archive) {
     archive.array("nodes/positions", std::span<double>(positions_));
     integrator_->serialize(archive);
-    volume_.serialize(archive);
+    if (contact_) {
+        ContactSummary& c = contact_totals_;
+        archive.integer("contact/steps_acting", c.steps_acting);
+        archive.integer("contact/pair_contacts", c.pair_contacts);
+        archive.integer("contact/wall_contacts", c.wall_contacts);
+        archive.number("contact/max_force", c.max_force);
+        archive.number("contact/min_distance", c.min_distance);
+    }
+    // One capsule keeps the names of the runs before several capsules, so that their checkpoints restore.
+    for (std::size_t c = 0; c < volumes_.size(); ++c) {
+        volumes_[c].serialize(archive,
+                              volumes_.size() == 1 ? std::string("volume") : "volume/" + capsules_.name(c));
+    }
 }
 
 } // namespace capsim::coupler::detail

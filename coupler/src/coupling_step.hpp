@@ -7,14 +7,20 @@
 
 #include "step_times.hpp"
 
+#include "capsim/coupler/capsule_set.hpp"
 #include "capsim/coupler/integrator.hpp"
 #include "capsim/coupler/run_observer.hpp"
+#include "capsim/coupler/run_summary.hpp"
 #include "capsim/coupler/volume_budget.hpp"
+#include "capsim/membrane/contact.hpp"
 #include "capsim/protocol/session.hpp"
 #include "capsim/recording/exchange_recording.hpp"
 
+#include <array>
 #include <cstdint>
+#include <limits>
 #include <memory>
+#include <optional>
 #include <set>
 #include <span>
 #include <string>
@@ -24,12 +30,17 @@ namespace capsim::coupler::detail {
 
 class CouplingStep {
 public:
-    /// The step between `membrane` and `fluid` for the nodes `positions` (X^0, N x 3) of a membrane of
-    /// `triangle_count` elements;
-    /// `recording` (or none) is the layer the links record through, whose writing time is the coupler's.
+    /// The step between `membrane` and `fluid` for the nodes of `capsules` (X^0: their reference meshes;
+    /// the set must outlive the step), `volumes` the budget of each capsule. Along an axis whose `period`
+    /// is not 0 (a periodic axis of one grid), the fluid is sent the positions wrapped into [0, period),
+    /// everyone else keeps them unwrapped, so that a capsule crossing the face stays whole (PROTOCOL.md §6).
+    /// With `contact`, its forces (between capsules, and with the walls) are added to the membrane's before
+    /// they go to the fluid (docs/contact.md). `recording` (or none) is the layer the links record through,
+    /// whose writing time is the coupler's.
     CouplingStep(protocol::ParticipantLink& membrane, protocol::ParticipantLink& fluid,
-                 std::vector<double> positions, std::size_t triangle_count,
-                 std::unique_ptr<NodeIntegrator> integrator, VolumeBudget volume,
+                 const CapsuleSet& capsules, std::unique_ptr<NodeIntegrator> integrator,
+                 std::vector<VolumeBudget> volumes, std::array<double, 3> period,
+                 std::optional<membrane::ContactParameters> contact,
                  const recording::ExchangeRecording* recording, StepTimes& times);
 
     /// The exchange of step n (time n in fine steps, kt = n k): X^n to both participants, with element
@@ -42,7 +53,14 @@ public:
     /// F^n and U^n of the last exchange.
     std::span<const double> forces() const { return membrane_reply_.forces; }
     std::span<const double> velocities() const { return fluid_reply_.velocities; }
-    VolumeBudget& volume() { return volume_; }
+    /// Capsule c's volume budget.
+    VolumeBudget& volume(std::size_t capsule) { return volumes_[capsule]; }
+    /// What the contact did so far, where the step has contact.
+    std::optional<ContactSummary> contact() const {
+        return contact_ ? std::optional(contact_totals_) : std::nullopt;
+    }
+    /// The contact's figures of the last exchange (zero without contact, or where it was not needed).
+    const membrane::ContactStats& last_contact() const { return last_contact_; }
     /// Every link, in the order of a step.
     std::span<protocol::ParticipantLink* const> links() const { return links_; }
     /// The nodes, the integrator's history and the volume budget (checkpoints).
@@ -57,16 +75,26 @@ private:
                              std::span<const std::string_view> known);
     /// The participants' own compute times and the rest of each round trip, the recording's writes excepted.
     void add_times(double membrane_round_trip, double fluid_round_trip, double recorded);
+    /// The positions for the fluid: `positions` itself while every node lies inside the periodic extent,
+    /// else a copy with the nodes wrapped into it.
+    protocol::Array fluid_positions(const protocol::Array& positions) const;
+    /// The forces for the fluid: the membrane's, plus the contact's where it acts.
+    protocol::Array fluid_forces(const protocol::Array& membrane_forces);
 
     protocol::ParticipantLink& membrane_;
     protocol::ParticipantLink& fluid_;
     protocol::ParticipantLink* links_[2];
+    const CapsuleSet& capsules_;
     std::vector<double> positions_;
     std::unique_ptr<NodeIntegrator> integrator_;
-    VolumeBudget volume_;
+    std::vector<VolumeBudget> volumes_;
+    std::array<double, 3> period_;
+    std::optional<membrane::ContactParameters> contact_;
+    std::vector<std::int32_t> capsule_of_node_;
+    ContactSummary contact_totals_{0, 0, 0, 0.0, std::numeric_limits<double>::infinity()};
+    membrane::ContactStats last_contact_;
     const recording::ExchangeRecording* recording_;
     StepTimes& times_;
-    std::size_t triangle_count_;
     protocol::Message from_membrane_; ///< the replies as received: the read ones below view them
     protocol::Message from_fluid_;
     protocol::MembraneStepReply membrane_reply_;

@@ -107,15 +107,27 @@ fluid::ShearFlowConfig fluid_config(const CaseConfig& c, const DerivedParameters
 /// the box and warns about a centre off the origin or a size far from a.
 void place_capsule(const CaseConfig& c, const CapsuleShape& shape, DerivedParameters& d) {
     const double box[3] = {static_cast<double>(d.nx), static_cast<double>(d.ny), static_cast<double>(d.nz)};
+    const auto& centre = c.capsule.centre;
     for (int axis = 0; axis < 3; ++axis) {
-        d.capsule_lower[axis] = box[axis] / 2.0 + d.radius * shape.lower[axis];
-        d.capsule_upper[axis] = box[axis] / 2.0 + d.radius * shape.upper[axis];
+        d.capsule_lower[axis] = box[axis] / 2.0 + d.radius * (centre[axis] + shape.lower[axis]);
+        d.capsule_upper[axis] = box[axis] / 2.0 + d.radius * (centre[axis] + shape.upper[axis]);
+    }
+    const double margin = kernel_reach + 1.0;
+    const bool at_centre = centre == std::array<double, 3>{0.0, 0.0, 0.0};
+    // Off the centre any capsule must keep the kernel's reach from the walls z = 0 and z = nz; the periodic
+    // faces x and y it may cross (the fluid sees its nodes wrapped: coupling_step.cpp).
+    if (!at_centre) {
+        CAPSIM_VERIFY(d.capsule_lower[2] - margin >= 0 && d.capsule_upper[2] + margin <= box[2],
+                      capsule_box_text(c, d)
+                          << " crosses a wall or comes within " << margin
+                          << " spacings of one (the kernel's reach, plus one): the walls are at "
+                             "z = 0 and z = "
+                          << d.nz << "; move capsule.centre (" << centre[2] << " a in z) towards the middle");
     }
     if (c.capsule.shape != "mesh") {
         return; // a sphere or spheroid of radius a: a box too tight for it is a warning (check_and_warn)
     }
-    const double margin = kernel_reach + 1.0;
-    for (int axis = 0; axis < 3; ++axis) {
+    for (int axis = 0; axis < 3 && at_centre; ++axis) {
         CAPSIM_VERIFY(d.capsule_lower[axis] - margin >= 0 && d.capsule_upper[axis] + margin <= box[axis],
                       capsule_box_text(c, d)
                           << " does not fit in the box [0, " << d.nx << "] x [0, " << d.ny << "] x [0, "
@@ -185,12 +197,21 @@ namespace {
 
 DerivedParameters derive(const CaseConfig& c, std::size_t node_count, std::size_t triangle_count,
                          const CapsuleShape& shape);
+
+/// The numbers of a case of one capsule, as the capsule's own.
+CapsuleNumbers capsule_numbers(const std::string& name, const DerivedParameters& d) {
+    return {name,           d.G,          d.modulus_E,      d.area_modulus,
+            d.mean_edge,    d.node_count, d.triangle_count, d.capsule_lower,
+            d.capsule_upper};
+}
 void check_and_warn(const CaseConfig& c, DerivedParameters& d, double updates, double warned_updates);
 
 } // namespace
 
 DerivedParameters derive_parameters(const CaseConfig& c, std::size_t node_count, std::size_t triangle_count) {
-    return derive(c, node_count, triangle_count, CapsuleShape{});
+    DerivedParameters d = derive(c, node_count, triangle_count, CapsuleShape{});
+    d.capsules = {capsule_numbers(c.capsule.name, d)};
+    return d;
 }
 
 DerivedParameters derive_parameters(const CaseConfig& c, const membrane::TriangleMesh& unit) {
@@ -198,7 +219,42 @@ DerivedParameters derive_parameters(const CaseConfig& c, const membrane::Triangl
     if (c.capsule.shape != "mesh") {
         shape.mean_edge = 0; // a sphere or spheroid of the case: its edge estimated as before
     }
-    return derive(c, unit.node_count(), unit.triangle_count(), shape);
+    DerivedParameters d = derive(c, unit.node_count(), unit.triangle_count(), shape);
+    d.capsules = {capsule_numbers(c.capsule.name, d)};
+    return d;
+}
+
+DerivedParameters derive_parameters(const CaseConfig& c, std::span<const membrane::TriangleMesh> units) {
+    const auto list = c.capsule_list();
+    CAPSIM_VERIFY(units.size() == list.size(), "the case holds " << list.size() << " capsules and "
+                                                                 << units.size() << " meshes were given");
+    DerivedParameters all;
+    for (std::size_t i = 0; i < list.size(); ++i) {
+        CaseConfig one = c;
+        one.capsule = list[i];
+        DerivedParameters d;
+        try {
+            d = derive_parameters(one, units[i]);
+        } catch (const Error& e) {
+            if (list.size() == 1) {
+                throw;
+            }
+            throw Error("capsule " + list[i].name + " (capsules[" + std::to_string(i) + "]): " + e.what());
+        }
+        if (i == 0) {
+            all = d;
+            continue;
+        }
+        all.node_count += d.node_count;
+        all.triangle_count += d.triangle_count;
+        all.capsules.push_back(d.capsules.front());
+        for (const std::string& warning : d.warnings) { // each said once, though several capsules share it
+            if (std::find(all.warnings.begin(), all.warnings.end(), warning) == all.warnings.end()) {
+                all.warnings.push_back(warning);
+            }
+        }
+    }
+    return all;
 }
 
 namespace {
@@ -327,8 +383,9 @@ void check_and_warn(const CaseConfig& c, DerivedParameters& d, double updates, d
              " a from the capsule and confine it (the paper uses 10 a)");
     }
     // A capsule stretched to twice its radius must keep the kernel's 2 cells, plus one, from the walls.
-    if (d.nz / 2.0 - 2.0 * d.radius < 3.0) {
-        warn("the capsule may reach the walls when it deforms: only ", d.nz / 2.0 - d.radius,
+    const double wall_gap = std::min(d.capsule_lower[2], d.nz - d.capsule_upper[2]);
+    if (wall_gap - d.radius < 3.0) {
+        warn("the capsule may reach the walls when it deforms: only ", wall_gap,
              " lattice spacings separate the undeformed capsule from a wall");
     }
     if (d.radius < 6.0) {
@@ -390,11 +447,25 @@ std::string describe(const DerivedParameters& d) {
         << "  walls    = +/- " << d.wall_speed << " (Mach " << d.max_mach << ")\n"
         << "  steps    = " << d.steps << "\n"
         << "  membrane = " << d.node_count << " nodes, " << d.triangle_count << " triangles, mean edge about "
-        << d.mean_edge << " spacings\n"
-        << "  capsule  = [" << d.capsule_lower[0] << ", " << d.capsule_upper[0] << "] x ["
-        << d.capsule_lower[1] << ", " << d.capsule_upper[1] << "] x [" << d.capsule_lower[2] << ", "
-        << d.capsule_upper[2] << "] fine spacings (undeformed, at the box's centre)\n"
-        << "  memory   = " << d.fluid_memory_bytes / (1 << 20) << " MiB for the fluid ("
+        << d.mean_edge << " spacings\n";
+    const auto box_text = [&](const std::array<double, 3>& lower, const std::array<double, 3>& upper) {
+        std::ostringstream text;
+        text.precision(6);
+        text << "[" << lower[0] << ", " << upper[0] << "] x [" << lower[1] << ", " << upper[1] << "] x ["
+             << lower[2] << ", " << upper[2] << "] fine spacings";
+        return text.str();
+    };
+    if (d.capsules.size() <= 1) {
+        out << "  capsule  = " << box_text(d.capsule_lower, d.capsule_upper) << " (undeformed)\n";
+    } else {
+        out << "  capsules = " << d.capsules.size() << "\n";
+        for (const CapsuleNumbers& capsule : d.capsules) {
+            out << "    " << capsule.name << ": " << capsule.node_count << " nodes, G = " << capsule.G
+                << ", E = " << capsule.modulus_E << ", K_s = " << capsule.area_modulus << ", "
+                << box_text(capsule.lower, capsule.upper) << " (undeformed)\n";
+        }
+    }
+    out << "  memory   = " << d.fluid_memory_bytes / (1 << 20) << " MiB for the fluid ("
         << d.fluid_bytes_per_node << " bytes per node)\n";
     for (const auto& warning : d.warnings) {
         out << "  warning: " << warning << "\n";

@@ -28,9 +28,9 @@ std::filesystem::path make_vtk_dir(const std::filesystem::path& run_dir) {
 namespace {
 
 /// The first lines of diagnostics.csv: what a row is and the unit of each column (docs/io.md).
-std::vector<std::string> csv_comments() {
-    const auto columns = DiagnosticRow::columns();
-    const auto units = DiagnosticRow::units();
+std::vector<std::string> csv_comments(std::span<const std::string> capsule_names) {
+    const auto columns = diagnostic_columns(capsule_names);
+    const auto units = diagnostic_units(capsule_names);
     std::string line = "units:";
     for (std::size_t c = 0; c < columns.size(); ++c) {
         line += (c == 0 ? " " : ", ") + columns[c] + " [" + units[c] + "]";
@@ -65,12 +65,12 @@ std::optional<double> kept_fluid(const std::optional<ResumePoint>& resume) {
 RunOutputs::RunOutputs(const std::filesystem::path& run_dir,
                        const std::vector<std::pair<std::string, double>>& numbers,
                        const std::vector<std::pair<std::string, std::string>>& texts,
-                       std::optional<ResumePoint> resume)
+                       std::span<const std::string> capsule_names, std::optional<ResumePoint> resume)
     : run_dir_(run_dir)
     , vtk_dir_(make_vtk_dir(run_dir))
-    , h5_((run_dir / "diagnostics.h5").string(), DiagnosticRow::columns(), kept_rows(resume))
-    , csv_((run_dir / "diagnostics.csv").string(), DiagnosticRow::columns(), kept_rows(resume),
-           csv_comments())
+    , h5_((run_dir / "diagnostics.h5").string(), diagnostic_columns(capsule_names), kept_rows(resume))
+    , csv_((run_dir / "diagnostics.csv").string(), diagnostic_columns(capsule_names), kept_rows(resume),
+           csv_comments(capsule_names))
     , surface_series_((vtk_dir_ / "membrane.pvd").string(), kept_surfaces(resume))
     , keep_fluid_up_to_(kept_fluid(resume)) {
     // A restart takes up the fluid series it finds at once: they lose their entries after the restart's
@@ -86,8 +86,8 @@ RunOutputs::RunOutputs(const std::filesystem::path& run_dir,
     }
 }
 
-void RunOutputs::append(const DiagnosticRow& row) {
-    const auto values = row.values();
+void RunOutputs::append(std::span<const DiagnosticRow> rows, const ContactRow& contact) {
+    const auto values = diagnostic_values(rows, contact);
     h5_.append(values);
     csv_.append(values);
 }

@@ -17,7 +17,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string theory_line(const CaseConfig& c) {
+std::string theory_line(const CapsuleConfig& c) {
     const auto D = small_deformation_D(c);
     if (!D) {
         return {};
@@ -41,17 +41,18 @@ void write_report_file(const fs::path& path, const std::string& text) {
 } // namespace
 
 void write_run_report(const fs::path& run_dir, const CaseConfig& config, const DerivedParameters& derived,
-                      const StepTimes& times, const std::optional<DiagnosticRow>& last_row) {
+                      const StepTimes& times, const CapsuleSet& capsules,
+                      std::span<const DiagnosticRow> last_rows, std::optional<ContactSummary> contact) {
     std::cout << times.report() << '\n';
     write_report_file(run_dir / "timing.txt", times.report() + "\n");
-    if (last_row) {
+    for (std::size_t c = 0; c < last_rows.size(); ++c) {
+        const DiagnosticRow& row = last_rows[c];
         char text[256];
         std::snprintf(text, sizeof text,
-                      "final: kt = %.4f, D = %.4f (ellipsoid), %.4f (profile); theta = %.2f deg",
-                      last_row->kt, last_row->taylor_D, last_row->profile_D,
-                      last_row->inclination * 180.0 / std::numbers::pi);
-        std::cout << text << '\n';
-        if (const auto theory = theory_line(config); !theory.empty()) {
+                      "final: kt = %.4f, D = %.4f (ellipsoid), %.4f (profile); theta = %.2f deg", row.kt,
+                      row.taylor_D, row.profile_D, row.inclination * 180.0 / std::numbers::pi);
+        std::cout << (last_rows.size() > 1 ? capsules.name(c) + " " : std::string()) << text << '\n';
+        if (const auto theory = theory_line(config.capsule_list()[c]); !theory.empty()) {
             std::cout << theory << '\n';
         }
     }
@@ -67,8 +68,13 @@ void write_run_report(const fs::path& run_dir, const CaseConfig& config, const D
         timing.coupler_seconds = times.coupler;
         timing.node_updates_per_step = derived.lattice_updates();
         timing.text = times.report();
-        const RunSummary summary = summarize_run(run_dir / "diagnostics.h5", config, timing);
-        const std::string motion = describe(summary.motion);
+        RunSummary summary = summarize_run(run_dir / "diagnostics.h5", config, timing);
+        summary.contact = contact;
+        std::string motion;
+        for (const CapsuleSummary& capsule : summary.capsules) {
+            motion += (summary.capsules.size() > 1 ? capsule.name + ": " : std::string()) +
+                      describe(capsule.motion);
+        }
         write_report_file(run_dir / "motion.txt", motion);
         std::cout << "motion " << motion.substr(0, motion.find('\n')) << " (motion.txt)\n";
         write_report_file(run_dir / "summary.txt", describe(summary));

@@ -6,18 +6,21 @@
 #include "step_times.hpp"
 
 #include "capsim/coupler/capsule_diagnostics.hpp"
+#include "capsim/coupler/capsule_set.hpp"
 #include "capsim/coupler/case_config.hpp"
 #include "capsim/coupler/derived_parameters.hpp"
+#include "capsim/coupler/run_summary.hpp"
 
 #include <filesystem>
 #include <optional>
+#include <span>
 
 namespace capsim::coupler::detail {
 
 /// Prints the report and writes its files into run_dir. A file that cannot be written, or diagnostics that
 /// cannot be read back, is said on stderr and does not fail the run: the outputs themselves are complete.
 void write_run_report(const std::filesystem::path& run_dir, const CaseConfig& config,
-                      const DerivedParameters& derived, const StepTimes& times,
-                      const std::optional<DiagnosticRow>& last_row);
+                      const DerivedParameters& derived, const StepTimes& times, const CapsuleSet& capsules,
+                      std::span<const DiagnosticRow> last_rows, std::optional<ContactSummary> contact);
 
 } // namespace capsim::coupler::detail

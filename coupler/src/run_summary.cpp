@@ -67,13 +67,43 @@ JsonObject timing_json(const RunTiming& t) {
 
 } // namespace
 
-std::optional<double> small_deformation_D(const CaseConfig& c) {
-    if (c.capsule.shape != "sphere") {
+std::optional<double> small_deformation_D(const CapsuleConfig& c) {
+    if (c.shape != "sphere") {
         return std::nullopt;
     }
-    return c.capsule.law == "skalak" ? c.capsule.G * 2.5 * (2 + 3 * c.capsule.C) / (1 + 2 * c.capsule.C)
-                                     : 6.25 * c.capsule.G;
+    return c.law == "skalak" ? c.G * 2.5 * (2 + 3 * c.C) / (1 + 2 * c.C) : 6.25 * c.G;
 }
+
+namespace {
+
+/// The column `column` of capsule `name` in a table of `count` capsules (diagnostic_columns()).
+std::span<const double> capsule_column(const io::TimeSeriesTable& table, const std::string& column,
+                                       const std::string& name, std::size_t count) {
+    return table.column(count == 1 ? column : column + "@" + name);
+}
+
+CapsuleSummary summarize_capsule(const io::TimeSeriesTable& table, const CapsuleConfig& capsule,
+                                 const std::string& name, std::size_t count) {
+    const auto column = [&](const char* key) { return capsule_column(table, key, name, count); };
+    CapsuleSummary s;
+    s.name = name;
+    s.motion = classify_motion(table.column("kt"), column("D"), column("theta"));
+    s.mesh = measure_mesh_drift(table.column("kt"), column("max_area_change"));
+    s.largest_area_change = largest_magnitude(column("area_change"));
+    s.largest_element_area_change = largest_magnitude(column("max_area_change"));
+    s.largest_volume_change = largest_magnitude(column("volume_change"));
+    if (const auto kt = table.column("kt"); !kt.empty()) {
+        const std::size_t last = kt.size() - 1;
+        s.final_kt = kt[last];
+        s.final_D = column("D")[last];
+        s.final_profile_D = column("D_profile")[last];
+        s.final_theta = column("theta")[last];
+    }
+    s.theory_D = small_deformation_D(capsule);
+    return s;
+}
+
+} // namespace
 
 RunSummary summarize_run(const std::filesystem::path& diagnostics_h5, const CaseConfig& config,
                          std::optional<RunTiming> timing) {
@@ -82,32 +112,34 @@ RunSummary summarize_run(const std::filesystem::path& diagnostics_h5, const Case
     // The case's name as the run had it (a run folder's case.toml is a copy, named for the folder).
     const auto texts = io::Hdf5Reader(diagnostics_h5.string()).string_attributes();
     s.case_name = texts.contains("case") ? texts.at("case") : config.name;
-    s.motion = classify_motion(table.column("kt"), table.column("D"), table.column("theta"));
-    s.mesh = measure_mesh_drift(table.column("kt"), table.column("max_area_change"));
-    s.largest_area_change = largest_magnitude(table.column("area_change"));
-    s.largest_element_area_change = largest_magnitude(table.column("max_area_change"));
-    s.largest_volume_change = largest_magnitude(table.column("volume_change"));
-    s.largest_mass_drift = largest_magnitude(table.column("mass_drift"));
-    if (const auto kt = table.column("kt"); !kt.empty()) {
-        const std::size_t last = kt.size() - 1;
-        s.final_kt = kt[last];
-        s.final_D = table.column("D")[last];
-        s.final_profile_D = table.column("D_profile")[last];
-        s.final_theta = table.column("theta")[last];
+    const auto list = config.capsule_list();
+    for (std::size_t c = 0; c < list.size(); ++c) {
+        const std::string name = capsule_name(list[c], c);
+        s.capsules.push_back(summarize_capsule(table, list[c], name, list.size()));
     }
-    s.theory_D = small_deformation_D(config);
+    s.largest_mass_drift = largest_magnitude(table.column("mass_drift"));
     s.timing = std::move(timing);
     return s;
 }
 
 std::string describe(const RunSummary& s) {
-    std::string out = "case: " + s.case_name + "\n" + describe(s.motion);
+    std::string out = "case: " + s.case_name + "\n";
     char text[512];
-    std::snprintf(text, sizeof text,
-                  "largest area change: %.4g (whole membrane), %.4g (one element)\n"
-                  "largest |volume change|: %.3g\nlargest mass drift of the fluid: %.3g\n",
-                  s.largest_area_change, s.largest_element_area_change, s.largest_volume_change,
-                  s.largest_mass_drift);
+    for (const CapsuleSummary& c : s.capsules) {
+        if (s.capsules.size() > 1) {
+            out += "capsule " + c.name + ":\n";
+        }
+        out += describe(c.motion);
+        std::snprintf(text, sizeof text,
+                      "largest area change: %.4g (whole membrane), %.4g (one element)\n"
+                      "largest |volume change|: %.3g\n",
+                      c.largest_area_change, c.largest_element_area_change, c.largest_volume_change);
+        out += text;
+        if (s.capsules.size() > 1) {
+            out += describe(c.mesh) + "\n";
+        }
+    }
+    std::snprintf(text, sizeof text, "largest mass drift of the fluid: %.3g\n", s.largest_mass_drift);
     out += text;
     if (s.timing) {
         std::snprintf(text, sizeof text,
@@ -115,16 +147,30 @@ std::string describe(const RunSummary& s) {
                       s.timing->seconds, s.timing->mlups(), s.timing->node_updates_per_step);
         out += text;
     }
-    out += describe(s.mesh) + "\n";
+    if (s.contact) {
+        const ContactSummary& c = *s.contact;
+        std::snprintf(
+            text, sizeof text,
+            "contact: acted in %lld steps (%lld node pairs, %lld wall contacts in all), largest force "
+            "%.3g, nearest pair %.3g spacings\n",
+            static_cast<long long>(c.steps_acting), static_cast<long long>(c.pair_contacts),
+            static_cast<long long>(c.wall_contacts), c.max_force, c.min_distance);
+        out += text;
+    }
+    if (s.capsules.size() == 1) {
+        out += describe(s.capsules.front().mesh) + "\n";
+    }
     if (s.timing) {
         out += s.timing->text + "\n";
     }
     return out;
 }
 
-std::string to_json(const RunSummary& s) {
-    JsonObject root;
-    root.integer("format_version", 1).text("case", s.case_name).object("motion", motion_json(s.motion));
+namespace {
+
+/// One capsule's figures in summary.json: `root` for a run of one, or an object of its own.
+void capsule_json(const CapsuleSummary& s, double mass_drift, JsonObject& root) {
+    root.object("motion", motion_json(s.motion));
     JsonObject steady; // the run's steady values: the means over the motion classifier's window
     steady.number("D", s.motion.mean_D).number("theta_deg", degrees(s.motion.mean_theta));
     steady.numbers("window_kt", {s.motion.kt_from, s.motion.kt_to});
@@ -142,12 +188,43 @@ std::string to_json(const RunSummary& s) {
     largest.number("area_change", s.largest_area_change)
         .number("element_area_change", s.largest_element_area_change)
         .number("volume_change", s.largest_volume_change)
-        .number("mass_drift", s.largest_mass_drift);
+        .number("mass_drift", mass_drift);
     root.object("largest", largest).object("mesh", mesh_json(s.mesh));
+}
+
+} // namespace
+
+std::string to_json(const RunSummary& s) {
+    JsonObject root;
+    root.integer("format_version", 1).text("case", s.case_name);
+    if (s.capsules.size() == 1) {
+        capsule_json(s.capsules.front(), s.largest_mass_drift, root);
+    } else {
+        JsonObject capsules;
+        for (const CapsuleSummary& c : s.capsules) {
+            JsonObject one;
+            capsule_json(c, s.largest_mass_drift, one);
+            capsules.object(c.name, one);
+        }
+        root.object("capsules", capsules);
+    }
     if (s.timing) {
         root.object("timing", timing_json(*s.timing));
     } else {
         root.null("timing");
+    }
+    if (s.contact) {
+        JsonObject contact;
+        contact.integer("steps_acting", s.contact->steps_acting)
+            .integer("pair_contacts", s.contact->pair_contacts)
+            .integer("wall_contacts", s.contact->wall_contacts)
+            .number("max_force", s.contact->max_force);
+        if (std::isfinite(s.contact->min_distance)) {
+            contact.number("min_distance", s.contact->min_distance);
+        } else {
+            contact.null("min_distance");
+        }
+        root.object("contact", contact);
     }
     return root.str() + "\n";
 }

@@ -5,16 +5,19 @@
 
 namespace capsim::coupler::detail {
 
-DiagnosticRows::DiagnosticRows(CapsuleDiagnostics diagnostics, RunOutputs& outputs, CouplingStep& step,
+DiagnosticRows::DiagnosticRows(const CapsuleSet& capsules, RunOutputs& outputs, CouplingStep& step,
                                const DerivedParameters& derived, std::int64_t every)
-    : diagnostics_(std::move(diagnostics))
+    : capsules_(capsules)
     , outputs_(outputs)
     , step_(step)
     , radius_(derived.radius)
-    , modulus_E_(derived.modulus_E)
     , shear_rate_(derived.shear_rate)
     , every_(every)
     , steps_(derived.steps) {
+    for (std::size_t c = 0; c < capsules.size(); ++c) {
+        diagnostics_.emplace_back(capsules.mesh(c));
+        modulus_E_.push_back(derived.capsules.at(c).modulus_E);
+    }
     outputs_.set_before_close([this] { final_row(); });
 }
 
@@ -22,19 +25,38 @@ DiagnosticRows::~DiagnosticRows() {
     outputs_.set_before_close({});
 }
 
+std::vector<DiagnosticRow> DiagnosticRows::measure(std::int64_t n, double kt,
+                                                   std::span<const double> positions) {
+    std::vector<DiagnosticRow> rows;
+    for (std::size_t c = 0; c < capsules_.size(); ++c) {
+        DiagnosticRow row = diagnostics_[c].measure(n, kt, capsules_.of_nodes(c, positions));
+        const VolumeBudget& volume = step_.volume(c);
+        row.volume_flux = volume.flux();
+        row.volume_correction = volume.correction();
+        rows.push_back(row);
+    }
+    return rows;
+}
+
 void DiagnosticRows::after_step(const StepState& state) {
     // The state at step n: V(X^n), and the volume budget of the steps before n.
-    DiagnosticRow row = diagnostics_.measure(state.step, state.kt, state.positions);
-    row.energy = state.membrane->energy.value_or(std::nan(""));
-    row.max_mach = state.fluid->max_mach.value_or(std::nan(""));
-    row.mass_drift = state.fluid->mass_drift.value_or(std::nan(""));
-    VolumeBudget& volume = step_.volume();
-    row.volume_flux = volume.flux();
-    row.volume_correction = volume.correction();
-    // In this order, (P a) / E: the rows of earlier builds to the last bit.
-    row.pressure_jump = volume.pressure_jump(state.positions, state.membrane->forces) * radius_ / modulus_E_;
-    outputs_.append(row);
-    last_row_ = row;
+    std::vector<DiagnosticRow> rows = measure(state.step, state.kt, state.positions);
+    const auto& energies = state.membrane->energies;
+    for (std::size_t c = 0; c < rows.size(); ++c) {
+        DiagnosticRow& row = rows[c];
+        // One capsule's energy is the reply's energy; several capsules' are its energies, if it sends them.
+        row.energy = rows.size() == 1      ? state.membrane->energy.value_or(std::nan(""))
+                     : c < energies.size() ? energies[c]
+                                           : std::nan("");
+        row.max_mach = state.fluid->max_mach.value_or(std::nan(""));
+        row.mass_drift = state.fluid->mass_drift.value_or(std::nan(""));
+        // In this order, (P a) / E: the rows of earlier builds to the last bit.
+        row.pressure_jump = step_.volume(c).pressure_jump(capsules_.of_nodes(c, state.positions),
+                                                          capsules_.of_nodes(c, state.membrane->forces)) *
+                            radius_ / modulus_E_[c];
+    }
+    outputs_.append(rows, contact_row(state.positions, step_.last_contact()));
+    last_rows_ = rows;
     if (state.last) {
         last_positions_.assign(state.positions.begin(), state.positions.end());
     }
@@ -50,13 +72,42 @@ void DiagnosticRows::final_row() {
         return;
     }
     last_positions_.clear();
-    DiagnosticRow row = diagnostics_.measure(steps_, static_cast<double>(steps_) * shear_rate_, positions);
-    row.energy = row.max_mach = row.mass_drift = row.pressure_jump = std::nan("");
-    VolumeBudget& volume = step_.volume();
-    row.volume_flux = volume.flux();
-    row.volume_correction = volume.correction();
-    outputs_.append(row);
-    last_row_ = row;
+    std::vector<DiagnosticRow> rows = measure(steps_, static_cast<double>(steps_) * shear_rate_, positions);
+    for (DiagnosticRow& row : rows) {
+        row.energy = row.max_mach = row.mass_drift = row.pressure_jump = std::nan("");
+    }
+    ContactRow contact = contact_row(positions, {});
+    contact.pairs = contact.wall_contacts = contact.max_force = contact.min_distance = std::nan("");
+    outputs_.append(rows, contact); // the contact of a state no exchange saw: unknown, but not the overlap
+    last_rows_ = rows;
+}
+
+ContactRow DiagnosticRows::contact_row(std::span<const double> positions,
+                                       const membrane::ContactStats& stats) const {
+    ContactRow row;
+    if (capsules_.size() == 1) {
+        return row; // not written
+    }
+    row.pairs = static_cast<double>(stats.pairs);
+    row.wall_contacts = static_cast<double>(stats.wall_contacts);
+    row.max_force = stats.max_force;
+    row.min_distance = stats.min_distance;
+    std::vector<membrane::CapsuleSurface> surfaces;
+    for (std::size_t c = 0; c < capsules_.size(); ++c) {
+        surfaces.push_back({capsules_.of_nodes(c, positions), capsules_.mesh(c).triangles});
+    }
+    for (const std::int64_t count : membrane::nodes_inside_other_capsules(surfaces)) {
+        row.overlapping_nodes += static_cast<double>(count);
+    }
+    return row;
+}
+
+void DiagnosticRows::serialize(StateArchive& archive) {
+    // One capsule keeps the names of the runs before several capsules, so that their checkpoints restore.
+    for (std::size_t c = 0; c < diagnostics_.size(); ++c) {
+        diagnostics_[c].serialize(archive, diagnostics_.size() == 1 ? std::string("diagnostics")
+                                                                    : "diagnostics/" + capsules_.name(c));
+    }
 }
 
 } // namespace capsim::coupler::detail

@@ -38,9 +38,9 @@ public:
     ProgressLine(Progress progress, const DiagnosticRows& rows)
         : progress_(std::move(progress))
         , rows_(rows) {}
-    bool due(std::int64_t /*n*/) const override { return rows_.last_row().has_value(); }
+    bool due(std::int64_t /*n*/) const override { return !rows_.last_rows().empty(); }
     void after_step(const StepState& state) override {
-        const DiagnosticRow& row = *rows_.last_row();
+        const DiagnosticRow& row = rows_.last_rows().front(); // of several capsules, the first's
         progress_.update(state.step + 1, row.kt, row.taylor_D, row.inclination);
     }
 

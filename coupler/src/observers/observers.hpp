@@ -5,6 +5,7 @@
 #include "../coupling_step.hpp"
 
 #include "capsim/coupler/capsule_diagnostics.hpp"
+#include "capsim/coupler/capsule_set.hpp"
 #include "capsim/coupler/derived_parameters.hpp"
 #include "capsim/coupler/progress.hpp"
 #include "capsim/coupler/run_observer.hpp"
@@ -29,31 +30,38 @@ std::unique_ptr<RunObserver> make_mach_guard(double wall_mach);
 /// max_mach and mass_drift are NaN).
 class DiagnosticRows final : public RunObserver {
 public:
-    DiagnosticRows(CapsuleDiagnostics diagnostics, RunOutputs& outputs, CouplingStep& step,
+    /// The rows of the capsules `capsules` (which must outlive the observer), one line of every capsule's
+    /// figures per row (diagnostic_columns()).
+    DiagnosticRows(const CapsuleSet& capsules, RunOutputs& outputs, CouplingStep& step,
                    const DerivedParameters& derived, std::int64_t every);
     ~DiagnosticRows() override;
     DiagnosticRows(const DiagnosticRows&) = delete;
     DiagnosticRows& operator=(const DiagnosticRows&) = delete;
     bool due(std::int64_t n) const override { return n % every_ == 0 || n + 1 == steps_; }
     void after_step(const StepState& state) override;
-    void serialize(StateArchive& archive) override { diagnostics_.serialize(archive); }
-    /// The newest row, if any was written.
-    const std::optional<DiagnosticRow>& last_row() const { return last_row_; }
+    void serialize(StateArchive& archive) override;
+    /// The newest row of each capsule (empty before the first row).
+    const std::vector<DiagnosticRow>& last_rows() const { return last_rows_; }
 
 private:
     /// The row after the last step, when the last step's nodes were moved (the outputs call it first thing
     /// when they close).
     void final_row();
+    /// Every capsule's geometric figures and volume budget at the state `positions` of step n.
+    std::vector<DiagnosticRow> measure(std::int64_t n, double kt, std::span<const double> positions);
+    /// What the capsules do to each other at `positions`: the contact's `stats` and the overlap.
+    ContactRow contact_row(std::span<const double> positions, const membrane::ContactStats& stats) const;
 
-    CapsuleDiagnostics diagnostics_;
+    const CapsuleSet& capsules_;
+    std::vector<CapsuleDiagnostics> diagnostics_; ///< one per capsule
     RunOutputs& outputs_;
     CouplingStep& step_;
-    double radius_; ///< a, with E the pressure jump's unit a / E
-    double modulus_E_;
+    double radius_;                 ///< a, with E the pressure jump's unit a / E
+    std::vector<double> modulus_E_; ///< each capsule's
     double shear_rate_;
     std::int64_t every_;
     std::int64_t steps_;
-    std::optional<DiagnosticRow> last_row_;
+    std::vector<DiagnosticRow> last_rows_;
     std::vector<double> last_positions_; ///< X^n of the last step, to tell whether the nodes moved after it
 };
 

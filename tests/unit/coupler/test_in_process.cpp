@@ -135,10 +135,10 @@ TEST_CASE(
 TEST_CASE("a setup whose start_step is not a step is refused by every participant before ready, naming it") {
     const coupler::CaseConfig config = coupler::parse_case(tiny_two_grids, "tiny.toml");
     const coupler::CaseGeometry g = coupler::prepare_case(config);
-    const membrane::TriangleMesh reference = coupler::place_in_box(g.unit, g.derived);
+    const coupler::CapsuleSet capsules = coupler::place_capsules(config, g.units, g.derived);
     for (const char* value : {"abc", "-3"}) {
-        protocol::Message to_membrane = coupler::membrane_setup(config, g.derived, reference, 0);
-        protocol::Message to_fluid = coupler::fluid_setup(config, g.derived, reference, 0);
+        protocol::Message to_membrane = coupler::membrane_setup(config, g.derived, capsules, 0);
+        protocol::Message to_fluid = coupler::fluid_setup(config, g.derived, capsules.combined(), 0);
         to_membrane.set("start_step", value);
         to_fluid.set("start_step", value);
         membrane::MembraneParticipant fem;

@@ -41,6 +41,30 @@ struct DiagnosticRow {
     std::vector<double> values() const;
 };
 
+/// What several capsules do to each other at one step: the contact's figures (docs/contact.md) and the
+/// nodes of one capsule found inside another's surface (none while the contact holds them apart).
+struct ContactRow {
+    double pairs = 0;             ///< node pairs of different capsules within the contact's cut-off
+    double wall_contacts = 0;     ///< nodes within the cut-off of a wall
+    double max_force = 0;         ///< the largest force of one pair or wall contact
+    double min_distance = 0;      ///< the nearest pair within the cut-off (inf: none)
+    double overlapping_nodes = 0; ///< nodes inside another capsule's surface (winding number)
+
+    static std::vector<std::string> columns();
+    static std::vector<std::string> units();
+    std::vector<double> values() const;
+};
+
+/// The columns of diagnostics.h5 and .csv for capsules `names`: DiagnosticRow::columns() for one capsule;
+/// for several, the run's own (step, kt, max_mach, mass_drift), ContactRow's, then every other column once
+/// per capsule, named "<column>@<capsule name>" (docs/running.md).
+std::vector<std::string> diagnostic_columns(std::span<const std::string> names);
+/// The unit of each of diagnostic_columns(names).
+std::vector<std::string> diagnostic_units(std::span<const std::string> names);
+/// One line of those columns from each capsule's row (the run's columns from the first) and, for several,
+/// `contact`.
+std::vector<double> diagnostic_values(std::span<const DiagnosticRow> rows, const ContactRow& contact = {});
+
 /// Keeps the reference shape and the unwrapping state between rows.
 class CapsuleDiagnostics {
 public:
@@ -49,11 +73,11 @@ public:
 
     /// The geometric figures at positions x (energy, max_mach and mass_drift are left for the caller).
     DiagnosticRow measure(std::int64_t step, double kt, std::span<const double> x);
-    /// Saves or restores the unwrapping state of the inclinations (checkpoints).
-    void serialize(StateArchive& archive) {
-        archive.flag("diagnostics/first", first_);
-        archive.number("diagnostics/last_inclination", last_inclination_);
-        archive.number("diagnostics/last_profile_inclination", last_profile_inclination_);
+    /// Saves or restores the unwrapping state of the inclinations (checkpoints) under `prefix`.
+    void serialize(StateArchive& archive, const std::string& prefix = "diagnostics") {
+        archive.flag(prefix + "/first", first_);
+        archive.number(prefix + "/last_inclination", last_inclination_);
+        archive.number(prefix + "/last_profile_inclination", last_profile_inclination_);
     }
 
 private:

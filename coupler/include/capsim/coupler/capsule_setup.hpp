@@ -2,6 +2,7 @@
 // From a validated case to what the coupler hands out in the handshake: the reference mesh placed in the
 // box, and the setup messages of the membrane and the fluid (protocol/PROTOCOL.md §6-§7).
 
+#include "capsim/coupler/capsule_set.hpp"
 #include "capsim/coupler/case_config.hpp"
 #include "capsim/coupler/derived_parameters.hpp"
 #include "capsim/membrane/mesh.hpp"
@@ -10,17 +11,22 @@
 
 namespace capsim::coupler {
 
-/// The unstressed capsule of `config` in units of a, centred at the origin (sphere, oblate spheroid of
-/// eq. 3, or the mesh file), validated as a closed outward-oriented surface.
-membrane::TriangleMesh make_unit_capsule(const CaseConfig& config);
+/// The unstressed capsule of `capsule` in units of a, centred at the origin (sphere, oblate spheroid of
+/// eq. 3, or the mesh file) and rotated by its orientation, validated as a closed outward-oriented surface.
+membrane::TriangleMesh make_unit_capsule(const CapsuleConfig& capsule);
 
-/// The unit capsule of a case and its derived numbers. A problem found here (a mesh file that cannot be
-/// read, a refinement box that does not fit, a run no machine can finish) is refused naming the case file.
+/// The unit capsules of a case (capsule_list(), in its order) and its derived numbers. A problem found here
+/// (a mesh file that cannot be read, a refinement box that does not fit, capsules that overlap, a run no
+/// machine can finish) is refused naming the case file.
 struct CaseGeometry {
-    membrane::TriangleMesh unit;
+    std::vector<membrane::TriangleMesh> units;
     DerivedParameters derived;
 };
 CaseGeometry prepare_case(const CaseConfig& config);
+
+/// Refuses capsules closer to each other than `min_gap` fine spacings (nearest nodes; across the periodic
+/// faces x and y on one grid), naming both and their distance.
+void check_capsules_apart(const CapsuleSet& capsules, const DerivedParameters& derived, double min_gap);
 
 /// Refuses a case whose fluid would need more memory than `available` (bytes; nothing: unknown, no check),
 /// naming both and what to change, before anything is allocated; warns in `derived` above half of it. For
@@ -28,14 +34,21 @@ CaseGeometry prepare_case(const CaseConfig& config);
 /// ([fluid] command) is not judged.
 void check_memory(const CaseConfig& config, DerivedParameters& derived, std::optional<double> available);
 
-/// `unit` scaled by a and moved to the centre of the box of `derived`, in fine lattice units.
-membrane::TriangleMesh place_in_box(const membrane::TriangleMesh& unit, const DerivedParameters& derived);
+/// `unit` scaled by a and moved to `centre` (units of a from the centre of the box of `derived`), in fine
+/// lattice units.
+membrane::TriangleMesh place_in_box(const membrane::TriangleMesh& unit, const DerivedParameters& derived,
+                                    const std::array<double, 3>& centre = {0.0, 0.0, 0.0});
+/// Every capsule of `config` placed: `units` as prepare_case made them.
+CapsuleSet place_capsules(const CaseConfig& config, std::span<const membrane::TriangleMesh> units,
+                          const DerivedParameters& derived);
 
 /// The conventions the coupler expects of each role: the fluid must offer the case's kernel.
 protocol::Conventions expected_conventions(const CaseConfig& config, const std::string& role);
 
+/// The membrane's setup for all `capsules` (PROTOCOL.md §6: several capsules add their sizes, laws and
+/// moduli).
 protocol::Message membrane_setup(const CaseConfig& config, const DerivedParameters& derived,
-                                 const membrane::TriangleMesh& reference, std::int64_t start_step);
+                                 const CapsuleSet& capsules, std::int64_t start_step);
 protocol::Message fluid_setup(const CaseConfig& config, const DerivedParameters& derived,
                               const membrane::TriangleMesh& reference, std::int64_t start_step);
 

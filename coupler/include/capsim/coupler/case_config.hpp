@@ -8,12 +8,17 @@
 #include "capsim/protocol/population_precisions.hpp"
 #include "capsim/recording/schedule.hpp"
 
+#include <array>
+#include <span>
 #include <string>
 #include <vector>
 
 namespace capsim::coupler {
 
+/// One capsule: its membrane, its mesh and where it starts. A case holds a list of them ([[capsules]]); a
+/// case with the single table [capsule] is a list of one.
 struct CapsuleConfig {
+    std::string name;                      ///< unique in the case; empty: "capsule<i>", i from 1
     std::string shape = "sphere";          ///< sphere | oblate | mesh (mesh_file)
     double aspect_ratio = 1.0;             ///< b/a of the oblate spheroid (seed eq. 3)
     std::string law = "neo-hookean";       ///< neo-hookean (eq. 1) | skalak (eq. 2)
@@ -24,6 +29,19 @@ struct CapsuleConfig {
     std::string mesh_file;    ///< a closed .off surface in units of a, for shape = "mesh"; once read, joined
                               ///< to the case file's folder if relative
     bool keep_volume = false; ///< restore the enclosed volume after every step (volume_budget.hpp)
+    /// Where the capsule's centre starts, in units of a from the box's centre.
+    std::array<double, 3> centre{0.0, 0.0, 0.0};
+    /// The unit capsule rotated about the x, then the y, then the z axis by these angles (degrees) before it
+    /// is placed: an oblate spheroid's symmetry axis, z unrotated, is tilted by the first two.
+    std::array<double, 3> orientation{0.0, 0.0, 0.0};
+};
+
+/// The short-range repulsion between capsules and with the walls (docs/contact.md), in units of the case.
+struct ContactConfig {
+    bool enabled = true;   ///< with several capsules; one capsule feels only the walls
+    bool walls = true;     ///< the walls z = 0 and z = nz repel the nodes too
+    double cutoff = 1.0;   ///< r_c in fine lattice spacings
+    double strength = 0.1; ///< eps in units of E dx_f, E the largest modulus among the capsules
 };
 
 struct FlowConfig {
@@ -99,7 +117,12 @@ struct CaseConfig {
     std::string name; ///< [case] name; default: the file's stem
     std::string
         text; ///< the file's text as read and parsed (the recording keeps it, checkpoints its fingerprint)
+    /// The [capsule] table: the capsule of a case of one, or what every [[capsules]] entry starts from.
     CapsuleConfig capsule;
+    /// The capsules of the run, never empty once read: the [[capsules]] entries, each [capsule] with its own
+    /// keys set, or [capsule] alone. Everything downstream of the case file reads this list.
+    std::vector<CapsuleConfig> capsules;
+    ContactConfig contact;
     FlowConfig flow;
     NumericsConfig numerics;
     OutputConfig output;
@@ -108,7 +131,15 @@ struct CaseConfig {
     RoleConfig membrane;
     MembraneSolverConfig membrane_solver;
     RoleConfig fluid;
+
+    /// The capsules of the run: `capsules`, or [capsule] alone in a config built in code without the list.
+    std::span<const CapsuleConfig> capsule_list() const {
+        return capsules.empty() ? std::span<const CapsuleConfig>(&capsule, 1) : std::span(capsules);
+    }
 };
+
+/// The name of the `index`-th capsule of a case (from 0): its own, or "capsule<index + 1>".
+std::string capsule_name(const CapsuleConfig& capsule, std::size_t index);
 
 /// Reads and validates a case file. Every problem (unknown key, wrong type, out-of-range or unknown
 /// value, inconsistent combination) is reported at once in one capsim::Error naming the file, the line,

@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -24,26 +25,43 @@ inline constexpr double max_mach_allowed = 0.3;
 /// deformation was right (Euler against Adams-Bashforth 2), at 0.97 of it once wrong by a factor 2.
 inline constexpr double explicit_stiffness_limit_per_edge = 8.0;
 
+/// One capsule's own numbers: each capsule of a case has its law, its G and its mesh.
+struct CapsuleNumbers {
+    std::string name;
+    double G = 0;
+    double modulus_E = 0;    ///< E = rho0 nu k a / G
+    double area_modulus = 0; ///< K_s of its law at small strain
+    double mean_edge = 0;    ///< in fine spacings
+    std::size_t node_count = 0, triangle_count = 0;
+    std::array<double, 3> lower{},
+        upper{}; ///< the undeformed capsule's bounding box as placed, fine spacings
+};
+
 struct DerivedParameters {
     double radius = 0;          ///< a, in fine lattice spacings
     int nx = 0, ny = 0, nz = 0; ///< lattice nodes of the box; walls at z = 0 and z = nz
     double nu = 0;              ///< kinematic viscosity (tau - 1/2) / 3 (seed eq. 12)
     double shear_rate = 0;      ///< k = Re nu / a^2, per fine time step
-    double modulus_E = 0;       ///< E = rho0 nu k a / G, force per length
-    double area_modulus = 0;    ///< K_s of the law at small strain (E for NH, (1 + 2C) E / 2 for SK)
-    double wall_speed = 0;      ///< k nz / 2: the walls move at -/+ this
-    double max_mach = 0;        ///< wall_speed / c_s, the largest velocity of the undisturbed flow
+    double modulus_E = 0;       ///< E = rho0 nu k a / G, force per length (the first capsule's)
+    double area_modulus =
+        0;                 ///< K_s of the law at small strain (E for NH, (1 + 2C) E / 2 for SK; the first's)
+    double wall_speed = 0; ///< k nz / 2: the walls move at -/+ this
+    double max_mach = 0;   ///< wall_speed / c_s, the largest velocity of the undisturbed flow
     double Re = 0;
     double G = 0;
     std::int64_t steps = 0;            ///< fine time steps to reach kt_end
     std::int64_t surface_every = 0;    ///< steps between membrane .vtp files (0: never)
     std::int64_t fluid_every = 0;      ///< steps between fluid .vti files (0: never)
     std::int64_t checkpoint_every = 0; ///< steps between checkpoints (0: only on a stop signal)
-    std::size_t node_count = 0;        ///< membrane nodes (from the mesh level; a mesh file's own count)
-    std::size_t triangle_count = 0;
-    double mean_edge = 0; ///< mean membrane edge length in lattice spacings (a sphere's, estimated)
-    /// The undeformed capsule's bounding box as placed in the box, in fine spacings (a sphere: centre -/+ a).
+    std::size_t node_count = 0;        ///< membrane nodes of all capsules
+    std::size_t triangle_count = 0;    ///< triangles of all capsules
+    double mean_edge =
+        0; ///< mean membrane edge length in lattice spacings (a sphere's, estimated; the first's)
+    /// The first capsule's undeformed bounding box as placed in the box, in fine spacings (a sphere at the
+    /// centre: centre -/+ a).
     std::array<double, 3> capsule_lower{}, capsule_upper{};
+    /// Every capsule's own numbers, in the case's order (one for a case of one capsule).
+    std::vector<CapsuleNumbers> capsules;
     double fluid_memory_bytes = 0;   ///< what the fluid allocates for its blocks (fluid::allocated_bytes)
     double fluid_bytes_per_node = 0; ///< the same per lattice node
     /// Two grids: the fine block's box [lower, upper] on every axis in fine spacings (even); else {0, 0}.
@@ -78,6 +96,11 @@ DerivedParameters derive_parameters(const CaseConfig& config, std::size_t node_c
 /// in the box and in the fine block with the kernel's reach, and its mean edge is the mesh's own. For a mesh
 /// file (capsule.shape = "mesh") an error or warning names the file and its numbers.
 DerivedParameters derive_parameters(const CaseConfig& config, const membrane::TriangleMesh& unit);
+
+/// The same for every capsule of `config` (capsule_list()), `units[i]` the i-th capsule's unit mesh as
+/// rotated: the checks of each capsule are those of a case of one, placed at its centre, and a refusal
+/// names the capsule when there are several.
+DerivedParameters derive_parameters(const CaseConfig& config, std::span<const membrane::TriangleMesh> units);
 
 /// The start-up report: one "name = value (meaning)" line each, then the warnings.
 std::string describe(const DerivedParameters& derived);

@@ -28,7 +28,8 @@ struct ResumePoint {
 
 class RunOutputs {
 public:
-    /// Creates vtk/ and the writers in `run_dir`; `attributes` are stored in diagnostics.h5. With `resume`
+    /// Creates vtk/ and the writers in `run_dir` for the capsules `capsule_names` (diagnostic_columns());
+    /// `numbers` and `texts` are stored in diagnostics.h5 as attributes. With `resume`
     /// (a restart from a checkpoint at that step) the files of the run so far keep what was written before
     /// the step, and drop what the stopped run wrote after it (which the restarted run writes again): the
     /// diagnostic rows of earlier steps, the surfaces of earlier steps, the fluid files up to the step's
@@ -36,9 +37,11 @@ public:
     RunOutputs(const std::filesystem::path& run_dir,
                const std::vector<std::pair<std::string, double>>& numbers,
                const std::vector<std::pair<std::string, std::string>>& texts,
-               std::optional<ResumePoint> resume = std::nullopt);
+               std::span<const std::string> capsule_names, std::optional<ResumePoint> resume = std::nullopt);
 
-    void append(const DiagnosticRow& row);
+    /// One line of the diagnostics: a row per capsule, in the order of the names, and what several do to
+    /// each other.
+    void append(std::span<const DiagnosticRow> rows, const ContactRow& contact = {});
     void flush();
     /// Flushes and closes the diagnostics; safe to call more than once. The first call runs `before_close`
     /// first (a last row the run's end adds).

@@ -29,15 +29,28 @@ struct RunTiming {
     }
 };
 
-struct RunSummary {
-    std::string case_name;
+/// One capsule's part of the summary.
+struct CapsuleSummary {
+    std::string name;
     MotionEvidence motion;
     MeshDrift mesh;
-    double largest_area_change = 0, largest_element_area_change = 0;
-    double largest_volume_change = 0, largest_mass_drift = 0;
+    double largest_area_change = 0, largest_element_area_change = 0, largest_volume_change = 0;
     double final_kt = 0, final_D = 0, final_profile_D = 0, final_theta = 0; ///< the last row; theta in rad
     std::optional<double> theory_D; ///< Barthes-Biesel & Rallison, for a sphere
+};
+
+/// What the contact did over a run that reached its end (docs/contact.md).
+struct ContactSummary {
+    std::int64_t steps_acting = 0, pair_contacts = 0, wall_contacts = 0;
+    double max_force = 0, min_distance = 0; ///< lattice units; min_distance infinite when no pair acted
+};
+
+struct RunSummary {
+    std::string case_name;
+    std::vector<CapsuleSummary> capsules; ///< in the case's order; one for a case of one capsule
+    double largest_mass_drift = 0;
     std::optional<RunTiming> timing;
+    std::optional<ContactSummary> contact; ///< a finished run's, where the case had contact
 };
 
 /// From the run's diagnostics.h5 (a killed writer's file read up to its last complete row) and its case;
@@ -47,11 +60,12 @@ RunSummary summarize_run(const std::filesystem::path& diagnostics_h5, const Case
 
 /// Small-deformation theory (Barthes-Biesel & Rallison 1981) in the paper's E: NH D = 25 G / 4, SK
 /// D = G (5/2)(2 + 3C)/(1 + 2C); nothing for a shape other than a sphere.
-std::optional<double> small_deformation_D(const CaseConfig& config);
+std::optional<double> small_deformation_D(const CapsuleConfig& capsule);
 
 /// summary.txt's text (with the timing: a finished run's).
 std::string describe(const RunSummary& summary);
-/// summary.json's text (format_version 1; docs/running.md lists its fields).
+/// summary.json's text (format_version 1; docs/running.md lists its fields): one capsule's figures at the
+/// top level; several capsules' under "capsules", by name.
 std::string to_json(const RunSummary& summary);
 
 } // namespace capsim::coupler

@@ -16,6 +16,7 @@
 
 #include <cstdint>
 #include <span>
+#include <string>
 #include <vector>
 
 namespace capsim::coupler {
@@ -42,10 +43,10 @@ public:
     double flux() const { return flux_ / reference_volume_; }
     double correction() const { return correction_ / reference_volume_; }
     bool keeps_volume() const { return keep_volume_; }
-    /// Saves or restores the cumulative flux and correction (checkpoints).
-    void serialize(StateArchive& archive) {
-        archive.number("volume/flux", flux_);
-        archive.number("volume/correction", correction_);
+    /// Saves or restores the cumulative flux and correction (checkpoints) under `prefix`.
+    void serialize(StateArchive& archive, const std::string& prefix = "volume") {
+        archive.number(prefix + "/flux", flux_);
+        archive.number(prefix + "/correction", correction_);
     }
 
 private:

@@ -1,0 +1,60 @@
+#pragma once
+// The capsules of a run as the coupler holds them: one node array for all of them (what the fluid and the
+// membrane participants see, capsule after capsule), and for each capsule its name, its own reference mesh
+// and where its nodes and triangles lie in the common arrays. A run of one capsule is a set of one, whose
+// common arrays are that capsule's.
+
+#include "capsim/membrane/mesh.hpp"
+
+#include <array>
+#include <cstddef>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace capsim::coupler {
+
+class CapsuleSet {
+public:
+    /// The capsules `meshes` (each placed, in fine lattice units, with its own node indices) named `names`.
+    CapsuleSet(std::vector<std::string> names, std::vector<membrane::TriangleMesh> meshes);
+
+    std::size_t size() const { return meshes_.size(); }
+    const std::string& name(std::size_t capsule) const { return names_[capsule]; }
+    const std::vector<std::string>& names() const { return names_; }
+    /// Capsule c's reference mesh with its own indices (nodes 0 .. its node count).
+    const membrane::TriangleMesh& mesh(std::size_t capsule) const { return meshes_[capsule]; }
+    /// All capsules as one mesh: their nodes one after the other, the triangles' indices shifted to match.
+    const membrane::TriangleMesh& combined() const { return combined_; }
+    /// The first node and the first triangle of capsule c in the combined arrays; c = size() gives the
+    /// totals.
+    std::size_t node_offset(std::size_t capsule) const { return node_offsets_[capsule]; }
+    std::size_t triangle_offset(std::size_t capsule) const { return triangle_offsets_[capsule]; }
+    /// Capsule c's part of an array over all nodes with `per_node` values per node (3 for positions).
+    template <class T>
+    std::span<T> of_nodes(std::size_t capsule, std::span<T> all, std::size_t per_node = 3) const {
+        return all.subspan(per_node * node_offsets_[capsule],
+                           per_node * (node_offsets_[capsule + 1] - node_offsets_[capsule]));
+    }
+    /// Capsule c's part of an array over all triangles with `per_triangle` values per triangle.
+    template <class T>
+    std::span<T> of_triangles(std::size_t capsule, std::span<T> all, std::size_t per_triangle) const {
+        return all.subspan(per_triangle * triangle_offsets_[capsule],
+                           per_triangle * (triangle_offsets_[capsule + 1] - triangle_offsets_[capsule]));
+    }
+    /// The capsule of every node, in the combined order.
+    std::vector<std::int32_t> capsule_of_nodes() const;
+
+private:
+    std::vector<std::string> names_;
+    std::vector<membrane::TriangleMesh> meshes_;
+    membrane::TriangleMesh combined_;
+    std::vector<std::size_t> node_offsets_{0};
+    std::vector<std::size_t> triangle_offsets_{0};
+};
+
+/// `unit` rotated about x, then y, then z by `degrees` (a capsule's orientation); zero angles leave it as
+/// it is, to the bit.
+membrane::TriangleMesh rotated(const membrane::TriangleMesh& unit, const std::array<double, 3>& degrees);
+
+} // namespace capsim::coupler

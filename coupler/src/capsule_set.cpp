@@ -1,0 +1,68 @@
+#include "capsim/coupler/capsule_set.hpp"
+
+#include "capsim/core/error.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace capsim::coupler {
+
+CapsuleSet::CapsuleSet(std::vector<std::string> names, std::vector<membrane::TriangleMesh> meshes)
+    : names_(std::move(names))
+    , meshes_(std::move(meshes)) {
+    CAPSIM_VERIFY(!meshes_.empty() && names_.size() == meshes_.size(),
+                  "a capsule set needs one name per capsule and at least one capsule, got "
+                      << names_.size() << " names and " << meshes_.size() << " meshes");
+    for (const membrane::TriangleMesh& mesh : meshes_) {
+        const auto first = static_cast<std::int32_t>(combined_.node_count());
+        combined_.nodes.insert(combined_.nodes.end(), mesh.nodes.begin(), mesh.nodes.end());
+        for (const std::int32_t index : mesh.triangles) {
+            combined_.triangles.push_back(first + index);
+        }
+        node_offsets_.push_back(combined_.node_count());
+        triangle_offsets_.push_back(combined_.triangle_count());
+    }
+}
+
+std::vector<std::int32_t> CapsuleSet::capsule_of_nodes() const {
+    std::vector<std::int32_t> capsule(combined_.node_count());
+    for (std::size_t c = 0; c < size(); ++c) {
+        for (std::size_t i = node_offsets_[c]; i < node_offsets_[c + 1]; ++i) {
+            capsule[i] = static_cast<std::int32_t>(c);
+        }
+    }
+    return capsule;
+}
+
+membrane::TriangleMesh rotated(const membrane::TriangleMesh& unit, const std::array<double, 3>& degrees) {
+    if (degrees == std::array<double, 3>{0.0, 0.0, 0.0}) {
+        return unit;
+    }
+    // R = Rz Ry Rx: the rotation about x is applied first.
+    double r[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    for (int axis = 0; axis < 3; ++axis) {
+        const double angle = degrees[axis] * std::numbers::pi / 180.0;
+        const double c = std::cos(angle), s = std::sin(angle);
+        const int i = (axis + 1) % 3, j = (axis + 2) % 3; // the plane the rotation turns, i -> j
+        double next[3][3];
+        for (int col = 0; col < 3; ++col) {
+            for (int row = 0; row < 3; ++row) {
+                next[row][col] = r[row][col];
+            }
+            next[i][col] = c * r[i][col] - s * r[j][col];
+            next[j][col] = s * r[i][col] + c * r[j][col];
+        }
+        std::copy(&next[0][0], &next[0][0] + 9, &r[0][0]);
+    }
+    membrane::TriangleMesh out = unit;
+    for (std::size_t n = 0; n < unit.node_count(); ++n) {
+        const double* x = &unit.nodes[3 * n];
+        for (int row = 0; row < 3; ++row) {
+            out.nodes[3 * n + row] = r[row][0] * x[0] + r[row][1] * x[1] + r[row][2] * x[2];
+        }
+    }
+    return out;
+}
+
+} // namespace capsim::coupler

@@ -1,0 +1,167 @@
+// A case of several capsules: the [[capsules]] list read against [capsule], its refusals, the capsules placed
+// in the box and refused where they overlap or meet a wall, and the diagnostics' columns per capsule.
+#include "capsim/coupler/capsule_diagnostics.hpp"
+#include "capsim/coupler/capsule_set.hpp"
+#include "capsim/coupler/capsule_setup.hpp"
+#include "capsim/coupler/case_config.hpp"
+#include "capsim/membrane/diagnostics.hpp"
+#include "capsim/membrane/mesh.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <string>
+
+using namespace capsim::coupler;
+
+namespace {
+
+/// One grid, a small box and a coarse mesh: the numbers stay small and nothing is allocated.
+const std::string one_grid = "[numerics]\nrefinement = \"none\"\nradius = 4\n[flow]\nbox = 12\n";
+
+std::string two_capsules(double x0, double x1, double z1 = 0.0) {
+    return one_grid + "[capsule]\nmesh_level = 2\nG = 0.1\n[[capsules]]\nname = \"left\"\ncentre = [" +
+           std::to_string(x0) + ", 0, 0]\n[[capsules]]\ncentre = [" + std::to_string(x1) + ", 0, " +
+           std::to_string(z1) + "]\nlaw = \"skalak\"\nC = 10\n";
+}
+
+} // namespace
+
+TEST_CASE("[[capsules]] entries start from [capsule] and set their own keys; names default by position") {
+    const CaseConfig c = parse_case(two_capsules(-3, 3), "two.toml");
+    REQUIRE(c.capsules.size() == 2);
+    CHECK(c.capsules[0].name == "left");
+    CHECK(c.capsules[1].name == "capsule2");
+    CHECK(c.capsules[0].law == "neo-hookean");
+    CHECK(c.capsules[1].law == "skalak");
+    CHECK(c.capsules[1].C == 10.0);
+    for (const CapsuleConfig& capsule : c.capsules) {
+        CHECK(capsule.mesh_level == 2); // from [capsule]
+        CHECK(capsule.G == 0.1);
+    }
+    CHECK(c.capsules[0].centre == std::array<double, 3>{-3, 0, 0});
+    CHECK(c.capsule_list().size() == 2);
+}
+
+TEST_CASE("a case of [capsule] alone is a list of one, equal to the same capsule given as [[capsules]]") {
+    const CaseConfig single = parse_case("[capsule]\nG = 0.1\nmesh_level = 3\n", "single.toml");
+    const CaseConfig listed = parse_case("[[capsules]]\nG = 0.1\nmesh_level = 3\n", "listed.toml");
+    REQUIRE(single.capsules.size() == 1);
+    REQUIRE(listed.capsules.size() == 1);
+    CHECK(single.capsules[0].name == "capsule1");
+    CHECK(differing_keys(single, listed).empty());
+    CHECK(differing_keys(single, parse_case("[capsule]\nG = 0.2\nmesh_level = 3\n", "g.toml")) ==
+          std::vector<std::string>{"capsule.G"});
+    CHECK(differing_keys(parse_case(two_capsules(-3, 3), "a.toml"),
+                         parse_case(two_capsules(-3, 3.5), "b.toml")) ==
+          std::vector<std::string>{"capsules[1].centre"});
+}
+
+TEST_CASE("a wrong key or value in an entry is refused naming the entry, the line and the allowed keys") {
+    CHECK_THROWS_WITH(
+        parse_case("[[capsules]]\nG = 0.1\n[[capsules]]\nlwa = \"skalak\"\n", "c.toml"),
+        Catch::Contains("line 4: unknown key 'capsules[1].lwa'; did you mean 'capsules[1].law'?"));
+    CHECK_THROWS_WITH(parse_case("[[capsules]]\ncentre = [1, 2]\n", "c.toml"),
+                      Catch::Contains("'capsules[0].centre' must be [x, y, z] (three numbers)"));
+    CHECK_THROWS_WITH(parse_case("[[capsules]]\nlaw = \"skalak\"\n", "c.toml"),
+                      Catch::Contains("capsules[0].law = \"skalak\" needs 'capsules[0].C'"));
+    CHECK_THROWS_WITH(parse_case("[[capsules]]\nname = \"a\"\n[[capsules]]\nname = \"a\"\n", "c.toml"),
+                      Catch::Contains("two capsules are named \"a\" (capsules[0] and capsules[1])"));
+    CHECK_THROWS_WITH(
+        parse_case("[[capsules]]\nname = \"a b\"\n", "c.toml"),
+        Catch::Contains("'capsules[0].name' = \"a b\": a capsule's name has at most 32 letters"));
+    CHECK_THROWS_WITH(parse_case("[capsules]\nG = 0.1\n", "c.toml"),
+                      Catch::Contains("'capsules' must be a list of tables, each opened by [[capsules]]"));
+    // [capsule] as the entries' template may name Skalak without C if every entry gives it.
+    CHECK(parse_case("[capsule]\nlaw = \"skalak\"\n[[capsules]]\nC = 1\n", "c.toml").capsules[0].C == 1.0);
+}
+
+TEST_CASE("capsules are placed at their centres; overlapping ones and one in a wall are refused up front") {
+    const CaseGeometry g = prepare_case(parse_case(two_capsules(-3, 3), "two.toml"));
+    REQUIRE(g.derived.capsules.size() == 2);
+    const std::size_t nodes = g.units[0].node_count();
+    CHECK(g.derived.node_count == 2 * nodes);
+    CHECK(g.derived.capsules[1].modulus_E == Approx(g.derived.capsules[0].modulus_E)); // same G
+    // Box 48 spacings, a = 4: centres at 24 -/+ 12.
+    CHECK(g.derived.capsules[0].lower[0] == Approx(24 - 12 - 4));
+    CHECK(g.derived.capsules[1].upper[0] == Approx(24 + 12 + 4));
+    const CapsuleSet set = place_capsules(parse_case(two_capsules(-3, 3), "two.toml"), g.units, g.derived);
+    CHECK(set.size() == 2);
+    CHECK(set.node_offset(1) == nodes);
+    CHECK(set.combined().node_count() == 2 * nodes);
+    CHECK(set.combined().triangles[set.triangle_offset(1) * 3] ==
+          set.mesh(1).triangles[0] + static_cast<int>(nodes));
+    const auto centroid = capsim::membrane::centroid(set.mesh(1).nodes, set.mesh(1).triangles);
+    CHECK(centroid[0] == Approx(36).margin(1e-9));
+    CHECK(centroid[2] == Approx(24).margin(1e-9));
+
+    // Centres 1.5 a apart: the spheres of radius a overlap.
+    CHECK_THROWS_WITH(prepare_case(parse_case(two_capsules(-0.75, 0.75), "overlap.toml")),
+                      Catch::Contains("capsules left and capsule2 overlap or touch") &&
+                          Catch::Contains("fine spacings apart") && Catch::Contains("(-0.75, 0, 0) a"));
+    // Periodic images: centres -5.5 a and 5.5 a are 1 a apart across the face x = 0 of a 12 a box.
+    CHECK_THROWS_WITH(prepare_case(parse_case(two_capsules(-5.5, 5.5), "images.toml")),
+                      Catch::Contains("capsules left and capsule2 overlap or touch"));
+    // The second capsule 5.2 a above the middle of a 12 a box: it reaches z = 48 - 4 + ... past the wall.
+    CHECK_THROWS_WITH(prepare_case(parse_case(two_capsules(-3, 3, 5.2), "wall.toml")),
+                      Catch::Contains("capsule capsule2 (capsules[1])") && Catch::Contains("crosses a wall"));
+}
+
+TEST_CASE("on two grids every capsule must lie in the fine block, and a refusal names the capsule") {
+    const std::string two_grids = "[numerics]\nrefinement = [3, 7]\nradius = 4\n[flow]\nbox = 10\n[capsule]\n"
+                                  "mesh_level = 2\n[[capsules]]\ncentre = [0, 0, 0]\n[[capsules]]\n"
+                                  "centre = [1.5, 0, 0]\n";
+    CHECK_THROWS_WITH(prepare_case(parse_case(two_grids, "fine.toml")),
+                      Catch::Contains("capsule capsule2 (capsules[1])") && Catch::Contains("refinement box"));
+}
+
+TEST_CASE("an orientation rotates the unit capsule about x, then y, then z; none leaves it to the bit") {
+    CapsuleConfig oblate;
+    oblate.shape = "oblate";
+    oblate.aspect_ratio = 0.5;
+    oblate.mesh_level = 2;
+    const capsim::membrane::TriangleMesh flat = make_unit_capsule(oblate);
+    CHECK(rotated(flat, {0, 0, 0}).nodes == flat.nodes);
+    oblate.orientation = {90, 0, 0}; // the symmetry axis z turned onto -y
+    const capsim::membrane::TriangleMesh turned = make_unit_capsule(oblate);
+    double extent_y = 0, extent_z = 0;
+    for (std::size_t n = 0; n < turned.node_count(); ++n) {
+        extent_y = std::max(extent_y, std::abs(turned.nodes[3 * n + 1]));
+        extent_z = std::max(extent_z, std::abs(turned.nodes[3 * n + 2]));
+    }
+    // Semi-axes R and R b/a with R = (b/a)^(-1/3) (eq. 3): the short one now along y.
+    const double R = std::pow(0.5, -1.0 / 3.0);
+    CHECK(extent_y == Approx(0.5 * R).epsilon(1e-12));
+    CHECK(extent_z == Approx(R).epsilon(1e-12));
+    CHECK(capsim::membrane::enclosed_volume(turned.nodes, turned.triangles) ==
+          Approx(capsim::membrane::enclosed_volume(flat.nodes, flat.triangles)).epsilon(1e-12));
+}
+
+TEST_CASE("diagnostics of several capsules: the run's columns once, every other once per capsule") {
+    const std::vector<std::string> one{"a"};
+    CHECK(diagnostic_columns(one) == DiagnosticRow::columns());
+    const std::vector<std::string> two{"a", "b"};
+    const auto columns = diagnostic_columns(two);
+    const std::size_t per_capsule = DiagnosticRow::columns().size() - 4;
+    const std::size_t together = ContactRow::columns().size();
+    REQUIRE(columns.size() == 4 + together + 2 * per_capsule);
+    CHECK(std::vector<std::string>(columns.begin(), columns.begin() + 5) ==
+          std::vector<std::string>{"step", "kt", "max_mach", "mass_drift", "contact_pairs"});
+    CHECK(columns[4 + together] == "D@a");
+    CHECK(columns[4 + together + per_capsule] == "D@b");
+    CHECK(diagnostic_units(two).size() == columns.size());
+    DiagnosticRow first, second;
+    first.step = 7;
+    first.taylor_D = 0.1;
+    second.taylor_D = 0.2;
+    first.max_mach = 0.01;
+    const std::vector<DiagnosticRow> rows{first, second};
+    ContactRow contact;
+    contact.overlapping_nodes = 3;
+    const auto values = diagnostic_values(rows, contact);
+    REQUIRE(values.size() == columns.size());
+    CHECK(values[0] == 7);
+    CHECK(values[2] == 0.01);
+    CHECK(values[4 + together - 1] == 3);
+    CHECK(values[4 + together] == 0.1);
+    CHECK(values[4 + together + per_capsule] == 0.2);
+}
