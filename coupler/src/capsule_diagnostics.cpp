@@ -114,22 +114,59 @@ std::vector<T> per_capsule(std::size_t count, const std::vector<T>& one, const s
 
 } // namespace
 
-std::vector<std::string> ContactRow::columns() {
-    return {"contact_pairs", "contact_wall_contacts", "contact_max_force", "contact_min_distance",
-            "overlapping_nodes"};
+std::vector<std::string> SuspensionRow::columns() {
+    return {"contact_pairs",
+            "contact_wall_contacts",
+            "contact_max_force",
+            "contact_min_distance",
+            "overlapping_nodes",
+            "relative_viscosity",
+            "N1",
+            "N2"};
 }
 
-std::vector<std::string> ContactRow::units() {
-    return {"node pairs", "nodes", "rho0 dx^4/dt^2 (a nodal force)", "dx (inf: no pair in reach)", "nodes"};
+std::vector<std::string> SuspensionRow::units() {
+    return {"node pairs",
+            "nodes",
+            "rho0 dx^4/dt^2 (a nodal force)",
+            "dx (inf: no pair in reach)",
+            "nodes",
+            "1 (mu_eff / mu, from the stresslets)",
+            "mu k",
+            "mu k"};
 }
 
-std::vector<double> ContactRow::values() const {
-    return {pairs, wall_contacts, max_force, min_distance, overlapping_nodes};
+std::vector<double> SuspensionRow::values() const {
+    return {pairs, wall_contacts, max_force, min_distance, overlapping_nodes, relative_viscosity, N1, N2};
+}
+
+std::array<double, 9> particle_stress(std::span<const double> positions, std::span<const double> forces,
+                                      std::span<const std::size_t> node_offsets, double volume) {
+    std::array<double, 9> sigma{};
+    for (std::size_t c = 0; c + 1 < node_offsets.size(); ++c) {
+        const std::size_t first = node_offsets[c], last = node_offsets[c + 1];
+        double centre[3] = {0, 0, 0};
+        for (std::size_t i = first; i < last; ++i) {
+            for (int a = 0; a < 3; ++a) {
+                centre[a] += positions[3 * i + a] / static_cast<double>(last - first);
+            }
+        }
+        for (std::size_t i = first; i < last; ++i) {
+            for (int a = 0; a < 3; ++a) {
+                for (int b = 0; b < 3; ++b) {
+                    const double r_a = positions[3 * i + a] - centre[a],
+                                 r_b = positions[3 * i + b] - centre[b];
+                    sigma[3 * a + b] -= 0.5 * (r_a * forces[3 * i + b] + r_b * forces[3 * i + a]) / volume;
+                }
+            }
+        }
+    }
+    return sigma;
 }
 
 std::vector<std::string> diagnostic_columns(std::span<const std::string> names) {
     return per_capsule<std::string>(
-        names.size(), DiagnosticRow::columns(), ContactRow::columns(),
+        names.size(), DiagnosticRow::columns(), SuspensionRow::columns(),
         [&](const std::string& column, std::size_t c) {
             std::string name = column;
             return name.append("@").append(names[c]);
@@ -139,12 +176,12 @@ std::vector<std::string> diagnostic_columns(std::span<const std::string> names) 
 
 std::vector<std::string> diagnostic_units(std::span<const std::string> names) {
     return per_capsule<std::string>(
-        names.size(), DiagnosticRow::units(), ContactRow::units(),
+        names.size(), DiagnosticRow::units(), SuspensionRow::units(),
         [](const std::string& unit, std::size_t) { return unit; },
         [](std::size_t) { return DiagnosticRow::units(); });
 }
 
-std::vector<double> diagnostic_values(std::span<const DiagnosticRow> rows, const ContactRow& contact) {
+std::vector<double> diagnostic_values(std::span<const DiagnosticRow> rows, const SuspensionRow& contact) {
     return per_capsule<double>(
         rows.size(), rows.front().values(), contact.values(), [](double value, std::size_t) { return value; },
         [&](std::size_t c) { return rows[c].values(); });

@@ -399,7 +399,7 @@ void CouplerRun::Impl::make_observers(const protocol::ParticipantIdentity& membr
     observers_.push_back(detail::make_mach_guard(derived.max_mach));
     observers_.push_back(std::move(rows));
     observers_.push_back(detail::make_output_flushes(*outputs_, config.output.flush_every));
-    observers_.push_back(detail::make_surfaces(*outputs_, reference(), derived.surface_every, derived.steps));
+    observers_.push_back(detail::make_surfaces(*outputs_, *capsules, derived.surface_every, derived.steps));
     if (derived.fluid_every > 0 && protocol::has_capability(fluid, protocol::capability_output)) {
         observers_.push_back(detail::make_fluid_fields(*outputs_, *links_[1], derived.fluid_every,
                                                        derived.steps, derived.shear_rate));

@@ -95,8 +95,8 @@ const StepState& CouplingStep::exchange(std::int64_t n, double kt, bool last, bo
     verify_finite(membrane_reply_.forces, "the membrane force", n);
 
     protocol::Message to_fluid(protocol::MessageType::step, n, time);
-    to_fluid.add(fluid_positions(positions))
-        .add(fluid_forces(from_membrane_.array(protocol::step_key::forces)));
+    sent_forces_.emplace(forces_with_contact(from_membrane_.array(protocol::step_key::forces)));
+    to_fluid.add(fluid_positions(positions)).add(*sent_forces_);
     from_fluid_ = fluid_.step(to_fluid);
     const auto t2 = Clock::now();
     fluid_reply_ = protocol::FluidStepReply::read(from_fluid_, N);
@@ -116,7 +116,7 @@ const StepState& CouplingStep::exchange(std::int64_t n, double kt, bool last, bo
     return state_;
 }
 
-protocol::Array CouplingStep::fluid_forces(const protocol::Array& membrane_forces) {
+protocol::Array CouplingStep::forces_with_contact(const protocol::Array& membrane_forces) {
     if (!contact_) {
         return membrane_forces;
     }

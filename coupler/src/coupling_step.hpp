@@ -59,6 +59,8 @@ public:
     std::optional<ContactSummary> contact() const {
         return contact_ ? std::optional(contact_totals_) : std::nullopt;
     }
+    /// The forces the fluid was sent in the last exchange: the membrane's, with the contact's where it acted.
+    std::span<const double> fluid_forces() const { return sent_forces_ ? sent_forces_->f64() : forces(); }
     /// The contact's figures of the last exchange (zero without contact, or where it was not needed).
     const membrane::ContactStats& last_contact() const { return last_contact_; }
     /// Every link, in the order of a step.
@@ -79,7 +81,7 @@ private:
     /// else a copy with the nodes wrapped into it.
     protocol::Array fluid_positions(const protocol::Array& positions) const;
     /// The forces for the fluid: the membrane's, plus the contact's where it acts.
-    protocol::Array fluid_forces(const protocol::Array& membrane_forces);
+    protocol::Array forces_with_contact(const protocol::Array& membrane_forces);
 
     protocol::ParticipantLink& membrane_;
     protocol::ParticipantLink& fluid_;
@@ -93,6 +95,7 @@ private:
     std::vector<std::int32_t> capsule_of_node_;
     ContactSummary contact_totals_{0, 0, 0, 0.0, std::numeric_limits<double>::infinity()};
     membrane::ContactStats last_contact_;
+    std::optional<protocol::Array> sent_forces_;
     const recording::ExchangeRecording* recording_;
     StepTimes& times_;
     protocol::Message from_membrane_; ///< the replies as received: the read ones below view them

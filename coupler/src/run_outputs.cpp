@@ -86,7 +86,7 @@ RunOutputs::RunOutputs(const std::filesystem::path& run_dir,
     }
 }
 
-void RunOutputs::append(std::span<const DiagnosticRow> rows, const ContactRow& contact) {
+void RunOutputs::append(std::span<const DiagnosticRow> rows, const SuspensionRow& contact) {
     const auto values = diagnostic_values(rows, contact);
     h5_.append(values);
     csv_.append(values);
@@ -127,12 +127,15 @@ void RunOutputs::close() {
 void RunOutputs::write_surface(std::int64_t step, double kt, std::span<const double> positions,
                                std::span<const std::int32_t> triangles, std::span<const double> velocities,
                                std::span<const double> forces, std::span<const double> tensions,
-                               std::span<const double> area_change) {
+                               std::span<const double> area_change, std::span<const double> capsule) {
     const std::string name = numbered("membrane", step, "vtp");
     const io::FieldView point_fields[] = {{"velocity", 3, velocities}, {"force", 3, forces}};
     std::vector<io::FieldView> cell_fields{{"area_change", 1, area_change}};
     if (!tensions.empty()) {
         cell_fields.push_back({"tension", 2, tensions});
+    }
+    if (!capsule.empty()) {
+        cell_fields.push_back({"capsule", 1, capsule});
     }
     io::write_surface_vtp((vtk_dir_ / name).string(), positions, triangles, point_fields, cell_fields);
     surface_series_.add(kt, name);

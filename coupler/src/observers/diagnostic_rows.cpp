@@ -12,6 +12,8 @@ DiagnosticRows::DiagnosticRows(const CapsuleSet& capsules, RunOutputs& outputs, 
     , step_(step)
     , radius_(derived.radius)
     , shear_rate_(derived.shear_rate)
+    , viscosity_(derived.nu)
+    , box_volume_(static_cast<double>(derived.nx) * derived.ny * derived.nz)
     , every_(every)
     , steps_(derived.steps) {
     for (std::size_t c = 0; c < capsules.size(); ++c) {
@@ -55,7 +57,7 @@ void DiagnosticRows::after_step(const StepState& state) {
                                                           capsules_.of_nodes(c, state.membrane->forces)) *
                             radius_ / modulus_E_[c];
     }
-    outputs_.append(rows, contact_row(state.positions, step_.last_contact()));
+    outputs_.append(rows, suspension_row(state.positions, step_.fluid_forces(), step_.last_contact()));
     last_rows_ = rows;
     if (state.last) {
         last_positions_.assign(state.positions.begin(), state.positions.end());
@@ -76,15 +78,17 @@ void DiagnosticRows::final_row() {
     for (DiagnosticRow& row : rows) {
         row.energy = row.max_mach = row.mass_drift = row.pressure_jump = std::nan("");
     }
-    ContactRow contact = contact_row(positions, {});
+    SuspensionRow contact = suspension_row(positions, {}, {});
     contact.pairs = contact.wall_contacts = contact.max_force = contact.min_distance = std::nan("");
+    contact.relative_viscosity = contact.N1 = contact.N2 = std::nan("");
     outputs_.append(rows, contact); // the contact of a state no exchange saw: unknown, but not the overlap
     last_rows_ = rows;
 }
 
-ContactRow DiagnosticRows::contact_row(std::span<const double> positions,
-                                       const membrane::ContactStats& stats) const {
-    ContactRow row;
+SuspensionRow DiagnosticRows::suspension_row(std::span<const double> positions,
+                                             std::span<const double> forces,
+                                             const membrane::ContactStats& stats) const {
+    SuspensionRow row;
     if (capsules_.size() == 1) {
         return row; // not written
     }
@@ -98,6 +102,17 @@ ContactRow DiagnosticRows::contact_row(std::span<const double> positions,
     }
     for (const std::int64_t count : membrane::nodes_inside_other_capsules(surfaces)) {
         row.overlapping_nodes += static_cast<double>(count);
+    }
+    if (!forces.empty()) {
+        std::vector<std::size_t> offsets;
+        for (std::size_t c = 0; c <= capsules_.size(); ++c) {
+            offsets.push_back(capsules_.node_offset(c));
+        }
+        const std::array<double, 9> sigma = particle_stress(positions, forces, offsets, box_volume_);
+        const double mu_k = viscosity_ * shear_rate_; // mu = rho0 nu, rho0 = 1
+        row.relative_viscosity = 1.0 + sigma[3 * 0 + 2] / mu_k;
+        row.N1 = (sigma[3 * 0 + 0] - sigma[3 * 2 + 2]) / mu_k;
+        row.N2 = (sigma[3 * 2 + 2] - sigma[3 * 1 + 1]) / mu_k;
     }
     return row;
 }

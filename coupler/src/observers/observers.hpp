@@ -49,8 +49,10 @@ private:
     void final_row();
     /// Every capsule's geometric figures and volume budget at the state `positions` of step n.
     std::vector<DiagnosticRow> measure(std::int64_t n, double kt, std::span<const double> positions);
-    /// What the capsules do to each other at `positions`: the contact's `stats` and the overlap.
-    ContactRow contact_row(std::span<const double> positions, const membrane::ContactStats& stats) const;
+    /// What the capsules do to each other and to the flow at `positions`: the contact's `stats`, the overlap
+    /// and the stress of the nodal `forces` on the fluid (none: not known).
+    SuspensionRow suspension_row(std::span<const double> positions, std::span<const double> forces,
+                                 const membrane::ContactStats& stats) const;
 
     const CapsuleSet& capsules_;
     std::vector<CapsuleDiagnostics> diagnostics_; ///< one per capsule
@@ -59,6 +61,8 @@ private:
     double radius_;                 ///< a, with E the pressure jump's unit a / E
     std::vector<double> modulus_E_; ///< each capsule's
     double shear_rate_;
+    double viscosity_;  ///< nu of the fluid
+    double box_volume_; ///< of the fluid, for the particle stress
     std::int64_t every_;
     std::int64_t steps_;
     std::vector<DiagnosticRow> last_rows_;
@@ -68,8 +72,9 @@ private:
 /// Flushes the run's outputs every `every` steps and before checkpoints, and closes them at the end.
 std::unique_ptr<RunObserver> make_output_flushes(RunOutputs& outputs, std::int64_t every);
 
-/// The membrane surface (vtk/membrane_<step>.vtp) every `every` steps (0: never) and at the last.
-std::unique_ptr<RunObserver> make_surfaces(RunOutputs& outputs, const membrane::TriangleMesh& reference,
+/// The membrane surface of every capsule (vtk/membrane_<step>.vtp, one data set) every `every` steps (0:
+/// never) and at the last.
+std::unique_ptr<RunObserver> make_surfaces(RunOutputs& outputs, const CapsuleSet& capsules,
                                            std::int64_t every, std::int64_t steps);
 
 /// The fluid's fields after every `every`-th step and the last (an `output` request to the fluid), each

@@ -142,7 +142,7 @@ TEST_CASE("diagnostics of several capsules: the run's columns once, every other 
     const std::vector<std::string> two{"a", "b"};
     const auto columns = diagnostic_columns(two);
     const std::size_t per_capsule = DiagnosticRow::columns().size() - 4;
-    const std::size_t together = ContactRow::columns().size();
+    const std::size_t together = SuspensionRow::columns().size();
     REQUIRE(columns.size() == 4 + together + 2 * per_capsule);
     CHECK(std::vector<std::string>(columns.begin(), columns.begin() + 5) ==
           std::vector<std::string>{"step", "kt", "max_mach", "mass_drift", "contact_pairs"});
@@ -155,7 +155,7 @@ TEST_CASE("diagnostics of several capsules: the run's columns once, every other 
     second.taylor_D = 0.2;
     first.max_mach = 0.01;
     const std::vector<DiagnosticRow> rows{first, second};
-    ContactRow contact;
+    SuspensionRow contact;
     contact.overlapping_nodes = 3;
     const auto values = diagnostic_values(rows, contact);
     REQUIRE(values.size() == columns.size());

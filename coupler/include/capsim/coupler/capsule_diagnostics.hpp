@@ -41,14 +41,19 @@ struct DiagnosticRow {
     std::vector<double> values() const;
 };
 
-/// What several capsules do to each other at one step: the contact's figures (docs/contact.md) and the
-/// nodes of one capsule found inside another's surface (none while the contact holds them apart).
-struct ContactRow {
-    double pairs = 0;             ///< node pairs of different capsules within the contact's cut-off
-    double wall_contacts = 0;     ///< nodes within the cut-off of a wall
-    double max_force = 0;         ///< the largest force of one pair or wall contact
-    double min_distance = 0;      ///< the nearest pair within the cut-off (inf: none)
-    double overlapping_nodes = 0; ///< nodes inside another capsule's surface (winding number)
+/// What several capsules do to each other and to the flow at one step: the contact's figures
+/// (docs/contact.md), the nodes of one capsule found inside another's surface (none while the contact holds
+/// them apart), and the suspension's rheology from the capsules' stresslets (docs/membrane.md, "Several
+/// capsules").
+struct SuspensionRow {
+    double pairs = 0;              ///< node pairs of different capsules within the contact's cut-off
+    double wall_contacts = 0;      ///< nodes within the cut-off of a wall
+    double max_force = 0;          ///< the largest force of one pair or wall contact
+    double min_distance = 0;       ///< the nearest pair within the cut-off (inf: none)
+    double overlapping_nodes = 0;  ///< nodes inside another capsule's surface (winding number)
+    double relative_viscosity = 0; ///< 1 + sigma_xz / (mu k): the effective over the fluid's viscosity
+    double N1 = 0;                 ///< (sigma_xx - sigma_zz) / (mu k), first normal-stress difference
+    double N2 = 0;                 ///< (sigma_zz - sigma_yy) / (mu k), second normal-stress difference
 
     static std::vector<std::string> columns();
     static std::vector<std::string> units();
@@ -56,14 +61,21 @@ struct ContactRow {
 };
 
 /// The columns of diagnostics.h5 and .csv for capsules `names`: DiagnosticRow::columns() for one capsule;
-/// for several, the run's own (step, kt, max_mach, mass_drift), ContactRow's, then every other column once
+/// for several, the run's own (step, kt, max_mach, mass_drift), SuspensionRow's, then every other column once
 /// per capsule, named "<column>@<capsule name>" (docs/running.md).
 std::vector<std::string> diagnostic_columns(std::span<const std::string> names);
 /// The unit of each of diagnostic_columns(names).
 std::vector<std::string> diagnostic_units(std::span<const std::string> names);
+/// The particle stress of capsules in a fluid of volume `volume` (Batchelor, J. Fluid Mech. 41, 1970):
+/// sigma = (1/V) sum over capsules of the stresslet S_c = -sum_i (x_i - x_c) (x) F_i (symmetric part; x_c
+/// the mean of the capsule's nodes, F_i the force node i exerts on the fluid), returned as 9 values
+/// row-major. Contact forces between capsules are in F_i; the virial of their pairs is not added.
+std::array<double, 9> particle_stress(std::span<const double> positions, std::span<const double> forces,
+                                      std::span<const std::size_t> node_offsets, double volume);
+
 /// One line of those columns from each capsule's row (the run's columns from the first) and, for several,
 /// `contact`.
-std::vector<double> diagnostic_values(std::span<const DiagnosticRow> rows, const ContactRow& contact = {});
+std::vector<double> diagnostic_values(std::span<const DiagnosticRow> rows, const SuspensionRow& contact = {});
 
 /// Keeps the reference shape and the unwrapping state between rows.
 class CapsuleDiagnostics {

@@ -41,7 +41,7 @@ public:
 
     /// One line of the diagnostics: a row per capsule, in the order of the names, and what several do to
     /// each other.
-    void append(std::span<const DiagnosticRow> rows, const ContactRow& contact = {});
+    void append(std::span<const DiagnosticRow> rows, const SuspensionRow& contact = {});
     void flush();
     /// Flushes and closes the diagnostics; safe to call more than once. The first call runs `before_close`
     /// first (a last row the run's end adds).
@@ -49,11 +49,12 @@ public:
     void set_before_close(std::function<void()> before_close) { before_close_ = std::move(before_close); }
 
     /// Writes vtk/membrane_<step>.vtp (positions, velocity and force per node; tensions and area change
-    /// per element where given) and adds it to vtk/membrane.pvd at time kt.
+    /// per element where given, and with several capsules each element's capsule, its index in the case's
+    /// list) and adds it to vtk/membrane.pvd at time kt.
     void write_surface(std::int64_t step, double kt, std::span<const double> positions,
                        std::span<const std::int32_t> triangles, std::span<const double> velocities,
                        std::span<const double> forces, std::span<const double> tensions,
-                       std::span<const double> area_change);
+                       std::span<const double> area_change, std::span<const double> capsule = {});
 
     /// The path the fluid should write its block to for `step` (vtk/fluid_<step>.vti).
     std::filesystem::path fluid_file(std::int64_t step) const;
