@@ -9,6 +9,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <string>
 
 using namespace capsim::coupler;
@@ -161,7 +162,8 @@ TEST_CASE("diagnostics of several capsules: the run's columns once, every other 
     REQUIRE(values.size() == columns.size());
     CHECK(values[0] == 7);
     CHECK(values[2] == 0.01);
-    CHECK(values[4 + together - 1] == 3);
+    const auto overlap = std::find(columns.begin(), columns.end(), "overlapping_nodes") - columns.begin();
+    CHECK(values[static_cast<std::size_t>(overlap)] == 3);
     CHECK(values[4 + together] == 0.1);
     CHECK(values[4 + together + per_capsule] == 0.2);
 }
