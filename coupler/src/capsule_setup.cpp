@@ -42,8 +42,7 @@ CaseGeometry prepare_case(const CaseConfig& config) {
         }
         g.derived = derive_parameters(config, g.units);
         if (g.units.size() > 1) {
-            // Touching capsules are refused: the kernel spreads each node's force over 2 spacings around it.
-            check_capsules_apart(place_capsules(config, g.units, g.derived), g.derived, 1.0);
+            check_capsules_apart(place_capsules(config, g.units, g.derived), g.derived, min_capsule_gap);
         }
         check_memory(config, g.derived, available_memory_bytes());
         return g;

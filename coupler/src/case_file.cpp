@@ -5,6 +5,7 @@
 #include "capsim/core/error.hpp"
 #include "capsim/core/names.hpp"
 #include "capsim/coupler/case_config.hpp"
+#include "capsim/coupler/suspension.hpp"
 #include "capsim/membrane/mesh.hpp"
 
 #include <toml.hpp>
@@ -392,6 +393,29 @@ void read_capsule_list(const toml::value& root, CaseConfig& config, Problems& pr
     }
 }
 
+/// A suspension's capsules in place of [capsule] alone, generated once the rest of the case is valid (they
+/// depend on the box, the grids and [capsule]); its refusals name the line of the key they are about.
+void read_suspension(const toml::value& root, CaseConfig& config, Problems& problems) {
+    const auto line_of = [&](const std::string& table, const std::string& key) -> unsigned {
+        if (!root.contains(table)) {
+            return 1;
+        }
+        const toml::value& t = root.at(table);
+        return t.is_table() && t.contains(key) ? t.at(key).location().line() : t.location().line();
+    };
+    for (const SuspensionProblem& p : suspension_problems(config, root.contains(capsule_list_table))) {
+        problems.add(line_of(p.table, p.key), p.text);
+    }
+    problems.throw_if_any(config.path);
+    if (config.suspension.volume_fraction > 0) {
+        try {
+            config.capsules = generate_suspension(config);
+        } catch (const Error& e) {
+            problems.add(line_of("suspension", "volume_fraction"), e.what());
+        }
+    }
+}
+
 } // namespace
 
 std::vector<std::string> command_words(const std::string& command) {
@@ -507,6 +531,8 @@ CaseConfig parse_case(const std::string& text, const std::string& path, const st
     read_capsule_list(root, config, problems);
     problems.throw_if_any(path);
     check_combinations(config, root, problems);
+    problems.throw_if_any(path);
+    read_suspension(root, config, problems);
     problems.throw_if_any(path);
     // A path in a case file is relative to the case file's folder, not to where the program runs.
     const std::filesystem::path folder =

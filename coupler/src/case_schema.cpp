@@ -5,6 +5,7 @@
 
 #include "capsim/core/names.hpp"
 #include "capsim/coupler/integrator.hpp"
+#include "capsim/coupler/suspension.hpp"
 #include "capsim/membrane/law.hpp"
 #include "capsim/membrane/mesh.hpp"
 #include "capsim/protocol/ib_kernels.hpp"
@@ -164,6 +165,26 @@ const std::vector<Key>& schema() {
                             "force scale eps of U = eps (r_c - r)^2 / r in units of E dx_f (E: the largest "
                             "of the capsules' moduli); F(r_c / 2) = 3 eps",
                             Range{0.0, 100.0}));
+        k.push_back(declare("suspension", "volume_fraction", &CaseConfig::suspension,
+                            &SuspensionConfig::volume_fraction,
+                            "a dilute suspension of [capsule]: N = round(phi V / V_c) capsules s1, s2, ... "
+                            "placed at random where they fit (V the box, on two grids the fine block); "
+                            "0: none, the capsules are [capsule] or [[capsules]] (docs/case-file.md, "
+                            "\"Suspensions\")",
+                            Range{0.0, max_suspension_fraction}));
+        k.push_back(declare("suspension", "seed", &CaseConfig::suspension, &SuspensionConfig::seed,
+                            "seed of the placement (std::mt19937_64): the same seed, the same capsules to "
+                            "the bit on any platform; another seed, others",
+                            Range{0.0, 2147483647.0}));
+        k.push_back(declare("suspension", "min_gap", &CaseConfig::suspension, &SuspensionConfig::min_gap,
+                            "the least distance between the surfaces of two capsules' bounding spheres, in "
+                            "units of a (at least one fine spacing is kept)",
+                            Range{0.0, 10.0}));
+        k.push_back(declare("suspension", "orientations", &CaseConfig::suspension,
+                            &SuspensionConfig::orientations,
+                            "aligned: every capsule at [capsule]'s orientation; random: each rotated "
+                            "uniformly at random (a non-spherical capsule.shape only)",
+                            {}, {"aligned", "random"}));
         k.push_back(declare("flow", "Re", &CaseConfig::flow, &FlowConfig::Re,
                             "Reynolds number k a^2 / nu (the paper neglects inertia: keep it <= 0.1)",
                             Range{0.0, 10.0, true, false}));

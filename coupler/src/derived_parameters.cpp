@@ -1,6 +1,7 @@
 #include "capsim/coupler/derived_parameters.hpp"
 
 #include "capsim/core/error.hpp"
+#include "capsim/coupler/suspension.hpp"
 #include "capsim/fluid/immersed_boundary.hpp"
 #include "capsim/fluid/shear_flow.hpp"
 #include "capsim/membrane/law.hpp"
@@ -19,6 +20,15 @@ namespace {
 
 constexpr double sound_speed = 0.57735026918962576;       // c_s = 1/sqrt(3) in lattice units
 constexpr double kernel_reach = fluid::kernel_half_width; // of the 4-point kernels, in spacings
+/// The spacings an undeformed capsule keeps from a wall: the kernel's reach, plus one.
+constexpr double wall_margin = kernel_reach + 1.0;
+/// The spacings it keeps from a face of the fine block: one more, its ghost layer lying 1 spacing inside.
+constexpr double fine_block_margin = wall_margin + 1.0;
+
+/// The box's side in fine spacings (nx = ny = nz).
+int lattice_side(const CaseConfig& c) {
+    return static_cast<int>(std::lround(c.flow.box * c.numerics.radius));
+}
 
 std::int64_t steps_for(double kt, double shear_rate) {
     return kt <= 0.0 ? 0 : std::max<std::int64_t>(1, std::llround(kt / shear_rate));
@@ -68,9 +78,11 @@ void derive_refinement(const CaseConfig& c, DerivedParameters& d) {
                     << d.nx << "]");
     // The undeformed capsule plus the kernel's 2 spacings plus 1: the fine block's ghost layer lies 1
     // spacing inside the box.
-    const double margin = kernel_reach + 1.0;
-    const double need_lower = *std::min_element(d.capsule_lower.begin(), d.capsule_lower.end()) - margin - 1;
-    const double need_upper = *std::max_element(d.capsule_upper.begin(), d.capsule_upper.end()) + margin + 1;
+    const double margin = wall_margin;
+    const double need_lower =
+        *std::min_element(d.capsule_lower.begin(), d.capsule_lower.end()) - fine_block_margin;
+    const double need_upper =
+        *std::max_element(d.capsule_upper.begin(), d.capsule_upper.end()) + fine_block_margin;
     CAPSIM_VERIFY(need_lower >= d.refinement_lower && need_upper <= d.refinement_upper,
                   boxes.str() << " is too small for " << capsule_box_text(c, d)
                               << ": the box must hold the capsule plus " << margin + 1
@@ -112,7 +124,7 @@ void place_capsule(const CaseConfig& c, const CapsuleShape& shape, DerivedParame
         d.capsule_lower[axis] = box[axis] / 2.0 + d.radius * (centre[axis] + shape.lower[axis]);
         d.capsule_upper[axis] = box[axis] / 2.0 + d.radius * (centre[axis] + shape.upper[axis]);
     }
-    const double margin = kernel_reach + 1.0;
+    const double margin = wall_margin;
     const bool at_centre = centre == std::array<double, 3>{0.0, 0.0, 0.0};
     // Off the centre any capsule must keep the kernel's reach from the walls z = 0 and z = nz; the periodic
     // faces x and y it may cross (the fluid sees its nodes wrapped: coupling_step.cpp).
@@ -193,6 +205,28 @@ CapsuleShape measure_capsule(const membrane::TriangleMesh& unit) {
     return shape;
 }
 
+CentreRegion capsule_centre_region(const CaseConfig& c, double extent) {
+    const double a = c.numerics.radius;
+    const double half = lattice_side(c) / 2.0; // from the box's centre, in spacings
+    const auto& refinement = c.numerics.refinement;
+    CentreRegion region;
+    for (int axis = 0; axis < 3; ++axis) {
+        if (!refinement.enabled && axis < 2) { // the periodic faces: anywhere
+            region.period[axis] = 2 * half / a;
+            region.lower[axis] = -half / a;
+            region.upper[axis] = half / a;
+            continue;
+        }
+        // Two grids: inside the fine block (itself inside the walls); one grid: between the walls.
+        const double lower = refinement.enabled ? std::lround(refinement.lower * a) - half : -half;
+        const double upper = refinement.enabled ? std::lround(refinement.upper * a) - half : half;
+        const double margin = refinement.enabled ? fine_block_margin : wall_margin;
+        region.lower[axis] = (lower + margin) / a + extent;
+        region.upper[axis] = (upper - margin) / a - extent;
+    }
+    return region;
+}
+
 namespace {
 
 DerivedParameters derive(const CaseConfig& c, std::size_t node_count, std::size_t triangle_count,
@@ -254,6 +288,12 @@ DerivedParameters derive_parameters(const CaseConfig& c, std::span<const membran
             }
         }
     }
+    if (c.suspension.volume_fraction > 0) {
+        const SuspensionPlan plan = plan_suspension(c);
+        all.suspension_volume = plan.volume;
+        all.suspension_requested = c.suspension.volume_fraction;
+        all.suspension_fraction = static_cast<double>(list.size()) * plan.capsule_volume / plan.volume;
+    }
     return all;
 }
 
@@ -263,7 +303,7 @@ DerivedParameters derive(const CaseConfig& c, std::size_t node_count, std::size_
                          const CapsuleShape& shape) {
     DerivedParameters d;
     d.radius = c.numerics.radius;
-    d.nx = d.ny = d.nz = static_cast<int>(std::lround(c.flow.box * d.radius));
+    d.nx = d.ny = d.nz = lattice_side(c);
     d.nu = fluid::lattice_viscosity(c.numerics.tau);
     d.Re = c.flow.Re;
     d.G = c.capsule.G;
@@ -464,6 +504,11 @@ std::string describe(const DerivedParameters& d) {
                 << ", E = " << capsule.modulus_E << ", K_s = " << capsule.area_modulus << ", "
                 << box_text(capsule.lower, capsule.upper) << " (undeformed)\n";
         }
+    }
+    if (d.suspension_volume > 0) {
+        out << "  suspension = " << d.capsules.size() << " capsules filling " << d.suspension_fraction
+            << " of " << d.suspension_volume << " a^3 (" << (d.refined ? "the fine block" : "the box")
+            << "; volume fraction asked for " << d.suspension_requested << ")\n";
     }
     out << "  memory   = " << d.fluid_memory_bytes / (1 << 20) << " MiB for the fluid ("
         << d.fluid_bytes_per_node << " bytes per node)\n";

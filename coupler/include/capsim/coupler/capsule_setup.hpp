@@ -24,6 +24,10 @@ struct CaseGeometry {
 };
 CaseGeometry prepare_case(const CaseConfig& config);
 
+/// The least distance in fine spacings between the nodes of two capsules at the start: the kernel spreads
+/// each node's force over 2 spacings around it, and touching capsules are refused (prepare_case).
+inline constexpr double min_capsule_gap = 1.0;
+
 /// Refuses capsules closer to each other than `min_gap` fine spacings (nearest nodes; across the periodic
 /// faces x and y on one grid), naming both and their distance.
 void check_capsules_apart(const CapsuleSet& capsules, const DerivedParameters& derived, double min_gap);

@@ -44,6 +44,15 @@ struct ContactConfig {
     double strength = 0.1; ///< eps in units of E dx_f, E the largest modulus among the capsules
 };
 
+/// A dilute suspension generated from [capsule] (coupler/suspension.hpp): capsules at random, none
+/// closer to another than min_gap, filling volume_fraction of the volume open to them.
+struct SuspensionConfig {
+    double volume_fraction = 0.0;         ///< 0: no suspension
+    int seed = 1;                         ///< of the placement: the same seed, the same capsules
+    double min_gap = 0.1;                 ///< nearest surfaces apart, in units of a
+    std::string orientations = "aligned"; ///< aligned ([capsule]'s orientation) | random (uniform)
+};
+
 struct FlowConfig {
     double Re = 0.1;     ///< k a^2 / nu
     double kt_end = 4.0; ///< dimensionless end time
@@ -123,6 +132,7 @@ struct CaseConfig {
     /// keys set, or [capsule] alone. Everything downstream of the case file reads this list.
     std::vector<CapsuleConfig> capsules;
     ContactConfig contact;
+    SuspensionConfig suspension;
     FlowConfig flow;
     NumericsConfig numerics;
     OutputConfig output;

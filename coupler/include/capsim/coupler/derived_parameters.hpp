@@ -62,6 +62,9 @@ struct DerivedParameters {
     std::array<double, 3> capsule_lower{}, capsule_upper{};
     /// Every capsule's own numbers, in the case's order (one for a case of one capsule).
     std::vector<CapsuleNumbers> capsules;
+    /// A suspension ([suspension]): the volume open to its capsules in a^3, the fraction asked for and the
+    /// fraction its capsules fill (N V_c / V); all 0 without one.
+    double suspension_volume = 0, suspension_requested = 0, suspension_fraction = 0;
     double fluid_memory_bytes = 0;   ///< what the fluid allocates for its blocks (fluid::allocated_bytes)
     double fluid_bytes_per_node = 0; ///< the same per lattice node
     /// Two grids: the fine block's box [lower, upper] on every axis in fine spacings (even); else {0, 0}.
@@ -86,6 +89,16 @@ struct CapsuleShape {
 
 /// The shape of `unit` (a mesh in units of a): its centre, bounding box, extent and mean edge.
 CapsuleShape measure_capsule(const membrane::TriangleMesh& unit);
+
+/// Where the centre of a capsule whose nodes lie within `extent` a of it may start, as derive_parameters
+/// allows: on each axis [lower, upper] in units of a from the box's centre, keeping the kernel's reach plus
+/// one spacing from the walls z = 0 and z = nz, and on two grids one more from the fine block's faces; along
+/// x and y on one grid the whole period (the faces are periodic: a capsule may start across one).
+struct CentreRegion {
+    std::array<double, 3> lower{}, upper{};
+    std::array<double, 3> period{}; ///< of a periodic axis in units of a (nx / radius); 0: none
+};
+CentreRegion capsule_centre_region(const CaseConfig& config, double extent);
 
 /// The derived numbers of `config` for a sphere of radius a whose mesh has `node_count` nodes and
 /// `triangle_count` triangles (its mean edge estimated from the count).
