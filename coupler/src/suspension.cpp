@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <numbers>
 #include <random>
 #include <sstream>
@@ -289,14 +290,14 @@ std::vector<CapsuleConfig> generate_suspension(const CaseConfig& config) {
             }
             found = placed.free(centre);
         }
-        CAPSIM_VERIFY(found, asked.str()
-                                 << ", and random sequential addition placed " << capsules.size()
-                                 << ": capsule " << capsules.size() + 1 << " found no place in "
-                                 << suspension_attempts << " tries at least 2 extent + gap = " << spacing
-                                 << " a from every other; lower suspension.volume_fraction "
-                                 << "or suspension.min_gap, raise flow.box"
-                                 << (config.numerics.refinement.enabled ? " and the fine block" : "")
-                                 << ", or try another suspension.seed");
+        CAPSIM_VERIFY(found, asked.str() << ", and random sequential addition placed " << capsules.size()
+                                         << ": capsule " << capsules.size() + 1 << " found no place in "
+                                         << suspension_attempts << " tries at least 2 extent + gap = "
+                                         << std::setprecision(6) << spacing
+                                         << " a from every other; lower suspension.volume_fraction "
+                                         << "or suspension.min_gap, raise flow.box"
+                                         << (config.numerics.refinement.enabled ? " and the fine block" : "")
+                                         << ", or try another suspension.seed");
         placed.add(centre);
         CapsuleConfig capsule = config.capsule;
         capsule.name = joined({"s", std::to_string(capsules.size() + 1)});

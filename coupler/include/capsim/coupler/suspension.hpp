@@ -15,9 +15,11 @@
 
 namespace capsim::coupler {
 
-/// The largest volume fraction [suspension] takes: random sequential addition of spheres jams near 0.38,
-/// and the gap between them and the walls' margins leave less.
-inline constexpr double max_suspension_fraction = 0.3;
+/// The largest volume fraction [suspension] takes. Random sequential addition of spheres jams near 0.38 after
+/// infinitely many tries; with suspension_attempts tries per capsule, a gap of 0.1 a and the walls' margins
+/// it reached 0.2 for every seed tried and 0.25 for one in three (a 24 a box at a = 12 spacings): denser
+/// cases are refused by the placement, naming what it placed.
+inline constexpr double max_suspension_fraction = 0.25;
 
 /// The candidate centres tried for one capsule before the placement gives up.
 inline constexpr int suspension_attempts = 1000;
