@@ -172,10 +172,12 @@ const std::vector<Key>& schema() {
                             "0: none, the capsules are [capsule] or [[capsules]] (docs/case-file.md, "
                             "\"Suspensions\")",
                             Range{0.0, max_suspension_fraction}));
-        k.push_back(declare("suspension", "seed", &CaseConfig::suspension, &SuspensionConfig::seed,
-                            "seed of the placement (std::mt19937_64): the same seed, the same capsules to "
-                            "the bit on any platform; another seed, others",
-                            Range{0.0, 2147483647.0}));
+        k.push_back(
+            declare("suspension", "seed", &CaseConfig::suspension, &SuspensionConfig::seed,
+                    "seed of the placement (std::mt19937_64): the same seed, the same capsules, on any "
+                    "platform (docs/case-file.md, \"Suspensions\", says what goes through the maths "
+                    "library); another seed, others",
+                    Range{0.0, 1e9}));
         k.push_back(declare("suspension", "min_gap", &CaseConfig::suspension, &SuspensionConfig::min_gap,
                             "the least distance between the surfaces of two capsules' bounding spheres, in "
                             "units of a (at least one fine spacing is kept)",
