@@ -27,7 +27,7 @@ std::string two_capsules(double x0, double x1, double z1 = 0.0) {
 
 } // namespace
 
-TEST_CASE("[[capsules]] entries start from [capsule] and set their own keys; names default by position") {
+TEST_CASE("[[capsules]] entries start from [capsule] and set their own keys, and names default by position") {
     const CaseConfig c = parse_case(two_capsules(-3, 3), "two.toml");
     REQUIRE(c.capsules.size() == 2);
     CHECK(c.capsules[0].name == "left");
@@ -76,7 +76,8 @@ TEST_CASE("a wrong key or value in an entry is refused naming the entry, the lin
     CHECK(parse_case("[capsule]\nlaw = \"skalak\"\n[[capsules]]\nC = 1\n", "c.toml").capsules[0].C == 1.0);
 }
 
-TEST_CASE("capsules are placed at their centres; overlapping ones and one in a wall are refused up front") {
+TEST_CASE(
+    "capsules are placed at their centres, and overlapping ones and one in a wall are refused up front") {
     const CaseGeometry g = prepare_case(parse_case(two_capsules(-3, 3), "two.toml"));
     REQUIRE(g.derived.capsules.size() == 2);
     const std::size_t nodes = g.units[0].node_count();
@@ -115,7 +116,7 @@ TEST_CASE("on two grids every capsule must lie in the fine block, and a refusal 
                       Catch::Contains("capsule capsule2 (capsules[1])") && Catch::Contains("refinement box"));
 }
 
-TEST_CASE("an orientation rotates the unit capsule about x, then y, then z; none leaves it to the bit") {
+TEST_CASE("an orientation rotates the unit capsule about x, then y, then z, and none leaves it to the bit") {
     CapsuleConfig oblate;
     oblate.shape = "oblate";
     oblate.aspect_ratio = 0.5;

@@ -113,7 +113,7 @@ TEST_CASE("N = round(phi V / V_c) capsules, apart by two extents plus the gap, i
     check_apart_and_inside(fine, 1.0, 2.1);
 }
 
-TEST_CASE("prepare_case accepts a generated suspension; derived.txt gives the count and the fraction") {
+TEST_CASE("prepare_case accepts a generated suspension, and derived.txt gives the count and the fraction") {
     const CaseGeometry g = prepare_case(parse_case(suspension("volume_fraction = 0.05\n"), "s.toml"));
     REQUIRE(g.derived.capsules.size() == 21);
     CHECK(g.derived.suspension_volume == 1728.0);

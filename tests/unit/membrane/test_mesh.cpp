@@ -49,7 +49,7 @@ TEST_CASE("subdivided spheres have 4^n times the base triangles and Euler charac
     CHECK_NOTHROW(verify_closed_surface(mesh));
 }
 
-TEST_CASE("the base polyhedra are known by their names; a wrong name is refused with the allowed ones") {
+TEST_CASE("the base polyhedra are known by their names, and a wrong name is refused with the allowed ones") {
     for (const std::string& name : base_polyhedron_names()) {
         CHECK_NOTHROW(base_polyhedron_from_name(name));
     }

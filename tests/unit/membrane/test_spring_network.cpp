@@ -62,7 +62,7 @@ TEST_CASE(
     CHECK(worst < 1e-7 * max_abs(f));
 }
 
-TEST_CASE("the reference shape of a spring network carries no force; rigid motions change nothing") {
+TEST_CASE("the reference shape of a spring network carries no force, and rigid motions change nothing") {
     const TriangleMesh sphere = make_sphere(BasePolyhedron::icosahedron, 3, 4.0);
     const auto law = make_law("neo-hookean", {.E = 0.3});
     SpringNetworkParameters p = mapped(*law);
