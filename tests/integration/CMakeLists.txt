@@ -62,3 +62,11 @@ capsim_integration_tests(shared_memory_tests.py NAMES shared_memory_identical sh
 # The Python package python/ (capsim), installed into a temporary folder with pip, reads a run folder
 # (docs/installing.md).
 capsim_integration_tests(python_package_tests.py NAMES python_package)
+
+# Several capsules in one flow (docs/case-file.md, "Several capsules"): a list of one, a symmetric pair,
+# contact, a capsule across the periodic face, refused placements; a few seconds each.
+capsim_integration_tests(capsules_tests.py NAMES capsules_list_of_one capsules_symmetric_pair capsules_contact
+    capsules_periodic_crossing capsules_refused)
+# Two capsules far apart against one alone, two runs in a 64^3 box (label long: ./capsim test --long).
+capsim_integration_tests(capsules_tests.py NAMES capsules_far_apart
+    PROPERTIES LABELS "integration;long" TIMEOUT 1200)

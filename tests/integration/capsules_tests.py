@@ -1,0 +1,417 @@
+#!/usr/bin/python3
+"""Integration tests of several capsules in one flow ([[capsules]], docs/case-file.md "Several capsules";
+the diagnostics' <column>@<capsule> and the summary's "capsules" and "contact", docs/running.md; the contact,
+docs/contact.md; positions wrapped for the fluid across the periodic faces, protocol/PROTOCOL.md §7). Real
+processes started by ./capsim run, as CTest calls them:
+
+    capsules_tests.py SOURCE_DIR BUILD_DIR TEST_NAME
+
+Every case is on one grid with a = 4 spacings and the coarse 162-node mesh, so that a run takes seconds.
+"""
+import json
+import os
+import subprocess
+import sys
+
+import h5py
+import numpy as np
+
+from harness import *  # noqa: F401,F403 (the shared helpers of every integration test)
+
+COUPLER = os.path.join(BUILD, "bin", "capsim-coupler")
+
+# What every case here shares: one grid (no fine block to stay in), a = 4 spacings, and no output the
+# tests do not read.
+ONE_GRID = """
+[numerics]
+radius = 4
+refinement = "none"
+"""
+NO_FILES = {"surface_every_kt": 0, "fluid_every_kt": 0, "checkpoint_every_kt": 0}
+
+
+def table(name, keys):
+    return f"\n[{name}]\n" + "".join(f"{k} = {v}\n" for k, v in keys.items())
+
+
+def capsules_case(folder, name, flow, capsules, output=None, extra=""):
+    """Writes FOLDER/NAME.toml: `capsules` (the [capsule] and [[capsules]] tables, as TOML text), the [flow]
+    keys `flow` and [output] keys `output` (dicts, the output's over NO_FILES), ONE_GRID and `extra` tables;
+    returns its path. (harness.merge_toml knows no arrays of tables, so the text is written as it is.)"""
+    os.makedirs(folder, exist_ok=True)
+    text = capsules + table("flow", flow) + ONE_GRID + table("output", dict(NO_FILES, **(output or {}))) + extra
+    path = os.path.join(folder, name + ".toml")
+    with open(path, "w") as f:
+        f.write(text)
+    return path
+
+
+def finished(case, runs, timeout=180):
+    """Runs `case` with `runs` as the runs folder (one run in it); returns the run folder."""
+    os.makedirs(runs, exist_ok=True)
+    code, out, err = run(case, runs, timeout=timeout)
+    check(code == 0, f"{case}: exit {code}\n{out}\n{err}")
+    return run_folder(runs)
+
+
+def summary(folder):
+    with open(os.path.join(folder, "summary.json")) as f:
+        return json.load(f)
+
+
+def h5_datasets(folder):
+    with h5py.File(os.path.join(folder, "diagnostics.h5"), "r") as f:
+        return {name: f[name][()] for name in f}, dict(f.attrs)
+
+
+def recorded(folder, role, name):
+    """The recorded steps and one request array of `role` from exchange.h5 (protocol/RECORDING.md)."""
+    with h5py.File(os.path.join(folder, "exchange.h5"), "r") as f:
+        return f[f"steps/{role}/step"][:, 0], f[f"steps/{role}/request/arrays/{name}"][()]
+
+
+def closest_approach(positions, first):
+    """The smallest distance between a node of the first capsule (nodes [0, first)) and one of the second
+    (the rest) over recorded positions (steps, nodes, 3), unwrapped (the membrane's)."""
+    a, b = positions[:, :first, :], positions[:, first:, :]
+    return np.sqrt(((a[:, :, None, :] - b[:, None, :, :]) ** 2).sum(-1)).min()
+
+
+# ---- 1. a list of one is the same case as [capsule] ------------------------------------------------------
+
+def test_capsules_list_of_one(runs):
+    """The tiny case (162 nodes, 24^3, 60 steps) with its capsule off the box's centre, written once with
+    [capsule] and once as the one entry of [[capsules]]: the diagnostics are the same bit for bit, every
+    dataset (NaN equal to NaN: the row after the last step has NaN energy, Mach number and mass drift)."""
+    text = open(TINY).read().replace("[capsule]\n", '[capsule]\ncentre = [0.25, 0, -0.2]\n', 1)
+    check(text.count("[capsule]\n") == 1, "the tiny case has no [capsule] table to rewrite")
+    folders = []
+    for kind, case_text in (("table", text), ("list", text.replace("[capsule]\n", "[[capsules]]\n"))):
+        folder = os.path.join(runs, kind)
+        os.makedirs(folder)
+        path = os.path.join(folder, "tiny.toml")  # the same file name: the same case name in the outputs
+        with open(path, "w") as f:
+            f.write(case_text)
+        folders.append(finished(path, folder))
+    (a, attrs_a), (b, attrs_b) = h5_datasets(folders[0]), h5_datasets(folders[1])
+    check(sorted(a) == sorted(b), f"different columns: {sorted(a)} and {sorted(b)}")
+    check(not any("@" in name for name in a), f"a list of one wrote per-capsule columns: {sorted(a)}")
+    check(len(a["step"]) > 10, f"only {len(a['step'])} rows")
+    for name in a:
+        check(a[name].shape == b[name].shape and np.array_equal(a[name], b[name], equal_nan=True),
+              f"{name} differs: largest difference {np.nanmax(np.abs(a[name] - b[name]))}")
+    # The centre was honoured (else both runs could agree by ignoring it): 0.25 a = 1 spacing right of 12.
+    check(abs(a["centroid_x"][0] - (attrs_a["nx"] / 2 + 1)) < 1e-9, f"centroid_x starts at {a['centroid_x'][0]}")
+
+
+# ---- 2. a point-symmetric pair -----------------------------------------------------------------------------
+
+PAIR = """
+[capsule]
+G = 0.1
+mesh_level = 2
+
+[[capsules]]
+name = "upper"
+centre = [-1.6, 0, 0.35]
+
+[[capsules]]
+name = "lower"
+centre = [1.6, 0, -0.35]
+"""
+
+
+def plotted_labels(folder):
+    """The labels of the curves ./capsim plot draws for `folder` (tools/plot_runs.py run with the figure's
+    savefig replaced by a print of each axes' line labels)."""
+    script = (
+        "import runpy, sys, json, matplotlib\n"
+        "matplotlib.use('Agg')\n"
+        "import matplotlib.figure\n"
+        "def save(fig, *a, **k):\n"
+        "    print(json.dumps([[l.get_label() for l in ax.get_lines()] for ax in fig.axes]))\n"
+        "matplotlib.figure.Figure.savefig = save\n"
+        "sys.argv = [sys.argv[1]] + sys.argv[2:]\n"
+        "runpy.run_path(sys.argv[0], run_name='__main__')\n")
+    done = subprocess.run(["/usr/bin/python3", "-c", script, os.path.join(SOURCE, "tools", "plot_runs.py"),
+                           "-o", os.path.join(folder, "labels.png"), folder],
+                          capture_output=True, text=True, timeout=120)
+    check(done.returncode == 0, f"plot_runs.py exit {done.returncode}:\n{done.stdout}\n{done.stderr}")
+    drawn = [line for line in done.stdout.splitlines() if line.startswith("[[")]  # the tool prints its file too
+    check(len(drawn) == 1, f"plot_runs.py saved {len(drawn)} figures:\n{done.stdout}")
+    return json.loads(drawn[0])
+
+
+def test_capsules_symmetric_pair(runs):
+    """Two identical capsules placed point-symmetrically about the box's centre: the shear flow, the walls,
+    the periodic lattice and the icosahedral mesh are all symmetric under the rotation (x, z) -> (-x, -z)
+    about y, so both capsules deform alike and their centroids mirror each other. The summary and the plot
+    have both."""
+    folder = finished(capsules_case(runs, "pair", {"Re": 0.05, "box": 12, "kt_end": 0.5}, PAIR),
+                      os.path.join(runs, "runs"))
+    data, attrs = load_columns(folder)
+    upper, lower = data["upper"], data["lower"]
+    check(len(upper["D"]) > 40 and upper["D"][-1] > 0.1, f"{len(upper['D'])} rows, D {upper['D'][-1]}")
+    # The two capsules' sums run over their own nodes in the same order, but the fluid's sums over the lattice
+    # meet each capsule's forces in another order: round-off, measured 3e-15 in D (of 0.3) over kt 1. 1e-12
+    # allows 300 times that and is still far below any real asymmetry (a lattice off by half a spacing
+    # changes D in the third digit).
+    check(np.abs(upper["D"] - lower["D"]).max() < 1e-12,
+          f"D differs by {np.abs(upper['D'] - lower['D']).max()}")
+    # theta is the long axis of the equivalent ellipsoid, undefined for the undeformed sphere of row 0
+    # (D = 2e-16 there, theta round-off noise); where D > 1e-8 it is defined to round-off over D: the
+    # measured difference is 3e-14 rad.
+    defined = upper["D"] > 1e-8
+    check(defined[1:].all(), "a deformed row with D <= 1e-8")
+    dtheta = np.abs(upper["theta"] - lower["theta"])[defined].max()
+    check(dtheta < 1e-10, f"theta differs by {dtheta} rad")
+    # Mirrored centroids: x + x' = nx and z + z' = nz about the box's centre, y equal. Positions are O(40)
+    # spacings, so 1e-9 spacings is round-off with room.
+    nx, nz = attrs["nx"], attrs["nz"]
+    for axis, total in (("x", nx), ("z", nz)):
+        s = upper[f"centroid_{axis}"] + lower[f"centroid_{axis}"]
+        check(np.abs(s - total).max() < 1e-9, f"centroid_{axis} not mirrored: sums {s.min()} .. {s.max()}, "
+                                              f"expected {total}")
+    check(np.abs(upper["centroid_y"] - lower["centroid_y"]).max() < 1e-9, "centroid_y differs")
+    # They moved (else mirroring is trivial): the upper one along +x, the lower one along -x.
+    check(upper["centroid_x"][-1] > upper["centroid_x"][0] + 0.1, "the upper capsule did not move along +x")
+    s = summary(folder)
+    check(sorted(s.get("capsules", {})) == ["lower", "upper"], f"summary.json capsules: {list(s.get('capsules', {}))}")
+    Ds = [s["capsules"][n]["steady"]["D"] for n in ("upper", "lower")]
+    check(abs(Ds[0] - Ds[1]) < 1e-12 and Ds[0] > 0.1, f"steady D {Ds}")
+    check(open(os.path.join(folder, "plot.png"), "rb").read(8) == b"\x89PNG\r\n\x1a\n", "no plot.png")
+    log = read_log(folder, "plot")
+    check("Traceback" not in log and "Error" not in log, f"plot.log:\n{log}")
+    done = subprocess.run([os.path.join(SOURCE, "capsim"), "plot", folder, "-o", os.path.join(runs, "again.png")],
+                          capture_output=True, text=True, timeout=120)
+    check(done.returncode == 0 and "Traceback" not in done.stderr, f"./capsim plot: {done}")
+    labels = plotted_labels(folder)
+    drawn = [label for axis in labels for label in axis]
+    check(any("upper" in label for label in labels[0]) and any("lower" in label for label in labels[0]),
+          f"the plot of D draws {labels[0]}, not a curve per capsule (all curves: {drawn})")
+
+
+def load_columns(folder):
+    """Each capsule's columns under the plain names (capsim.capsule_columns) and the attributes."""
+    sys.path.insert(0, os.path.join(SOURCE, "python"))
+    import capsim
+    data, attrs = capsim.load_diagnostics(folder)
+    names = capsim.capsule_names(data, attrs)
+    return {name: capsim.capsule_columns(data, attrs, name) for name in names}, attrs
+
+
+# ---- 3. contact ---------------------------------------------------------------------------------------------
+
+# Two soft capsules (G = 2) nearly on one streamline (z = +-0.05 a), 0.3 a (1.2 spacings) apart at the start,
+# pushed into each other by the shear at Re = 1 (96 steps per kt: 576 steps, about 2 s). Their nearest nodes
+# come to 0.42 spacings, well inside the contact's cut-off of 1. Every step is recorded, so the closest
+# approach of their nodes is known with and without contact.
+CONTACT = """
+[capsule]
+G = 2
+mesh_level = 2
+
+[[capsules]]
+name = "left"
+centre = [-1.15, 0, 0.05]
+
+[[capsules]]
+name = "right"
+centre = [1.15, 0, -0.05]
+"""
+CONTACT_FLOW = {"Re": 1, "box": 8, "kt_end": 6}
+RECORD_ALL = "\n[record]\nfirst = 100000\n"
+
+
+def test_capsules_contact(runs):
+    """Two capsules driven into each other by the shear. With contact: the repulsion acts (contact_pairs > 0
+    at some row, the summary's steps_acting > 0), no node enters the other capsule at any row, and the
+    summary's nearest pair is no farther than the rows'. Without contact ([contact] enabled = false) the same
+    case's nodes come closer than with it (the repulsion pushes apart, it does not pull) and closer than the
+    cut-off (so the contact had something to do).
+
+    What this cannot show: membranes that cross each other without contact. No case tried gave a node inside
+    the other capsule at any row (a = 4; G 0.01 to 5; mesh levels 0 to 2; Re 0.1 and 1; z offsets 0.05 to
+    0.4 a, head-on and glancing; boxes 5 to 8 a): the immersed boundary's interpolated velocities of two
+    close surfaces are nearly the same, so the gap between them shrinks ever more slowly and stayed above
+    0.4 spacings. The overlap column is therefore checked as zero with contact only."""
+    every = {"diagnostics_every": 5}
+    with_contact = finished(capsules_case(runs, "on", CONTACT_FLOW, CONTACT, every, RECORD_ALL),
+                            os.path.join(runs, "on"))
+    without = finished(capsules_case(runs, "off", CONTACT_FLOW, CONTACT, every,
+                                     "\n[contact]\nenabled = false\n" + RECORD_ALL), os.path.join(runs, "off"))
+    on, _ = h5_datasets(with_contact)
+    check(len(on["step"]) > 100, f"only {len(on['step'])} rows")
+    check(np.all(on["overlapping_nodes"] == 0), f"overlapping nodes with contact: {np.unique(on['overlapping_nodes'])}")
+    pairs = np.nan_to_num(on["contact_pairs"])
+    check(pairs.max() > 0, "the contact never acted")
+    s = summary(with_contact)["contact"]
+    check(s["steps_acting"] > 0 and s["pair_contacts"] > 0, f"summary contact {s}")
+    row_min = np.nanmin(on["contact_min_distance"])
+    # The summary takes every step, the rows every fifth: its nearest pair is the rows' or nearer.
+    check(s["min_distance"] is not None and 0 < s["min_distance"] <= row_min,
+          f"summary min_distance {s['min_distance']}, rows' {row_min}")
+    off, _ = h5_datasets(without)
+    off_contact = summary(without).get("contact")  # absent when the contact is off
+    check(off_contact is None or off_contact["steps_acting"] == 0, f"contact acted while off: {off_contact}")
+    check(np.nan_to_num(off["contact_pairs"]).max() == 0, "contact_pairs counted while the contact is off")
+    n = 162
+    steps_on, x_on = recorded(with_contact, "membrane", "positions")
+    steps_off, x_off = recorded(without, "membrane", "positions")
+    check(len(steps_on) > 500 and len(steps_off) == len(steps_on), f"recorded {len(steps_on)}, {len(steps_off)} steps")
+    near_on, near_off = closest_approach(x_on, n), closest_approach(x_off, n)
+    # The recording's closest approach with contact is the summary's nearest pair (the same positions, every
+    # step): equal to round-off of the distance, 1e-12 of a spacing.
+    check(abs(near_on - s["min_distance"]) < 1e-12, f"closest approach {near_on}, summary {s['min_distance']}")
+    check(near_off < 1.0, f"without contact the nodes came only to {near_off} spacings: the case no longer "
+                          "brings them within the cut-off")
+    # The repulsion's pairs nearly cancel in the fluid (both forces are spread onto the same lattice nodes),
+    # so it moves the nodes apart by little: measured 0.4227 against 0.4222 spacings. Strictly farther is
+    # what a repulsion must give; an attraction or a force on the wrong node would give nearer.
+    check(near_on > near_off, f"closest approach {near_on} with contact, {near_off} without")
+    print(f"closest approach: {near_on:.6f} spacings with contact, {near_off:.6f} without; "
+          f"overlapping nodes without contact: max {np.nanmax(off['overlapping_nodes'])}")
+
+
+# ---- 4. across the periodic face -------------------------------------------------------------------------
+
+def crossing_case(runs, name, x):
+    """One capsule at (x, 0, 2) a in a 12 a box: the flow there carries it +x at 2 a per kt (measured), so
+    in kt 1.75 by 3.5 a: from x = 4.5 a (its front 0.5 a before the face x = nx) until its elongated rear
+    is past the face."""
+    return capsules_case(runs, name, {"Re": 0.1, "box": 12, "kt_end": 1.75},
+                         f"[capsule]\nG = 0.1\nmesh_level = 2\ncentre = [{x}, 0, 2]\n", {"diagnostics_every": 10},
+                         "\n[record]\nfirst = 0\nevery = 0\nlast = 1\n")
+
+
+def test_capsules_periodic_crossing(runs):
+    """One capsule on one grid carried across the periodic face x = nx: its centroid (unwrapped) passes nx
+    without a jump, the run ends with every node past the face, the fluid got the nodes wrapped into
+    [0, nx) (and took them: the run finished), and the capsule deforms exactly as the same capsule started
+    24 spacings (6 a) upstream, which never reaches the face: the crossing changes nothing."""
+    crossing = finished(crossing_case(runs, "crossing", 4.5), os.path.join(runs, "crossing"))
+    reference = finished(crossing_case(runs, "reference", -1.5), os.path.join(runs, "reference"))
+    c, attrs = h5_datasets(crossing)
+    r, _ = h5_datasets(reference)
+    nx = attrs["nx"]
+    x = c["centroid_x"]
+    check(x[0] + attrs["radius"] < nx and x[-1] > nx + attrs["radius"],
+          f"centroid_x from {x[0]} to {x[-1]}: the capsule did not cross x = {nx}")
+    steps = np.diff(c["step"])
+    dx = np.diff(x)
+    # Nothing in the flow moves faster than the walls: per row the centroid moves forward by less than the
+    # wall speed times the steps of the row. A wrap in the diagnostics would show as a step of -nx.
+    check(np.all(dx > 0), f"centroid_x moved backwards by {dx.min()}")
+    check(np.all(dx < attrs["wall_speed"] * steps), f"centroid_x jumped by {dx.max()} in a row of {steps.max()} steps")
+    _, membrane_x = recorded(crossing, "membrane", "positions")
+    _, fluid_x = recorded(crossing, "fluid", "positions")
+    last_m, last_f = membrane_x[-1], fluid_x[-1]
+    check(last_m[:, 0].min() > nx, f"not every node crossed: x from {last_m[:, 0].min()}")
+    check(np.all((last_f[:, 0] >= 0) & (last_f[:, 0] < nx)), f"the fluid got x in [{last_f[:, 0].min()}, "
+                                                            f"{last_f[:, 0].max()}], not wrapped into [0, {nx})")
+    # Wrapped means shifted by whole periods: the same positions to round-off of the subtraction (1e-12 of
+    # positions O(60) spacings), y and z untouched.
+    wrapped = last_m[:, 0] - nx * np.floor(last_m[:, 0] / nx)
+    check(np.abs(last_f[:, 0] - wrapped).max() < 1e-12, "the fluid's x is not the membrane's x wrapped")
+    check(np.array_equal(last_f[:, 1:], last_m[:, 1:]), "the fluid's y, z differ from the membrane's")
+    # The reference is the same capsule shifted by 24 spacings along x, a symmetry of the periodic lattice:
+    # its D differs only by the round-off of positions 24 spacings larger (about 1e-14 of a spacing per
+    # step; D's measured difference is given in the message). D itself changes by about 4e-3 per row here,
+    # so 1e-9 is far below anything a crossing could do to it.
+    check(len(r["D"]) == len(c["D"]), "the runs have different rows")
+    dD = np.abs(c["D"] - r["D"]).max()
+    check(dD < 1e-9, f"D differs from the capsule that did not cross by {dD}")
+    dtheta = np.abs(c["theta"] - r["theta"])[1:].max()  # row 0: the sphere's theta is undefined
+    check(dtheta < 1e-9, f"theta differs from the capsule that did not cross by {dtheta}")
+    check(np.abs((c["centroid_x"] - r["centroid_x"]) - 24).max() < 1e-9, "the two capsules did not move alike")
+    print(f"centroid_x {x[0]:.3f} -> {x[-1]:.3f} (nx = {nx}); D {c['D'][-1]:.5f}; "
+          f"D against the reference: {dD:.3g}, theta: {dtheta:.3g}")
+
+
+# ---- 5. refused up front ---------------------------------------------------------------------------------
+
+def two(a, b, extra=""):
+    """Two capsules, their [[capsules]] bodies given as TOML lines."""
+    return f"[capsule]\nG = 0.1\nmesh_level = 2\n{extra}\n[[capsules]]\n{a}\n\n[[capsules]]\n{b}\n"
+
+
+def test_capsules_refused(runs):
+    """Bad placements and names are refused by capsim-coupler --check with the numbers, and a run of two
+    capsules with a membrane that does not announce the capability "capsules" stops before its first step."""
+    flow = {"Re": 0.05, "box": 12, "kt_end": 0.2}
+    refused = {
+        # Centres 1.6 a apart: radius 1 each, they overlap by 0.4 a.
+        "overlap": (two('name = "a"\ncentre = [-0.8, 0, 0]', 'name = "b"\ncentre = [0.8, 0, 0]'),
+                    ["capsules a and b overlap or touch", "nodes of a lie inside b",
+                     "fine spacings apart", "(-0.8, 0, 0) a and (0.8, 0, 0) a"]),
+        # 2.2 a apart: 0.2 a = 0.8 spacings between the surfaces, no node inside, but closer than one spacing.
+        "touch": (two('name = "a"\ncentre = [-1.1, 0, 0]', 'name = "b"\ncentre = [1.1, 0, 0]'),
+                  ["capsules a and b overlap or touch", "0 nodes of a lie inside b",
+                   "nearest nodes are 0.800000 fine spacings apart", "at least 1 spacing apart"]),
+        # Across the periodic face x: 10.8 a apart in the box, 1.2 a through the face.
+        "overlap_periodic": (two('name = "a"\ncentre = [-5.4, 0, 0]', 'name = "b"\ncentre = [5.4, 0, 0]'),
+                             ["capsules a and b overlap or touch", "(-5.4, 0, 0) a and (5.4, 0, 0) a"]),
+        # z = 24 + 22 spacings, radius 4: into the wall at z = 48.
+        "wall": (two('name = "a"\ncentre = [-2, 0, 0]', 'name = "b"\ncentre = [2, 0, 5.5]'),
+                 ["capsule b (capsules[1])", "crosses a wall", "the walls are at z = 0 and z = 48",
+                  "5.5 a in z"]),
+        "same_name": (two('name = "a"\ncentre = [-2, 0, 0]', 'name = "a"\ncentre = [2, 0, 0]'),
+                      ['two capsules are named "a" (capsules[0] and capsules[1])', "unique"]),
+    }
+    failures = []
+    for name, (capsules, expected) in refused.items():
+        case = capsules_case(runs, name, flow, capsules)
+        done = subprocess.run([COUPLER, "--check", case], capture_output=True, text=True, timeout=60)
+        missing = [e for e in expected if e not in done.stderr]
+        if done.returncode == 0 or missing:
+            failures.append(f"{name}: exit {done.returncode}, missing {missing}:\n{done.stderr}")
+    check(not failures, "\n".join(failures))
+    # The same pair 2.26 a apart (1.04 spacings between the surfaces) is accepted: the refusals are the
+    # placements', not any pair's.
+    good = capsules_case(runs, "good", flow, two('name = "a"\ncentre = [-1.13, 0, 0]', 'name = "b"\ncentre = [1.13, 0, 0]'))
+    done = subprocess.run([COUPLER, "--check", good], capture_output=True, text=True, timeout=60)
+    check(done.returncode == 0, f"a pair 1.04 spacings apart was refused:\n{done.stderr}")
+    # examples/python_membrane.py computes one capsule and says so (capabilities "stateless" only).
+    python_membrane = os.path.join(SOURCE, "examples", "python_membrane.py")
+    case = capsules_case(runs, "python", flow, two('name = "a"\ncentre = [-2, 0, 0]', 'name = "b"\ncentre = [2, 0, 0]'),
+                         extra=f'\n[membrane]\ncommand = "/usr/bin/python3 {python_membrane}"\n')
+    folder = os.path.join(runs, "python-runs")
+    os.makedirs(folder)
+    code, out, err = run(case, folder, timeout=60)
+    log = read_log(run_folder(folder), "coupler")
+    check(code != 0, f"two capsules ran with a membrane of one:\n{out}\n{err}")
+    check("the case holds 2 capsules, and the membrane (python-membrane) does not say it computes several"
+          in log and 'capability "capsules"' in log, f"the refusal does not say why:\n{log}")
+
+
+# ---- 6. far apart (long) -----------------------------------------------------------------------------------
+
+FAR_FLOW = {"Re": 0.1, "box": 16, "kt_end": 8}
+
+
+def test_capsules_far_apart(runs):
+    """Two capsules 8 a apart on the centre line (z = 0, where the flow is at rest: they stay 8 a apart,
+    and 8 a from each other's image across the 16 a period) deform as one capsule alone in the same box
+    at the same resolution: the summary's steady D (the second half's mean) of each within 0.5% of the
+    single capsule's. The interaction of two deformed capsules decays as (a / d)^3 (their stresslets), 2e-3
+    at d = 8 a, which bounds the difference to a few tenths of a percent; a coupling that mixed up the
+    capsules' forces or velocities would change D by far more."""
+    pair = finished(capsules_case(runs, "far", FAR_FLOW,
+                                  two('name = "left"\ncentre = [-4, 0, 0]', 'name = "right"\ncentre = [4, 0, 0]')),
+                    os.path.join(runs, "pair"), timeout=900)
+    single = finished(capsules_case(runs, "single", FAR_FLOW, "[capsule]\nG = 0.1\nmesh_level = 2\n"),
+                      os.path.join(runs, "single"), timeout=900)
+    alone = summary(single)["steady"]["D"]
+    both = summary(pair)["capsules"]
+    lines = []
+    for name in ("left", "right"):
+        D = both[name]["steady"]["D"]
+        lines.append(f"{name} {D:.6f} against {alone:.6f} alone ({100 * (D / alone - 1):+.3f}%)")
+    print("steady D: " + "; ".join(lines))
+    for name in ("left", "right"):
+        D = both[name]["steady"]["D"]
+        check(abs(D / alone - 1) < 0.005, f"steady D: " + "; ".join(lines))
+
+
+if __name__ == "__main__":
+    sys.exit(main(globals()))
