@@ -67,6 +67,7 @@ capsim_integration_tests(python_package_tests.py NAMES python_package)
 # contact, a capsule across the periodic face, refused placements; a few seconds each.
 capsim_integration_tests(capsules_tests.py NAMES capsules_list_of_one capsules_symmetric_pair capsules_contact
     capsules_periodic_crossing capsules_refused)
-# Two capsules far apart against one alone, two runs in a 64^3 box (label long: ./capsim test --long).
+# Two capsules far apart against one alone: three runs in a 96^3 box, about 5 minutes on 2 cores (label
+# long: ./capsim test --long).
 capsim_integration_tests(capsules_tests.py NAMES capsules_far_apart
     PROPERTIES LABELS "integration;long" TIMEOUT 1200)

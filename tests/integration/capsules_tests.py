@@ -80,9 +80,10 @@ def closest_approach(positions, first):
 # ---- 1. a list of one is the same case as [capsule] ------------------------------------------------------
 
 def test_capsules_list_of_one(runs):
-    """The tiny case (162 nodes, 24^3, 60 steps) with its capsule off the box's centre, written once with
+    """The tiny case (162 nodes, 24^3, 288 steps) with its capsule off the box's centre, written once with
     [capsule] and once as the one entry of [[capsules]]: the diagnostics are the same bit for bit, every
-    dataset (NaN equal to NaN: the row after the last step has NaN energy, Mach number and mass drift)."""
+    dataset (NaN equal to NaN: the row after the last step has NaN energy, Mach number and mass drift) and
+    every attribute."""
     text = open(TINY).read().replace("[capsule]\n", '[capsule]\ncentre = [0.25, 0, -0.2]\n', 1)
     check(text.count("[capsule]\n") == 1, "the tiny case has no [capsule] table to rewrite")
     folders = []
@@ -100,6 +101,10 @@ def test_capsules_list_of_one(runs):
     for name in a:
         check(a[name].shape == b[name].shape and np.array_equal(a[name], b[name], equal_nan=True),
               f"{name} differs: largest difference {np.nanmax(np.abs(a[name] - b[name]))}")
+    # And the run's attributes (G, law, capsule count and names, ...): none names the run's folder.
+    differ = sorted(k for k in set(attrs_a) | set(attrs_b)
+                    if not np.array_equal(np.asarray(attrs_a.get(k)), np.asarray(attrs_b.get(k))))
+    check(not differ, "attributes differ: " + ", ".join(f"{k}: {attrs_a.get(k)} / {attrs_b.get(k)}" for k in differ))
     # The centre was honoured (else both runs could agree by ignoring it): 0.25 a = 1 spacing right of 12.
     check(abs(a["centroid_x"][0] - (attrs_a["nx"] / 2 + 1)) < 1e-9, f"centroid_x starts at {a['centroid_x'][0]}")
 
@@ -152,10 +157,9 @@ def test_capsules_symmetric_pair(runs):
     data, attrs = load_columns(folder)
     upper, lower = data["upper"], data["lower"]
     check(len(upper["D"]) > 40 and upper["D"][-1] > 0.1, f"{len(upper['D'])} rows, D {upper['D'][-1]}")
-    # The two capsules' sums run over their own nodes in the same order, but the fluid's sums over the lattice
-    # meet each capsule's forces in another order: round-off, measured 3e-15 in D (of 0.3) over kt 1. 1e-12
-    # allows 300 times that and is still far below any real asymmetry (a lattice off by half a spacing
-    # changes D in the third digit).
+    # Mirror images meet the lattice's sums in other orders, so they agree to round-off only: measured
+    # 3e-15 in D (of 0.3) over kt 1. 1e-12 allows 300 times that; a real asymmetry of the flow or of the
+    # coupling between the two capsules would show in the digits far above it.
     check(np.abs(upper["D"] - lower["D"]).max() < 1e-12,
           f"D differs by {np.abs(upper['D'] - lower['D']).max()}")
     # theta is the long axis of the equivalent ellipsoid, undefined for the undeformed sphere of row 0
@@ -165,6 +169,7 @@ def test_capsules_symmetric_pair(runs):
     check(defined[1:].all(), "a deformed row with D <= 1e-8")
     dtheta = np.abs(upper["theta"] - lower["theta"])[defined].max()
     check(dtheta < 1e-10, f"theta differs by {dtheta} rad")
+    print(f"D differs by {np.abs(upper['D'] - lower['D']).max():.3g} (D {upper['D'][-1]:.4f}), theta by {dtheta:.3g} rad")
     # Mirrored centroids: x + x' = nx and z + z' = nz about the box's centre, y equal. Positions are O(40)
     # spacings, so 1e-9 spacings is round-off with room.
     nx, nz = attrs["nx"], attrs["nz"]
@@ -266,7 +271,7 @@ def test_capsules_contact(runs):
     check(near_off < 1.0, f"without contact the nodes came only to {near_off} spacings: the case no longer "
                           "brings them within the cut-off")
     # The repulsion's pairs nearly cancel in the fluid (both forces are spread onto the same lattice nodes),
-    # so it moves the nodes apart by little: measured 0.4227 against 0.4222 spacings. Strictly farther is
+    # so it moves the nodes apart by little: measured 0.42263 against 0.42145 spacings. Strictly farther is
     # what a repulsion must give; an attraction or a force on the wrong node would give nearer.
     check(near_on > near_off, f"closest approach {near_on} with contact, {near_off} without")
     print(f"closest approach: {near_on:.6f} spacings with contact, {near_off:.6f} without; "
@@ -314,10 +319,14 @@ def test_capsules_periodic_crossing(runs):
     wrapped = last_m[:, 0] - nx * np.floor(last_m[:, 0] / nx)
     check(np.abs(last_f[:, 0] - wrapped).max() < 1e-12, "the fluid's x is not the membrane's x wrapped")
     check(np.array_equal(last_f[:, 1:], last_m[:, 1:]), "the fluid's y, z differ from the membrane's")
-    # The reference is the same capsule shifted by 24 spacings along x, a symmetry of the periodic lattice:
-    # its D differs only by the round-off of positions 24 spacings larger (about 1e-14 of a spacing per
-    # step; D's measured difference is given in the message). D itself changes by about 4e-3 per row here,
-    # so 1e-9 is far below anything a crossing could do to it.
+    # The reference is the same capsule shifted by 24 spacings along x, a symmetry of the periodic lattice,
+    # and stays clear of the faces (its front, within 2 a of its centroid, below nx).
+    check(r["centroid_x"].max() + 2 * attrs["radius"] < nx and r["centroid_x"].min() > 2 * attrs["radius"],
+          f"the reference reached a face: centroid_x {r['centroid_x'].min()} .. {r['centroid_x'].max()}")
+    # Its D differs only by the round-off of positions 24 spacings larger: measured 3e-15 in D and 2e-14
+    # rad in theta over the run, the crossing included. D itself drifts by 2e-3 per row on average (0 to
+    # 0.375 over 168 rows): 1e-9 is far below the drift, so a crossing that disturbed the capsule at all
+    # (a lost or doubled force, a node spread at the wrong place for a step) would show.
     check(len(r["D"]) == len(c["D"]), "the runs have different rows")
     dD = np.abs(c["D"] - r["D"]).max()
     check(dD < 1e-9, f"D differs from the capsule that did not cross by {dD}")
@@ -351,6 +360,9 @@ def test_capsules_refused(runs):
         # Across the periodic face x: 10.8 a apart in the box, 1.2 a through the face.
         "overlap_periodic": (two('name = "a"\ncentre = [-5.4, 0, 0]', 'name = "b"\ncentre = [5.4, 0, 0]'),
                              ["capsules a and b overlap or touch", "(-5.4, 0, 0) a and (5.4, 0, 0) a"]),
+        # The same across the periodic face y.
+        "overlap_periodic_y": (two('name = "a"\ncentre = [0, -5.4, 0]', 'name = "b"\ncentre = [0, 5.4, 0]'),
+                               ["capsules a and b overlap or touch", "(0, -5.4, 0) a and (0, 5.4, 0) a"]),
         # z = 24 + 22 spacings, radius 4: into the wall at z = 48.
         "wall": (two('name = "a"\ncentre = [-2, 0, 0]', 'name = "b"\ncentre = [2, 0, 5.5]'),
                  ["capsule b (capsules[1])", "crosses a wall", "the walls are at z = 0 and z = 48",
@@ -368,9 +380,13 @@ def test_capsules_refused(runs):
     check(not failures, "\n".join(failures))
     # The same pair 2.26 a apart (1.04 spacings between the surfaces) is accepted: the refusals are the
     # placements', not any pair's.
-    good = capsules_case(runs, "good", flow, two('name = "a"\ncentre = [-1.13, 0, 0]', 'name = "b"\ncentre = [1.13, 0, 0]'))
-    done = subprocess.run([COUPLER, "--check", good], capture_output=True, text=True, timeout=60)
-    check(done.returncode == 0, f"a pair 1.04 spacings apart was refused:\n{done.stderr}")
+    # So is a capsule centred on the periodic face x = 0 (one grid: capsules may start across it).
+    accepted = {"1.04 spacings apart": ('name = "a"\ncentre = [-1.13, 0, 0]', 'name = "b"\ncentre = [1.13, 0, 0]'),
+                "across the face x = 0": ('name = "a"\ncentre = [-6, 0, 0]', 'name = "b"\ncentre = [2, 0, 0]')}
+    for what, (a, b) in accepted.items():
+        good = capsules_case(runs, "good", flow, two(a, b))
+        done = subprocess.run([COUPLER, "--check", good], capture_output=True, text=True, timeout=60)
+        check(done.returncode == 0, f"a pair {what} was refused:\n{done.stderr}")
     # examples/python_membrane.py computes one capsule and says so (capabilities "stateless" only).
     python_membrane = os.path.join(SOURCE, "examples", "python_membrane.py")
     case = capsules_case(runs, "python", flow, two('name = "a"\ncentre = [-2, 0, 0]', 'name = "b"\ncentre = [2, 0, 0]'),
@@ -386,31 +402,58 @@ def test_capsules_refused(runs):
 
 # ---- 6. far apart (long) -----------------------------------------------------------------------------------
 
-FAR_FLOW = {"Re": 0.1, "box": 16, "kt_end": 8}
+# A 24 a box (96^3 nodes), the capsules on the centre line z = 0, where the flow is at rest, so that they
+# keep their distance. D is steady from kt 4 on (it overshoots at kt 3): kt 6 at Re 0.1 is 5760 steps,
+# about 2 minutes a run on 2 cores (three runs: 6 to 8 minutes).
+FAR_FLOW = {"Re": 0.1, "box": 24, "kt_end": 6}
+
+
+def last_quarter_D(columns):
+    """The mean D over the last quarter of the run's kt (the row after the last step included)."""
+    kt, D = columns["kt"], columns["D"]
+    return D[kt >= 0.75 * kt[-1]].mean()
+
+
+def far_pair(runs, name, half):
+    """Two capsules at x = -+half a: 2 half a apart, and 24 - 2 half a across the periodic face. Returns the
+    last quarter's D of each and the centroids' distance at the end."""
+    folder = finished(capsules_case(runs, name, FAR_FLOW, two(f'name = "left"\ncentre = [-{half}, 0, 0]',
+                                                                f'name = "right"\ncentre = [{half}, 0, 0]')),
+                      os.path.join(runs, name), timeout=900)
+    columns, _ = load_columns(folder)
+    return ({capsule: last_quarter_D(columns[capsule]) for capsule in ("left", "right")},
+            columns["right"]["centroid_x"][-1] - columns["left"]["centroid_x"][-1])
 
 
 def test_capsules_far_apart(runs):
-    """Two capsules 8 a apart on the centre line (z = 0, where the flow is at rest: they stay 8 a apart,
-    and 8 a from each other's image across the 16 a period) deform as one capsule alone in the same box
-    at the same resolution: the summary's steady D (the second half's mean) of each within 0.5% of the
-    single capsule's. The interaction of two deformed capsules decays as (a / d)^3 (their stresslets), 2e-3
-    at d = 8 a, which bounds the difference to a few tenths of a percent; a coupling that mixed up the
-    capsules' forces or velocities would change D by far more."""
-    pair = finished(capsules_case(runs, "far", FAR_FLOW,
-                                  two('name = "left"\ncentre = [-4, 0, 0]', 'name = "right"\ncentre = [4, 0, 0]')),
-                    os.path.join(runs, "pair"), timeout=900)
+    """Two capsules far apart deform as one capsule alone in the same box at the same resolution: centres
+    12 a apart (both ways round the 24 a period), the mean D over the last quarter of each within 0.5% of
+    the single capsule's. At 8 a (and 16 a across the face) the pair's D is further below the single's, not
+    closer: the capsules' disturbances decay with distance.
+
+    Why 12 a and not 8 a for the 0.5%: two deformed capsules disturb each other's strain rate as (a / d)^3
+    (their stresslets). Measured with this mesh and resolution, 8 a apart both ways (a 16 a box) the D of
+    each is 0.88% below a single capsule's in that box; scaled by the sums of (a / d)^3 over the periodic
+    images, that predicts 0.55% for 8 a and 16 a in the 24 a box (measured 0.551%) and 0.27% for 12 a both
+    ways (measured 0.344%). So 8 a is not far enough for 0.5%; 12 a is."""
     single = finished(capsules_case(runs, "single", FAR_FLOW, "[capsule]\nG = 0.1\nmesh_level = 2\n"),
                       os.path.join(runs, "single"), timeout=900)
-    alone = summary(single)["steady"]["D"]
-    both = summary(pair)["capsules"]
-    lines = []
-    for name in ("left", "right"):
-        D = both[name]["steady"]["D"]
-        lines.append(f"{name} {D:.6f} against {alone:.6f} alone ({100 * (D / alone - 1):+.3f}%)")
-    print("steady D: " + "; ".join(lines))
-    for name in ("left", "right"):
-        D = both[name]["steady"]["D"]
-        check(abs(D / alone - 1) < 0.005, f"steady D: " + "; ".join(lines))
+    alone_columns, _ = load_columns(single)
+    alone = last_quarter_D(next(iter(alone_columns.values())))  # the one capsule, whatever its name
+    far, far_distance = far_pair(runs, "far", 6)
+    near, near_distance = far_pair(runs, "near", 4)
+
+    def report(D, distance):
+        return "; ".join(f"{c} {D[c]:.6f} ({100 * (D[c] / alone - 1):+.3f}%)" for c in D) + \
+            f"; centroids {distance:.3f} spacings apart at the end"
+    text = f"alone {alone:.6f}; 12 a apart: {report(far, far_distance)}; 8 a apart: {report(near, near_distance)}"
+    print("last quarter's D: " + text)
+    check(all(abs(far[c] / alone - 1) < 0.005 for c in far), "12 a apart, not within 0.5%: " + text)
+    # Each pair is symmetric (a translation by half the period at 12 a, the rotation (x, z) -> (-x, -z) at
+    # 8 a): both capsules' D agree to round-off, 1e-12 as in capsules_symmetric_pair.
+    for D in (far, near):
+        check(abs(D["left"] - D["right"]) < 1e-12, "the capsules of a symmetric pair differ: " + text)
+    check(near["left"] < far["left"] < alone, "the disturbance does not decay with distance: " + text)
 
 
 if __name__ == "__main__":
