@@ -158,8 +158,8 @@ def test_capsules_symmetric_pair(runs):
     upper, lower = data["upper"], data["lower"]
     check(len(upper["D"]) > 40 and upper["D"][-1] > 0.1, f"{len(upper['D'])} rows, D {upper['D'][-1]}")
     # Mirror images meet the lattice's sums in other orders, so they agree to round-off only: measured
-    # 3e-15 in D (of 0.3) over kt 1. 1e-12 allows 300 times that; a real asymmetry of the flow or of the
-    # coupling between the two capsules would show in the digits far above it.
+    # 3e-15 in D (of 0.2) over kt 0.5. 1e-12 allows 300 times that; a real asymmetry of the flow or of the
+    # coupling would show far above it (one capsule placed 0.1 spacings off the mirror image: 9e-6).
     check(np.abs(upper["D"] - lower["D"]).max() < 1e-12,
           f"D differs by {np.abs(upper['D'] - lower['D']).max()}")
     # theta is the long axis of the equivalent ellipsoid, undefined for the undeformed sphere of row 0
