@@ -94,16 +94,35 @@ void CsvTimeSeries::append(std::span<const double> row) {
 
 void CsvTimeSeries::flush() {
     CAPSIM_VERIFY(fd_ >= 0, "flush of CSV time series '" << path_ << "' after close()");
-    std::string_view rest = pending_;
-    while (!rest.empty()) {
-        const ssize_t written = ::write(fd_, rest.data(), rest.size());
+    if (pending_.empty()) {
+        return;
+    }
+    // Where the file's whole lines end now: a write cut short (a full disk) is cut back to its last whole
+    // line, so that a reader finds whole rows or none (io.md, "CSV time series").
+    const off_t start = ::lseek(fd_, 0, SEEK_END);
+    const int seek_error = errno;
+    CAPSIM_VERIFY(start >= 0,
+                  "cannot find the end of CSV time series '" << path_ << "': " << std::strerror(seek_error));
+    std::size_t done = 0;
+    while (done < pending_.size()) {
+        const ssize_t written = ::write(fd_, pending_.data() + done, pending_.size() - done);
         if (written < 0 && errno == EINTR) {
             continue;
         }
-        const int error = errno;
-        CAPSIM_VERIFY(written >= 0,
-                      "cannot write CSV time series '" << path_ << "': " << std::strerror(error));
-        rest.remove_prefix(static_cast<std::size_t>(written));
+        if (written < 0) {
+            const int error = errno;
+            std::size_t kept = 0; // the whole lines written
+            if (done > 0) {
+                const std::size_t last = pending_.rfind('\n', done - 1);
+                kept = last == std::string::npos ? 0 : last + 1;
+            }
+            const bool cut = ::ftruncate(fd_, start + static_cast<off_t>(kept)) == 0;
+            pending_.erase(0, kept); // the rows not written stay for a later flush
+            std::string text = "cannot write CSV time series '";
+            text.append(path_).append("': ").append(std::strerror(error));
+            fail(cut ? text : text.append(" (and cannot cut its last, partly written line)"));
+        }
+        done += static_cast<std::size_t>(written);
     }
     pending_.clear();
 }

@@ -4,6 +4,9 @@
 
 #include "capsim/core/error.hpp"
 
+#include <cerrno>
+#include <cstring>
+#include <fcntl.h>
 #include <filesystem>
 #include <iostream>
 #include <limits>
@@ -163,6 +166,7 @@ std::size_t SwmrFile::create_extendable(const std::string& dataset, std::vector<
     std::vector<hsize_t> dims{0};
     std::vector<hsize_t> max_dims{H5S_UNLIMITED};
     std::vector<hsize_t> chunk{std::max<hsize_t>(1, chunk_bytes / (sizeof(double) * extendable.row_size))};
+    extendable.chunk_rows = chunk.front();
     for (const hsize_t extent : extendable.row_shape) {
         dims.push_back(extent);
         max_dims.push_back(extent);
@@ -217,6 +221,7 @@ void SwmrFile::write_pending(Extendable& extendable) {
         count.push_back(extent);
     }
     const std::string what = " '" + extendable.name + "' in " + where();
+    extendable.extended = true; // from here on a failure must shrink it back (roll_back)
     check_status(H5Dset_extent(extendable.dataset.get(), dims.data()), "extend" + what);
     const Hid file_space =
         owned(H5Dget_space(extendable.dataset.get()), H5Sclose, "get the dataspace of" + what);
@@ -228,8 +233,75 @@ void SwmrFile::write_pending(Extendable& extendable) {
     check_status(H5Dwrite(extendable.dataset.get(), H5T_NATIVE_DOUBLE, memory_space.get(), file_space.get(),
                           H5P_DEFAULT, extendable.pending.data()),
                  "write rows to" + what);
-    extendable.rows_written += new_rows;
-    extendable.pending.clear();
+}
+
+void SwmrFile::commit() noexcept {
+    for (Extendable& extendable : extendables_) {
+        if (extendable.extended) {
+            extendable.rows_written += extendable.pending.size() / extendable.row_size;
+            extendable.pending.clear();
+            extendable.extended = false;
+        }
+    }
+}
+
+void SwmrFile::roll_back() noexcept {
+    // Every dataset this flush extended goes back to the rows its last complete flush wrote, so that a
+    // reader finds whole rows or none (io.md, "HDF5 time series"); the rows stay pending for a next flush.
+    // Each step is tried even when one before it failed: shrinking frees space rather than taking it.
+    bool shrunk = false;
+    for (Extendable& extendable : extendables_) {
+        if (!extendable.extended) {
+            continue;
+        }
+        std::vector<hsize_t> dims{extendable.rows_written};
+        dims.insert(dims.end(), extendable.row_shape.begin(), extendable.row_shape.end());
+        shrunk = H5Dset_extent(extendable.dataset.get(), dims.data()) >= 0 || shrunk;
+        extendable.extended = false;
+    }
+    if (shrunk) {
+        H5Fflush(file_.get(), H5F_SCOPE_GLOBAL);
+    }
+}
+
+std::size_t SwmrFile::bytes_to_reserve() const {
+    // The most a flush can add to the file: every chunk it writes, whole (the new rows, and the rows
+    // already in the last chunk, which is written again and moves when its compressed size grows), with
+    // deflate's worst-case growth of incompressible bits, and the metadata (chunk indices, object headers,
+    // the superblock), which HDF5 allocates in blocks of 2 KiB.
+    constexpr std::size_t metadata_bytes = 32 * 1024;
+    constexpr std::size_t metadata_bytes_per_dataset = 1024;
+    std::size_t bytes = 0;
+    for (const Extendable& extendable : extendables_) {
+        if (extendable.pending.empty()) {
+            continue;
+        }
+        const std::size_t end = extendable.rows_written + extendable.pending.size() / extendable.row_size;
+        const std::size_t first = extendable.rows_written / extendable.chunk_rows * extendable.chunk_rows;
+        const std::size_t chunks = (end - first + extendable.chunk_rows - 1) / extendable.chunk_rows;
+        const std::size_t raw = (end - first) * extendable.row_size * sizeof(double);
+        bytes += raw + raw / 64 + chunks * 64 + metadata_bytes_per_dataset;
+    }
+    return bytes == 0 ? 0 : bytes + metadata_bytes;
+}
+
+void SwmrFile::reserve_space() {
+    // The room for the whole flush is taken from the disk before any of it is written: on a full disk the
+    // flush fails here, with the file as its last flush left it, instead of part-way through HDF5's writes,
+    // which can leave columns of different lengths or a superblock that counts bytes never written.
+    const std::size_t bytes = bytes_to_reserve();
+    if (bytes == 0) {
+        return;
+    }
+    haddr_t eoa = 0;
+    void* handle = nullptr;
+    check_status(H5Fget_eoa(file_.get(), &eoa), "find the end of " + where());
+    check_status(H5Fget_vfd_handle(file_.get(), H5P_DEFAULT, &handle), "find the descriptor of " + where());
+    const int fd = *static_cast<int*>(handle); // the sec2 driver, the default
+    const int error = ::posix_fallocate(fd, static_cast<off_t>(eoa), static_cast<off_t>(bytes));
+    CAPSIM_VERIFY(error == 0 || error == EINVAL || error == EOPNOTSUPP,
+                  "HDF5 could not flush " << where() << ": " << std::strerror(error) << " (no room for the "
+                                          << bytes << " bytes the flush may need)");
 }
 
 void SwmrFile::flush_file() {
@@ -243,14 +315,21 @@ void SwmrFile::flush() {
         check_status(H5Fstart_swmr_write(file_.get()), "switch " + where() + " to SWMR writing");
         swmr_ = true;
     }
-    for (std::size_t d = 1; d < extendables_.size(); ++d) {
-        write_pending(extendables_[d]);
-    }
-    flush_file();
-    if (!extendables_.empty() && !extendables_.front().pending.empty()) {
-        write_pending(extendables_.front());
+    reserve_space();
+    try {
+        for (std::size_t d = 1; d < extendables_.size(); ++d) {
+            write_pending(extendables_[d]);
+        }
         flush_file();
+        if (!extendables_.empty() && !extendables_.front().pending.empty()) {
+            write_pending(extendables_.front());
+            flush_file();
+        }
+    } catch (...) {
+        roll_back();
+        throw;
     }
+    commit();
     if (!building_path_.empty()) {
         rename_file(building_path_, path_);
         building_path_.clear();
@@ -292,6 +371,24 @@ void SwmrFile::close() {
     }
     closed = file_.reset() && closed;
     CAPSIM_VERIFY(closed, "HDF5 could not close " << where() << ": " << hdf5_error_text());
+    trim_reserve();
+}
+
+void SwmrFile::trim_reserve() const noexcept {
+    // The room reserve_space() took and the last flushes did not use lies past the end the closed file
+    // records: it is given back to the disk (a recording's last reserve can be many MB).
+    QuietHdf5 quiet;
+    const hid_t file = H5Fopen(path_.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (file < 0) {
+        return;
+    }
+    haddr_t eoa = 0;
+    const bool known = H5Fget_eoa(file, &eoa) >= 0;
+    H5Fclose(file);
+    std::error_code error;
+    if (known && eoa > 0 && std::filesystem::file_size(path_, error) > eoa && !error) {
+        std::filesystem::resize_file(path_, eoa, error);
+    }
 }
 
 } // namespace capsim::io::detail

@@ -34,7 +34,9 @@ public:
     // Either phase.
     void append(std::size_t dataset, std::span<const double> row);
     /// Writes the buffered rows: every extendable dataset but the first, an HDF5 flush, then the first
-    /// one and another flush (so the first one's length counts complete rows).
+    /// one and another flush (so the first one's length counts complete rows). When a step fails (a full
+    /// disk), every dataset goes back to its length after the last complete flush, and the rows stay
+    /// buffered: whole rows or none, in every dataset.
     void flush();
     /// Flushes and closes. When the flush fails (a full or read-only disk) the handles are let go all the
     /// same and the error is thrown: the file holds what the last successful flush wrote.
@@ -48,16 +50,29 @@ private:
         Hid dataset;
         std::vector<hsize_t> row_shape;
         std::size_t row_size = 1;
-        hsize_t rows_written = 0;
+        std::size_t chunk_rows = 1;
+        hsize_t rows_written = 0; ///< by the last complete flush
         std::vector<double> pending;
+        bool extended = false; ///< by the flush under way, beyond rows_written
     };
 
     /// Closes every handle without flushing (HDF5 quiet).
     void release() noexcept;
     void verify_setup_phase(const std::string& what) const;
     void verify_open(const std::string& what) const;
+    /// Extends `extendable` by its pending rows and writes them (kept pending until commit()).
     void write_pending(Extendable& extendable);
+    /// After a complete flush: the rows written count, and are no longer pending.
+    void commit() noexcept;
+    /// After a failed flush: every dataset it extended shrinks back to its rows of the last complete one.
+    void roll_back() noexcept;
     void flush_file();
+    /// An upper bound of the bytes the next flush adds to the file.
+    std::size_t bytes_to_reserve() const;
+    /// Takes that room on the disk (the file's blocks past HDF5's end of allocation) before the flush.
+    void reserve_space();
+    /// After close: cuts the file back to the end HDF5 recorded, past which lies unused reserve.
+    void trim_reserve() const noexcept;
     std::string where() const { return "'" + path_ + "'"; }
 
     std::string path_;

@@ -10,6 +10,7 @@ reported as skipped (exit 77), not passed. CTest runs one test per invocation:
 import contextlib
 import hashlib
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -55,22 +56,40 @@ def check_clean_failure(code, out, err, folder, reason):
     return named[0]
 
 
+def check_whole_rows(folder):
+    """Rows are whole or absent in both diagnostics files: every column of diagnostics.h5 as long as the
+    others, no NaN step (the fill value of a row extended but never written), and no cut line in
+    diagnostics.csv (it ends with a line break, every row has every column and each is a number)."""
+    with h5py.File(os.path.join(folder, "diagnostics.h5"), "r", swmr=True) as f:
+        lengths = {name: len(f[name]) for name in f}
+        steps, D = f["step"][()], f["D"][()]
+    check(len(set(lengths.values())) == 1, f"diagnostics.h5 has columns of different lengths: {lengths}")
+    check(len(steps) > 2 and np.all(np.isfinite(steps)) and np.all(np.isfinite(D))
+          and steps[0] == 0 and np.all(np.diff(steps) > 0), f"diagnostics.h5 after the failure: {steps}, {D}")
+    text = open(os.path.join(folder, "diagnostics.csv")).read()
+    check(text.endswith("\n"), f"diagnostics.csv ends inside a line: ...{text[-80:]!r}")
+    lines = [line for line in text.splitlines() if not line.startswith("#")]
+    width = len(lines[0].split(","))
+    for line in lines[1:]:
+        fields = line.split(",")
+        check(len(fields) == width and all(re.fullmatch(r"-?(nan|inf|[0-9.e+-]+)", v) for v in fields),
+              f"diagnostics.csv has a cut row: {line!r}")
+    return len(steps), len(lines) - 1
+
+
 def test_disk_full(runs):
-    """The disk fills during the run (1 MiB: the exchange recording outgrows it after some 70 steps). The
-    coupler stops at the failed flush, says which file and why, and the diagnostics keep their flushed rows."""
-    with small_filesystem("1m") as disk:
-        code, out, err = run(make_case(runs), disk, timeout=60)
-        folder = run_folder(disk)
-        line = check_clean_failure(code, out, err, folder, "No space left on device")
-        check("error at step" in line, f"the coupler does not say at which step: {line}")
-        # The step column is written last at each flush, so its length counts the complete rows (io.md); a
-        # flush cut short may have written more of the other columns.
-        with h5py.File(os.path.join(folder, "diagnostics.h5"), "r") as f:
-            steps, D = f["step"][()], f["D"][()]
-        check(len(steps) > 2 and len(D) >= len(steps) and np.all(np.isfinite(D[:len(steps)]))
-              and steps[0] == 0 and np.all(np.diff(steps) > 0),
-              f"diagnostics.h5 after the failure: {len(steps)} steps, {len(D)} D")
-        print(f"stopped with: {line}\ndiagnostics.h5 keeps {len(steps)} rows, to step {steps[-1]}")
+    """The disk fills during the run (1 MiB: the exchange recording outgrows it after some 70 steps; 1.5 and 2
+    MiB later, so that the failed flush falls on other bytes of the files). The coupler stops at the failed
+    flush, says which file and why, and the diagnostics keep their flushed rows, whole, in both files."""
+    for size in ("1m", "1536k", "2m"):
+        with small_filesystem(size) as disk:
+            code, out, err = run(make_case(runs), disk, timeout=60)
+            folder = run_folder(disk)
+            line = check_clean_failure(code, out, err, folder, "No space left on device")
+            check("error at step" in line, f"the coupler does not say at which step: {line}")
+            h5_rows, csv_rows = check_whole_rows(folder)
+            print(f"{size}: stopped with: {line}\n  diagnostics.h5 keeps {h5_rows} whole rows, "
+                  f"diagnostics.csv {csv_rows}")
 
 
 def test_disk_full_at_start(runs):

@@ -1,5 +1,6 @@
 capsim_add_unit_test(test_io
     SOURCES test_vtk.cpp test_pvd.cpp test_csv.cpp test_hdf5.cpp test_crash.cpp test_headers.cpp test_state_file.cpp
+            test_short_write.cpp
     DEPS capsim::io)
 
 # The files also open in Python's h5py (Debian's python3-h5py): a helper writes a closed, a killed and a

@@ -13,7 +13,9 @@
 // does this by itself) or clear the mark with `h5clear -s`. A cleanly closed file opens in any HDF5 >= 1.10
 // reader. Rows appended but not yet flushed are lost in a crash. Each flush writes the first extendable
 // dataset (the first column; for a recording, make it the step index) last, after everything else is on
-// disk, so its length counts the complete rows; rows of a flush cut short may read as NaN (the fill value).
+// disk, so its length counts the complete rows; rows of a flush cut short by a kill may read as NaN (the
+// fill value). A flush that fails (a full disk: it takes its room first, docs/io.md) leaves every dataset
+// at its length after the last complete flush: whole rows or none.
 //
 // No HDF5 header is included here: the HDF5 state lives behind pointers to implementation.
 
