@@ -235,6 +235,22 @@ start_participant() {
 "
 }
 
+# Removes the run's housekeeping once every process is gone, whether the run finished, failed or was stopped,
+# and whatever became of the coupler (docs/running.md, "The run folder"): RUN/tmp (sockets, shared segments,
+# CURVE key files), the temporary socket folder it names (RUN/tmp/ipc-folder, for a run folder too deep for
+# a socket's path), and files a killed writer left half-written under a temporary name (<file>.tmp).
+clean_housekeeping() {
+    [ -n "$run_dir" ] && [ -d "$run_dir" ] || return 0
+    local elsewhere=""
+    { read -r elsewhere <"$run_dir/tmp/ipc-folder"; } 2>/dev/null || true
+    case $elsewhere in */capsim-ipc-*) rm -rf -- "$elsewhere" 2>/dev/null || true ;; esac
+    rm -rf -- "$run_dir/tmp" 2>/dev/null || true
+    rm -f -- "$run_dir"/*.tmp "$run_dir"/vtk/*.tmp 2>/dev/null || true
+}
+
+# A case file is a page of text: one far larger is refused before it is copied into a run folder.
+max_case_bytes=1048576
+
 cmd_run() {
     if [ "${1:-}" = --restart ]; then
         [ -n "${2:-}" ] || die "--restart needs the run folder to go on with: ./capsim run --restart RUN"
@@ -257,12 +273,18 @@ cmd_run() {
         if [ -f "$run_dir/case-name" ]; then
             case_folder+=(--case-name "$(cat "$run_dir/case-name")")
         fi
-        start_and_follow "$run_dir/case.toml" --restart "${case_folder[@]}"
-        return
+        local status=0
+        start_and_follow "$run_dir/case.toml" --restart "${case_folder[@]}" || status=$?
+        clean_housekeeping
+        return "$status"
     fi
     [ $# -le 1 ] || die "./capsim run takes one case file, not $# ('$1', then '$2'); ./capsim sweep runs several"
     local case_file=${1:-"$root/cases/default.toml"}
     [ -f "$case_file" ] || die "no case file '$case_file'"
+    local case_bytes
+    case_bytes=$(stat -c %s -- "$case_file") || die "cannot read the case file '$case_file'"
+    [ "$case_bytes" -le "$max_case_bytes" ] ||
+        die "'$case_file' is $case_bytes bytes: a case file is a page of text, at most $max_case_bytes bytes (1 MiB); nothing was copied or run"
     build
     local bin="$build_dir/bin"
     local runs=${CAPSIM_RUNS_DIR:-"$root/runs"}
@@ -296,7 +318,11 @@ cmd_run() {
     stem=${stem%.*}
     write_launcher_file "$run_dir/case-name" "$stem"
     # The coupler reads the copy: an edit of the original after this line changes neither the run nor its record.
-    start_and_follow "$run_dir/case.toml" --case-folder "$case_folder" --case-name "$stem" --case-origin "$case_file"
+    local status=0
+    start_and_follow "$run_dir/case.toml" --case-folder "$case_folder" --case-name "$stem" --case-origin "$case_file" ||
+        status=$?
+    clean_housekeeping
+    return "$status"
 }
 
 # Starts the coupler on case file $1 in $run_dir (the rest of the arguments go to it: --restart,
@@ -320,6 +346,9 @@ start_and_follow() {
     OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE} \
         "$bin/capsim-coupler" --case "$case_file" --run-dir "$run_dir" "$@" {nap_fd}<&- > >(trap "" INT TERM HUP; exec tee -a "$run_dir/coupler.log") 2>&1 &
     run_pids[coupler]=$!
+    # A signal whose trap ran while the coupler was being started found no pid to pass it to: pass it now
+    # (bash runs a trap between two commands, here between the start and the line above).
+    if [ "$interrupted" = 1 ]; then kill -n "$stop_signal_number" "${run_pids[coupler]}" 2>/dev/null || true; fi
     write_launcher_file "$run_dir/coupler.pid" "${run_pids[coupler]}
 "
 
@@ -396,8 +425,19 @@ start_and_follow() {
         done
         nap 0.1
     done
+    # A participant that ended with status 0 before the coupler: one that acknowledged the coupler's
+    # shutdown (the coupler then ends within moments), or one that exited at once without ever connecting
+    # (a command that is not a participant), which a coupler waiting for its hello cannot see. After 1 s
+    # the coupler gets SIGTERM, which it obeys at once before its first step (docs/running.md, "When
+    # something goes wrong"), and the participant is named.
+    local left_early=""
     if [ "$first" != coupler ] && [ "$status" = 0 ] && [ "$interrupted" = 0 ] && [ -z "${ended[coupler]:-}" ]; then
-        wait_exit coupler "$capsim_end_wait"
+        wait_exit coupler 1
+        if [ "$wait_result" = running ]; then
+            left_early=$first
+            signal_role TERM coupler
+            wait_exit coupler $((capsim_end_wait - 2))
+        fi
         [ "$wait_result" = running ] || ended[coupler]=$wait_result
     fi
 
@@ -433,6 +473,12 @@ start_and_follow() {
         if [ "${ended[$role]:-}" = "$capsim_exit_coupler_failed" ]; then culprit=coupler; lost_coupler=$role; fi
     done
     case $blamed in membrane | fluid) culprit=$blamed ;; esac
+    if [ "$blamed" = foreign ]; then
+        # Neither a participant nor the coupler: a process that is none of the run's came to an endpoint.
+        say "a process that is not part of the run was refused, and the run stopped: $why"
+        return 2
+    fi
+    [ -z "$left_early" ] || culprit=$left_early
     for role in membrane fluid; do
         if [[ "${ended[$role]:-}" =~ ^[0-9]+$ ]] && [ "${ended[$role]}" -gt 128 ]; then culprit=$role; break; fi
     done

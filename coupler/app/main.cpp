@@ -16,6 +16,7 @@
 #include "capsim/coupler/motion_mode.hpp"
 #include "capsim/coupler/run_summary.hpp"
 #include "capsim/protocol/run_contract.hpp"
+#include "capsim/recording/last_steps.hpp"
 
 #include <filesystem>
 #include <iostream>
@@ -110,7 +111,10 @@ int main(int argc, char** argv) {
         }
         if (!check_path.empty()) {
             const auto config = capsim::coupler::read_case_file(check_path);
-            std::cout << capsim::coupler::describe(capsim::coupler::prepare_case(config).derived);
+            const auto derived = capsim::coupler::prepare_case(config).derived;
+            capsim::recording::verify_last_steps_fit(
+                config.record, static_cast<std::int64_t>(derived.node_count), std::nullopt);
+            std::cout << capsim::coupler::describe(derived);
             return 0;
         }
         if (case_path.empty() || run_dir.empty()) {

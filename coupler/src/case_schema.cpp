@@ -227,13 +227,13 @@ const std::vector<Key>& schema() {
                             Range{0.0, 65534.0}));
         k.push_back(declare("transport", "curve", &CaseConfig::transport, &TransportConfig::curve,
                             "tcp: encrypt and authenticate with ZeroMQ CURVE keys made for the run (the "
-                            "participants get theirs in keys/, mode 0600); false: plain tcp, refused "
+                            "participants get theirs in tmp/keys/, mode 0600); false: plain tcp, refused "
                             "beyond loopback"));
-        k.push_back(declare("transport", "shared_memory", &CaseConfig::transport,
-                            &TransportConfig::shared_memory,
-                            "ipc: the step arrays go through a shared segment in the run folder (ipc/) to "
-                            "each participant that offers it, ZeroMQ carrying the rest of the message; "
-                            "false: inside the messages. tcp always sends them inside"));
+        k.push_back(
+            declare("transport", "shared_memory", &CaseConfig::transport, &TransportConfig::shared_memory,
+                    "ipc: the step arrays go through a shared segment in the run folder (tmp/ipc/) to "
+                    "each participant that offers it, ZeroMQ carrying the rest of the message; "
+                    "false: inside the messages. tcp always sends them inside"));
         k.push_back(declare("transport", "receive_timeout", &CaseConfig::transport,
                             &TransportConfig::receive_timeout,
                             "seconds a receive waits for a peer before the run stops", Range{0.1, 86400.0}));

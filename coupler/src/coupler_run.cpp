@@ -18,6 +18,7 @@
 #include "capsim/membrane/diagnostics.hpp"
 #include "capsim/protocol/run_contract.hpp"
 #include "capsim/recording/exchange_recording.hpp"
+#include "capsim/recording/last_steps.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -108,6 +109,9 @@ struct CouplerRun::Impl {
         const CaseGeometry geometry = prepare_case(config);
         derived = geometry.derived;
         reference = place_in_box(geometry.unit, derived);
+        // Before any endpoint is bound or anything allocated: the last steps a recording keeps in memory.
+        recording::verify_last_steps_fit(config.record, static_cast<std::int64_t>(reference.node_count()),
+                                         run_dir);
         if (restart) {
             const auto latest = latest_checkpoint(run_dir);
             CAPSIM_VERIFY(latest, "no complete checkpoint in "
@@ -137,7 +141,11 @@ private:
     /// The coupler's state between steps (checkpoints): the nodes, the integrator's history, the volume
     /// budget, the observers' states and the time split.
     void serialize(StateArchive& archive);
-    void checkpoint(std::int64_t n);
+    /// Returns its folder.
+    fs::path checkpoint(std::int64_t n);
+    /// Why a stopped run has no checkpoint of its stop, or which it has: the line a user reads to know
+    /// what a restart goes on from (docs/running.md, "Checkpoints and restart").
+    std::string stop_checkpoint_text(std::int64_t n) const;
     /// Ends the run at step n: closes the outputs, then shuts the participants down, or aborts them with
     /// `failure`; `failed_role` is the participant a PeerError blamed for it ("" if none).
     int finish(std::int64_t n, const std::string& failure, const std::string& failed_role);
@@ -159,6 +167,8 @@ private:
     const detail::DiagnosticRows* rows_ = nullptr;        ///< among observers_
     std::vector<std::unique_ptr<RunObserver>> observers_; ///< in the order they see a step
     detail::StepTimes times_;
+    std::string stop_reason_;                 ///< where a stop signal ended the run ("": none did)
+    std::optional<fs::path> stop_checkpoint_; ///< the checkpoint written at the stop
 };
 
 CouplerRun::CouplerRun(CaseConfig config, fs::path run_dir, bool restart, std::unique_ptr<LinkFactory> links)
@@ -190,9 +200,10 @@ int CouplerRun::Impl::run() {
     std::string failed_role; // the participant a PeerError blamed for the failure, if any
     try {
         handshake();
+        factory->steps_begin();
         loop(n);
-    } catch (const protocol::StopRequested&) {
-        failure = "";
+    } catch (const protocol::StopRequested& e) {
+        stop_reason_ = e.what();
     } catch (const protocol::PeerError& e) {
         failure = e.what();
         failed_role = e.peer();
@@ -226,9 +237,9 @@ void CouplerRun::Impl::loop(std::int64_t& n) {
     for (n = first_step_; n < derived.steps; ++n) {
         if (stop_requested()) {
             if (n > first_step_) { // between steps every process is at step n: keep what was done
-                checkpoint(n);
+                stop_checkpoint_ = checkpoint(n);
             }
-            throw protocol::StopRequested("stop signal at step " + std::to_string(n));
+            throw protocol::StopRequested("stop signal at the top of step " + std::to_string(n));
         }
         if (checkpoints_->due(n, first_step_)) {
             checkpoint(n);
@@ -262,7 +273,7 @@ void CouplerRun::Impl::serialize(StateArchive& archive) {
     times_.serialize(archive);
 }
 
-void CouplerRun::Impl::checkpoint(std::int64_t n) {
+fs::path CouplerRun::Impl::checkpoint(std::int64_t n) {
     // What was written before the checkpoint is on the disk before it: a run killed after it and restarted
     // from it loses no row, surface or recorded step.
     for (const auto& observer : observers_) {
@@ -275,6 +286,7 @@ void CouplerRun::Impl::checkpoint(std::int64_t n) {
     std::snprintf(text, sizeof text, " (kt %.4g, %.2f s)", static_cast<double>(n) * derived.shear_rate,
                   seconds_between(start, Clock::now()));
     std::cout << "capsim-coupler: checkpoint of step " << n << " in " << folder.string() << text << std::endl;
+    return folder;
 }
 
 void CouplerRun::Impl::handshake() {
@@ -370,8 +382,30 @@ std::vector<std::string> CouplerRun::Impl::close_observers() noexcept {
     return incomplete;
 }
 
+std::string CouplerRun::Impl::stop_checkpoint_text(std::int64_t n) const {
+    if (stop_checkpoint_) {
+        return "the stop's checkpoint is " + stop_checkpoint_->string();
+    }
+    const auto newest = latest_checkpoint(run_dir);
+    const std::string restart_from = newest ? "a restart goes on from " + newest->folder.string() +
+                                                  " (step " + std::to_string(newest->step) + ")"
+                                            : "the run has no checkpoint: a restart is refused, run it anew";
+    if (!step_ || n == first_step_) {
+        return "no checkpoint of the stop: no step had been done (" + restart_from + ")";
+    }
+    return "no checkpoint of the stop: the reply it waited for did not come within the stop's grace (" +
+           restart_from + ")";
+}
+
 int CouplerRun::Impl::finish(std::int64_t n, const std::string& failure, const std::string& failed_role) {
-    const bool interrupted = stop_requested();
+    // A signal after the last step, or while the run's outputs close, stops nothing: the run has reached
+    // its end, and ends as a finished run (without this, it ended as interrupted and without a checkpoint).
+    const bool completed = n >= derived.steps && failure.empty() && stop_reason_.empty();
+    if (completed && stop_requested()) {
+        std::cout << "capsim-coupler: signal " << stop_signal() << " came after the last step (" << n
+                  << "): the run is complete\n";
+    }
+    const bool interrupted = stop_requested() && !completed;
     if (factory) {
         factory->release();
     }
@@ -389,8 +423,9 @@ int CouplerRun::Impl::finish(std::int64_t n, const std::string& failure, const s
     };
     if (interrupted) {
         report_incomplete();
-        std::cerr << "capsim-coupler: interrupted by signal " << stop_signal() << " at step " << n
-                  << "; outputs flushed\n";
+        std::cerr << "capsim-coupler: interrupted by signal " << stop_signal() << " at step " << n << " ("
+                  << (stop_reason_.empty() ? "during the run's end" : stop_reason_) << "); outputs flushed; "
+                  << stop_checkpoint_text(n) << '\n';
         for (auto* link : links_) {
             link->shutdown();
         }
@@ -399,7 +434,7 @@ int CouplerRun::Impl::finish(std::int64_t n, const std::string& failure, const s
     if (!failure.empty()) {
         std::cerr << "capsim-coupler: error at step " << n << ": " << failure << '\n';
         report_incomplete();
-        if (protocol::role_named(failed_role)) {
+        if (protocol::role_named(failed_role) || failed_role == protocol::foreign_peer) {
             // For the launcher, which names the process that failed: its role, then the reason.
             try {
                 write_text(run_dir / protocol::run_contract::failure_file,

@@ -31,6 +31,20 @@ std::string connect_address(const std::string& bound) {
 
 } // namespace
 
+namespace {
+
+/// RUN/tmp/<name>, made private (0700) with RUN/tmp: the run's housekeeping, which the launcher removes at
+/// the end of the run whatever became of the coupler (docs/running.md, "The run folder").
+fs::path housekeeping_folder(const fs::path& run_dir, const std::string& name) {
+    const fs::path folder = run_dir / housekeeping_dir / name;
+    fs::create_directories(folder);
+    fs::permissions(folder.parent_path(), fs::perms::owner_all, fs::perm_options::replace);
+    fs::permissions(folder, fs::perms::owner_all, fs::perm_options::replace);
+    return folder;
+}
+
+} // namespace
+
 ParticipantEndpoints::ParticipantEndpoints(const TransportConfig& transport, fs::path run_dir)
     : transport_(transport)
     , run_dir_(std::move(run_dir)) {
@@ -39,37 +53,45 @@ ParticipantEndpoints::ParticipantEndpoints(const TransportConfig& transport, fs:
     }
     // 108 bytes with the terminating zero, as a deep sweep folder can exceed.
     constexpr std::size_t max_socket_path = 107;
-    const fs::path in_run = run_dir_ / "ipc";
+    const fs::path in_run = run_dir_ / housekeeping_dir / "ipc";
     if ((in_run / "membrane.sock").string().size() <= max_socket_path) {
-        fs::create_directories(in_run);
-        fs::permissions(in_run, fs::perms::owner_all, fs::perm_options::replace);
-        socket_dir_ = in_run;
+        socket_dir_ = housekeeping_folder(run_dir_, "ipc");
         return;
     }
     temporary_socket_dir_.emplace("capsim-ipc-");
     std::cout << "capsim-coupler: ipc sockets in " << temporary_socket_dir_->path()
               << " (the run folder's path is too long for a socket's " << max_socket_path << " characters)\n";
     socket_dir_ = temporary_socket_dir_->path();
+    // For the launcher, which removes it at the end also when the coupler was killed and could not.
+    housekeeping_folder(run_dir_, "");
+    io::write_text_file((run_dir_ / housekeeping_dir / "ipc-folder").string(), socket_dir_.string() + "\n");
 }
 
 protocol::CouplerLink ParticipantEndpoints::bind(const std::string& role, protocol::EndpointOptions options,
                                                  const std::string& command, const std::string& program) {
     // tcp with CURVE: a key pair of the coupler's for the run, one for each participant, whose public key is
-    // the only one its endpoint accepts; the participant's pair goes to keys/<role>.key (0600).
+    // the only one its endpoint accepts; the participant's pair goes to tmp/keys/<role>.key (0600).
     std::string key_file;
     if (transport_.kind == "tcp" && transport_.curve) {
         if (!server_keys_) {
             server_keys_ = protocol::make_curve_key_pair();
-            fs::create_directories(run_dir_ / "keys");
-            fs::permissions(run_dir_ / "keys", fs::perms::owner_all, fs::perm_options::replace);
+            housekeeping_folder(run_dir_, "keys");
         }
         const protocol::CurveKeyPair participant = protocol::make_curve_key_pair();
-        key_file = (run_dir_ / "keys" / (role + ".key")).string();
+        key_file = (run_dir_ / housekeeping_dir / "keys" / (role + ".key")).string();
         protocol::write_curve_key_file(key_file, participant, server_keys_->public_key);
         options.curve = protocol::CurveSettings{*server_keys_, participant.public_key};
     }
     protocol::Endpoint endpoint =
         protocol::Endpoint::bind(bind_address(transport_, socket_dir_, role), role, options);
+    if (transport_.kind == "tcp" && !transport_.curve) {
+        // Plain tcp (loopback only, case_file.cpp): nothing tells the participant from any other process of
+        // the host, so the first to connect takes the role. Said loudly, once per endpoint.
+        std::cout << "capsim-coupler: WARNING: transport.curve = false: the " << role << " endpoint "
+                  << endpoint.address() << " is unauthenticated: the first process of this host to connect "
+                  << "is taken as the " << role << ", whoever runs it; remove transport.curve (CURVE is the "
+                  << "default on tcp) unless a participant of your own cannot use it\n";
+    }
     // The launcher starts the participants from these files, fields ended by NUL (no character of a path or
     // a command can break them): the address, the receive timeout in seconds (for capsim's own
     // participants), the key file (empty: none; passed to every participant as --curve-keys), capsim's
@@ -105,7 +127,7 @@ protocol::Message ParticipantEndpoints::offer_shared_memory(protocol::Message se
 
 void ParticipantEndpoints::remove_keys() const noexcept {
     std::error_code ignored;
-    fs::remove_all(run_dir_ / "keys", ignored);
+    fs::remove_all(run_dir_ / housekeeping_dir / "keys", ignored);
 }
 
 } // namespace capsim::coupler::detail

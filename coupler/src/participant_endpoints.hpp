@@ -1,7 +1,7 @@
 #pragma once
 // The coupler's side of the transport to its participants (coupler_run.cpp makes one per run): where the
-// endpoints are bound (ipc sockets in the run folder's private ipc/, or tcp ports), the run's CURVE keys, the
-// launch files from which the launcher starts each participant, and the shared segments offered to the
+// endpoints are bound (ipc sockets in the run folder's private tmp/ipc/, or tcp ports), the run's CURVE keys,
+// the launch files from which the launcher starts each participant, and the shared segments offered to the
 // participants that can map them. The time loop sees none of it: it gets a protocol::CouplerLink per role.
 
 #include "capsim/core/temporary_folder.hpp"
@@ -16,10 +16,15 @@
 
 namespace capsim::coupler::detail {
 
+/// The run folder's housekeeping folder: the sockets (ipc/), the CURVE key files (keys/) and the name of a
+/// temporary socket folder elsewhere (ipc-folder); the launcher removes it when the run ends.
+inline constexpr const char* housekeeping_dir = "tmp";
+
 class ParticipantEndpoints {
 public:
-    /// For ipc, makes the folder of the sockets: the run folder's ipc/ (mode 0700) or, where that path is
-    /// too long for a Unix socket, a private temporary folder removed with this object.
+    /// For ipc, makes the folder of the sockets: the run folder's tmp/ipc/ (mode 0700) or, where that path
+    /// is too long for a Unix socket, a private temporary folder removed with this object (and named in
+    /// tmp/ipc-folder, for the launcher to remove should this object never be destroyed).
     ParticipantEndpoints(const TransportConfig& transport, std::filesystem::path run_dir);
 
     /// Binds the endpoint of `role` and writes launch/<role> for the launcher: the address to connect to,

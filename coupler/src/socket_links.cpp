@@ -26,8 +26,16 @@ public:
         : endpoints_(config.transport, run_dir) {
         options_.receive_timeout =
             std::chrono::milliseconds(std::llround(config.transport.receive_timeout * 1000));
+        // Until the first step a stop signal stops the run at once: there is no step to finish and nothing
+        // to checkpoint (steps_begin).
+        options_.stop_grace = std::chrono::milliseconds(0);
+    }
+
+    void steps_begin() override {
         // After a stop signal the step under way is finished and a checkpoint written before the run stops.
-        options_.stop_grace = protocol::run_contract::coupler_stop_grace;
+        for (protocol::CouplerLink& link : links_) {
+            link.endpoint().set_stop_grace(protocol::run_contract::coupler_stop_grace);
+        }
     }
 
     protocol::ParticipantLink& open(protocol::Role role, const CaseConfig& config) override {

@@ -106,8 +106,8 @@ struct Endpoint::Impl {
         }
         const std::string monitor_at = monitor_address();
         const int events = ZMQ_EVENT_ACCEPTED | ZMQ_EVENT_CONNECTED | ZMQ_EVENT_DISCONNECTED |
-                           ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL | ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL |
-                           ZMQ_EVENT_HANDSHAKE_FAILED_AUTH;
+                           ZMQ_EVENT_HANDSHAKE_SUCCEEDED | ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL |
+                           ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL | ZMQ_EVENT_HANDSHAKE_FAILED_AUTH;
         CAPSIM_VERIFY(zmq_socket_monitor(socket.handle(), monitor_at.c_str(), events) == 0,
                       "cannot monitor the socket for " << peer_role << ": " << zmq_strerror(zmq_errno()));
         monitor.set(zmq::sockopt::linger, 0);
@@ -151,17 +151,35 @@ struct Endpoint::Impl {
             if (id == ZMQ_EVENT_ACCEPTED || id == ZMQ_EVENT_CONNECTED) {
                 ++connections;
                 ever_connected = true;
+            } else if (id == ZMQ_EVENT_HANDSHAKE_SUCCEEDED) {
+                handshaken = true;
             } else if (id == ZMQ_EVENT_DISCONNECTED) {
                 --connections;
                 lost = true;
+                if (binds && !handshaken) {
+                    refuse_stranger();
+                }
             } else { // a handshake failed: another key, no key, another mechanism or not ZMTP at all
                 refuse_handshake(id, where.to_string());
             }
         }
         if (binds && connections > 1) {
             throw PeerError("a second process connected to the " + peer_role + " endpoint " + address +
-                            "; only one " + peer_role + " may take part");
+                                "; only one " + peer_role + " may take part",
+                            std::string(foreign_peer));
         }
+    }
+
+    /// A connection that closed before any connection of this endpoint completed ZeroMQ's handshake: bytes
+    /// that are not ZMTP (a port scanner, an HTTP client), which libzmq drops without a handshake event. Not
+    /// the participant's doing: it is named as a foreign process (PROTOCOL.md §1).
+    [[noreturn]] void refuse_stranger() const {
+        throw PeerError("a process that does not speak ZeroMQ's protocol connected to the " + peer_role +
+                            " endpoint " + address +
+                            " and was dropped (its bytes are not ZMTP, and were "
+                            "not read); the " +
+                            peer_role + " itself had not connected yet; the run stops",
+                        std::string(foreign_peer));
     }
 
     [[noreturn]] void refuse_handshake(std::uint16_t id, const std::string& where) const {
@@ -176,13 +194,27 @@ struct Endpoint::Impl {
                           : id == ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL
                               ? "it does not speak ZeroMQ's protocol with this endpoint's security"
                               : "the security handshake failed";
+        if (binds && options.curve && id != ZMQ_EVENT_HANDSHAKE_FAILED_AUTH) {
+            // ZMTP without CURVE: most likely the participant's own command, started without the key file
+            // the launcher passes (--curve-keys): the participant is named.
+            throw PeerError("a process without CURVE tried to connect to the " + peer_role + " endpoint " +
+                                address + who +
+                                " and was refused: it did not complete the CURVE handshake (no key, or "
+                                "ZeroMQ without security) (the " +
+                                peer_role +
+                                " command must take the key file it is given, --curve-keys, PROTOCOL.md §1; "
+                                "or a process that is not the " +
+                                peer_role + "); the run stops",
+                            peer_role);
+        }
         if (binds) {
             throw PeerError("a process that is not the " + peer_role + " tried to connect to the " +
-                            peer_role + " endpoint " + address + who + " and was refused: " + why +
-                            (options.curve ? " (tcp with CURVE accepts the participant the coupler made "
-                                             "the key for, and nothing else)"
-                                           : "") +
-                            "; the run stops");
+                                peer_role + " endpoint " + address + who + " and was refused: " + why +
+                                (options.curve ? " (tcp with CURVE accepts the participant the coupler made "
+                                                 "the key for, and nothing else)"
+                                               : "") +
+                                "; the run stops",
+                            std::string(foreign_peer));
         }
         throw PeerError(
             "the " + peer_role + " at " + where + " failed the handshake: " + why +
@@ -244,6 +276,7 @@ struct Endpoint::Impl {
     zmq::socket_t monitor;
     int connections = 0;
     bool ever_connected = false;
+    bool handshaken = false; ///< a connection completed ZeroMQ's handshake
     bool lost = false;
     Clock::time_point last_send;
 };
@@ -269,6 +302,18 @@ const std::string& Endpoint::address() const {
 const std::string& Endpoint::peer_role() const {
     return impl_->peer_role;
 }
+bool Endpoint::ever_connected() const noexcept {
+    try {
+        impl_->drain_monitor();
+    } catch (...) { // a refused second connection: what counts here is whether one came
+    }
+    return impl_->ever_connected;
+}
+
+void Endpoint::set_stop_grace(std::chrono::milliseconds grace) {
+    impl_->options.stop_grace = grace;
+}
+
 const EndpointOptions& Endpoint::options() const {
     return impl_->options;
 }

@@ -24,6 +24,8 @@ constexpr std::chrono::milliseconds shutdown_wait{2'000};
 // The coupler waits this long for the ack of an abort: sockets have linger 0, so a message still queued
 // when the coupler exits would be lost, and the participant would not learn why the run stopped.
 constexpr std::chrono::milliseconds abort_wait{1'000};
+// The stop grace while a checkpoint is written: past any real checkpoint (the receive deadline bounds it).
+constexpr std::chrono::milliseconds checkpoint_stop_grace{std::chrono::hours(24)};
 bool same_number(double a, double b) {
     return std::abs(a - b) <= 1e-12 * std::max(std::abs(a), std::abs(b));
 }
@@ -219,7 +221,22 @@ Message CouplerLink::step(const Message& request) {
 
 Message CouplerLink::control(const Message& request) {
     endpoint_.send(request);
-    return await_reply(request, MessageType::ack);
+    if (request.type() != MessageType::checkpoint) {
+        return await_reply(request, MessageType::ack);
+    }
+    // A checkpoint once asked for is waited for in full, also after a stop signal: it is what the stop
+    // keeps, and a big state on a slow disk takes longer than the stop's grace (PROTOCOL.md §8). The
+    // receive deadline, which the participant's heartbeats restart, still bounds it.
+    const std::chrono::milliseconds grace = endpoint_.options().stop_grace;
+    endpoint_.set_stop_grace(checkpoint_stop_grace);
+    try {
+        Message ack = await_reply(request, MessageType::ack);
+        endpoint_.set_stop_grace(grace);
+        return ack;
+    } catch (...) {
+        endpoint_.set_stop_grace(grace);
+        throw;
+    }
 }
 
 Message CouplerLink::await_reply(const Message& request, MessageType expected) {
@@ -253,6 +270,9 @@ void CouplerLink::shutdown() noexcept {
         return;
     }
     ended_ = true;
+    if (!endpoint_.ever_connected()) {
+        return; // nobody to tell: waiting for a connection would only delay the stop (PROTOCOL.md §8)
+    }
     try {
         const Message request(MessageType::shutdown);
         endpoint_.send(request, shutdown_wait);
@@ -266,6 +286,9 @@ void CouplerLink::abort(const std::string& reason) noexcept {
         return;
     }
     ended_ = true;
+    if (!endpoint_.ever_connected()) {
+        return; // as for shutdown: a participant that never connected cannot read why
+    }
     try {
         Message request(MessageType::abort);
         request.set("reason", reason);

@@ -2,6 +2,7 @@
 
 #include "capsim/core/build_info.hpp"
 #include "capsim/core/error.hpp"
+#include "capsim/recording/last_steps.hpp"
 #include "capsim/recording/layout.hpp"
 
 #include <algorithm>
@@ -97,14 +98,20 @@ void ExchangeRecording::exchange(const std::string& role, const protocol::Messag
         // The buffer only ever holds the steps after the last recorded one: those before it are not the
         // run's last, and the file's steps stay in order.
         last_.clear();
+        last_bytes_ = 0;
         write({role, request, reply});
         count_time();
         return;
     }
     if (schedule_.enabled && schedule_.last > 0) {
         last_.push_back({role, request, reply});
+        last_bytes_ += bytes_of(last_.back());
+        // record.last steps, and never more than the budget verify_last_steps_fit checked them against (a
+        // surface step's tensions add arrays): the memory of the ring is bounded either way.
         while (last_.size() >
-               static_cast<std::size_t>(schedule_.last) * std::max<std::size_t>(roles_.size(), 1)) {
+                   static_cast<std::size_t>(schedule_.last) * std::max<std::size_t>(roles_.size(), 1) ||
+               (last_bytes_ > static_cast<std::size_t>(2 * last_steps_budget_bytes) && last_.size() > 1)) {
+            last_bytes_ -= bytes_of(last_.front());
             last_.pop_front();
         }
     }
@@ -130,8 +137,19 @@ void ExchangeRecording::close() {
 void ExchangeRecording::write_buffered() {
     while (!last_.empty()) {
         write(last_.front());
+        last_bytes_ -= bytes_of(last_.front());
         last_.pop_front();
     }
+}
+
+std::size_t ExchangeRecording::bytes_of(const Exchange& exchange) {
+    std::size_t bytes = 0;
+    for (const protocol::Message* message : {&exchange.request, &exchange.reply}) {
+        for (const protocol::Array& array : message->arrays()) {
+            bytes += array.byte_size();
+        }
+    }
+    return bytes;
 }
 
 void ExchangeRecording::write(const Exchange& exchange) {

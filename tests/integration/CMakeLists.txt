@@ -62,3 +62,11 @@ capsim_integration_tests(shared_memory_tests.py NAMES shared_memory_identical sh
 # The Python package python/ (capsim), installed into a temporary folder with pip, reads a run folder
 # (docs/installing.md).
 capsim_integration_tests(python_package_tests.py NAMES python_package)
+
+# Bounds a hostile or careless case must not break (docs/running.md, "Hostile input"): the recording's last
+# steps, the 5 s stop bound with a participant that exits at once or never connects, a stop signal at random
+# moments (about 40 s) and during a slow checkpoint; the culprit named for a stranger's bytes on tcp; the
+# run's housekeeping removed however it ended.
+capsim_integration_tests(bound_tests.py NAMES record_last_bounded participant_exits_at_once
+    signal_while_waiting_for_hello signal_at_random_moments slow_stop_checkpoint foreign_connections
+    housekeeping)

@@ -6,10 +6,11 @@ W = sum k/2 (l - l0)^2 with k = E: a real, if cruder, membrane model), and can b
 protocol so that the integration tests can check how the coupler refuses it:
 
   fake_participant.py --endpoint ADDR [--mode springs|bad-version|bad-units|bad-node-count|fail-at-step|
-                      slow-at-step] [--step N] [--seconds S]
+                      slow-at-step|slow-checkpoint] [--step N] [--seconds S]
 
 slow-at-step computes step N for S seconds, sending a heartbeat every half second meanwhile (a slow but
-live solver).
+live solver). slow-checkpoint offers checkpoints and takes S seconds for each, heartbeating (a big state on
+a slow disk); its file is empty.
 """
 import argparse
 import struct
@@ -88,7 +89,7 @@ def main():
     p.add_argument("--endpoint", required=True)
     p.add_argument("--mode", default="springs",
                    choices=["springs", "bad-version", "bad-units", "bad-node-count", "fail-at-step",
-                            "slow-at-step", "wrong-key", "no-key"])
+                            "slow-at-step", "slow-checkpoint", "wrong-key", "no-key"])
     p.add_argument("--step", type=int, default=3)
     p.add_argument("--seconds", type=float, default=4.0)
     p.add_argument("--role", default="membrane")
@@ -108,7 +109,7 @@ def main():
         sock.curve_secretkey = secret.encode()
     sock.connect(args.endpoint)
     hello = {"role": args.role, "solver": args.solver_name, "solver_version": "1",
-             "capabilities": "", "units.dx": 0.5 if args.mode == "bad-units" else 1, "units.dt": 1,
+             "capabilities": "checkpoint" if args.mode == "slow-checkpoint" else "", "units.dx": 0.5 if args.mode == "bad-units" else 1, "units.dt": 1,
              "units.rho0": 1, "force_convention": "nodal_force_on_fluid",
              "ib_kernel": "cosine4" if args.role == "fluid" else "none"}
     send(sock, "hello", attrs=hello, version=2 if args.mode == "bad-version" else 1)
@@ -147,6 +148,15 @@ def main():
             send(sock, "step_reply", step, t,
                  {"energy": repr(energy), "compute_seconds": repr(time.perf_counter() - start)},
                  [("forces", forces)])
+        elif mtype == "checkpoint" and args.mode == "slow-checkpoint":  # a big state, a slow disk
+            start = time.perf_counter()
+            while time.perf_counter() - start < args.seconds:
+                send(sock, "heartbeat", step, t)
+                time.sleep(0.5)
+            open(attrs["path"], "wb").close()
+            send(sock, "ack", step, t)
+        elif mtype == "restore" and args.mode == "slow-checkpoint":
+            send(sock, "ack", step, t)
         elif mtype == "shutdown":
             send(sock, "ack", step, t)
             return 0

@@ -348,11 +348,14 @@ def test_curve(runs):
     folder = run_folder(os.path.join(runs, "keys"))
     for role in ("membrane", "fluid"):
         command = open(os.path.join(folder, role + ".command")).read()
-        check(f"--curve-keys {folder}/keys/{role}.key" in command, f"the {role} got no key file: {command}")
-    check(not os.path.exists(os.path.join(folder, "keys")), "the key files outlived the run")
+        check(f"--curve-keys {folder}/tmp/keys/{role}.key" in command, f"the {role} got no key file: {command}")
+    check(not os.path.exists(os.path.join(folder, "tmp")), "the key files outlived the run")
     # With another key the ZAP handler sees it (and the coupler names it); without CURVE the handshake fails
     # before any key is offered.
-    for mode, said in (("wrong-key", "offered the CURVE key"), ("no-key", "and was refused")):
+    # The launcher names the membrane command that lacked CURVE, and a process with another key as none of
+    # the run's (not the coupler, which reported it).
+    for mode, said, named in (("wrong-key", "offered the CURVE key", "a process that is not part of the run was refused"),
+                              ("no-key", "and was refused", "membrane failed: a process without CURVE")):
         runs_mode = os.path.join(runs, mode)
         case = make_case(runs, tcp + f'[membrane]\ncommand = "/usr/bin/python3 {FAKE} --mode {mode}"\n',
                          name=mode)
@@ -365,8 +368,10 @@ def test_curve(runs):
         closed = time.monotonic() - start_time
         log = read_log(run_folder(runs_mode), "coupler")
         check(p.returncode != 0, f"a membrane with {mode} took part in the run")
-        check("a process that is not the membrane tried to connect to the membrane endpoint" in log and said in log,
+        who = "a process that is not the membrane" if mode == "wrong-key" else "a process without CURVE"
+        check(f"{who} tried to connect to the membrane endpoint" in log and said in log,
               f"the coupler does not name the refused process ({mode}):\n{log[-1500:]}")
+        check(named in err, f"the launcher does not name the culprit ({mode}):\n{err[-1500:]}")
         check("fake-participant" not in log, f"the coupler read the hello of the refused process ({mode})")
         check(took < 20 and closed < 20, f"the refusal ({mode}) took {took:.1f} s, its output closed after "
               f"{closed:.1f} s:\n{err}\n{left}")

@@ -25,7 +25,7 @@ def two_grid_run(runs, extra, name):
     with h5py.File(os.path.join(folder, "exchange.h5"), "r") as f:
         recorded = {role: dict(f[f"handshake/{role}/setup/attributes"].attrs) for role in ("membrane", "fluid")}
         velocities = f["steps/fluid/reply/arrays/velocities"][()]
-    leftovers = glob.glob(os.path.join(folder, "ipc", "*.shm"))
+    leftovers = glob.glob(os.path.join(folder, "tmp", "ipc", "*.shm"))
     check(not leftovers, f"{name}: the segments outlive the run: {leftovers}")
     for role, attributes in recorded.items():
         check("shared_memory" not in attributes, f"{name}: exchange.h5 records the {role}'s segment: a replay "

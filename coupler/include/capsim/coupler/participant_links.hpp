@@ -32,6 +32,9 @@ public:
     virtual bool sharing(const protocol::ParticipantLink& /*link*/) const { return false; }
     /// From now on, while the coupler waits for one link, the others hear that it is alive at `*step`.
     virtual void keep_each_other_alive(const std::int64_t* /*step*/) {}
+    /// Before the first step: from now on a stop signal lets the step under way finish and the stop's
+    /// checkpoint be written (the links wait out the coupler's stop grace); before it, the run stops at once.
+    virtual void steps_begin() {}
     /// At the end of the run, before the participants are told to stop. Never throws.
     virtual void release() noexcept {}
 };

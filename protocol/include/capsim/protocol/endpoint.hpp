@@ -35,6 +35,11 @@ private:
     std::string peer_;
 };
 
+/// The peer() of a PeerError that blames no participant but a process that is none of the run's (a
+/// second connection, another CURVE key, bytes that are not ZMTP): the coupler's failure file names it so,
+/// and the launcher says so instead of naming a participant or the coupler (docs/running.md).
+inline constexpr std::string_view foreign_peer = "foreign";
+
 /// SIGINT or SIGTERM arrived while waiting (see capsim/core/stop_signal.hpp).
 class StopRequested : public capsim::Error {
 public:
@@ -81,6 +86,11 @@ public:
     const std::string& address() const;
     const std::string& peer_role() const;
     const EndpointOptions& options() const;
+    /// Whether a peer has ever connected (a participant that never started or exited at once has not).
+    bool ever_connected() const noexcept;
+    /// Changes options().stop_grace from the next receive or send on: the coupler waits out none before
+    /// its first step, when a stop has nothing to finish (PROTOCOL.md §8).
+    void set_stop_grace(std::chrono::milliseconds grace);
 
     /// Sends `message`; throws PeerError when the peer is gone or the message cannot leave in time (within
     /// the receive timeout: a message waits for a connection, ZMQ_IMMEDIATE).

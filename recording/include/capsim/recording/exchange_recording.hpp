@@ -70,6 +70,7 @@ private:
 
     void write(const Exchange& exchange);
     void write_buffered();
+    static std::size_t bytes_of(const Exchange& exchange);
     /// Appends the arrays and numeric attributes of `message` under `prefix`; `seen` collects the paths.
     void append_message(RoleLayout& layout, const std::string& prefix, const protocol::Message& message,
                         std::set<std::string>& seen);
@@ -82,6 +83,7 @@ private:
     std::vector<std::string> roles_;
     std::map<std::string, RoleLayout> layouts_;
     std::deque<Exchange> last_;
+    std::size_t last_bytes_ = 0; ///< the bytes of the arrays in last_
     std::set<std::string> warned_;
     bool flushed_ = false;
     bool closed_ = false;
