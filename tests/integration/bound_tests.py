@@ -45,11 +45,11 @@ def check_no_leftovers(folder):
 def test_record_last_bounded(runs):
     """record.last = 100000 on a level-7 mesh (163842 nodes, 18.75 MiB a step) used to be accepted and to
     grow the coupler until std::bad_alloc: --check and the run refuse it before anything is allocated,
-    naming the sizes and the largest record.last that fits. A ring that fits (100 steps of a level-5 mesh,
-    117 MiB, near the 128 MiB budget) is written at Ctrl-C within the 5 s bound."""
+    naming the sizes and the largest record.last that fits. A ring that fits (50 steps of a level-5 mesh,
+    59 MiB, near the 64 MiB budget) is written at Ctrl-C within the 5 s bound."""
     case = make_case(runs, "[capsule]\nmesh_level = 7\n[record]\nlast = 100000\n", name="huge")
     code, text = coupler_check(case)
-    check(code != 0 and "record.last = 100000" in text and "163842 nodes" in text and "at most 6" in text,
+    check(code != 0 and "record.last = 100000" in text and "163842 nodes" in text and "at most 3" in text,
           f"--check did not refuse the ring: exit {code}\n{text[-1500:]}")
     started_at = time.monotonic()
     code, out, err = run(case, runs, timeout=60)
@@ -60,15 +60,15 @@ def test_record_last_bounded(runs):
 
     sub = os.path.join(runs, "fits")
     os.makedirs(sub)
-    p, folder, procs = start_long_run(sub, "[capsule]\nmesh_level = 5\n[record]\nlast = 100\n", 50)
-    os.killpg(p.pid, signal.SIGINT)  # Ctrl-C: after 250 steps, the ring is full
+    p, folder, procs = start_long_run(sub, "[capsule]\nmesh_level = 5\n[record]\nlast = 50\n", 40)
+    os.killpg(p.pid, signal.SIGINT)  # Ctrl-C: after 200 steps, the ring is full
     took, out, err = stop_time(p, procs, 20)
     check(p.returncode == 130, f"exit {p.returncode} after Ctrl-C\n{out}\n{err}")
-    check(took < STOP_WITHIN, f"Ctrl-C took {took:.1f} s with a full ring of 100 steps (bound {STOP_WITHIN} s)")
+    check(took < STOP_WITHIN, f"Ctrl-C took {took:.1f} s with a full ring of 50 steps (bound {STOP_WITHIN} s)")
     check("killed" not in err, f"a process was killed:\n{err}")
     with h5py.File(os.path.join(folder, "exchange.h5"), "r") as f:
         steps = f["steps/membrane/step"][()] if "steps/membrane/step" in f else None
-    check(steps is not None and len(steps) >= 200, f"the last steps were not written: {steps}")  # 100 + 100
+    check(steps is not None and len(steps) >= 150, f"the last steps were not written: {steps}")  # 100 + 50
     print(f"Ctrl-C with a full ring: every process stopped in {took:.2f} s; {len(steps)} steps recorded")
 
 

@@ -12,8 +12,9 @@ namespace capsim::recording {
 struct RecordSchedule;
 
 /// The most bytes the last steps may hold in memory: written at a stop, compressed, they must fit its 5 s
-/// bound (measured: 234 MiB took 4 s from Ctrl-C to the end of every process on one of two cores, 117 MiB 2).
-inline constexpr std::int64_t last_steps_budget_bytes = std::int64_t{128} << 20;
+/// bound on a loaded machine (measured from Ctrl-C to the end of every process on two cores: 234 MiB 4 s
+/// and 117 MiB 2.8 s alone, 117 MiB over 5 s beside the test suite; 64 MiB leaves room for that).
+inline constexpr std::int64_t last_steps_budget_bytes = std::int64_t{64} << 20;
 
 /// What one recorded step of a capsule of `node_count` nodes holds: the five N x 3 float64 arrays of the
 /// exchange (the positions to the membrane, its forces, the positions and forces to the fluid, its
