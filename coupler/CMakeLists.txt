@@ -5,6 +5,7 @@ capsim_add_module(coupler
             src/motion_mode.cpp src/mesh_drift.cpp src/volume_budget.cpp
             src/capsule_setup.cpp src/capsule_set.cpp src/run_outputs.cpp src/progress.cpp src/checkpoints.cpp src/coupler_run.cpp
             src/participant_endpoints.cpp src/socket_links.cpp src/coupling_step.cpp
+            src/membrane_participants.cpp src/membrane_exchange.cpp src/run_inputs.cpp
             src/observers/mach_guard.cpp src/observers/diagnostic_rows.cpp src/observers/surfaces.cpp
             src/observers/fluid_fields.cpp src/observers/flushes.cpp
     PUBLIC_DEPS capsim::core capsim::capsule capsim::membrane capsim::protocol capsim::recording capsim::io

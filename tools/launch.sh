@@ -16,6 +16,10 @@
 #    coupler to flush and stop the participants, with the same 5 s bound.
 
 declare -A run_pids=()
+# The participants started, by role, in the order they were started: "membrane", the further membrane
+# participants "membrane-2", "membrane-3", ... of a case that splits its capsules (protocol/PROTOCOL.md §6),
+# then "fluid".
+participant_roles=()
 # The participants' process groups (each is started in a session of its own, setsid, its pid the group's
 # id): a participant's children (a Python membrane started from a shell script) go with it. Kept after the
 # participant is reaped, for the final sweep of stop_all. (A script's background child is never a group
@@ -231,6 +235,7 @@ start_participant() {
         setsid "${command[@]}" --endpoint "$endpoint" "${curve[@]}" >>"$run_dir/$role.log" 2>&1 {nap_fd}<&- &
     run_pids[$role]=$!
     run_groups[$role]=$!
+    participant_roles+=("$role")
     write_launcher_file "$run_dir/$role.pid" "${run_pids[$role]}
 "
 }
@@ -309,7 +314,7 @@ start_and_follow() {
     . "$root/protocol/run_contract.env"
     say "run folder $run_dir$([ "${1:-}" = --restart ] && printf ' (restart from its newest checkpoint)')"
     local reason # a restart's coupler writes them anew
-    reason=$(rm -f "$run_dir/launch/membrane" "$run_dir/launch/fluid" "$run_dir/$capsim_failure_file" 2>&1) ||
+    reason=$(rm -f "$run_dir/launch/membrane" "$run_dir/launch/membrane-"* "$run_dir/launch/fluid" "$run_dir/$capsim_failure_file" 2>&1) ||
         die "cannot remove the old launch files in $run_dir/launch (${reason##*: })"
 
     trap 'on_stop_signal 2' INT
@@ -353,6 +358,12 @@ start_and_follow() {
             fi
         done
         start_participant "$role" "$bin"
+    done
+    # The coupler binds the fluid's endpoint after every membrane participant's (PROTOCOL.md §1): the
+    # launch files of the further membrane participants are all there now.
+    local file
+    for file in "$run_dir/launch/membrane-"*; do
+        if [ -s "$file" ]; then start_participant "${file##*/}" "$bin"; fi
     done
 
     # Follow: wait for the first process to end. Polled, not `wait -n`: a process that ended before the
@@ -422,18 +433,19 @@ start_and_follow() {
     # 3. the coupler, if it failed, or if a participant stopped because it lost its coupler (exit status 3:
     #    a coupler stopped or hung, which cannot say so itself);
     # 4. else whoever ended first.
-    local culprit=$first blamed="" why=""
+    local culprit=$first blamed="" why="" blamed_participant=""
     if [ -f "$run_dir/$capsim_failure_file" ]; then
         blamed=$(sed -n 1p "$run_dir/$capsim_failure_file")
         why=$(sed -n 2p "$run_dir/$capsim_failure_file")
     fi
     if [ -n "${ended[coupler]:-}" ] && [ "${ended[coupler]}" != 0 ]; then culprit=coupler; fi
     local lost_coupler=""
-    for role in membrane fluid; do
+    for role in "${participant_roles[@]}"; do
         if [ "${ended[$role]:-}" = "$capsim_exit_coupler_failed" ]; then culprit=coupler; lost_coupler=$role; fi
+        if [ "$blamed" = "$role" ]; then blamed_participant=$role; fi
     done
-    case $blamed in membrane | fluid) culprit=$blamed ;; esac
-    for role in membrane fluid; do
+    [ -z "$blamed_participant" ] || culprit=$blamed_participant
+    for role in "${participant_roles[@]}"; do
         if [[ "${ended[$role]:-}" =~ ^[0-9]+$ ]] && [ "${ended[$role]}" -gt 128 ]; then culprit=$role; break; fi
     done
     status=${ended[$culprit]:-}

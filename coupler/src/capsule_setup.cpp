@@ -4,10 +4,12 @@
 #include "capsim/core/process.hpp"
 #include "capsim/membrane/contact.hpp"
 #include "capsim/membrane/law.hpp"
+#include "capsim/protocol/role.hpp"
 #include "capsim/protocol/setup_messages.hpp"
 
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 namespace capsim::coupler {
@@ -202,19 +204,46 @@ protocol::Conventions expected_conventions(const CaseConfig& config, const std::
 
 protocol::Message membrane_setup(const CaseConfig& config, const DerivedParameters& derived,
                                  const CapsuleSet& capsules, std::int64_t start_step) {
-    const membrane::TriangleMesh& reference = capsules.combined();
+    MembranePart all{protocol::membrane_instance_name(0), config.membrane_solver.solver, {}};
+    for (std::size_t c = 0; c < capsules.size(); ++c) {
+        all.capsules.push_back(c);
+    }
+    return membrane_setup(config, derived, capsules, all, start_step);
+}
+
+protocol::Message membrane_setup(const CaseConfig& config, const DerivedParameters& derived,
+                                 const CapsuleSet& capsules, const MembranePart& part,
+                                 std::int64_t start_step) {
+    // A part of every capsule sets up the combined mesh itself; another, its capsules' meshes one after the
+    // other, in the order of its capsule list (PROTOCOL.md §6: a participant learns its capsules from its
+    // setup alone).
+    const bool whole = part.capsules.size() == capsules.size();
+    std::optional<CapsuleSet> own;
+    if (!whole) {
+        std::vector<std::string> names;
+        std::vector<membrane::TriangleMesh> meshes;
+        for (const std::size_t c : part.capsules) {
+            names.push_back(capsules.name(c));
+            meshes.push_back(capsules.mesh(c));
+        }
+        own.emplace(std::move(names), std::move(meshes));
+    }
+    const membrane::TriangleMesh& reference = whole ? capsules.combined() : own->combined();
     protocol::MembraneSetup setup;
     setup.node_count = static_cast<std::int64_t>(reference.node_count());
     setup.topology_hash = membrane::topology_hash_text(reference);
     setup.start_step = start_step;
     setup.threads = config.numerics.membrane_threads;
-    const CapsuleConfig& first = config.capsule_list().front();
+    const std::size_t first_index = part.capsules.front();
+    const CapsuleConfig& first = config.capsule_list()[first_index];
     setup.law = first.law;
-    setup.modulus_E = derived.modulus_E;
+    // The case's E for the whole set, as before there were parts; a part's own first capsule's otherwise.
+    const double first_E = whole ? derived.modulus_E : derived.capsules.at(first_index).modulus_E;
+    setup.modulus_E = first_E;
     setup.area_ratio_C = first.C;
-    if (config.membrane_solver.solver == "spring-network") {
+    if (part.solver == "spring-network") {
         // The reduced moduli of the case in lattice units: G_s from the law, a the capsule's radius.
-        const double G_s = membrane::make_law(first.law, {derived.modulus_E, first.C})->shear_modulus();
+        const double G_s = membrane::make_law(first.law, {first_E, first.C})->shear_modulus();
         const double a = derived.radius;
         const MembraneSolverConfig& s = config.membrane_solver;
         setup.bending_modulus = s.bending * G_s * a * a;
@@ -227,8 +256,8 @@ protocol::Message membrane_setup(const CaseConfig& config, const DerivedParamete
     // Several capsules: each one's size, law and moduli (PROTOCOL.md §6); one capsule's setup is as before.
     std::vector<std::int32_t> sizes;
     std::vector<double> moduli;
-    if (capsules.size() > 1) {
-        for (std::size_t c = 0; c < capsules.size(); ++c) {
+    if (part.capsules.size() > 1) {
+        for (const std::size_t c : part.capsules) {
             const CapsuleConfig& capsule = config.capsule_list()[c];
             sizes.push_back(static_cast<std::int32_t>(capsules.mesh(c).node_count()));
             sizes.push_back(static_cast<std::int32_t>(capsules.mesh(c).triangle_count()));

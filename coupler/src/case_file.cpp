@@ -233,7 +233,10 @@ void check_combinations(const CaseConfig& c, const toml::value& root, Problems& 
             root.contains("capsule") && root.at("capsule").contains("C"), problems);
     }
     const MembraneSolverConfig spring_defaults;
-    if (c.membrane_solver.solver != "spring-network") {
+    const bool springs = std::any_of(c.capsules.begin(), c.capsules.end(), [&](const CapsuleConfig& capsule) {
+        return (capsule.solver.empty() ? c.membrane_solver.solver : capsule.solver) == "spring-network";
+    });
+    if (c.membrane_solver.solver != "spring-network" && !springs) {
         for (const auto& [key, value, fallback] :
              {std::tuple{"bending", c.membrane_solver.bending, spring_defaults.bending},
               {"spring_x0", c.membrane_solver.spring_x0, spring_defaults.spring_x0},

@@ -151,6 +151,11 @@ const std::vector<Key>& schema() {
                             "the unit capsule rotated about x, then y, then z by these angles in degrees "
                             "before it is placed (an oblate spheroid's axis is z unrotated)",
                             Range{-360.0, 360.0}));
+        k.push_back(declare("capsule", "solver", &CaseConfig::capsule, &CapsuleConfig::solver,
+                            "the membrane solver that computes this capsule (as membrane.solver); empty: "
+                            "membrane.solver. Capsules of different solvers go to different membrane "
+                            "participants (docs/architecture.md, several membrane participants)",
+                            {}, names_of_table(membrane_solvers)));
         k.push_back(declare("contact", "enabled", &CaseConfig::contact, &ContactConfig::enabled,
                             "repel the nodes of different capsules from each other (and from the walls, "
                             "with contact.walls) when closer than contact.cutoff (docs/contact.md)"));
@@ -260,7 +265,8 @@ const std::vector<Key>& schema() {
         k.push_back(declare("transport", "host", &CaseConfig::transport, &TransportConfig::host,
                             "tcp: the address the coupler binds (loopback unless set)"));
         k.push_back(declare("transport", "port", &CaseConfig::transport, &TransportConfig::port,
-                            "tcp: membrane at port, fluid at port + 1; 0: any free ports",
+                            "tcp: membrane at port, fluid at port + 1, a further membrane participant "
+                            "membrane-k at port + k; 0: any free ports",
                             Range{0.0, 65534.0}));
         k.push_back(declare("transport", "curve", &CaseConfig::transport, &TransportConfig::curve,
                             "tcp: encrypt and authenticate with ZeroMQ CURVE keys made for the run (the "
@@ -298,6 +304,11 @@ const std::vector<Key>& schema() {
         k.push_back(declare(
             "membrane", "volume_modulus", &CaseConfig::membrane_solver, &MembraneSolverConfig::volume_modulus,
             "spring-network: k_v a / G_s of the volume constraint; 0: none", Range{0.0, 1e6}));
+        k.push_back(declare("membrane", "processes", &CaseConfig::membrane_solver,
+                            &MembraneSolverConfig::processes,
+                            "membrane participants each solver's capsules are split over, contiguously in "
+                            "the case's order (at most one per capsule); each is a process of its own",
+                            Range{1.0, 64.0}));
         k.push_back(declare("fluid", "command", &CaseConfig::fluid, &RoleConfig::command,
                             "program playing the fluid and its arguments, run without a shell (as "
                             "membrane.command); empty: capsim-fluid"));

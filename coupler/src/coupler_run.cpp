@@ -2,6 +2,7 @@
 
 #include "coupling_step.hpp"
 #include "observers/observers.hpp"
+#include "run_inputs.hpp"
 #include "run_report.hpp"
 #include "socket_links.hpp"
 #include "step_times.hpp"
@@ -12,6 +13,7 @@
 #include "capsim/coupler/checkpoints.hpp"
 #include "capsim/coupler/derived_parameters.hpp"
 #include "capsim/coupler/integrator.hpp"
+#include "capsim/coupler/membrane_participants.hpp"
 #include "capsim/coupler/run_outputs.hpp"
 #include "capsim/coupler/volume_budget.hpp"
 #include "capsim/io/text_file.hpp"
@@ -42,71 +44,6 @@ double seconds_between(Clock::time_point a, Clock::time_point b) {
 
 void write_text(const fs::path& path, const std::string& text) {
     io::write_text_file(path.string(), text); // whole or not at all, a failure named with its reason
-}
-
-/// A file's bytes: every input's go into the fingerprint.
-std::string read_text(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    CAPSIM_VERIFY(in, "cannot read the input '" << path.string() << "'");
-    std::stringstream text;
-    text << in.rdbuf();
-    return text.str();
-}
-
-/// The run folder keeps a copy of every file the case names (RUN/inputs/<name>), made at the first start;
-/// the run reads the copy, and so does a restart, whatever became of the original since. Returns the copy.
-fs::path keep_input(const fs::path& run_dir, const std::string& original, bool restart) {
-    const fs::path kept = run_dir / "inputs" / fs::path(original).filename();
-    if (!restart || !fs::exists(kept)) {
-        if (!fs::is_regular_file(original)) {
-            return original; // the case's check names it (prepare_case)
-        }
-        std::error_code error;
-        fs::create_directories(kept.parent_path(), error);
-        CAPSIM_VERIFY(!error,
-                      "cannot make the folder " << kept.parent_path().string() << ": " << error.message());
-        io::write_text_file(kept.string(), read_text(original));
-        return kept;
-    }
-    std::error_code error;
-    if (!fs::exists(original, error) || read_text(original) != read_text(kept)) {
-        std::cout << "capsim-coupler: " << original << " is not as it was when the run started; the restart "
-                  << "reads the run's copy " << kept.string() << "\n";
-    }
-    return kept;
-}
-
-/// The inputs of a run: the case file as run, then each file it names (read from the run's copies).
-std::vector<std::pair<RunInput, std::string>> run_inputs(CaseConfig& config, const fs::path& run_dir,
-                                                         bool restart) {
-    std::vector<std::pair<RunInput, std::string>> inputs;
-    inputs.push_back({{"case.toml", config.path, ""}, config.text});
-    const std::string original_template = config.capsule.mesh_file;
-    for (std::size_t i = 0; i < config.capsules.size(); ++i) {
-        CapsuleConfig& capsule = config.capsules[i];
-        if (capsule.mesh_file.empty()) {
-            continue;
-        }
-        const std::string original = capsule.mesh_file;
-        const fs::path kept = keep_input(run_dir, original, restart);
-        if (fs::is_regular_file(kept)) {
-            capsule.mesh_file = kept.string();
-            if (original == original_template) {
-                config.capsule.mesh_file = kept.string();
-            }
-            // Each file once, however many capsules share it; named as the case names it.
-            const std::string key = config.capsules.size() == 1
-                                        ? "capsule.mesh_file"
-                                        : "capsules[" + std::to_string(i) + "].mesh_file";
-            const bool seen = std::any_of(inputs.begin(), inputs.end(), [&](const auto& input) {
-                return input.first.file == kept.string();
-            });
-            if (!seen) {
-                inputs.push_back({{key, kept.string(), ""}, read_text(kept)});
-            }
-        }
-    }
-    return inputs;
 }
 
 /// The contact of the case in lattice units (docs/contact.md), or none: off, or one capsule and no walls.
@@ -152,7 +89,7 @@ struct CouplerRun::Impl {
         if (config.capsules.empty()) { // a config built in code: [capsule] alone
             config.capsules = {config.capsule};
         }
-        origin_ = make_origin(run_inputs(config, run_dir, restart));
+        origin_ = make_origin(detail::run_inputs(config, run_dir, restart));
         const CaseGeometry geometry = prepare_case(config);
         derived = geometry.derived;
         capsules.emplace(place_capsules(config, geometry.units, derived));
@@ -177,8 +114,9 @@ private:
     void open_links();
     /// Hellos, setups and readies of every link; then the step, the observers and, on a restart, the state.
     void handshake();
-    void make_observers(const protocol::ParticipantIdentity& membrane,
-                        const protocol::ParticipantIdentity& fluid);
+    /// Sets up each membrane participant with its capsules (PROTOCOL.md §6); returns their links.
+    std::vector<protocol::ParticipantLink*> setup_membranes();
+    void make_observers();
     void say_how_participants_keep_state() const;
     /// The loop from first_step_ to the end; n is the step under way.
     void loop(std::int64_t& n);
@@ -192,8 +130,7 @@ private:
     /// Closes every observer, last first; returns the failures (outputs that could not be completed).
     std::vector<std::string> close_observers() noexcept;
     std::vector<std::pair<std::string, double>> numbers() const;
-    std::vector<std::pair<std::string, std::string>> texts(const protocol::ParticipantIdentity& m,
-                                                           const protocol::ParticipantIdentity& f) const;
+    std::vector<std::pair<std::string, std::string>> texts() const;
 
     CheckpointOrigin origin_;                 ///< what this run's checkpoints belong to
     std::optional<CheckpointReader> restart_; ///< the checkpoint a restart goes on from
@@ -201,7 +138,8 @@ private:
     std::optional<Checkpoints> checkpoints_;
     std::unique_ptr<recording::ExchangeRecording> recording_;
     std::deque<recording::RecordedLink> recorded_;  ///< the layer around each link (none: forwards)
-    std::vector<protocol::ParticipantLink*> links_; ///< by role, in the order of protocol::all_roles
+    std::vector<MembranePart> membrane_parts_;      ///< the membrane participants, in the order of links_
+    std::vector<protocol::ParticipantLink*> links_; ///< the membrane participants', then the fluid's
     std::optional<detail::CouplingStep> step_;
     std::optional<RunOutputs> outputs_;
     const detail::DiagnosticRows* rows_ = nullptr;        ///< among observers_
@@ -252,9 +190,11 @@ int CouplerRun::Impl::run() {
 
 void CouplerRun::Impl::open_links() {
     std::vector<protocol::ParticipantLink*> opened;
-    for (Role role : protocol::all_roles) {
-        opened.push_back(&factory->open(role, config));
+    membrane_parts_ = membrane_parts(config);
+    for (const MembranePart& part : membrane_parts_) {
+        opened.push_back(&factory->open(part.role, config));
     }
+    opened.push_back(&factory->open(protocol::to_string(Role::fluid), config));
     if (config.record.enabled) {
         // A restart records the steps it runs to a file of its own: the first run's stays as it was.
         const std::string name =
@@ -329,20 +269,16 @@ void CouplerRun::Impl::handshake() {
     for (protocol::ParticipantLink* link : links_) {
         link->await_hello(expected_conventions(config, link->role()));
     }
-    protocol::ParticipantLink& membrane = *links_[0];
-    protocol::ParticipantLink& fluid = *links_[1];
+    std::vector<protocol::ParticipantLink*> membranes = setup_membranes();
+    protocol::ParticipantLink& fluid = *links_.back();
     const std::size_t nodes = reference().node_count();
-    CAPSIM_VERIFY(
-        capsules->size() == 1 || protocol::has_capability(membrane.identity(), protocol::capability_capsules),
-        "the case holds " << capsules->size() << " capsules, and the membrane (" << membrane.identity().solver
-                          << ") does not say it computes several (capability \""
-                          << protocol::capability_capsules << "\", PROTOCOL.md §5)");
-    membrane.setup(
-        factory->transport_setup(membrane_setup(config, derived, *capsules, first_step_), membrane, nodes));
     fluid.setup(
         factory->transport_setup(fluid_setup(config, derived, reference(), first_step_), fluid, nodes));
-    std::cout << "membrane: " << membrane.identity().solver << " " << membrane.identity().version
-              << "; fluid: " << fluid.identity().solver << " " << fluid.identity().version << "\n";
+    for (const protocol::ParticipantLink* link : links_) { // "membrane: ...; fluid: ..." with one membrane
+        std::cout << (link == links_.front() ? "" : "; ") << link->role() << ": " << link->identity().solver
+                  << " " << link->identity().version;
+    }
+    std::cout << "\n";
     std::string shared;
     for (const protocol::ParticipantLink* link : links_) {
         if (factory->sharing(*link)) {
@@ -364,9 +300,14 @@ void CouplerRun::Impl::handshake() {
         derived.refined
             ? std::array<double, 3>{0.0, 0.0, 0.0}
             : std::array<double, 3>{static_cast<double>(derived.nx), static_cast<double>(derived.ny), 0.0};
-    step_.emplace(membrane, fluid, *capsules, make_integrator(config.numerics.integrator), std::move(volumes),
-                  period, contact_parameters(config, derived), recording_.get(), times_);
-    make_observers(membrane.identity(), fluid.identity());
+    std::vector<std::vector<std::size_t>> parts;
+    for (const MembranePart& part : membrane_parts_) {
+        parts.push_back(part.capsules);
+    }
+    step_.emplace(std::move(membranes), std::move(parts), fluid, *capsules,
+                  make_integrator(config.numerics.integrator), std::move(volumes), period,
+                  contact_parameters(config, derived), recording_.get(), times_);
+    make_observers();
     if (restart_) {
         restore_checkpoint(*restart_, links_, [this](StateArchive& archive) { serialize(archive); });
     }
@@ -385,13 +326,34 @@ void CouplerRun::Impl::say_how_participants_keep_state() const {
     }
 }
 
-void CouplerRun::Impl::make_observers(const protocol::ParticipantIdentity& membrane,
-                                      const protocol::ParticipantIdentity& fluid) {
+std::vector<protocol::ParticipantLink*> CouplerRun::Impl::setup_membranes() {
+    std::vector<protocol::ParticipantLink*> membranes;
+    for (std::size_t i = 0; i < membrane_parts_.size(); ++i) {
+        const MembranePart& part = membrane_parts_[i];
+        protocol::ParticipantLink& link = *links_[i];
+        CAPSIM_VERIFY(part.capsules.size() == 1 ||
+                          protocol::has_capability(link.identity(), protocol::capability_capsules),
+                      "the " << link.role() << " computes " << part.capsules.size() << " capsules, and it ("
+                             << link.identity().solver << ") does not say it computes several (capability \""
+                             << protocol::capability_capsules << "\", PROTOCOL.md §5)");
+        std::size_t nodes = 0;
+        for (const std::size_t c : part.capsules) {
+            nodes += capsules->mesh(c).node_count();
+        }
+        link.setup(factory->transport_setup(membrane_setup(config, derived, *capsules, part, first_step_),
+                                            link, nodes));
+        membranes.push_back(&link);
+    }
+    return membranes;
+}
+
+void CouplerRun::Impl::make_observers() {
+    const protocol::ParticipantIdentity& fluid = links_.back()->identity();
     std::optional<ResumePoint> resume;
     if (restart_) {
         resume = ResumePoint{first_step_, derived.shear_rate};
     }
-    outputs_.emplace(run_dir, numbers(), texts(membrane, fluid), capsules->names(), resume);
+    outputs_.emplace(run_dir, numbers(), texts(), capsules->names(), resume);
     auto rows = std::make_unique<detail::DiagnosticRows>(*capsules, *outputs_, *step_, derived,
                                                          config.output.diagnostics_every);
     rows_ = rows.get();
@@ -401,7 +363,7 @@ void CouplerRun::Impl::make_observers(const protocol::ParticipantIdentity& membr
     observers_.push_back(detail::make_output_flushes(*outputs_, config.output.flush_every));
     observers_.push_back(detail::make_surfaces(*outputs_, *capsules, derived.surface_every, derived.steps));
     if (derived.fluid_every > 0 && protocol::has_capability(fluid, protocol::capability_output)) {
-        observers_.push_back(detail::make_fluid_fields(*outputs_, *links_[1], derived.fluid_every,
+        observers_.push_back(detail::make_fluid_fields(*outputs_, *links_.back(), derived.fluid_every,
                                                        derived.steps, derived.shear_rate));
     }
     observers_.push_back(detail::make_progress(
@@ -460,7 +422,7 @@ int CouplerRun::Impl::finish(std::int64_t n, const std::string& failure, const s
     if (!failure.empty()) {
         std::cerr << "capsim-coupler: error at step " << n << ": " << failure << '\n';
         report_incomplete();
-        if (protocol::role_named(failed_role)) {
+        if (protocol::role_of_instance(failed_role)) {
             // For the launcher, which names the process that failed: its role, then the reason.
             try {
                 write_text(run_dir / protocol::run_contract::failure_file,
@@ -517,10 +479,14 @@ std::vector<std::pair<std::string, double>> CouplerRun::Impl::numbers() const {
             {"box", config.flow.box}};
 }
 
-std::vector<std::pair<std::string, std::string>>
-CouplerRun::Impl::texts(const protocol::ParticipantIdentity& m,
-                        const protocol::ParticipantIdentity& f) const {
+std::vector<std::pair<std::string, std::string>> CouplerRun::Impl::texts() const {
     const CapsuleConfig& first = config.capsules.front();
+    const protocol::ParticipantIdentity& f = links_.back()->identity();
+    std::string membrane_texts; // of several membrane participants, each one's, "; "-separated
+    for (std::size_t i = 0; i + 1 < links_.size(); ++i) {
+        const protocol::ParticipantIdentity& m = links_[i]->identity();
+        membrane_texts.append(i == 0 ? "" : "; ").append(m.solver).append(" ").append(m.version);
+    }
     std::string names;
     for (const std::string& name : capsules->names()) {
         names.append(names.empty() ? "" : ",").append(name);
@@ -533,7 +499,7 @@ CouplerRun::Impl::texts(const protocol::ParticipantIdentity& m,
             {"kernel", config.numerics.kernel},
             {"precision", config.numerics.precision},
             {"keep_volume", first.keep_volume ? "true" : "false"},
-            {"membrane_solver", m.solver + " " + m.version},
+            {"membrane_solver", membrane_texts},
             {"fluid_solver", f.solver + " " + f.version},
             {"theta_unit", "radian"},
             {"units", "fine lattice: dx = dt = rho0 = 1"}};

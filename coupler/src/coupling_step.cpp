@@ -26,14 +26,15 @@ void verify_finite(std::span<const double> values, const char* what, std::int64_
 
 } // namespace
 
-CouplingStep::CouplingStep(protocol::ParticipantLink& membrane, protocol::ParticipantLink& fluid,
+CouplingStep::CouplingStep(std::vector<protocol::ParticipantLink*> membranes,
+                           std::vector<std::vector<std::size_t>> parts, protocol::ParticipantLink& fluid,
                            const CapsuleSet& capsules, std::unique_ptr<NodeIntegrator> integrator,
                            std::vector<VolumeBudget> volumes, std::array<double, 3> period,
                            std::optional<membrane::ContactParameters> contact,
                            const recording::ExchangeRecording* recording, StepTimes& times)
-    : membrane_(membrane)
+    : membranes_(membranes, std::move(parts), capsules)
     , fluid_(fluid)
-    , links_{&membrane, &fluid}
+    , links_(membranes)
     , capsules_(capsules)
     , positions_(capsules.combined().nodes)
     , integrator_(std::move(integrator))
@@ -45,6 +46,7 @@ CouplingStep::CouplingStep(protocol::ParticipantLink& membrane, protocol::Partic
     , times_(times) {
     CAPSIM_VERIFY(volumes_.size() == capsules.size(),
                   capsules.size() << " capsules need as many volume budgets, not " << volumes_.size());
+    links_.push_back(&fluid);
 }
 
 protocol::Array CouplingStep::fluid_positions(const protocol::Array& positions) const {
@@ -82,26 +84,21 @@ const StepState& CouplingStep::exchange(std::int64_t n, double kt, bool last, bo
     // they arrived: the protocol lends arrays to ZeroMQ instead of copying them (codec.hpp).
     const protocol::Array positions("positions", std::vector<double>(positions_.begin(), positions_.end()),
                                     static_cast<std::uint32_t>(N), 3);
-    protocol::Message to_membrane(protocol::MessageType::step, n, time);
-    to_membrane.add(positions);
-    if (tensions) {
-        to_membrane.set(std::string(protocol::step_key::tensions), 1);
-    }
-    from_membrane_ = membrane_.step(to_membrane);
+    membranes_.step(positions, n, time, tensions);
     const auto t1 = Clock::now();
-    membrane_reply_ = protocol::MembraneStepReply::read(
-        from_membrane_, N, capsules_.combined().triangle_count(), tensions,
-        capsules_.size() > 1 ? std::optional(capsules_.size()) : std::nullopt);
-    verify_finite(membrane_reply_.forces, "the membrane force", n);
+    const protocol::MembraneStepReply& membrane_reply = membranes_.reply();
+    verify_finite(membrane_reply.forces, "the membrane force", n);
 
     protocol::Message to_fluid(protocol::MessageType::step, n, time);
-    sent_forces_.emplace(forces_with_contact(from_membrane_.array(protocol::step_key::forces)));
+    sent_forces_.emplace(forces_with_contact(membranes_.forces()));
     to_fluid.add(fluid_positions(positions)).add(*sent_forces_);
     from_fluid_ = fluid_.step(to_fluid);
     const auto t2 = Clock::now();
     fluid_reply_ = protocol::FluidStepReply::read(from_fluid_, N);
     verify_finite(fluid_reply_.velocities, "the fluid velocity", n);
-    report_unknown_keys(membrane_reply_, membrane_, protocol::MembraneStepReply::keys());
+    for (const MembraneExchange::Part& part : membranes_.parts()) {
+        report_unknown_keys(part.reply, *part.link, protocol::MembraneStepReply::keys());
+    }
     report_unknown_keys(fluid_reply_, fluid_, protocol::FluidStepReply::keys());
 
     add_times(seconds_between(t0, t1), seconds_between(t1, t2),
@@ -111,7 +108,7 @@ const StepState& CouplingStep::exchange(std::int64_t n, double kt, bool last, bo
     state_.kt = kt;
     state_.last = last;
     state_.positions = positions_;
-    state_.membrane = &membrane_reply_;
+    state_.membrane = &membrane_reply;
     state_.fluid = &fluid_reply_;
     return state_;
 }
@@ -136,7 +133,7 @@ protocol::Array CouplingStep::forces_with_contact(const protocol::Array& membran
             return membrane_forces;
         }
     }
-    std::vector<double> forces(membrane_reply_.forces.begin(), membrane_reply_.forces.end());
+    std::vector<double> forces(membrane_forces.f64().begin(), membrane_forces.f64().end());
     const membrane::ContactStats stats =
         membrane::add_contact_forces(positions_, capsule_of_node_, *contact_, forces);
     ContactSummary& r = contact_totals_;
@@ -167,7 +164,7 @@ void CouplingStep::report_unknown_keys(const protocol::StepReplyCommon& reply,
 }
 
 void CouplingStep::add_times(double membrane_round_trip, double fluid_round_trip, double recorded) {
-    const double membrane_compute = membrane_reply_.compute_seconds.value_or(0.0);
+    const double membrane_compute = membranes_.reply().compute_seconds.value_or(0.0);
     const double fluid_compute = fluid_reply_.compute_seconds.value_or(0.0);
     times_.membrane += membrane_compute;
     times_.fluid += fluid_compute;
@@ -185,9 +182,12 @@ void CouplingStep::add_times(double membrane_round_trip, double fluid_round_trip
 }
 
 void CouplingStep::heed_stop_signals(std::int64_t n) const {
-    for (const auto& [link, reply] : {std::pair<protocol::ParticipantLink*, const protocol::StepReplyCommon*>{
-                                          &membrane_, &membrane_reply_},
-                                      {&fluid_, &fluid_reply_}}) {
+    std::vector<std::pair<protocol::ParticipantLink*, const protocol::StepReplyCommon*>> replies;
+    for (const MembraneExchange::Part& part : membranes_.parts()) {
+        replies.emplace_back(part.link, &part.reply);
+    }
+    replies.emplace_back(&fluid_, &fluid_reply_);
+    for (const auto& [link, reply] : replies) {
         if (reply->stop_signal && !stop_requested()) {
             std::cout << "capsim-coupler: the " << link->role() << " got signal " << *reply->stop_signal
                       << " at step " << n << ": the run stops after it\n";

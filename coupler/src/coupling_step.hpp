@@ -1,10 +1,11 @@
 #pragma once
 // One coupling step of the run (docs/architecture.md, the data flow of one step): the exchange
-//   1. membrane <- X^n;  F^n, energy -> coupler
+//   1. each membrane participant <- its capsules' X^n;  their F^n, energy -> coupler (membrane_exchange.hpp)
 //   2. fluid <- X^n, F^n;  U^n, health -> coupler
 // and the integration X^{n+1} = X^n + dt U^n (seed eq. 4, or Adams-Bashforth 2) with the volume budget
 // (volume_budget.hpp). What watches the run is not here: the observers see each step's StepState.
 
+#include "membrane_exchange.hpp"
 #include "step_times.hpp"
 
 #include "capsim/coupler/capsule_set.hpp"
@@ -30,14 +31,16 @@ namespace capsim::coupler::detail {
 
 class CouplingStep {
 public:
-    /// The step between `membrane` and `fluid` for the nodes of `capsules` (X^0: their reference meshes;
-    /// the set must outlive the step), `volumes` the budget of each capsule. Along an axis whose `period`
+    /// The step between the membrane participants `membranes` (the i-th computing the capsules
+    /// `parts[i]`) and `fluid` for the nodes of `capsules` (X^0: their reference meshes; the set must
+    /// outlive the step), `volumes` the budget of each capsule. Along an axis whose `period`
     /// is not 0 (a periodic axis of one grid), the fluid is sent the positions wrapped into [0, period),
     /// everyone else keeps them unwrapped, so that a capsule crossing the face stays whole (PROTOCOL.md §6).
     /// With `contact`, its forces (between capsules, and with the walls) are added to the membrane's before
     /// they go to the fluid (docs/contact.md). `recording` (or none) is the layer the links record through,
     /// whose writing time is the coupler's.
-    CouplingStep(protocol::ParticipantLink& membrane, protocol::ParticipantLink& fluid,
+    CouplingStep(std::vector<protocol::ParticipantLink*> membranes,
+                 std::vector<std::vector<std::size_t>> parts, protocol::ParticipantLink& fluid,
                  const CapsuleSet& capsules, std::unique_ptr<NodeIntegrator> integrator,
                  std::vector<VolumeBudget> volumes, std::array<double, 3> period,
                  std::optional<membrane::ContactParameters> contact,
@@ -51,7 +54,7 @@ public:
 
     std::span<const double> positions() const { return positions_; }
     /// F^n and U^n of the last exchange.
-    std::span<const double> forces() const { return membrane_reply_.forces; }
+    std::span<const double> forces() const { return membranes_.reply().forces; }
     std::span<const double> velocities() const { return fluid_reply_.velocities; }
     /// Capsule c's volume budget.
     VolumeBudget& volume(std::size_t capsule) { return volumes_[capsule]; }
@@ -63,7 +66,7 @@ public:
     std::span<const double> fluid_forces() const { return sent_forces_ ? sent_forces_->f64() : forces(); }
     /// The contact's figures of the last exchange (zero without contact, or where it was not needed).
     const membrane::ContactStats& last_contact() const { return last_contact_; }
-    /// Every link, in the order of a step.
+    /// Every link, in the order of a step: the membrane participants, then the fluid.
     std::span<protocol::ParticipantLink* const> links() const { return links_; }
     /// The nodes, the integrator's history and the volume budget (checkpoints).
     void serialize(StateArchive& archive);
@@ -83,9 +86,9 @@ private:
     /// The forces for the fluid: the membrane's, plus the contact's where it acts.
     protocol::Array forces_with_contact(const protocol::Array& membrane_forces);
 
-    protocol::ParticipantLink& membrane_;
+    MembraneExchange membranes_;
     protocol::ParticipantLink& fluid_;
-    protocol::ParticipantLink* links_[2];
+    std::vector<protocol::ParticipantLink*> links_;
     const CapsuleSet& capsules_;
     std::vector<double> positions_;
     std::unique_ptr<NodeIntegrator> integrator_;
@@ -98,9 +101,7 @@ private:
     std::optional<protocol::Array> sent_forces_;
     const recording::ExchangeRecording* recording_;
     StepTimes& times_;
-    protocol::Message from_membrane_; ///< the replies as received: the read ones below view them
-    protocol::Message from_fluid_;
-    protocol::MembraneStepReply membrane_reply_;
+    protocol::Message from_fluid_; ///< the reply as received: fluid_reply_ views it
     protocol::FluidStepReply fluid_reply_;
     std::set<std::string> reported_keys_;
     StepState state_;

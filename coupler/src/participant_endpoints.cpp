@@ -18,7 +18,11 @@ std::string bind_address(const TransportConfig& t, const fs::path& socket_dir, c
     if (t.kind == "ipc") {
         return "ipc://" + (socket_dir / (role + ".sock")).string();
     }
-    const int offset = role == "membrane" ? 0 : 1;
+    // membrane at port, fluid at port + 1 (as before there were several membranes), membrane-k at port + k.
+    const std::string_view instance = role;
+    const int offset = role == "membrane" ? 0
+                       : role == "fluid"  ? 1
+                                          : std::stoi(std::string(instance.substr(instance.rfind('-') + 1)));
     const std::string port = t.port == 0 ? "*" : std::to_string(t.port + offset);
     return "tcp://" + t.host + ":" + port;
 }

@@ -2,6 +2,7 @@
 
 #include "capsim/core/error.hpp"
 #include "capsim/core/names.hpp"
+#include "capsim/coupler/membrane_participants.hpp"
 #include "capsim/protocol/run_contract.hpp"
 
 #include <chrono>
@@ -9,11 +10,11 @@
 
 namespace capsim::coupler {
 
-protocol::ParticipantLink& InProcessLinks::open(protocol::Role role, const CaseConfig& /*config*/) {
+protocol::ParticipantLink& InProcessLinks::open(const std::string& role, const CaseConfig& /*config*/) {
     const auto found = participants_.find(role);
     CAPSIM_VERIFY(found != participants_.end() && found->second != nullptr,
-                  "no in-process participant for the role " << protocol::role_name(role));
-    return links_.emplace_back(*found->second, protocol::to_string(role));
+                  "no in-process participant for the role " << role);
+    return links_.emplace_back(*found->second, role);
 }
 
 namespace detail {
@@ -30,15 +31,15 @@ public:
         options_.stop_grace = protocol::run_contract::coupler_stop_grace;
     }
 
-    protocol::ParticipantLink& open(protocol::Role role, const CaseConfig& config) override {
-        const std::string name = protocol::to_string(role);
-        if (role == protocol::Role::membrane) {
+    protocol::ParticipantLink& open(const std::string& role, const CaseConfig& config) override {
+        if (protocol::role_of_instance(role) == protocol::Role::membrane) {
+            // Each membrane participant runs its capsules' solver; a case's own program plays every one.
             const auto& solver =
-                entry_named(membrane_solvers, "membrane solver", config.membrane_solver.solver);
+                entry_named(membrane_solvers, "membrane solver", membrane_part(config, role).solver);
             return links_.emplace_back(
-                endpoints_.bind(name, options_, config.membrane.command, solver.program));
+                endpoints_.bind(role, options_, config.membrane.command, solver.program));
         }
-        return links_.emplace_back(endpoints_.bind(name, options_, config.fluid.command, "capsim-fluid"));
+        return links_.emplace_back(endpoints_.bind(role, options_, config.fluid.command, "capsim-fluid"));
     }
 
     protocol::Message transport_setup(protocol::Message setup, const protocol::ParticipantLink& link,

@@ -6,6 +6,7 @@
 #include "capsim/core/fingerprint.hpp"
 #include "capsim/core/stop_signal.hpp"
 #include "capsim/protocol/population_precisions.hpp"
+#include "capsim/protocol/role.hpp"
 #include "capsim/protocol/setup_messages.hpp"
 #include "capsim/protocol/shared_segment.hpp"
 
@@ -124,9 +125,13 @@ void verify_conventions(const Conventions& expected, const Conventions& declared
 
 void verify_identity(const ParticipantIdentity& identity, const std::string& role,
                      const Conventions& expected) {
-    CAPSIM_VERIFY(identity.role == role, "the process at the " << role << " endpoint says it is a '"
-                                                               << identity.role << "', not a '" << role
-                                                               << "'");
+    // At the endpoint of a membrane instance ("membrane-2") a membrane may say the role it plays or the
+    // instance's name: a participant learns which capsules it computes from its setup alone (PROTOCOL.md §6).
+    const bool plays = identity.role == role ||
+                       (role_named(identity.role) && role_named(identity.role) == role_of_instance(role));
+    CAPSIM_VERIFY(plays, "the process at the " << role << " endpoint says it is a '" << identity.role
+                                               << "', not a '" << std::string(role.substr(0, role.find('-')))
+                                               << "'");
     verify_conventions(expected, identity.conventions, role);
 }
 

@@ -4,6 +4,7 @@
 //   capsim-replay serve --recording FILE --role ROLE [--rtol R] [--atol A] --endpoint ADDRESS
 //                       [--receive-timeout S]
 #include "capsim/protocol/participant_main.hpp"
+#include "capsim/protocol/role.hpp"
 #include "capsim/replay/drive.hpp"
 #include "capsim/replay/serve.hpp"
 
@@ -99,8 +100,9 @@ int main(int argc, char** argv) {
             return usage("bad argument '" + arg + " " + value + "'");
         }
     }
-    if (options.recording.empty() || (options.role != "membrane" && options.role != "fluid")) {
-        return usage("--recording and --role membrane|fluid are required");
+    // Any role a run may have: "membrane", "membrane-2", ... (one per membrane participant), "fluid".
+    if (options.recording.empty() || !capsim::protocol::role_of_instance(options.role)) {
+        return usage("--recording and --role membrane|membrane-K|fluid are required");
     }
     if (mode == "drive") {
         return capsim::replay::drive(options, std::cout, std::cerr);

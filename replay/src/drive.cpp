@@ -2,6 +2,7 @@
 
 #include "capsim/core/error.hpp"
 #include "capsim/core/temporary_folder.hpp"
+#include "capsim/protocol/role.hpp"
 #include "capsim/protocol/session.hpp"
 #include "capsim/recording/recording.hpp"
 
@@ -49,9 +50,18 @@ private:
     pid_t pid_ = -1;
 };
 
-std::string own_participant(const std::string& role) {
-    const fs::path self = fs::read_symlink("/proc/self/exe");
-    return (self.parent_path() / ("capsim-" + role)).string();
+/// capsim's program that played `role` in the recording: the membrane solver its hello named
+/// (capsim-membrane-spring too), where that is a program beside this one; else capsim's program for the role
+/// ("membrane-2" is a membrane: capsim-membrane).
+std::string own_participant(const std::string& role, const std::string& recorded_solver) {
+    const fs::path folder = fs::read_symlink("/proc/self/exe").parent_path();
+    const auto kind = protocol::role_of_instance(role);
+    if (kind == protocol::Role::membrane && recorded_solver.rfind("capsim-membrane", 0) == 0 &&
+        recorded_solver.find('/') == std::string::npos && fs::is_regular_file(folder / recorded_solver)) {
+        return (folder / recorded_solver).string();
+    }
+    return (folder / ("capsim-" + std::string(protocol::role_name(kind.value_or(protocol::Role::membrane)))))
+        .string();
 }
 
 protocol::Conventions expected_of(const recording::Recording& recording, const std::string& role) {
@@ -101,7 +111,8 @@ int drive(const DriveOptions& options, std::ostream& out, std::ostream& err) {
                                    options.role);
         std::optional<ChildProcess> child;
         if (options.endpoint.empty()) {
-            child.emplace(options.command.empty() ? own_participant(options.role) : options.command,
+            child.emplace(options.command.empty() ? own_participant(options.role, recorded.solver)
+                                                  : options.command,
                           link.endpoint().address());
         } else {
             out << "waiting for the " << options.role << " at " << link.endpoint().address() << "\n";

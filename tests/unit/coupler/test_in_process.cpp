@@ -111,8 +111,8 @@ TEST_CASE(
     {
         coupler::CouplerRun run(
             coupler::read_case_file(case_path.string()), in_process, false,
-            std::make_unique<coupler::InProcessLinks>(std::map<protocol::Role, protocol::Participant*>{
-                {protocol::Role::membrane, &membrane}, {protocol::Role::fluid, &fluid}}));
+            std::make_unique<coupler::InProcessLinks>(
+                std::map<std::string, protocol::Participant*>{{"membrane", &membrane}, {"fluid", &fluid}}));
         REQUIRE(run.run() == 0);
     }
     REQUIRE(fs::exists(in_process / "summary.txt"));

@@ -5,6 +5,7 @@
 #include "capsim/coupler/capsule_set.hpp"
 #include "capsim/coupler/case_config.hpp"
 #include "capsim/coupler/derived_parameters.hpp"
+#include "capsim/coupler/membrane_participants.hpp"
 #include "capsim/membrane/mesh.hpp"
 #include "capsim/protocol/message.hpp"
 #include "capsim/protocol/session.hpp"
@@ -46,9 +47,14 @@ CapsuleSet place_capsules(const CaseConfig& config, std::span<const membrane::Tr
 protocol::Conventions expected_conventions(const CaseConfig& config, const std::string& role);
 
 /// The membrane's setup for all `capsules` (PROTOCOL.md §6: several capsules add their sizes, laws and
-/// moduli).
+/// moduli), computed by [membrane] solver.
 protocol::Message membrane_setup(const CaseConfig& config, const DerivedParameters& derived,
                                  const CapsuleSet& capsules, std::int64_t start_step);
+/// The setup of the membrane participant `part`: its capsules alone, one after the other (PROTOCOL.md §6,
+/// several membrane participants).
+protocol::Message membrane_setup(const CaseConfig& config, const DerivedParameters& derived,
+                                 const CapsuleSet& capsules, const MembranePart& part,
+                                 std::int64_t start_step);
 protocol::Message fluid_setup(const CaseConfig& config, const DerivedParameters& derived,
                               const membrane::TriangleMesh& reference, std::int64_t start_step);
 

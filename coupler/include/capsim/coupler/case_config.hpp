@@ -34,6 +34,8 @@ struct CapsuleConfig {
     /// The unit capsule rotated about the x, then the y, then the z axis by these angles (degrees) before it
     /// is placed: an oblate spheroid's symmetry axis, z unrotated, is tilted by the first two.
     std::array<double, 3> orientation{0.0, 0.0, 0.0};
+    /// The membrane solver that computes this capsule (membrane_solvers); empty: [membrane] solver.
+    std::string solver;
 };
 
 /// The short-range repulsion between capsules and with the walls (docs/contact.md), in units of the case.
@@ -110,6 +112,8 @@ struct MembraneSolverConfig {
     double spring_x0 = 0.45;          ///< l0 / l_m of the worm-like-chain springs
     double global_area_modulus = 0.0; ///< k_a / G_s
     double volume_modulus = 0.0;      ///< k_v a / G_s
+    /// The membrane participants each solver's capsules are split over (membrane_participants.hpp).
+    int processes = 1;
 };
 
 struct CaseConfig {

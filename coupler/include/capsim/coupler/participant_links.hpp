@@ -13,15 +13,17 @@
 #include <cstdint>
 #include <deque>
 #include <map>
+#include <string>
 
 namespace capsim::coupler {
 
 class LinkFactory {
 public:
     virtual ~LinkFactory() = default;
-    /// The link to the participant of `role` in the run of `config`; called once per role, in the order of
-    /// protocol::all_roles. The link lives as long as the factory.
-    virtual protocol::ParticipantLink& open(protocol::Role role, const CaseConfig& config) = 0;
+    /// The link to the participant called `role` in the run of `config` (a protocol::role_of_instance name:
+    /// "membrane", "membrane-2", ..., "fluid"); called once per participant, the membrane participants
+    /// first (membrane_participants.hpp), then the fluid. The link lives as long as the factory.
+    virtual protocol::ParticipantLink& open(const std::string& role, const CaseConfig& config) = 0;
     /// `setup` as it goes to `link`: a transport may add its own keys (a shared segment over ipc).
     virtual protocol::Message transport_setup(protocol::Message setup,
                                               const protocol::ParticipantLink& /*link*/,
@@ -36,16 +38,17 @@ public:
     virtual void release() noexcept {}
 };
 
-/// Participants in the coupler's own process: each role served by a Participant object (which must
-/// outlive the factory) through a protocol::InProcessLink.
+/// Participants in the coupler's own process: each participant, by its role's name ("membrane",
+/// "membrane-2", "fluid"), served by a Participant object (which must outlive the factory) through a
+/// protocol::InProcessLink.
 class InProcessLinks final : public LinkFactory {
 public:
-    explicit InProcessLinks(std::map<protocol::Role, protocol::Participant*> participants)
+    explicit InProcessLinks(std::map<std::string, protocol::Participant*> participants)
         : participants_(std::move(participants)) {}
-    protocol::ParticipantLink& open(protocol::Role role, const CaseConfig& config) override;
+    protocol::ParticipantLink& open(const std::string& role, const CaseConfig& config) override;
 
 private:
-    std::map<protocol::Role, protocol::Participant*> participants_;
+    std::map<std::string, protocol::Participant*> participants_;
     std::deque<protocol::InProcessLink> links_;
 };
 

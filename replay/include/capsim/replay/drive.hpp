@@ -13,7 +13,7 @@ namespace capsim::replay {
 
 struct DriveOptions {
     std::string recording; ///< exchange.h5
-    std::string role;      ///< "membrane" or "fluid"
+    std::string role;      ///< "membrane", "membrane-K" (protocol::role_of_instance) or "fluid"
     std::string command;   ///< the participant (gets --endpoint ADDRESS); empty: capsim's own, beside us
     std::string endpoint;  ///< bind here and wait for a participant started by someone else; empty: start one
     Tolerance tolerance;
