@@ -357,13 +357,16 @@ start_and_follow() {
                 return 1
             fi
         done
+        if [ "$role" = fluid ]; then
+            # The coupler binds the fluid's endpoint after every membrane participant's (PROTOCOL.md §1):
+            # the launch files of the further membrane participants are all there now. They start before
+            # the fluid, so that a started fluid means every participant started.
+            local file
+            for file in "$run_dir/launch/membrane-"*; do
+                if [ -s "$file" ]; then start_participant "${file##*/}" "$bin"; fi
+            done
+        fi
         start_participant "$role" "$bin"
-    done
-    # The coupler binds the fluid's endpoint after every membrane participant's (PROTOCOL.md §1): the
-    # launch files of the further membrane participants are all there now.
-    local file
-    for file in "$run_dir/launch/membrane-"*; do
-        if [ -s "$file" ]; then start_participant "${file##*/}" "$bin"; fi
     done
 
     # Follow: wait for the first process to end. Polled, not `wait -n`: a process that ended before the

@@ -107,7 +107,7 @@ def kill_leftovers(runs):
     if not left:
         return
     for folder, _, files in os.walk(runs):
-        for role in ("membrane", "fluid"):
+        for role in participant_roles(files):
             if role + ".pid" in files:
                 text = open(os.path.join(folder, role + ".pid")).read().strip()
                 if text.isdigit() and session_leader(int(text)):
@@ -158,10 +158,17 @@ def read_log(folder, role):
     return open(path).read() if os.path.exists(path) else ""
 
 
+def participant_roles(files):
+    """The participants' roles among the names `files` of a run folder: membrane, fluid and the further
+    membrane participants membrane-2, ... (protocol/PROTOCOL.md §1) that have a .pid file."""
+    extra = sorted(f[:-4] for f in files if re.fullmatch(r"membrane-[1-9][0-9]*\.pid", f))
+    return ["membrane"] + extra + ["fluid"]
+
+
 def pids(folder):
     """The processes the launcher started, from the .pid files it could write (a full disk leaves one empty)."""
     out = {}
-    for role in ("coupler", "membrane", "fluid"):
+    for role in ["coupler"] + participant_roles(os.listdir(folder)):
         path = os.path.join(folder, role + ".pid")
         text = open(path).read().strip() if os.path.exists(path) else ""
         if text:

@@ -10,6 +10,7 @@
 #include "capsim/fluid/participant.hpp"
 #include "capsim/io/hdf5.hpp"
 #include "capsim/membrane/participant.hpp"
+#include "capsim/membrane/spring_participant.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -149,4 +150,53 @@ TEST_CASE("a setup whose start_step is not a step is refused by every participan
         CHECK_THROWS_WITH(fluid.setup(to_fluid),
                           Catch::Contains("attribute 'start_step'") && Catch::Contains(value));
     }
+}
+
+namespace {
+
+/// Two of the tiny capsules side by side on one grid, with `membrane` in [membrane] and `right` among the
+/// keys of the right one.
+std::string two_tiny_capsules(const std::string& membrane, const std::string& right) {
+    return "[capsule]\nmesh_level = 2\nG = 0.05\n[[capsules]]\nname = \"left\"\ncentre = [-1.6, 0, 0]\n"
+           "[[capsules]]\nname = \"right\"\ncentre = [1.6, 0, 0]\n" +
+           right + "\n[membrane]\n" + membrane +
+           "\n[flow]\nkt_end = 0.1\nbox = 6\n[numerics]\nradius = 4\nrefinement = \"none\"\n"
+           "[output]\ndiagnostics_every = 5\nsurface_every_kt = 0.05\nfluid_every_kt = 0\n";
+}
+
+/// Runs `text` in process in `folder` with `membranes` by role.
+void run_in_process(const std::string& text, const fs::path& folder,
+                    std::map<std::string, protocol::Participant*> membranes) {
+    fs::create_directories(folder);
+    fluid::FluidParticipant fluid;
+    membranes.emplace("fluid", &fluid);
+    coupler::CouplerRun run(coupler::parse_case(text, (folder / "case.toml").string()), folder, false,
+                            std::make_unique<coupler::InProcessLinks>(std::move(membranes)));
+    REQUIRE(run.run() == 0);
+}
+
+} // namespace
+
+TEST_CASE(
+    "two capsules split over two membrane participants write the diagnostics of one bit for bit and mixed "
+    "solvers run to the end",
+    "[coupler][in_process]") {
+    const fs::path root = fresh_folder("split");
+    membrane::MembraneParticipant one, two;
+    run_in_process(two_tiny_capsules("", ""), root / "one", {{"membrane", &one}});
+    run_in_process(two_tiny_capsules("processes = 2", ""), root / "two",
+                   {{"membrane", &one}, {"membrane-2", &two}});
+    require_same_datasets(root / "one" / "diagnostics.h5", root / "two" / "diagnostics.h5");
+
+    membrane::SpringMembraneParticipant springs;
+    run_in_process(two_tiny_capsules("", "solver = \"spring-network\""), root / "mixed",
+                   {{"membrane", &one}, {"membrane-2", &springs}});
+    const io::Hdf5Reader mixed((root / "mixed" / "diagnostics.h5").string());
+    const io::Hdf5Reader fe((root / "one" / "diagnostics.h5").string());
+    // The left capsule stays on the finite elements: only its neighbour's solver changed.
+    const auto D_mixed = mixed.read("D@left").values, D_fe = fe.read("D@left").values;
+    REQUIRE(D_mixed.size() == D_fe.size());
+    CHECK(D_mixed.back() == Approx(D_fe.back()).epsilon(3e-3));
+    CHECK(mixed.read("D@right").values.back() != D_fe.back());
+    fs::remove_all(root);
 }

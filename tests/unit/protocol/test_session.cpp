@@ -2,6 +2,7 @@
 // over real ZeroMQ sockets (loopback tcp); the test plays the coupler through CouplerLink.
 #include "capsim/core/stop_signal.hpp"
 #include "capsim/core/temporary_folder.hpp"
+#include "capsim/protocol/role.hpp"
 #include "capsim/protocol/session.hpp"
 #include "capsim/protocol/shared_segment.hpp"
 
@@ -364,4 +365,31 @@ TEST_CASE("a shared segment that cannot be made or mapped is refused with the fi
                       Catch::Contains("has 256 bytes, the setup says 512"));
     CHECK_THROWS_WITH(SharedSegment::create(base / "odd.shm", 100),
                       Catch::Contains("a positive multiple of 128"));
+}
+
+TEST_CASE("the membrane role has the instances membrane and membrane-k and a membrane may say either") {
+    CHECK(membrane_instance_name(0) == "membrane");
+    CHECK(membrane_instance_name(1) == "membrane-2");
+    CHECK(membrane_instance_name(11) == "membrane-12");
+    for (const char* name : {"membrane", "membrane-2", "membrane-12"}) {
+        CHECK(role_of_instance(name) == Role::membrane);
+    }
+    CHECK(role_of_instance("fluid") == Role::fluid);
+    for (const char* name : {"membrane-1", "membrane-0", "membrane-02", "membrane-", "membrane-x", "fluid-2",
+                             "coupler", "membrane-2a"}) {
+        INFO(name);
+        CHECK_FALSE(role_of_instance(name));
+    }
+    ParticipantIdentity membrane;
+    membrane.role = "membrane";
+    membrane.conventions.kernel = "none";
+    Conventions expected;
+    expected.kernel = "none";
+    CHECK_NOTHROW(verify_identity(membrane, "membrane-2", expected));
+    membrane.role = "membrane-2";
+    CHECK_NOTHROW(verify_identity(membrane, "membrane-2", expected));
+    CHECK_THROWS_WITH(verify_identity(membrane, "membrane-3", expected),
+                      Catch::Contains("says it is a 'membrane-2', not a 'membrane'"));
+    membrane.role = "fluid";
+    CHECK_THROWS_WITH(verify_identity(membrane, "membrane-2", expected), Catch::Contains("not a 'membrane'"));
 }

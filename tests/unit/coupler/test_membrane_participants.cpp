@@ -1,0 +1,124 @@
+// Several membrane participants (docs/case-file.md; PROTOCOL.md §6): the capsules grouped by solver in the
+// order of first appearance, each solver's split over [membrane] processes, and each participant's setup
+// holding its capsules alone.
+#include "capsim/coupler/capsule_setup.hpp"
+#include "capsim/coupler/case_config.hpp"
+#include "capsim/coupler/membrane_participants.hpp"
+#include "capsim/protocol/setup_messages.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <string>
+
+using namespace capsim::coupler;
+
+namespace {
+
+/// Capsules side by side along x, 3 a apart, the `i`-th with the keys `keys[i]`.
+std::string capsules_case(const std::vector<std::string>& keys, const std::string& membrane = "") {
+    std::string text =
+        "[numerics]\nrefinement = \"none\"\nradius = 4\n[flow]\nbox = 16\n[capsule]\nmesh_level = "
+        "1\n[membrane]\n" +
+        membrane + "\n";
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+        text.append("[[capsules]]\ncentre = [")
+            .append(std::to_string(3.0 * static_cast<double>(i) - 6.0))
+            .append(", 0, 0]\n")
+            .append(keys[i])
+            .append("\n");
+    }
+    return text;
+}
+
+std::vector<std::vector<std::size_t>> capsules_of(const std::vector<MembranePart>& parts) {
+    std::vector<std::vector<std::size_t>> out;
+    for (const MembranePart& part : parts) {
+        out.push_back(part.capsules);
+    }
+    return out;
+}
+
+} // namespace
+
+TEST_CASE("one solver and one process is the single participant 'membrane' of every capsule") {
+    const CaseConfig one = parse_case("[flow]\nRe = 0.1\n", "one.toml");
+    const auto parts = membrane_parts(one);
+    REQUIRE(parts.size() == 1);
+    CHECK(parts[0].role == "membrane");
+    CHECK(parts[0].solver == "finite-elements");
+    CHECK(parts[0].capsules == std::vector<std::size_t>{0});
+    const CaseConfig three = parse_case(capsules_case({"", "", ""}), "three.toml");
+    CHECK(capsules_of(membrane_parts(three)) == std::vector<std::vector<std::size_t>>{{0, 1, 2}});
+}
+
+TEST_CASE(
+    "capsules are grouped by solver in the order of first appearance and each solver split over processes") {
+    const std::string springs = "solver = \"spring-network\"";
+    const CaseConfig mixed = parse_case(capsules_case({springs, "", springs, ""}), "mixed.toml");
+    auto parts = membrane_parts(mixed);
+    REQUIRE(parts.size() == 2);
+    CHECK(parts[0].role == "membrane");
+    CHECK(parts[0].solver == "spring-network");
+    CHECK(parts[1].role == "membrane-2");
+    CHECK(parts[1].solver == "finite-elements");
+    CHECK(capsules_of(parts) == std::vector<std::vector<std::size_t>>{{0, 2}, {1, 3}});
+
+    const CaseConfig split = parse_case(capsules_case({"", "", "", "", ""}, "processes = 2"), "split.toml");
+    CHECK(capsules_of(membrane_parts(split)) == std::vector<std::vector<std::size_t>>{{0, 1}, {2, 3, 4}});
+    const CaseConfig both = parse_case(capsules_case({"", springs, "", springs}, "processes = 2"), "b.toml");
+    parts = membrane_parts(both);
+    CHECK(capsules_of(parts) == std::vector<std::vector<std::size_t>>{{0}, {2}, {1}, {3}});
+    CHECK(parts[3].role == "membrane-4");
+    CHECK(parts[3].solver == "spring-network");
+    CHECK(membrane_part(both, "membrane-3").capsules == std::vector<std::size_t>{1});
+    CHECK_THROWS_WITH(membrane_part(both, "membrane-5"),
+                      Catch::Contains("no membrane participant 'membrane-5'"));
+    // More processes than capsules: one capsule each.
+    const CaseConfig many = parse_case(capsules_case({"", ""}, "processes = 8"), "many.toml");
+    CHECK(capsules_of(membrane_parts(many)) == std::vector<std::vector<std::size_t>>{{0}, {1}});
+}
+
+TEST_CASE("a capsule's solver and membrane.processes are checked like every key") {
+    CHECK_THROWS_WITH(parse_case(capsules_case({"solver = \"springs\""}), "bad.toml"),
+                      Catch::Contains("springs") && Catch::Contains("spring-network"));
+    CHECK_THROWS_WITH(parse_case(capsules_case({""}, "processes = 0"), "bad.toml"),
+                      Catch::Contains("membrane.processes"));
+    // The spring network's moduli need a capsule on it, not necessarily [membrane] solver.
+    CHECK_NOTHROW(parse_case(capsules_case({"", "solver = \"spring-network\""}, "bending = 0.1"), "ok.toml"));
+    CHECK_THROWS_WITH(parse_case(capsules_case({"", ""}, "bending = 0.1"), "bad.toml"),
+                      Catch::Contains("'membrane.bending' needs membrane.solver"));
+}
+
+TEST_CASE("each membrane participant's setup holds its capsules alone with their sizes and laws and moduli") {
+    const CaseConfig config = parse_case(
+        capsules_case({"law = \"skalak\"\nC = 5\nG = 0.1", "solver = \"spring-network\"\nG = 0.2", ""},
+                      "bending = 0.5"),
+        "setup.toml");
+    const CaseGeometry g = prepare_case(config);
+    const CapsuleSet capsules = place_capsules(config, g.units, g.derived);
+    const auto parts = membrane_parts(config);
+    REQUIRE(capsules_of(parts) == std::vector<std::vector<std::size_t>>{{0, 2}, {1}});
+
+    // (The setups' arrays view their messages: each message kept while it is read.)
+    const capsim::protocol::Message fem_message = membrane_setup(config, g.derived, capsules, parts[0], 0);
+    const auto fem = capsim::protocol::MembraneSetup::read(fem_message);
+    const std::size_t n = capsules.mesh(0).node_count();
+    CHECK(fem.node_count == static_cast<std::int64_t>(2 * n));
+    CHECK(fem.capsule_sizes.size() == 4);
+    CHECK(fem.capsule_laws == std::vector<std::string>{"skalak", "neo-hookean"});
+    CHECK(fem.law == "skalak");
+    CHECK(fem.modulus_E == g.derived.capsules[0].modulus_E);
+    CHECK_FALSE(fem.bending_modulus);
+    // Capsule 2's nodes follow capsule 0's, as the coupler gathers them.
+    CHECK(fem.reference_nodes[3 * n] == capsules.mesh(2).nodes[0]);
+
+    const capsim::protocol::Message spring_message = membrane_setup(config, g.derived, capsules, parts[1], 0);
+    const auto springs = capsim::protocol::MembraneSetup::read(spring_message);
+    CHECK(springs.node_count == static_cast<std::int64_t>(n));
+    CHECK(springs.capsule_sizes.empty()); // one capsule: the setup of a run of one
+    CHECK(springs.modulus_E == g.derived.capsules[1].modulus_E);
+    CHECK(springs.reference_nodes[0] == capsules.mesh(1).nodes[0]);
+    CHECK(springs.triangles[0] == capsules.mesh(1).triangles[0]);
+    REQUIRE(springs.bending_modulus);
+    CHECK(*springs.bending_modulus > 0.0);
+}
