@@ -25,8 +25,9 @@ capsim_integration_tests(stop_tests.py NAMES
     launcher_killed)
 
 # Several membrane participants: capsules split by [membrane] processes and by each capsule's solver
-# (protocol/PROTOCOL.md §6), their recording replayed per role, a dead one named.
-capsim_integration_tests(multipart_tests.py NAMES split_bit_for_bit mixed_solvers split_replay kill_membrane_2)
+# (protocol/PROTOCOL.md §6), their recording replayed per role, a dead one named, a restart per role.
+capsim_integration_tests(multipart_tests.py NAMES split_bit_for_bit mixed_solvers split_replay kill_membrane_2
+                         split_restart)
 
 # The exchange recording, its replay and the stand-in participants.
 capsim_integration_tests(replay_tests.py NAMES recording replay_drive replay_serve standins stored_recording

@@ -144,5 +144,31 @@ def test_kill_membrane_2(runs):
     print(f"all processes stopped {stopped:.2f} s after kill -9 of the membrane-2")
 
 
+def test_split_restart(runs):
+    """A split run (finite elements and springs) whose membrane-2 alone gets SIGTERM: it says so in its next
+    reply, the coupler checkpoints every participant under its role and stops, the launcher names the
+    membrane-2, and the restart goes on to the uninterrupted run's outputs bit for bit."""
+    from restart_tests import compare_runs, restart, stopped_run
+
+    case = pair_case(runs, "long", right='solver = "spring-network"\n')
+    text = open(case).read().replace("kt_end = 0.3", "kt_end = 3")
+    open(case, "w").write(text.replace("fluid_every_kt = 0", "fluid_every_kt = 0.5\ncheckpoint_every_kt = 0.5"))
+    code, out, err = run(case, os.path.join(runs, "whole"))
+    check(code == 0, f"the uninterrupted run failed: {code}\n{out}\n{err}")
+    reference = run_folder(os.path.join(runs, "whole"))
+
+    def terminate_membrane_2(_, procs):
+        time.sleep(0.3)
+        os.kill(procs["membrane-2"], signal.SIGTERM)
+    folder, status, stop_log = stopped_run(os.path.join(runs, "stopped"), case, terminate_membrane_2)
+    check(status == 143 and "membrane-2 exited with status 143" in stop_log,
+          f"the launcher does not name the membrane-2 (exit {status}):\n{stop_log}")
+    check("the membrane-2 got signal 15" in read_log(folder, "coupler"), "the coupler does not name the membrane-2")
+    code, out, err = restart(folder)
+    check(code == 0, f"./capsim run --restart failed: {code}\n{out}\n{err}")
+    rows = compare_runs(reference, folder)
+    print(f"restarted split run: {rows} rows bit for bit the uninterrupted run's")
+
+
 if __name__ == "__main__":
     sys.exit(main(globals()))
