@@ -196,6 +196,29 @@ void check_capsules_apart(const CapsuleSet& capsules, const DerivedParameters& d
     }
 }
 
+std::optional<membrane::ContactParameters> contact_parameters(const CaseConfig& config,
+                                                              const DerivedParameters& derived) {
+    const ContactConfig& c = config.contact;
+    if (!c.enabled || (derived.capsules.size() == 1 && !c.walls)) {
+        return std::nullopt;
+    }
+    double stiffest = 0.0;
+    for (const CapsuleNumbers& capsule : derived.capsules) {
+        stiffest = std::max(stiffest, capsule.modulus_E);
+    }
+    membrane::ContactParameters p;
+    p.cutoff = c.cutoff;
+    p.strength = c.strength * stiffest; // E dx_f, dx_f = 1
+    p.walls = c.walls;
+    p.z_lower = 0.0;
+    p.z_upper = derived.nz;
+    if (!derived.refined) { // one grid is periodic in x and y
+        p.period_x = derived.nx;
+        p.period_y = derived.ny;
+    }
+    return p;
+}
+
 protocol::Conventions expected_conventions(const CaseConfig& config, const std::string& role) {
     protocol::Conventions conventions;
     conventions.kernel = role == "fluid" ? config.numerics.kernel : "none";

@@ -46,30 +46,6 @@ void write_text(const fs::path& path, const std::string& text) {
     io::write_text_file(path.string(), text); // whole or not at all, a failure named with its reason
 }
 
-/// The contact of the case in lattice units (docs/contact.md), or none: off, or one capsule and no walls.
-std::optional<membrane::ContactParameters> contact_parameters(const CaseConfig& config,
-                                                              const DerivedParameters& derived) {
-    const ContactConfig& c = config.contact;
-    if (!c.enabled || (derived.capsules.size() == 1 && !c.walls)) {
-        return std::nullopt;
-    }
-    double stiffest = 0.0;
-    for (const CapsuleNumbers& capsule : derived.capsules) {
-        stiffest = std::max(stiffest, capsule.modulus_E);
-    }
-    membrane::ContactParameters p;
-    p.cutoff = c.cutoff;
-    p.strength = c.strength * stiffest; // E dx_f, dx_f = 1
-    p.walls = c.walls;
-    p.z_lower = 0.0;
-    p.z_upper = derived.nz;
-    if (!derived.refined) { // one grid is periodic in x and y
-        p.period_x = derived.nx;
-        p.period_y = derived.ny;
-    }
-    return p;
-}
-
 } // namespace
 
 struct CouplerRun::Impl {

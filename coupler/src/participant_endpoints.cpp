@@ -35,7 +35,8 @@ std::string connect_address(const std::string& bound) {
 
 } // namespace
 
-ParticipantEndpoints::ParticipantEndpoints(const TransportConfig& transport, fs::path run_dir)
+ParticipantEndpoints::ParticipantEndpoints(const TransportConfig& transport, fs::path run_dir,
+                                           const std::string& longest_role)
     : transport_(transport)
     , run_dir_(std::move(run_dir)) {
     if (transport_.kind != "ipc") {
@@ -44,7 +45,7 @@ ParticipantEndpoints::ParticipantEndpoints(const TransportConfig& transport, fs:
     // 108 bytes with the terminating zero, as a deep sweep folder can exceed.
     constexpr std::size_t max_socket_path = 107;
     const fs::path in_run = run_dir_ / "ipc";
-    if ((in_run / "membrane.sock").string().size() <= max_socket_path) {
+    if ((in_run / (longest_role + ".sock")).string().size() <= max_socket_path) {
         fs::create_directories(in_run);
         fs::permissions(in_run, fs::perms::owner_all, fs::perm_options::replace);
         socket_dir_ = in_run;

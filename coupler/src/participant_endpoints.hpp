@@ -19,8 +19,10 @@ namespace capsim::coupler::detail {
 class ParticipantEndpoints {
 public:
     /// For ipc, makes the folder of the sockets: the run folder's ipc/ (mode 0700) or, where that path is
-    /// too long for a Unix socket, a private temporary folder removed with this object.
-    ParticipantEndpoints(const TransportConfig& transport, std::filesystem::path run_dir);
+    /// too long for the socket of `longest_role` (the longest name of the run's roles), a private temporary
+    /// folder removed with this object.
+    ParticipantEndpoints(const TransportConfig& transport, std::filesystem::path run_dir,
+                         const std::string& longest_role = "membrane");
 
     /// Binds the endpoint of `role` and writes launch/<role> for the launcher: the address to connect to,
     /// the receive timeout, the CURVE key file (tcp), capsim's `program` for the role and the case's

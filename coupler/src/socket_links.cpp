@@ -24,7 +24,7 @@ namespace {
 class SocketLinks final : public LinkFactory {
 public:
     SocketLinks(const CaseConfig& config, const std::filesystem::path& run_dir)
-        : endpoints_(config.transport, run_dir) {
+        : endpoints_(config.transport, run_dir, membrane_parts(config).back().role) {
         options_.receive_timeout =
             std::chrono::milliseconds(std::llround(config.transport.receive_timeout * 1000));
         // After a stop signal the step under way is finished and a checkpoint written before the run stops.

@@ -6,9 +6,12 @@
 #include "capsim/coupler/case_config.hpp"
 #include "capsim/coupler/derived_parameters.hpp"
 #include "capsim/coupler/membrane_participants.hpp"
+#include "capsim/membrane/contact.hpp"
 #include "capsim/membrane/mesh.hpp"
 #include "capsim/protocol/message.hpp"
 #include "capsim/protocol/session.hpp"
+
+#include <optional>
 
 namespace capsim::coupler {
 
@@ -42,6 +45,10 @@ membrane::TriangleMesh place_in_box(const membrane::TriangleMesh& unit, const De
 /// Every capsule of `config` placed: `units` as prepare_case made them.
 CapsuleSet place_capsules(const CaseConfig& config, std::span<const membrane::TriangleMesh> units,
                           const DerivedParameters& derived);
+
+/// The contact of the case in lattice units (docs/contact.md), or none: off, or one capsule and no walls.
+std::optional<membrane::ContactParameters> contact_parameters(const CaseConfig& config,
+                                                              const DerivedParameters& derived);
 
 /// The conventions the coupler expects of each role: the fluid must offer the case's kernel.
 protocol::Conventions expected_conventions(const CaseConfig& config, const std::string& role);
