@@ -171,6 +171,21 @@ void CouplerRun::Impl::open_links() {
         opened.push_back(&factory->open(part.role, config));
     }
     opened.push_back(&factory->open(protocol::to_string(Role::fluid), config));
+    if (membrane_parts_.size() > 1) { // which process computes which capsules (docs/case-file.md)
+        std::string text;
+        for (const MembranePart& part : membrane_parts_) {
+            text.append(text.empty() ? "" : ", ")
+                .append(part.role)
+                .append(" (")
+                .append(part.solver)
+                .append(":");
+            for (const std::size_t c : part.capsules) {
+                text.append(" ").append(capsules->name(c));
+            }
+            text.append(")");
+        }
+        std::cout << "capsim-coupler: membrane participants " << text << "\n";
+    }
     if (config.record.enabled) {
         // A restart records the steps it runs to a file of its own: the first run's stays as it was.
         const std::string name =

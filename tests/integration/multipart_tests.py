@@ -63,6 +63,9 @@ def test_split_bit_for_bit(runs):
     log = read_log(two, "coupler")
     check("membrane: capsim-membrane" in log and "membrane-2: capsim-membrane" in log,
           "the coupler does not name both membrane participants:\n" + log[-1500:])
+    check("membrane participants membrane (finite-elements: left), membrane-2 (finite-elements: right)" in log,
+          "the coupler does not say which participant computes which capsule:\n" + log[-1500:])
+    check("membrane participants" not in read_log(one, "coupler"), "one participant's log is not as before")
     n = check_same_diagnostics(one, two, "one vs two finite-element participants")
     print(f"{n} datasets bit for bit between one and two membrane participants")
 
