@@ -16,6 +16,10 @@
 #    coupler to flush and stop the participants, with the same 5 s bound.
 
 declare -A run_pids=()
+# The participants started, by role, in the order they were started: "membrane", the further membrane
+# participants "membrane-2", "membrane-3", ... of a case that splits its capsules (protocol/PROTOCOL.md §6),
+# then "fluid".
+participant_roles=()
 # The participants' process groups (each is started in a session of its own, setsid, its pid the group's
 # id): a participant's children (a Python membrane started from a shell script) go with it. Kept after the
 # participant is reaped, for the final sweep of stop_all. (A script's background child is never a group
@@ -231,6 +235,7 @@ start_participant() {
         setsid "${command[@]}" --endpoint "$endpoint" "${curve[@]}" >>"$run_dir/$role.log" 2>&1 {nap_fd}<&- &
     run_pids[$role]=$!
     run_groups[$role]=$!
+    participant_roles+=("$role")
     write_launcher_file "$run_dir/$role.pid" "${run_pids[$role]}
 "
 }
@@ -335,7 +340,7 @@ start_and_follow() {
     . "$root/protocol/run_contract.env"
     say "run folder $run_dir$([ "${1:-}" = --restart ] && printf ' (restart from its newest checkpoint)')"
     local reason # a restart's coupler writes them anew
-    reason=$(rm -f "$run_dir/launch/membrane" "$run_dir/launch/fluid" "$run_dir/$capsim_failure_file" 2>&1) ||
+    reason=$(rm -f "$run_dir/launch/membrane" "$run_dir/launch/membrane-"* "$run_dir/launch/fluid" "$run_dir/$capsim_failure_file" 2>&1) ||
         die "cannot remove the old launch files in $run_dir/launch (${reason##*: })"
 
     trap 'on_stop_signal 2' INT
@@ -381,6 +386,15 @@ start_and_follow() {
                 return 1
             fi
         done
+        if [ "$role" = fluid ]; then
+            # The coupler binds the fluid's endpoint after every membrane participant's (PROTOCOL.md §1):
+            # the launch files of the further membrane participants are all there now. They start before
+            # the fluid, so that a started fluid means every participant started.
+            local file
+            for file in "$run_dir/launch/membrane-"*; do
+                if [ -s "$file" ]; then start_participant "${file##*/}" "$bin"; fi
+            done
+        fi
         start_participant "$role" "$bin"
     done
 
@@ -462,24 +476,25 @@ start_and_follow() {
     # 3. the coupler, if it failed, or if a participant stopped because it lost its coupler (exit status 3:
     #    a coupler stopped or hung, which cannot say so itself);
     # 4. else whoever ended first.
-    local culprit=$first blamed="" why=""
+    local culprit=$first blamed="" why="" blamed_participant=""
     if [ -f "$run_dir/$capsim_failure_file" ]; then
         blamed=$(sed -n 1p "$run_dir/$capsim_failure_file")
         why=$(sed -n 2p "$run_dir/$capsim_failure_file")
     fi
     if [ -n "${ended[coupler]:-}" ] && [ "${ended[coupler]}" != 0 ]; then culprit=coupler; fi
     local lost_coupler=""
-    for role in membrane fluid; do
+    for role in "${participant_roles[@]}"; do
         if [ "${ended[$role]:-}" = "$capsim_exit_coupler_failed" ]; then culprit=coupler; lost_coupler=$role; fi
+        if [ "$blamed" = "$role" ]; then blamed_participant=$role; fi
     done
-    case $blamed in membrane | fluid) culprit=$blamed ;; esac
+    [ -z "$blamed_participant" ] || culprit=$blamed_participant
     if [ "$blamed" = foreign ]; then
         # Neither a participant nor the coupler: a process that is none of the run's came to an endpoint.
         say "a process that is not part of the run was refused, and the run stopped: $why"
         return 2
     fi
     [ -z "$left_early" ] || culprit=$left_early
-    for role in membrane fluid; do
+    for role in "${participant_roles[@]}"; do
         if [[ "${ended[$role]:-}" =~ ^[0-9]+$ ]] && [ "${ended[$role]}" -gt 128 ]; then culprit=$role; break; fi
     done
     status=${ended[$culprit]:-}

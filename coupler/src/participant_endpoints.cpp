@@ -18,7 +18,11 @@ std::string bind_address(const TransportConfig& t, const fs::path& socket_dir, c
     if (t.kind == "ipc") {
         return "ipc://" + (socket_dir / (role + ".sock")).string();
     }
-    const int offset = role == "membrane" ? 0 : 1;
+    // membrane at port, fluid at port + 1 (as before there were several membranes), membrane-k at port + k.
+    const std::string_view instance = role;
+    const int offset = role == "membrane" ? 0
+                       : role == "fluid"  ? 1
+                                          : std::stoi(std::string(instance.substr(instance.rfind('-') + 1)));
     const std::string port = t.port == 0 ? "*" : std::to_string(t.port + offset);
     return "tcp://" + t.host + ":" + port;
 }
@@ -45,7 +49,8 @@ fs::path housekeeping_folder(const fs::path& run_dir, const std::string& name) {
 
 } // namespace
 
-ParticipantEndpoints::ParticipantEndpoints(const TransportConfig& transport, fs::path run_dir)
+ParticipantEndpoints::ParticipantEndpoints(const TransportConfig& transport, fs::path run_dir,
+                                           const std::string& longest_role)
     : transport_(transport)
     , run_dir_(std::move(run_dir)) {
     if (transport_.kind != "ipc") {
@@ -54,7 +59,7 @@ ParticipantEndpoints::ParticipantEndpoints(const TransportConfig& transport, fs:
     // 108 bytes with the terminating zero, as a deep sweep folder can exceed.
     constexpr std::size_t max_socket_path = 107;
     const fs::path in_run = run_dir_ / housekeeping_dir / "ipc";
-    if ((in_run / "membrane.sock").string().size() <= max_socket_path) {
+    if ((in_run / (longest_role + ".sock")).string().size() <= max_socket_path) {
         socket_dir_ = housekeeping_folder(run_dir_, "ipc");
         return;
     }
