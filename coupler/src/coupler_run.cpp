@@ -2,6 +2,7 @@
 
 #include "coupling_step.hpp"
 #include "observers/observers.hpp"
+#include "run_attributes.hpp"
 #include "run_inputs.hpp"
 #include "run_report.hpp"
 #include "socket_links.hpp"
@@ -113,8 +114,6 @@ private:
     int finish(std::int64_t n, const std::string& failure, const std::string& failed_role);
     /// Closes every observer, last first; returns the failures (outputs that could not be completed).
     std::vector<std::string> close_observers() noexcept;
-    std::vector<std::pair<std::string, double>> numbers() const;
-    std::vector<std::pair<std::string, std::string>> texts() const;
 
     CheckpointOrigin origin_;                 ///< what this run's checkpoints belong to
     std::optional<CheckpointReader> restart_; ///< the checkpoint a restart goes on from
@@ -356,7 +355,13 @@ void CouplerRun::Impl::make_observers() {
     if (restart_) {
         resume = ResumePoint{first_step_, derived.shear_rate};
     }
-    outputs_.emplace(run_dir, numbers(), texts(), capsules->names(), resume);
+    std::vector<const protocol::ParticipantIdentity*> membranes;
+    for (std::size_t i = 0; i + 1 < links_.size(); ++i) { // the fluid's link is the last
+        membranes.push_back(&links_[i]->identity());
+    }
+    outputs_.emplace(run_dir, detail::run_numbers(config, derived, *capsules),
+                     detail::run_texts(config, *capsules, membranes, links_.back()->identity()),
+                     capsules->names(), resume);
     auto rows = std::make_unique<detail::DiagnosticRows>(*capsules, *outputs_, *step_, derived,
                                                          config.output.diagnostics_every);
     rows_ = rows.get();
@@ -479,56 +484,6 @@ int CouplerRun::Impl::finish(std::int64_t n, const std::string& failure, const s
                      rows_ ? rows_->last_rows() : std::vector<DiagnosticRow>{},
                      step_ ? step_->contact() : std::nullopt);
     return 0;
-}
-
-std::vector<std::pair<std::string, double>> CouplerRun::Impl::numbers() const {
-    const auto& d = derived;
-    const CapsuleConfig& first = config.capsules.front(); // of several, the first's (docs/io.md)
-    return {{"radius", d.radius},
-            {"nx", d.nx},
-            {"ny", d.ny},
-            {"nz", d.nz},
-            {"tau", config.numerics.tau},
-            {"nu", d.nu},
-            {"shear_rate", d.shear_rate},
-            {"modulus_E", d.modulus_E},
-            {"Re", d.Re},
-            {"G", d.G},
-            {"C", first.C},
-            {"aspect_ratio", first.aspect_ratio},
-            {"capsule_count", static_cast<double>(capsules->size())},
-            {"wall_speed", d.wall_speed},
-            {"max_mach", d.max_mach},
-            {"steps", static_cast<double>(d.steps)},
-            {"node_count", static_cast<double>(d.node_count)},
-            {"triangle_count", static_cast<double>(d.triangle_count)},
-            {"box", config.flow.box}};
-}
-
-std::vector<std::pair<std::string, std::string>> CouplerRun::Impl::texts() const {
-    const CapsuleConfig& first = config.capsules.front();
-    const protocol::ParticipantIdentity& f = links_.back()->identity();
-    std::string membrane_texts; // of several membrane participants, each one's, "; "-separated
-    for (std::size_t i = 0; i + 1 < links_.size(); ++i) {
-        const protocol::ParticipantIdentity& m = links_[i]->identity();
-        membrane_texts.append(i == 0 ? "" : "; ").append(m.solver).append(" ").append(m.version);
-    }
-    std::string names;
-    for (const std::string& name : capsules->names()) {
-        names.append(names.empty() ? "" : ",").append(name);
-    }
-    return {{"case", config.name},
-            {"capsule_names", names},
-            {"law", first.law},
-            {"shape", first.shape},
-            {"integrator", config.numerics.integrator},
-            {"kernel", config.numerics.kernel},
-            {"precision", config.numerics.precision},
-            {"keep_volume", first.keep_volume ? "true" : "false"},
-            {"membrane_solver", membrane_texts},
-            {"fluid_solver", f.solver + " " + f.version},
-            {"theta_unit", "radian"},
-            {"units", "fine lattice: dx = dt = rho0 = 1"}};
 }
 
 } // namespace capsim::coupler

@@ -396,7 +396,7 @@ def test_capsules_refused(runs):
     code, out, err = run(case, folder, timeout=60)
     log = read_log(run_folder(folder), "coupler")
     check(code != 0, f"two capsules ran with a membrane of one:\n{out}\n{err}")
-    check("the case holds 2 capsules, and the membrane (python-membrane) does not say it computes several"
+    check("the membrane computes 2 capsules, and it (python-membrane) does not say it computes several"
           in log and 'capability "capsules"' in log, f"the refusal does not say why:\n{log}")
 
 

@@ -1,0 +1,28 @@
+#pragma once
+// What diagnostics.h5 says of its run as attributes (docs/running.md, "The run folder"): the derived numbers,
+// the capsules, the solvers of every participant.
+
+#include "capsim/coupler/capsule_set.hpp"
+#include "capsim/coupler/case_config.hpp"
+#include "capsim/coupler/derived_parameters.hpp"
+#include "capsim/protocol/session.hpp"
+
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace capsim::coupler::detail {
+
+/// The numbers: the lattice's, the flow's and, of several capsules, the first one's law constants.
+std::vector<std::pair<std::string, double>>
+run_numbers(const CaseConfig& config, const DerivedParameters& derived, const CapsuleSet& capsules);
+
+/// The texts: the case, the capsules' names, the numerics' choices and the solvers of the `membranes`
+/// participants (in their order) and of the fluid `f`.
+std::vector<std::pair<std::string, std::string>>
+run_texts(const CaseConfig& config, const CapsuleSet& capsules,
+          std::span<const protocol::ParticipantIdentity* const> membranes,
+          const protocol::ParticipantIdentity& f);
+
+} // namespace capsim::coupler::detail
