@@ -53,6 +53,56 @@ std::string escape_invalid_utf8(const std::string& text) {
 }
 
 /// Checks one value against its declaration; returns the problem or "".
+namespace {
+
+/// Whether `v` is an array of `count` numbers.
+bool array_of_numbers(const toml::value& v, std::size_t count) {
+    return v.is_array() && v.as_array().size() == count &&
+           std::all_of(v.as_array().begin(), v.as_array().end(),
+                       [](const toml::value& x) { return x.is_integer() || x.is_floating(); });
+}
+
+/// An interval [lower, upper] or "none" against its declaration; the problem or "".
+std::string check_interval(const Key& key, const toml::value& v, const std::string& where) {
+    if (v.is_string() && v.as_string().str == "none") {
+        return {};
+    }
+    if (!array_of_numbers(v, 2)) {
+        return where + " must be [lower, upper] (two numbers) or \"none\", not " + type_name(v);
+    }
+    const double lower = number_of(v.as_array().at(0));
+    const double upper = number_of(v.as_array().at(1));
+    if (!(std::isfinite(lower) && std::isfinite(upper) && lower < upper)) {
+        return where + " = [" + format_value(lower) + ", " + format_value(upper) +
+               "] must have finite bounds with lower < upper";
+    }
+    if (key.range && !(key.range->contains(lower) && key.range->contains(upper))) {
+        return where + " = [" + format_value(lower) + ", " + format_value(upper) +
+               "] is out of range; both bounds in " + key.range->text();
+    }
+    return {};
+}
+
+/// A vector [x, y, z] against its declaration (every component in the range); the problem or "".
+std::string check_vector3(const Key& key, const toml::value& v, const std::string& where) {
+    if (!array_of_numbers(v, 3)) {
+        return where + " must be [x, y, z] (three numbers), not " + type_name(v);
+    }
+    for (const toml::value& x : v.as_array()) {
+        const double component = number_of(x);
+        if (!std::isfinite(component) || (key.range && !key.range->contains(component))) {
+            return where + " = " +
+                   format_value(std::array<double, 3>{number_of(v.as_array().at(0)),
+                                                      number_of(v.as_array().at(1)),
+                                                      number_of(v.as_array().at(2))}) +
+                   " is out of range; each component in " + (key.range ? key.range->text() : "finite");
+        }
+    }
+    return {};
+}
+
+} // namespace
+
 std::string check_value(const Key& key, const toml::value& v) {
     // Built with append: GCC 12 at -O3 reports a false -Wrestrict for "'" + name + "'" here.
     std::string where = "'";
@@ -79,45 +129,10 @@ std::string check_value(const Key& key, const toml::value& v) {
             return where + " must be true or false, not " + type_name(v);
         }
         return {};
-    case Kind::interval: {
-        if (v.is_string() && v.as_string().str == "none") {
-            return {};
-        }
-        if (!v.is_array() || v.as_array().size() != 2 ||
-            !std::all_of(v.as_array().begin(), v.as_array().end(),
-                         [](const toml::value& x) { return x.is_integer() || x.is_floating(); })) {
-            return where + " must be [lower, upper] (two numbers) or \"none\", not " + type_name(v);
-        }
-        const double lower = number_of(v.as_array().at(0));
-        const double upper = number_of(v.as_array().at(1));
-        if (!(std::isfinite(lower) && std::isfinite(upper) && lower < upper)) {
-            return where + " = [" + format_value(lower) + ", " + format_value(upper) +
-                   "] must have finite bounds with lower < upper";
-        }
-        if (key.range && !(key.range->contains(lower) && key.range->contains(upper))) {
-            return where + " = [" + format_value(lower) + ", " + format_value(upper) +
-                   "] is out of range; both bounds in " + key.range->text();
-        }
-        return {};
-    }
-    case Kind::vector3: {
-        if (!v.is_array() || v.as_array().size() != 3 ||
-            !std::all_of(v.as_array().begin(), v.as_array().end(),
-                         [](const toml::value& x) { return x.is_integer() || x.is_floating(); })) {
-            return where + " must be [x, y, z] (three numbers), not " + type_name(v);
-        }
-        for (const toml::value& x : v.as_array()) {
-            const double component = number_of(x);
-            if (!std::isfinite(component) || (key.range && !key.range->contains(component))) {
-                return where + " = " +
-                       format_value(std::array<double, 3>{number_of(v.as_array().at(0)),
-                                                          number_of(v.as_array().at(1)),
-                                                          number_of(v.as_array().at(2))}) +
-                       " is out of range; each component in " + (key.range ? key.range->text() : "finite");
-            }
-        }
-        return {};
-    }
+    case Kind::interval:
+        return check_interval(key, v, where);
+    case Kind::vector3:
+        return check_vector3(key, v, where);
     case Kind::text:
         if (!v.is_string()) {
             return where + " must be a string, not " + type_name(v);

@@ -1,0 +1,65 @@
+// The start-up report of a case's derived numbers (derived_parameters.hpp): printed by the coupler and
+// --check, and kept in the run folder's derived.txt.
+#include "capsim/coupler/derived_parameters.hpp"
+
+#include <array>
+#include <sstream>
+
+namespace capsim::coupler {
+
+std::string describe(const DerivedParameters& d) {
+    std::ostringstream out;
+    out.precision(6);
+    out << "  a        = " << d.radius << " lattice spacings (capsule radius)\n"
+        << "  box      = " << d.nx << " x " << d.ny << " x " << d.nz
+        << " fine spacings, walls at z = 0 and z = " << d.nz << "\n";
+    if (d.refined) {
+        const int n = d.refinement_upper - d.refinement_lower - 1;
+        out << "  grids    = coarse " << d.nx / 2 << "^3 nodes (spacing 2) + fine " << n << "^3 nodes in ["
+            << d.refinement_lower << ", " << d.refinement_upper << "]^3 ("
+            << (d.coarse_cells + d.fine_cells) / 1e6 << " million)\n";
+    } else {
+        out << "  grid     = " << d.nx << " x " << d.ny << " x " << d.nz << " nodes (" << d.fine_cells / 1e6
+            << " million), one block\n";
+    }
+    out << "  nu       = " << d.nu << " (tau - 1/2)/3\n"
+        << "  k        = " << d.shear_rate << " per step (Re nu / a^2)\n"
+        << "  E        = " << d.modulus_E << " (rho0 nu k a / G)\n"
+        << "  K_s      = " << d.area_modulus << " (area modulus; stable below about " << d.stiffness_limit()
+        << ", " << explicit_stiffness_limit_per_edge << " x the mean edge)\n"
+        << "  Re       = " << d.Re << ", G = " << d.G << "\n"
+        << "  walls    = +/- " << d.wall_speed << " (Mach " << d.max_mach << ")\n"
+        << "  steps    = " << d.steps << "\n"
+        << "  membrane = " << d.node_count << " nodes, " << d.triangle_count << " triangles, mean edge about "
+        << d.mean_edge << " spacings\n";
+    const auto box_text = [&](const std::array<double, 3>& lower, const std::array<double, 3>& upper) {
+        std::ostringstream text;
+        text.precision(6);
+        text << "[" << lower[0] << ", " << upper[0] << "] x [" << lower[1] << ", " << upper[1] << "] x ["
+             << lower[2] << ", " << upper[2] << "] fine spacings";
+        return text.str();
+    };
+    if (d.capsules.size() <= 1) {
+        out << "  capsule  = " << box_text(d.capsule_lower, d.capsule_upper) << " (undeformed)\n";
+    } else {
+        out << "  capsules = " << d.capsules.size() << "\n";
+        for (const CapsuleNumbers& capsule : d.capsules) {
+            out << "    " << capsule.name << ": " << capsule.node_count << " nodes, G = " << capsule.G
+                << ", E = " << capsule.modulus_E << ", K_s = " << capsule.area_modulus << ", "
+                << box_text(capsule.lower, capsule.upper) << " (undeformed)\n";
+        }
+    }
+    if (d.suspension_volume > 0) {
+        out << "  suspension = " << d.capsules.size() << " capsules filling " << d.suspension_fraction
+            << " of " << d.suspension_volume << " a^3 (" << (d.refined ? "the fine block" : "the box")
+            << "; volume fraction asked for " << d.suspension_requested << ")\n";
+    }
+    out << "  memory   = " << d.fluid_memory_bytes / (1 << 20) << " MiB for the fluid ("
+        << d.fluid_bytes_per_node << " bytes per node)\n";
+    for (const auto& warning : d.warnings) {
+        out << "  warning: " << warning << "\n";
+    }
+    return out.str();
+}
+
+} // namespace capsim::coupler
