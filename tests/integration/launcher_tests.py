@@ -42,7 +42,8 @@ def test_help(runs):
     for option in ("--output", "--reference", "--title"):
         check(f"{option} " in plot, f"--help of plot does not describe {option}")
     usage = subprocess.run([CAPSIM, "--help"], capture_output=True, text=True).stdout
-    for path in (CAPSIM, os.path.join(SOURCE, "tools", "launch.sh"), os.path.join(SOURCE, "tools", "sweep.py")):
+    for path in (CAPSIM, os.path.join(SOURCE, "tools", "launch.sh"), os.path.join(SOURCE, "tools", "launch_processes.sh"),
+                 os.path.join(SOURCE, "tools", "sweep.py")):
         for variable in set(re.findall(r"\bCAPSIM_[A-Z_]+", open(path).read())) - {"CAPSIM_WERROR", "CAPSIM_NATIVE"}:
             check(variable in usage, f"{os.path.basename(path)} reads {variable}, which ./capsim --help omits")
     check("OMP_WAIT_POLICY" in usage, "./capsim --help omits OMP_WAIT_POLICY")
