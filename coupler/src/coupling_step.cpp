@@ -92,6 +92,7 @@ const StepState& CouplingStep::exchange(std::int64_t n, double kt, bool last, bo
     protocol::Message to_fluid(protocol::MessageType::step, n, time);
     sent_forces_.emplace(forces_with_contact(membranes_.forces()));
     to_fluid.add(fluid_positions(positions)).add(*sent_forces_);
+    const auto t_sent = Clock::now();
     from_fluid_ = fluid_.step(to_fluid);
     const auto t2 = Clock::now();
     fluid_reply_ = protocol::FluidStepReply::read(from_fluid_, N);
@@ -101,8 +102,12 @@ const StepState& CouplingStep::exchange(std::int64_t n, double kt, bool last, bo
     }
     report_unknown_keys(fluid_reply_, fluid_, protocol::FluidStepReply::keys());
 
-    add_times(seconds_between(t0, t1), seconds_between(t1, t2),
-              recording_ ? recording_->seconds() - recorded_before : 0.0);
+    // The checks, the contact and the wrapping between the two requests, and the reading of the fluid's
+    // reply, are the coupler's own work: with many capsules the contact's cell lists take milliseconds,
+    // which would otherwise pass for waiting on the fluid.
+    const double own = seconds_between(t1, t_sent) + seconds_between(t2, Clock::now());
+    add_times(seconds_between(t0, t1), seconds_between(t_sent, t2),
+              recording_ ? recording_->seconds() - recorded_before : 0.0, own);
     heed_stop_signals(n);
     state_.step = n;
     state_.kt = kt;
@@ -163,7 +168,8 @@ void CouplingStep::report_unknown_keys(const protocol::StepReplyCommon& reply,
     }
 }
 
-void CouplingStep::add_times(double membrane_round_trip, double fluid_round_trip, double recorded) {
+void CouplingStep::add_times(double membrane_round_trip, double fluid_round_trip, double recorded,
+                             double own) {
     const double membrane_compute = membranes_.reply().compute_seconds.value_or(0.0);
     const double fluid_compute = fluid_reply_.compute_seconds.value_or(0.0);
     times_.membrane += membrane_compute;
@@ -178,7 +184,7 @@ void CouplingStep::add_times(double membrane_round_trip, double fluid_round_trip
     times_.fluid_ahead += f.ahead_seconds.value_or(0.0);
     // Writing the recorded steps (inside the recorded links' step()) is the coupler's own work, not waiting.
     times_.exchange += membrane_round_trip - membrane_compute + fluid_round_trip - fluid_compute - recorded;
-    times_.coupler += recorded;
+    times_.coupler += recorded + own;
 }
 
 void CouplingStep::heed_stop_signals(std::int64_t n) const {

@@ -78,8 +78,9 @@ private:
     /// Says once in the log each attribute a reply of `role` carries that its type does not know.
     void report_unknown_keys(const protocol::StepReplyCommon& reply, const protocol::ParticipantLink& link,
                              std::span<const std::string_view> known);
-    /// The participants' own compute times and the rest of each round trip, the recording's writes excepted.
-    void add_times(double membrane_round_trip, double fluid_round_trip, double recorded);
+    /// The participants' own compute times and the rest of each round trip, the recording's writes excepted;
+    /// those writes and `own` (the coupler's work inside the exchange) go to the coupler's time.
+    void add_times(double membrane_round_trip, double fluid_round_trip, double recorded, double own);
     /// The positions for the fluid: `positions` itself while every node lies inside the periodic extent,
     /// else a copy with the nodes wrapped into it.
     protocol::Array fluid_positions(const protocol::Array& positions) const;
