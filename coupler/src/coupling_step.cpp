@@ -3,6 +3,7 @@
 #include "capsim/core/error.hpp"
 #include "capsim/core/stop_signal.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <iostream>
@@ -118,34 +119,89 @@ const StepState& CouplingStep::exchange(std::int64_t n, double kt, bool last, bo
     return state_;
 }
 
+std::vector<bool> CouplingStep::capsules_in_reach() const {
+    // Each capsule's bounding box, then the pairs whose boxes come within the cut-off (nearest periodic image
+    // along x and y) and the capsules within it of a wall: only their nodes can take part in a contact.
+    const std::size_t K = capsules_.size();
+    const double r_c = contact_->cutoff;
+    std::vector<std::array<double, 6>> boxes(K);
+    for (std::size_t c = 0; c < K; ++c) {
+        std::array<double, 6> box{};
+        box.fill(std::numeric_limits<double>::infinity());
+        for (int axis = 3; axis < 6; ++axis) {
+            box[static_cast<std::size_t>(axis)] = -box[static_cast<std::size_t>(axis)];
+        }
+        for (std::size_t i = 3 * capsules_.node_offset(c); i < 3 * capsules_.node_offset(c + 1); ++i) {
+            box[i % 3] = std::min(box[i % 3], positions_[i]);
+            box[3 + i % 3] = std::max(box[3 + i % 3], positions_[i]);
+        }
+        boxes[c] = box;
+    }
+    const double period[3] = {contact_->period_x, contact_->period_y, 0.0};
+    std::vector<bool> near(K, false);
+    for (std::size_t c = 0; c < K; ++c) {
+        near[c] = near[c] || (contact_->walls && (boxes[c][2] - contact_->z_lower < r_c ||
+                                                  contact_->z_upper - boxes[c][5] < r_c));
+        for (std::size_t d = c + 1; d < K; ++d) {
+            bool close = true;
+            for (int axis = 0; axis < 3 && close; ++axis) {
+                const double half_c = (boxes[c][3 + axis] - boxes[c][axis]) / 2;
+                const double half_d = (boxes[d][3 + axis] - boxes[d][axis]) / 2;
+                double delta =
+                    (boxes[c][3 + axis] + boxes[c][axis] - boxes[d][3 + axis] - boxes[d][axis]) / 2;
+                if (period[axis] > 0) {
+                    delta -= period[axis] * std::round(delta / period[axis]);
+                }
+                close = std::abs(delta) < half_c + half_d + r_c;
+            }
+            if (close) {
+                near[c] = near[d] = true;
+            }
+        }
+    }
+    return near;
+}
+
 protocol::Array CouplingStep::forces_with_contact(const protocol::Array& membrane_forces) {
     if (!contact_) {
         return membrane_forces;
     }
-    // One capsule meets only the walls: the nodes' heights tell at once whether any is within reach.
-    if (capsules_.size() == 1) {
-        const auto [lowest, highest] = [this] {
-            double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-            for (std::size_t i = 2; i < positions_.size(); i += 3) {
-                lo = std::min(lo, positions_[i]);
-                hi = std::max(hi, positions_[i]);
-            }
-            return std::pair{lo, hi};
-        }();
-        if (!contact_->walls || (lowest - contact_->z_lower >= contact_->cutoff &&
-                                 contact_->z_upper - highest >= contact_->cutoff)) {
-            last_contact_ = {};
-            return membrane_forces;
+    const std::vector<bool> near = capsules_in_reach();
+    if (std::find(near.begin(), near.end(), true) == near.end()) {
+        last_contact_ = {};
+        return membrane_forces; // no capsule within reach of another or of a wall
+    }
+    // The kernel on the nodes of the capsules within reach, in their order: each node's sum runs over the
+    // same partners in the same order as over all nodes (contact.hpp), so the forces are the same bits, at
+    // the cost of the capsules that can touch.
+    std::vector<double> forces(membrane_forces.f64().begin(), membrane_forces.f64().end());
+    std::vector<double> x, f;
+    std::vector<std::int32_t> ids;
+    for (std::size_t c = 0; c < capsules_.size(); ++c) {
+        if (near[c]) {
+            const std::size_t first = 3 * capsules_.node_offset(c), last = 3 * capsules_.node_offset(c + 1);
+            x.insert(x.end(), positions_.begin() + static_cast<std::ptrdiff_t>(first),
+                     positions_.begin() + static_cast<std::ptrdiff_t>(last));
+            f.insert(f.end(), forces.begin() + static_cast<std::ptrdiff_t>(first),
+                     forces.begin() + static_cast<std::ptrdiff_t>(last));
+            ids.resize(ids.size() + (last - first) / 3, static_cast<std::int32_t>(c));
         }
     }
-    std::vector<double> forces(membrane_forces.f64().begin(), membrane_forces.f64().end());
-    const membrane::ContactStats stats =
-        membrane::add_contact_forces(positions_, capsule_of_node_, *contact_, forces);
-    ContactSummary& r = contact_totals_;
+    const membrane::ContactStats stats = membrane::add_contact_forces(x, ids, *contact_, f);
     last_contact_ = stats;
     if (stats.pairs == 0 && stats.wall_contacts == 0) {
         return membrane_forces; // nothing acted: the membrane's array itself
     }
+    for (std::size_t c = 0, k = 0; c < capsules_.size(); ++c) {
+        if (near[c]) {
+            const std::size_t first = 3 * capsules_.node_offset(c), last = 3 * capsules_.node_offset(c + 1);
+            std::copy(f.begin() + static_cast<std::ptrdiff_t>(k),
+                      f.begin() + static_cast<std::ptrdiff_t>(k + last - first),
+                      forces.begin() + static_cast<std::ptrdiff_t>(first));
+            k += last - first;
+        }
+    }
+    ContactSummary& r = contact_totals_;
     ++r.steps_acting;
     r.pair_contacts += stats.pairs;
     r.wall_contacts += stats.wall_contacts;

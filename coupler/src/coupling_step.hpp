@@ -84,6 +84,9 @@ private:
     /// The positions for the fluid: `positions` itself while every node lies inside the periodic extent,
     /// else a copy with the nodes wrapped into it.
     protocol::Array fluid_positions(const protocol::Array& positions) const;
+    /// Which capsules can take part in a contact now: within the cut-off of another capsule or of a wall, by
+    /// their bounding boxes.
+    std::vector<bool> capsules_in_reach() const;
     /// The forces for the fluid: the membrane's, plus the contact's where it acts.
     protocol::Array forces_with_contact(const protocol::Array& membrane_forces);
 
