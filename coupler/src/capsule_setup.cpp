@@ -54,24 +54,41 @@ CaseGeometry prepare_case(const CaseConfig& config) {
 }
 
 void check_memory(const CaseConfig& config, DerivedParameters& derived, std::optional<double> available) {
-    // The launcher starts capsim's fluid on this host whatever the transport (a tcp host that is not loopback
-    // only makes the endpoints reachable from elsewhere): its memory is this machine's. Another program in
-    // [fluid] command may run anywhere and allocate anything: not judged.
-    if (!config.fluid.command.empty() || !available) {
+    if (!available) {
         return;
     }
     const double gib = 1024.0 * 1024.0 * 1024.0;
-    const double need = derived.fluid_memory_bytes;
-    char text[512];
+    // What the membrane nodes take in the three processes, measured (VmHWM) on a suspension of 83 capsules,
+    // 53,286 nodes, against one capsule of 642 in the same box: per node about 1.5 KiB in the coupler (its
+    // arrays, the diagnostics, the start-up checks), 2.5 KiB more with the exchange recording's buffers,
+    // 0.5 KiB in capsim's membrane and 0.4 KiB in capsim's fluid (its stencils). The coupler always runs on
+    // this host; a participant of another program is not judged.
+    constexpr double kib = 1024.0;
+    const double per_node = 1.5 * kib + (config.record.enabled ? 2.5 * kib : 0.0) +
+                            (config.membrane.command.empty() ? 0.5 * kib : 0.0) +
+                            (config.fluid.command.empty() ? 0.4 * kib : 0.0);
+    const double nodes_need = per_node * static_cast<double>(derived.node_count);
+    // The launcher starts capsim's fluid on this host whatever the transport (a tcp host that is not loopback
+    // only makes the endpoints reachable from elsewhere): its memory is this machine's. Another program in
+    // [fluid] command may run anywhere and allocate anything: not judged.
+    const double fluid_need = config.fluid.command.empty() ? derived.fluid_memory_bytes : 0.0;
+    const double need = fluid_need + nodes_need;
+    char text[640];
     std::snprintf(
         text, sizeof text,
-        "the fluid needs %.3g GiB for its lattice (%.4g million nodes, %.0f bytes each), and this machine "
+        "the fluid needs %.3g GiB for its lattice (%.4g million nodes, %.0f bytes each) and the capsules' "
+        "%zu "
+        "membrane nodes %.3g GiB (about %.1f KiB each in the coupler and the participants), and this machine "
         "has %.3g GiB available now (MemAvailable)",
-        need / gib, (derived.coarse_cells + derived.fine_cells) / 1e6, derived.fluid_bytes_per_node,
-        *available / gib);
-    CAPSIM_VERIFY(need <= *available,
-                  text << ": lower numerics.radius or flow.box, or run the fluid on a larger "
-                          "host (transport.kind = \"tcp\")");
+        fluid_need / gib, (derived.coarse_cells + derived.fine_cells) / 1e6, derived.fluid_bytes_per_node,
+        derived.node_count, nodes_need / gib, per_node / kib, *available / gib);
+    CAPSIM_VERIFY(
+        need <= *available,
+        text << (fluid_need >= nodes_need
+                     ? ": lower numerics.radius or flow.box, or run the fluid on a larger host "
+                       "(transport.kind = \"tcp\")"
+                     : ": fewer or coarser capsules (capsule.mesh_level, suspension.volume_fraction), "
+                       "or record.enabled = false"));
     if (need > 0.5 * *available) {
         derived.warnings.push_back(std::string(text) +
                                    ": more than half of it; the run may swap or be killed");

@@ -148,6 +148,14 @@ TEST_CASE("a fluid larger than the memory available is refused before anything i
     CHECK_THROWS_WITH(check_memory(c, d, 0.1 * need), Catch::Contains("the fluid needs"));
     c.fluid.command = "ssh big-host capsim-fluid"; // another program, wherever it runs: not judged
     CHECK_NOTHROW(check_memory(c, d, 0.1 * need));
+    // The membrane nodes of many capsules: 40 million nodes (a suspension of 15,600 capsules of 2562) need
+    // about 190 GiB at the measured 4.9 KiB per node with capsim's membrane and fluid and the recording.
+    c.fluid.command.clear();
+    d.node_count = 40'000'000;
+    CHECK_THROWS_WITH(check_memory(c, d, 24.0 * 1024 * 1024 * 1024),
+                      Catch::Contains("membrane nodes") && Catch::Contains("fewer or coarser capsules"));
+    c.record.enabled = false; // 2.4 KiB per node without the recording: 92 GiB, still too much
+    CHECK_THROWS_WITH(check_memory(c, d, 24.0 * 1024 * 1024 * 1024), Catch::Contains("(about 2.4 KiB each"));
 }
 
 TEST_CASE("a membrane too stiff for the explicit coupling is warned about with its numbers") {

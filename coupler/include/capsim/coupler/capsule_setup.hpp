@@ -36,10 +36,11 @@ inline constexpr double min_capsule_gap = 1.0;
 /// faces x and y on one grid), naming both and their distance.
 void check_capsules_apart(const CapsuleSet& capsules, const DerivedParameters& derived, double min_gap);
 
-/// Refuses a case whose fluid would need more memory than `available` (bytes; nothing: unknown, no check),
-/// naming both and what to change, before anything is allocated; warns in `derived` above half of it. For
-/// capsim's own fluid, which the launcher starts on this host over any transport; a fluid of another program
-/// ([fluid] command) is not judged.
+/// Refuses a case whose fluid and membrane nodes would need more memory than `available` (bytes; nothing:
+/// unknown, no check), naming both and what to change, before anything is allocated; warns in `derived`
+/// above half of it. For capsim's own fluid and membrane, which the launcher starts on this host over any
+/// transport, and the coupler; a participant of another program ([fluid] or [membrane] command) is not
+/// judged.
 void check_memory(const CaseConfig& config, DerivedParameters& derived, std::optional<double> available);
 
 /// `unit` scaled by a and moved to `centre` (units of a from the centre of the box of `derived`), in fine
