@@ -164,12 +164,16 @@ std::array<double, 9> particle_stress(std::span<const double> positions, std::sp
     return sigma;
 }
 
+std::string diagnostic_column_name(const std::string& column, const std::string& capsule, std::size_t count) {
+    std::string name = column;
+    return count == 1 ? name : name.append("@").append(capsule);
+}
+
 std::vector<std::string> diagnostic_columns(std::span<const std::string> names) {
     return per_capsule<std::string>(
         names.size(), DiagnosticRow::columns(), SuspensionRow::columns(),
         [&](const std::string& column, std::size_t c) {
-            std::string name = column;
-            return name.append("@").append(names[c]);
+            return diagnostic_column_name(column, names[c], names.size());
         },
         [](std::size_t) { return DiagnosticRow::columns(); });
 }

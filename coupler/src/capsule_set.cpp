@@ -1,6 +1,7 @@
 #include "capsim/coupler/capsule_set.hpp"
 
 #include "capsim/core/error.hpp"
+#include "capsim/membrane/contact.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -33,6 +34,21 @@ std::vector<std::int32_t> CapsuleSet::capsule_of_nodes() const {
         }
     }
     return capsule;
+}
+
+bool boxes_within(const std::array<double, 3>& lower_a, const std::array<double, 3>& upper_a,
+                  const std::array<double, 3>& lower_b, const std::array<double, 3>& upper_b, double reach,
+                  const std::array<double, 3>& period) {
+    for (std::size_t axis = 0; axis < 3; ++axis) {
+        const double half_a = (upper_a[axis] - lower_a[axis]) / 2;
+        const double half_b = (upper_b[axis] - lower_b[axis]) / 2;
+        const double delta = membrane::minimum_image(
+            (lower_a[axis] + upper_a[axis]) / 2 - (lower_b[axis] + upper_b[axis]) / 2, period[axis]);
+        if (std::abs(delta) > half_a + half_b + reach) {
+            return false;
+        }
+    }
+    return true;
 }
 
 membrane::TriangleMesh rotated(const membrane::TriangleMesh& unit, const std::array<double, 3>& degrees) {

@@ -120,24 +120,6 @@ CapsuleSet place_capsules(const CaseConfig& config, std::span<const membrane::Tr
 
 namespace {
 
-/// Whether the bounding boxes of two capsules, widened by `gap`, meet (along a periodic axis, in any image).
-bool boxes_within(const CapsuleNumbers& a, const CapsuleNumbers& b, double gap, const double* period) {
-    for (int axis = 0; axis < 3; ++axis) {
-        const double centre_a = (a.lower[axis] + a.upper[axis]) / 2,
-                     half_a = (a.upper[axis] - a.lower[axis]) / 2;
-        const double centre_b = (b.lower[axis] + b.upper[axis]) / 2,
-                     half_b = (b.upper[axis] - b.lower[axis]) / 2;
-        double delta = centre_a - centre_b;
-        if (period[axis] > 0) {
-            delta -= period[axis] * std::round(delta / period[axis]);
-        }
-        if (std::abs(delta) > half_a + half_b + gap) {
-            return false;
-        }
-    }
-    return true;
-}
-
 /// "(x, y, z) a": the centre of a capsule's bounding box from the box's centre in units of a, as
 /// capsule.centre gives it.
 std::string capsule_centre_text(const CapsuleNumbers& capsule, const DerivedParameters& d) {
@@ -157,11 +139,13 @@ std::string capsule_centre_text(const CapsuleNumbers& capsule, const DerivedPara
 
 void check_capsules_apart(const CapsuleSet& capsules, const DerivedParameters& derived, double min_gap) {
     // Across the periodic faces on one grid; two grids keep every capsule inside the fine block.
-    const double period[3] = {derived.refined ? 0.0 : static_cast<double>(derived.nx),
-                              derived.refined ? 0.0 : static_cast<double>(derived.ny), 0.0};
+    const std::array<double, 3> period{derived.refined ? 0.0 : static_cast<double>(derived.nx),
+                                       derived.refined ? 0.0 : static_cast<double>(derived.ny), 0.0};
     for (std::size_t a = 0; a < capsules.size(); ++a) {
         for (std::size_t b = a + 1; b < capsules.size(); ++b) {
-            if (!boxes_within(derived.capsules[a], derived.capsules[b], min_gap, period)) {
+            const CapsuleNumbers& na = derived.capsules[a];
+            const CapsuleNumbers& nb = derived.capsules[b];
+            if (!boxes_within(na.lower, na.upper, nb.lower, nb.upper, min_gap, period)) {
                 continue;
             }
             // B in the periodic image nearest to A, then the two as one set of nodes for the contact's cell
@@ -169,10 +153,8 @@ void check_capsules_apart(const CapsuleSet& capsules, const DerivedParameters& d
             // inside the other, or surfaces that cross between nodes farther apart than the gap).
             const membrane::TriangleMesh& A = capsules.mesh(a);
             membrane::TriangleMesh B = capsules.mesh(b);
-            for (int axis = 0; axis < 2; ++axis) {
+            for (std::size_t axis = 0; axis < 2; ++axis) {
                 if (period[axis] > 0) {
-                    const auto& na = derived.capsules[a];
-                    const auto& nb = derived.capsules[b];
                     const double delta =
                         (nb.lower[axis] + nb.upper[axis] - na.lower[axis] - na.upper[axis]) / 2;
                     const double shift = -period[axis] * std::round(delta / period[axis]);

@@ -124,37 +124,22 @@ std::vector<bool> CouplingStep::capsules_in_reach() const {
     // along x and y) and the capsules within it of a wall: only their nodes can take part in a contact.
     const std::size_t K = capsules_.size();
     const double r_c = contact_->cutoff;
-    std::vector<std::array<double, 6>> boxes(K);
+    const double infinity = std::numeric_limits<double>::infinity();
+    std::vector<std::array<double, 3>> lower(K, {infinity, infinity, infinity});
+    std::vector<std::array<double, 3>> upper(K, {-infinity, -infinity, -infinity});
     for (std::size_t c = 0; c < K; ++c) {
-        std::array<double, 6> box{};
-        box.fill(std::numeric_limits<double>::infinity());
-        for (int axis = 3; axis < 6; ++axis) {
-            box[static_cast<std::size_t>(axis)] = -box[static_cast<std::size_t>(axis)];
-        }
         for (std::size_t i = 3 * capsules_.node_offset(c); i < 3 * capsules_.node_offset(c + 1); ++i) {
-            box[i % 3] = std::min(box[i % 3], positions_[i]);
-            box[3 + i % 3] = std::max(box[3 + i % 3], positions_[i]);
+            lower[c][i % 3] = std::min(lower[c][i % 3], positions_[i]);
+            upper[c][i % 3] = std::max(upper[c][i % 3], positions_[i]);
         }
-        boxes[c] = box;
     }
-    const double period[3] = {contact_->period_x, contact_->period_y, 0.0};
+    const std::array<double, 3> period{contact_->period_x, contact_->period_y, 0.0};
     std::vector<bool> near(K, false);
     for (std::size_t c = 0; c < K; ++c) {
-        near[c] = near[c] || (contact_->walls && (boxes[c][2] - contact_->z_lower < r_c ||
-                                                  contact_->z_upper - boxes[c][5] < r_c));
+        near[c] = near[c] || (contact_->walls && (lower[c][2] - contact_->z_lower < r_c ||
+                                                  contact_->z_upper - upper[c][2] < r_c));
         for (std::size_t d = c + 1; d < K; ++d) {
-            bool close = true;
-            for (int axis = 0; axis < 3 && close; ++axis) {
-                const double half_c = (boxes[c][3 + axis] - boxes[c][axis]) / 2;
-                const double half_d = (boxes[d][3 + axis] - boxes[d][axis]) / 2;
-                double delta =
-                    (boxes[c][3 + axis] + boxes[c][axis] - boxes[d][3 + axis] - boxes[d][axis]) / 2;
-                if (period[axis] > 0) {
-                    delta -= period[axis] * std::round(delta / period[axis]);
-                }
-                close = std::abs(delta) < half_c + half_d + r_c;
-            }
-            if (close) {
+            if (boxes_within(lower[c], upper[c], lower[d], upper[d], r_c, period)) {
                 near[c] = near[d] = true;
             }
         }

@@ -1,6 +1,7 @@
 #include "capsim/coupler/run_summary.hpp"
 
 #include "capsim/core/json.hpp"
+#include "capsim/coupler/capsule_diagnostics.hpp"
 #include "capsim/io/hdf5.hpp"
 
 #include <algorithm>
@@ -76,15 +77,11 @@ std::optional<double> small_deformation_D(const CapsuleConfig& c) {
 
 namespace {
 
-/// The column `column` of capsule `name` in a table of `count` capsules (diagnostic_columns()).
-std::span<const double> capsule_column(const io::TimeSeriesTable& table, const std::string& column,
-                                       const std::string& name, std::size_t count) {
-    return table.column(count == 1 ? column : column + "@" + name);
-}
-
 CapsuleSummary summarize_capsule(const io::TimeSeriesTable& table, const CapsuleConfig& capsule,
                                  const std::string& name, std::size_t count) {
-    const auto column = [&](const char* key) { return capsule_column(table, key, name, count); };
+    const auto column = [&](const char* key) {
+        return table.column(diagnostic_column_name(key, name, count));
+    };
     CapsuleSummary s;
     s.name = name;
     s.motion = classify_motion(table.column("kt"), column("D"), column("theta"));

@@ -9,6 +9,7 @@
 #include "capsim/core/error.hpp"
 #include "capsim/coupler/capsule_setup.hpp"
 #include "capsim/coupler/derived_parameters.hpp"
+#include "capsim/membrane/contact.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -200,10 +201,7 @@ public:
     double squared_distance(const Point& p, const Point& q) const {
         double sum = 0;
         for (int axis = 0; axis < 3; ++axis) {
-            double d = p[axis] - q[axis];
-            if (region_.period[axis] > 0) {
-                d -= region_.period[axis] * std::round(d / region_.period[axis]);
-            }
+            const double d = membrane::minimum_image(p[axis] - q[axis], region_.period[axis]);
             sum += d * d;
         }
         return sum;

@@ -188,11 +188,11 @@ std::array<double, 3> node(std::span<const double> x, std::size_t i) {
     return {x[3 * i], x[3 * i + 1], x[3 * i + 2]};
 }
 
+} // namespace
+
 double minimum_image(double d, double period) {
     return period > 0.0 ? d - period * std::round(d / period) : d;
 }
-
-} // namespace
 
 double contact_energy(double distance, double cutoff, double strength) {
     if (!(distance < cutoff)) {

@@ -104,11 +104,8 @@ SuspensionRow DiagnosticRows::suspension_row(std::span<const double> positions,
         row.overlapping_nodes += static_cast<double>(count);
     }
     if (!forces.empty()) {
-        std::vector<std::size_t> offsets;
-        for (std::size_t c = 0; c <= capsules_.size(); ++c) {
-            offsets.push_back(capsules_.node_offset(c));
-        }
-        const std::array<double, 9> sigma = particle_stress(positions, forces, offsets, box_volume_);
+        const std::array<double, 9> sigma =
+            particle_stress(positions, forces, capsules_.node_offsets(), box_volume_);
         const double mu_k = viscosity_ * shear_rate_; // mu = rho0 nu, rho0 = 1
         row.relative_viscosity = 1.0 + sigma[3 * 0 + 2] / mu_k;
         row.N1 = (sigma[3 * 0 + 0] - sigma[3 * 2 + 2]) / mu_k;

@@ -64,6 +64,9 @@ struct SuspensionRow {
 /// for several, the run's own (step, kt, max_mach, mass_drift), SuspensionRow's, then every other column once
 /// per capsule, named "<column>@<capsule name>" (docs/running.md).
 std::vector<std::string> diagnostic_columns(std::span<const std::string> names);
+/// The name of the per-capsule `column` of capsule `capsule` in a run of `count` capsules: the column itself
+/// for one, "<column>@<capsule>" for several.
+std::string diagnostic_column_name(const std::string& column, const std::string& capsule, std::size_t count);
 /// The unit of each of diagnostic_columns(names).
 std::vector<std::string> diagnostic_units(std::span<const std::string> names);
 /// The particle stress of capsules in a fluid of volume `volume` (Batchelor, J. Fluid Mech. 41, 1970):

@@ -30,6 +30,8 @@ public:
     /// totals.
     std::size_t node_offset(std::size_t capsule) const { return node_offsets_[capsule]; }
     std::size_t triangle_offset(std::size_t capsule) const { return triangle_offsets_[capsule]; }
+    /// Every capsule's first node, then the total: size() + 1 values.
+    std::span<const std::size_t> node_offsets() const { return node_offsets_; }
     /// Capsule c's part of an array over all nodes with `per_node` values per node (3 for positions).
     template <class T>
     std::span<T> of_nodes(std::size_t capsule, std::span<T> all, std::size_t per_node = 3) const {
@@ -52,6 +54,13 @@ private:
     std::vector<std::size_t> node_offsets_{0};
     std::vector<std::size_t> triangle_offsets_{0};
 };
+
+/// Whether two axis-aligned boxes, [lower_a, upper_a] and [lower_b, upper_b], come within `reach` of each
+/// other on every axis, along an axis whose `period` is not 0 in the nearest image: a test that two
+/// capsules' nodes may be that close (touching counts as within).
+bool boxes_within(const std::array<double, 3>& lower_a, const std::array<double, 3>& upper_a,
+                  const std::array<double, 3>& lower_b, const std::array<double, 3>& upper_b, double reach,
+                  const std::array<double, 3>& period);
 
 /// `unit` rotated about x, then y, then z by `degrees` (a capsule's orientation); zero angles leave it as
 /// it is, to the bit.

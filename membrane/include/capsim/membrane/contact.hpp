@@ -42,6 +42,10 @@ struct ContactStats {
     std::int64_t candidate_pairs = 0; ///< ordered (i, j) pairs the cell lists handed over: the cost
 };
 
+/// d moved by whole periods to its nearest image, |d| <= period / 2; d itself where period is 0 (not
+/// periodic).
+double minimum_image(double d, double period);
+
 /// U(r) of the law above (0 for r >= cutoff).
 double contact_energy(double distance, double cutoff, double strength);
 
