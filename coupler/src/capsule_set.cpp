@@ -26,16 +26,6 @@ CapsuleSet::CapsuleSet(std::vector<std::string> names, std::vector<membrane::Tri
     }
 }
 
-std::vector<std::int32_t> CapsuleSet::capsule_of_nodes() const {
-    std::vector<std::int32_t> capsule(combined_.node_count());
-    for (std::size_t c = 0; c < size(); ++c) {
-        for (std::size_t i = node_offsets_[c]; i < node_offsets_[c + 1]; ++i) {
-            capsule[i] = static_cast<std::int32_t>(c);
-        }
-    }
-    return capsule;
-}
-
 bool boxes_within(const std::array<double, 3>& lower_a, const std::array<double, 3>& upper_a,
                   const std::array<double, 3>& lower_b, const std::array<double, 3>& upper_b, double reach,
                   const std::array<double, 3>& period) {

@@ -42,7 +42,6 @@ CouplingStep::CouplingStep(std::vector<protocol::ParticipantLink*> membranes,
     , volumes_(std::move(volumes))
     , period_(period)
     , contact_(contact)
-    , capsule_of_node_(capsules.capsule_of_nodes())
     , recording_(recording)
     , times_(times) {
     CAPSIM_VERIFY(volumes_.size() == capsules.size(),

@@ -99,7 +99,6 @@ private:
     std::vector<VolumeBudget> volumes_;
     std::array<double, 3> period_;
     std::optional<membrane::ContactParameters> contact_;
-    std::vector<std::int32_t> capsule_of_node_;
     ContactSummary contact_totals_{0, 0, 0, 0.0, std::numeric_limits<double>::infinity()};
     membrane::ContactStats last_contact_;
     std::optional<protocol::Array> sent_forces_;

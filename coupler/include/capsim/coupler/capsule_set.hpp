@@ -44,8 +44,6 @@ public:
         return all.subspan(per_triangle * triangle_offsets_[capsule],
                            per_triangle * (triangle_offsets_[capsule + 1] - triangle_offsets_[capsule]));
     }
-    /// The capsule of every node, in the combined order.
-    std::vector<std::int32_t> capsule_of_nodes() const;
 
 private:
     std::vector<std::string> names_;
