@@ -6,6 +6,7 @@
 #include "capsim/protocol/session.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <utility>
 
 namespace capsim::protocol {
@@ -20,6 +21,7 @@ namespace {
 constexpr std::int64_t max_nodes = std::int64_t{1} << 28;
 constexpr std::int64_t max_extent = 1 << 16;
 constexpr std::int64_t max_threads = 1024;
+constexpr std::int64_t max_ranks = 1 << 20;
 
 constexpr std::string_view membrane_keys[] = {k::node_count,
                                               k::topology_hash,
@@ -35,10 +37,16 @@ constexpr std::string_view membrane_keys[] = {k::node_count,
                                               k::capsule_laws};
 constexpr std::string_view fluid_keys[] = {
     k::node_count, k::topology_hash, k::start_step, k::threads,   k::nx,        k::ny,
-    k::nz,         k::tau,           k::shear_rate, k::ib_kernel, k::precision, k::work_ahead};
+    k::nz,         k::tau,           k::shear_rate, k::ib_kernel, k::precision, k::work_ahead, k::rank_grid};
 
 std::string key(std::string_view name) {
     return std::string(name);
+}
+
+void write_rank_grid(const std::array<std::int64_t, 3>& grid, Message& m) {
+    const std::array<double, 3> values{static_cast<double>(grid[0]), static_cast<double>(grid[1]),
+                                       static_cast<double>(grid[2])};
+    m.add_f64(key(k::rank_grid), values, 3);
 }
 
 void write_common(const SetupCommon& s, Message& m) {
@@ -244,6 +252,9 @@ Message FluidSetup::write() const {
     if (refinement_box) {
         m.add_f64(key(k::refinement_box), *refinement_box, 3);
     }
+    if (rank_grid) {
+        write_rank_grid(*rank_grid, m);
+    }
     return m;
 }
 
@@ -268,6 +279,7 @@ FluidSetup FluidSetup::read(const Message& m) {
         std::copy(box.begin(), box.end(), corners.begin());
         s.refinement_box = corners;
     }
+    s.rank_grid = ParticipantReady::read_rank_grid(m);
     return s;
 }
 
@@ -287,7 +299,28 @@ Message ParticipantReady::write(const Message& setup) const {
     if (!blocks.empty()) {
         m.add_f64(key(k::blocks), blocks, 7);
     }
+    if (ranks) {
+        m.set(key(k::ranks), *ranks);
+    }
+    if (rank_grid) {
+        write_rank_grid(*rank_grid, m);
+    }
     return m;
+}
+
+std::optional<std::array<std::int64_t, 3>> ParticipantReady::read_rank_grid(const Message& m) {
+    if (!m.has_array(k::rank_grid)) {
+        return std::nullopt;
+    }
+    const auto values = m.f64(k::rank_grid, 1, 3);
+    std::array<std::int64_t, 3> grid{};
+    for (std::size_t a = 0; a < 3; ++a) {
+        CAPSIM_VERIFY(values[a] == std::round(values[a]) && values[a] >= 1 && values[a] <= max_ranks,
+                      "array '" << k::rank_grid << "' of " << m.describe() << " has " << values[a]
+                                << "; ranks along an axis are whole numbers from 1 to " << max_ranks);
+        grid[a] = static_cast<std::int64_t>(values[a]);
+    }
+    return grid;
 }
 
 } // namespace capsim::protocol

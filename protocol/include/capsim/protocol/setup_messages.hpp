@@ -48,6 +48,9 @@ inline constexpr std::string_view precision = "precision";
 inline constexpr std::string_view work_ahead = "work_ahead";
 inline constexpr std::string_view refinement_box = "refinement_box";
 inline constexpr std::string_view blocks = "blocks";
+// fluid on several MPI ranks (PROTOCOL.md §7): the rank grid asked for (setup) and used (ready), the ranks
+inline constexpr std::string_view rank_grid = "rank_grid";
+inline constexpr std::string_view ranks = "ranks";
 } // namespace setup_key
 
 /// What every setup carries: the mesh's node count and topology hash (echoed in ready), the step the run
@@ -108,6 +111,9 @@ struct FluidSetup : SetupCommon {
     bool work_ahead = false;
     /// The fine block's box, lower corner then upper corner (fine units); none: one grid.
     std::optional<std::array<double, 6>> refinement_box;
+    /// The ranks along x, y and z the lattice is split over (their product the fluid's MPI ranks); none:
+    /// the fluid chooses.
+    std::optional<std::array<std::int64_t, 3>> rank_grid;
 
     Message write() const;
     static FluidSetup read(const Message& setup);
@@ -124,6 +130,12 @@ struct ParticipantReady {
     /// The fluid's blocks, coarsest first, one row of 7 each: the lower corner of the box (3), the node
     /// counts (3) and the spacing (PROTOCOL.md §7).
     std::vector<double> blocks;
+    /// The fluid's MPI ranks and the rank grid its lattice is split over (none: one process).
+    std::optional<std::int64_t> ranks;
+    std::optional<std::array<std::int64_t, 3>> rank_grid;
+
+    /// The rank grid of a ready message, if it has one.
+    static std::optional<std::array<std::int64_t, 3>> read_rank_grid(const Message& ready);
 
     /// A ready answering `setup` (its step and time).
     Message write(const Message& setup) const;
