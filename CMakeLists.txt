@@ -21,10 +21,13 @@ include(CapsimModule)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
+# Open MPI from Debian: the fluid on several ranks (fluid_ranks).
+set(MPI_CXX_SKIP_MPICXX ON) # the C interface only: the C++ bindings are deprecated
+find_package(MPI REQUIRED COMPONENTS CXX)
 
 # Modules, in dependency order. A module is a folder with include/capsim/<module>/, src/ and its own
 # CMakeLists.txt that declares the target capsim::<module> through capsim_add_module().
-set(CAPSIM_MODULES core io protocol recording membrane fluid coupler replay)
+set(CAPSIM_MODULES core io protocol recording membrane fluid fluid_ranks coupler replay)
 foreach(module IN LISTS CAPSIM_MODULES)
     add_subdirectory(${module})
 endforeach()
@@ -37,7 +40,7 @@ endif()
 
 # The physics never links ZeroMQ, not even through the protocol (docs/architecture.md, modules): checked here
 # on the link graph, and on the built programs by the test build:physics_without_zeromq.
-set(capsim_physics_targets capsim_fluid capsim_capsule capsim_membrane)
+set(capsim_physics_targets capsim_fluid capsim_fluid_ranks capsim_capsule capsim_membrane)
 if(CAPSIM_BUILD_BENCH)
     list(APPEND capsim_physics_targets bench_lbm bench_ibm bench_refinement bench_membrane)
 endif()

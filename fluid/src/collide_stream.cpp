@@ -86,6 +86,8 @@ struct Step {
     const double* force;
     double* velocity;
     const std::uint8_t* forced_rows;       // nullptr: every row reads the force and writes the velocity
+    const std::uint8_t* counted_rows;      // nullptr: every row enters the summary
+    double* row_masses;                    // nullptr: not written
     const std::int32_t* capture_row_start; // CollideStreamArrays::capture_*
     const std::int32_t* capture_x;
     double* capture_out;                   // nullptr: no capture
@@ -243,7 +245,14 @@ StepSummary run(const Step<Real>& st, int threads) {
                 }
             }
             if (cur.i1 == st.nx) {
-                totals.end_row(cur.r);
+                if (st.counted_rows == nullptr || st.counted_rows[cur.r] != 0) {
+                    if (st.row_masses != nullptr) {
+                        st.row_masses[cur.r] = totals.row.mass;
+                    }
+                    totals.end_row(cur.r);
+                } else {
+                    totals.row = {}; // a ghost layer's row: stepped, not counted
+                }
             }
             cur = next;
         }
@@ -290,6 +299,8 @@ StepSummary checked_collide_stream(const BlockGeometry& geometry, const BlockFac
     st.force = arrays.force;
     st.velocity = arrays.velocity;
     st.forced_rows = arrays.forced_rows;
+    st.counted_rows = arrays.counted_rows;
+    st.row_masses = arrays.row_masses;
     st.capture_row_start = arrays.capture_row_start;
     st.capture_x = arrays.capture_x;
     st.capture_out = arrays.capture_out;
@@ -328,7 +339,7 @@ StepSummary checked_collide_stream(const BlockGeometry& geometry, const BlockFac
 template <class Real>
 StepSummary block_collide_stream(Block& block, bool with_force, const std::uint8_t* forced_rows,
                                  PopulationCapture* capture, const PopulationOverlay* overlay,
-                                 int overlay_set) {
+                                 int overlay_set, SummaryRows rows) {
     CollideStreamArraysOf<Real> arrays;
     arrays.source = block.population_array<Real>();
     arrays.destination = block.scratch_population_array<Real>();
@@ -337,6 +348,8 @@ StepSummary block_collide_stream(Block& block, bool with_force, const std::uint8
     arrays.force = with_force ? block.force().data() : nullptr;
     arrays.velocity = block.velocity().data();
     arrays.forced_rows = forced_rows;
+    arrays.counted_rows = rows.counted;
+    arrays.row_masses = rows.masses;
     if (capture != nullptr) {
         arrays.capture_row_start = capture->row_start();
         arrays.capture_x = capture->x();
@@ -377,14 +390,17 @@ bool uses_streaming_stores(const Block& block) {
 }
 
 StepSummary collide_stream(Block& block, bool with_force, const std::uint8_t* forced_rows,
-                           PopulationCapture* capture, const PopulationOverlay* overlay, int overlay_set) {
+                           PopulationCapture* capture, const PopulationOverlay* overlay, int overlay_set,
+                           SummaryRows rows) {
     CAPSIM_VERIFY(capture == nullptr || capture->fits(block.geometry()),
                   "the population capture was built for another block");
     CAPSIM_VERIFY(overlay == nullptr || overlay->fits(block.geometry()),
                   "the population overlay was built for another block");
     return block.precision() == PopulationPrecision::single_precision
-               ? block_collide_stream<float>(block, with_force, forced_rows, capture, overlay, overlay_set)
-               : block_collide_stream<double>(block, with_force, forced_rows, capture, overlay, overlay_set);
+               ? block_collide_stream<float>(block, with_force, forced_rows, capture, overlay, overlay_set,
+                                             rows)
+               : block_collide_stream<double>(block, with_force, forced_rows, capture, overlay, overlay_set,
+                                              rows);
 }
 
 } // namespace capsim::fluid

@@ -166,6 +166,19 @@ InFrame owned_x(const GhostFrame& frame) {
     return {first, first + frame.block().extent[0]};
 }
 
+} // namespace
+
+void check_forces_finite(std::span<const double> forces) {
+    for (std::size_t n = 0; 3 * n < forces.size(); ++n) {
+        const double* F = forces.data() + 3 * n;
+        CAPSIM_VERIFY(std::isfinite(F[0]) && std::isfinite(F[1]) && std::isfinite(F[2]),
+                      "nodal force on immersed-boundary node " << n << " is (" << F[0] << ", " << F[1] << ", "
+                                                               << F[2] << ")");
+    }
+}
+
+namespace {
+
 template <class Contiguous>
 void spread_with(const BlockGeometry& g, std::span<const NodeStencil> stencils,
                  std::span<const double> forces, std::span<double> force_density, int threads,
@@ -177,12 +190,7 @@ void spread_with(const BlockGeometry& g, std::span<const NodeStencil> stencils,
     CAPSIM_VERIFY(static_cast<std::int64_t>(force_density.size()) == 3 * cells,
                   "force density field has " << force_density.size() << " values; the block needs 3 * "
                                              << cells);
-    for (std::size_t n = 0; n < stencils.size(); ++n) {
-        const double* F = forces.data() + 3 * n;
-        CAPSIM_VERIFY(std::isfinite(F[0]) && std::isfinite(F[1]) && std::isfinite(F[2]),
-                      "nodal force on immersed-boundary node " << n << " is (" << F[0] << ", " << F[1] << ", "
-                                                               << F[2] << ")");
-    }
+    check_forces_finite(forces);
     const double inv_volume = 1.0 / (g.spacing * g.spacing * g.spacing);
     double* const fx = force_density.data();
     double* const fy = fx + cells;

@@ -39,24 +39,27 @@ std::string block_file(const std::string& path, std::size_t block) {
     return stem + "-fine.vti";
 }
 
+void write_fields_vti(const std::string& path, const BlockGeometry& g, std::span<const double> density,
+                      std::span<const double> velocity, std::span<const double> force) {
+    const auto cells = static_cast<std::size_t>(g.cells());
+    const std::vector<double> velocity_nodes = interleave(velocity, cells);
+    const std::vector<double> force_nodes = interleave(force, cells);
+    io::ImageGeometry geometry;
+    geometry.dims = g.extent;
+    geometry.origin = g.node_position(0, 0, 0);
+    geometry.spacing = g.spacing;
+    const io::FieldView fields[] = {
+        {"density", 1, density}, {"velocity", 3, velocity_nodes}, {"force", 3, force_nodes}};
+    io::write_image_vti(path, geometry, fields);
+}
+
 std::vector<std::string> write_block_vti(const ShearFlowSolver& solver, const std::string& path) {
     std::vector<std::string> files;
     const std::vector<const Block*> blocks = solver.blocks();
     for (std::size_t b = 0; b < blocks.size(); ++b) {
         const Block& block = *blocks[b];
-        const BlockGeometry& g = block.geometry();
-        const auto cells = static_cast<std::size_t>(block.cells());
-        const std::vector<double> density = block.density();
-        const std::vector<double> velocity = interleave(block.velocity(), cells);
-        const std::vector<double> force = interleave(block.force(), cells);
-        io::ImageGeometry geometry;
-        geometry.dims = g.extent;
-        geometry.origin = g.node_position(0, 0, 0);
-        geometry.spacing = g.spacing;
-        const io::FieldView fields[] = {
-            {"density", 1, density}, {"velocity", 3, velocity}, {"force", 3, force}};
         files.push_back(block_file(path, b));
-        io::write_image_vti(files.back(), geometry, fields);
+        write_fields_vti(files.back(), block.geometry(), block.density(), block.velocity(), block.force());
     }
     return files;
 }
@@ -113,30 +116,63 @@ protocol::Message FluidParticipant::setup(const protocol::Message& message) {
         }
         config.refinement = r;
     }
-    solver_ = std::make_unique<ShearFlowSolver>(config);
+    std::optional<RankGrid> grid;
+    if (setup.rank_grid) {
+        grid = RankGrid{{static_cast<int>((*setup.rank_grid)[0]), static_cast<int>((*setup.rank_grid)[1]),
+                         static_cast<int>((*setup.rank_grid)[2])}};
+        CAPSIM_VERIFY(grid->size() == ranks_, "the setup asks for the rank grid "
+                                                  << describe(*grid) << " of " << grid->size()
+                                                  << " ranks, but this fluid runs on " << ranks_
+                                                  << (ranks_ == 1 ? " (start it with mpirun -np N)" : ""));
+    }
+    if (ranks_ > 1) {
+        team_ = std::make_unique<ranks::RankTeam>(config, grid, MPI_COMM_WORLD);
+    } else {
+        solver_ = std::make_unique<ShearFlowSolver>(config);
+    }
     setup_fingerprint_ = protocol::setup_fingerprint(message);
     node_count_ = static_cast<std::size_t>(setup.node_count);
     velocities_.assign(3 * node_count_, 0.0);
-    protocol::ParticipantReady ready;
+    protocol::ParticipantReady ready = ready_for(config);
     ready.node_count = setup.node_count;
     ready.topology_hash = setup.topology_hash;
+    return ready.write(message);
+}
+
+protocol::ParticipantReady FluidParticipant::ready_for(const ShearFlowConfig& config) const {
+    protocol::ParticipantReady ready;
     ready.ib_kernel = delta_kernel_name(config.kernel); // the kernel in use
     ready.precision = population_precision_name(config.precision);
-    // The blocks, coarsest first, one row each: origin of the box (3), node counts (3), spacing.
-    for (const Block* b : solver_->blocks()) {
-        const BlockGeometry& g = b->geometry();
-        ready.blocks.insert(ready.blocks.end(), g.origin.begin(), g.origin.end());
-        ready.blocks.insert(ready.blocks.end(),
-                            {static_cast<double>(g.extent[0]), static_cast<double>(g.extent[1]),
-                             static_cast<double>(g.extent[2]), g.spacing});
+    // The blocks, coarsest first, one row each: origin of the box (3), node counts (3), spacing. Split over
+    // ranks, the lattice is still one block to the coupler.
+    std::vector<const BlockGeometry*> blocks;
+    if (team_) {
+        blocks.push_back(&team_->lattice());
+        ready.ranks = ranks_;
+        const auto& r = team_->grid().ranks;
+        ready.rank_grid = std::array<std::int64_t, 3>{r[0], r[1], r[2]};
+    } else {
+        for (const Block* b : solver_->blocks()) {
+            blocks.push_back(&b->geometry());
+        }
     }
-    return ready.write(message);
+    for (const BlockGeometry* g : blocks) {
+        ready.blocks.insert(ready.blocks.end(), g->origin.begin(), g->origin.end());
+        ready.blocks.insert(ready.blocks.end(),
+                            {static_cast<double>(g->extent[0]), static_cast<double>(g->extent[1]),
+                             static_cast<double>(g->extent[2]), g->spacing});
+    }
+    return ready;
+}
+
+std::int64_t FluidParticipant::solver_step() const {
+    return team_ ? team_->step() : solver_->step();
 }
 
 void FluidParticipant::step(const protocol::Message& request, protocol::Message& reply,
                             protocol::StepContext& context) {
-    CAPSIM_VERIFY(solver_ != nullptr, "step before setup");
-    if (works_ahead_ && !prepares_while_waiting_) {
+    CAPSIM_VERIFY(solver_ != nullptr || team_ != nullptr, "step before setup");
+    if (works_ahead_ && !prepares_while_waiting_ && solver_) {
         // While the coupler and the membrane work on the next step, do what of it needs no forces (the
         // coarse step and the interface pass of an even fine step): the same results, sooner.
         context.set_idle_task([this] { solver_->prepare_next_step(); });
@@ -144,9 +180,13 @@ void FluidParticipant::step(const protocol::Message& request, protocol::Message&
     }
     const auto start = std::chrono::steady_clock::now();
     const auto asked = protocol::FluidStepRequest::read(request, node_count_);
-    solver_->advance(asked.positions, asked.forces, velocities_);
-    const FluidHealth health = solver_->health();
-    const FluidStepTimes& times = solver_->last_step_times();
+    if (team_) {
+        team_->advance(asked.positions, asked.forces, velocities_);
+    } else {
+        solver_->advance(asked.positions, asked.forces, velocities_);
+    }
+    const FluidHealth health = team_ ? team_->health() : solver_->health();
+    const FluidStepTimes& times = team_ ? team_->last_step_times() : solver_->last_step_times();
     protocol::FluidStepReply answer;
     answer.velocities = velocities_;
     answer.max_mach = health.max_mach;
@@ -161,7 +201,7 @@ void FluidParticipant::step(const protocol::Message& request, protocol::Message&
 
 void FluidParticipant::control(const protocol::Message& request, protocol::Message& ack,
                                protocol::StepContext& context) {
-    CAPSIM_VERIFY(solver_ != nullptr, to_string(request.type()) << " before setup");
+    CAPSIM_VERIFY(solver_ != nullptr || team_ != nullptr, to_string(request.type()) << " before setup");
     const protocol::ControlRequest control = protocol::ControlRequest::read(request);
     const std::string& path = control.path;
     context.keep_alive(request.step());
@@ -173,8 +213,15 @@ void FluidParticipant::control(const protocol::Message& request, protocol::Messa
         restore_checkpoint(control);
         break;
     case protocol::MessageType::output: {
-        solver_->complete_blocks();
-        const std::vector<std::string> files = write_block_vti(*solver_, path);
+        std::vector<std::string> files;
+        if (team_) {
+            const ranks::LatticeFields fields = team_->gather_fields();
+            files.push_back(path);
+            write_fields_vti(path, fields.geometry, fields.density, fields.velocity, fields.force);
+        } else {
+            solver_->complete_blocks();
+            files = write_block_vti(*solver_, path);
+        }
         protocol::OutputAck{{files.begin(), files.end()}}.write(ack);
         break;
     }
@@ -198,9 +245,8 @@ void FluidParticipant::save_checkpoint(const protocol::ControlRequest& request) 
     const std::int64_t step = request.step;
     // The coupler checkpoints between steps: before step n the fluid has taken n steps (counted from the
     // start of the run; a restored solver continues the count).
-    CAPSIM_VERIFY(solver_->step() == step, "checkpoint asked for step "
-                                               << step << ", but the fluid has taken " << solver_->step()
-                                               << " steps");
+    CAPSIM_VERIFY(solver_step() == step, "checkpoint asked for step " << step << ", but the fluid has taken "
+                                                                      << solver_step() << " steps");
     io::StateFileWriter file(request.path);
     file.label("kind", checkpoint_kind);
     file.label("build", this_build());
@@ -209,7 +255,11 @@ void FluidParticipant::save_checkpoint(const protocol::ControlRequest& request) 
     if (request.case_fingerprint) {
         file.label("case", *request.case_fingerprint);
     }
-    solver_->serialize(file);
+    if (team_) {
+        team_->serialize(file);
+    } else {
+        solver_->serialize(file);
+    }
     file.commit();
 }
 
@@ -234,10 +284,14 @@ void FluidParticipant::restore_checkpoint(const protocol::ControlRequest& reques
                                          << "; this run's case has " << *request.case_fingerprint
                                          << " (a fluid checkpoint of another case)");
     }
-    solver_->serialize(file);
-    CAPSIM_VERIFY(solver_->step() == step, "the checkpoint '" << path << "' is labelled step " << step
-                                                              << ", but its fluid state has taken "
-                                                              << solver_->step() << " steps");
+    if (team_) {
+        team_->serialize(file);
+    } else {
+        solver_->serialize(file);
+    }
+    CAPSIM_VERIFY(solver_step() == step, "the checkpoint '" << path << "' is labelled step " << step
+                                                            << ", but its fluid state has taken "
+                                                            << solver_step() << " steps");
 }
 
 } // namespace capsim::fluid

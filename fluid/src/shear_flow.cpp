@@ -104,17 +104,16 @@ std::vector<const Block*> ShearFlowSolver::blocks() const {
     return {blocks_->blocks().begin(), blocks_->blocks().end()};
 }
 
-void ShearFlowSolver::check_finite(std::size_t index, const StepSummary& summary) const {
+void check_finite(const Block& block, const StepSummary& summary, std::int64_t step, const std::string& which,
+                  const std::array<int, 3>& index_offset) {
     if (summary.nonfinite_row < 0) {
         return;
     }
-    const Block& block = *blocks_->blocks()[index];
     const BlockGeometry& g = block.geometry();
     const auto n = block.cells();
     const int nx = g.extent[0];
     const std::vector<double> rho = block.density();
     auto u = block.velocity();
-    const std::string which = blocks_->block_name(index);
     for (int i = 0; i < nx; ++i) {
         const std::int64_t c = summary.nonfinite_row * nx + i;
         const bool bad = !std::isfinite(rho[c]) || !std::isfinite(u[c]) || !std::isfinite(u[n + c]) ||
@@ -122,13 +121,30 @@ void ShearFlowSolver::check_finite(std::size_t index, const StepSummary& summary
         const auto cell = g.cell_of_index(c);
         const auto p = g.node_position(cell[0], cell[1], cell[2]);
         CAPSIM_VERIFY(!bad, "fluid diverged at step "
-                                << step_ + 1 << ": " << which << "cell (" << cell[0] << ", " << cell[1]
-                                << ", " << cell[2] << ") at (" << p[0] << ", " << p[1] << ", " << p[2]
-                                << ") has density " << rho[c] << " and velocity (" << u[c] << ", " << u[n + c]
-                                << ", " << u[2 * n + c] << ")");
+                                << step << ": " << which << "cell (" << cell[0] + index_offset[0] << ", "
+                                << cell[1] + index_offset[1] << ", " << cell[2] + index_offset[2] << ") at ("
+                                << p[0] << ", " << p[1] << ", " << p[2] << ") has density " << rho[c]
+                                << " and velocity (" << u[c] << ", " << u[n + c] << ", " << u[2 * n + c]
+                                << ")");
     }
-    CAPSIM_VERIFY(false, "fluid diverged at step " << step_ + 1 << " in " << which << "row "
-                                                   << summary.nonfinite_row);
+    CAPSIM_VERIFY(false,
+                  "fluid diverged at step " << step << " in " << which << "row " << summary.nonfinite_row);
+}
+
+FastestNode fastest_node_in_row(const Block& block, std::int64_t row) {
+    FastestNode fastest;
+    const BlockGeometry& g = block.geometry();
+    const int nx = g.extent[0];
+    for (int i = 0; i < nx && row >= 0; ++i) {
+        const auto cell = g.cell_of_index(row * nx + i);
+        const auto u = node_velocity(block, cell[0], cell[1], cell[2]);
+        const double u2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+        if (u2 > fastest.speed2) {
+            fastest.speed2 = u2;
+            fastest.cell = cell;
+        }
+    }
+    return fastest;
 }
 
 void ShearFlowSolver::advance(std::span<const double> X, std::span<const double> F, std::span<double> U) {
@@ -168,7 +184,7 @@ void ShearFlowSolver::advance(std::span<const double> X, std::span<const double>
     times_.ahead = times.ahead;
     const std::vector<const StepSummary*> summaries = blocks_->summaries(last_);
     for (std::size_t b = 0; b < summaries.size(); ++b) {
-        check_finite(b, *summaries[b]);
+        check_finite(*blocks_->blocks()[b], *summaries[b], step_ + 1, blocks_->block_name(b));
     }
     const auto t2 = Clock::now();
     interpolate_velocity(g, stencils_, block.velocity(), U, threads);
@@ -201,22 +217,15 @@ FluidHealth ShearFlowSolver::health() const {
     // The largest speed of the finest block, then of the coarser ones (a tie goes to the finer block).
     const std::vector<const StepSummary*> summaries = blocks_->summaries(last_);
     double best = -1.0;
-    // The step's summary has the largest |u|^2 and its row; the cell is found from the populations (the
-    // velocity field of a row outside the immersed boundary's is not written: sparse forcing).
+    // The step's summary has the largest |u|^2 and its row; the cell is found from the populations.
     for (std::size_t b = summaries.size(); b-- > 0;) {
         const Block& block = *blocks_->blocks()[b];
-        const StepSummary& summary = *summaries[b];
-        const BlockGeometry& g = block.geometry();
-        const int nx = g.extent[0];
-        for (int i = 0; i < nx && summary.max_speed_row >= 0; ++i) {
-            const auto cell = g.cell_of_index(summary.max_speed_row * nx + i);
-            const auto u = node_velocity(block, cell[0], cell[1], cell[2]);
-            const double u2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
-            if (u2 > best) {
-                best = u2;
-                h.max_mach_cell = cell;
-                h.max_mach_position = g.node_position(cell[0], cell[1], cell[2]);
-            }
+        const FastestNode fastest = fastest_node_in_row(block, summaries[b]->max_speed_row);
+        if (fastest.speed2 > best) {
+            best = fastest.speed2;
+            h.max_mach_cell = fastest.cell;
+            h.max_mach_position =
+                block.geometry().node_position(fastest.cell[0], fastest.cell[1], fastest.cell[2]);
         }
     }
     h.max_mach = std::sqrt(std::max(best, 0.0) / d3q19::cs2);

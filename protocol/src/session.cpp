@@ -65,6 +65,11 @@ std::string setup_fingerprint(const Message& setup) {
         }
     }
     for (const Array& a : setup.arrays()) {
+        // The fluid's rank grid says how the work is shared, not what is computed (a checkpoint of one
+        // grid restarts on another: fluid_ranks/rank_team.hpp).
+        if (a.name() == setup_key::rank_grid) {
+            continue;
+        }
         hash.add(a.name())
             .add_int32(static_cast<std::int32_t>(a.dtype()))
             .add_int32(static_cast<std::int32_t>(a.rows()))

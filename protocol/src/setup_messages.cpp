@@ -36,8 +36,8 @@ constexpr std::string_view membrane_keys[] = {k::node_count,
                                               k::spring_x0,
                                               k::capsule_laws};
 constexpr std::string_view fluid_keys[] = {
-    k::node_count, k::topology_hash, k::start_step, k::threads,   k::nx,        k::ny,
-    k::nz,         k::tau,           k::shear_rate, k::ib_kernel, k::precision, k::work_ahead, k::rank_grid};
+    k::node_count, k::topology_hash, k::start_step, k::threads,   k::nx,         k::ny,       k::nz,
+    k::tau,        k::shear_rate,    k::ib_kernel,  k::precision, k::work_ahead, k::rank_grid};
 
 std::string key(std::string_view name) {
     return std::string(name);

@@ -91,6 +91,9 @@ void compute_stencils(const BlockGeometry& geometry, const BlockFaces& faces, De
 void mark_stencil_rows(const BlockGeometry& geometry, std::span<const NodeStencil> stencils,
                        std::span<std::uint8_t> rows);
 
+/// Throws capsim::Error naming the first node whose nodal force (3N, node-major) is not finite.
+void check_forces_finite(std::span<const double> forces);
+
 /// Adds the nodal forces (3N) into the force density field (SoA, 3 * cells). No atomics: each thread owns a
 /// slab of z-planes and adds, in node order, only into its own cells, so the result does not depend on the
 /// number of threads. Throws capsim::Error naming the node when a force is not finite.

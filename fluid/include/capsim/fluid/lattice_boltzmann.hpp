@@ -39,6 +39,14 @@ struct CollideStreamArraysOf {
     /// velocity, the others take the bare step (304 bytes per node instead of 352), which gives the same
     /// populations to the last bit where the force is zero. nullptr: every row.
     const std::uint8_t* forced_rows = nullptr;
+    /// Counted rows: one flag per row; only the rows flagged enter the step's summary (mass, largest speed,
+    /// the NaN scan). A block split over ranks steps its ghost layers with the rest (whole rows: the split
+    /// never cuts a row) and counts its own rows alone. nullptr: every row.
+    const std::uint8_t* counted_rows = nullptr;
+    /// Row masses: one per row, where the step writes the mass of every counted row as it summed it (the
+    /// terms of the summary's mass), so that a caller can sum rows of several blocks in one block's order.
+    /// nullptr: not written.
+    double* row_masses = nullptr;
     /// Capture: nodes whose pulled populations f_i(x, t+1) (streamed, before the collision) the step copies
     /// out as it collides them, so that a caller that needs them at a few nodes does not pull them from the
     /// whole source set a second time (the two-level interface). capture_row_start holds ny nz + 1 offsets
@@ -153,11 +161,16 @@ private:
 /// The same on a Block: reads its force (when with_force), writes its velocity, swaps its populations;
 /// with forced_rows only in those rows (CollideStreamArrays::forced_rows; compute_velocity then gives the
 /// rest); with a capture, fills it (PopulationCapture, built for this block); with an overlay, stores its
-/// set overlay_set where it says (PopulationOverlay, built for this block). Streaming stores are used
-/// when the two population sets exceed streaming_store_threshold_bytes.
+/// set overlay_set where it says (PopulationOverlay, built for this block); with `rows`, sums only the
+/// counted rows into the summary and writes their masses (SummaryRows). Streaming stores are used when the
+/// two population sets exceed streaming_store_threshold_bytes.
+struct SummaryRows {
+    const std::uint8_t* counted = nullptr; ///< CollideStreamArrays::counted_rows
+    double* masses = nullptr;              ///< CollideStreamArrays::row_masses
+};
 StepSummary collide_stream(Block& block, bool with_force = true, const std::uint8_t* forced_rows = nullptr,
                            PopulationCapture* capture = nullptr, const PopulationOverlay* overlay = nullptr,
-                           int overlay_set = 0);
+                           int overlay_set = 0, SummaryRows rows = {});
 
 /// Population sets (both copies) larger than this go to memory with non-temporal stores; below it they
 /// stay in cache and normal stores are faster.

@@ -6,8 +6,10 @@
 // in an HDF5 file (ShearFlowSolver::serialize, io/state_file.hpp).
 
 #include "capsim/fluid/shear_flow.hpp"
+#include "capsim/fluid_ranks/rank_team.hpp"
 #include "capsim/protocol/control_messages.hpp"
 #include "capsim/protocol/session.hpp"
+#include "capsim/protocol/setup_messages.hpp"
 
 #include <memory>
 #include <string>
@@ -17,6 +19,11 @@ namespace capsim::fluid {
 
 class FluidParticipant final : public protocol::Participant {
 public:
+    /// `ranks`: the MPI ranks of MPI_COMM_WORLD this participant (rank 0) drives through a RankTeam; 1: the
+    /// one-process solver, no MPI.
+    explicit FluidParticipant(int ranks = 1)
+        : ranks_(ranks) {}
+
     protocol::ParticipantIdentity identity() const override;
     protocol::Message setup(const protocol::Message& setup) override;
     /// velocities (N x 3), max_mach, mass_drift, compute_seconds and its parts ib_seconds, lattice_seconds,
@@ -34,8 +41,14 @@ private:
     void save_checkpoint(const protocol::ControlRequest& request);
     void restore_checkpoint(const protocol::ControlRequest& request);
 
+    /// The solver's step count (completed advance() calls), whichever runs.
+    std::int64_t solver_step() const;
+    protocol::ParticipantReady ready_for(const ShearFlowConfig& config) const;
+
+    int ranks_ = 1;
     std::string setup_fingerprint_;
-    std::unique_ptr<ShearFlowSolver> solver_;
+    std::unique_ptr<ShearFlowSolver> solver_; // one process
+    std::unique_ptr<ranks::RankTeam> team_;   // several ranks
     std::size_t node_count_ = 0;
     std::vector<double> velocities_;
     bool works_ahead_ = false;            // the setup's work_ahead (PROTOCOL.md)

@@ -18,6 +18,7 @@
 #include <memory>
 #include <optional>
 #include <span>
+#include <string>
 #include <vector>
 
 namespace capsim::fluid {
@@ -69,6 +70,21 @@ struct FluidStepTimes {
     double interface = 0.0;
     double ahead = 0.0; ///< the part of this step done by prepare_next_step() before it (not in the others)
 };
+
+/// Throws capsim::Error, naming the first cell of the summary's first non-finite row (its indices plus
+/// `index_offset`, its position, density and velocity), when a step left a NaN or Inf in `block`: "fluid
+/// diverged at step <step>: <which>cell ...". Nothing when the summary has no such row.
+void check_finite(const Block& block, const StepSummary& summary, std::int64_t step, const std::string& which,
+                  const std::array<int, 3>& index_offset = {0, 0, 0});
+
+/// The fastest node of row `row` (j + ny k) of `block`, its speed from the populations (node_velocity; the
+/// velocity field of a row outside the immersed boundary's is not written): |u|^2 and the cell, |u|^2 = -1
+/// for row -1.
+struct FastestNode {
+    double speed2 = -1.0;
+    std::array<int, 3> cell{0, 0, 0};
+};
+FastestNode fastest_node_in_row(const Block& block, std::int64_t row);
 
 class ShearFlowSolver {
 public:
@@ -128,8 +144,6 @@ public:
     void serialize(StateArchive& archive);
 
 private:
-    void check_finite(std::size_t block, const StepSummary& summary) const;
-
     ShearFlowConfig config_;
     std::unique_ptr<BlockSet> blocks_;
     bool has_swept_mass_ = false; // the mass needs a sweep over the blocks (BlockSet::swept_mass)

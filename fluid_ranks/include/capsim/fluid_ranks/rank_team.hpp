@@ -1,0 +1,82 @@
+#pragma once
+// The fluid's ranks as one participant (docs/architecture.md, "The fluid on several ranks"): rank 0 speaks
+// the protocol and drives the others through RankTeam, which every call of the fluid participant goes
+// through; ranks 1 ... R-1 run serve_other_rank, which does what rank 0 tells them until it says stop.
+// Each command is a broadcast header and then what it needs (the nodes; the state's rows), so that every
+// rank takes the same steps in the same order.
+//
+// Checkpoints have the one-process layout: rank 0 gathers the rows of every rank into the whole lattice's
+// block and writes it under the names ShearFlowSolver::serialize uses, and a restore scatters them back.
+// So a checkpoint of R ranks restarts on any number of ranks, one process included, and the other way
+// round (at the cost of the whole lattice's state in rank 0's memory while it is written or read).
+
+#include "capsim/core/state_archive.hpp"
+#include "capsim/fluid/rank_grid.hpp"
+#include "capsim/fluid/shear_flow.hpp"
+#include "capsim/fluid_ranks/rank_solver.hpp"
+
+#include <memory>
+#include <mpi.h>
+#include <optional>
+#include <span>
+#include <vector>
+
+namespace capsim::fluid::ranks {
+
+/// Whether this process was started by mpirun (Open MPI's environment): only then does the fluid start
+/// MPI, so that one capsim-fluid started by itself never needs it.
+bool launched_by_mpirun();
+
+/// The whole lattice's fields for output, SoA like a block's (density: 1 per cell).
+struct LatticeFields {
+    BlockGeometry geometry;
+    std::vector<double> density, velocity, force;
+};
+
+class RankTeam {
+public:
+    /// Tells every rank to build its RankSolver for `config` on `grid` (none: choose_rank_grid), builds
+    /// rank 0's, and waits for every rank to report it ready (a rank that could not names why).
+    RankTeam(const ShearFlowConfig& config, std::optional<RankGrid> grid, MPI_Comm comm);
+    /// Tells the other ranks to stop; after a rank fell silent, aborts them all (MPI_Abort) instead.
+    ~RankTeam();
+    RankTeam(const RankTeam&) = delete;
+    RankTeam& operator=(const RankTeam&) = delete;
+
+    /// One coupling step on every rank; U (3N) gets every node's velocity. Throws what a rank reported.
+    void advance(std::span<const double> X, std::span<const double> F, std::span<double> U);
+    FluidHealth health() const { return health_; }
+    const FluidStepTimes& last_step_times() const { return solver_->last_step_times(); }
+    std::int64_t step() const { return solver_->step(); }
+    const RankGrid& grid() const { return solver_->box().grid(); }
+    /// The whole lattice (what ready's blocks report: the coupler sees one block).
+    const BlockGeometry& lattice() const { return lattice_; }
+    /// Bytes of the lattice halo rank 0 sent in the last step.
+    std::size_t halo_bytes() const { return solver_->halo_bytes(); }
+
+    /// Every rank's owned fields, completed (compute_velocity), in the whole lattice's layout.
+    LatticeFields gather_fields();
+    /// Saves (rank 0 gathers) or restores (rank 0 scatters) the state in the one-process layout.
+    void serialize(StateArchive& archive);
+
+private:
+    void command(int what, std::int64_t a = 0);
+    /// Asks every rank for its owned rows (`kind`: output, completed first, or checkpoint) and puts them
+    /// into the whole lattice's block.
+    std::unique_ptr<Block> gather_block(int kind);
+
+    MPI_Comm comm_;
+    int size_ = 1;
+    BlockGeometry lattice_;
+    std::unique_ptr<RankSolver> solver_;
+    std::vector<RankBox> boxes_; // every rank's share, by rank
+    double initial_mass_ = 0.0;
+    StepSummary last_;
+    FluidHealth health_;
+    bool broken_ = false; // a rank fell silent or failed: the others are aborted, not stopped
+};
+
+/// The loop of ranks 1 ... R-1: does what rank 0's commands say until it says stop; returns the exit status.
+int serve_other_rank(MPI_Comm comm);
+
+} // namespace capsim::fluid::ranks
