@@ -14,7 +14,9 @@
 #include <cstring>
 #include <iostream>
 #include <omp.h>
+#include <sstream>
 #include <string>
+#include <unistd.h>
 
 namespace capsim::fluid::ranks {
 
@@ -61,25 +63,47 @@ ShearFlowConfig from_wire(const ConfigWire& w, RankGrid& grid) {
     return c;
 }
 
-/// Broadcasts `bytes` from rank 0; rank 0 waits at most rank_silence_limit_s, the others for ever.
+/// Sends `bytes` from rank 0 to every other rank; rank 0 waits at most rank_silence_limit_s and names the
+/// ranks that did not take them, the others wait for ever. Sends one by one rather than MPI_Ibcast, whose
+/// root cannot tell which rank holds it up; at hundreds of ranks a tree of sends would replace it.
 void broadcast(MPI_Comm comm, void* data, std::size_t bytes, bool root, const std::string& what) {
-    MPI_Request request;
-    check_mpi(MPI_Ibcast(data, static_cast<int>(bytes), MPI_BYTE, 0, comm, &request), "a broadcast");
-    const int peer = root ? -1 : 0;
-    std::span<MPI_Request> one(&request, 1);
-    wait_for(one, std::span<const int>(&peer, 1), what, root);
+    std::vector<MPI_Request> requests;
+    std::vector<int> peers;
+    if (root) {
+        int size = 1;
+        MPI_Comm_size(comm, &size);
+        for (int r = 1; r < size; ++r) {
+            requests.emplace_back();
+            check_mpi(
+                MPI_Isend(data, static_cast<int>(bytes), MPI_BYTE, r, command_data, comm, &requests.back()),
+                "a send of rank 0's command");
+            peers.push_back(r);
+        }
+    } else {
+        requests.emplace_back();
+        check_mpi(MPI_Irecv(data, static_cast<int>(bytes), MPI_BYTE, 0, command_data, comm, &requests.back()),
+                  "a receive of rank 0's command");
+        peers.push_back(0);
+    }
+    wait_for(requests, peers, what, root);
 }
 
 /// A rank's report of one step or of its setup, all numbers: a header, the velocities, the row values, the
 /// error's characters.
-constexpr std::size_t report_header = 9;
+constexpr std::size_t report_header = 11;
 
 std::vector<double> encode(const RankStepReport& r, std::span<const double> velocities) {
-    std::vector<double> m = {static_cast<double>(r.error.size()),     r.max_speed2,
-                             static_cast<double>(r.max_speed_row),    r.fastest.speed2,
-                             static_cast<double>(r.fastest.cell[0]),  static_cast<double>(r.fastest.cell[1]),
-                             static_cast<double>(r.fastest.cell[2]),  static_cast<double>(velocities.size()),
-                             static_cast<double>(r.row_values.size())};
+    std::vector<double> m = {static_cast<double>(r.error.size()),
+                             r.max_speed2,
+                             static_cast<double>(r.max_speed_row),
+                             r.fastest.speed2,
+                             static_cast<double>(r.fastest.cell[0]),
+                             static_cast<double>(r.fastest.cell[1]),
+                             static_cast<double>(r.fastest.cell[2]),
+                             static_cast<double>(velocities.size()),
+                             static_cast<double>(r.row_values.size()),
+                             static_cast<double>(r.pid),
+                             static_cast<double>(r.machine)};
     m.insert(m.end(), velocities.begin(), velocities.end());
     m.insert(m.end(), r.row_values.begin(), r.row_values.end());
     for (char c : r.error) {
@@ -100,6 +124,8 @@ RankStepReport decode(const std::vector<unsigned char>& bytes, std::vector<doubl
     const auto error_length = static_cast<std::size_t>(m[0]);
     const auto values = static_cast<std::size_t>(m[7]);
     const auto rows = static_cast<std::size_t>(m[8]);
+    r.pid = static_cast<long>(m[9]);
+    r.machine = static_cast<std::uint32_t>(m[10]);
     CAPSIM_VERIFY(m.size() == report_header + values + rows + error_length, "a rank's report is cut short");
     const auto at = m.begin() + report_header;
     velocities.assign(at, at + static_cast<std::ptrdiff_t>(values));
@@ -209,6 +235,9 @@ RankTeam::RankTeam(const ShearFlowConfig& config, std::optional<RankGrid> grid, 
                                 static_cast<std::size_t>(config.nz));
     place_rows(boxes_[0], solver_->owned_density(), nx, density);
     std::string failed;
+    std::vector<RankProcess> processes;
+    std::ostringstream pids;
+    pids << getpid();
     for (int r = 1; r < size_; ++r) {
         std::vector<double> velocities;
         const RankStepReport ready = decode(receive_from(comm_, r, step_result, "its setup"), velocities);
@@ -217,7 +246,12 @@ RankTeam::RankTeam(const ShearFlowConfig& config, std::optional<RankGrid> grid, 
             continue;
         }
         place_rows(boxes_[static_cast<std::size_t>(r)], ready.row_values, nx, density);
+        processes.push_back({r, ready.pid, ready.machine == machine_number()});
+        pids << ", " << ready.pid;
     }
+    watch_rank_processes(processes);
+    std::cerr << "capsim-fluid: " << size_ << " ranks, rank grid " << describe(chosen) << ", pids "
+              << pids.str() << " (rank 0 first)\n";
     for (double rho : density) {
         initial_mass_ += rho;
     }
@@ -421,6 +455,8 @@ int serve_other_rank(MPI_Comm comm) {
                 const ShearFlowConfig config = from_wire(wire, grid);
                 solver = std::make_unique<RankSolver>(config, grid, comm);
                 ready.row_values = solver->owned_density();
+                ready.pid = static_cast<long>(getpid());
+                ready.machine = machine_number();
             } catch (const std::exception& error) {
                 ready.error = error.what();
             }

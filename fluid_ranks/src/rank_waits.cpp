@@ -3,12 +3,66 @@
 #include "capsim/core/error.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
+#include <csignal>
+#include <fstream>
 #include <sstream>
 #include <thread>
+#include <unistd.h>
 #include <vector>
 
 namespace capsim::fluid::ranks {
+
+namespace {
+
+std::vector<RankProcess>& watched() {
+    static std::vector<RankProcess> processes;
+    return processes;
+}
+
+/// Whether the process of a rank on this machine has ended (gone, or a zombie its parent has not reaped).
+bool has_ended(const RankProcess& p) {
+    if (!p.same_machine || p.pid <= 0) {
+        return false;
+    }
+    if (::kill(static_cast<pid_t>(p.pid), 0) != 0 && errno == ESRCH) {
+        return true;
+    }
+    std::ifstream stat("/proc/" + std::to_string(p.pid) + "/stat");
+    std::string text;
+    std::getline(stat, text);
+    const auto close = text.rfind(')');
+    return close != std::string::npos && close + 2 < text.size() && text[close + 2] == 'Z';
+}
+
+/// Throws capsim::Error naming the first of `peers` whose process has ended.
+void check_peers_alive(std::span<const int> peers, const std::string& what) {
+    for (const RankProcess& p : watched()) {
+        if (std::find(peers.begin(), peers.end(), p.rank) != peers.end() && has_ended(p)) {
+            CAPSIM_VERIFY(false, "fluid rank " << p.rank << " (pid " << p.pid
+                                               << ") has ended, killed or crashed, "
+                                               << "while rank 0 waited for " << what
+                                               << "; its lines in the fluid's log are tagged with its rank");
+        }
+    }
+}
+
+} // namespace
+
+void watch_rank_processes(std::vector<RankProcess> processes) {
+    watched() = std::move(processes);
+}
+
+std::uint32_t machine_number() {
+    char name[256] = {};
+    gethostname(name, sizeof name - 1);
+    std::uint32_t hash = 2166136261u; // FNV-1a
+    for (const char* c = name; *c != 0; ++c) {
+        hash = (hash ^ static_cast<unsigned char>(*c)) * 16777619u;
+    }
+    return hash;
+}
 
 void check_mpi(int code, const char* what) {
     if (code == MPI_SUCCESS) {
@@ -36,6 +90,9 @@ void wait_for(std::span<MPI_Request> requests, std::span<const int> peers, const
         const double waited = std::chrono::duration<double>(Clock::now() - start).count();
         if (limited && waited > rank_silence_limit_s) {
             break;
+        }
+        if (limited && polls % 256 == 255) {
+            check_peers_alive(peers, what);
         }
         // A few quick looks (the partner is usually a moment away), then naps that leave the core to it.
         if (++polls < 64) {
@@ -73,6 +130,9 @@ std::vector<unsigned char> receive_from(MPI_Comm comm, int from, int tag, const 
             break;
         }
         const double waited = std::chrono::duration<double>(Clock::now() - start).count();
+        if (limited && polls % 256 == 255) {
+            check_peers_alive(std::span<const int>(&from, 1), what);
+        }
         CAPSIM_VERIFY(
             !limited || waited <= rank_silence_limit_s,
             "fluid rank " << from << " sent nothing for " << rank_silence_limit_s << " s (" << what

@@ -83,3 +83,7 @@ capsim_integration_tests(capsules_tests.py NAMES capsules_far_apart
 capsim_integration_tests(bound_tests.py NAMES record_last_bounded participant_exits_at_once
     signal_while_waiting_for_hello signal_at_random_moments slow_stop_checkpoint foreign_connections
     housekeeping)
+
+# The fluid on several MPI ranks (docs/architecture.md): a recorded one-process fluid replayed against 2 and
+# 3 ranks to the bit, a hung rank named by rank 0, a killed rank named by mpirun, everything gone in 5 s.
+capsim_integration_tests(fluid_ranks_tests.py NAMES replay_on_ranks hung_rank killed_rank)

@@ -33,7 +33,9 @@ struct RankStepReport {
     /// ascending); of the setup: the density of each owned cell, row by row. Rank 0 sums the rows of all
     /// ranks in the one-process solver's order (RankTeam), which gives its mass to the bit.
     std::vector<double> row_values;
-    std::string error; ///< what went wrong on this rank in the step, "" if nothing
+    std::string error;         ///< what went wrong on this rank in the step, "" if nothing
+    long pid = 0;              ///< of the setup: the rank's process
+    std::uint32_t machine = 0; ///< of the setup: machine_number() of its machine
 };
 
 class RankSolver {

@@ -6,6 +6,7 @@
 // goes). Every wait polls with short naps: on an oversubscribed machine a spinning wait takes the core of
 // the rank it waits for.
 
+#include <cstdint>
 #include <mpi.h>
 #include <span>
 #include <string>
@@ -19,7 +20,26 @@ namespace capsim::fluid::ranks {
 inline constexpr double rank_silence_limit_s = 2.0;
 
 /// Message tags of the point-to-point traffic, one per kind (the halos add 2 axis + side).
-enum RankTag : int { population_halo = 100, velocity_halo = 200, step_result = 300, state_rows = 400 };
+enum RankTag : int {
+    population_halo = 100,
+    velocity_halo = 200,
+    step_result = 300,
+    state_rows = 400,
+    command_data = 500
+};
+
+/// A rank's process as rank 0 watches it while it waits: a rank on rank 0's machine whose process has ended
+/// is named at once, without waiting out the silence limit (and before mpirun, which ends the others when
+/// one dies, takes rank 0 too). Ranks on other machines are named by the silence limit alone.
+struct RankProcess {
+    int rank = 0;
+    long pid = 0;
+    bool same_machine = false;
+};
+/// The processes of the other ranks, known to rank 0 after the setup (RankTeam).
+void watch_rank_processes(std::vector<RankProcess> processes);
+/// A number for this machine (a hash of its host name), for RankProcess::same_machine.
+std::uint32_t machine_number();
 
 /// Waits for every request, at most rank_silence_limit_s when `limited`. peers[i] is the rank that request
 /// i waits for. Throws capsim::Error naming the ranks whose requests did not complete and `what` they were

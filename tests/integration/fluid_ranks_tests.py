@@ -1,0 +1,122 @@
+#!/usr/bin/python3
+"""Integration tests of the fluid on several MPI ranks (docs/architecture.md, "The fluid on several ranks"),
+with the real programs: capsim-replay drives `mpirun -np R capsim-fluid` with a recording of capsim's own
+one-process fluid, and a rank that hangs or dies is named and stops everything. CTest runs one test per
+invocation:
+
+    fluid_ranks_tests.py SOURCE_DIR BUILD_DIR TEST_NAME
+"""
+import os
+import signal
+import subprocess
+import time
+
+from harness import *  # noqa: F401,F403 (the shared helpers of every integration test)
+
+
+def mpi_env():
+    env = dict(os.environ)
+    # As root Open MPI needs its consent; one OpenMP thread per rank, as the recorded run had two ranks'
+    # worth of cores (the mass's sum follows the thread split: docs/architecture.md).
+    env.update({"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1", "OMP_WAIT_POLICY": "PASSIVE"})
+    return env
+
+
+def fluid_on(ranks):
+    return f"mpirun -np {ranks} --oversubscribe --bind-to none --tag-output {os.path.join(BUILD, 'bin', 'capsim-fluid')}"
+
+
+def recorded_run(runs, kt_end):
+    code, out, err = run(make_case(runs, f"[record]\nevery = 1\n[flow]\nkt_end = {kt_end}\n", name="recorded"), runs,
+                         timeout=200)
+    check(code == 0, f"exit {code}\n{out}\n{err}")
+    return os.path.join(run_folder(runs), "exchange.h5")
+
+
+def replay(recording, ranks, **popen):
+    return subprocess.Popen([os.path.join(BUILD, "bin", "capsim-replay"), "drive", "--recording", recording, "--role",
+                             "fluid", "--command", fluid_on(ranks)], env=mpi_env(), text=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True, **popen)
+
+
+def test_replay_on_ranks(runs):
+    """A recording of the one-process fluid (the tiny case, one grid) replayed against the fluid on 2 and on 3
+    ranks: every reply (the velocities, max_mach, mass_drift) equal to the bit, rtol 0 and atol 0."""
+    recording = recorded_run(runs, 0.3)
+    for ranks in (2, 3):
+        p = replay(recording, ranks)
+        out, err = p.communicate(timeout=120)
+        check(p.returncode == 0 and "steps of the fluid within rtol 0, atol 0" in out and "passed" in out,
+              f"{ranks} ranks: {p.returncode}\n{out[-2000:]}\n{err[-2000:]}")
+
+
+def ranks_of(mpirun):
+    """The pids of mpirun's children (the ranks), found through /proc."""
+    children = []
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                fields = open(f"/proc/{entry}/stat").read().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[1]) == mpirun:
+                children.append(int(entry))
+    return children
+
+
+def rank_pid(mpirun_parent, rank):
+    """The pid of MPI rank `rank` among the processes under `mpirun_parent` (their OMPI_COMM_WORLD_RANK)."""
+    for child in ranks_of(mpirun_parent):
+        for pid in [child] + ranks_of(child):
+            try:
+                env = open(f"/proc/{pid}/environ", "rb").read().split(b"\0")
+            except OSError:
+                continue
+            if f"OMPI_COMM_WORLD_RANK={rank}".encode() in env and b"capsim-fluid" in open(f"/proc/{pid}/cmdline", "rb").read():
+                return pid
+    return None
+
+
+def test_hung_rank(runs):
+    """A rank stopped (SIGSTOP) in the middle of a run: rank 0 names it within its 2 s limit, the replay ends
+    with that sentence, and every rank is gone within 5 s of the stop."""
+    recording = recorded_run(runs, 3.0)
+    p = replay(recording, 2)
+    wait_for(lambda: rank_pid(p.pid, 1) is not None, 30, "fluid rank 1 to start")
+    victim = rank_pid(p.pid, 1)
+    time.sleep(1.5)  # well into the steps
+    stopped = time.monotonic()
+    os.kill(victim, signal.SIGSTOP)
+    out, err = p.communicate(timeout=60)
+    named = time.monotonic() - stopped
+    text = out + err
+    check(p.returncode != 0 and "fluid rank 1 sent nothing for 2 s" in text,
+          f"exit {p.returncode}: the hung rank is not named\n{out[-2000:]}\n{err[-2000:]}")
+    wait_for(lambda: not running(victim), STOP_WITHIN, "the stopped rank to be gone")
+    gone = time.monotonic() - stopped
+    check(named < STOP_WITHIN and gone < STOP_WITHIN, f"named after {named:.1f} s, gone after {gone:.1f} s")
+
+
+def test_killed_rank(runs):
+    """A rank killed (SIGKILL) in the middle of a run: rank 0 names it (its process is gone), mpirun ends the
+    others, and nothing is left within 5 s."""
+    recording = recorded_run(runs, 3.0)
+    p = replay(recording, 3)
+    wait_for(lambda: rank_pid(p.pid, 2) is not None, 30, "fluid rank 2 to start")
+    victim = rank_pid(p.pid, 2)
+    others = [rank_pid(p.pid, 0), rank_pid(p.pid, 1)]
+    time.sleep(1.5)
+    killed = time.monotonic()
+    os.kill(victim, signal.SIGKILL)
+    out, err = p.communicate(timeout=60)
+    text = out + err
+    # Rank 0 names it itself (mpirun's own sentence is not the only clue: Open MPI 4.1's mpirun sometimes
+    # crashes in its teardown after a rank is killed, before it says anything).
+    check(p.returncode != 0 and "fluid rank 2 (pid" in text and "has ended" in text,
+          f"exit {p.returncode}: the killed rank is not named\n{out[-2000:]}\n{err[-2000:]}")
+    wait_for(lambda: not any(pid and running(pid) for pid in others), STOP_WITHIN, "the other ranks to be gone")
+    check(time.monotonic() - killed < STOP_WITHIN, "the ranks outlived the 5 s bound")
+
+
+if __name__ == "__main__":
+    sys.exit(main(globals()))
