@@ -11,3 +11,15 @@ foreach(ranks 1 2 3 4)
     set_tests_properties(fluid_ranks:bitwise_on_${ranks}_ranks PROPERTIES LABELS unit TIMEOUT 300
         ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
 endforeach()
+
+# Poiseuille across rank borders: every rank runs the program, the lattice halo under a body force.
+add_executable(test_rank_halos test_rank_halos.cpp)
+target_link_libraries(test_rank_halos PRIVATE capsim_options capsim::fluid_ranks)
+set_target_properties(test_rank_halos PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/tests")
+foreach(ranks 1 2 3 4)
+    add_test(NAME fluid_ranks:poiseuille_on_${ranks}_ranks
+             COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${ranks} --oversubscribe --bind-to none
+                     $<TARGET_FILE:test_rank_halos>)
+    set_tests_properties(fluid_ranks:poiseuille_on_${ranks}_ranks PROPERTIES LABELS unit TIMEOUT 120
+        ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
+endforeach()

@@ -1,0 +1,146 @@
+// The fluid on two ranks against one process on two threads (docs/performance.md, "The fluid on several
+// ranks"), on the paper's box at one grid: 80^3 (a = 8, box 10a), tau = 1, a capsule of 2562 nodes at the
+// centre, across the border of two ranks. Goal: 2 ranks x 1 thread reach at least 0.8 of the speed of 1
+// process x 2 threads.
+//
+// Run as `bench_fluid_ranks` (./capsim bench fluid_ranks): it runs itself twice, one process with
+// OMP_NUM_THREADS=2 (`--one-process`, the ShearFlowSolver the one-process fluid runs) and `mpirun -np 2` with
+// OMP_NUM_THREADS=1 (`--ranks`, the RankTeam of capsim-fluid on ranks), each printing its time per step and
+// parts, and compares them. The halo's bytes and time per step come from the ranks' own clocks.
+
+#include "bench_util.hpp"
+
+#include "capsim/fluid/shear_flow.hpp"
+#include "capsim/fluid_ranks/rank_team.hpp"
+
+#include <mpi.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace cf = capsim::fluid;
+namespace cb = capsim::bench;
+
+namespace {
+
+constexpr int box = 80;
+constexpr int warm_steps = 50;
+constexpr int timed_steps = 300;
+
+cf::ShearFlowConfig paper_box() {
+    cf::ShearFlowConfig c;
+    c.nx = c.ny = c.nz = box;
+    c.tau = 1.0;
+    c.shear_rate = 0.1 / (64.0 * 10.0); // Re 0.1 at a = 8 (the paper's; the speed does not depend on it)
+    c.threads = 0;
+    return c;
+}
+
+struct Timing {
+    double step = 0.0, lattice = 0.0, halo = 0.0, ib = 0.0;
+    double halo_bytes = 0.0;
+};
+
+template <class Advance, class Times>
+Timing time_steps(Advance advance, Times times) {
+    std::vector<double> X, F;
+    cb::sphere_nodes(2562, box / 2.0 + 0.25, 8.0, X, F);
+    std::vector<double> U(X.size());
+    for (int s = 0; s < warm_steps; ++s) {
+        advance(X, F, U);
+    }
+    Timing t;
+    const double start = cb::now();
+    for (int s = 0; s < timed_steps; ++s) {
+        advance(X, F, U);
+        const cf::FluidStepTimes& parts = times();
+        t.lattice += parts.lattice / timed_steps;
+        t.halo += parts.interface / timed_steps;
+        t.ib += parts.immersed_boundary / timed_steps;
+    }
+    t.step = (cb::now() - start) / timed_steps;
+    return t;
+}
+
+void print(const char* label, const Timing& t) {
+    std::printf("%s %.9f %.9f %.9f %.9f %.0f\n", label, t.step, t.lattice, t.halo, t.ib, t.halo_bytes);
+}
+
+Timing read_timing(const std::string& command, const char* label) {
+    FILE* pipe = popen(command.c_str(), "r");
+    Timing t;
+    char line[512];
+    bool found = false;
+    while (pipe != nullptr && std::fgets(line, sizeof line, pipe) != nullptr) {
+        char name[64];
+        if (std::sscanf(line, "%63s %lf %lf %lf %lf %lf", name, &t.step, &t.lattice, &t.halo, &t.ib,
+                        &t.halo_bytes) == 6 &&
+            std::string_view(name) == label) {
+            found = true;
+        }
+    }
+    const int status = pipe != nullptr ? pclose(pipe) : -1;
+    if (!found || status != 0) {
+        std::fprintf(stderr, "bench_fluid_ranks: '%s' gave no figures (status %d)\n", command.c_str(), status);
+        std::exit(2);
+    }
+    return t;
+}
+
+int drive(const char* self) {
+    std::printf("bench_fluid_ranks: the paper's box on one grid (%d^3, tau 1, 2562 nodes), %d steps after %d, "
+                "load average %s\n",
+                box, timed_steps, warm_steps, cb::load_average().c_str());
+    const std::string me = self;
+    const std::string root = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_WAIT_POLICY=PASSIVE ";
+    const Timing one = read_timing(root + "OMP_NUM_THREADS=2 " + me + " --one-process", "one-process");
+    const Timing two = read_timing(root + "OMP_NUM_THREADS=1 mpirun -np 2 --bind-to core " + me + " --ranks", "ranks");
+    std::printf("%-26s %10s %10s %10s %10s\n", "ms per step", "step", "lattice", "halos", "IB");
+    std::printf("%-26s %10.3f %10.3f %10s %10.3f\n", "1 process x 2 threads", 1e3 * one.step, 1e3 * one.lattice,
+                "-", 1e3 * one.ib);
+    std::printf("%-26s %10.3f %10.3f %10.3f %10.3f\n", "2 ranks x 1 thread", 1e3 * two.step, 1e3 * two.lattice,
+                1e3 * two.halo, 1e3 * two.ib);
+    std::printf("lattice halo sent by rank 0: %.0f bytes per step (both faces); halos %.1f%% of its step\n",
+                two.halo_bytes, 100.0 * two.halo / two.step);
+    const double ratio = one.step / two.step;
+    std::printf("goal: 2 ranks at least 0.8 of the 2-thread speed: %.2f, %s\n", ratio,
+                cb::goals().verdict(ratio >= 0.8));
+    std::printf("load average at the end %s\n", cb::load_average().c_str());
+    return cb::goals().finish();
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    cb::goals().take_flag(argc, argv);
+    const std::string_view mode = argc > 1 ? argv[1] : "";
+    if (mode == "--one-process") {
+        cf::ShearFlowSolver solver(paper_box());
+        print("one-process", time_steps([&](auto& X, auto& F, auto& U) { solver.advance(X, F, U); },
+                                        [&]() -> const cf::FluidStepTimes& { return solver.last_step_times(); }));
+        return 0;
+    }
+    if (mode != "--ranks") {
+        return drive(argv[0]);
+    }
+    int provided = 0;
+    MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
+    int rank = 0;
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    if (rank != 0) {
+        capsim::fluid::ranks::serve_other_rank(MPI_COMM_WORLD);
+    } else {
+        auto team = std::make_unique<capsim::fluid::ranks::RankTeam>(paper_box(), std::nullopt, MPI_COMM_WORLD);
+        Timing t = time_steps([&](auto& X, auto& F, auto& U) { team->advance(X, F, U); },
+                              [&]() -> const cf::FluidStepTimes& { return team->last_step_times(); });
+        t.halo_bytes = static_cast<double>(team->halo_bytes());
+        print("ranks", t);
+        team.reset();
+    }
+    MPI_Finalize();
+    return 0;
+}
