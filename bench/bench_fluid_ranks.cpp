@@ -10,14 +10,16 @@
 
 #include "bench_util.hpp"
 
+#include "capsim/fluid/immersed_boundary.hpp"
+#include "capsim/fluid/lattice_boltzmann.hpp"
 #include "capsim/fluid/shear_flow.hpp"
+#include "capsim/fluid_ranks/rank_halos.hpp"
 #include "capsim/fluid_ranks/rank_team.hpp"
-
-#include <mpi.h>
 
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <mpi.h>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -85,27 +87,90 @@ Timing read_timing(const std::string& command, const char* label) {
     }
     const int status = pipe != nullptr ? pclose(pipe) : -1;
     if (!found || status != 0) {
-        std::fprintf(stderr, "bench_fluid_ranks: '%s' gave no figures (status %d)\n", command.c_str(), status);
+        std::fprintf(stderr, "bench_fluid_ranks: '%s' gave no figures (status %d)\n", command.c_str(),
+                     status);
         std::exit(2);
     }
     return t;
 }
 
+/// The halos alone on every rank, started together (a barrier before each): their cost without the wait
+/// for a neighbour that is late. Prints rank 0's median of the lattice halo and of the velocity frame's fill.
+void halos_alone() {
+    int rank = 0;
+    int size = 1;
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    MPI_Comm_size(MPI_COMM_WORLD, &size);
+    const cf::ShearFlowConfig c = paper_box();
+    const double speed = c.shear_rate * c.nz / 2.0;
+    const cf::RankBox share({c.nx, c.ny, c.nz}, cf::shear_faces({-speed, 0.0, 0.0}, {speed, 0.0, 0.0}),
+                            cf::choose_rank_grid(size, {c.nx, c.ny, c.nz}), rank);
+    cf::Block block(share.geometry(), share.faces(), c.tau, 1);
+    cf::initialize_flow(block, [](const std::array<double, 3>&) { return cf::FlowState{}; });
+    capsim::fluid::ranks::PopulationHalo halo(share, MPI_COMM_WORLD);
+    capsim::fluid::ranks::VelocityFrame frame(share, MPI_COMM_WORLD);
+    const std::vector<std::uint8_t> rows(
+        static_cast<std::size_t>(share.geometry().extent[1]) * share.geometry().extent[2], 1);
+    // The rows a capsule of radius 8 at the centre reaches (its stencils), as in the step.
+    std::vector<double> X, F;
+    cb::sphere_nodes(2562, box / 2.0 + 0.25, 8.0, X, F);
+    std::vector<cf::NodeStencil> stencils;
+    const cf::BlockGeometry lattice_geometry{{c.nx, c.ny, c.nz}, {0.0, 0.0, 0.0}, 1.0};
+    cf::compute_stencils(lattice_geometry, cf::shear_faces({-speed, 0.0, 0.0}, {speed, 0.0, 0.0}), c.kernel,
+                         X, stencils, 1);
+    std::vector<std::uint8_t> reached(static_cast<std::size_t>(c.ny) * c.nz, 0);
+    cf::mark_stencil_rows(lattice_geometry, stencils, reached);
+    std::vector<double> lattice, velocity;
+    for (int s = 0; s < 200; ++s) {
+        MPI_Barrier(MPI_COMM_WORLD);
+        const double t0 = cb::now();
+        halo.exchange(block, s);
+        const double t1 = cb::now();
+        MPI_Barrier(MPI_COMM_WORLD);
+        const double t2 = cb::now();
+        frame.fill(block, rows, reached, s);
+        lattice.push_back(t1 - t0);
+        velocity.push_back(cb::now() - t2);
+    }
+    if (rank == 0) {
+        std::printf("halos %.9f %.9f %.0f\n", cb::median(lattice), cb::median(velocity),
+                    static_cast<double>(halo.bytes_per_exchange(block)));
+    }
+}
+
 int drive(const char* self) {
-    std::printf("bench_fluid_ranks: the paper's box on one grid (%d^3, tau 1, 2562 nodes), %d steps after %d, "
-                "load average %s\n",
-                box, timed_steps, warm_steps, cb::load_average().c_str());
+    std::printf(
+        "bench_fluid_ranks: the paper's box on one grid (%d^3, tau 1, 2562 nodes), %d steps after %d, "
+        "load average %s\n",
+        box, timed_steps, warm_steps, cb::load_average().c_str());
     const std::string me = self;
-    const std::string root = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_WAIT_POLICY=PASSIVE ";
+    const std::string root =
+        "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_WAIT_POLICY=PASSIVE ";
     const Timing one = read_timing(root + "OMP_NUM_THREADS=2 " + me + " --one-process", "one-process");
-    const Timing two = read_timing(root + "OMP_NUM_THREADS=1 mpirun -np 2 --bind-to core " + me + " --ranks", "ranks");
+    const Timing two =
+        read_timing(root + "OMP_NUM_THREADS=1 mpirun -np 2 --bind-to none " + me + " --ranks", "ranks");
     std::printf("%-26s %10s %10s %10s %10s\n", "ms per step", "step", "lattice", "halos", "IB");
-    std::printf("%-26s %10.3f %10.3f %10s %10.3f\n", "1 process x 2 threads", 1e3 * one.step, 1e3 * one.lattice,
-                "-", 1e3 * one.ib);
-    std::printf("%-26s %10.3f %10.3f %10.3f %10.3f\n", "2 ranks x 1 thread", 1e3 * two.step, 1e3 * two.lattice,
-                1e3 * two.halo, 1e3 * two.ib);
-    std::printf("lattice halo sent by rank 0: %.0f bytes per step (both faces); halos %.1f%% of its step\n",
-                two.halo_bytes, 100.0 * two.halo / two.step);
+    std::printf("%-26s %10.3f %10.3f %10s %10.3f\n", "1 process x 2 threads", 1e3 * one.step,
+                1e3 * one.lattice, "-", 1e3 * one.ib);
+    std::printf("%-26s %10.3f %10.3f %10.3f %10.3f\n", "2 ranks x 1 thread", 1e3 * two.step,
+                1e3 * two.lattice, 1e3 * two.halo, 1e3 * two.ib);
+    std::printf(
+        "halos in the step (rank 0's clock, the wait for its neighbour included): %.3f ms, %.1f%% of it\n",
+        1e3 * two.halo, 100.0 * two.halo / two.step);
+    FILE* pipe =
+        popen((root + "OMP_NUM_THREADS=1 mpirun -np 2 --bind-to none " + me + " --halos").c_str(), "r");
+    char line[512];
+    double lattice = 0.0, velocity = 0.0, bytes = 0.0;
+    while (pipe != nullptr && std::fgets(line, sizeof line, pipe) != nullptr) {
+        std::sscanf(line, "halos %lf %lf %lf", &lattice, &velocity, &bytes);
+    }
+    if (pipe != nullptr) {
+        pclose(pipe);
+    }
+    std::printf(
+        "halos alone (both ranks started together, median of 200): lattice %.3f ms for %.0f bytes sent "
+        "(%.2f GB/s), velocity frame %.3f ms (the capsule's rows of the 2-layer slabs)\n",
+        1e3 * lattice, bytes, bytes / lattice / 1e9, 1e3 * velocity);
     const double ratio = one.step / two.step;
     std::printf("goal: 2 ranks at least 0.8 of the 2-thread speed: %.2f, %s\n", ratio,
                 cb::goals().verdict(ratio >= 0.8));
@@ -120,21 +185,28 @@ int main(int argc, char** argv) {
     const std::string_view mode = argc > 1 ? argv[1] : "";
     if (mode == "--one-process") {
         cf::ShearFlowSolver solver(paper_box());
-        print("one-process", time_steps([&](auto& X, auto& F, auto& U) { solver.advance(X, F, U); },
-                                        [&]() -> const cf::FluidStepTimes& { return solver.last_step_times(); }));
+        print("one-process",
+              time_steps([&](auto& X, auto& F, auto& U) { solver.advance(X, F, U); },
+                         [&]() -> const cf::FluidStepTimes& { return solver.last_step_times(); }));
         return 0;
     }
-    if (mode != "--ranks") {
+    if (mode != "--ranks" && mode != "--halos") {
         return drive(argv[0]);
     }
     int provided = 0;
     MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
+    if (mode == "--halos") {
+        halos_alone();
+        MPI_Finalize();
+        return 0;
+    }
     int rank = 0;
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
     if (rank != 0) {
         capsim::fluid::ranks::serve_other_rank(MPI_COMM_WORLD);
     } else {
-        auto team = std::make_unique<capsim::fluid::ranks::RankTeam>(paper_box(), std::nullopt, MPI_COMM_WORLD);
+        auto team =
+            std::make_unique<capsim::fluid::ranks::RankTeam>(paper_box(), std::nullopt, MPI_COMM_WORLD);
         Timing t = time_steps([&](auto& X, auto& F, auto& U) { team->advance(X, F, U); },
                               [&]() -> const cf::FluidStepTimes& { return team->last_step_times(); });
         t.halo_bytes = static_cast<double>(team->halo_bytes());

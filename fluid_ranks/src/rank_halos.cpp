@@ -160,7 +160,8 @@ int VelocityFrame::frame_index(int axis, int g) const {
     return -1;
 }
 
-void VelocityFrame::fill(const Block& block, std::span<const std::uint8_t> rows, std::int64_t step) {
+void VelocityFrame::fill(const Block& block, std::span<const std::uint8_t> rows,
+                         std::span<const std::uint8_t> reached, std::int64_t step) {
     const BlockGeometry& g = block.geometry();
     const std::int64_t nx = g.extent[0];
     const std::int64_t cells = g.cells();
@@ -181,11 +182,22 @@ void VelocityFrame::fill(const Block& block, std::span<const std::uint8_t> rows,
             }
         }
     }
-    exchange_axis(1, step);
-    exchange_axis(2, step);
+    exchange_axis(1, reached, step);
+    exchange_axis(2, reached, step);
 }
 
-void VelocityFrame::exchange_axis(int axis, std::int64_t step) {
+bool VelocityFrame::row_reached(std::int64_t j, std::int64_t k, std::span<const std::uint8_t> reached) const {
+    const std::array<int, 3>& n = box_->lattice_extent();
+    std::int64_t gj = j + lower_[1];
+    const std::int64_t gk = k + lower_[2];
+    gj = box_->periodic(1) ? (gj % n[1] + n[1]) % n[1] : gj;
+    if (gj < 0 || gj >= n[1] || gk < 0 || gk >= n[2]) {
+        return false; // beyond a wall: no stencil reaches it
+    }
+    return reached[static_cast<std::size_t>(gj + n[1] * gk)] != 0;
+}
+
+void VelocityFrame::exchange_axis(int axis, std::span<const std::uint8_t> reached, std::int64_t step) {
     if (!box_->split(axis)) {
         return;
     }
@@ -193,38 +205,44 @@ void VelocityFrame::exchange_axis(int axis, std::int64_t step) {
     const int other = axis == 1 ? geometry_.extent[2] : geometry_.extent[1];
     const int owned = box_->owned(axis);
     const std::int64_t frame_cells = geometry_.cells();
-    // Frame rows of the 2 layers starting at `layer` along the axis, all 3 components: visit(row offset).
+    // Frame rows of the 2 layers starting at `layer` along the axis that a stencil reaches, all 3
+    // components: visit(row offset). Both neighbours know every stencil, so both visit the same rows in the
+    // same order, and only the capsules' rows travel.
     const auto for_slab = [&](int layer, auto visit) {
+        std::size_t count = 0;
         for (int c = 0; c < 3; ++c) {
             for (int l = layer; l < layer + margin; ++l) {
                 for (int o = 0; o < other; ++o) {
                     const std::int64_t j = axis == 1 ? l : o;
                     const std::int64_t k = axis == 1 ? o : l;
-                    visit(c * frame_cells + (j + geometry_.extent[1] * k) * nx);
+                    if (row_reached(j, k, reached)) {
+                        visit(c * frame_cells + (j + geometry_.extent[1] * k) * nx);
+                        ++count;
+                    }
                 }
             }
         }
+        return count;
     };
     const int neighbour[2] = {box_->neighbour(static_cast<FaceSide>(2 * axis)),
                               box_->neighbour(static_cast<FaceSide>(2 * axis + 1))};
     const int sent_layer[2] = {margin, owned};         // owned layers next to each face
     const int received_layer[2] = {0, owned + margin}; // the margins
-    const std::size_t slab = 3 * margin * static_cast<std::size_t>(other) * static_cast<std::size_t>(nx);
     std::vector<MPI_Request> requests;
     std::vector<int> peers;
     for (int side = 0; side < 2; ++side) {
         if (neighbour[side] < 0) {
             continue;
         }
-        send_[side].resize(slab);
-        receive_[side].resize(slab);
-        double* at = send_[side].data();
+        send_[side].clear();
         for_slab(sent_layer[side], [&](std::int64_t offset) {
-            std::memcpy(at, field_.data() + offset, static_cast<std::size_t>(nx) * sizeof(double));
-            at += nx;
+            send_[side].insert(send_[side].end(), field_.begin() + offset, field_.begin() + offset + nx);
         });
+        const std::size_t incoming =
+            for_slab(received_layer[side], [](std::int64_t) {}) * static_cast<std::size_t>(nx);
+        receive_[side].resize(incoming);
         requests.emplace_back();
-        check_mpi(MPI_Irecv(receive_[side].data(), static_cast<int>(slab), MPI_DOUBLE, neighbour[side],
+        check_mpi(MPI_Irecv(receive_[side].data(), static_cast<int>(incoming), MPI_DOUBLE, neighbour[side],
                             velocity_halo + 2 * axis + side, comm_, &requests.back()),
                   "the velocity halo's receive");
         peers.push_back(neighbour[side]);
@@ -234,8 +252,8 @@ void VelocityFrame::exchange_axis(int axis, std::int64_t step) {
             continue;
         }
         requests.emplace_back();
-        check_mpi(MPI_Isend(send_[side].data(), static_cast<int>(slab), MPI_DOUBLE, neighbour[side],
-                            velocity_halo + 2 * axis + (1 - side), comm_, &requests.back()),
+        check_mpi(MPI_Isend(send_[side].data(), static_cast<int>(send_[side].size()), MPI_DOUBLE,
+                            neighbour[side], velocity_halo + 2 * axis + (1 - side), comm_, &requests.back()),
                   "the velocity halo's send");
         peers.push_back(neighbour[side]);
     }

@@ -147,6 +147,8 @@ RankStepReport RankSolver::advance(std::span<const double> X, std::span<const do
     }
     check_forces_finite(F);
     map_stencils(F);
+    reached_rows_.assign(static_cast<std::size_t>(config_.ny) * config_.nz, 0);
+    mark_stencil_rows(lattice_, stencils_, reached_rows_);
     const BlockGeometry& g = block_.geometry();
     if (force_field_dirty_) {
         std::fill(block_.force().begin(), block_.force().end(), 0.0);
@@ -175,7 +177,7 @@ RankStepReport RankSolver::advance(std::span<const double> X, std::span<const do
         report.error = error.what();
     }
     const auto t3 = std::chrono::steady_clock::now();
-    frame_.fill(block_, forced_rows_, step_);
+    frame_.fill(block_, forced_rows_, reached_rows_, step_);
     const double velocity_halo = seconds_since(t3);
     const auto t4 = std::chrono::steady_clock::now();
     owned_velocities_.resize(3 * owned_nodes_.size());

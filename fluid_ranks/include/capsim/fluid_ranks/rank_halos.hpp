@@ -48,11 +48,16 @@ public:
     /// seen from this rank: its image within the margins. -1 if none is.
     int frame_index(int axis, int g) const;
     /// Copies the owned cells of the rows flagged in `rows` (the block's rows, local) from the block's
-    /// velocity, then fills the margins from the neighbours (their owned cells of the same rows).
-    void fill(const Block& block, std::span<const std::uint8_t> rows, std::int64_t step);
+    /// velocity, then fills the margins from the neighbours: the rows flagged in `reached` (the whole
+    /// lattice's rows j + ny k that any node's stencil reaches, mark_stencil_rows), which every rank knows
+    /// alike, so that only they travel.
+    void fill(const Block& block, std::span<const std::uint8_t> rows, std::span<const std::uint8_t> reached,
+              std::int64_t step);
 
 private:
-    void exchange_axis(int axis, std::int64_t step);
+    void exchange_axis(int axis, std::span<const std::uint8_t> reached, std::int64_t step);
+    /// Whether frame row (j, k) is a row of the lattice that `reached` flags.
+    bool row_reached(std::int64_t j, std::int64_t k, std::span<const std::uint8_t> reached) const;
 
     const RankBox* box_;
     MPI_Comm comm_;

@@ -95,6 +95,7 @@ private:
     std::vector<std::int64_t> owned_nodes_;
     std::vector<int> node_owner_;
     std::vector<std::uint8_t> forced_rows_;
+    std::vector<std::uint8_t> reached_rows_; // the whole lattice's rows any stencil reaches
     bool force_field_dirty_ = false;
     bool met_neighbours_ = false;
     std::int64_t step_ = 0;
