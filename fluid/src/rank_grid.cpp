@@ -133,14 +133,15 @@ RankBox::RankBox(const std::array<int, 3>& extent, const BlockFaces& faces, cons
     validate_block(geometry_, faces_);
 }
 
+int part_of(int n, int parts, int g) {
+    const int base = n / parts;
+    const int extra = n % parts;
+    const int long_cells = extra * (base + 1);
+    return g < long_cells ? g / (base + 1) : extra + (g - long_cells) / base;
+}
+
 int RankBox::owner_of(int y, int z) const {
     const auto& p = grid_.ranks;
-    const auto part_of = [](int n, int parts, int g) {
-        const int base = n / parts;
-        const int extra = n % parts;
-        const int long_cells = extra * (base + 1);
-        return g < long_cells ? g / (base + 1) : extra + (g - long_cells) / base;
-    };
     const int cy = part_of(extent_[1], p[1], y);
     const int cz = part_of(extent_[2], p[2], z);
     return p[0] * (cy + p[1] * cz);

@@ -74,13 +74,11 @@ std::vector<double> RankSolver::owned_density() const {
     return owned;
 }
 
-void RankSolver::map_stencils(std::span<const double> F) {
-    const auto nodes = static_cast<std::int64_t>(stencils_.size());
+void RankSolver::map_stencils(std::span<const std::int64_t> nodes, std::span<const double> F) {
     local_stencils_.clear();
     frame_stencils_.clear();
     local_forces_.clear();
     owned_nodes_.clear();
-    node_owner_.assign(static_cast<std::size_t>(nodes), -1);
     // Along a split axis: the block index of a stencil's cell, the ghost layer on its side for a cell
     // another rank owns (spreading there is discarded: the owner spreads the node itself).
     const auto local_index = [this](int axis, int g) {
@@ -95,9 +93,8 @@ void RankSolver::map_stencils(std::span<const double> F) {
         const bool below = box_.periodic(axis) ? (lower - g + n) % n <= (g - upper + 1 + n) % n : g < lower;
         return below ? 0 : block_.geometry().extent[axis] - 1;
     };
-    for (std::int64_t n = 0; n < nodes; ++n) {
-        const NodeStencil& s = stencils_[static_cast<std::size_t>(n)];
-        node_owner_[static_cast<std::size_t>(n)] = box_.owner_of(s.iy[1], s.iz[1]);
+    for (std::size_t n = 0; n < nodes.size(); ++n) {
+        const NodeStencil& s = stencils_[n];
         bool reaches_y = false;
         bool reaches_z = false;
         for (int m = 0; m < 4; ++m) {
@@ -113,8 +110,9 @@ void RankSolver::map_stencils(std::span<const double> F) {
             local.iz[m] = local_index(2, s.iz[m]);
         }
         local_stencils_.push_back(local);
-        local_forces_.insert(local_forces_.end(), F.begin() + 3 * n, F.begin() + 3 * n + 3);
-        if (node_owner_[static_cast<std::size_t>(n)] != box_.rank()) {
+        local_forces_.insert(local_forces_.end(), F.begin() + static_cast<std::ptrdiff_t>(3 * n),
+                             F.begin() + static_cast<std::ptrdiff_t>(3 * n + 3));
+        if (box_.owner_of(s.iy[1], s.iz[1]) != box_.rank()) {
             continue;
         }
         NodeStencil framed = s;
@@ -122,31 +120,30 @@ void RankSolver::map_stencils(std::span<const double> F) {
             framed.iy[m] = frame_.frame_index(1, s.iy[m]);
             framed.iz[m] = frame_.frame_index(2, s.iz[m]);
             CAPSIM_VERIFY(framed.iy[m] >= 0 && framed.iz[m] >= 0,
-                          "node " << n << "'s stencil reaches beyond the velocity frame of fluid rank "
+                          "node " << nodes[n] << "'s stencil reaches beyond the velocity frame of fluid rank "
                                   << box_.rank());
         }
         frame_stencils_.push_back(framed);
-        owned_nodes_.push_back(n);
+        owned_nodes_.push_back(nodes[n]);
     }
 }
 
-RankStepReport RankSolver::advance(std::span<const double> X, std::span<const double> F,
-                                   std::span<double> U) {
-    CAPSIM_VERIFY(X.size() == F.size() && X.size() == U.size(),
-                  "advance got " << X.size() << " position, " << F.size() << " force and " << U.size()
-                                 << " velocity values; all three must be 3 per node");
+RankStepReport RankSolver::advance(std::span<const std::int64_t> nodes, std::span<const double> X,
+                                   std::span<const double> F) {
+    CAPSIM_VERIFY(X.size() == 3 * nodes.size() && F.size() == X.size(),
+                  "advance got " << nodes.size() << " nodes, " << X.size() << " position and " << F.size()
+                                 << " force values; positions and forces must be 3 per node");
     const auto t0 = std::chrono::steady_clock::now();
     const int threads = config_.threads;
     met_neighbours_ = false;
     try {
-        // Every node's stencil on the whole lattice, as the one-process solver computes it: the same cells
-        // and weights on every rank, and the same refusals.
+        // The stencils on the whole lattice, as the one-process solver computes them: the same cells and
+        // weights on every rank.
         compute_stencils(lattice_, lattice_faces_, config_.kernel, X, stencils_, threads);
     } catch (const Error& error) {
         CAPSIM_VERIFY(false, "at step " << step_ + 1 << ": " << error.what());
     }
-    check_forces_finite(F);
-    map_stencils(F);
+    map_stencils(nodes, F);
     reached_rows_.assign(static_cast<std::size_t>(config_.ny) * config_.nz, 0);
     mark_stencil_rows(lattice_, stencils_, reached_rows_);
     const BlockGeometry& g = block_.geometry();
@@ -182,10 +179,6 @@ RankStepReport RankSolver::advance(std::span<const double> X, std::span<const do
     const auto t4 = std::chrono::steady_clock::now();
     owned_velocities_.resize(3 * owned_nodes_.size());
     interpolate_velocity(frame_.geometry(), frame_stencils_, frame_.field(), owned_velocities_, threads);
-    for (std::size_t m = 0; m < owned_nodes_.size(); ++m) {
-        std::copy_n(owned_velocities_.begin() + static_cast<std::ptrdiff_t>(3 * m), 3,
-                    U.begin() + 3 * owned_nodes_[m]);
-    }
     times_.immersed_boundary = ib_before + seconds_since(t4);
     times_.interface = population_halo + velocity_halo;
     times_.ahead = 0.0;

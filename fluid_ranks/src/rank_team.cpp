@@ -9,6 +9,7 @@
 #include "capsim/fluid/lattice_boltzmann.hpp"
 #include "capsim/fluid_ranks/rank_waits.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -215,7 +216,9 @@ void RankTeam::command(int what, std::int64_t a) {
 
 RankTeam::RankTeam(const ShearFlowConfig& config, std::optional<RankGrid> grid, MPI_Comm comm)
     : comm_(comm)
-    , lattice_{{config.nx, config.ny, config.nz}, {0.0, 0.0, 0.0}, 1.0} {
+    , lattice_{{config.nx, config.ny, config.nz}, {0.0, 0.0, 0.0}, 1.0}
+    , lattice_faces_(shear_faces({-config.shear_rate * config.nz / 2.0, 0.0, 0.0},
+                                 {config.shear_rate * config.nz / 2.0, 0.0, 0.0})) {
     MPI_Comm_size(comm, &size_);
     const RankGrid chosen = grid ? *grid : choose_rank_grid(size_, lattice_.extent);
     validate_rank_grid(chosen, size_, lattice_.extent);
@@ -274,46 +277,117 @@ RankTeam::~RankTeam() {
     }
 }
 
+std::vector<std::vector<std::int64_t>> RankTeam::nodes_of_ranks(std::span<const double> X) const {
+    // A node goes to every rank whose velocity frame (owned box and 2 cells beyond a shared face) a cell
+    // of its stencil lies in: the ranks that own one of the cells c - 3 ... c + 4 around the stencil's
+    // second cell c = floor(x - 1/2) along y and along z (parts own at least 4 cells, so at most 3 parts a
+    // direction). Along an axis kept whole that is the one part.
+    const RankGrid& grid = solver_->box().grid();
+    std::vector<std::vector<std::int64_t>> nodes(static_cast<std::size_t>(size_));
+    const auto parts_near = [this, &grid](int axis, double x, std::array<int, 3>& out) {
+        const int n = lattice_.extent[axis];
+        const int parts = grid.ranks[axis];
+        int count = 0;
+        const int c = static_cast<int>(std::floor(x - 0.5));
+        for (int cell = c - 3; cell <= c + 4 && parts > 1; ++cell) {
+            const bool periodic = axis == 1; // y wraps; z has walls
+            if (!periodic && (cell < 0 || cell >= n)) {
+                continue;
+            }
+            const int part = part_of(n, parts, ((cell % n) + n) % n);
+            if (std::find(out.begin(), out.begin() + count, part) == out.begin() + count) {
+                out[static_cast<std::size_t>(count++)] = part;
+            }
+        }
+        if (parts == 1) {
+            out[0] = 0;
+            count = 1;
+        }
+        return count;
+    };
+    for (std::size_t v = 0; 3 * v < X.size(); ++v) {
+        std::array<int, 3> ys{}, zs{};
+        const int ny = parts_near(1, X[3 * v + 1], ys);
+        const int nz = parts_near(2, X[3 * v + 2], zs);
+        for (int a = 0; a < ny; ++a) {
+            for (int b = 0; b < nz; ++b) {
+                nodes[static_cast<std::size_t>(ys[a] + grid.ranks[1] * zs[b])].push_back(
+                    static_cast<std::int64_t>(v));
+            }
+        }
+    }
+    return nodes;
+}
+
 void RankTeam::advance(std::span<const double> X, std::span<const double> F, std::span<double> U) {
     CAPSIM_VERIFY(X.size() == F.size() && X.size() == U.size(),
                   "advance got " << X.size() << " position, " << F.size() << " force and " << U.size()
                                  << " velocity values; all three must be 3 per node");
-    command(step_command, static_cast<std::int64_t>(X.size()));
-    std::vector<double> nodes(X.begin(), X.end());
-    nodes.insert(nodes.end(), F.begin(), F.end());
-    const std::string which = "the nodes of step " + std::to_string(solver_->step() + 1);
+    // The nodes are judged here, before any rank is told of the step, with the one-process solver's words.
     try {
-        broadcast(comm_, nodes.data(), nodes.size() * sizeof(double), true, which);
+        compute_stencils(lattice_, lattice_faces_, solver_->config().kernel, X, stencils_,
+                         solver_->config().threads);
+    } catch (const Error& error) {
+        CAPSIM_VERIFY(false, "at step " << solver_->step() + 1 << ": " << error.what());
+    }
+    check_forces_finite(F);
+    const std::vector<std::vector<std::int64_t>> nodes = nodes_of_ranks(X);
+    command(step_command, solver_->step());
+    std::vector<std::vector<double>> messages(static_cast<std::size_t>(size_));
+    std::vector<MPI_Request> requests;
+    std::vector<int> peers;
+    for (int r = 1; r < size_; ++r) {
+        std::vector<double>& m = messages[static_cast<std::size_t>(r)];
+        for (std::int64_t v : nodes[static_cast<std::size_t>(r)]) {
+            m.insert(m.end(), {static_cast<double>(v), X[3 * v], X[3 * v + 1], X[3 * v + 2], F[3 * v],
+                               F[3 * v + 1], F[3 * v + 2]});
+        }
+        requests.emplace_back();
+        check_mpi(MPI_Isend(m.data(), static_cast<int>(m.size()), MPI_DOUBLE, r, step_nodes, comm_,
+                            &requests.back()),
+                  "a send of a rank's nodes");
+        peers.push_back(r);
+    }
+    std::vector<double> mine_x, mine_f;
+    for (std::int64_t v : nodes[0]) {
+        mine_x.insert(mine_x.end(), X.begin() + 3 * v, X.begin() + 3 * v + 3);
+        mine_f.insert(mine_f.end(), F.begin() + 3 * v, F.begin() + 3 * v + 3);
+    }
+    RankStepReport mine;
+    try {
+        mine = solver_->advance(nodes[0], mine_x, mine_f);
+        wait_for(requests, peers, "its nodes of step " + std::to_string(solver_->step()));
     } catch (const Error&) {
         broken_ = true;
         throw;
     }
-    RankStepReport mine;
-    try {
-        mine = solver_->advance(X, F, U);
-    } catch (const Error&) {
-        // A node's refusal comes to every rank alike before any message; a silent neighbour does not.
-        broken_ = broken_ || solver_->met_neighbours();
-        throw;
+    // Each rank's velocities are those of the nodes it owns, ascending: the owner of a node is the rank of
+    // its stencil's second cell.
+    std::vector<std::vector<std::int64_t>> owned(static_cast<std::size_t>(size_));
+    for (std::size_t v = 0; v < stencils_.size(); ++v) {
+        owned[static_cast<std::size_t>(solver_->box().owner_of(stencils_[v].iy[1], stencils_[v].iz[1]))]
+            .push_back(static_cast<std::int64_t>(v));
     }
     std::vector<RankStepReport> reports{mine};
-    std::vector<double> velocities;
-    for (int r = 1; r < size_; ++r) {
-        try {
-            reports.push_back(decode(
-                receive_from(comm_, r, step_result, "its part of step " + std::to_string(solver_->step())),
-                velocities));
-        } catch (const Error&) {
-            broken_ = true;
-            throw;
-        }
-        std::size_t m = 0;
-        for (std::size_t n = 0; 3 * n < U.size(); ++n) {
-            if (solver_->owner_of_node(static_cast<std::int64_t>(n)) == r) {
-                CAPSIM_VERIFY(m + 3 <= velocities.size(), "fluid rank " << r << " sent too few velocities");
-                std::copy_n(velocities.begin() + static_cast<std::ptrdiff_t>(m), 3, U.begin() + 3 * n);
-                m += 3;
+    std::vector<double> velocities = solver_->owned_velocities();
+    for (int r = 0; r < size_; ++r) {
+        if (r > 0) {
+            try {
+                reports.push_back(decode(receive_from(comm_, r, step_result,
+                                                      "its part of step " + std::to_string(solver_->step())),
+                                         velocities));
+            } catch (const Error&) {
+                broken_ = true;
+                throw;
             }
+        }
+        const std::vector<std::int64_t>& theirs = owned[static_cast<std::size_t>(r)];
+        CAPSIM_VERIFY(velocities.size() == 3 * theirs.size(),
+                      "fluid rank " << r << " sent " << velocities.size() << " velocity values for its "
+                                    << theirs.size() << " nodes");
+        for (std::size_t m = 0; m < theirs.size(); ++m) {
+            std::copy_n(velocities.begin() + static_cast<std::ptrdiff_t>(3 * m), 3,
+                        U.begin() + 3 * theirs[m]);
         }
     }
     // The health of the whole lattice: the largest speed as one process finds it (the lowest row of the
@@ -412,26 +486,26 @@ void RankTeam::serialize(StateArchive& archive) {
 namespace {
 
 /// One step on a rank other than 0: its report and its nodes' velocities go to rank 0.
-void step_other_rank(MPI_Comm comm, RankSolver& solver, std::int64_t values) {
-    std::vector<double> nodes(static_cast<std::size_t>(2 * values));
-    broadcast(comm, nodes.data(), nodes.size() * sizeof(double), false, "the nodes");
-    const std::span<const double> X(nodes.data(), static_cast<std::size_t>(values));
-    const std::span<const double> F(nodes.data() + values, static_cast<std::size_t>(values));
-    std::vector<double> U(static_cast<std::size_t>(values), 0.0);
+void step_other_rank(MPI_Comm comm, RankSolver& solver) {
+    const std::vector<unsigned char> bytes = receive_from(comm, 0, step_nodes, "its nodes", false);
+    std::vector<double> m(bytes.size() / sizeof(double));
+    std::memcpy(m.data(), bytes.data(), m.size() * sizeof(double));
+    std::vector<std::int64_t> nodes;
+    std::vector<double> X, F;
+    for (std::size_t at = 0; at + 7 <= m.size(); at += 7) {
+        nodes.push_back(static_cast<std::int64_t>(m[at]));
+        X.insert(X.end(), m.begin() + static_cast<std::ptrdiff_t>(at + 1),
+                 m.begin() + static_cast<std::ptrdiff_t>(at + 4));
+        F.insert(F.end(), m.begin() + static_cast<std::ptrdiff_t>(at + 4),
+                 m.begin() + static_cast<std::ptrdiff_t>(at + 7));
+    }
     RankStepReport report;
     try {
-        report = solver.advance(X, F, U);
+        report = solver.advance(nodes, X, F);
     } catch (const Error& error) {
-        if (!solver.met_neighbours()) {
-            return; // a refusal of the nodes, which rank 0 met too and reports
-        }
         report.error = error.what();
     }
-    std::vector<double> owned;
-    for (std::int64_t n : solver.owned_nodes()) {
-        owned.insert(owned.end(), U.begin() + 3 * n, U.begin() + 3 * n + 3);
-    }
-    send_to_root(comm, encode(report, owned), step_result);
+    send_to_root(comm, encode(report, solver.owned_velocities()), step_result);
 }
 
 } // namespace
@@ -468,7 +542,7 @@ int serve_other_rank(MPI_Comm comm) {
         std::vector<unsigned char> rows;
         switch (header[0]) {
         case step_command:
-            step_other_rank(comm, *solver, header[1]);
+            step_other_rank(comm, *solver);
             break;
         case output_command:
             compute_velocity(solver->block());

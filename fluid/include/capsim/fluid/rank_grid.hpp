@@ -45,6 +45,9 @@ RankGrid choose_rank_grid(int ranks, const std::array<int, 3>& extent);
 /// one longer (as the threads split rows, row_partition.hpp).
 std::array<int, 2> part_range(int n, int parts, int part);
 
+/// The part of `parts` along an axis of n nodes that owns node g (the inverse of part_range).
+int part_of(int n, int parts, int g);
+
 /// Rank `rank`'s share of a block of `extent` nodes and `faces` split over `grid`.
 class RankBox {
 public:

@@ -1,7 +1,8 @@
 #pragma once
 // One rank's share of the shear-flow solver of shear_flow.hpp on one grid split over ranks
-// (docs/architecture.md, "The fluid on several ranks"). Every rank gets every node's position and force,
-// computes every node's stencil on the whole lattice exactly as the one-process solver does, and then:
+// (docs/architecture.md, "The fluid on several ranks"). Every rank gets the positions and forces of the
+// nodes whose stencils reach its velocity frame (its owned box and 2 cells beyond every shared face),
+// computes their stencils on the whole lattice exactly as the one-process solver does, and then:
 //   - spreads, in node order, each force into the cells it owns: a cell gets the same additions in the same
 //     order as on one process, so the force field is the same to the bit, and no partial sums travel;
 //   - steps its block (the ghost layers filled by PopulationHalo), which gives the same populations;
@@ -44,16 +45,17 @@ public:
     /// ShearFlowSolver does.
     RankSolver(const ShearFlowConfig& config, const RankGrid& grid, MPI_Comm comm);
 
-    /// One coupling step on every rank, with every node's positions X and forces F (3N each). Fills `U`
-    /// (3N) at the nodes this rank owns (owned_nodes()); the others are left as they are. Errors of the
-    /// nodes (a node out of place, a non-finite force: the same on every rank) throw before any message;
-    /// what goes wrong in the step itself (a diverged cell) is returned in the report, so that every rank
-    /// still meets its neighbours.
-    RankStepReport advance(std::span<const double> X, std::span<const double> F, std::span<double> U);
-    /// The nodes whose velocities this rank computed in the last advance(), ascending.
+    /// One coupling step on every rank, with the nodes `nodes` (their numbers in the whole mesh, ascending:
+    /// every node whose stencil reaches this rank's velocity frame, RankTeam::advance) and their positions X
+    /// and forces F (3 each). The nodes have been checked on rank 0 (in place, finite forces). What goes
+    /// wrong in the step itself (a diverged cell) is returned in the report, so that every rank still meets
+    /// its neighbours.
+    RankStepReport advance(std::span<const std::int64_t> nodes, std::span<const double> X,
+                           std::span<const double> F);
+    /// The nodes this rank owns (their stencil's second cell is its own), ascending, and their velocities
+    /// of the last advance() (3 each).
     const std::vector<std::int64_t>& owned_nodes() const { return owned_nodes_; }
-    /// The rank that owns node n, known on every rank after advance().
-    int owner_of_node(std::int64_t n) const { return node_owner_[static_cast<std::size_t>(n)]; }
+    const std::vector<double>& owned_velocities() const { return owned_velocities_; }
 
     /// The density of every owned cell (Block::density), the owned rows in order, each row along x.
     std::vector<double> owned_density() const;
@@ -74,7 +76,7 @@ public:
     std::size_t halo_bytes() const { return halo_bytes_; }
 
 private:
-    void map_stencils(std::span<const double> F);
+    void map_stencils(std::span<const std::int64_t> nodes, std::span<const double> F);
 
     ShearFlowConfig config_;
     BlockGeometry lattice_;
@@ -93,9 +95,8 @@ private:
     std::vector<double> local_forces_;        // the forces of local_stencils_' nodes
     std::vector<double> owned_velocities_;    // the velocities of owned_nodes_
     std::vector<std::int64_t> owned_nodes_;
-    std::vector<int> node_owner_;
     std::vector<std::uint8_t> forced_rows_;
-    std::vector<std::uint8_t> reached_rows_; // the whole lattice's rows any stencil reaches
+    std::vector<std::uint8_t> reached_rows_; // the whole lattice's rows the given nodes' stencils reach
     bool force_field_dirty_ = false;
     bool met_neighbours_ = false;
     std::int64_t step_ = 0;

@@ -61,6 +61,8 @@ public:
 
 private:
     void command(int what, std::int64_t a = 0);
+    /// For each rank, the nodes (ascending) whose stencils reach its velocity frame.
+    std::vector<std::vector<std::int64_t>> nodes_of_ranks(std::span<const double> X) const;
     /// Asks every rank for its owned rows (`kind`: output, completed first, or checkpoint) and puts them
     /// into the whole lattice's block.
     std::unique_ptr<Block> gather_block(int kind);
@@ -68,6 +70,8 @@ private:
     MPI_Comm comm_;
     int size_ = 1;
     BlockGeometry lattice_;
+    BlockFaces lattice_faces_;
+    std::vector<NodeStencil> stencils_; // every node's, on the whole lattice: the refusals and the owners
     std::unique_ptr<RankSolver> solver_;
     std::vector<RankBox> boxes_; // every rank's share, by rank
     double initial_mass_ = 0.0;

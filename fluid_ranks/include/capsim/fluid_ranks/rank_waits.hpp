@@ -25,7 +25,8 @@ enum RankTag : int {
     velocity_halo = 200,
     step_result = 300,
     state_rows = 400,
-    command_data = 500
+    command_data = 500,
+    step_nodes = 600
 };
 
 /// A rank's process as rank 0 watches it while it waits: a rank on rank 0's machine whose process has ended
