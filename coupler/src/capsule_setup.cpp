@@ -314,6 +314,11 @@ protocol::Message fluid_setup(const CaseConfig& config, const DerivedParameters&
         const double hi = derived.refinement_upper;
         setup.refinement_box = std::array<double, 6>{lo, lo, lo, hi, hi, hi}; // lower corner, upper corner
     }
+    // Only when the case gives one: without it the fluid chooses its grid (PROTOCOL.md §7), and a fluid of
+    // one process never sees the key.
+    if (const auto& grid = config.fluid_ranks.rank_grid) {
+        setup.rank_grid = std::array<std::int64_t, 3>{(*grid)[0], (*grid)[1], (*grid)[2]};
+    }
     return setup.write();
 }
 

@@ -101,6 +101,33 @@ std::string check_vector3(const Key& key, const toml::value& v, const std::strin
     return {};
 }
 
+/// A grid [x, y, z] of positive integers or "none" against its declaration (every count in the range); the
+/// problem or "".
+std::string check_grid3(const Key& key, const toml::value& v, const std::string& where) {
+    if (v.is_string() && v.as_string().str == "none") {
+        return {};
+    }
+    const bool integers = v.is_array() && v.as_array().size() == 3 &&
+                          std::all_of(v.as_array().begin(), v.as_array().end(),
+                                      [](const toml::value& x) { return x.is_integer(); });
+    if (!integers) {
+        return where + " must be [x, y, z] (three whole numbers) or \"none\", not " +
+               (!v.is_array()              ? type_name(v)
+                : v.as_array().size() != 3 ? "an array of " + std::to_string(v.as_array().size()) + " values"
+                                           : std::string("an array with a value that is not an integer"));
+    }
+    for (const toml::value& x : v.as_array()) {
+        if (!key.range || !key.range->contains(static_cast<double>(x.as_integer()))) {
+            std::string text = where + " = [";
+            for (std::size_t i = 0; i < 3; ++i) {
+                text.append(i > 0 ? ", " : "").append(std::to_string(v.as_array().at(i).as_integer()));
+            }
+            return text + "] is out of range; each count in " + (key.range ? key.range->text() : "");
+        }
+    }
+    return {};
+}
+
 } // namespace
 
 std::string check_value(const Key& key, const toml::value& v) {
@@ -133,6 +160,8 @@ std::string check_value(const Key& key, const toml::value& v) {
         return check_interval(key, v, where);
     case Kind::vector3:
         return check_vector3(key, v, where);
+    case Kind::grid3:
+        return check_grid3(key, v, where);
     case Kind::text:
         if (!v.is_string()) {
             return where + " must be a string, not " + type_name(v);

@@ -22,13 +22,44 @@ namespace capsim::coupler {
 using namespace detail;
 
 namespace {
-void check_combinations(const CaseConfig& c, const toml::value& root, Problems& problems) {
-    const auto line_of = [&](const char* table, const char* key) -> unsigned {
-        if (root.contains(table) && root.at(table).is_table() && root.at(table).contains(key)) {
-            return root.at(table).at(key).location().line();
+
+/// The line of table.key in the file, 1 if it is not there.
+unsigned line_in(const toml::value& root, const char* table, const char* key) {
+    if (root.contains(table) && root.at(table).is_table() && root.at(table).contains(key)) {
+        return root.at(table).at(key).location().line();
+    }
+    return 1;
+}
+
+/// The fluid's ranks against its rank grid and its grids: a fluid on several ranks runs one grid for now
+/// (the fine block of two grids is not split over ranks: docs/running.md, "The fluid on several ranks").
+void check_fluid_ranks(const CaseConfig& c, const toml::value& root, Problems& problems) {
+    const FluidRanksConfig& f = c.fluid_ranks;
+    if (f.rank_grid) {
+        const auto& g = *f.rank_grid;
+        const long long product = static_cast<long long>(g[0]) * g[1] * g[2];
+        if (product != f.ranks) {
+            problems.add(line_in(root, "fluid", "rank_grid"),
+                         "'fluid.rank_grid' = " + format_value(f.rank_grid) + " splits the lattice over " +
+                             std::to_string(product) +
+                             " ranks, but fluid.ranks = " + std::to_string(f.ranks) +
+                             ": the product of the ranks along x, y and z must be fluid.ranks (or leave out "
+                             "fluid.rank_grid, and the fluid chooses)");
         }
-        return 1;
-    };
+    }
+    if (f.ranks > 1 && c.numerics.refinement.enabled) {
+        const bool given = root.contains("numerics") && root.at("numerics").contains("refinement");
+        problems.add(line_in(root, "fluid", "ranks"),
+                     "'fluid.ranks' = " + std::to_string(f.ranks) +
+                         " with two grids (numerics.refinement = " + format_value(c.numerics.refinement) +
+                         (given ? "" : ", the default") +
+                         "): a fluid on several ranks runs one grid for now; set numerics.refinement = "
+                         "\"none\", or fluid.ranks = 1 for two grids");
+    }
+}
+
+void check_combinations(const CaseConfig& c, const toml::value& root, Problems& problems) {
+    const auto line_of = [&](const char* table, const char* key) { return line_in(root, table, key); };
     if (!root.contains(capsule_list_table)) { // with a list, [capsule] is what its entries start from
         check_capsule(
             c.capsule, "capsule", [&](const char* key) { return line_of("capsule", key); },
@@ -68,6 +99,7 @@ void check_combinations(const CaseConfig& c, const toml::value& root, Problems& 
                          "\": plain tcp is allowed on loopback only; beyond it the run needs CURVE (remove "
                          "transport.curve, or bind 127.0.0.1)");
     }
+    check_fluid_ranks(c, root, problems);
 }
 
 /// The index of the last character of the TOML string that opens at text[i] (a quote), counting the newlines

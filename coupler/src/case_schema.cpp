@@ -30,6 +30,8 @@ constexpr Kind kind_of() {
         return Kind::interval;
     } else if constexpr (std::is_same_v<T, std::array<double, 3>>) {
         return Kind::vector3;
+    } else if constexpr (std::is_same_v<T, Grid3>) {
+        return Kind::grid3;
     } else {
         static_assert(std::is_same_v<T, std::string>);
         return Kind::text;
@@ -58,6 +60,15 @@ Key declare(std::string table, std::string name, S CaseConfig::*section, T S::*m
             for (std::size_t i = 0; i < 3; ++i) {
                 ((c.*section).*member)[i] = number_of(v.as_array().at(i));
             }
+        } else if constexpr (std::is_same_v<T, Grid3>) {
+            Grid3 grid; // "none": the fluid chooses
+            if (v.is_array()) {
+                grid.emplace();
+                for (std::size_t i = 0; i < 3; ++i) {
+                    (*grid)[i] = static_cast<int>(v.as_array().at(i).as_integer());
+                }
+            }
+            (c.*section).*member = grid;
         } else {
             (c.*section).*member = v.as_string().str;
         }
@@ -98,6 +109,16 @@ std::string format_value(const std::array<double, 3>& v) {
     std::string text = "[";
     text.append(format_value(v[0])).append(", ").append(format_value(v[1])).append(", ");
     text.append(format_value(v[2])).append("]");
+    return text;
+}
+
+std::string format_value(const Grid3& v) {
+    if (!v) {
+        return "\"none\"";
+    }
+    std::string text = "[";
+    text.append(std::to_string((*v)[0])).append(", ").append(std::to_string((*v)[1])).append(", ");
+    text.append(std::to_string((*v)[2])).append("]");
     return text;
 }
 
@@ -334,7 +355,18 @@ const std::vector<Key>& schema() {
                             Range{1.0, 64.0}));
         k.push_back(declare("fluid", "command", &CaseConfig::fluid, &RoleConfig::command,
                             "program playing the fluid and its arguments, run without a shell (as "
-                            "membrane.command); empty: capsim-fluid"));
+                            "membrane.command); empty: capsim-fluid. With fluid.ranks > 1 it is the program "
+                            "of every rank, started under mpirun"));
+        k.push_back(declare("fluid", "ranks", &CaseConfig::fluid_ranks, &FluidRanksConfig::ranks,
+                            "MPI ranks of the fluid, each with numerics.fluid_threads OpenMP threads; > 1: "
+                            "the launcher starts the fluid under mpirun, on one grid only "
+                            "(numerics.refinement = \"none\"; docs/running.md, \"The fluid on several "
+                            "ranks\")",
+                            Range{1.0, max_fluid_ranks}));
+        k.push_back(declare("fluid", "rank_grid", &CaseConfig::fluid_ranks, &FluidRanksConfig::rank_grid,
+                            "ranks along x, y and z the fluid's lattice is split over, their product "
+                            "fluid.ranks; \"none\": the fluid chooses",
+                            Range{1.0, max_fluid_ranks}));
         return k;
     }();
     return keys;
@@ -395,6 +427,8 @@ const char* kind_name(Kind kind) {
         return "an interval [lower, upper] or \"none\"";
     case Kind::vector3:
         return "a vector [x, y, z] of three numbers";
+    case Kind::grid3:
+        return "a grid [x, y, z] of three positive integers or \"none\"";
     }
     return "?";
 }

@@ -14,7 +14,10 @@
 
 namespace capsim::coupler::detail {
 
-enum class Kind { number, integer, boolean, text, interval, vector3 };
+enum class Kind { number, integer, boolean, text, interval, vector3, grid3 };
+
+/// A grid of three positive integers [x, y, z] (fluid.rank_grid), or none.
+using Grid3 = std::optional<std::array<int, 3>>;
 
 struct Range {
     double min;
@@ -71,5 +74,6 @@ std::string format_value(bool v);
 std::string format_value(const std::string& v);
 std::string format_value(const Interval& v);
 std::string format_value(const std::array<double, 3>& v);
+std::string format_value(const Grid3& v);
 
 } // namespace capsim::coupler::detail

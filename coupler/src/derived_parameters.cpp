@@ -303,6 +303,9 @@ DerivedParameters derive(const CaseConfig& c, std::size_t node_count, std::size_
                          const CapsuleShape& shape) {
     DerivedParameters d;
     d.radius = c.numerics.radius;
+    d.fluid_ranks = c.fluid_ranks.ranks;
+    d.rank_grid = c.fluid_ranks.rank_grid.value_or(std::array<int, 3>{});
+    d.fluid_threads = c.numerics.fluid_threads;
     d.nx = d.ny = d.nz = lattice_side(c);
     d.nu = fluid::lattice_viscosity(c.numerics.tau);
     d.Re = c.flow.Re;
@@ -372,6 +375,19 @@ void warn_about_threads(const CaseConfig& c, DerivedParameters& d) {
                  << cores << ", or 0 for the default";
             d.warnings.push_back(text.str());
         }
+    }
+    // Ranks: each takes numerics.fluid_threads threads, or OpenMP's default of one per core.
+    const int ranks = c.fluid_ranks.ranks;
+    const int threads = c.numerics.fluid_threads > 0 ? c.numerics.fluid_threads : static_cast<int>(cores);
+    if (here && cores > 0 && ranks > 1 && ranks * threads > static_cast<int>(cores)) {
+        std::ostringstream text;
+        text << "fluid.ranks = " << ranks << " with numerics.fluid_threads = " << c.numerics.fluid_threads
+             << (c.numerics.fluid_threads > 0 ? "" : " (OpenMP's default: a thread per core)") << " makes "
+             << ranks * threads << " threads of the fluid on the " << cores
+             << " cores of this machine: mpirun oversubscribes them, which works but is slow (the ranks wait "
+                "for each other at every step); keep fluid.ranks x numerics.fluid_threads at most "
+             << cores;
+        d.warnings.push_back(text.str());
     }
 }
 

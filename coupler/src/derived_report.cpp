@@ -4,6 +4,7 @@
 
 #include <array>
 #include <sstream>
+#include <string>
 
 namespace capsim::coupler {
 
@@ -21,6 +22,19 @@ std::string describe(const DerivedParameters& d) {
     } else {
         out << "  grid     = " << d.nx << " x " << d.ny << " x " << d.nz << " nodes (" << d.fine_cells / 1e6
             << " million), one block\n";
+    }
+    if (d.fluid_ranks > 1) {
+        out << "  ranks    = " << d.fluid_ranks << " MPI ranks of the fluid (mpirun), rank grid ";
+        if (d.rank_grid[0] > 0) {
+            out << d.rank_grid[0] << " x " << d.rank_grid[1] << " x " << d.rank_grid[2];
+        } else {
+            out << "chosen by the fluid";
+        }
+        out << ", each rank with "
+            << (d.fluid_threads == 0   ? std::string("OpenMP's default threads")
+                : d.fluid_threads == 1 ? std::string("1 OpenMP thread")
+                                       : std::to_string(d.fluid_threads) + " OpenMP threads")
+            << "\n";
     }
     out << "  nu       = " << d.nu << " (tau - 1/2)/3\n"
         << "  k        = " << d.shear_rate << " per step (Re nu / a^2)\n"

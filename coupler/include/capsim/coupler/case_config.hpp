@@ -9,6 +9,7 @@
 #include "capsim/recording/schedule.hpp"
 
 #include <array>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -103,6 +104,19 @@ struct RoleConfig {
     std::string command; ///< the program that plays the role; empty: capsim's own
 };
 
+/// The most ranks a case may ask for: a guard against a slip of the keyboard (a 512^3 lattice on 4096 ranks
+/// leaves each a block of 32^3 nodes, where the faces' exchange outweighs the work).
+inline constexpr double max_fluid_ranks = 4096;
+
+/// [fluid] beyond its command: the MPI ranks of the fluid (docs/running.md, "The fluid on several ranks").
+/// Each rank runs numerics.fluid_threads OpenMP threads; several ranks run one grid for now.
+struct FluidRanksConfig {
+    int ranks = 1; ///< 1: one process, started without mpirun
+    /// Ranks along x, y and z, their product `ranks`, sent to the fluid in its setup; none: the fluid
+    /// chooses.
+    std::optional<std::array<int, 3>> rank_grid;
+};
+
 /// The membrane solvers capsim has, declared once (the case's choices and the launcher's program): the
 /// finite elements of the paper (capsim-membrane) and the spring network with bending
 /// (capsim-membrane-spring, membrane/spring_network.hpp).
@@ -145,6 +159,7 @@ struct CaseConfig {
     RoleConfig membrane;
     MembraneSolverConfig membrane_solver;
     RoleConfig fluid;
+    FluidRanksConfig fluid_ranks;
 
     /// The capsules of the run: `capsules`, or [capsule] alone in a config built in code without the list.
     std::span<const CapsuleConfig> capsule_list() const {

@@ -1,0 +1,116 @@
+// The fluid on several MPI ranks, the coupler's side: [fluid] ranks and rank_grid read and refused, the
+// rank grid in the fluid's setup and the warning about more threads than cores (PROTOCOL.md §7).
+#include "capsim/core/error.hpp"
+#include "capsim/coupler/capsule_setup.hpp"
+#include "capsim/coupler/case_config.hpp"
+#include "capsim/coupler/derived_parameters.hpp"
+#include "capsim/protocol/setup_messages.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <array>
+#include <string>
+#include <thread>
+
+using namespace capsim::coupler;
+using Catch::Contains;
+
+namespace {
+
+const std::string one_grid = "[flow]\nbox = 6\n[capsule]\nmesh_level = 2\n"
+                             "[numerics]\nrefinement = \"none\"\nradius = 4\n";
+
+CaseConfig ranks_case(const std::string& fluid) {
+    return parse_case(one_grid + "[fluid]\n" + fluid, "ranks.toml");
+}
+
+} // namespace
+
+TEST_CASE("fluid.ranks is 1 by default, and fluid.rank_grid none: the fluid of one process, as before") {
+    const CaseConfig c = parse_case(one_grid, "one.toml");
+    CHECK(c.fluid_ranks.ranks == 1);
+    CHECK_FALSE(c.fluid_ranks.rank_grid);
+    const CaseGeometry g = prepare_case(c);
+    const auto setup = fluid_setup(c, g.derived, place_in_box(g.units.front(), g.derived), 0);
+    CHECK_FALSE(setup.has_array("rank_grid")); // a fluid of one process never sees the key
+}
+
+TEST_CASE("fluid.ranks and fluid.rank_grid are read, and the rank grid goes into the fluid's setup") {
+    const CaseConfig c = ranks_case("ranks = 6\nrank_grid = [3, 2, 1]\n");
+    CHECK(c.fluid_ranks.ranks == 6);
+    REQUIRE(c.fluid_ranks.rank_grid);
+    CHECK(*c.fluid_ranks.rank_grid == std::array<int, 3>{3, 2, 1});
+    const CaseGeometry g = prepare_case(c);
+    const auto setup = fluid_setup(c, g.derived, place_in_box(g.units.front(), g.derived), 0);
+    const auto read = capsim::protocol::FluidSetup::read(setup);
+    REQUIRE(read.rank_grid);
+    CHECK(*read.rank_grid == std::array<std::int64_t, 3>{3, 2, 1});
+    CHECK_FALSE(ranks_case("ranks = 2\nrank_grid = \"none\"\n").fluid_ranks.rank_grid);
+    CHECK(differing_keys(ranks_case("ranks = 2\n"), parse_case(one_grid, "one.toml")) ==
+          std::vector<std::string>{"fluid.ranks"});
+}
+
+TEST_CASE("a rank grid whose product is not fluid.ranks is refused naming the key, the file and the rule") {
+    CHECK_THROWS_WITH(
+        ranks_case("ranks = 2\nrank_grid = [2, 2, 1]\n"),
+        Contains("case file ranks.toml: 1 problem") &&
+            Contains("line 10: 'fluid.rank_grid' = [2, 2, 1] splits the lattice over 4 ranks, but "
+                     "fluid.ranks = 2: the product of the ranks along x, y and z must be "
+                     "fluid.ranks"));
+    // Without fluid.ranks, the grid must be [1, 1, 1].
+    CHECK_THROWS_WITH(ranks_case("rank_grid = [2, 1, 1]\n"), Contains("but fluid.ranks = 1"));
+}
+
+TEST_CASE(
+    "a rank grid that is not three positive integers, and ranks below 1, are refused with what is allowed") {
+    CHECK_THROWS_WITH(ranks_case("ranks = 0\n"),
+                      Contains("'fluid.ranks' = 0 is out of range; allowed: [1, 4096]"));
+    CHECK_THROWS_WITH(ranks_case("ranks = 2.5\n"),
+                      Contains("'fluid.ranks' must be an integer, not floating"));
+    CHECK_THROWS_WITH(
+        ranks_case("ranks = 2\nrank_grid = [2, 1]\n"),
+        Contains("'fluid.rank_grid' must be [x, y, z] (three whole numbers) or \"none\", not an "
+                 "array of 2 values"));
+    CHECK_THROWS_WITH(ranks_case("ranks = 2\nrank_grid = [2, 1.0, 1]\n"),
+                      Contains("not an array with a value that is not an integer"));
+    CHECK_THROWS_WITH(ranks_case("ranks = 2\nrank_grid = [2, 0, 1]\n"),
+                      Contains("'fluid.rank_grid' = [2, 0, 1] is out of range; each count in [1, 4096]"));
+    CHECK_THROWS_WITH(ranks_case("ranks = 2\nrank_grid = \"auto\"\n"),
+                      Contains("'fluid.rank_grid' must be [x, y, z] (three whole numbers) or \"none\", not "
+                               "string"));
+}
+
+TEST_CASE("several ranks with two grids are refused: several ranks run one grid for now") {
+    // The default case has two grids (numerics.refinement = [3, 7]).
+    CHECK_THROWS_WITH(
+        parse_case("[fluid]\nranks = 2\n", "two.toml"),
+        Contains("case file two.toml: 1 problem") &&
+            Contains("line 2: 'fluid.ranks' = 2 with two grids (numerics.refinement = [3, 7], the "
+                     "default): a fluid on several ranks runs one grid for now; set "
+                     "numerics.refinement = \"none\""));
+    CHECK_THROWS_WITH(parse_case("[numerics]\nrefinement = [2, 8]\n[fluid]\nranks = 4\n", "two.toml"),
+                      Contains("(numerics.refinement = [2, 8]): a fluid on several ranks runs one grid"));
+    CHECK_NOTHROW(parse_case("[fluid]\nranks = 1\n", "two.toml"));
+}
+
+TEST_CASE("more ranks times threads than cores is warned about, and the report names the ranks") {
+    const unsigned cores = std::thread::hardware_concurrency();
+    const auto warned = [](const DerivedParameters& d) {
+        return std::any_of(d.warnings.begin(), d.warnings.end(), [](const std::string& w) {
+            return w.find("mpirun oversubscribes them, which works but is slow") != std::string::npos;
+        });
+    };
+    const CaseConfig fits = ranks_case("ranks = 1\n");
+    CHECK_FALSE(warned(prepare_case(fits).derived));
+    const int too_many = static_cast<int>(cores) + 1;
+    const CaseConfig over = parse_case(
+        one_grid + "fluid_threads = 1\n[fluid]\nranks = " + std::to_string(too_many) + "\n", "o.toml");
+    const DerivedParameters d = prepare_case(over).derived;
+    CHECK(warned(d));
+    CHECK_THAT(describe(d), Contains("ranks    = " + std::to_string(too_many) +
+                                     " MPI ranks of the fluid (mpirun), rank grid chosen by the fluid, each "
+                                     "rank with 1 OpenMP thread"));
+    // Threads left to OpenMP's default (one per core) on each of 2 ranks are more than the cores.
+    CHECK(warned(prepare_case(ranks_case("ranks = 2\n")).derived));
+}
