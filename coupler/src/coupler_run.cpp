@@ -13,6 +13,7 @@
 #include "capsim/coupler/capsule_setup.hpp"
 #include "capsim/coupler/checkpoints.hpp"
 #include "capsim/coupler/derived_parameters.hpp"
+#include "capsim/coupler/fluid_ranks.hpp"
 #include "capsim/coupler/integrator.hpp"
 #include "capsim/coupler/membrane_participants.hpp"
 #include "capsim/coupler/run_outputs.hpp"
@@ -128,6 +129,7 @@ private:
     const detail::DiagnosticRows* rows_ = nullptr;        ///< among observers_
     std::vector<std::unique_ptr<RunObserver>> observers_; ///< in the order they see a step
     detail::StepTimes times_;
+    FluidRanks fluid_ranks_;                  ///< as the fluid's ready reports them
     std::string stop_reason_;                 ///< where a stop signal ended the run ("": none did)
     std::optional<fs::path> stop_checkpoint_; ///< the checkpoint written at the stop
 };
@@ -274,8 +276,13 @@ void CouplerRun::Impl::handshake() {
     std::vector<protocol::ParticipantLink*> membranes = setup_membranes();
     protocol::ParticipantLink& fluid = *links_.back();
     const std::size_t nodes = reference().node_count();
-    fluid.setup(
+    const protocol::Message ready = fluid.setup(
         factory->transport_setup(fluid_setup(config, derived, reference(), first_step_), fluid, nodes));
+    fluid_ranks_ = checked_fluid_ranks(config, fluid, ready);
+    if (fluid_ranks_.ranks > 1) {
+        std::cout << "capsim-coupler: the fluid runs on " << fluid_ranks_.ranks << " MPI ranks, rank grid "
+                  << rank_grid_text(fluid_ranks_) << "\n";
+    }
     for (const protocol::ParticipantLink* link : links_) { // "membrane: ...; fluid: ..." with one membrane
         std::cout << (link == links_.front() ? "" : "; ") << link->role() << ": " << link->identity().solver
                   << " " << link->identity().version;
@@ -359,8 +366,8 @@ void CouplerRun::Impl::make_observers() {
     for (std::size_t i = 0; i + 1 < links_.size(); ++i) { // the fluid's link is the last
         membranes.push_back(&links_[i]->identity());
     }
-    outputs_.emplace(run_dir, detail::run_numbers(config, derived, *capsules),
-                     detail::run_texts(config, *capsules, membranes, links_.back()->identity()),
+    outputs_.emplace(run_dir, detail::run_numbers(config, derived, *capsules, fluid_ranks_),
+                     detail::run_texts(config, *capsules, membranes, links_.back()->identity(), fluid_ranks_),
                      capsules->names(), resume);
     auto rows = std::make_unique<detail::DiagnosticRows>(*capsules, *outputs_, *step_, derived,
                                                          config.output.diagnostics_every);

@@ -2,8 +2,9 @@
 
 namespace capsim::coupler::detail {
 
-std::vector<std::pair<std::string, double>>
-run_numbers(const CaseConfig& config, const DerivedParameters& derived, const CapsuleSet& capsules) {
+std::vector<std::pair<std::string, double>> run_numbers(const CaseConfig& config,
+                                                        const DerivedParameters& derived,
+                                                        const CapsuleSet& capsules, const FluidRanks& ranks) {
     const auto& d = derived;
     const CapsuleConfig& first = config.capsule_list().front(); // of several, the first's (docs/running.md)
     return {{"radius", d.radius},
@@ -24,13 +25,14 @@ run_numbers(const CaseConfig& config, const DerivedParameters& derived, const Ca
             {"steps", static_cast<double>(d.steps)},
             {"node_count", static_cast<double>(d.node_count)},
             {"triangle_count", static_cast<double>(d.triangle_count)},
-            {"box", config.flow.box}};
+            {"box", config.flow.box},
+            {"fluid_ranks", static_cast<double>(ranks.ranks)}};
 }
 
 std::vector<std::pair<std::string, std::string>>
 run_texts(const CaseConfig& config, const CapsuleSet& capsules,
           std::span<const protocol::ParticipantIdentity* const> membranes,
-          const protocol::ParticipantIdentity& f) {
+          const protocol::ParticipantIdentity& f, const FluidRanks& ranks) {
     const CapsuleConfig& first = config.capsule_list().front();
     std::string membrane_texts; // of several membrane participants, each one's, "; "-separated
     for (std::size_t i = 0; i < membranes.size(); ++i) {
@@ -53,6 +55,7 @@ run_texts(const CaseConfig& config, const CapsuleSet& capsules,
             {"keep_volume", first.keep_volume ? "true" : "false"},
             {"membrane_solver", membrane_texts},
             {"fluid_solver", f.solver + " " + f.version},
+            {"fluid_rank_grid", rank_grid_text(ranks)},
             {"theta_unit", "radian"},
             {"units", "fine lattice: dx = dt = rho0 = 1"}};
 }

@@ -102,6 +102,27 @@ CapsuleSummary summarize_capsule(const io::TimeSeriesTable& table, const Capsule
 
 } // namespace
 
+namespace {
+
+/// The fluid's ranks of diagnostics.h5's attributes (a file of before they were recorded: one process).
+void read_fluid_ranks(const io::Hdf5Reader& file, RunSummary& s) {
+    const auto numbers = file.number_attributes();
+    const auto texts = file.string_attributes();
+    if (numbers.contains("fluid_ranks")) {
+        s.fluid_ranks = static_cast<std::int64_t>(numbers.at("fluid_ranks"));
+    }
+    if (texts.contains("fluid_rank_grid")) {
+        long long x = 0, y = 0, z = 0; // "2 x 1 x 1", or "none"
+        if (std::sscanf(texts.at("fluid_rank_grid").c_str(), "%lld x %lld x %lld", &x, &y, &z) == 3) {
+            s.fluid_rank_grid = std::array<std::int64_t, 3>{x, y, z};
+        } else {
+            s.fluid_rank_grid.reset();
+        }
+    }
+}
+
+} // namespace
+
 RunSummary summarize_run(const std::filesystem::path& diagnostics_h5, const CaseConfig& config,
                          std::optional<RunTiming> timing) {
     const io::TimeSeriesTable table = io::read_hdf5_time_series(diagnostics_h5.string());
@@ -116,6 +137,7 @@ RunSummary summarize_run(const std::filesystem::path& diagnostics_h5, const Case
     }
     s.largest_mass_drift = largest_magnitude(table.column("mass_drift"));
     s.timing = std::move(timing);
+    read_fluid_ranks(io::Hdf5Reader(diagnostics_h5.string()), s);
     return s;
 }
 
@@ -138,6 +160,16 @@ std::string describe(const RunSummary& s) {
     }
     std::snprintf(text, sizeof text, "largest mass drift of the fluid: %.3g\n", s.largest_mass_drift);
     out += text;
+    if (s.fluid_ranks > 1) {
+        out += "the fluid on " + std::to_string(s.fluid_ranks) + " MPI ranks, rank grid ";
+        if (const auto& g = s.fluid_rank_grid) {
+            out +=
+                std::to_string((*g)[0]) + " x " + std::to_string((*g)[1]) + " x " + std::to_string((*g)[2]);
+        } else {
+            out += "not reported";
+        }
+        out += "\n";
+    }
     if (s.timing) {
         std::snprintf(text, sizeof text,
                       "wall time of the steps: %.1f s, %.1f MLUPS (%.0f node updates per step)\n",
@@ -205,6 +237,15 @@ std::string to_json(const RunSummary& s) {
         }
         root.object("capsules", capsules);
     }
+    JsonObject fluid;
+    fluid.integer("ranks", s.fluid_ranks);
+    if (const auto& g = s.fluid_rank_grid) {
+        fluid.numbers("rank_grid", {static_cast<double>((*g)[0]), static_cast<double>((*g)[1]),
+                                    static_cast<double>((*g)[2])});
+    } else {
+        fluid.null("rank_grid");
+    }
+    root.object("fluid", fluid);
     if (s.timing) {
         root.object("timing", timing_json(*s.timing));
     } else {

@@ -1,15 +1,18 @@
 // The fluid on several MPI ranks, the coupler's side: [fluid] ranks and rank_grid read and refused, the
-// rank grid in the fluid's setup and the warning about more threads than cores (PROTOCOL.md §7).
+// rank grid in the fluid's setup, the warning about more threads than cores, and the fluid's ready checked
+// against the case (PROTOCOL.md §7; docs/running.md, "The fluid on several ranks").
 #include "capsim/core/error.hpp"
 #include "capsim/coupler/capsule_setup.hpp"
 #include "capsim/coupler/case_config.hpp"
 #include "capsim/coupler/derived_parameters.hpp"
+#include "capsim/coupler/fluid_ranks.hpp"
 #include "capsim/protocol/setup_messages.hpp"
 
 #include <catch2/catch.hpp>
 
 #include <algorithm>
 #include <array>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -23,6 +26,19 @@ const std::string one_grid = "[flow]\nbox = 6\n[capsule]\nmesh_level = 2\n"
 
 CaseConfig ranks_case(const std::string& fluid) {
     return parse_case(one_grid + "[fluid]\n" + fluid, "ranks.toml");
+}
+
+/// A ready of the fluid answering the setup of `config`, with `ranks` and `grid` if given.
+capsim::protocol::Message ready_of(const CaseConfig& config, std::optional<std::int64_t> ranks,
+                                   std::optional<std::array<std::int64_t, 3>> grid = std::nullopt) {
+    const CaseGeometry g = prepare_case(config);
+    const auto setup = fluid_setup(config, g.derived, place_in_box(g.units.front(), g.derived), 0);
+    capsim::protocol::ParticipantReady ready;
+    ready.node_count = setup.integer("node_count");
+    ready.topology_hash = setup.text("topology_hash");
+    ready.ranks = ranks;
+    ready.rank_grid = grid;
+    return ready.write(setup);
 }
 
 } // namespace
@@ -113,4 +129,30 @@ TEST_CASE("more ranks times threads than cores is warned about, and the report n
                                      "rank with 1 OpenMP thread"));
     // Threads left to OpenMP's default (one per core) on each of 2 ranks are more than the cores.
     CHECK(warned(prepare_case(ranks_case("ranks = 2\n")).derived));
+}
+
+TEST_CASE("the fluid's ready must report the ranks the case asks for, naming both and the likely reason") {
+    const CaseConfig two = ranks_case("ranks = 2\n");
+    CHECK_THROWS_WITH(read_fluid_ranks(two, ready_of(two, std::nullopt)),
+                      Contains("fluid rank mismatch: the case asks for fluid.ranks = 2, the fluid reports no "
+                               "ranks (one process) in its ready: a fluid built without MPI, or started "
+                               "without mpirun"));
+    CHECK_THROWS_WITH(read_fluid_ranks(two, ready_of(two, 3)),
+                      Contains("the case asks for fluid.ranks = 2, the fluid reports ranks = 3"));
+    const FluidRanks f = read_fluid_ranks(two, ready_of(two, 2, std::array<std::int64_t, 3>{2, 1, 1}));
+    CHECK(f.ranks == 2);
+    CHECK(rank_grid_text(f) == "2 x 1 x 1");
+    CHECK(rank_grid_text(read_fluid_ranks(two, ready_of(two, 2))) == "none");
+}
+
+TEST_CASE("a rank grid asked for must be the one the fluid reports; one process is taken as it comes") {
+    const CaseConfig asked = ranks_case("ranks = 2\nrank_grid = [1, 2, 1]\n");
+    CHECK_THROWS_WITH(read_fluid_ranks(asked, ready_of(asked, 2, std::array<std::int64_t, 3>{2, 1, 1})),
+                      Contains("fluid rank grid mismatch: the case asks for fluid.rank_grid = 1 x 2 x 1, the "
+                               "fluid reports rank_grid = 2 x 1 x 1"));
+    const CaseConfig one = ranks_case("ranks = 1\n");
+    const FluidRanks alone = read_fluid_ranks(one, ready_of(one, std::nullopt));
+    CHECK(alone.ranks == 1);
+    CHECK(rank_grid_text(alone) == "1 x 1 x 1");
+    CHECK(read_fluid_ranks(one, ready_of(one, 4)).ranks == 4); // recorded as the fluid reports itself
 }

@@ -10,6 +10,8 @@
 #include "capsim/coupler/mesh_drift.hpp"
 #include "capsim/coupler/motion_mode.hpp"
 
+#include <array>
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -51,6 +53,11 @@ struct RunSummary {
     double largest_mass_drift = 0;
     std::optional<RunTiming> timing;
     std::optional<ContactSummary> contact; ///< a finished run's, where the case had contact
+    /// The fluid's MPI ranks and rank grid as it reported them (diagnostics.h5's fluid_ranks and
+    /// fluid_rank_grid; a run of before they were recorded: one process). No grid: a fluid of several ranks
+    /// that reported none.
+    std::int64_t fluid_ranks = 1;
+    std::optional<std::array<std::int64_t, 3>> fluid_rank_grid = std::array<std::int64_t, 3>{1, 1, 1};
 };
 
 /// From the run's diagnostics.h5 (a killed writer's file read up to its last complete row) and its case;
