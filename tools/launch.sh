@@ -1,5 +1,6 @@
 # shellcheck shell=bash
 # ./capsim run [CASE]: starts the three processes of a case and follows them (sourced by ./capsim).
+# ./capsim run CASE --slurm: writes RUNS/<case>.slurm, a Slurm batch script of the run, and runs nothing.
 # ./capsim run --restart RUN: the same in the run folder RUN, from its newest complete checkpoint (its case
 #    file as run, RUN/case.toml; the logs are appended to). A finished run (one with timing.txt) is refused.
 #
@@ -33,8 +34,12 @@ interrupted=0
 # start_participant to 30 s + 2 x (the longest receive timeout + 1 s), 92 s with the default of 30 s.
 stop_deadline_s=30
 
-# The primitives that watch and stop the run's processes (alive, nap, stop_all, wait_exit, ...).
+# The primitives that watch and stop the run's processes (alive, nap, stop_all, wait_exit, ...), and those of
+# a participant on several MPI ranks (mpirun_words, watch_ranks, rank_end_text).
 source "$root/tools/launch_processes.sh"
+source "$root/tools/launch_ranks.sh"
+# ./capsim run CASE --slurm (write_slurm_script).
+source "$root/tools/launch_slurm.sh"
 
 # No `read` in here (so no alive()): the signal may come while nap waits in `read -t`, and bash 5.2 loses
 # that read's timeout when a read runs inside the trap, so that the launcher waited for ever. A coupler
@@ -55,27 +60,35 @@ on_stop_signal() {
 start_participant() {
     local role=$1 bin=$2 fields=()
     # launch/<role>, NUL-ended fields: address, receive timeout, key file, capsim's program for the role
-    # (run when the case gives no command), then the command's words (the coupler split them as a shell
-    # would, and nothing else: no shell ever reads them).
+    # (run when the case gives no command), the MPI ranks to run it on, then the command's words (the
+    # coupler split them as a shell would, and nothing else: no shell ever reads them).
     mapfile -d '' -t fields <"$run_dir/launch/$role"
-    local endpoint=${fields[0]} timeout=${fields[1]} keys=${fields[2]} program=${fields[3]}
+    local endpoint=${fields[0]} timeout=${fields[1]} keys=${fields[2]} program=${fields[3]} ranks=${fields[4]}
     local whole=${timeout%%.*}
     if [[ "$whole" =~ ^[0-9]+$ ]]; then
         local deadline=$((30 + 2 * (whole + 1)))
         [ "$deadline" -le "$stop_deadline_s" ] || stop_deadline_s=$deadline
     fi
-    local command=("${fields[@]:4}")
+    local command=("${fields[@]:5}")
     [ "${#command[@]}" -gt 0 ] || command=("$bin/$program" --receive-timeout "$timeout")
     # tcp with CURVE: every participant gets the key file the coupler made for it (protocol/PROTOCOL.md,
     # "Processes and transport").
     local curve=()
     [ -z "$keys" ] || curve=(--curve-keys "$keys")
-    write_launcher_file "$run_dir/$role.command" "$(printf '%q ' "${command[@]}" --endpoint "$endpoint" "${curve[@]}")
+    command+=(--endpoint "$endpoint" "${curve[@]}")
+    # On several ranks, the command is each rank's, under mpirun (rank 0 speaks the protocol).
+    if [[ "$ranks" =~ ^[0-9]+$ ]] && [ "$ranks" -gt 1 ]; then
+        local mpi=()
+        mpirun_words "$role" mpi "$ranks"
+        command=("${mpi[@]}" "${command[@]}")
+        run_rank_count[$role]=$ranks
+    fi
+    write_launcher_file "$run_dir/$role.command" "$(printf '%q ' "${command[@]}")
 " append
     # The membrane and the fluid take turns on the same cores, so idle OpenMP threads must sleep instead of
     # spinning (GOMP spins for a while by default, stealing the other process's cores).
     OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE} \
-        setsid "${command[@]}" --endpoint "$endpoint" "${curve[@]}" >>"$run_dir/$role.log" 2>&1 {nap_fd}<&- &
+        setsid "${command[@]}" >>"$run_dir/$role.log" 2>&1 {nap_fd}<&- &
     run_pids[$role]=$!
     run_groups[$role]=$!
     participant_roles+=("$role")
@@ -100,7 +113,13 @@ clean_housekeeping() {
 max_case_bytes=1048576
 
 cmd_run() {
+    local slurm=0 arg words=()
+    for arg in "$@"; do
+        if [ "$arg" = --slurm ]; then slurm=1; else words+=("$arg"); fi
+    done
+    set -- "${words[@]}"
     if [ "${1:-}" = --restart ]; then
+        [ "$slurm" = 0 ] || die "--slurm writes the batch script of a new run; a restart goes on in the run's folder: put ./capsim run --restart RUN in a job of your own"
         [ -n "${2:-}" ] || die "--restart needs the run folder to go on with: ./capsim run --restart RUN"
         run_dir=${2%/}
         [ -d "$run_dir" ] || die "no run folder '$run_dir'"
@@ -134,6 +153,10 @@ cmd_run() {
     [ "$case_bytes" -le "$max_case_bytes" ] ||
         die "'$case_file' is $case_bytes bytes: a case file is a page of text, at most $max_case_bytes bytes (1 MiB); nothing was copied or run"
     build
+    if [ "$slurm" = 1 ]; then
+        write_slurm_script "$case_file"
+        return 0
+    fi
     local bin="$build_dir/bin"
     local runs=${CAPSIM_RUNS_DIR:-"$root/runs"}
     local reason
@@ -247,6 +270,7 @@ start_and_follow() {
     local first="" status=0
     declare -A ended=()
     while [ -z "$first" ]; do
+        watch_ranks
         for role in "${!run_pids[@]}"; do
             if ! alive "${run_pids[$role]}"; then
                 first=$role
@@ -274,6 +298,7 @@ start_and_follow() {
     # acknowledged the coupler's shutdown may also end a moment before the coupler.
     local t
     for t in 1 2 3 4 5; do
+        watch_ranks
         for role in "${!run_pids[@]}"; do
             if ! alive "${run_pids[$role]}"; then
                 wait_exit "$role" 0
@@ -311,7 +336,12 @@ start_and_follow() {
         say "interrupted (signal $stop_signal_number); outputs in $run_dir"
         return $((128 + stop_signal_number))
     fi
-    stop_all "$capsim_stop_grace"
+    # After a failed rank the launcher has waited a second for mpirun's word and killed the rest of that
+    # participant: the others lost their peer that long ago, and one more second is theirs to stop by
+    # themselves, within the 5 s in which every process is gone.
+    local grace=$capsim_stop_grace
+    [ -z "$rank_fault" ] || grace=1
+    stop_all "$grace"
     # The culprit, named with the lines of its log that say why:
     # 1. a participant killed by a signal;
     # 2. the participant the coupler blames (its file `failure`: the role, then the reason: a membrane that
@@ -340,8 +370,15 @@ start_and_follow() {
     for role in "${participant_roles[@]}"; do
         if [[ "${ended[$role]:-}" =~ ^[0-9]+$ ]] && [ "${ended[$role]}" -gt 128 ]; then culprit=$role; break; fi
     done
+    # A rank that ended while the others ran: its participant failed, whoever noticed first (mpirun's status
+    # is then the launcher's SIGKILL).
+    [ -z "$rank_fault" ] || culprit=$rank_fault
+    rank_text=""
+    [ -z "${run_rank_count[$culprit]:-}" ] || rank_end_text "$culprit"
     status=${ended[$culprit]:-}
-    if [[ "$status" =~ ^[0-9]+$ ]] && [ "$status" -gt 128 ]; then
+    if [ "$culprit" = "$rank_fault" ]; then
+        say "$culprit failed: ${rank_text:-one of its ranks ended}; the launcher stopped its other ranks and mpirun"
+    elif [[ "$status" =~ ^[0-9]+$ ]] && [ "$status" -gt 128 ]; then
         say "$culprit exited with $(describe_status "$status")"
     elif [ "$culprit" = "$blamed" ]; then
         say "$culprit failed: $why"
@@ -353,12 +390,14 @@ start_and_follow() {
     else
         say "$culprit exited with $(describe_status "${status:-0}")"
     fi
+    [ -z "$rank_text" ] || [ "$culprit" = "$rank_fault" ] || say "the $culprit: $rank_text"
     if [ -s "$run_dir/$culprit.log" ]; then
         say "the end of $run_dir/$culprit.log:"
         tail -n 5 "$run_dir/$culprit.log" | sed 's/^/  | /' >&2 || true # a closed terminal: see say()
     else
         say "its log, $run_dir/$culprit.log, is empty"
     fi
-    [[ "$status" =~ ^[1-9][0-9]*$ ]] && return "$status"
+    # (mpirun's status after a failed rank is the launcher's own SIGKILL: not the run's.)
+    [ -n "$rank_fault" ] || ! [[ "$status" =~ ^[1-9][0-9]*$ ]] || return "$status"
     return 2
 }

@@ -43,6 +43,8 @@ stop_all() {
     clock_ms start
     while true; do
         local any=0
+        # A rank that failed: the rest of its participant is stopped as soon as mpirun has said which.
+        watch_ranks
         for role in "${!run_pids[@]}"; do
             if alive "${run_pids[$role]}"; then any=1; fi
         done
@@ -93,23 +95,39 @@ stop_all() {
     sweep_groups
 }
 
-# Sends signal $1 to role $2: to a participant's whole process group, to the coupler alone (it shares the
-# launcher's group, which a terminal's Ctrl-C reaches).
+# Sends signal $1 to role $2: to a participant's whole process group and, on several MPI ranks, to each
+# rank's group (Open MPI gives each a group of its own); to the coupler alone (it shares the launcher's group,
+# which a terminal's Ctrl-C reaches).
 signal_role() {
     if [ "$2" != coupler ] && [ -n "${run_groups[$2]:-}" ]; then
         kill "-$1" -- "-${run_groups[$2]}" 2>/dev/null || true
+        signal_ranks "$1" "$2"
     else
         kill "-$1" "${run_pids[$2]}" 2>/dev/null || true
     fi
 }
 
+# Sends signal $1 to the process group of each rank of role $2 that is still in the participant's session
+# (setsid made it; a rank's pid reused since by another process is not).
+signal_ranks() {
+    local pair pid line fields
+    for pair in ${run_rank_pids[$2]:-}; do
+        pid=${pair%%:*}
+        { read -r line <"/proc/$pid/stat"; } 2>/dev/null || continue
+        read -r -a fields <<<"${line##*) }" # state, ppid, pgrp, session, ...
+        [ "${fields[3]:-}" = "${run_groups[$2]}" ] || continue
+        kill "-$1" -- "-${fields[2]}" 2>/dev/null || kill "-$1" "$pid" 2>/dev/null || true
+    done
+}
+
 # Kills what is left in the participants' process groups once the participants themselves are gone: the
-# children a wrapper script started and did not take along.
+# children a wrapper script started and did not take along, and the ranks mpirun left behind.
 sweep_groups() {
     local role
     for role in "${!run_groups[@]}"; do
         if [ -z "${run_pids[$role]:-}" ] || ! alive "${run_pids[$role]}"; then
             kill -KILL -- "-${run_groups[$role]}" 2>/dev/null || true
+            signal_ranks KILL "$role"
         fi
     done
 }

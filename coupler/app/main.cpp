@@ -6,6 +6,7 @@
 //   capsim-coupler --motion RUN_DIR          the motion mode of a run from its diagnostics.h5
 //   capsim-coupler --summary RUN_DIR         the run's summary.json, computed from its diagnostics.h5
 //   capsim-coupler --run-folder-prefix FILE  the safe prefix of a run folder for the case's name
+//   capsim-coupler --value KEY FILE          one key's value in the case file (./capsim run --slurm)
 #include "capsim/core/error.hpp"
 #include "capsim/core/process.hpp"
 #include "capsim/core/stop_signal.hpp"
@@ -30,6 +31,7 @@ constexpr const char* usage_text =
     "                      --check FILE |\n"
     "                      --motion RUN_DIR | --summary RUN_DIR | --run-folder-prefix FILE | "
     "--case-reference |\n"
+    "                      --value KEY FILE |\n"
     "                      --help\n";
 
 constexpr const char* options_text =
@@ -50,6 +52,9 @@ constexpr const char* options_text =
     "                             RUN_DIR/case.toml, for a run that is unfinished or stopped too\n"
     "  --run-folder-prefix FILE   the safe prefix of a run folder for the case's name\n"
     "  --case-reference           the reference of every case-file key (docs/case-file.md)\n"
+    "  --value KEY FILE           the value of the key KEY (fluid.ranks) in the case file FILE, once FILE "
+    "is\n"
+    "                             read and its keys checked, as the reference writes it\n"
     "  -h, --help                 this text\n";
 
 int usage(const char* why) {
@@ -61,7 +66,7 @@ int usage(const char* why) {
 
 int main(int argc, char** argv) {
     std::string case_path, run_dir, check_path, motion_dir, summary_dir, prefix_path, case_folder, case_name,
-        case_origin;
+        case_origin, value_key, value_path;
     bool restart = false;
     for (int i = 1; i < argc; ++i) {
         const std::string arg = argv[i];
@@ -88,13 +93,19 @@ int main(int argc, char** argv) {
               (arg == "--case-folder" && value(case_folder)) || (arg == "--case-name" && value(case_name)) ||
               (arg == "--case-origin" && value(case_origin)) || (arg == "--check" && value(check_path)) ||
               (arg == "--motion" && value(motion_dir)) || (arg == "--summary" && value(summary_dir)) ||
-              (arg == "--run-folder-prefix" && value(prefix_path)))) {
+              (arg == "--run-folder-prefix" && value(prefix_path)) ||
+              (arg == "--value" && value(value_key) && value(value_path)))) {
             return usage(("unknown or incomplete argument '" + arg + "'").c_str());
         }
     }
     try {
         if (!prefix_path.empty()) {
             std::cout << capsim::coupler::run_folder_prefix(capsim::coupler::read_case_file(prefix_path).name)
+                      << '\n';
+            return 0;
+        }
+        if (!value_path.empty()) {
+            std::cout << capsim::coupler::case_value(capsim::coupler::read_case_file(value_path), value_key)
                       << '\n';
             return 0;
         }

@@ -340,6 +340,17 @@ std::string case_reference() {
     return out;
 }
 
+std::string case_value(const CaseConfig& config, const std::string& full_name) {
+    std::vector<std::string> names;
+    for (const auto& key : schema()) {
+        if (key.full_name() == full_name) {
+            return key.default_text(config);
+        }
+        names.push_back(key.full_name());
+    }
+    fail(unknown_name_message("case key", full_name, names));
+}
+
 std::vector<std::string> differing_keys(const CaseConfig& a, const CaseConfig& b) {
     std::vector<std::string> keys;
     const auto list_a = a.capsule_list();

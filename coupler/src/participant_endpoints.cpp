@@ -73,7 +73,8 @@ ParticipantEndpoints::ParticipantEndpoints(const TransportConfig& transport, fs:
 }
 
 protocol::CouplerLink ParticipantEndpoints::bind(const std::string& role, protocol::EndpointOptions options,
-                                                 const std::string& command, const std::string& program) {
+                                                 const std::string& command, const std::string& program,
+                                                 int ranks) {
     // tcp with CURVE: a key pair of the coupler's for the run, one for each participant, whose public key is
     // the only one its endpoint accepts; the participant's pair goes to tmp/keys/<role>.key (0600).
     std::string key_file;
@@ -100,12 +101,14 @@ protocol::CouplerLink ParticipantEndpoints::bind(const std::string& role, protoc
     // The launcher starts the participants from these files, fields ended by NUL (no character of a path or
     // a command can break them): the address, the receive timeout in seconds (for capsim's own
     // participants), the key file (empty: none; passed to every participant as --curve-keys), capsim's
-    // program for the role (run when the case gives no command), then the words of the case's command,
-    // which the launcher runs without a shell.
+    // program for the role (run when the case gives no command), the MPI ranks to start it on (1: as a
+    // process of its own; more: the launcher adds mpirun's words, for it knows how this host runs mpirun:
+    // docs/running.md, "The fluid on several ranks"), then the words of the case's command, which the
+    // launcher runs without a shell.
     fs::create_directories(run_dir_ / "launch");
     std::ostringstream launch;
     launch << connect_address(endpoint.address()) << '\0' << transport_.receive_timeout << '\0' << key_file
-           << '\0' << program << '\0';
+           << '\0' << program << '\0' << ranks << '\0';
     for (const std::string& word : command_words(command)) {
         launch << word << '\0';
     }

@@ -30,10 +30,11 @@ public:
                          const std::string& longest_role = "membrane");
 
     /// Binds the endpoint of `role` and writes launch/<role> for the launcher: the address to connect to,
-    /// the receive timeout, the CURVE key file (tcp), capsim's `program` for the role and the case's
-    /// `command` in words. With CURVE, `options` gets the keys of this participant.
+    /// the receive timeout, the CURVE key file (tcp), capsim's `program` for the role, the MPI `ranks` to
+    /// start it on (1: no mpirun) and the case's `command` in words. With CURVE, `options` gets the keys of
+    /// this participant.
     protocol::CouplerLink bind(const std::string& role, protocol::EndpointOptions options,
-                               const std::string& command, const std::string& program);
+                               const std::string& command, const std::string& program, int ranks = 1);
 
     /// Whether the step arrays of `link` go through a shared segment: over ipc (one host), when the case
     /// allows it and the participant offers it (PROTOCOL.md §2.4).

@@ -47,7 +47,8 @@ public:
             return links_.emplace_back(
                 endpoints_.bind(role, options_, config.membrane.command, solver.program));
         }
-        return links_.emplace_back(endpoints_.bind(role, options_, config.fluid.command, "capsim-fluid"));
+        return links_.emplace_back(
+            endpoints_.bind(role, options_, config.fluid.command, "capsim-fluid", config.fluid_ranks.ranks));
     }
 
     protocol::Message transport_setup(protocol::Message setup, const protocol::ParticipantLink& link,

@@ -17,8 +17,10 @@ for s in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
 run_dir = args[args.index("--run-dir") + 1]
 os.makedirs(os.path.join(run_dir, "launch"), exist_ok=True)
 for role in ("membrane", "fluid"):
-    # address, receive timeout (1 s: the launcher's deadline is then 30 + 2 x (1 + 1) s), key file, program, command
-    fields = ["ipc:///nonexistent", "1", "", "capsim-" + role, "/usr/bin/python3", "-c", "import time; time.sleep(120)"]
+    # address, receive timeout (1 s: the launcher's deadline is then 30 + 2 x (1 + 1) s), key file, program,
+    # ranks, command
+    fields = ["ipc:///nonexistent", "1", "", "capsim-" + role, "1", "/usr/bin/python3", "-c",
+              "import time; time.sleep(120)"]
     path = os.path.join(run_dir, "launch", role)
     with open(path + ".tmp", "wb") as f:
         f.write(b"".join(x.encode() + b"\0" for x in fields))

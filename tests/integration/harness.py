@@ -111,10 +111,34 @@ def kill_leftovers(runs):
             if role + ".pid" in files:
                 text = open(os.path.join(folder, role + ".pid")).read().strip()
                 if text.isdigit() and session_leader(int(text)):
+                    # A participant on several MPI ranks: each rank leads a process group of its own in
+                    # mpirun's session (RUN/<role>.ranks, "RANK PID" lines).
+                    for rank_pid in rank_pids(folder, role):
+                        if session_of(rank_pid) == int(text):
+                            try:
+                                os.killpg(rank_pid, signal.SIGKILL)
+                            except ProcessLookupError:
+                                pass
                     try:
                         os.killpg(int(text), signal.SIGKILL)
                     except ProcessLookupError:
                         pass
+
+
+def session_of(pid):
+    """The session of process `pid`, or None when it is gone."""
+    try:
+        return int(open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()[3])
+    except (OSError, IndexError, ValueError):
+        return None
+
+
+def rank_pids(folder, role):
+    """The pids of the MPI ranks of `role` the launcher wrote to RUN/<role>.ranks (none: not on several)."""
+    path = os.path.join(folder, role + ".ranks")
+    if not os.path.exists(path):
+        return []
+    return [int(line.split()[1]) for line in open(path) if len(line.split()) == 2]
 
 
 def run(case, runs, timeout=120):
@@ -148,8 +172,8 @@ def run_folder(runs):
 
 
 def launch_fields(folder, role):
-    """launch/<role>: NUL-ended fields, the address, the receive timeout, the key file, the program, the
-    command's words."""
+    """launch/<role>: NUL-ended fields, the address, the receive timeout, the key file, the program, the MPI
+    ranks, the command's words."""
     return open(os.path.join(folder, "launch", role), "rb").read().decode().split("\0")[:-1]
 
 

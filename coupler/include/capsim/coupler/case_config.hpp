@@ -200,6 +200,11 @@ CaseConfig parse_case(const std::string& text, const std::string& path, const st
 /// The reference of every key (Markdown), generated from the declarations.
 std::string case_reference();
 
+/// The value of the key `full_name` ("fluid.ranks") in `config`, as the reference writes it (a string in
+/// quotes). For tools that need one value of a case (./capsim run --slurm); an unknown key is refused with
+/// the closest known one.
+std::string case_value(const CaseConfig& config, const std::string& full_name);
+
 /// The full names of the keys ("flow.Re") whose values differ between two cases, in declaration order.
 std::vector<std::string> differing_keys(const CaseConfig& a, const CaseConfig& b);
 
