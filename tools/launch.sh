@@ -336,9 +336,9 @@ start_and_follow() {
         say "interrupted (signal $stop_signal_number); outputs in $run_dir"
         return $((128 + stop_signal_number))
     fi
-    # After a failed rank the launcher has waited a second for mpirun's word and killed the rest of that
-    # participant: the others lost their peer that long ago, and one more second is theirs to stop by
-    # themselves, within the 5 s in which every process is gone.
+    # After a failed rank the launcher has waited up to 3 s for mpirun's word and killed the rest of that
+    # participant: the others lost their peer then, and one second is theirs to stop by themselves (they
+    # notice the lost connection at once), within the 5 s in which every process is gone.
     local grace=$capsim_stop_grace
     [ -z "$rank_fault" ] || grace=1
     stop_all "$grace"

@@ -10,8 +10,9 @@
 declare -A run_rank_count=()
 declare -A run_rank_pids=()
 # A rank that ended while mpirun ran (the role, the rank, its pid, when), and whether the launcher has then
-# stopped that participant itself: mpirun, left alone, takes 2 to 3 s to stop the other ranks (Open MPI 4.1),
-# which would break the 5 s in which every process is gone.
+# stopped that participant itself. mpirun (Open MPI 4.1) says which rank failed and how once it has stopped
+# the others, 1 to 2 s later (capsim's fluid takes SIGTERM as a stop signal, so it waits for its SIGKILL), and
+# then takes 1 to 2 s more to end: waiting for it would break the 5 s in which every process is gone.
 rank_death_role="" rank_death_rank="" rank_death_pid="" rank_death_ms=0
 rank_fault=""
 # How the failed rank ended, for the launcher's last lines (rank_end_text).
@@ -74,8 +75,8 @@ find_ranks() {
 }
 
 # One look at the ranks of every role on several, from the follow loop: finds new ranks, notes the first
-# rank that ended while mpirun runs, and once mpirun has said which rank failed (or 1.5 s after, if it says
-# nothing) stops that participant (mpirun and the other ranks) at once.
+# rank that ended while mpirun runs, and once mpirun has said which rank failed (or 3 s after, if it says
+# nothing by then) stops that participant (mpirun and the other ranks) at once.
 watch_ranks() {
     local role pair now
     for role in "${!run_rank_count[@]}"; do
@@ -94,7 +95,7 @@ watch_ranks() {
     # All ranks end together at the end of a run (MPI_Finalize); a rank that ended alone has failed.
     clock_ms now
     if grep -qE 'mpirun noticed that process rank|exited with non-zero status' "$run_dir/$rank_death_role.log" 2>/dev/null ||
-        [ $((now - rank_death_ms)) -gt 1500 ]; then
+        [ $((now - rank_death_ms)) -gt 3000 ]; then
         rank_fault=$rank_death_role
         signal_role KILL "$rank_fault"
     fi

@@ -2,6 +2,7 @@
 
 #include "capsim/core/error.hpp"
 #include "capsim/core/process.hpp"
+#include "capsim/fluid/rank_grid.hpp"
 #include "capsim/membrane/contact.hpp"
 #include "capsim/membrane/law.hpp"
 #include "capsim/protocol/role.hpp"
@@ -47,6 +48,7 @@ CaseGeometry prepare_case(const CaseConfig& config) {
             check_capsules_apart(place_capsules(config, g.units, g.derived), g.derived, min_capsule_gap);
         }
         check_memory(config, g.derived, available_memory_bytes());
+        check_rank_grid(config, g.derived);
         return g;
     } catch (const Error& e) {
         throw Error("case file " + config.path + ": " + e.what());
@@ -92,6 +94,26 @@ void check_memory(const CaseConfig& config, DerivedParameters& derived, std::opt
     if (need > 0.5 * *available) {
         derived.warnings.push_back(std::string(text) +
                                    ": more than half of it; the run may swap or be killed");
+    }
+}
+
+void check_rank_grid(const CaseConfig& config, DerivedParameters& derived) {
+    const FluidRanksConfig& f = config.fluid_ranks;
+    if (f.ranks == 1 || !config.fluid.command.empty()) {
+        return; // another program splits its lattice as it will, and says how in its ready
+    }
+    // capsim's fluid's own rule (fluid/rank_grid.hpp), which it applies again to its setup: here the case is
+    // refused before anything starts, and the report says the grid it will choose.
+    const std::array<int, 3> extent{derived.nx, derived.ny, derived.nz};
+    try {
+        if (f.rank_grid) {
+            fluid::validate_rank_grid(fluid::RankGrid{*f.rank_grid}, f.ranks, extent);
+        } else {
+            derived.rank_grid = fluid::choose_rank_grid(f.ranks, extent).ranks;
+            derived.rank_grid_chosen = true;
+        }
+    } catch (const Error& e) {
+        fail(std::string(f.rank_grid ? "fluid.rank_grid" : "fluid.ranks") + " for capsim-fluid: " + e.what());
     }
 }
 

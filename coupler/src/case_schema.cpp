@@ -250,8 +250,8 @@ const std::vector<Key>& schema() {
                              std::end(protocol::population_precision_names)}));
         k.push_back(
             declare("numerics", "fluid_threads", &CaseConfig::numerics, &NumericsConfig::fluid_threads,
-                    "OpenMP threads of the fluid; 0: its default; more than this machine's cores is warned "
-                    "about (a run on one host)",
+                    "OpenMP threads of the fluid (of each rank, with fluid.ranks > 1); 0: its default; more "
+                    "than this machine's cores is warned about (a run on one host)",
                     Range{0.0, 1024.0}));
         k.push_back(declare(
             "numerics", "membrane_threads", &CaseConfig::numerics, &NumericsConfig::membrane_threads,

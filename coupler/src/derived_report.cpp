@@ -26,7 +26,8 @@ std::string describe(const DerivedParameters& d) {
     if (d.fluid_ranks > 1) {
         out << "  ranks    = " << d.fluid_ranks << " MPI ranks of the fluid (mpirun), rank grid ";
         if (d.rank_grid[0] > 0) {
-            out << d.rank_grid[0] << " x " << d.rank_grid[1] << " x " << d.rank_grid[2];
+            out << d.rank_grid[0] << " x " << d.rank_grid[1] << " x " << d.rank_grid[2]
+                << (d.rank_grid_chosen ? " (capsim-fluid's choice)" : "");
         } else {
             out << "chosen by the fluid";
         }

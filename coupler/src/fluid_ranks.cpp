@@ -20,9 +20,9 @@ FluidRanks read_fluid_ranks(const CaseConfig& config, const protocol::Message& r
                       << asked.ranks << ", the fluid reports "
                       << (ready.has(ranks_key) ? "ranks = " + std::to_string(f.ranks)
                                                : std::string("no ranks (one process)"))
-                      << " in its ready: a fluid built without MPI, or started without mpirun (fluid.command "
-                         "is the program of each rank: the launcher starts it under mpirun -np "
-                      << asked.ranks << ")");
+                      << " in its ready: a fluid built without MPI, or started without mpirun (the launcher "
+                         "starts capsim-fluid, or fluid.command, under mpirun -np "
+                      << asked.ranks << " itself)");
     if (asked.rank_grid && f.rank_grid) {
         const auto& a = *asked.rank_grid;
         const FluidRanks wanted{asked.ranks, std::array<std::int64_t, 3>{a[0], a[1], a[2]}};

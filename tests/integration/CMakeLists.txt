@@ -69,8 +69,10 @@ capsim_integration_tests(shared_memory_tests.py NAMES shared_memory_identical sh
 capsim_integration_tests(python_package_tests.py NAMES python_package)
 
 # The fluid on several MPI ranks (docs/running.md, "The fluid on several ranks"): mpirun's words and what
-# reaches each rank, a fluid of one process refused, the Slurm batch script; a few seconds each.
-capsim_integration_tests(ranks_tests.py NAMES ranks_launch_words ranks_real_mpirun ranks_slurm)
+# reaches each rank, a fluid of one process refused, the Slurm batch script, the tiny case on two ranks
+# against one, a rank killed (1, then 0: the one that speaks the protocol); a few seconds each.
+capsim_integration_tests(ranks_tests.py NAMES ranks_launch_words ranks_real_mpirun ranks_slurm ranks_run
+                         ranks_kill_rank ranks_kill_rank0)
 
 # Several capsules in one flow (docs/case-file.md, "Several capsules"): a list of one, a symmetric pair,
 # contact, a capsule across the periodic face, refused placements; a few seconds each.

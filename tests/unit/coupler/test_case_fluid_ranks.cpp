@@ -53,15 +53,15 @@ TEST_CASE("fluid.ranks is 1 by default, and fluid.rank_grid none: the fluid of o
 }
 
 TEST_CASE("fluid.ranks and fluid.rank_grid are read, and the rank grid goes into the fluid's setup") {
-    const CaseConfig c = ranks_case("ranks = 6\nrank_grid = [3, 2, 1]\n");
+    const CaseConfig c = ranks_case("ranks = 6\nrank_grid = [1, 3, 2]\n");
     CHECK(c.fluid_ranks.ranks == 6);
     REQUIRE(c.fluid_ranks.rank_grid);
-    CHECK(*c.fluid_ranks.rank_grid == std::array<int, 3>{3, 2, 1});
+    CHECK(*c.fluid_ranks.rank_grid == std::array<int, 3>{1, 3, 2});
     const CaseGeometry g = prepare_case(c);
     const auto setup = fluid_setup(c, g.derived, place_in_box(g.units.front(), g.derived), 0);
     const auto read = capsim::protocol::FluidSetup::read(setup);
     REQUIRE(read.rank_grid);
-    CHECK(*read.rank_grid == std::array<std::int64_t, 3>{3, 2, 1});
+    CHECK(*read.rank_grid == std::array<std::int64_t, 3>{1, 3, 2});
     CHECK_FALSE(ranks_case("ranks = 2\nrank_grid = \"none\"\n").fluid_ranks.rank_grid);
     CHECK(differing_keys(ranks_case("ranks = 2\n"), parse_case(one_grid, "one.toml")) ==
           std::vector<std::string>{"fluid.ranks"});
@@ -110,6 +110,25 @@ TEST_CASE("several ranks with two grids are refused: several ranks run one grid 
     CHECK_NOTHROW(parse_case("[fluid]\nranks = 1\n", "two.toml"));
 }
 
+TEST_CASE(
+    "a rank grid capsim's fluid cannot run is refused up front with the fluid's rule; another's is not") {
+    // capsim's fluid splits y and z only, each rank at least 4 nodes (fluid/rank_grid.hpp): 24 nodes here.
+    CHECK_THROWS_WITH(
+        prepare_case(ranks_case("ranks = 2\nrank_grid = [2, 1, 1]\n")),
+        Contains("case file ranks.toml: fluid.rank_grid for capsim-fluid: fluid rank grid 2 x 1 x 1 "
+                 "splits x; only y and z may be split"));
+    CHECK_THROWS_WITH(
+        prepare_case(ranks_case("ranks = 7\nrank_grid = [1, 7, 1]\n")),
+        Contains("fluid.rank_grid for capsim-fluid: fluid rank grid 1 x 7 x 1 gives the ranks fewer "
+                 "than 4 nodes along y"));
+    CHECK_THROWS_WITH(prepare_case(ranks_case("ranks = 37\n")),
+                      Contains("case file ranks.toml: fluid.ranks for capsim-fluid: the "));
+    CHECK_NOTHROW(prepare_case(ranks_case("ranks = 2\nrank_grid = [2, 1, 1]\ncommand = \"my-fluid\"\n")));
+    const DerivedParameters chosen = prepare_case(ranks_case("ranks = 4\n")).derived;
+    CHECK(chosen.rank_grid == std::array<int, 3>{1, 4, 1}); // the fewest halo cells; ties: fewer along z
+    CHECK_THAT(describe(chosen), Contains("rank grid 1 x 4 x 1 (capsim-fluid's choice)"));
+}
+
 TEST_CASE("more ranks times threads than cores is warned about, and the report names the ranks") {
     const unsigned cores = std::thread::hardware_concurrency();
     const auto warned = [](const DerivedParameters& d) {
@@ -125,8 +144,8 @@ TEST_CASE("more ranks times threads than cores is warned about, and the report n
     const DerivedParameters d = prepare_case(over).derived;
     CHECK(warned(d));
     CHECK_THAT(describe(d), Contains("ranks    = " + std::to_string(too_many) +
-                                     " MPI ranks of the fluid (mpirun), rank grid chosen by the fluid, each "
-                                     "rank with 1 OpenMP thread"));
+                                     " MPI ranks of the fluid (mpirun), rank grid ") &&
+                                Contains("each rank with 1 OpenMP thread\n"));
     // Threads left to OpenMP's default (one per core) on each of 2 ranks are more than the cores.
     CHECK(warned(prepare_case(ranks_case("ranks = 2\n")).derived));
 }

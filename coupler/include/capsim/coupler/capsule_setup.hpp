@@ -43,6 +43,12 @@ void check_capsules_apart(const CapsuleSet& capsules, const DerivedParameters& d
 /// judged.
 void check_memory(const CaseConfig& config, DerivedParameters& derived, std::optional<double> available);
 
+/// Refuses a case whose capsim fluid cannot split its lattice over fluid.ranks (fluid.rank_grid, or the
+/// grid the fluid would choose: fluid/rank_grid.hpp's rule), naming the key and what is allowed; without
+/// fluid.rank_grid, puts the grid capsim's fluid will choose into `derived`. A fluid of another program
+/// ([fluid] command) is not judged.
+void check_rank_grid(const CaseConfig& config, DerivedParameters& derived);
+
 /// `unit` scaled by a and moved to `centre` (units of a from the centre of the box of `derived`), in fine
 /// lattice units.
 membrane::TriangleMesh place_in_box(const membrane::TriangleMesh& unit, const DerivedParameters& derived,

@@ -71,10 +71,12 @@ struct DerivedParameters {
     bool refined = false;
     int refinement_lower = 0, refinement_upper = 0;
     double coarse_cells = 0, fine_cells = 0; ///< nodes of each block (refined); the one block's in fine_cells
-    /// The fluid's MPI ranks as the case asks (fluid.ranks), the rank grid (all 0: the fluid chooses) and
-    /// the OpenMP threads of each rank (0: the default).
+    /// The fluid's MPI ranks as the case asks (fluid.ranks), the rank grid (all 0: the fluid chooses;
+    /// rank_grid_chosen: the one capsim's fluid will choose) and the OpenMP threads of each rank (0: the
+    /// default).
     int fluid_ranks = 1;
     std::array<int, 3> rank_grid{};
+    bool rank_grid_chosen = false;
     int fluid_threads = 0;
     /// Node updates per coupling step (one fine step, half a coarse step).
     double lattice_updates() const { return fine_cells + coarse_cells / 2.0; }
