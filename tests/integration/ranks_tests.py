@@ -148,8 +148,8 @@ def test_ranks_slurm(runs):
 
 def test_ranks_run(runs):
     """The tiny case with its fluid on two ranks, to its end: the fluid's ranks and rank grid recorded
-    (coupler.log, diagnostics.h5, summary.json), every line of fluid.log tagged, D and theta those of one
-    rank to round-off."""
+    (coupler.log, diagnostics.h5, summary.json), every line of fluid.log tagged, the diagnostics those of one
+    rank to the bit."""
     grid = "rank_grid = [1, 2, 1]\n"
     folder, out = finished_run(runs, TWO_RANKS + grid, name="two")
     h5, attrs = check_complete_run(folder)
@@ -165,11 +165,11 @@ def test_ranks_run(runs):
     os.mkdir(one)
     one_folder, _ = finished_run(one, "[numerics]\nfluid_threads = 1\n", name="one")
     h1, _ = check_complete_run(one_folder)
-    for column in ("D", "theta", "volume_change"):
-        a, b = h5[column][:-1], h1[column][:-1]
-        scale = max(float(np.max(np.abs(b))), 1e-12)
-        check(len(a) == len(b) and float(np.max(np.abs(a - b))) <= 1e-9 * scale,
-              f"{column} on two ranks differs from one rank by {float(np.max(np.abs(a - b)))}")
+    # capsim's fluid gives one process's velocities to the bit on any ranks (docs/architecture.md, "The fluid
+    # on several ranks"): so does every column of the diagnostics.
+    for column in h1:
+        check(np.array_equal(h5[column], h1[column], equal_nan=True),
+              f"{column} on two ranks differs from one rank by {np.nanmax(np.abs(h5[column] - h1[column]))}")
     print(f"two ranks: {len(h5['step'])} rows, final D {h5['D'][-1]:.6f} (one rank {h1['D'][-1]:.6f})")
 
 
