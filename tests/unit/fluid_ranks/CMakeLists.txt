@@ -1,7 +1,7 @@
 # The fluid on 1 to 4 real MPI ranks (oversubscribed on two cores) against the one-process solver. Rank 0
 # runs the Catch2 cases, so each rank count is one CTest test. As root, Open MPI needs its allow-run-as-root
 # settings (given to every run here: they change nothing for another user).
-add_executable(test_fluid_ranks test_fluid_ranks.cpp)
+add_executable(test_fluid_ranks test_fluid_ranks.cpp test_rank_borders.cpp)
 target_link_libraries(test_fluid_ranks PRIVATE capsim_options Catch2::Catch2 capsim::fluid_ranks)
 set_target_properties(test_fluid_ranks PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/tests")
 foreach(ranks 1 2 3 4)

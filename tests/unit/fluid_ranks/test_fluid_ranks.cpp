@@ -5,6 +5,8 @@
 // border (a missed halo row, a stencil cell mapped to the wrong rank, a sum in another order), the kind of
 // bug distributed immersed-boundary codes have shipped.
 #define CATCH_CONFIG_RUNNER
+#include "rank_test_support.hpp"
+
 #include "capsim/core/state_archive.hpp"
 #include "capsim/fluid/shear_flow.hpp"
 #include "capsim/fluid_ranks/rank_team.hpp"
@@ -19,36 +21,11 @@
 
 namespace cf = capsim::fluid;
 namespace cr = capsim::fluid::ranks;
+using rank_tests::box;
+using rank_tests::make_team;
+using rank_tests::world_size;
 
 namespace {
-
-int world_size() {
-    int size = 1;
-    MPI_Comm_size(MPI_COMM_WORLD, &size);
-    return size;
-}
-
-/// Rank 0 tells the others whether another team follows (1) or the tests are done (0).
-void announce(std::int64_t more) {
-    MPI_Bcast(&more, 1, MPI_INT64_T, 0, MPI_COMM_WORLD);
-}
-
-std::unique_ptr<cr::RankTeam> make_team(const cf::ShearFlowConfig& config,
-                                        std::optional<cf::RankGrid> grid = std::nullopt) {
-    announce(1);
-    return std::make_unique<cr::RankTeam>(config, grid, MPI_COMM_WORLD);
-}
-
-cf::ShearFlowConfig box(int nx, int ny, int nz) {
-    cf::ShearFlowConfig c;
-    c.nx = nx;
-    c.ny = ny;
-    c.nz = nz;
-    c.tau = 0.8;
-    c.shear_rate = 0.002;
-    c.threads = 1;
-    return c;
-}
 
 /// Nodes on two spheres: one across the middle of the box (the borders of a 2 x 2 split in y and z, and of
 /// 3 ranks' near it), one across the periodic faces of y (wrapped into [0, ny), as the coupler sends them).
@@ -238,7 +215,8 @@ int main(int argc, char** argv) {
     int status = 0;
     if (rank == 0) {
         status = Catch::Session().run(argc, argv);
-        announce(0);
+        rank_tests::stop_serving_ranks();
+        rank_tests::announce(0);
     } else {
         std::int64_t more = 1;
         while (true) {
