@@ -6,10 +6,10 @@ stated network. Per step and rank:
   lattice      cells per rank / (rate per core)
   halos        per shared face: 5 populations x face nodes x 8 bytes (and back), 2 x 2 x 3 velocities of the
                capsules' rows; each message costs latency + bytes / bandwidth
-  every node   the nodes' broadcast from rank 0 (48 bytes a node to each other rank: R - 1 sends, or a tree
-               of log2 R), every node's stencil on every rank (per node, measured), the velocities and row
-               masses back to rank 0
-  IB           the spreading and interpolation of the nodes that touch the rank (shrinks with R)
+  rank 0       every node's stencil (the refusals and the owners), and the nodes near each rank sent to it
+               (56 bytes a node, each node to the ranks whose frames it reaches), the velocities (24 bytes a
+               node) and row masses (8 bytes a row) back: the part that does not shrink with R
+  IB           each rank's nodes: their stencils again, the spreading and interpolation (shrinks with R)
 
     tools/rank_model.py [--rate MLUPS_PER_CORE] [--stencil-us US_PER_NODE] [--bandwidth GBS] [--latency US]
 """
@@ -32,7 +32,7 @@ def best_grid(ranks, ny, nz):
     return best
 
 
-def step_time(box, nodes, ranks, a, p, tree):
+def step_time(box, nodes, ranks, a, p):
     nx, ny, nz = box
     grid = best_grid(ranks, ny, nz)
     if grid is None:
@@ -40,7 +40,6 @@ def step_time(box, nodes, ranks, a, p, tree):
     _, py, pz = grid
     my, mz = math.ceil(ny / py), math.ceil(nz / pz)
     lattice = nx * (my + 2 * (py > 1)) * (mz + 2 * (pz > 1)) / (p.rate * 1e6)  # ghost layers stepped too
-    faces = 2 * (py > 1) * (1 if py == 2 else 2) // (1 if py == 2 else 2) * 2 if False else 0
     messages, sent = 0, 0.0
     for split, other in ((py > 1, mz), (pz > 1, my)):
         if split:
@@ -48,17 +47,13 @@ def step_time(box, nodes, ranks, a, p, tree):
             sent += 2 * 5 * nx * other * 8  # the populations, both faces
             sent += 2 * 2 * 3 * nx * min(other, 2 * a + 4) * 8  # the capsules' rows of the velocity frame
     halo = messages * p.latency * 1e-6 + sent / (p.bandwidth * 1e9)
-    broadcast_bytes = 48 * nodes
-    if ranks == 1:
-        broadcast = 0.0
-    elif tree:
-        broadcast = math.ceil(math.log2(ranks)) * (p.latency * 1e-6 + broadcast_bytes / (p.bandwidth * 1e9))
-    else:
-        broadcast = (ranks - 1) * (p.latency * 1e-6 + broadcast_bytes / (p.bandwidth * 1e9))
-    gather = (ranks - 1) * p.latency * 1e-6 + (24 * nodes + 8 * ny * nz) / (p.bandwidth * 1e9)
-    stencils = nodes * p.stencil_us * 1e-6
-    ib = nodes * p.ib_us * 1e-6 / ranks
-    return lattice + halo + broadcast + gather + stencils + ib, (py, pz)
+    # A node reaches the frames of the ranks within 3 cells of its stencil: about (1 + 8 / m)^2 ranks for
+    # parts of m nodes along y and z.
+    dup = (1 + 8 / my if py > 1 else 1) * (1 + 8 / mz if pz > 1 else 1)
+    bw, lat = p.bandwidth * 1e9, p.latency * 1e-6
+    rank0 = nodes * p.stencil_us * 1e-6 + (ranks - 1) * 2 * lat + (56 * nodes * dup + 24 * nodes + 8 * ny * nz) / bw
+    ib = nodes * dup / ranks * (p.stencil_us + p.ib_us) * 1e-6
+    return lattice + halo + rank0 + ib, (py, pz)
 
 
 def main():
@@ -75,25 +70,24 @@ def main():
              "a suspension box (256^3, 200 capsules of 2562 nodes)": ((256, 256, 256), 200 * 2562, 8)}
     for title, (box, nodes, a) in cases.items():
         print(f"\nstrong scaling, {title}")
-        print(f"{'ranks':>6} {'grid':>9} {'ms/step':>9} {'eff. (R-1 sends)':>17} {'eff. (tree)':>12}")
-        t1 = step_time(box, nodes, 1, a, p, True)[0]
+        print(f"{'ranks':>6} {'grid':>9} {'ms/step':>9} {'efficiency':>11}")
+        t1 = step_time(box, nodes, 1, a, p)[0]
         for ranks in (1, 2, 4, 16, 64, 256, 1024):
-            linear, tree = step_time(box, nodes, ranks, a, p, False), step_time(box, nodes, ranks, a, p, True)
-            if linear is None:
+            t = step_time(box, nodes, ranks, a, p)
+            if t is None:
                 print(f"{ranks:>6}   (the box cannot be split: 4 nodes a rank along y and z at least)")
                 continue
-            print(f"{ranks:>6} {'1x%dx%d' % tree[1]:>9} {1e3 * tree[0]:9.3f} {t1 / (ranks * linear[0]):17.2f} "
-                  f"{t1 / (ranks * tree[0]):12.2f}")
+            print(f"{ranks:>6} {'1x%dx%d' % t[1]:>9} {1e3 * t[0]:9.3f} {t1 / (ranks * t[0]):11.2f}")
     print("\nweak scaling: a rank box of 120 x m x m per rank, one capsule of 2562 nodes per 64 a^3 (a = 8)")
-    print(f"{'m':>4} {'ranks':>6} {'eff. (tree)':>12}")
+    print(f"{'m':>4} {'ranks':>6} {'efficiency':>11}")
     for m in (8, 16, 32, 64):
         for ranks in (4, 64, 1024):
             side = int(round(math.sqrt(ranks)))
             box = (120, m * side, m * side)
             nodes = max(1, round(120 * m * m * ranks / (64 * 8 ** 3))) * 2562
             single = 120 * m * m / (p.rate * 1e6) + 2562 * (p.stencil_us + p.ib_us) * 1e-6 * nodes / 2562 / ranks
-            t = step_time(box, nodes, ranks, 8, p, True)
-            print(f"{m:>4} {ranks:>6} {single / t[0]:12.2f}" if t else f"{m:>4} {ranks:>6}   (too small)")
+            t = step_time(box, nodes, ranks, 8, p)
+            print(f"{m:>4} {ranks:>6} {single / t[0]:11.2f}" if t else f"{m:>4} {ranks:>6}   (too small)")
 
 
 if __name__ == "__main__":

@@ -33,6 +33,12 @@ int main(int argc, char** argv) {
     int status = 0;
     if (rank == 0) {
         status = serve(argc, argv, ranks);
+        try {
+            capsim::fluid::ranks::release_other_ranks(MPI_COMM_WORLD);
+        } catch (const std::exception& error) {
+            std::cerr << "capsim-fluid: " << error.what() << "; stopping every rank (MPI_Abort)\n";
+            MPI_Abort(MPI_COMM_WORLD, 1);
+        }
     } else {
         try {
             status = capsim::fluid::ranks::serve_other_rank(MPI_COMM_WORLD);

@@ -125,6 +125,8 @@ protocol::Message FluidParticipant::setup(const protocol::Message& message) {
                                                   << " ranks, but this fluid runs on " << ranks_
                                                   << (ranks_ == 1 ? " (start it with mpirun -np N)" : ""));
     }
+    team_.reset(); // a team ends on every rank before the next begins
+    solver_.reset();
     if (ranks_ > 1) {
         team_ = std::make_unique<ranks::RankTeam>(config, grid, MPI_COMM_WORLD);
     } else {

@@ -15,7 +15,7 @@ namespace {
 const ShearFlowConfig& one_grid(const ShearFlowConfig& config) {
     validate(config);
     CAPSIM_VERIFY(!config.refinement, "the fluid on several ranks runs one grid: a refinement box ("
-                                          << describe(*config.refinement) << ") needs one rank");
+                                          << describe(*config.refinement) << ") needs one process");
     return config;
 }
 
@@ -61,17 +61,34 @@ RankSolver::RankSolver(const ShearFlowConfig& config, const RankGrid& grid, MPI_
     });
 }
 
-std::vector<double> RankSolver::owned_density() const {
+RankStepReport RankSolver::initial_report() const {
     const std::vector<double> rho = block_.density();
+    const std::span<const double> u = block_.velocity();
     const BlockGeometry& g = block_.geometry();
-    std::vector<double> owned;
+    const std::int64_t cells = g.cells();
+    RankStepReport report;
+    report.max_speed2 = 0.0; // summarize's start: the first cell is taken whatever its speed
+    std::int64_t local_row = -1;
     for (int k = box_.lower()[2] - box_.first(2); k < box_.upper()[2] - box_.first(2); ++k) {
         for (int j = box_.lower()[1] - box_.first(1); j < box_.upper()[1] - box_.first(1); ++j) {
-            const auto row = rho.begin() + g.cell_index(0, j, k);
-            owned.insert(owned.end(), row, row + g.extent[0]);
+            for (int i = 0; i < g.extent[0]; ++i) {
+                const std::int64_t c = g.cell_index(i, j, k);
+                report.row_values.push_back(rho[static_cast<std::size_t>(c)]);
+                const double u2 =
+                    u[c] * u[c] + u[cells + c] * u[cells + c] + u[2 * cells + c] * u[2 * cells + c];
+                if (u2 > report.max_speed2 || local_row < 0) {
+                    report.max_speed2 = u2;
+                    local_row = j + static_cast<std::int64_t>(g.extent[1]) * k;
+                    report.max_speed_row =
+                        j + box_.first(1) + static_cast<std::int64_t>(config_.ny) * (k + box_.first(2));
+                }
+            }
         }
     }
-    return owned;
+    report.fastest = fastest_node_in_row(block_, local_row);
+    report.fastest.cell[1] += box_.first(1);
+    report.fastest.cell[2] += box_.first(2);
+    return report;
 }
 
 void RankSolver::map_stencils(std::span<const std::int64_t> nodes, std::span<const double> F) {

@@ -29,7 +29,8 @@ enum Command : std::int64_t {
     output_command,
     checkpoint_command,
     restore_command,
-    stop_command
+    end_team_command, // the team ends: the ranks drop their solvers and wait for the next setup
+    exit_command      // the fluid ends: serve_other_rank returns
 };
 
 /// The configuration as it travels (a broadcast of plain numbers).
@@ -174,11 +175,6 @@ void send_to_root(MPI_Comm comm, const std::vector<double>& message, int tag) {
               "a send to rank 0");
 }
 
-void send_bytes_to_root(MPI_Comm comm, const std::vector<unsigned char>& message) {
-    check_mpi(MPI_Send(message.data(), static_cast<int>(message.size()), MPI_BYTE, 0, state_rows, comm),
-              "a send of the state's rows to rank 0");
-}
-
 } // namespace
 
 namespace {
@@ -189,13 +185,6 @@ std::unique_ptr<Block> lattice_block(const RankSolver& solver, const BlockGeomet
     const double speed = c.shear_rate * c.nz / 2.0;
     return std::make_unique<Block>(lattice, shear_faces({-speed, 0.0, 0.0}, {speed, 0.0, 0.0}), c.tau,
                                    c.threads, c.precision);
-}
-
-RankBox box_of_rank(const RankSolver& solver, int rank) {
-    const ShearFlowConfig& c = solver.config();
-    const double speed = c.shear_rate * c.nz / 2.0;
-    return RankBox({c.nx, c.ny, c.nz}, shear_faces({-speed, 0.0, 0.0}, {speed, 0.0, 0.0}),
-                   solver.box().grid(), rank);
 }
 
 } // namespace
@@ -220,48 +209,59 @@ RankTeam::RankTeam(const ShearFlowConfig& config, std::optional<RankGrid> grid, 
     , lattice_faces_(shear_faces({-config.shear_rate * config.nz / 2.0, 0.0, 0.0},
                                  {config.shear_rate * config.nz / 2.0, 0.0, 0.0})) {
     MPI_Comm_size(comm, &size_);
+    CAPSIM_VERIFY(!config.refinement, "the fluid on " << size_ << " ranks runs one grid: a refinement box ("
+                                                      << describe(*config.refinement)
+                                                      << ") needs one process");
+    validate(config);
     const RankGrid chosen = grid ? *grid : choose_rank_grid(size_, lattice_.extent);
     validate_rank_grid(chosen, size_, lattice_.extent);
-    CAPSIM_VERIFY(!config.refinement, "the fluid on " << size_ << " ranks runs one grid: a refinement box ("
-                                                      << describe(*config.refinement) << ") needs one rank");
-    validate(config);
+    for (int r = 0; r < size_; ++r) {
+        boxes_.emplace_back(lattice_.extent, lattice_faces_, chosen, r);
+    }
     command(setup_command);
     ConfigWire wire = to_wire(config, chosen);
     broadcast(comm_, &wire, sizeof wire, true, "the setup");
-    solver_ = std::make_unique<RankSolver>(config, chosen, comm);
-    // The initial mass as one process takes it (summarize: the cells in order), from every rank's densities.
-    for (int r = 0; r < size_; ++r) {
-        boxes_.push_back(box_of_rank(*solver_, r));
-    }
-    const std::size_t nx = static_cast<std::size_t>(config.nx);
-    std::vector<double> density(nx * static_cast<std::size_t>(config.ny) *
-                                static_cast<std::size_t>(config.nz));
-    place_rows(boxes_[0], solver_->owned_density(), nx, density);
+    // Every rank's ready is taken, whatever rank 0's own solver did, so that no report is left behind for
+    // the next team; a team that could not start is ended on every rank before the error is thrown.
     std::string failed;
+    std::vector<RankStepReport> reports(1);
+    try {
+        solver_ = std::make_unique<RankSolver>(config, chosen, comm);
+        reports[0] = solver_->initial_report();
+    } catch (const Error& error) {
+        failed = error.what();
+    }
     std::vector<RankProcess> processes;
     std::ostringstream pids;
     pids << getpid();
     for (int r = 1; r < size_; ++r) {
         std::vector<double> velocities;
-        const RankStepReport ready = decode(receive_from(comm_, r, step_result, "its setup"), velocities);
-        if (!ready.error.empty()) {
-            failed = failed.empty() ? "fluid rank " + std::to_string(r) + ": " + ready.error : failed;
-            continue;
+        reports.push_back(decode(receive_from(comm_, r, step_result, "its setup"), velocities));
+        if (!reports.back().error.empty() && failed.empty()) {
+            failed = "fluid rank " + std::to_string(r) + ": " + reports.back().error;
         }
-        place_rows(boxes_[static_cast<std::size_t>(r)], ready.row_values, nx, density);
-        processes.push_back({r, ready.pid, ready.machine == machine_number()});
-        pids << ", " << ready.pid;
+        processes.push_back({r, reports.back().pid, reports.back().machine == machine_number()});
+        pids << ", " << reports.back().pid;
+    }
+    if (!failed.empty()) {
+        command(end_team_command);
+        CAPSIM_VERIFY(false, failed);
     }
     watch_rank_processes(processes);
     std::cerr << "capsim-fluid: " << size_ << " ranks, rank grid " << describe(chosen) << ", pids "
               << pids.str() << " (rank 0 first)\n";
+    // The initial mass and largest speed as one process takes them (summarize: the cells in order).
+    const std::size_t nx = static_cast<std::size_t>(config.nx);
+    std::vector<double> density(nx * static_cast<std::size_t>(config.ny) *
+                                static_cast<std::size_t>(config.nz));
+    for (int r = 0; r < size_; ++r) {
+        place_rows(boxes_[static_cast<std::size_t>(r)], reports[static_cast<std::size_t>(r)].row_values, nx,
+                   density);
+    }
     for (double rho : density) {
         initial_mass_ += rho;
     }
-    if (!failed.empty()) {
-        broken_ = true;
-        CAPSIM_VERIFY(false, failed);
-    }
+    take_health(reports, initial_mass_);
 }
 
 RankTeam::~RankTeam() {
@@ -270,11 +270,39 @@ RankTeam::~RankTeam() {
         MPI_Abort(comm_, 1);
     }
     try {
-        command(stop_command);
+        command(end_team_command);
     } catch (const Error& error) {
         std::cerr << "capsim-fluid: " << error.what() << "; stopping every rank (MPI_Abort)\n";
         MPI_Abort(comm_, 1);
     }
+}
+
+void RankTeam::take_health(const std::vector<RankStepReport>& reports, double mass) {
+    // The largest speed as one process finds it: the lowest row of the largest |u|^2, then its fastest node.
+    const RankStepReport* fastest = nullptr;
+    for (const RankStepReport& p : reports) {
+        if (p.max_speed_row >= 0 &&
+            (fastest == nullptr || p.max_speed2 > fastest->max_speed2 ||
+             (p.max_speed2 == fastest->max_speed2 && p.max_speed_row < fastest->max_speed_row))) {
+            fastest = &p;
+        }
+    }
+    last_ = StepSummary{};
+    last_.mass = mass;
+    if (fastest != nullptr) {
+        last_.max_speed2 = fastest->max_speed2;
+        last_.max_speed_row = fastest->max_speed_row;
+    }
+    health_from(mass, fastest != nullptr ? fastest->fastest : FastestNode{});
+}
+
+void RankTeam::health_from(double mass, const FastestNode& fastest) {
+    health_ = FluidHealth{};
+    health_.total_mass = mass;
+    health_.relative_mass_drift = (mass - initial_mass_) / initial_mass_;
+    health_.max_mach = std::sqrt(std::max(fastest.speed2, 0.0) / d3q19::cs2);
+    health_.max_mach_cell = fastest.cell;
+    health_.max_mach_position = lattice_.node_position(fastest.cell[0], fastest.cell[1], fastest.cell[2]);
 }
 
 std::vector<std::vector<std::int64_t>> RankTeam::nodes_of_ranks(std::span<const double> X) const {
@@ -390,34 +418,15 @@ void RankTeam::advance(std::span<const double> X, std::span<const double> F, std
                         U.begin() + 3 * theirs[m]);
         }
     }
-    // The health of the whole lattice: the largest speed as one process finds it (the lowest row of the
-    // largest |u|^2, then its fastest node), the mass of every row summed as one process sums them.
+    // The mass of every row summed as one process sums them (its threads' split of the rows).
     std::vector<double> row_masses(static_cast<std::size_t>(lattice_.extent[1]) * lattice_.extent[2]);
-    const RankStepReport* fastest = nullptr;
     for (std::size_t r = 0; r < reports.size(); ++r) {
         CAPSIM_VERIFY(reports[r].error.empty(),
                       reports[r].error << (r > 0 ? " (fluid rank " + std::to_string(r) + ")" : ""));
         place_rows(boxes_[r], reports[r].row_values, 1, row_masses);
-        const RankStepReport& p = reports[r];
-        if (p.max_speed_row >= 0 &&
-            (fastest == nullptr || p.max_speed2 > fastest->max_speed2 ||
-             (p.max_speed2 == fastest->max_speed2 && p.max_speed_row < fastest->max_speed_row))) {
-            fastest = &p;
-        }
     }
     const int threads = solver_->config().threads > 0 ? solver_->config().threads : omp_get_max_threads();
-    const double mass = summed_as_one_process(row_masses, threads);
-    health_.total_mass = mass;
-    health_.relative_mass_drift = (mass - initial_mass_) / initial_mass_;
-    if (fastest != nullptr) {
-        health_.max_mach = std::sqrt(std::max(fastest->fastest.speed2, 0.0) / d3q19::cs2);
-        health_.max_mach_cell = fastest->fastest.cell;
-        health_.max_mach_position = lattice_.node_position(fastest->fastest.cell[0], fastest->fastest.cell[1],
-                                                           fastest->fastest.cell[2]);
-        last_.max_speed2 = fastest->max_speed2;
-        last_.max_speed_row = fastest->max_speed_row;
-    }
-    last_.mass = mass;
+    take_health(reports, summed_as_one_process(row_masses, threads));
 }
 
 std::unique_ptr<Block> RankTeam::gather_block(int kind) {
@@ -431,12 +440,12 @@ std::unique_ptr<Block> RankTeam::gather_block(int kind) {
     stream_owned_rows(*whole, solver_->box(), true, false, rows);
     for (int r = 1; r < size_; ++r) {
         try {
-            rows = receive_from(comm_, r, state_rows, "its rows of the fluid's state");
+            rows = receive_stream(comm_, r, state_rows, "its rows of the fluid's state");
         } catch (const Error&) {
             broken_ = true;
             throw;
         }
-        const RankBox box = box_of_rank(*solver_, r);
+        const RankBox& box = boxes_[static_cast<std::size_t>(r)];
         std::vector<unsigned char> expected;
         stream_owned_rows(*whole, box, true, true, expected);
         CAPSIM_VERIFY(rows.size() == expected.size(), "fluid rank " << r << " sent " << rows.size()
@@ -473,14 +482,16 @@ void RankTeam::serialize(StateArchive& archive) {
     command(restore_command, step_count);
     std::vector<unsigned char> rows;
     for (int r = 1; r < size_; ++r) {
-        stream_owned_rows(*whole, box_of_rank(*solver_, r), true, true, rows);
-        check_mpi(MPI_Send(rows.data(), static_cast<int>(rows.size()), MPI_BYTE, r, state_rows, comm_),
-                  "a send of the state's rows");
+        stream_owned_rows(*whole, boxes_[static_cast<std::size_t>(r)], true, true, rows);
+        send_stream(comm_, r, state_rows, rows);
     }
     stream_owned_rows(*whole, solver_->box(), true, true, rows);
     stream_owned_rows(solver_->block(), solver_->box(), false, false, rows);
     solver_->set_step(step_count);
     solver_->forget_stencils();
+    // The health as the restored one process gives it: the saved summary's mass and row, that row's
+    // fastest node in the restored populations.
+    health_from(last_.mass, fastest_node_in_row(*whole, last_.max_speed_row));
 }
 
 namespace {
@@ -510,6 +521,11 @@ void step_other_rank(MPI_Comm comm, RankSolver& solver) {
 
 } // namespace
 
+void release_other_ranks(MPI_Comm comm) {
+    std::int64_t header[2] = {exit_command, 0};
+    broadcast(comm, header, sizeof header, true, "rank 0's last command");
+}
+
 int serve_other_rank(MPI_Comm comm) {
     int rank = 0;
     MPI_Comm_rank(comm, &rank);
@@ -517,8 +533,12 @@ int serve_other_rank(MPI_Comm comm) {
     while (true) {
         std::int64_t header[2] = {0, 0};
         broadcast(comm, header, sizeof header, false, "rank 0's next command");
-        if (header[0] == stop_command) {
+        if (header[0] == exit_command) {
             return 0;
+        }
+        if (header[0] == end_team_command) {
+            solver.reset();
+            continue;
         }
         if (header[0] == setup_command) {
             ConfigWire wire{};
@@ -528,12 +548,12 @@ int serve_other_rank(MPI_Comm comm) {
                 RankGrid grid;
                 const ShearFlowConfig config = from_wire(wire, grid);
                 solver = std::make_unique<RankSolver>(config, grid, comm);
-                ready.row_values = solver->owned_density();
-                ready.pid = static_cast<long>(getpid());
-                ready.machine = machine_number();
+                ready = solver->initial_report();
             } catch (const std::exception& error) {
                 ready.error = error.what();
             }
+            ready.pid = static_cast<long>(getpid());
+            ready.machine = machine_number();
             send_to_root(comm, encode(ready, {}), step_result);
             continue;
         }
@@ -549,10 +569,10 @@ int serve_other_rank(MPI_Comm comm) {
             [[fallthrough]];
         case checkpoint_command:
             stream_owned_rows(solver->block(), solver->box(), false, true, rows);
-            send_bytes_to_root(comm, rows);
+            send_stream(comm, 0, state_rows, rows);
             break;
         case restore_command:
-            rows = receive_from(comm, 0, state_rows, "the restored state", false);
+            rows = receive_stream(comm, 0, state_rows, "the restored state", false);
             stream_owned_rows(solver->block(), solver->box(), false, false, rows);
             solver->set_step(header[1]);
             solver->forget_stencils();

@@ -6,6 +6,7 @@
 #include <cerrno>
 #include <chrono>
 #include <csignal>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <thread>
@@ -149,6 +150,39 @@ std::vector<unsigned char> receive_from(MPI_Comm comm, int from, int tag, const 
     check_mpi(MPI_Recv(message.data(), bytes, MPI_BYTE, from, tag, comm, MPI_STATUS_IGNORE),
               "a receive from another rank");
     return message;
+}
+
+namespace {
+constexpr std::size_t stream_piece = std::size_t{1} << 30;
+} // namespace
+
+void send_stream(MPI_Comm comm, int to, int tag, const std::vector<unsigned char>& bytes) {
+    const auto length = static_cast<std::int64_t>(bytes.size());
+    check_mpi(MPI_Send(&length, 1, MPI_INT64_T, to, tag, comm), "a send of a stream's length");
+    for (std::size_t at = 0; at < bytes.size(); at += stream_piece) {
+        const std::size_t piece = std::min(stream_piece, bytes.size() - at);
+        check_mpi(MPI_Send(bytes.data() + at, static_cast<int>(piece), MPI_BYTE, to, tag, comm),
+                  "a send of a stream's piece");
+    }
+}
+
+std::vector<unsigned char> receive_stream(MPI_Comm comm, int from, int tag, const std::string& what,
+                                          bool limited) {
+    const std::vector<unsigned char> head = receive_from(comm, from, tag, what, limited);
+    std::int64_t length = 0;
+    CAPSIM_VERIFY(head.size() == sizeof length, "fluid rank " << from << " began " << what << " with "
+                                                              << head.size() << " bytes, not its length");
+    std::memcpy(&length, head.data(), sizeof length);
+    std::vector<unsigned char> bytes;
+    bytes.reserve(static_cast<std::size_t>(length));
+    while (static_cast<std::int64_t>(bytes.size()) < length) {
+        const std::vector<unsigned char> piece = receive_from(comm, from, tag, what, limited);
+        bytes.insert(bytes.end(), piece.begin(), piece.end());
+    }
+    CAPSIM_VERIFY(static_cast<std::int64_t>(bytes.size()) == length,
+                  "fluid rank " << from << " sent " << bytes.size() << " bytes of " << what << ", not "
+                                << length);
+    return bytes;
 }
 
 } // namespace capsim::fluid::ranks

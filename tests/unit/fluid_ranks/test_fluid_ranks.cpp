@@ -215,17 +215,9 @@ int main(int argc, char** argv) {
     int status = 0;
     if (rank == 0) {
         status = Catch::Session().run(argc, argv);
-        rank_tests::stop_serving_ranks();
-        rank_tests::announce(0);
+        cr::release_other_ranks(MPI_COMM_WORLD);
     } else {
-        std::int64_t more = 1;
-        while (true) {
-            MPI_Bcast(&more, 1, MPI_INT64_T, 0, MPI_COMM_WORLD);
-            if (more == 0) {
-                break;
-            }
-            cr::serve_other_rank(MPI_COMM_WORLD);
-        }
+        cr::serve_other_rank(MPI_COMM_WORLD);
     }
     MPI_Finalize();
     return status;

@@ -576,7 +576,7 @@ TEST_CASE("refused setups name the problem and leave the other ranks ready for t
     next_team_works("a grid of too many ranks");
     cf::ShearFlowConfig refined = box(24, 24, 24);
     refined.refinement = cf::RefinementBox{{6, 6, 6}, {18, 18, 18}};
-    CHECK_THROWS_WITH(make_team(refined), Catch::Contains("needs one rank"));
+    CHECK_THROWS_WITH(make_team(refined), Catch::Contains("needs one process"));
     next_team_works("a refinement box");
     cf::ShearFlowConfig viscous = good;
     viscous.tau = 0.5;

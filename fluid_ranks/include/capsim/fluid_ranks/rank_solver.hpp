@@ -57,8 +57,10 @@ public:
     const std::vector<std::int64_t>& owned_nodes() const { return owned_nodes_; }
     const std::vector<double>& owned_velocities() const { return owned_velocities_; }
 
-    /// The density of every owned cell (Block::density), the owned rows in order, each row along x.
-    std::vector<double> owned_density() const;
+    /// What rank 0 needs of this rank's initial state, as one process's summarize() takes it: the density of
+    /// every owned cell (the owned rows in order, each along x) and the largest |u|^2 of the velocity field
+    /// over the owned cells (the first in cell order), its global row and that row's fastest node.
+    RankStepReport initial_report() const;
     const RankBox& box() const { return box_; }
     const ShearFlowConfig& config() const { return config_; }
     Block& block() { return block_; }

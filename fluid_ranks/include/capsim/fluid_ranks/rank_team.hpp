@@ -38,7 +38,8 @@ public:
     /// Tells every rank to build its RankSolver for `config` on `grid` (none: choose_rank_grid), builds
     /// rank 0's, and waits for every rank to report it ready (a rank that could not names why).
     RankTeam(const ShearFlowConfig& config, std::optional<RankGrid> grid, MPI_Comm comm);
-    /// Tells the other ranks to stop; after a rank fell silent, aborts them all (MPI_Abort) instead.
+    /// Tells the other ranks that the team ends (they wait for another setup or release_other_ranks); after
+    /// a rank fell silent or failed, aborts them all (MPI_Abort) instead.
     ~RankTeam();
     RankTeam(const RankTeam&) = delete;
     RankTeam& operator=(const RankTeam&) = delete;
@@ -61,6 +62,9 @@ public:
 
 private:
     void command(int what, std::int64_t a = 0);
+    /// The health (and the summary a checkpoint keeps) from the ranks' reports of a step or of the setup.
+    void take_health(const std::vector<RankStepReport>& reports, double mass);
+    void health_from(double mass, const FastestNode& fastest);
     /// For each rank, the nodes (ascending) whose stencils reach its velocity frame.
     std::vector<std::vector<std::int64_t>> nodes_of_ranks(std::span<const double> X) const;
     /// Asks every rank for its owned rows (`kind`: output, completed first, or checkpoint) and puts them
@@ -80,7 +84,10 @@ private:
     bool broken_ = false; // a rank fell silent or failed: the others are aborted, not stopped
 };
 
-/// The loop of ranks 1 ... R-1: does what rank 0's commands say until it says stop; returns the exit status.
+/// The loop of ranks 1 ... R-1: does what rank 0's commands say, team after team, until release_other_ranks;
+/// returns the exit status.
 int serve_other_rank(MPI_Comm comm);
+/// Rank 0, at the end: lets the other ranks' serve_other_rank return (after the last team has ended).
+void release_other_ranks(MPI_Comm comm);
 
 } // namespace capsim::fluid::ranks

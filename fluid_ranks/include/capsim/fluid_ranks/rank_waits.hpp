@@ -54,6 +54,13 @@ void wait_for(std::span<MPI_Request> requests, std::span<const int> peers, const
 std::vector<unsigned char> receive_from(MPI_Comm comm, int from, int tag, const std::string& what,
                                         bool limited = true);
 
+/// A stream of any size (a rank's share of a checkpoint passes 2 GiB, MPI's count of one message, above
+/// 6 million cells in double): its length, then pieces of at most 1 GiB, all under `tag`, which keeps them
+/// in order.
+void send_stream(MPI_Comm comm, int to, int tag, const std::vector<unsigned char>& bytes);
+std::vector<unsigned char> receive_stream(MPI_Comm comm, int from, int tag, const std::string& what,
+                                          bool limited = true);
+
 /// Throws capsim::Error with `what` and MPI's own words unless `code` is MPI_SUCCESS.
 void check_mpi(int code, const char* what);
 
