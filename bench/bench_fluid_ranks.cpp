@@ -212,6 +212,7 @@ int main(int argc, char** argv) {
         t.halo_bytes = static_cast<double>(team->halo_bytes());
         print("ranks", t);
         team.reset();
+        capsim::fluid::ranks::release_other_ranks(MPI_COMM_WORLD);
     }
     MPI_Finalize();
     return 0;

@@ -68,7 +68,8 @@ ShearFlowConfig from_wire(const ConfigWire& w, RankGrid& grid) {
 /// Sends `bytes` from rank 0 to every other rank; rank 0 waits at most rank_silence_limit_s and names the
 /// ranks that did not take them, the others wait for ever. Sends one by one rather than MPI_Ibcast, whose
 /// root cannot tell which rank holds it up; at hundreds of ranks a tree of sends would replace it.
-void broadcast(MPI_Comm comm, void* data, std::size_t bytes, bool root, const std::string& what) {
+void broadcast(MPI_Comm comm, void* data, std::size_t bytes, bool root, const std::string& what,
+               Patience others = Patience::next_command) {
     std::vector<MPI_Request> requests;
     std::vector<int> peers;
     if (root) {
@@ -87,7 +88,7 @@ void broadcast(MPI_Comm comm, void* data, std::size_t bytes, bool root, const st
                   "a receive of rank 0's command");
         peers.push_back(0);
     }
-    wait_for(requests, peers, what, root);
+    wait_for(requests, peers, what, root ? Patience::within_step : others);
 }
 
 /// A rank's report of one step or of its setup, all numbers: a header, the velocities, the row values, the
@@ -498,7 +499,8 @@ namespace {
 
 /// One step on a rank other than 0: its report and its nodes' velocities go to rank 0.
 void step_other_rank(MPI_Comm comm, RankSolver& solver) {
-    const std::vector<unsigned char> bytes = receive_from(comm, 0, step_nodes, "its nodes", false);
+    const std::vector<unsigned char> bytes =
+        receive_from(comm, 0, step_nodes, "its nodes", Patience::after_command);
     std::vector<double> m(bytes.size() / sizeof(double));
     std::memcpy(m.data(), bytes.data(), m.size() * sizeof(double));
     std::vector<std::int64_t> nodes;
@@ -572,7 +574,7 @@ int serve_other_rank(MPI_Comm comm) {
             send_stream(comm, 0, state_rows, rows);
             break;
         case restore_command:
-            rows = receive_stream(comm, 0, state_rows, "the restored state", false);
+            rows = receive_stream(comm, 0, state_rows, "the restored state", Patience::next_command);
             stream_owned_rows(solver->block(), solver->box(), false, false, rows);
             solver->set_step(header[1]);
             solver->forget_stencils();

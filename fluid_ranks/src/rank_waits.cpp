@@ -49,6 +49,26 @@ void check_peers_alive(std::span<const int> peers, const std::string& what) {
     }
 }
 
+/// The looks of one wait: at once (yielding the core) while the partner is expected any moment, then naps.
+class Looks {
+public:
+    explicit Looks(Patience patience)
+        : eager_(patience == Patience::next_command ? 64 : 20000) {}
+    void again() {
+        if (++looks_ < eager_) {
+            std::this_thread::yield();
+        } else {
+            std::this_thread::sleep_for(std::chrono::microseconds(looks_ < eager_ + 4096 ? 20 : 200));
+        }
+    }
+    /// Every 256th look: time to see whether the awaited ranks' processes still run.
+    bool check_now() const { return looks_ % 256 == 255; }
+
+private:
+    int eager_;
+    int looks_ = 0;
+};
+
 } // namespace
 
 void watch_rank_processes(std::vector<RankProcess> processes) {
@@ -77,10 +97,11 @@ void check_mpi(int code, const char* what) {
 }
 
 void wait_for(std::span<MPI_Request> requests, std::span<const int> peers, const std::string& what,
-              bool limited) {
+              Patience patience) {
     using Clock = std::chrono::steady_clock;
     const auto start = Clock::now();
-    int polls = 0;
+    const bool limited = patience == Patience::within_step;
+    Looks looks(patience);
     while (true) {
         int done = 0;
         check_mpi(MPI_Testall(static_cast<int>(requests.size()), requests.data(), &done, MPI_STATUSES_IGNORE),
@@ -92,15 +113,10 @@ void wait_for(std::span<MPI_Request> requests, std::span<const int> peers, const
         if (limited && waited > rank_silence_limit_s) {
             break;
         }
-        if (limited && polls % 256 == 255) {
+        if (limited && looks.check_now()) {
             check_peers_alive(peers, what);
         }
-        // A few quick looks (the partner is usually a moment away), then naps that leave the core to it.
-        if (++polls < 64) {
-            std::this_thread::yield();
-        } else {
-            std::this_thread::sleep_for(std::chrono::microseconds(polls < 4096 ? 20 : 200));
-        }
+        looks.again();
     }
     std::ostringstream silent;
     std::vector<int> named;
@@ -119,10 +135,11 @@ void wait_for(std::span<MPI_Request> requests, std::span<const int> peers, const
 }
 
 std::vector<unsigned char> receive_from(MPI_Comm comm, int from, int tag, const std::string& what,
-                                        bool limited) {
+                                        Patience patience) {
     using Clock = std::chrono::steady_clock;
     const auto start = Clock::now();
-    int polls = 0;
+    const bool limited = patience == Patience::within_step;
+    Looks looks(patience);
     MPI_Status status;
     while (true) {
         int arrived = 0;
@@ -131,18 +148,14 @@ std::vector<unsigned char> receive_from(MPI_Comm comm, int from, int tag, const 
             break;
         }
         const double waited = std::chrono::duration<double>(Clock::now() - start).count();
-        if (limited && polls % 256 == 255) {
+        if (limited && looks.check_now()) {
             check_peers_alive(std::span<const int>(&from, 1), what);
         }
         CAPSIM_VERIFY(
             !limited || waited <= rank_silence_limit_s,
             "fluid rank " << from << " sent nothing for " << rank_silence_limit_s << " s (" << what
                           << "): hung or dead; its lines in the fluid's log are tagged with its rank");
-        if (++polls < 64) {
-            std::this_thread::yield();
-        } else {
-            std::this_thread::sleep_for(std::chrono::microseconds(polls < 4096 ? 20 : 200));
-        }
+        looks.again();
     }
     int bytes = 0;
     MPI_Get_count(&status, MPI_BYTE, &bytes);
@@ -167,8 +180,8 @@ void send_stream(MPI_Comm comm, int to, int tag, const std::vector<unsigned char
 }
 
 std::vector<unsigned char> receive_stream(MPI_Comm comm, int from, int tag, const std::string& what,
-                                          bool limited) {
-    const std::vector<unsigned char> head = receive_from(comm, from, tag, what, limited);
+                                          Patience patience) {
+    const std::vector<unsigned char> head = receive_from(comm, from, tag, what, patience);
     std::int64_t length = 0;
     CAPSIM_VERIFY(head.size() == sizeof length, "fluid rank " << from << " began " << what << " with "
                                                               << head.size() << " bytes, not its length");
@@ -176,7 +189,7 @@ std::vector<unsigned char> receive_stream(MPI_Comm comm, int from, int tag, cons
     std::vector<unsigned char> bytes;
     bytes.reserve(static_cast<std::size_t>(length));
     while (static_cast<std::int64_t>(bytes.size()) < length) {
-        const std::vector<unsigned char> piece = receive_from(comm, from, tag, what, limited);
+        const std::vector<unsigned char> piece = receive_from(comm, from, tag, what, patience);
         bytes.insert(bytes.end(), piece.begin(), piece.end());
     }
     CAPSIM_VERIFY(static_cast<std::int64_t>(bytes.size()) == length,

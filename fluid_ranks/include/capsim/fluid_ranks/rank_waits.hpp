@@ -42,24 +42,31 @@ void watch_rank_processes(std::vector<RankProcess> processes);
 /// A number for this machine (a hash of its host name), for RankProcess::same_machine.
 std::uint32_t machine_number();
 
-/// Waits for every request, at most rank_silence_limit_s when `limited`. peers[i] is the rank that request
+/// How a wait waits. Within a step the partner is a moment away: the wait looks again at once (yielding the
+/// core; naps there cost 1.8 ms a step of the paper's box on 2 ranks, the kernel's timer slack on every
+/// look) and gives up after rank_silence_limit_s. The other ranks' wait for rank 0's next command may last a
+/// whole coupling step, while the coupler and the membrane need the cores: it naps, and never gives up (the
+/// coupler watches rank 0). The nodes that follow a step's command are a moment away, and wait as long.
+enum class Patience { within_step, next_command, after_command };
+
+/// Waits for every request, at most rank_silence_limit_s within a step. peers[i] is the rank that request
 /// i waits for. Throws capsim::Error naming the ranks whose requests did not complete and `what` they were
 /// to send ("its halo of step 12").
 void wait_for(std::span<MPI_Request> requests, std::span<const int> peers, const std::string& what,
-              bool limited = true);
+              Patience patience = Patience::within_step);
 
 /// Receives the next message of `tag` from rank `from` whatever its size (polled, at most
-/// rank_silence_limit_s when `limited`), as bytes. Throws capsim::Error naming the rank and `what` when
+/// rank_silence_limit_s within a step), as bytes. Throws capsim::Error naming the rank and `what` when
 /// none comes.
 std::vector<unsigned char> receive_from(MPI_Comm comm, int from, int tag, const std::string& what,
-                                        bool limited = true);
+                                        Patience patience = Patience::within_step);
 
 /// A stream of any size (a rank's share of a checkpoint passes 2 GiB, MPI's count of one message, above
 /// 6 million cells in double): its length, then pieces of at most 1 GiB, all under `tag`, which keeps them
 /// in order.
 void send_stream(MPI_Comm comm, int to, int tag, const std::vector<unsigned char>& bytes);
 std::vector<unsigned char> receive_stream(MPI_Comm comm, int from, int tag, const std::string& what,
-                                          bool limited = true);
+                                          Patience patience = Patience::within_step);
 
 /// Throws capsim::Error with `what` and MPI's own words unless `code` is MPI_SUCCESS.
 void check_mpi(int code, const char* what);
