@@ -64,7 +64,7 @@ def main():
     ap.add_argument("--bandwidth", type=float, default=10.0, help="network bandwidth per rank, GB/s")
     ap.add_argument("--latency", type=float, default=1.5, help="network latency per message, us")
     p = ap.parse_args()
-    print(f"model: {p.rate:g} MLUPS per core, stencils {p.stencil_us:g} us a node on every rank, IB "
+    print(f"model: {p.rate:g} MLUPS per core, a node's stencil {p.stencil_us:g} us, spreading and interpolation "
           f"{p.ib_us:g} us a node, network {p.bandwidth:g} GB/s and {p.latency:g} us a message")
     cases = {"the paper's case at a/dx = 12, one grid (120^3, 4098 nodes)": ((120, 120, 120), 4098, 12),
              "a suspension box (256^3, 200 capsules of 2562 nodes)": ((256, 256, 256), 200 * 2562, 8)}
@@ -72,12 +72,14 @@ def main():
         print(f"\nstrong scaling, {title}")
         print(f"{'ranks':>6} {'grid':>9} {'ms/step':>9} {'efficiency':>11}")
         t1 = step_time(box, nodes, 1, a, p)[0]
-        for ranks in (1, 2, 4, 16, 64, 256, 1024):
+        for ranks in (1, 2, 4, 8, 16, 32, 64, 256, 1024):
             t = step_time(box, nodes, ranks, a, p)
             if t is None:
                 print(f"{ranks:>6}   (the box cannot be split: 4 nodes a rank along y and z at least)")
                 continue
-            print(f"{ranks:>6} {'1x%dx%d' % t[1]:>9} {1e3 * t[0]:9.3f} {t1 / (ranks * t[0]):11.2f}")
+            share = (box[0], math.ceil(box[1] / t[1][0]), math.ceil(box[2] / t[1][1]))
+            print(f"{ranks:>6} {'1x%dx%d' % t[1]:>9} {1e3 * t[0]:9.3f} {t1 / (ranks * t[0]):11.2f}   "
+                  f"a rank's box {share[0]} x {share[1]} x {share[2]}")
     print("\nweak scaling: a rank box of 120 x m x m per rank, one capsule of 2562 nodes per 64 a^3 (a = 8)")
     print(f"{'m':>4} {'ranks':>6} {'efficiency':>11}")
     for m in (8, 16, 32, 64):

@@ -7,6 +7,7 @@ invocation:
     fluid_ranks_tests.py SOURCE_DIR BUILD_DIR TEST_NAME
 """
 import os
+import shutil
 import signal
 import subprocess
 import time
@@ -116,6 +117,35 @@ def test_killed_rank(runs):
           f"exit {p.returncode}: the killed rank is not named\n{out[-2000:]}\n{err[-2000:]}")
     wait_for(lambda: not any(pid and running(pid) for pid in others), STOP_WITHIN, "the other ranks to be gone")
     check(time.monotonic() - killed < STOP_WITHIN, "the ranks outlived the 5 s bound")
+
+
+def test_default_case_on_ranks(runs):
+    """The default case on one grid (the paper's box, a/dx = 8, 2562 nodes) for 1000 steps through the launcher
+    on 1, 2, 3 and 4 ranks (oversubscribed on 2 cores): every step's fluid velocities, max_mach and mass_drift
+    (exchange.h5) and every dataset of diagnostics.h5 equal to one process's, bit for bit."""
+    import h5py
+    import numpy as np
+    base = os.path.join(SOURCE, "cases", "default.toml")
+    results = []
+    for ranks in (1, 2, 3, 4):
+        extra = f"[numerics]\nrefinement = \"none\"\n[flow]\nkt_end = 0.2605\n[fluid]\nranks = {ranks}\n[record]\nevery = 1\n"
+        code, out, err = run(make_case(runs, extra, base=base, name=f"default-{ranks}"), runs, timeout=200)
+        check(code == 0, f"{ranks} ranks: exit {code}\n{out[-2000:]}\n{err[-2000:]}")
+        folder = run_folder(runs)
+        with h5py.File(os.path.join(folder, "exchange.h5"), "r") as f:
+            fluid = f["steps/fluid/reply"]
+            replies = [fluid["arrays/velocities"][()], fluid["attributes/max_mach"][()],
+                       fluid["attributes/mass_drift"][()]]
+        with h5py.File(os.path.join(folder, "diagnostics.h5"), "r") as f:
+            replies.append({k: f[k][()] for k in f if isinstance(f[k], h5py.Dataset)})
+        shutil.rmtree(folder)
+        results.append(replies)
+    check(results[0][0].shape[0] >= 1000, f"only {results[0][0].shape[0]} steps")
+    for ranks, got in zip((2, 3, 4), results[1:]):
+        for name, a, b in zip(("velocities", "max_mach", "mass_drift"), got[:3], results[0][:3]):
+            check(np.array_equal(a, b), f"{ranks} ranks: the fluid's {name} differ from one process's")
+        for key, values in results[0][3].items():
+            check(np.array_equal(got[3][key], values, equal_nan=True), f"{ranks} ranks: diagnostics '{key}' differ")
 
 
 if __name__ == "__main__":
