@@ -2,6 +2,7 @@
 
 #include "capsim/fluid_ranks/rank_team.hpp"
 
+#include "rank_messages.hpp"
 #include "rank_rows.hpp"
 
 #include "capsim/core/error.hpp"
@@ -18,165 +19,9 @@
 #include <sstream>
 #include <string>
 #include <unistd.h>
+#include <utility>
 
 namespace capsim::fluid::ranks {
-
-namespace {
-
-enum Command : std::int64_t {
-    setup_command = 1,
-    step_command,
-    output_command,
-    checkpoint_command,
-    restore_command,
-    end_team_command, // the team ends: the ranks drop their solvers and wait for the next setup
-    exit_command      // the fluid ends: serve_other_rank returns
-};
-
-/// The configuration as it travels (a broadcast of plain numbers).
-struct ConfigWire {
-    std::int64_t nx, ny, nz, threads, kernel, precision, grid[3];
-    double tau, shear_rate;
-};
-
-ConfigWire to_wire(const ShearFlowConfig& c, const RankGrid& grid) {
-    return {c.nx,
-            c.ny,
-            c.nz,
-            c.threads,
-            static_cast<std::int64_t>(c.kernel),
-            static_cast<std::int64_t>(c.precision),
-            {grid.ranks[0], grid.ranks[1], grid.ranks[2]},
-            c.tau,
-            c.shear_rate};
-}
-
-ShearFlowConfig from_wire(const ConfigWire& w, RankGrid& grid) {
-    ShearFlowConfig c;
-    c.nx = static_cast<int>(w.nx);
-    c.ny = static_cast<int>(w.ny);
-    c.nz = static_cast<int>(w.nz);
-    c.threads = static_cast<int>(w.threads);
-    c.kernel = static_cast<DeltaKernel>(w.kernel);
-    c.precision = static_cast<PopulationPrecision>(w.precision);
-    c.tau = w.tau;
-    c.shear_rate = w.shear_rate;
-    grid.ranks = {static_cast<int>(w.grid[0]), static_cast<int>(w.grid[1]), static_cast<int>(w.grid[2])};
-    return c;
-}
-
-/// Sends `bytes` from rank 0 to every other rank; rank 0 waits at most rank_silence_limit_s and names the
-/// ranks that did not take them, the others wait for ever. Sends one by one rather than MPI_Ibcast, whose
-/// root cannot tell which rank holds it up; at hundreds of ranks a tree of sends would replace it.
-void broadcast(MPI_Comm comm, void* data, std::size_t bytes, bool root, const std::string& what,
-               Patience others = Patience::next_command) {
-    std::vector<MPI_Request> requests;
-    std::vector<int> peers;
-    if (root) {
-        int size = 1;
-        MPI_Comm_size(comm, &size);
-        for (int r = 1; r < size; ++r) {
-            requests.emplace_back();
-            check_mpi(
-                MPI_Isend(data, static_cast<int>(bytes), MPI_BYTE, r, command_data, comm, &requests.back()),
-                "a send of rank 0's command");
-            peers.push_back(r);
-        }
-    } else {
-        requests.emplace_back();
-        check_mpi(MPI_Irecv(data, static_cast<int>(bytes), MPI_BYTE, 0, command_data, comm, &requests.back()),
-                  "a receive of rank 0's command");
-        peers.push_back(0);
-    }
-    wait_for(requests, peers, what, root ? Patience::within_step : others);
-}
-
-/// A rank's report of one step or of its setup, all numbers: a header, the velocities, the row values, the
-/// error's characters.
-constexpr std::size_t report_header = 11;
-
-std::vector<double> encode(const RankStepReport& r, std::span<const double> velocities) {
-    std::vector<double> m = {static_cast<double>(r.error.size()),
-                             r.max_speed2,
-                             static_cast<double>(r.max_speed_row),
-                             r.fastest.speed2,
-                             static_cast<double>(r.fastest.cell[0]),
-                             static_cast<double>(r.fastest.cell[1]),
-                             static_cast<double>(r.fastest.cell[2]),
-                             static_cast<double>(velocities.size()),
-                             static_cast<double>(r.row_values.size()),
-                             static_cast<double>(r.pid),
-                             static_cast<double>(r.machine)};
-    m.insert(m.end(), velocities.begin(), velocities.end());
-    m.insert(m.end(), r.row_values.begin(), r.row_values.end());
-    for (char c : r.error) {
-        m.push_back(static_cast<unsigned char>(c));
-    }
-    return m;
-}
-
-RankStepReport decode(const std::vector<unsigned char>& bytes, std::vector<double>& velocities) {
-    std::vector<double> m(bytes.size() / sizeof(double));
-    std::memcpy(m.data(), bytes.data(), m.size() * sizeof(double));
-    CAPSIM_VERIFY(m.size() >= report_header, "a rank's report has " << m.size() << " numbers");
-    RankStepReport r;
-    r.max_speed2 = m[1];
-    r.max_speed_row = static_cast<std::int64_t>(m[2]);
-    r.fastest.speed2 = m[3];
-    r.fastest.cell = {static_cast<int>(m[4]), static_cast<int>(m[5]), static_cast<int>(m[6])};
-    const auto error_length = static_cast<std::size_t>(m[0]);
-    const auto values = static_cast<std::size_t>(m[7]);
-    const auto rows = static_cast<std::size_t>(m[8]);
-    r.pid = static_cast<long>(m[9]);
-    r.machine = static_cast<std::uint32_t>(m[10]);
-    CAPSIM_VERIFY(m.size() == report_header + values + rows + error_length, "a rank's report is cut short");
-    const auto at = m.begin() + report_header;
-    velocities.assign(at, at + static_cast<std::ptrdiff_t>(values));
-    r.row_values.assign(at + static_cast<std::ptrdiff_t>(values),
-                        at + static_cast<std::ptrdiff_t>(values + rows));
-    for (auto c = at + static_cast<std::ptrdiff_t>(values + rows); c != m.end(); ++c) {
-        r.error.push_back(static_cast<char>(*c));
-    }
-    return r;
-}
-
-/// Puts a rank's row values (its owned rows in order, `per_row` values each) into the whole lattice's
-/// array of rows (row j + ny k at [per_row (j + ny k)]).
-void place_rows(const RankBox& box, std::span<const double> values, std::size_t per_row,
-                std::vector<double>& whole) {
-    const std::size_t ny = static_cast<std::size_t>(box.lattice_extent()[1]);
-    CAPSIM_VERIFY(values.size() == per_row * static_cast<std::size_t>(box.owned(1) * box.owned(2)),
-                  "fluid rank " << box.rank() << " sent " << values.size() << " row values");
-    auto at = values.begin();
-    for (int k = box.lower()[2]; k < box.upper()[2]; ++k) {
-        for (int j = box.lower()[1]; j < box.upper()[1]; ++j) {
-            std::copy_n(at, per_row, whole.begin() + static_cast<std::ptrdiff_t>(per_row * (j + ny * k)));
-            at += static_cast<std::ptrdiff_t>(per_row);
-        }
-    }
-}
-
-/// The mass as one process's step sums its rows: each of `threads` threads its contiguous range of rows
-/// in order (row_partition.hpp's split, which part_range repeats), then the threads' sums in order.
-double summed_as_one_process(const std::vector<double>& row_masses, int threads) {
-    double total = 0.0;
-    for (int t = 0; t < threads; ++t) {
-        const auto [begin, end] = part_range(static_cast<int>(row_masses.size()), threads, t);
-        double part = 0.0;
-        for (int r = begin; r < end; ++r) {
-            part += row_masses[static_cast<std::size_t>(r)];
-        }
-        total += part;
-    }
-    return total;
-}
-
-void send_to_root(MPI_Comm comm, const std::vector<double>& message, int tag) {
-    check_mpi(MPI_Send(message.data(), static_cast<int>(message.size()), MPI_DOUBLE, 0, tag, comm),
-              "a send to rank 0");
-}
-
-} // namespace
 
 namespace {
 
@@ -189,10 +34,6 @@ std::unique_ptr<Block> lattice_block(const RankSolver& solver, const BlockGeomet
 }
 
 } // namespace
-
-bool launched_by_mpirun() {
-    return std::getenv("OMPI_COMM_WORLD_SIZE") != nullptr || std::getenv("PMIX_RANK") != nullptr;
-}
 
 void RankTeam::command(int what, std::int64_t a) {
     std::int64_t header[2] = {what, a};
@@ -390,6 +231,19 @@ void RankTeam::advance(std::span<const double> X, std::span<const double> F, std
         broken_ = true;
         throw;
     }
+    const std::vector<RankStepReport> reports = collect_reports(std::move(mine), U);
+    // The mass of every row summed as one process sums them (its threads' split of the rows).
+    std::vector<double> row_masses(static_cast<std::size_t>(lattice_.extent[1]) * lattice_.extent[2]);
+    for (std::size_t r = 0; r < reports.size(); ++r) {
+        CAPSIM_VERIFY(reports[r].error.empty(),
+                      reports[r].error << (r > 0 ? " (fluid rank " + std::to_string(r) + ")" : ""));
+        place_rows(boxes_[r], reports[r].row_values, 1, row_masses);
+    }
+    const int threads = solver_->config().threads > 0 ? solver_->config().threads : omp_get_max_threads();
+    take_health(reports, summed_as_one_process(row_masses, threads));
+}
+
+std::vector<RankStepReport> RankTeam::collect_reports(RankStepReport mine, std::span<double> U) {
     // Each rank's velocities are those of the nodes it owns, ascending: the owner of a node is the rank of
     // its stencil's second cell.
     std::vector<std::vector<std::int64_t>> owned(static_cast<std::size_t>(size_));
@@ -397,7 +251,7 @@ void RankTeam::advance(std::span<const double> X, std::span<const double> F, std
         owned[static_cast<std::size_t>(solver_->box().owner_of(stencils_[v].iy[1], stencils_[v].iz[1]))]
             .push_back(static_cast<std::int64_t>(v));
     }
-    std::vector<RankStepReport> reports{mine};
+    std::vector<RankStepReport> reports{std::move(mine)};
     std::vector<double> velocities = solver_->owned_velocities();
     for (int r = 0; r < size_; ++r) {
         if (r > 0) {
@@ -419,15 +273,7 @@ void RankTeam::advance(std::span<const double> X, std::span<const double> F, std
                         U.begin() + 3 * theirs[m]);
         }
     }
-    // The mass of every row summed as one process sums them (its threads' split of the rows).
-    std::vector<double> row_masses(static_cast<std::size_t>(lattice_.extent[1]) * lattice_.extent[2]);
-    for (std::size_t r = 0; r < reports.size(); ++r) {
-        CAPSIM_VERIFY(reports[r].error.empty(),
-                      reports[r].error << (r > 0 ? " (fluid rank " + std::to_string(r) + ")" : ""));
-        place_rows(boxes_[r], reports[r].row_values, 1, row_masses);
-    }
-    const int threads = solver_->config().threads > 0 ? solver_->config().threads : omp_get_max_threads();
-    take_health(reports, summed_as_one_process(row_masses, threads));
+    return reports;
 }
 
 std::unique_ptr<Block> RankTeam::gather_block(int kind) {
@@ -493,96 +339,6 @@ void RankTeam::serialize(StateArchive& archive) {
     // The health as the restored one process gives it: the saved summary's mass and row, that row's
     // fastest node in the restored populations.
     health_from(last_.mass, fastest_node_in_row(*whole, last_.max_speed_row));
-}
-
-namespace {
-
-/// One step on a rank other than 0: its report and its nodes' velocities go to rank 0.
-void step_other_rank(MPI_Comm comm, RankSolver& solver) {
-    const std::vector<unsigned char> bytes =
-        receive_from(comm, 0, step_nodes, "its nodes", Patience::after_command);
-    std::vector<double> m(bytes.size() / sizeof(double));
-    std::memcpy(m.data(), bytes.data(), m.size() * sizeof(double));
-    std::vector<std::int64_t> nodes;
-    std::vector<double> X, F;
-    for (std::size_t at = 0; at + 7 <= m.size(); at += 7) {
-        nodes.push_back(static_cast<std::int64_t>(m[at]));
-        X.insert(X.end(), m.begin() + static_cast<std::ptrdiff_t>(at + 1),
-                 m.begin() + static_cast<std::ptrdiff_t>(at + 4));
-        F.insert(F.end(), m.begin() + static_cast<std::ptrdiff_t>(at + 4),
-                 m.begin() + static_cast<std::ptrdiff_t>(at + 7));
-    }
-    RankStepReport report;
-    try {
-        report = solver.advance(nodes, X, F);
-    } catch (const Error& error) {
-        report.error = error.what();
-    }
-    send_to_root(comm, encode(report, solver.owned_velocities()), step_result);
-}
-
-} // namespace
-
-void release_other_ranks(MPI_Comm comm) {
-    std::int64_t header[2] = {exit_command, 0};
-    broadcast(comm, header, sizeof header, true, "rank 0's last command");
-}
-
-int serve_other_rank(MPI_Comm comm) {
-    int rank = 0;
-    MPI_Comm_rank(comm, &rank);
-    std::unique_ptr<RankSolver> solver;
-    while (true) {
-        std::int64_t header[2] = {0, 0};
-        broadcast(comm, header, sizeof header, false, "rank 0's next command");
-        if (header[0] == exit_command) {
-            return 0;
-        }
-        if (header[0] == end_team_command) {
-            solver.reset();
-            continue;
-        }
-        if (header[0] == setup_command) {
-            ConfigWire wire{};
-            broadcast(comm, &wire, sizeof wire, false, "the setup");
-            RankStepReport ready;
-            try {
-                RankGrid grid;
-                const ShearFlowConfig config = from_wire(wire, grid);
-                solver = std::make_unique<RankSolver>(config, grid, comm);
-                ready = solver->initial_report();
-            } catch (const std::exception& error) {
-                ready.error = error.what();
-            }
-            ready.pid = static_cast<long>(getpid());
-            ready.machine = machine_number();
-            send_to_root(comm, encode(ready, {}), step_result);
-            continue;
-        }
-        CAPSIM_VERIFY(solver != nullptr,
-                      "fluid rank " << rank << " got command " << header[0] << " before its setup");
-        std::vector<unsigned char> rows;
-        switch (header[0]) {
-        case step_command:
-            step_other_rank(comm, *solver);
-            break;
-        case output_command:
-            compute_velocity(solver->block());
-            [[fallthrough]];
-        case checkpoint_command:
-            stream_owned_rows(solver->block(), solver->box(), false, true, rows);
-            send_stream(comm, 0, state_rows, rows);
-            break;
-        case restore_command:
-            rows = receive_stream(comm, 0, state_rows, "the restored state", Patience::next_command);
-            stream_owned_rows(solver->block(), solver->box(), false, false, rows);
-            solver->set_step(header[1]);
-            solver->forget_stencils();
-            break;
-        default:
-            CAPSIM_VERIFY(false, "fluid rank " << rank << " got the unknown command " << header[0]);
-        }
-    }
 }
 
 } // namespace capsim::fluid::ranks

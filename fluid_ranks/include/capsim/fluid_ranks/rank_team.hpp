@@ -65,6 +65,8 @@ private:
     /// The health (and the summary a checkpoint keeps) from the ranks' reports of a step or of the setup.
     void take_health(const std::vector<RankStepReport>& reports, double mass);
     void health_from(double mass, const FastestNode& fastest);
+    /// Every rank's report of the step (rank 0's is `mine`), each rank's velocities put into U (3N).
+    std::vector<RankStepReport> collect_reports(RankStepReport mine, std::span<double> U);
     /// For each rank, the nodes (ascending) whose stencils reach its velocity frame.
     std::vector<std::vector<std::int64_t>> nodes_of_ranks(std::span<const double> X) const;
     /// Asks every rank for its owned rows (`kind`: output, completed first, or checkpoint) and puts them
