@@ -393,17 +393,50 @@ void warn_about_threads(const CaseConfig& c, DerivedParameters& d) {
 
 /// The refusals and warnings of the derived numbers (the Mach number of the walls, tau, the run's size,
 /// Re, the box, the radius, the membrane's stiffness and edges), in `d.warnings`.
+/// Adds one warning, a sentence built from streamed pieces.
+template <class... Pieces>
+void warn(DerivedParameters& d, Pieces&&... pieces) {
+    std::ostringstream text;
+    (text << ... << pieces);
+    d.warnings.push_back(text.str());
+}
+
+/// The warnings about the membrane against the lattice: its stiffness against the explicit coupling's
+/// limit, and its edges against the spacing.
+void warn_about_membrane(const CaseConfig& c, DerivedParameters& d) {
+    // A membrane too stiff for the explicit node update: its fastest modes grow by a factor each step. The
+    // limit is a force per length the fluid can take up in one step (it does not move with tau), measured
+    // in proportion to the membrane's edge; the deformation goes wrong before the run stops at the Mach
+    // limit, so the warning comes at three quarters of it (the largest fraction measured right).
+    const double stiffness_limit = d.stiffness_limit();
+    if (d.area_modulus > 0.75 * stiffness_limit) {
+        warn(d, "the membrane's area modulus K_s = ", std::setprecision(3), d.area_modulus,
+             " (lattice units) is ", d.area_modulus / stiffness_limit,
+             " of the explicit coupling's stability limit, about ", explicit_stiffness_limit_per_edge,
+             " x the mean edge (", d.mean_edge, " spacings) = ", stiffness_limit,
+             ": near it the deformation is wrong, and past it the run stops at the Mach limit; raise ",
+             "capsule.G or numerics.radius, lower numerics.tau or capsule.C (K_s = ",
+             c.capsule.law == "skalak" ? "(1 + 2C) / 2 x " : "", "rho0 nu^2 Re / (G a))",
+             std::setprecision(6));
+    }
+    // Measured (docs/validation.md, "Volume of stiff membranes"): a membrane at rest on edges of 1.2
+    // spacings leaks 19% more than on 0.3 to 0.6, in shear flow no more; a stiff membrane on edges well
+    // below a spacing distorts in long runs. Nothing was measured beyond 1.2 spacings.
+    if (d.mean_edge > 1.0) {
+        warn(
+            d, c.capsule.shape == "mesh" ? "capsule.mesh_file " + c.capsule.mesh_file + ": " : std::string(),
+            "membrane edges (about ", d.mean_edge,
+            " spacings) are longer than the lattice spacing: the fluid can pass between the nodes (at rest, ",
+            "edges of 1.2 spacings leaked 19% more than 0.3 to 0.6, in shear flow no more); for stiff ",
+            "membranes edges near one spacing are recommended, as finer meshes distort in long runs");
+    }
+}
+
 void check_and_warn(const CaseConfig& c, DerivedParameters& d, double updates, double warned_updates) {
     constexpr double nominal_updates_per_second = 2e7;
     const auto days = [&](double n) { return n / nominal_updates_per_second / 86400.0; };
-    // Each warning is one sentence built from streamed pieces.
-    const auto warn = [&](auto&&... pieces) {
-        std::ostringstream text;
-        (text << ... << pieces);
-        d.warnings.push_back(text.str());
-    };
     if (c.transport.kind == "tcp" && c.transport.host != "127.0.0.1" && c.transport.host != "localhost") {
-        warn("transport.host = \"", c.transport.host,
+        warn(d, "transport.host = \"", c.transport.host,
              "\": the coupler's tcp endpoints are reachable beyond this ",
              "host; only the participants holding the run's CURVE keys (keys/, mode 0600) can connect");
     }
@@ -418,63 +451,39 @@ void check_and_warn(const CaseConfig& c, DerivedParameters& d, double updates, d
     if (d.max_mach > 0.1) {
         // The wall speed is k nz / 2 = Re nu box / (2 a) with nu = (tau - 1/2) / 3.
         warn(
-            "the walls move at Mach ", d.max_mach,
+            d, "the walls move at Mach ", d.max_mach,
             ": compressibility errors grow as Ma^2; lower flow.Re or numerics.tau, or raise numerics.radius ",
             "(the wall speed is Re nu box / (2 a), nu = (tau - 1/2)/3)");
     }
     warn_about_threads(c, d);
     if (c.numerics.tau < 0.6) {
-        warn("numerics.tau = ", std::setprecision(12), c.numerics.tau, std::setprecision(6),
+        warn(d, "numerics.tau = ", std::setprecision(12), c.numerics.tau, std::setprecision(6),
              " is close to 1/2, where BGK becomes unstable; use 0.8 to 1.5");
     }
     if (updates > warned_updates) {
-        warn("the run needs ", updates, " node updates: about ", days(updates),
+        warn(d, "the run needs ", updates, " node updates: about ", days(updates),
              " days at 20 million updates per second");
     }
     if (d.Re > 0.1) {
-        warn("flow.Re = ", d.Re, " > 0.1: inertia is no longer negligible (the paper assumes Stokes flow)");
+        warn(d, "flow.Re = ", d.Re,
+             " > 0.1: inertia is no longer negligible (the paper assumes Stokes flow)");
     }
     if (c.flow.box < 6.0) {
-        warn("flow.box = ", c.flow.box, ": the walls are ", c.flow.box / 2 - 1,
+        warn(d, "flow.box = ", c.flow.box, ": the walls are ", c.flow.box / 2 - 1,
              " a from the capsule and confine it (the paper uses 10 a)");
     }
     // A capsule stretched to twice its radius must keep the kernel's 2 cells, plus one, from the walls.
     const double wall_gap = std::min(d.capsule_lower[2], d.nz - d.capsule_upper[2]);
     if (wall_gap - d.radius < 3.0) {
-        warn("the capsule may reach the walls when it deforms: only ", wall_gap,
+        warn(d, "the capsule may reach the walls when it deforms: only ", wall_gap,
              " lattice spacings separate the undeformed capsule from a wall");
     }
     if (d.radius < 6.0) {
-        warn("numerics.radius = ", d.radius,
+        warn(d, "numerics.radius = ", d.radius,
              ": the kernel spans 4 spacings, so expect errors of several per cent ",
              "in D (the paper uses 12)");
     }
-    // A membrane too stiff for the explicit node update: its fastest modes grow by a factor each step. The
-    // limit is a force per length the fluid can take up in one step (it does not move with tau), measured
-    // in proportion to the membrane's edge; the deformation goes wrong before the run stops at the Mach
-    // limit, so the warning comes at three quarters of it (the largest fraction measured right).
-    const double stiffness_limit = d.stiffness_limit();
-    if (d.area_modulus > 0.75 * stiffness_limit) {
-        warn("the membrane's area modulus K_s = ", std::setprecision(3), d.area_modulus,
-             " (lattice units) is ", d.area_modulus / stiffness_limit,
-             " of the explicit coupling's stability limit, about ", explicit_stiffness_limit_per_edge,
-             " x the mean edge (", d.mean_edge, " spacings) = ", stiffness_limit,
-             ": near it the deformation is wrong, and past it the run stops at the Mach limit; raise ",
-             "capsule.G or numerics.radius, lower numerics.tau or capsule.C (K_s = ",
-             c.capsule.law == "skalak" ? "(1 + 2C) / 2 x " : "", "rho0 nu^2 Re / (G a))",
-             std::setprecision(6));
-    }
-    // Measured (docs/validation.md, "Volume of stiff membranes"): a membrane at rest on edges of 1.2
-    // spacings leaks 19% more than on 0.3 to 0.6, in shear flow no more; a stiff membrane on edges well
-    // below a spacing distorts in long runs. Nothing was measured beyond 1.2 spacings.
-    if (d.mean_edge > 1.0) {
-        warn(
-            c.capsule.shape == "mesh" ? "capsule.mesh_file " + c.capsule.mesh_file + ": " : std::string(),
-            "membrane edges (about ", d.mean_edge,
-            " spacings) are longer than the lattice spacing: the fluid can pass between the nodes (at rest, ",
-            "edges of 1.2 spacings leaked 19% more than 0.3 to 0.6, in shear flow no more); for stiff ",
-            "membranes edges near one spacing are recommended, as finer meshes distort in long runs");
-    }
+    warn_about_membrane(c, d);
 }
 
 } // namespace
