@@ -114,3 +114,26 @@ TEST_CASE("a node refused in the middle of a run keeps every rank in step", "[ra
     CHECK(team->step() == one.step());
     CHECK(first_difference(c, *team, one, nodes, 10, new_forces) == "");
 }
+
+TEST_CASE("a fluid that diverges on one rank says where, as one process does, and every rank ends the step",
+          "[ranks][borders][refusals]") {
+    // A force far beyond any flow on one node: the cells it is spread into overflow, the step's NaN scan
+    // finds them on the rank that owns them, and rank 0 reports it after every rank has finished the step
+    // (the ranks stay in step: the team can still be ended and a new one made).
+    const int size = world_size();
+    const cf::ShearFlowConfig c = box(12, 4 * size + 4, 12);
+    const cf::RankGrid grid{{1, size, 1}};
+    Nodes nodes = border_nodes(c, grid);
+    std::vector<double> U(nodes.X.size());
+    const std::size_t last = nodes.count() - 1; // a node of the last rank's share
+    nodes.X[3 * last + 1] = c.ny - 2.5;
+    nodes.F[3 * last] = 1e300;
+    cf::ShearFlowSolver one(c);
+    CHECK_THROWS_WITH(one.advance(nodes.X, nodes.F, U), Catch::Contains("fluid diverged at step 1"));
+    {
+        Team team = make_team(c, grid);
+        CHECK_THROWS_WITH(team->advance(nodes.X, nodes.F, U), Catch::Contains("fluid diverged at step 1"));
+    }
+    Team next = make_team(c, grid);
+    CHECK(next->step() == 0);
+}
