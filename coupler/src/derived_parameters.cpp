@@ -393,6 +393,12 @@ void warn_about_threads(const CaseConfig& c, DerivedParameters& d) {
 
 /// The refusals and warnings of the derived numbers (the Mach number of the walls, tau, the run's size,
 /// Re, the box, the radius, the membrane's stiffness and edges), in `d.warnings`.
+/// "capsule NAME: " before a warning about one capsule of several (derive_parameters warns capsule by
+/// capsule, c.capsule being the one), "" for a case of one capsule.
+std::string capsule_named(const CaseConfig& c) {
+    return c.capsules.size() > 1 ? "capsule " + c.capsule.name + ": " : std::string();
+}
+
 /// Adds one warning, a sentence built from streamed pieces.
 template <class... Pieces>
 void warn(DerivedParameters& d, Pieces&&... pieces) {
@@ -410,7 +416,7 @@ void warn_about_membrane(const CaseConfig& c, DerivedParameters& d) {
     // limit, so the warning comes at three quarters of it (the largest fraction measured right).
     const double stiffness_limit = d.stiffness_limit();
     if (d.area_modulus > 0.75 * stiffness_limit) {
-        warn(d, "the membrane's area modulus K_s = ", std::setprecision(3), d.area_modulus,
+        warn(d, capsule_named(c), "the membrane's area modulus K_s = ", std::setprecision(3), d.area_modulus,
              " (lattice units) is ", d.area_modulus / stiffness_limit,
              " of the explicit coupling's stability limit, about ", explicit_stiffness_limit_per_edge,
              " x the mean edge (", d.mean_edge, " spacings) = ", stiffness_limit,
@@ -424,7 +430,8 @@ void warn_about_membrane(const CaseConfig& c, DerivedParameters& d) {
     // below a spacing distorts in long runs. Nothing was measured beyond 1.2 spacings.
     if (d.mean_edge > 1.0) {
         warn(
-            d, c.capsule.shape == "mesh" ? "capsule.mesh_file " + c.capsule.mesh_file + ": " : std::string(),
+            d, capsule_named(c),
+            c.capsule.shape == "mesh" ? "capsule.mesh_file " + c.capsule.mesh_file + ": " : std::string(),
             "membrane edges (about ", d.mean_edge,
             " spacings) are longer than the lattice spacing: the fluid can pass between the nodes (at rest, ",
             "edges of 1.2 spacings leaked 19% more than 0.3 to 0.6, in shear flow no more); for stiff ",
@@ -475,7 +482,7 @@ void check_and_warn(const CaseConfig& c, DerivedParameters& d, double updates, d
     // A capsule stretched to twice its radius must keep the kernel's 2 cells, plus one, from the walls.
     const double wall_gap = std::min(d.capsule_lower[2], d.nz - d.capsule_upper[2]);
     if (wall_gap - d.radius < 3.0) {
-        warn(d, "the capsule may reach the walls when it deforms: only ", wall_gap,
+        warn(d, capsule_named(c), "the capsule may reach the walls when it deforms: only ", wall_gap,
              " lattice spacings separate the undeformed capsule from a wall");
     }
     if (d.radius < 6.0) {

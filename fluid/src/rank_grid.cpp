@@ -144,7 +144,7 @@ int RankBox::owner_of(int y, int z) const {
     const auto& p = grid_.ranks;
     const int cy = part_of(extent_[1], p[1], y);
     const int cz = part_of(extent_[2], p[2], z);
-    return p[0] * (cy + p[1] * cz);
+    return cy + p[1] * cz; // x is never split (validate_rank_grid): every rank's cx is 0
 }
 
 std::vector<std::uint8_t> RankBox::owned_rows() const {

@@ -116,6 +116,20 @@ TEST_CASE("on two grids every capsule must lie in the fine block, and a refusal 
                       Catch::Contains("capsule capsule2 (capsules[1])") && Catch::Contains("refinement box"));
 }
 
+TEST_CASE("a warning about one capsule of several names it, and one about the case is said once") {
+    // The second capsule 5 spacings off the lower wall (box 12 a = 48, a = 4: its centre at z = 24 - 3.75 a):
+    // more than the 3 spacings a placement must keep, fewer than a + 3, below which the warning comes.
+    const std::vector<std::string> warnings =
+        prepare_case(parse_case(two_capsules(-2.5, 2.5, -3.75), "near.toml")).derived.warnings;
+    const auto has = [&](const std::string& text) {
+        return std::count_if(warnings.begin(), warnings.end(),
+                             [&](const std::string& w) { return w.find(text) != std::string::npos; });
+    };
+    CHECK(has("capsule capsule2: the capsule may reach the walls when it deforms") == 1);
+    CHECK(has("capsule left: the capsule may reach the walls") == 0);
+    CHECK(has("numerics.radius = 4") == 1); // the case's, said once for both capsules
+}
+
 TEST_CASE("an orientation rotates the unit capsule about x, then y, then z, and none leaves it to the bit") {
     CapsuleConfig oblate;
     oblate.shape = "oblate";
