@@ -86,7 +86,7 @@ struct Step {
     const double* force;
     double* velocity;
     const std::uint8_t* forced_rows;       // nullptr: every row reads the force and writes the velocity
-    const std::uint8_t* counted_rows;      // nullptr: every row enters the summary
+    const std::uint8_t* stepped_rows;      // nullptr: every row is stepped
     double* row_masses;                    // nullptr: not written
     const std::int32_t* capture_row_start; // CollideStreamArrays::capture_*
     const std::int32_t* capture_x;
@@ -186,8 +186,15 @@ StepSummary run(const Step<Real>& st, int threads) {
             const int padded = std::min(i0 + chunk, st.prow) - i0;
             return Chunk{r, static_cast<int>(r % st.ny), static_cast<int>(r / st.ny), i0, i1, padded};
         };
-        Chunk cur = chunk_at(r_begin, 0);
-        for (int q = 0; q < Q && r_begin < r_end; ++q) {
+        // Rows outside stepped_rows (a rank's ghost layers) are passed over: not gathered, not stored.
+        const auto stepped_from = [&st, r_end = r_end](std::int64_t r) {
+            while (r < r_end && st.stepped_rows != nullptr && st.stepped_rows[r] == 0) {
+                ++r;
+            }
+            return r;
+        };
+        Chunk cur = chunk_at(stepped_from(r_begin), 0);
+        for (int q = 0; q < Q && cur.r < r_end; ++q) {
             gather(st, cur.j, cur.k, cur.i0, cur.i1, cur.padded, q, buffers.in[q]);
         }
         while (cur.r < r_end) {
@@ -229,7 +236,8 @@ StepSummary run(const Step<Real>& st, int threads) {
                     }
                 }
             }
-            const Chunk next = cur.i1 < st.nx ? chunk_at(cur.r, cur.i1) : chunk_at(cur.r + 1, 0);
+            const Chunk next =
+                cur.i1 < st.nx ? chunk_at(cur.r, cur.i1) : chunk_at(stepped_from(cur.r + 1), 0);
             const bool more = next.r < r_end;
             for (int q = 0; q < Q; ++q) {
                 store(st.dst + q * st.stride + cur.r * st.prow + cur.i0, buffers.out[q], cur.padded,
@@ -245,14 +253,10 @@ StepSummary run(const Step<Real>& st, int threads) {
                 }
             }
             if (cur.i1 == st.nx) {
-                if (st.counted_rows == nullptr || st.counted_rows[cur.r] != 0) {
-                    if (st.row_masses != nullptr) {
-                        st.row_masses[cur.r] = totals.row.mass;
-                    }
-                    totals.end_row(cur.r);
-                } else {
-                    totals.row = {}; // a ghost layer's row: stepped, not counted
+                if (st.row_masses != nullptr) {
+                    st.row_masses[cur.r] = totals.row.mass;
                 }
+                totals.end_row(cur.r);
             }
             cur = next;
         }
@@ -299,7 +303,7 @@ StepSummary checked_collide_stream(const BlockGeometry& geometry, const BlockFac
     st.force = arrays.force;
     st.velocity = arrays.velocity;
     st.forced_rows = arrays.forced_rows;
-    st.counted_rows = arrays.counted_rows;
+    st.stepped_rows = arrays.stepped_rows;
     st.row_masses = arrays.row_masses;
     st.capture_row_start = arrays.capture_row_start;
     st.capture_x = arrays.capture_x;
@@ -339,7 +343,7 @@ StepSummary checked_collide_stream(const BlockGeometry& geometry, const BlockFac
 template <class Real>
 StepSummary block_collide_stream(Block& block, bool with_force, const std::uint8_t* forced_rows,
                                  PopulationCapture* capture, const PopulationOverlay* overlay,
-                                 int overlay_set, SummaryRows rows) {
+                                 int overlay_set, SteppedRows rows) {
     CollideStreamArraysOf<Real> arrays;
     arrays.source = block.population_array<Real>();
     arrays.destination = block.scratch_population_array<Real>();
@@ -348,7 +352,7 @@ StepSummary block_collide_stream(Block& block, bool with_force, const std::uint8
     arrays.force = with_force ? block.force().data() : nullptr;
     arrays.velocity = block.velocity().data();
     arrays.forced_rows = forced_rows;
-    arrays.counted_rows = rows.counted;
+    arrays.stepped_rows = rows.stepped;
     arrays.row_masses = rows.masses;
     if (capture != nullptr) {
         arrays.capture_row_start = capture->row_start();
@@ -391,7 +395,7 @@ bool uses_streaming_stores(const Block& block) {
 
 StepSummary collide_stream(Block& block, bool with_force, const std::uint8_t* forced_rows,
                            PopulationCapture* capture, const PopulationOverlay* overlay, int overlay_set,
-                           SummaryRows rows) {
+                           SteppedRows rows) {
     CAPSIM_VERIFY(capture == nullptr || capture->fits(block.geometry()),
                   "the population capture was built for another block");
     CAPSIM_VERIFY(overlay == nullptr || overlay->fits(block.geometry()),

@@ -182,7 +182,7 @@ RankStepReport RankSolver::advance(std::span<const std::int64_t> nodes, std::spa
     const auto t2 = std::chrono::steady_clock::now();
     row_masses_.resize(owned_rows_.size());
     const StepSummary summary = collide_stream(block_, true, forced_rows_.data(), nullptr, nullptr, 0,
-                                               SummaryRows{owned_rows_.data(), row_masses_.data()});
+                                               SteppedRows{owned_rows_.data(), row_masses_.data()});
     times_.lattice = seconds_since(t2);
     RankStepReport report;
     try {

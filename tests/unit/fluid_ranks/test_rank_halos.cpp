@@ -62,7 +62,7 @@ std::pair<long, double> poiseuille(const cf::RankGrid& grid, int rank, int size)
     const std::vector<std::uint8_t> rows = box.owned_rows();
     for (int s = 0; s < steps; ++s) {
         halo.exchange(block, s);
-        cf::collide_stream(block, true, nullptr, nullptr, nullptr, 0, cf::SummaryRows{rows.data(), nullptr});
+        cf::collide_stream(block, true, nullptr, nullptr, nullptr, 0, cf::SteppedRows{rows.data(), nullptr});
     }
     std::vector<double> mine = owned_ux(block, box);
     if (rank != 0) {

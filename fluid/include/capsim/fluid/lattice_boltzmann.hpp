@@ -39,11 +39,13 @@ struct CollideStreamArraysOf {
     /// velocity, the others take the bare step (304 bytes per node instead of 352), which gives the same
     /// populations to the last bit where the force is zero. nullptr: every row.
     const std::uint8_t* forced_rows = nullptr;
-    /// Counted rows: one flag per row; only the rows flagged enter the step's summary (mass, largest speed,
-    /// the NaN scan). A block split over ranks steps its ghost layers with the rest (whole rows: the split
-    /// never cuts a row) and counts its own rows alone. nullptr: every row.
-    const std::uint8_t* counted_rows = nullptr;
-    /// Row masses: one per row, where the step writes the mass of every counted row as it summed it (the
+    /// Stepped rows: one flag per row; only the rows flagged are stepped and enter the step's summary (mass,
+    /// largest speed, the NaN scan); the others keep what the destination held. A block split over ranks
+    /// steps its own rows alone: its ghost layers (whole rows: the split never cuts a row) are filled before
+    /// each step from the neighbours, and no owned node pulls the populations a step would write there.
+    /// nullptr: every row.
+    const std::uint8_t* stepped_rows = nullptr;
+    /// Row masses: one per row, where the step writes the mass of every stepped row as it summed it (the
     /// terms of the summary's mass), so that a caller can sum rows of several blocks in one block's order.
     /// nullptr: not written.
     double* row_masses = nullptr;
@@ -161,16 +163,16 @@ private:
 /// The same on a Block: reads its force (when with_force), writes its velocity, swaps its populations;
 /// with forced_rows only in those rows (CollideStreamArrays::forced_rows; compute_velocity then gives the
 /// rest); with a capture, fills it (PopulationCapture, built for this block); with an overlay, stores its
-/// set overlay_set where it says (PopulationOverlay, built for this block); with `rows`, sums only the
-/// counted rows into the summary and writes their masses (SummaryRows). Streaming stores are used when the
-/// two population sets exceed streaming_store_threshold_bytes.
-struct SummaryRows {
-    const std::uint8_t* counted = nullptr; ///< CollideStreamArrays::counted_rows
+/// set overlay_set where it says (PopulationOverlay, built for this block); with `rows`, steps only the
+/// rows it flags and writes their masses (SteppedRows). Streaming stores are used when the two population
+/// sets exceed streaming_store_threshold_bytes.
+struct SteppedRows {
+    const std::uint8_t* stepped = nullptr; ///< CollideStreamArrays::stepped_rows
     double* masses = nullptr;              ///< CollideStreamArrays::row_masses
 };
 StepSummary collide_stream(Block& block, bool with_force = true, const std::uint8_t* forced_rows = nullptr,
                            PopulationCapture* capture = nullptr, const PopulationOverlay* overlay = nullptr,
-                           int overlay_set = 0, SummaryRows rows = {});
+                           int overlay_set = 0, SteppedRows rows = {});
 
 /// Population sets (both copies) larger than this go to memory with non-temporal stores; below it they
 /// stay in cache and normal stores are faster.

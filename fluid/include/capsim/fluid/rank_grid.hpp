@@ -80,7 +80,7 @@ public:
     bool owns(int axis, int g) const { return g >= lower_[axis] && g < upper_[axis]; }
     /// The rank that owns global cell (y, z) (any x).
     int owner_of(int y, int z) const;
-    /// Rows (j + ny k, local) of the owned box: the ones a step counts (CollideStreamArrays::counted_rows).
+    /// Rows (j + ny k, local) of the owned box: the ones a step steps (CollideStreamArrays::stepped_rows).
     std::vector<std::uint8_t> owned_rows() const;
 
 private:
