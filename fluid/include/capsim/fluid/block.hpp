@@ -48,8 +48,9 @@ enum class FaceKind {
     moving_wall, ///< halfway bounce-back with the moving-wall term (wall on the face plane)
     /// The outermost layer of nodes on this face is a ghost layer: its post-collision populations are
     /// supplied before every step by the face's GhostFill (ghost_fill.hpp: the coarse-to-fine interface, a
-    /// periodic ghost layer, later a neighbouring block on another rank). The step pulls from it like from
-    /// any node; what the step itself computes on the ghost layer is overwritten by the next fill.
+    /// periodic ghost layer), or by the neighbouring rank (fluid_ranks' PopulationHalo). The step pulls from
+    /// it like from any node; what the step itself computes on the ghost layer is overwritten by the next
+    /// fill.
     interface,
 };
 

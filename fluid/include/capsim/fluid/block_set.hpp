@@ -3,7 +3,7 @@
 // together one fine step at a time: what ShearFlowSolver holds, whatever the number of blocks
 // (docs/architecture.md, "A block's faces and their fills"). The last block is the finest, where the
 // immersed boundary works. Two implementations today: one block, and the two-level lattice (its levels are
-// the refinement code's own, refinement.hpp); a block split over ranks would be a third.
+// the refinement code's own, refinement.hpp). One block split over MPI ranks is fluid_ranks' RankSolver.
 
 #include "capsim/core/state_archive.hpp"
 #include "capsim/fluid/block.hpp"

@@ -10,8 +10,9 @@
 //     (same_block_cell: the periodic wrap), or in a ghost cell of a GhostFrame, which the fill fills forward
 //     (fill_cells: interpolation reads it) or sums back into its owner (sum_cells: spreading wrote it).
 //
-// Implementations: PeriodicFill (here), the coarse-to-fine interface (TwoLevelLattice's, refinement.hpp);
-// a neighbouring block on another MPI rank is the third (docs/architecture.md says how it plugs in).
+// Implementations: PeriodicFill (here), the coarse-to-fine interface (TwoLevelLattice's, refinement.hpp).
+// A neighbouring block on another MPI rank is filled by fluid_ranks' PopulationHalo, whose immersed boundary
+// works on the whole lattice's cells instead of a frame (docs/architecture.md, "The fluid on several ranks").
 
 #include "capsim/fluid/block.hpp"
 #include "capsim/fluid/lattice_boltzmann.hpp"
