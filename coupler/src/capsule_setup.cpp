@@ -5,6 +5,7 @@
 #include "capsim/fluid/rank_grid.hpp"
 #include "capsim/membrane/contact.hpp"
 #include "capsim/membrane/law.hpp"
+#include "capsim/protocol/population_precisions.hpp"
 #include "capsim/protocol/role.hpp"
 #include "capsim/protocol/setup_messages.hpp"
 
@@ -47,8 +48,8 @@ CaseGeometry prepare_case(const CaseConfig& config) {
         if (g.units.size() > 1) {
             check_capsules_apart(place_capsules(config, g.units, g.derived), g.derived, min_capsule_gap);
         }
+        check_rank_grid(config, g.derived); // before the memory, which counts the ranks' blocks
         check_memory(config, g.derived, available_memory_bytes());
-        check_rank_grid(config, g.derived);
         return g;
     } catch (const Error& e) {
         throw Error("case file " + config.path + ": " + e.what());
@@ -73,16 +74,35 @@ void check_memory(const CaseConfig& config, DerivedParameters& derived, std::opt
     // The launcher starts capsim's fluid on this host whatever the transport (a tcp host that is not loopback
     // only makes the endpoints reachable from elsewhere): its memory is this machine's. Another program in
     // [fluid] command may run anywhere and allocate anything: not judged.
-    const double fluid_need = config.fluid.command.empty() ? derived.fluid_memory_bytes : 0.0;
+    double fluid_need = config.fluid.command.empty() ? derived.fluid_memory_bytes : 0.0;
+    // On several ranks of this host: every rank's block, ghost layers and velocity frame, and at a
+    // checkpoint the whole lattice again in rank 0 (fluid/rank_grid.hpp).
+    const bool ranks = config.fluid_ranks.ranks > 1 && config.fluid.command.empty() && !derived.refined;
+    if (ranks) {
+        const fluid::RankGrid grid =
+            config.fluid_ranks.rank_grid
+                ? fluid::RankGrid{*config.fluid_ranks.rank_grid}
+                : fluid::choose_rank_grid(config.fluid_ranks.ranks, {derived.nx, derived.ny, derived.nz});
+        fluid_need =
+            fluid::ranks_peak_bytes({derived.nx, derived.ny, derived.nz},
+                                    config.numerics.precision == protocol::single_population_precision
+                                        ? fluid::PopulationPrecision::single_precision
+                                        : fluid::PopulationPrecision::double_precision,
+                                    grid);
+    }
     const double need = fluid_need + nodes_need;
-    char text[640];
+    char text[768];
     std::snprintf(
         text, sizeof text,
-        "the fluid needs %.3g GiB for its lattice (%.4g million nodes, %.0f bytes each) and the capsules' "
+        "the fluid needs %.3g GiB for its lattice (%.4g million nodes, %.0f bytes each%s) and the capsules' "
         "%zu "
         "membrane nodes %.3g GiB (about %.1f KiB each in the coupler and the participants), and this machine "
         "has %.3g GiB available now (MemAvailable)",
         fluid_need / gib, (derived.coarse_cells + derived.fine_cells) / 1e6, derived.fluid_bytes_per_node,
+        ranks
+            ? "; on its ranks with their ghost layers and frames, and the whole lattice again in rank 0 at a "
+              "checkpoint"
+            : "",
         derived.node_count, nodes_need / gib, per_node / kib, *available / gib);
     CAPSIM_VERIFY(
         need <= *available,

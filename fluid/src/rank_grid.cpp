@@ -3,7 +3,9 @@
 #include "capsim/fluid/rank_grid.hpp"
 
 #include "capsim/core/error.hpp"
+#include "capsim/fluid/lattice.hpp"
 
+#include <algorithm>
 #include <limits>
 #include <sstream>
 
@@ -131,6 +133,27 @@ RankBox::RankBox(const std::array<int, 3>& extent, const BlockFaces& faces, cons
     }
     geometry_.spacing = 1.0;
     validate_block(geometry_, faces_);
+}
+
+double ranks_peak_bytes(const std::array<int, 3>& extent, PopulationPrecision precision,
+                        const RankGrid& grid) {
+    const BlockFaces faces = shear_faces({0.0, 0.0, 0.0}, {0.0, 0.0, 0.0});
+    double bytes = 0.0;
+    double largest_share = 0.0;
+    const double value = precision == PopulationPrecision::single_precision ? 4.0 : 8.0;
+    for (int r = 0; r < grid.size(); ++r) {
+        const RankBox box(extent, faces, grid, r);
+        bytes += static_cast<double>(block_storage(box.geometry(), precision).allocated_bytes);
+        double frame = 3.0 * 8.0 * extent[0]; // the velocity frame: 3 doubles a cell, 2 more layers a face
+        for (int a = 1; a < 3; ++a) {
+            frame *= box.split(a) ? box.owned(a) + 4 : extent[a];
+        }
+        bytes += frame;
+        const double cells = static_cast<double>(extent[0]) * box.owned(1) * box.owned(2);
+        largest_share = std::max(largest_share, cells * (2.0 * d3q19::Q * value + 6.0 * 8.0));
+    }
+    const BlockGeometry whole{extent, {0.0, 0.0, 0.0}, 1.0};
+    return bytes + static_cast<double>(block_storage(whole, precision).allocated_bytes) + 2.0 * largest_share;
 }
 
 int part_of(int n, int parts, int g) {

@@ -1,7 +1,7 @@
 capsim_add_unit_test(test_coupler_case SOURCES test_case_file.cpp test_derived_parameters.cpp test_case_capsules.cpp test_case_fluid_ranks.cpp
                      test_suspension.cpp
                      test_membrane_participants.cpp
-                     DEPS capsim::coupler)
+                     DEPS capsim::coupler capsim::fluid)
 # The defaults are compared with the default case, cases/default.toml.
 target_compile_definitions(test_coupler_case PRIVATE CAPSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 capsim_add_unit_test(test_coupler_motion SOURCES test_motion_mode.cpp test_mesh_drift.cpp DEPS capsim::coupler)

@@ -1,6 +1,7 @@
 #include "capsim/core/temporary_folder.hpp"
 #include "capsim/coupler/capsule_setup.hpp"
 #include "capsim/coupler/derived_parameters.hpp"
+#include "capsim/fluid/rank_grid.hpp"
 #include "capsim/membrane/mesh.hpp"
 
 #include <catch2/catch.hpp>
@@ -123,6 +124,23 @@ TEST_CASE("the refinement box of the paper and the boxes that are refused, namin
     refused(0, 7, 12, "reaches the walls");                  // touches z = 0
     refused(3, 10, 12, "reaches the walls");                 // touches z = 120
     refused(3.1, 7, 10, "not aligned with the coarse grid"); // 31 fine spacings
+}
+
+TEST_CASE(
+    "a fluid on several ranks of this host is judged at its peak: the whole lattice again at a checkpoint") {
+    CaseConfig c = one_grid_case();
+    c.fluid_ranks.ranks = 2;
+    DerivedParameters d = derive_parameters(c, 2562, 5120);
+    const double one_process = d.fluid_memory_bytes;
+    // The ranks' blocks with their ghost layers and frames, and the whole lattice's block in rank 0 while it
+    // writes a checkpoint: more than twice one process's, which fits 1.5 times one process's no longer.
+    const double peak = capsim::fluid::ranks_peak_bytes(
+        {d.nx, d.ny, d.nz}, capsim::fluid::PopulationPrecision::double_precision,
+        capsim::fluid::choose_rank_grid(2, {d.nx, d.ny, d.nz}));
+    CHECK(peak > 2.0 * one_process);
+    CHECK_THROWS_WITH(check_memory(c, d, 1.5 * one_process),
+                      Catch::Contains("the whole lattice again in rank 0 at a checkpoint"));
+    CHECK_NOTHROW(check_memory(c, d, 1.01 * peak + 1e8));
 }
 
 TEST_CASE("a fluid larger than the memory available is refused before anything is allocated") {

@@ -48,6 +48,14 @@ std::array<int, 2> part_range(int n, int parts, int part);
 /// The part of `parts` along an axis of n nodes that owns node g (the inverse of part_range).
 int part_of(int n, int parts, int g);
 
+/// The bytes the fluid of `lattice` (its box, tau, precision; one grid) on `grid`'s ranks allocates at its
+/// peak, all ranks together: every rank's block (its owned box and ghost layers) and velocity frame, and,
+/// while rank 0 writes or reads a checkpoint or writes an output, the whole lattice's block there and a
+/// rank's share of it as it travels, twice (packed and received). What the coupler's memory check compares
+/// with the machine's when every rank runs on it.
+double ranks_peak_bytes(const std::array<int, 3>& extent, PopulationPrecision precision,
+                        const RankGrid& grid);
+
 /// Rank `rank`'s share of a block of `extent` nodes and `faces` split over `grid`.
 class RankBox {
 public:
