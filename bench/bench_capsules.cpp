@@ -25,6 +25,7 @@
 // shared the cores with other work (the load before each run is printed).
 
 #include "bench_util.hpp"
+#include "capsim_runs.hpp"
 
 #include "capsim/membrane/contact.hpp"
 #include "capsim/membrane/mesh.hpp"
@@ -39,7 +40,6 @@
 #include <initializer_list>
 #include <malloc.h>
 #include <optional>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <unistd.h>
@@ -94,44 +94,14 @@ std::string case_text(int count, int steps, int diagnostics_every) {
     return s.str();
 }
 
-/// A run's split of its step, ms per step, from its timing.txt line.
-struct Split {
-    double total = 0, membrane = 0, fluid = 0, exchange = 0, coupler = 0;
-    double immersed_boundary = 0, lattice = 0;
-};
-
-std::optional<Split> parse_split(const std::string& timing) {
-    static const std::regex line("time per step: (-?[0-9.]+) ms = membrane (-?[0-9.]+) ms .* fluid "
-                                 "(-?[0-9.]+) ms .* exchange wait (-?[0-9.]+) ms .* coupler (-?[0-9.]+) "
-                                 "ms .* immersed boundary (-?[0-9.]+) ms .* lattice (-?[0-9.]+) ms");
-    std::smatch m;
-    if (!std::regex_search(timing, m, line)) {
-        return std::nullopt;
-    }
-    const auto v = [&m](int i) { return std::stod(m[i]); };
-    return Split{v(1), v(2), v(3), v(4), v(5), v(6), v(7)};
-}
+using capsim::bench::StepSplit;
 
 /// ./capsim run of `count` capsules for `steps` steps in `dir`: its split, or nothing when it failed.
-std::optional<Split> run_case(int count, int steps, const fs::path& dir, int diagnostics_every) {
+std::optional<StepSplit> run_case(int count, int steps, const fs::path& dir, int diagnostics_every) {
     fs::create_directories(dir);
     const fs::path case_file = dir / ("capsules-" + std::to_string(count) + ".toml");
     std::ofstream(case_file) << case_text(count, steps, diagnostics_every);
-    const std::string command = "CAPSIM_NO_BUILD=1 CAPSIM_BUILD_DIR='" CAPSIM_BENCH_BUILD_DIR
-                                "' CAPSIM_RUNS_DIR='" +
-                                (dir / "runs").string() + "' '" CAPSIM_BENCH_SOURCE_DIR "/capsim' run '" +
-                                case_file.string() + "' > '" + (dir / "run.log").string() + "' 2>&1";
-    if (std::system(command.c_str()) != 0 || !fs::is_directory(dir / "runs")) {
-        return std::nullopt;
-    }
-    for (const auto& run : fs::directory_iterator(dir / "runs")) {
-        std::ifstream in(run.path() / "timing.txt");
-        std::string line;
-        if (std::getline(in, line)) {
-            return parse_split(line);
-        }
-    }
-    return std::nullopt;
+    return capsim::bench::parse_split(capsim::bench::run_timing(case_file, dir));
 }
 
 /// The nodes of `count` capsules in lattice units, as the coupler places them, and each node's capsule.
@@ -220,7 +190,7 @@ void contact_alone(std::initializer_list<int> counts_alone) {
 
 struct Measured {
     int count = 0;
-    std::optional<Split> split;
+    std::optional<StepSplit> split;
     bool failed = false; // a round's run failed: its folder is kept
 };
 
@@ -234,7 +204,7 @@ std::vector<Measured> measure(int steps, const fs::path& scratch) {
         for (Measured& m : best) {
             const std::string load = capsim::bench::load_average();
             const auto dir = scratch / ("round" + std::to_string(r) + "-" + std::to_string(m.count));
-            const std::optional<Split> s = run_case(m.count, steps, dir, no_rows);
+            const std::optional<StepSplit> s = run_case(m.count, steps, dir, no_rows);
             if (!s) {
                 std::printf("  round %d, %2d capsules: the run failed (see %s)\n", r + 1, m.count,
                             (dir / "run.log").c_str());
@@ -252,7 +222,7 @@ std::vector<Measured> measure(int steps, const fs::path& scratch) {
 }
 
 /// What lies beyond the fixed lattice, ms per step: the whole step less the one-capsule run's lattice.
-double beyond_lattice(const Split& s, double fixed_lattice) {
+double beyond_lattice(const StepSplit& s, double fixed_lattice) {
     return s.total - fixed_lattice;
 }
 
@@ -265,7 +235,7 @@ void print_table(const std::vector<Measured>& measured, int nodes_per_capsule, d
         if (!m.split) {
             continue;
         }
-        const Split& s = *m.split;
+        const StepSplit& s = *m.split;
         std::printf("%9d %7d %8.3f %9.3f %8.3f %9.3f %8.3f %9.3f %15.3f\n", m.count,
                     m.count * nodes_per_capsule, s.total, s.membrane, s.coupler, s.immersed_boundary,
                     s.lattice, s.exchange, beyond_lattice(s, fixed_lattice) / m.count);
@@ -273,7 +243,7 @@ void print_table(const std::vector<Measured>& measured, int nodes_per_capsule, d
     std::printf("per capsule, part / N:\n");
     for (const Measured& m : measured) {
         if (m.split) {
-            const Split& s = *m.split;
+            const StepSplit& s = *m.split;
             const double n = m.count;
             std::printf("%9d   membrane %.3f, coupler %.3f, immersed boundary %.3f, exchange wait %.3f, "
                         "lattice beyond the fixed one %.3f ms\n",
@@ -285,7 +255,7 @@ void print_table(const std::vector<Measured>& measured, int nodes_per_capsule, d
 
 /// One more capsule between 8 and 64 (the slope), and what stays at 8 when the slope is taken off (the
 /// part beyond the fixed lattice that does not grow with the count).
-void print_marginal(const Split& s8, const Split& s64, double fixed_lattice) {
+void print_marginal(const StepSplit& s8, const StepSplit& s64, double fixed_lattice) {
     const auto slope = [](double a, double b) { return (b - a) / 56.0; };
     const double total = slope(s8.total, s64.total);
     std::printf("one more capsule, from 8 to 64: %.3f ms = membrane %.3f + coupler %.3f + immersed boundary "
@@ -299,10 +269,10 @@ void print_marginal(const Split& s8, const Split& s64, double fixed_lattice) {
 /// The 64 capsules again with a diagnostics row every default_rows steps: what the rows add to the
 /// coupler's time (and the membrane's, which computes the tensions for them), per step and per row. False
 /// when a run failed.
-bool diagnostics_cost(int steps, const fs::path& scratch, const std::optional<Split>& without) {
+bool diagnostics_cost(int steps, const fs::path& scratch, const std::optional<StepSplit>& without) {
     const std::string load = capsim::bench::load_average();
     const auto dir = scratch / "rows-64";
-    const std::optional<Split> with = run_case(64, steps, dir, default_rows);
+    const std::optional<StepSplit> with = run_case(64, steps, dir, default_rows);
     if (!with || !without) {
         std::printf("diagnostics every %d steps, 64 capsules: a run failed (see %s)\n", default_rows,
                     (dir / "run.log").c_str());
@@ -320,9 +290,9 @@ bool diagnostics_cost(int steps, const fs::path& scratch, const std::optional<Sp
 
 /// The goal: per capsule beyond the fixed lattice, 64 capsules within goal_factor of 8.
 void judge(const std::vector<Measured>& measured) {
-    const std::optional<Split>& s1 = measured[0].split;
-    const std::optional<Split>& s8 = measured[1].split;
-    const std::optional<Split>& s64 = measured[2].split;
+    const std::optional<StepSplit>& s1 = measured[0].split;
+    const std::optional<StepSplit>& s8 = measured[1].split;
+    const std::optional<StepSplit>& s64 = measured[2].split;
     if (!s1 || !s8 || !s64) {
         std::printf("goal per capsule at 64 <= %.1f x at 8: a run failed, %s\n", goal_factor,
                     capsim::bench::goals().verdict(false));

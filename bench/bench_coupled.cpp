@@ -16,6 +16,7 @@
 
 #include "bare_zeromq.hpp"
 #include "bench_util.hpp"
+#include "capsim_runs.hpp"
 
 #include "capsim/fluid/lattice_boltzmann.hpp"
 #include "capsim/fluid/refinement.hpp"
@@ -26,7 +27,6 @@
 #include <filesystem>
 #include <fstream>
 #include <optional>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <tuple>
@@ -136,40 +136,7 @@ std::string coupled_run(const Case& c, const std::filesystem::path& dir, const s
            // each.
            "\n[record]\nfirst = 0\n"
         << tables;
-    const std::string command =
-        environment + " CAPSIM_NO_BUILD=1 CAPSIM_BUILD_DIR='" CAPSIM_BENCH_BUILD_DIR "' CAPSIM_RUNS_DIR='" +
-        (dir / "runs").string() + "' '" CAPSIM_BENCH_SOURCE_DIR "/capsim' run '" + case_file.string() +
-        "' > '" + (dir / "run.log").string() + "' 2>&1";
-    if (std::system(command.c_str()) != 0) {
-        return "";
-    }
-    for (const auto& run : std::filesystem::directory_iterator(dir / "runs")) {
-        std::ifstream in(run.path() / "timing.txt");
-        std::string line;
-        if (std::getline(in, line)) {
-            return line;
-        }
-    }
-    return "";
-}
-
-/// A coupled run's split of its step, ms per step, read from its timing.txt line.
-struct CoupledSplit {
-    double total = 0, membrane = 0, fluid = 0, exchange = 0, coupler = 0;
-    double immersed_boundary = 0, lattice = 0, interface = 0;
-};
-
-std::optional<CoupledSplit> parse_split(const std::string& timing) {
-    static const std::regex line(
-        "time per step: (-?[0-9.]+) ms = membrane (-?[0-9.]+) ms .* fluid (-?[0-9.]+) ms .* exchange wait "
-        "(-?[0-9.]+) ms .* coupler (-?[0-9.]+) ms .* immersed boundary (-?[0-9.]+) ms .* lattice (-?[0-9.]+) "
-        "ms .* interface (-?[0-9.]+) ms");
-    std::smatch m;
-    if (!std::regex_search(timing, m, line)) {
-        return std::nullopt;
-    }
-    const auto v = [&m](int i) { return std::stod(m[i]); };
-    return CoupledSplit{v(1), v(2), v(3), v(4), v(5), v(6), v(7), v(8)};
+    return capsim::bench::run_timing(case_file, dir, environment);
 }
 
 /// ms per bare ZeroMQ round trip of a step's bytes for `nodes` nodes (median of 1000), between this program
@@ -235,7 +202,7 @@ int main(int argc, char** argv) {
         const double fluid = alone.ms;
         const double fluid_passive = fluid_step_passive(index);
         const std::string timing = coupled_run(c, scratch / c.name);
-        const std::optional<CoupledSplit> split = parse_split(timing);
+        const std::optional<capsim::bench::StepSplit> split = capsim::bench::parse_split(timing);
         if (!split) {
             std::printf("%s: the coupled run failed (see %s)\n", c.name,
                         (scratch / c.name / "run.log").c_str());

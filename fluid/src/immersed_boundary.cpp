@@ -232,6 +232,21 @@ void spread_forces(const GhostFrame& frame, std::span<const NodeStencil> stencil
     spread_with(frame.geometry(), stencils, forces, frame_force_density, threads, owned_x(frame));
 }
 
+void spread_step_forces(Block& block, std::span<const NodeStencil> previous,
+                        std::span<const NodeStencil> stencils, std::span<const double> forces,
+                        bool clear_whole, std::vector<std::uint8_t>& forced_rows, int threads) {
+    const BlockGeometry& g = block.geometry();
+    if (clear_whole) {
+        std::fill(block.force().begin(), block.force().end(), 0.0);
+    } else {
+        clear_stencil_region(g, previous, block.force(), threads);
+    }
+    spread_forces(g, stencils, forces, block.force(), threads);
+    // Sparse forcing: only the rows the stencils reach read the force and write the velocity.
+    forced_rows.assign(static_cast<std::size_t>(g.extent[1]) * g.extent[2], 0);
+    mark_stencil_rows(g, stencils, forced_rows);
+}
+
 void clear_stencil_region(const BlockGeometry& g, std::span<const NodeStencil> stencils,
                           std::span<double> force_density, int threads) {
     const std::int64_t cells = g.cells();

@@ -166,16 +166,8 @@ void ShearFlowSolver::advance(std::span<const double> X, std::span<const double>
     } catch (const Error& error) {
         CAPSIM_VERIFY(false, "at step " << step_ + 1 << ": " << error.what() << blocks_->finest_context());
     }
-    if (force_field_dirty_) {
-        std::fill(block.force().begin(), block.force().end(), 0.0);
-        force_field_dirty_ = false;
-    } else {
-        clear_stencil_region(g, previous_stencils_, block.force(), threads);
-    }
-    spread_forces(g, stencils_, F, block.force(), threads);
-    // Sparse forcing: only the rows the stencils reach read the force and write the velocity.
-    forced_rows_.assign(static_cast<std::size_t>(g.extent[1]) * g.extent[2], 0);
-    mark_stencil_rows(g, stencils_, forced_rows_);
+    spread_step_forces(block, previous_stencils_, stencils_, F, force_field_dirty_, forced_rows_, threads);
+    force_field_dirty_ = false;
     const auto t1 = Clock::now();
     BlockSetTimes times;
     last_ = blocks_->advance(forced_rows_.data(), times);

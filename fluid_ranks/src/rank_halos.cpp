@@ -5,6 +5,7 @@
 #include "capsim/fluid/lattice.hpp"
 #include "capsim/fluid_ranks/rank_waits.hpp"
 
+#include <array>
 #include <cstring>
 #include <string>
 
@@ -40,6 +41,42 @@ void for_layer_rows(const Block& block, int axis, int layer, const std::vector<i
 
 std::string step_text(const char* what, std::int64_t step) {
     return std::string(what) + " of step " + std::to_string(step);
+}
+
+/// The ranks beyond the low and the high face of `axis` (-1: none).
+std::array<int, 2> neighbours_along(const RankBox& box, int axis) {
+    return {box.neighbour(static_cast<FaceSide>(2 * axis)),
+            box.neighbour(static_cast<FaceSide>(2 * axis + 1))};
+}
+
+/// Sends send[side] to the neighbour beyond each face of an axis and receives receive[side] (sized by the
+/// caller) from it, and waits for all. The tag (`tag` + 0 or 1) says which ghost of the receiver the data
+/// fills: its low one comes from its low neighbour's high side, so that a neighbour on both sides (2 ranks,
+/// periodic) is told apart.
+template <class T>
+void swap_with_neighbours(MPI_Comm comm, const std::array<int, 2>& neighbour, int tag,
+                          std::vector<T> (&send)[2], std::vector<T> (&receive)[2], const std::string& what) {
+    std::vector<MPI_Request> requests;
+    std::vector<int> peers;
+    for (int side = 0; side < 2; ++side) {
+        if (neighbour[side] >= 0) {
+            requests.emplace_back();
+            check_mpi(MPI_Irecv(receive[side].data(), static_cast<int>(receive[side].size() * sizeof(T)),
+                                MPI_BYTE, neighbour[side], tag + side, comm, &requests.back()),
+                      "a halo's receive");
+            peers.push_back(neighbour[side]);
+        }
+    }
+    for (int side = 0; side < 2; ++side) {
+        if (neighbour[side] >= 0) {
+            requests.emplace_back();
+            check_mpi(MPI_Isend(send[side].data(), static_cast<int>(send[side].size() * sizeof(T)), MPI_BYTE,
+                                neighbour[side], tag + 1 - side, comm, &requests.back()),
+                      "a halo's send");
+            peers.push_back(neighbour[side]);
+        }
+    }
+    wait_for(requests, peers, what);
 }
 
 } // namespace
@@ -82,12 +119,9 @@ void PopulationHalo::exchange_axis(Block& block, int axis, std::int64_t step) {
     const int ghost[2] = {0, block.geometry().extent[axis] - 1};
     // side 0: the low face. What goes down (to the low neighbour's high ghost) points down; what comes up
     // from below into the low ghost points up.
-    const int neighbour[2] = {box_->neighbour(static_cast<FaceSide>(2 * axis)),
-                              box_->neighbour(static_cast<FaceSide>(2 * axis + 1))};
+    const std::array<int, 2> neighbour = neighbours_along(*box_, axis);
     const std::vector<int> down = crossing(axis, -1);
     const std::vector<int> up = crossing(axis, 1);
-    std::vector<MPI_Request> requests;
-    std::vector<int> peers;
     for (int side = 0; side < 2; ++side) {
         if (neighbour[side] < 0) {
             continue;
@@ -104,26 +138,9 @@ void PopulationHalo::exchange_axis(Block& block, int axis, std::int64_t step) {
             at += row_bytes;
         });
         receive_[side].resize(out.size());
-        // The tag says which ghost of the receiver the data fills: its low one (0) comes from its low
-        // neighbour's high side, so that a neighbour on both sides (2 ranks, periodic) is told apart.
-        requests.emplace_back();
-        check_mpi(MPI_Irecv(receive_[side].data(), static_cast<int>(receive_[side].size()), MPI_BYTE,
-                            neighbour[side], population_halo + 2 * axis + side, comm_, &requests.back()),
-                  "the halo's receive");
-        peers.push_back(neighbour[side]);
     }
-    for (int side = 0; side < 2; ++side) {
-        if (neighbour[side] < 0) {
-            continue;
-        }
-        requests.emplace_back();
-        check_mpi(MPI_Isend(send_[side].data(), static_cast<int>(send_[side].size()), MPI_BYTE,
-                            neighbour[side], population_halo + 2 * axis + (1 - side), comm_,
-                            &requests.back()),
-                  "the halo's send");
-        peers.push_back(neighbour[side]);
-    }
-    wait_for(requests, peers, step_text("its lattice halo", step + 1));
+    swap_with_neighbours(comm_, neighbour, population_halo + 2 * axis, send_, receive_,
+                         step_text("its lattice halo", step + 1));
     for (int side = 0; side < 2; ++side) {
         if (neighbour[side] < 0) {
             continue;
@@ -224,12 +241,9 @@ void VelocityFrame::exchange_axis(int axis, std::span<const std::uint8_t> reache
         }
         return count;
     };
-    const int neighbour[2] = {box_->neighbour(static_cast<FaceSide>(2 * axis)),
-                              box_->neighbour(static_cast<FaceSide>(2 * axis + 1))};
+    const std::array<int, 2> neighbour = neighbours_along(*box_, axis);
     const int sent_layer[2] = {margin, owned};         // owned layers next to each face
     const int received_layer[2] = {0, owned + margin}; // the margins
-    std::vector<MPI_Request> requests;
-    std::vector<int> peers;
     for (int side = 0; side < 2; ++side) {
         if (neighbour[side] < 0) {
             continue;
@@ -238,26 +252,11 @@ void VelocityFrame::exchange_axis(int axis, std::span<const std::uint8_t> reache
         for_slab(sent_layer[side], [&](std::int64_t offset) {
             send_[side].insert(send_[side].end(), field_.begin() + offset, field_.begin() + offset + nx);
         });
-        const std::size_t incoming =
-            for_slab(received_layer[side], [](std::int64_t) {}) * static_cast<std::size_t>(nx);
-        receive_[side].resize(incoming);
-        requests.emplace_back();
-        check_mpi(MPI_Irecv(receive_[side].data(), static_cast<int>(incoming), MPI_DOUBLE, neighbour[side],
-                            velocity_halo + 2 * axis + side, comm_, &requests.back()),
-                  "the velocity halo's receive");
-        peers.push_back(neighbour[side]);
+        receive_[side].resize(for_slab(received_layer[side], [](std::int64_t) {}) *
+                              static_cast<std::size_t>(nx));
     }
-    for (int side = 0; side < 2; ++side) {
-        if (neighbour[side] < 0) {
-            continue;
-        }
-        requests.emplace_back();
-        check_mpi(MPI_Isend(send_[side].data(), static_cast<int>(send_[side].size()), MPI_DOUBLE,
-                            neighbour[side], velocity_halo + 2 * axis + (1 - side), comm_, &requests.back()),
-                  "the velocity halo's send");
-        peers.push_back(neighbour[side]);
-    }
-    wait_for(requests, peers, step_text("its velocity halo", step + 1));
+    swap_with_neighbours(comm_, neighbour, velocity_halo + 2 * axis, send_, receive_,
+                         step_text("its velocity halo", step + 1));
     for (int side = 0; side < 2; ++side) {
         if (neighbour[side] < 0) {
             continue;

@@ -164,15 +164,9 @@ RankStepReport RankSolver::advance(std::span<const std::int64_t> nodes, std::spa
     reached_rows_.assign(static_cast<std::size_t>(config_.ny) * config_.nz, 0);
     mark_stencil_rows(lattice_, stencils_, reached_rows_);
     const BlockGeometry& g = block_.geometry();
-    if (force_field_dirty_) {
-        std::fill(block_.force().begin(), block_.force().end(), 0.0);
-        force_field_dirty_ = false;
-    } else {
-        clear_stencil_region(g, previous_local_, block_.force(), threads);
-    }
-    spread_forces(g, local_stencils_, local_forces_, block_.force(), threads);
-    forced_rows_.assign(static_cast<std::size_t>(g.extent[1]) * g.extent[2], 0);
-    mark_stencil_rows(g, local_stencils_, forced_rows_);
+    spread_step_forces(block_, previous_local_, local_stencils_, local_forces_, force_field_dirty_,
+                       forced_rows_, threads);
+    force_field_dirty_ = false;
     const double ib_before = seconds_since(t0);
 
     const auto t1 = std::chrono::steady_clock::now();

@@ -46,9 +46,9 @@ def test_replay_on_ranks(runs):
     recording = recorded_run(runs, 0.3)
     for ranks in (2, 3):
         p = replay(recording, ranks)
-        out, err = p.communicate(timeout=120)
-        check(p.returncode == 0 and "steps of the fluid within rtol 0, atol 0" in out and "passed" in out,
-              f"{ranks} ranks: {p.returncode}\n{out[-2000:]}\n{err[-2000:]}")
+        code, out, err = finished(p, 120, f"the replay against {ranks} ranks")
+        check(code == 0 and "steps of the fluid within rtol 0, atol 0" in out and "passed" in out,
+              f"{ranks} ranks: {code}\n{out[-2000:]}\n{err[-2000:]}")
 
 
 def ranks_of(mpirun):
@@ -88,11 +88,11 @@ def test_hung_rank(runs):
     time.sleep(1.5)  # well into the steps
     stopped = time.monotonic()
     os.kill(victim, signal.SIGSTOP)
-    out, err = p.communicate(timeout=60)
+    code, out, err = finished(p, 60, "the replay with a stopped rank")
     named = time.monotonic() - stopped
     text = out + err
-    check(p.returncode != 0 and "fluid rank 1 sent nothing for 2 s" in text,
-          f"exit {p.returncode}: the hung rank is not named\n{out[-2000:]}\n{err[-2000:]}")
+    check(code != 0 and "fluid rank 1 sent nothing for 2 s" in text,
+          f"exit {code}: the hung rank is not named\n{out[-2000:]}\n{err[-2000:]}")
     wait_for(lambda: not running(victim), STOP_WITHIN, "the stopped rank to be gone")
     gone = time.monotonic() - stopped
     check(named < STOP_WITHIN and gone < STOP_WITHIN, f"named after {named:.1f} s, gone after {gone:.1f} s")
@@ -109,12 +109,12 @@ def test_killed_rank(runs):
     time.sleep(1.5)
     killed = time.monotonic()
     os.kill(victim, signal.SIGKILL)
-    out, err = p.communicate(timeout=60)
+    code, out, err = finished(p, 60, "the replay with a killed rank")
     text = out + err
     # Rank 0 names it itself (mpirun's own sentence is not the only clue: Open MPI 4.1's mpirun sometimes
     # crashes in its teardown after a rank is killed, before it says anything).
-    check(p.returncode != 0 and "fluid rank 2 (pid" in text and "has ended" in text,
-          f"exit {p.returncode}: the killed rank is not named\n{out[-2000:]}\n{err[-2000:]}")
+    check(code != 0 and "fluid rank 2 (pid" in text and "has ended" in text,
+          f"exit {code}: the killed rank is not named\n{out[-2000:]}\n{err[-2000:]}")
     wait_for(lambda: not any(pid and running(pid) for pid in others), STOP_WITHIN, "the other ranks to be gone")
     check(time.monotonic() - killed < STOP_WITHIN, "the ranks outlived the 5 s bound")
 

@@ -141,14 +141,19 @@ def rank_pids(folder, role):
     return [int(line.split()[1]) for line in open(path) if len(line.split()) == 2]
 
 
-def run(case, runs, timeout=120):
-    p = start(case, runs)
+def finished(p, timeout, what):
+    """The exit status and output of process `p` (started in a session of its own), which must end within
+    `timeout` seconds; else its whole process group is killed and the test fails naming `what`."""
     try:
         out, err = p.communicate(timeout=timeout)
     except subprocess.TimeoutExpired:
         os.killpg(p.pid, signal.SIGKILL)
-        raise Failure(f"./capsim run {case} did not finish in {timeout} s")
+        raise Failure(f"{what} did not finish in {timeout} s")
     return p.returncode, out, err
+
+
+def run(case, runs, timeout=120):
+    return finished(start(case, runs), timeout, f"./capsim run {case}")
 
 
 def finished_run(runs, extra="", name="tiny"):

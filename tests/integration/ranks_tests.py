@@ -30,15 +30,6 @@ def ranks_env(runs, **extra):
     return env
 
 
-def finished(p, timeout, what):
-    try:
-        out, err = p.communicate(timeout=timeout)
-    except subprocess.TimeoutExpired:
-        os.killpg(p.pid, signal.SIGKILL)
-        raise Failure(f"{what} did not end in {timeout} s")
-    return p.returncode, out, err
-
-
 def test_ranks_launch_words(runs):
     """fluid.ranks = 2: the launcher starts the fluid under mpirun with the words of docs/running.md, which
     fluid.command shows as run, and OMP_WAIT_POLICY and OMP_NUM_THREADS reach the ranks. A fluid of one

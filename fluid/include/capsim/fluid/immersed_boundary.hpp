@@ -106,6 +106,14 @@ void spread_forces(const BlockGeometry& geometry, std::span<const NodeStencil> s
 void clear_stencil_region(const BlockGeometry& geometry, std::span<const NodeStencil> stencils,
                           std::span<double> force_density, int threads = 0);
 
+/// The forcing of one step of a block (ShearFlowSolver's, a rank's RankSolver's): clears what the last step
+/// spread (the region of the `previous` stencils, or the whole field when `clear_whole`: after a restore,
+/// whose stencils are not saved), spreads `forces` at `stencils`, and sets `forced_rows` (one flag per row
+/// j + ny k) to the rows they reach, where the step reads the force and writes the velocity.
+void spread_step_forces(Block& block, std::span<const NodeStencil> previous,
+                        std::span<const NodeStencil> stencils, std::span<const double> forces,
+                        bool clear_whole, std::vector<std::uint8_t>& forced_rows, int threads = 0);
+
 /// Interpolates the velocity field (SoA, 3 * cells) at the nodes into `velocities` (3N).
 void interpolate_velocity(const BlockGeometry& geometry, std::span<const NodeStencil> stencils,
                           std::span<const double> velocity_field, std::span<double> velocities,
