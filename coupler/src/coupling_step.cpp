@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <iostream>
+#include <limits>
 
 namespace capsim::coupler::detail {
 
@@ -19,6 +20,15 @@ double seconds_between(Clock::time_point a, Clock::time_point b) {
 }
 
 void verify_finite(std::span<const double> values, const char* what, std::int64_t step) {
+    // |v| <= the largest double is false for an infinity and a NaN: a loop without an exit, which the
+    // compiler vectorises, checks every value each step; the culprit is looked for only when it fails.
+    bool finite = true;
+    for (const double v : values) {
+        finite &= std::abs(v) <= std::numeric_limits<double>::max();
+    }
+    if (finite) {
+        return;
+    }
     for (std::size_t i = 0; i < values.size(); ++i) {
         CAPSIM_VERIFY(std::isfinite(values[i]), what << " of node " << i / 3 << " (component " << i % 3
                                                      << ") is " << values[i] << " at step " << step);
@@ -50,16 +60,17 @@ CouplingStep::CouplingStep(std::vector<protocol::ParticipantLink*> membranes,
 }
 
 protocol::Array CouplingStep::fluid_positions(const protocol::Array& positions) const {
-    const auto inside = [this](std::size_t i) {
-        const double period = period_[i % 3];
-        return period == 0.0 || (positions_[i] >= 0.0 && positions_[i] < period);
-    };
-    std::size_t i = 0;
-    while (i < positions_.size() && inside(i)) {
-        ++i;
+    // The same array, not copied, when every node is inside the periods (the one-capsule run of old sends it
+    // twice); with no periodic axis (two grids, walls), always.
+    bool inside = true;
+    for (std::size_t a = 0; a < 3 && inside; ++a) {
+        const double period = period_[a];
+        for (std::size_t i = a; period != 0.0 && i < positions_.size() && inside; i += 3) {
+            inside = positions_[i] >= 0.0 && positions_[i] < period;
+        }
     }
-    if (i == positions_.size()) {
-        return positions; // the same array, not copied: the one-capsule run of old sends it twice
+    if (inside) {
+        return positions;
     }
     std::vector<double> wrapped(positions_.begin(), positions_.end());
     for (std::size_t k = 0; k < wrapped.size(); ++k) {
@@ -127,9 +138,11 @@ std::vector<bool> CouplingStep::capsules_in_reach() const {
     std::vector<std::array<double, 3>> lower(K, {infinity, infinity, infinity});
     std::vector<std::array<double, 3>> upper(K, {-infinity, -infinity, -infinity});
     for (std::size_t c = 0; c < K; ++c) {
-        for (std::size_t i = 3 * capsules_.node_offset(c); i < 3 * capsules_.node_offset(c + 1); ++i) {
-            lower[c][i % 3] = std::min(lower[c][i % 3], positions_[i]);
-            upper[c][i % 3] = std::max(upper[c][i % 3], positions_[i]);
+        for (std::size_t i = 3 * capsules_.node_offset(c); i < 3 * capsules_.node_offset(c + 1); i += 3) {
+            for (std::size_t a = 0; a < 3; ++a) {
+                lower[c][a] = std::min(lower[c][a], positions_[i + a]);
+                upper[c][a] = std::max(upper[c][a], positions_[i + a]);
+            }
         }
     }
     const std::array<double, 3> period{contact_->period_x, contact_->period_y, 0.0};

@@ -41,9 +41,8 @@ void VolumeBudget::restore(std::span<double> positions) {
     if (!keep_volume_) {
         return;
     }
-    const double volume = membrane::enclosed_volume(positions, triangles_);
     gradient_.resize(positions.size());
-    membrane::volume_gradient(positions, triangles_, gradient_);
+    const double volume = membrane::volume_with_gradient(positions, triangles_, gradient_);
     double norm2 = 0.0;
     for (double g : gradient_) {
         norm2 += g * g;

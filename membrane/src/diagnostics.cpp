@@ -20,6 +20,11 @@ void verify_arrays(std::span<const double> x, std::span<const std::int32_t> tria
     CAPSIM_VERIFY(triangles.size() % 3 == 0 && !triangles.empty(),
                   "membrane triangles have " << triangles.size() << " indices, not 3 per triangle");
     const auto n = static_cast<std::int64_t>(x.size() / 3);
+    // The bounds first (a vectorised pass: the coupler checks every step), the culprit only when they fail.
+    const auto [lowest, highest] = std::minmax_element(triangles.begin(), triangles.end());
+    if (*lowest >= 0 && *highest < n) {
+        return;
+    }
     for (std::size_t i = 0; i < triangles.size(); ++i) {
         CAPSIM_VERIFY(triangles[i] >= 0 && triangles[i] < n,
                       "membrane triangle " << i / 3 << " refers to node " << triangles[i] << ", outside [0, "
@@ -78,40 +83,54 @@ ShearPlaneDeformation deformation_from_moments(double m_xx, double m_xz, double 
 
 } // namespace
 
-void volume_gradient(std::span<const double> x, std::span<const std::int32_t> triangles,
-                     std::span<double> gradient) {
-    verify_arrays(x, triangles);
-    CAPSIM_VERIFY(gradient.size() == x.size(),
-                  "the volume gradient needs " << x.size() << " values, got " << gradient.size());
-    std::fill(gradient.begin(), gradient.end(), 0.0);
-    // Relative to one node, as in enclosed_volume: V does not depend on the origin of a closed surface, so
-    // neither does its gradient, and a nearby origin keeps the cross products free of cancellation.
+namespace {
+
+/// The enclosed volume, relative to one node (a closed surface's V does not depend on the origin, nor does
+/// its gradient, and a nearby origin keeps the cross products free of cancellation), and with
+/// `with_gradient` its gradient added into `gradient`: V_t = a.(b x c)/6 is linear in each corner, dV_t/da
+/// = (b x c)/6, cyclically. One pass serves both, with the arithmetic of each alone.
+template <bool with_gradient>
+double volume_pass(std::span<const double> x, std::span<const std::int32_t> triangles, double* gradient) {
     const Vec3 origin = position(x, triangles[0]);
+    double volume = 0.0;
     for (std::size_t t = 0; t < triangles.size() / 3; ++t) {
         const std::int32_t corner[3] = {triangles[3 * t], triangles[3 * t + 1], triangles[3 * t + 2]};
         const Vec3 p[3] = {position(x, corner[0]) - origin, position(x, corner[1]) - origin,
                            position(x, corner[2]) - origin};
-        for (int k = 0; k < 3; ++k) {
-            // V_t = a.(b x c)/6 is linear in each corner: dV_t/da = (b x c)/6, cyclically.
-            const Vec3 g = p[(k + 1) % 3].cross(p[(k + 2) % 3]) / 6.0;
-            for (int d = 0; d < 3; ++d) {
-                gradient[3 * static_cast<std::size_t>(corner[k]) + static_cast<std::size_t>(d)] += g[d];
+        const Vec3 bc = p[1].cross(p[2]);
+        volume += p[0].dot(bc);
+        if constexpr (with_gradient) {
+            const Vec3 g[3] = {bc / 6.0, p[2].cross(p[0]) / 6.0, p[0].cross(p[1]) / 6.0};
+            for (int k = 0; k < 3; ++k) {
+                double* at = gradient + 3 * static_cast<std::size_t>(corner[k]);
+                at[0] += g[k][0];
+                at[1] += g[k][1];
+                at[2] += g[k][2];
             }
         }
     }
+    return volume / 6.0;
+}
+
+} // namespace
+
+void volume_gradient(std::span<const double> x, std::span<const std::int32_t> triangles,
+                     std::span<double> gradient) {
+    volume_with_gradient(x, triangles, gradient);
+}
+
+double volume_with_gradient(std::span<const double> x, std::span<const std::int32_t> triangles,
+                            std::span<double> gradient) {
+    verify_arrays(x, triangles);
+    CAPSIM_VERIFY(gradient.size() == x.size(),
+                  "the volume gradient needs " << x.size() << " values, got " << gradient.size());
+    std::fill(gradient.begin(), gradient.end(), 0.0);
+    return volume_pass<true>(x, triangles, gradient.data());
 }
 
 double enclosed_volume(std::span<const double> x, std::span<const std::int32_t> triangles) {
     verify_arrays(x, triangles);
-    const Vec3 origin = position(x, triangles[0]);
-    double volume = 0.0;
-    for (std::size_t t = 0; t < triangles.size() / 3; ++t) {
-        const Vec3 a = position(x, triangles[3 * t]) - origin;
-        const Vec3 b = position(x, triangles[3 * t + 1]) - origin;
-        const Vec3 c = position(x, triangles[3 * t + 2]) - origin;
-        volume += a.dot(b.cross(c));
-    }
-    return volume / 6.0;
+    return volume_pass<false>(x, triangles, nullptr);
 }
 
 double surface_area(std::span<const double> x, std::span<const std::int32_t> triangles) {

@@ -157,6 +157,18 @@ TEST_CASE("the volume gradient is the derivative of the volume, sums to zero and
     CHECK(moment.norm() < 1e-10 * largest * 40.0);
 }
 
+TEST_CASE("the volume and its gradient from one pass are those of the two alone, to the bit") {
+    // The coupler restores the volume each step with one pass (volume_budget.cpp); its positions must stay
+    // those of the two passes, so that recorded runs replay at rtol 0.
+    const TriangleMesh sphere = make_sphere(BasePolyhedron::octahedron, 3, 1.0);
+    const std::vector<double> x = ellipsoid_nodes(sphere.nodes, {8.0, 5.0, 4.0}, 0.3, {40.0, 41.0, 39.0});
+    std::vector<double> alone(x.size()), together(x.size(), 7.0);
+    volume_gradient(x, sphere.triangles, alone);
+    const double volume = volume_with_gradient(x, sphere.triangles, together);
+    CHECK(volume == enclosed_volume(x, sphere.triangles));
+    CHECK(together == alone);
+}
+
 TEST_CASE("a sphere has D = 0") {
     const auto base = GENERATE(BasePolyhedron::octahedron, BasePolyhedron::icosahedron);
     const TriangleMesh sphere = make_sphere(base, 3, 12.0);

@@ -26,6 +26,9 @@ double enclosed_volume(std::span<const double> x, std::span<const std::int32_t> 
 /// is invariant under translations and rotations.
 void volume_gradient(std::span<const double> x, std::span<const std::int32_t> triangles,
                      std::span<double> gradient);
+/// enclosed_volume and volume_gradient from one pass over the triangles, the same values to the bit.
+double volume_with_gradient(std::span<const double> x, std::span<const std::int32_t> triangles,
+                            std::span<double> gradient);
 
 /// Total area of the flat triangles.
 double surface_area(std::span<const double> x, std::span<const std::int32_t> triangles);
