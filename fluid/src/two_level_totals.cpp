@@ -4,6 +4,9 @@
 #include "capsim/fluid/refinement.hpp"
 
 #include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
 #include <vector>
 
 namespace capsim::fluid {
@@ -13,46 +16,47 @@ using d3q19::Q;
 
 namespace {
 
-/// Adds sum_i weight[i] (sum_q f_q, sum_q e_q f_q) over the nodes i0 <= i < i1 of row (j, k) of `block` to
-/// `t`, population by population along the row (a vectorised sum per population; 19 additions chained node
-/// after node took milliseconds per sweep at paper size). Nodes of weight 0 are left out, not multiplied.
-void add_row(const Block& block, int j, int k, int i0, int i1, const double* weight,
-             TwoLevelLattice::Totals& t) {
+/// sum_i weight[i] (sum_q f_q, sum_q e_q f_q) over the nodes i0 <= i < i1 of row (j, k) of `block`. Each
+/// population's sum runs along the row in node order, one fused multiply-add per node of nonzero weight
+/// (nodes of weight 0 are left out, not multiplied); the 19 sums run side by side, node by node, so that
+/// they do not wait on each other: one sum after the other waited 19 row lengths of multiply-add latency,
+/// a sweep of 7 ms at paper size. Each sum takes the same operations in the same order either way, and the
+/// sums are then added population by population, so the totals are the same to the bit.
+TwoLevelLattice::Totals row_totals(const Block& block, int j, int k, int i0, int i1, const double* weight) {
     const PopulationsIn f = block.populations();
     const std::int64_t p0 = block.population_index(0, j, k);
-    double mass = 0.0;
-    std::array<double, 3> momentum{0.0, 0.0, 0.0};
+    std::array<double, Q> sums{};
+    for (int i = i0; i < i1; ++i) {
+        if (weight[i] > 0.0) {
+            for (int q = 0; q < Q; ++q) {
+                sums[q] = std::fma(weight[i], f.get(q, p0 + i), sums[q]);
+            }
+        }
+    }
+    TwoLevelLattice::Totals t;
     for (int q = 0; q < Q; ++q) {
-        double sum = 0.0;
-#pragma omp simd reduction(+ : sum)
-        for (int i = i0; i < i1; ++i) {
-            sum += weight[i] > 0.0 ? weight[i] * f.get(q, p0 + i) : 0.0;
-        }
-        mass += sum;
+        t.mass += sums[q];
         for (int a = 0; a < 3; ++a) {
-            momentum[a] += e[q][a] * sum;
+            t.momentum[a] += e[q][a] * sums[q];
         }
     }
-    t.mass += mass;
-    for (int a = 0; a < 3; ++a) {
-        t.momentum[a] += momentum[a];
-    }
+    return t;
 }
 
 } // namespace
 
 TwoLevelLattice::Totals TwoLevelLattice::totals() const {
-    Totals t;
+    // The rows are summed in parallel, each into its own partial, and the partials are added in the row
+    // order of a serial sweep (fine rows, then coarse rows; k outer, j inner): the same additions in the same
+    // order, so the same bits on any number of threads. The coupler's mass drift is reported from it
+    // (docs/fluid.md, "What is not conserved"), and a replay compares that drift at rtol 0.
     const BlockGeometry& fg = fine_.geometry();
-    const std::vector<double> ones(static_cast<std::size_t>(fg.extent[0]), 1.0);
-    for (int k = 1; k + 1 < fg.extent[2]; ++k) { // the fine block without its ghost layer
-        for (int j = 1; j + 1 < fg.extent[1]; ++j) {
-            add_row(fine_, j, k, 1, fg.extent[0] - 1, ones.data(), t);
-        }
-    }
+    const BlockGeometry& cg = coarse_.geometry();
+    const int fine_ny = fg.extent[1] - 2; // the fine block without its ghost layer
+    const int fine_rows = fine_ny * (fg.extent[2] - 2);
+    const int rows = fine_rows + cg.extent[1] * cg.extent[2];
     // A coarse node stands for 8 fine cells, less the part of its cell [2m, 2m + 2] along each axis that the
     // fine nodes' cells [lower + 1.5, upper - 1.5] cover.
-    const BlockGeometry& cg = coarse_.geometry();
     std::array<std::vector<double>, 3> covered;
     for (int a = 0; a < 3; ++a) {
         const double lo = box_.lower[a] + 1.5;
@@ -62,16 +66,34 @@ TwoLevelLattice::Totals TwoLevelLattice::totals() const {
             covered[a].push_back(std::max(0.0, std::min(from + 2.0, hi) - std::max(from, lo)) / 2.0);
         }
     }
-    std::vector<double> weight(static_cast<std::size_t>(cg.extent[0]));
-    for (int k = 0; k < cg.extent[2]; ++k) {
-        for (int j = 0; j < cg.extent[1]; ++j) {
+    const std::vector<double> ones(static_cast<std::size_t>(fg.extent[0]), 1.0);
+    std::vector<Totals> part(static_cast<std::size_t>(rows));
+#pragma omp parallel num_threads(fine_.threads())
+    {
+        std::vector<double> weight(static_cast<std::size_t>(cg.extent[0]));
+#pragma omp for schedule(static)
+        for (int r = 0; r < rows; ++r) {
+            if (r < fine_rows) {
+                part[static_cast<std::size_t>(r)] =
+                    row_totals(fine_, 1 + r % fine_ny, 1 + r / fine_ny, 1, fg.extent[0] - 1, ones.data());
+                continue;
+            }
+            const int j = (r - fine_rows) % cg.extent[1];
+            const int k = (r - fine_rows) / cg.extent[1];
             const double covered_yz =
                 covered[1][static_cast<std::size_t>(j)] * covered[2][static_cast<std::size_t>(k)];
             for (int i = 0; i < cg.extent[0]; ++i) {
                 weight[static_cast<std::size_t>(i)] =
                     8.0 * (1.0 - covered[0][static_cast<std::size_t>(i)] * covered_yz);
             }
-            add_row(coarse_, j, k, 0, cg.extent[0], weight.data(), t);
+            part[static_cast<std::size_t>(r)] = row_totals(coarse_, j, k, 0, cg.extent[0], weight.data());
+        }
+    }
+    Totals t;
+    for (const Totals& row : part) {
+        t.mass += row.mass;
+        for (int a = 0; a < 3; ++a) {
+            t.momentum[a] += row.momentum[a];
         }
     }
     return t;
