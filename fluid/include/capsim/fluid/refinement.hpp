@@ -203,10 +203,15 @@ private:
         // The states at T - 2, T, T + 2 and a fourth buffer for the next coarse time: na nb states of
         // InterfaceState::size each; level k is levels[(level_first_ + k) % 4].
         std::array<std::vector<double>, 4> levels;
-        // Scratch of a ghost fill, one per fine time built in the same pass: the plane at that time, and the
-        // plane refined along its first axis.
-        std::array<std::vector<double>, 2> now, along_a;
         std::vector<std::size_t> ghost_row_first; // per fine row along b: its first node in ghost_overlay_
+    };
+    // One thread's scratch of a ghost fill: the new states of the coarse rows it reads but another thread
+    // takes into the level, and per fine time built in the same pass the coarse row at that time and the
+    // plane's rows refined along its first axis; the row being refined along the second.
+    struct GhostScratch {
+        std::vector<double> states;
+        std::array<std::vector<double>, 2> now, along_a;
+        std::vector<double> line;
     };
 
     // The interface around the fine steps. Before an even fine step, in one parallel region: the planes
@@ -232,19 +237,27 @@ private:
     void interface_after_odd_fine_step();
     // The newest coarse interface planes, into level 3: from the populations the coarse step captured
     // (after a step), or pulled from the coarse block (at the start). take_planes is its own region;
-    // take_plane_rows is shared among the threads of a region.
+    // take_plane_rows is shared among the threads of a region; plane_state_row gives one row's states.
     void take_planes(bool captured);
     int plane_rows() const; // the rows of all planes
     void take_plane_rows(bool captured, int rows);
+    void plane_state_row(int plane, int ib, bool captured, double* out) const;
     // The fine ghost layer at T + 1 (midpoint) or T + 2 of the levels first ... first + 2, either as the 5
     // inward populations per node into a set of ghost_overlay_, or as all 19 and the velocity into the fine
     // block (for output: fill_ghosts, its own region). ghost_pass (serial) then fill_ghost_rows (shared among
-    // the threads of a region, ending without a barrier) are the two halves of a pass that builds one or
-    // two fine times.
+    // the threads of a region, with no barrier) are the two halves of a pass that builds one or two fine
+    // times, and with `take` first takes the planes of the new coarse time into level first + 2. Each thread
+    // builds a contiguous run of the fine ghost rows, plane by plane (ghost_segment), from the coarse rows
+    // that run reads, which it interpolates itself (ghost_coarse_rows).
     struct GhostPass; // interface_planes.cpp
     void fill_ghosts(bool midpoint);
-    GhostPass ghost_pass(bool all_populations, int first, std::initializer_list<std::pair<bool, int>> fills);
+    GhostPass ghost_pass(bool all_populations, bool take, int first,
+                         std::initializer_list<std::pair<bool, int>> fills);
     void fill_ghost_rows(const GhostPass& pass);
+    void ghost_segment(const GhostPass& pass, int plane, int jb0, int jb1, GhostScratch& scratch);
+    void ghost_coarse_rows(const GhostPass& pass, int plane, int ib0, int ib1, std::array<int, 2> taken,
+                           GhostScratch& scratch);
+    void ghost_row(const GhostPass& pass, int plane, int jb, GhostScratch& scratch);
     // The covered coarse nodes from the fine state: all of them with every population and the velocity (for
     // output, its own region), or, shared among the threads of a region and ending without a barrier, the
     // layer the planes read with only the populations that leave the covered region.
@@ -287,11 +300,12 @@ private:
         shell_leaving_;               // per node of shell_: bit q set if population q leaves the cover
     PopulationCapture shell_capture_; // fine: the nodes of shell_, in its order
     PopulationOverlay ghost_overlay_; // fine: the ghost layer, 5 inward populations per node; sets T+1, T+2
-    bool overlay_ready_ = false;      // set 1 holds T + 2 of this coarse step (built before the even step)
-    int level_first_ = 0;             // Plane::levels rotation
-    bool prepared_ = false;           // prepare_even_step has done the coarse step and the interface pass
-    bool prepared_force_ = false;     // with the coarse force read (body_force_ then)
-    StepSummary prepared_summary_;    // its coarse step's summary
+    std::vector<GhostScratch> ghost_scratch_; // per thread
+    bool overlay_ready_ = false;   // set 1 holds T + 2 of this coarse step (built before the even step)
+    int level_first_ = 0;          // Plane::levels rotation
+    bool prepared_ = false;        // prepare_even_step has done the coarse step and the interface pass
+    bool prepared_force_ = false;  // with the coarse force read (body_force_ then)
+    StepSummary prepared_summary_; // its coarse step's summary
     std::int64_t fine_steps_ = 0;
     StepSummary coarse_summary_;
     InterfaceTimes times_;
