@@ -346,10 +346,14 @@ void TwoLevelLattice::restrict_node(const Relaxation& relaxation, const std::arr
     const std::int64_t at_node = coarse_.population_index(c[0], c[1], c[2]);
     const std::array<double, 3> force = body_force_ ? force_at(coarse_, cell) : no_force;
     const PopulationsOut populations = coarse_.populations();
+    // Without a coarse force Guo's term is a zero that the sum adds exactly: the forceless formula gives
+    // the same bits without its arithmetic, as in the ghost fill (interface_kernels.hpp).
     for (int q = 0; q < Q; ++q) {
         if ((written >> q) & 1u) {
             const double neq = f[q] - d3q19::equilibrium(q, rho, u);
-            populations.set(q, at_node, relaxed_population(q, rho, u, relax * neq, ff, force));
+            populations.set(q, at_node,
+                            body_force_ ? relaxed_population(q, rho, u, relax * neq, ff, force)
+                                        : relaxed_population(q, rho, u, relax * neq));
         }
     }
     if (with_velocity) {
