@@ -6,6 +6,11 @@
 // same run. Bytes per update: 19 populations read and written and the velocity written (328), and the force
 // read on the fine block when the immersed boundary spreads into it (352). The interface's own traffic is not
 // counted: its time lowers the ratio, as it should.
+// The bare lattice and the interface are measured once more in a process of their own whose threads sleep as
+// soon as a region ends (OMP_WAIT_POLICY=PASSIVE, which the launcher sets for coupled runs and libgomp reads
+// when a process starts): there every parallel region and every barrier wakes a sleeping thread. That
+// interface per fine step is printed beside its goal, 0.15 ms at 2 threads, and as a share of the bare
+// lattice.
 
 #include "bench_util.hpp"
 #include "copy_bandwidth.hpp"
@@ -18,9 +23,11 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <numbers>
 #include <omp.h>
 #include <random>
+#include <string>
 #include <vector>
 
 using namespace capsim::fluid;
@@ -42,11 +49,96 @@ ShearFlowConfig config(int threads) {
     return c;
 }
 
+/// Seconds per fine step of the bare lattice (coarse and fine steps without the interface, the median of
+/// three rounds) and of the interface's passes (its timers, the median of three rounds of the whole step).
+struct LatticeAndInterface {
+    double bare = 0.0, with_interface = 0.0, lattice = 0.0, interface = 0.0;
+};
+
+LatticeAndInterface lattice_and_interface(TwoLevelLattice& lattice) {
+    LatticeAndInterface m;
+    std::vector<double> bare;
+    for (int round = 0; round < 3; ++round) {
+        const double t0 = capsim::bench::now();
+        for (int s = 0; s < steps; s += 2) {
+            collide_stream(lattice.coarse(), false);
+            collide_stream(lattice.fine(), false);
+            collide_stream(lattice.fine(), false);
+        }
+        bare.push_back((capsim::bench::now() - t0) / steps);
+    }
+    m.bare = capsim::bench::median(bare);
+    // With the interface, three rounds as for the bare steps: the round of the median whole step gives the
+    // split into the lattice's steps and the interface's passes (its timers).
+    lattice.initialize([](const std::array<double, 3>&) { return FlowState{}; });
+    std::vector<LatticeAndInterface> rounds;
+    for (int round = 0; round < 3; ++round) {
+        const InterfaceTimes before = lattice.times();
+        const double t0 = capsim::bench::now();
+        for (int s = 0; s < steps; ++s) {
+            lattice.advance(false);
+        }
+        const InterfaceTimes& t = lattice.times();
+        rounds.push_back({m.bare, (capsim::bench::now() - t0) / steps,
+                          (t.coarse_step - before.coarse_step + t.fine_step - before.fine_step) / steps,
+                          (t.interface - before.interface) / steps});
+    }
+    std::sort(rounds.begin(), rounds.end(), [](const LatticeAndInterface& a, const LatticeAndInterface& b) {
+        return a.with_interface < b.with_interface;
+    });
+    return rounds[1];
+}
+
+TwoLevelLattice paper_lattice(int threads) {
+    const BlockGeometry coarse{{60, 60, 60}, {0, 0, 0}, 2.0};
+    TwoLevelLattice lattice(coarse, shear_faces({-k * 60, 0, 0}, {k * 60, 0, 0}), 1.0, refinement, threads);
+    lattice.initialize([](const std::array<double, 3>&) { return FlowState{}; });
+    return lattice;
+}
+
+/// lattice_and_interface at `threads` in a process of its own under OMP_WAIT_POLICY=PASSIVE: this program
+/// run with --passive THREADS. All zero when that failed.
+LatticeAndInterface passive(int threads) {
+    const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
+    const std::string command = "OMP_WAIT_POLICY=PASSIVE '" + self + "' --passive " + std::to_string(threads);
+    LatticeAndInterface m;
+    if (FILE* pipe = popen(command.c_str(), "r")) {
+        if (std::fscanf(pipe, "%lf %lf %lf %lf", &m.bare, &m.with_interface, &m.lattice, &m.interface) != 4) {
+            m = {};
+        }
+        pclose(pipe);
+    }
+    return m;
+}
+
+/// The PASSIVE process's line: the interface per fine step against its goal (at 2 threads, the coupled
+/// runs' count) and against the bare lattice.
+void print_passive(int threads) {
+    const LatticeAndInterface m = passive(threads);
+    if (m.bare <= 0.0) {
+        std::printf("threads %d, PASSIVE: the measurement in a process of its own failed\n", threads);
+        return;
+    }
+    std::printf("threads %d, PASSIVE (a process of its own): bare lattice %.3f ms, with interface %.3f ms: "
+                "lattice %.3f ms + interface %.3f ms per fine step",
+                threads, 1e3 * m.bare, 1e3 * m.with_interface, 1e3 * m.lattice, 1e3 * m.interface);
+    if (threads == 2) {
+        std::printf(" (goal <= 0.150 ms: %s)", capsim::bench::goals().verdict(m.interface <= 0.15e-3));
+    }
+    std::printf(", %.1f%% of the bare lattice\n", 100.0 * m.interface / m.bare);
+}
+
 } // namespace
 
 // The measurements in the order they are printed, each a few lines: long because it is the list of them.
 int main(int argc, char** argv) {
     capsim::bench::goals().take_flag(argc, argv);
+    if (argc == 3 && std::string(argv[1]) == "--passive") {
+        TwoLevelLattice lattice = paper_lattice(std::atoi(argv[2]));
+        const LatticeAndInterface m = lattice_and_interface(lattice);
+        std::printf("%.9f %.9f %.9f %.9f\n", m.bare, m.with_interface, m.lattice, m.interface);
+        return 0;
+    }
     // Optional arguments: the thread counts to measure (default 1 and 2), e.g. one count for a profile.
     std::vector<int> thread_counts;
     for (int i = 1; i < argc; ++i) {
@@ -79,10 +171,7 @@ int main(int argc, char** argv) {
         };
         std::printf("threads %d: copy bandwidth %.1f GB/s\n", threads, bandwidth);
         const ShearFlowConfig c = config(threads);
-        const BlockGeometry coarse{{60, 60, 60}, {0, 0, 0}, 2.0};
-        TwoLevelLattice lattice(coarse, shear_faces({-k * 60, 0, 0}, {k * 60, 0, 0}), 1.0, refinement,
-                                threads);
-        lattice.initialize([](const std::array<double, 3>&) { return FlowState{}; });
+        TwoLevelLattice lattice = paper_lattice(threads);
         // Reference: each block alone, and a plain 60^3 periodic block (what this machine's kernel does).
         const auto block_alone = [](const char* name, Block& block) {
             for (int r = 0; r < 3; ++r) {
@@ -99,40 +188,11 @@ int main(int argc, char** argv) {
         block_alone("periodic 60^3", single);
         block_alone("coarse 60^3", lattice.coarse());
         block_alone("fine 47^3", lattice.fine());
-        // Bare: the same lattice steps without the interface.
-        std::vector<double> bare;
-        for (int round = 0; round < 3; ++round) {
-            const double t0 = capsim::bench::now();
-            for (int s = 0; s < steps; s += 2) {
-                collide_stream(lattice.coarse(), false);
-                collide_stream(lattice.fine(), false);
-                collide_stream(lattice.fine(), false);
-            }
-            bare.push_back((capsim::bench::now() - t0) / steps);
-        }
-        // With the interface, three rounds as for the bare steps: the round of the median whole step gives
-        // the split into the lattice's steps and the interface's passes (its timers).
-        lattice.initialize([](const std::array<double, 3>&) { return FlowState{}; });
-        struct Round {
-            double whole, lattice, interface;
-        };
-        std::vector<Round> rounds;
-        for (int round = 0; round < 3; ++round) {
-            const InterfaceTimes before = lattice.times();
-            const double t0 = capsim::bench::now();
-            for (int s = 0; s < steps; ++s) {
-                lattice.advance(false);
-            }
-            const InterfaceTimes& t = lattice.times();
-            rounds.push_back({(capsim::bench::now() - t0) / steps,
-                              (t.coarse_step - before.coarse_step + t.fine_step - before.fine_step) / steps,
-                              (t.interface - before.interface) / steps});
-        }
-        std::sort(rounds.begin(), rounds.end(),
-                  [](const Round& a, const Round& b) { return a.whole < b.whole; });
-        const double with_interface = rounds[1].whole;
-        const double lbm = rounds[1].lattice;
-        const double interface = rounds[1].interface;
+        // Bare: the same lattice steps without the interface; then with it.
+        const LatticeAndInterface m = lattice_and_interface(lattice);
+        const double with_interface = m.with_interface;
+        const double lbm = m.lattice;
+        const double interface = m.interface;
 
         ShearFlowSolver solver(c);
         std::vector<double> X, F;
@@ -144,7 +204,7 @@ int main(int argc, char** argv) {
             solver.advance(X, F, U);
         }
         const double whole = (capsim::bench::now() - t1) / steps;
-        const double b = capsim::bench::median(bare);
+        const double b = m.bare;
         std::printf(
             "threads %d: bare lattice %.3f ms (%.1f MLUPS, roofline ratio %.2f); with interface %.3f ms "
             "(%.1f MLUPS, ratio %.2f): lattice %.3f ms + interface %.3f ms = %.1f%% of the lattice "
@@ -156,6 +216,7 @@ int main(int argc, char** argv) {
             1e3 * interface, 100.0 * interface / lbm, capsim::bench::goals().verdict(interface <= 0.15 * lbm),
             100.0 * (with_interface / b - 1.0), 1e3 * whole, updates / whole / 1e6,
             roofline(whole, updates, coupled_bytes));
+        print_passive(threads);
     }
     std::printf("load average at the end %s\n", capsim::bench::load_average().c_str());
     return capsim::bench::goals().finish();
