@@ -75,6 +75,11 @@ void Hdf5TimeSeries::close() {
     file_->close();
 }
 
+bool hdf5_thread_safe() {
+    hbool_t safe = 0;
+    return H5is_library_threadsafe(&safe) >= 0 && safe > 0;
+}
+
 Hdf5Recorder::Hdf5Recorder(const std::string& path)
     : path_(path)
     , file_(std::make_unique<detail::SwmrFile>(path, detail::SwmrFile::Existing::remove)) {}

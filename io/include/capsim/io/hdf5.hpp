@@ -144,6 +144,10 @@ private:
     std::unique_ptr<Impl> impl_;
 };
 
+/// Whether the HDF5 library was built thread-safe (Debian's is): only then may two threads call it at once,
+/// even on different files; the library then takes one lock around each call.
+bool hdf5_thread_safe();
+
 /// Reads a time series written by Hdf5TimeSeries: the 1-D datasets at the root, in creation order, cut
 /// to the complete rows: the length of the first column, less trailing rows where it is NaN (the fill
 /// value of a flush the writer did not finish).
