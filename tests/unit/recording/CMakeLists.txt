@@ -1,1 +1,2 @@
-capsim_add_unit_test(test_recording SOURCES test_record_schedule.cpp DEPS capsim::recording)
+capsim_add_unit_test(test_recording SOURCES test_record_schedule.cpp test_exchange_recording.cpp
+                     DEPS capsim::recording)

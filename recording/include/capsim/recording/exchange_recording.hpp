@@ -11,19 +11,21 @@
 // recorded; an array a later step lacks is a row of NaN there, and one a later step adds is named once in
 // the coupler's log and not recorded. Flushed every `flush_every` recorded steps, so that a killed run's
 // file holds everything up to its last flush (io/hdf5.hpp).
+//
+// The writes are a thread's of their own (src/writer_queue.hpp): a recorded step costs the caller a copy
+// of its messages into a bounded queue (queue_bytes; a full queue makes the caller wait), and a failure of
+// the writer is thrown by the next exchange(), flush() or close(). Where the HDF5 library is not
+// thread-safe, the caller writes each step itself, as before.
 
 #include "capsim/io/hdf5.hpp"
 #include "capsim/protocol/session.hpp"
 #include "capsim/recording/schedule.hpp"
 
+#include <cstddef>
 #include <cstdint>
 #include <deque>
-#include <map>
 #include <memory>
-#include <optional>
-#include <set>
 #include <string>
-#include <vector>
 
 namespace capsim::recording {
 
@@ -35,9 +37,28 @@ struct RecordingInfo {
     std::int64_t node_count = 0;
 };
 
+/// One step's request and reply of a role, as the recording keeps them.
+struct RecordedStep {
+    std::string role;
+    protocol::Message request;
+    protocol::Message reply;
+};
+
+namespace detail {
+class WriterQueue;
+} // namespace detail
+
 class ExchangeRecording {
 public:
-    ExchangeRecording(const std::string& path, RecordSchedule schedule, const RecordingInfo& info);
+    /// The most bytes of copied arrays waiting for the writer thread by default: about 68 recorded steps
+    /// of the paper's 4098 nodes (five N x 3 float64 arrays a step), more than the writer falls behind in
+    /// the 100 first steps of the default schedule, and few enough that the flush before a checkpoint,
+    /// which waits for them, stays well within a stop's grace (docs/running.md).
+    static constexpr std::size_t default_queue_bytes = std::size_t{32} << 20;
+
+    /// Creates the file (HDF5 errors are thrown here) and starts its writer.
+    ExchangeRecording(const std::string& path, RecordSchedule schedule, const RecordingInfo& info,
+                      std::size_t queue_bytes = default_queue_bytes);
     ~ExchangeRecording();
     ExchangeRecording(const ExchangeRecording&) = delete;
     ExchangeRecording& operator=(const ExchangeRecording&) = delete;
@@ -45,47 +66,30 @@ public:
     /// A handshake message of `role` ("hello", "setup" or "ready"), verbatim. Roles are numbered in the
     /// order of their first message; each step records them in that order.
     void handshake(const std::string& role, const std::string& name, const protocol::Message& message);
-    /// One step's request and reply of `role`, if the schedule takes the step.
+    /// One step's request and reply of `role`, if the schedule takes the step (or keeps it among the last
+    /// ones): copied before it returns, written by the writer thread. Throws the writer's failure.
     void exchange(const std::string& role, const protocol::Message& request, const protocol::Message& reply);
-    /// Writes the steps recorded so far to the disk (before a checkpoint: a run killed after it keeps every
-    /// step recorded before it). The last steps of the schedule stay buffered.
+    /// Writes the steps recorded so far to the disk and returns once they are there (before a checkpoint: a
+    /// run killed after it keeps every step recorded before it). The last steps of the schedule stay
+    /// buffered. Throws the writer's failure.
     void flush();
-    /// Writes the buffered last steps and closes the file; the destructor does the same, reporting a
-    /// failure on stderr.
+    /// Writes the queued steps and the buffered last ones and closes the file; the destructor does the
+    /// same, reporting a failure on stderr. Throws the writer's failure.
     void close();
-    /// Seconds spent in exchange() so far (the writes and flushes of the scheduled steps): the coupler's own
-    /// work, which its time split must not count as waiting for the participant whose link records.
+    /// Seconds spent in exchange() so far (copying the scheduled steps, and waiting when the writer's queue
+    /// is full): the coupler's own work, which its time split must not count as waiting for the participant
+    /// whose link records.
     double seconds() const { return seconds_; }
+    /// Whether a thread of its own writes the file (HDF5 is thread-safe), or the caller.
+    bool threaded() const;
 
 private:
-    struct Exchange {
-        std::string role;
-        protocol::Message request;
-        protocol::Message reply;
-    };
-    struct RoleLayout {
-        std::map<std::string, std::vector<std::size_t>> datasets; // path -> row shape
-        std::size_t rows = 0;
-    };
-
-    void write(const Exchange& exchange);
-    void write_buffered();
-    static std::size_t bytes_of(const Exchange& exchange);
-    /// Appends the arrays and numeric attributes of `message` under `prefix`; `seen` collects the paths.
-    void append_message(RoleLayout& layout, const std::string& prefix, const protocol::Message& message,
-                        std::set<std::string>& seen);
-    void append(RoleLayout& layout, const std::string& dataset, std::vector<std::size_t> row_shape,
-                std::span<const double> row, std::set<std::string>& seen);
-
-    io::Hdf5Recorder file_;
+    std::unique_ptr<detail::WriterQueue> writer_;
     std::string path_;
     RecordSchedule schedule_;
     std::vector<std::string> roles_;
-    std::map<std::string, RoleLayout> layouts_;
-    std::deque<Exchange> last_;
+    std::deque<RecordedStep> last_;
     std::size_t last_bytes_ = 0; ///< the bytes of the arrays in last_
-    std::set<std::string> warned_;
-    bool flushed_ = false;
     bool closed_ = false;
     double seconds_ = 0.0;
 };
