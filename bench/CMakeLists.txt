@@ -3,7 +3,7 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(cppzmq REQUIRED)
 
 capsim_add_bench(bench_membrane SOURCES bench_membrane.cpp DEPS capsim::membrane OpenMP::OpenMP_CXX)
-capsim_add_bench(bench_io SOURCES bench_io.cpp DEPS capsim::io)
+capsim_add_bench(bench_io SOURCES bench_io.cpp DEPS capsim::io capsim::recording)
 capsim_add_bench(bench_lbm SOURCES bench_lbm.cpp DEPS capsim::fluid OpenMP::OpenMP_CXX)
 capsim_add_bench(bench_ibm SOURCES bench_ibm.cpp DEPS capsim::fluid OpenMP::OpenMP_CXX)
 capsim_add_bench(bench_protocol SOURCES bench_protocol.cpp DEPS capsim::protocol cppzmq)
