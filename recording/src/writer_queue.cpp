@@ -2,7 +2,9 @@
 
 #include "capsim/core/error.hpp"
 
+#include <csignal>
 #include <iostream>
+#include <pthread.h>
 
 namespace capsim::recording::detail {
 
@@ -10,7 +12,20 @@ WriterQueue::WriterQueue(std::unique_ptr<StepWriter> writer, std::size_t capacit
     : writer_(std::move(writer))
     , capacity_bytes_(capacity_bytes) {
     if (threaded) {
-        thread_ = std::thread([this] { run(); });
+        // The stop signals stay the loop's: the coupler's handlers leave SA_RESTART off so that a signal
+        // interrupts the poll it waits in, which a signal taken by this thread would not. The thread
+        // inherits the mask it is created with.
+        sigset_t all;
+        sigset_t previous;
+        sigfillset(&all);
+        pthread_sigmask(SIG_BLOCK, &all, &previous);
+        try {
+            thread_ = std::thread([this] { run(); });
+        } catch (...) {
+            pthread_sigmask(SIG_SETMASK, &previous, nullptr);
+            throw;
+        }
+        pthread_sigmask(SIG_SETMASK, &previous, nullptr);
     }
 }
 
