@@ -118,8 +118,8 @@ std::array<double, 3> step(Setup& s, int threads) {
     std::array<std::vector<double>, 3> times;
     for (int rep = 0; rep < repetitions; ++rep) {
         const double t0 = now();
-        compute_stencils(s.g, fills, DeltaKernel::cosine, s.X, stencils, threads);
-        spread_step_forces(block, previous, stencils, s.F, clear_whole, rows, threads);
+        place_and_spread_step(block, fills, DeltaKernel::cosine, s.X, s.F, previous, stencils, clear_whole,
+                              rows, threads);
         const double t1 = now();
         interpolate_velocity(s.g, stencils, block.velocity(), s.U, threads);
         const double t2 = now();

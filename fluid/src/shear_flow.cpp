@@ -183,11 +183,11 @@ void ShearFlowSolver::advance(std::span<const double> X, std::span<const double>
     try {
         // The finest block's fills decide what a stencil may reach: the periodic wrap resolves its cells in
         // the block, the coarse-to-fine interface's ghost layer keeps the nodes 2 spacings off.
-        compute_stencils(g, blocks_->finest_fills(), config_.kernel, X, stencils_, threads);
+        place_and_spread_step(block, blocks_->finest_fills(), config_.kernel, X, F, previous_stencils_,
+                              stencils_, force_field_dirty_, forced_rows_, threads);
     } catch (const Error& error) {
         CAPSIM_VERIFY(false, "at step " << step_ + 1 << ": " << error.what() << blocks_->finest_context());
     }
-    spread_step_forces(block, previous_stencils_, stencils_, F, force_field_dirty_, forced_rows_, threads);
     force_field_dirty_ = false;
     place_inner_liquids(X);
     const auto t1 = Clock::now();

@@ -114,6 +114,15 @@ void spread_step_forces(Block& block, std::span<const NodeStencil> previous,
                         std::span<const NodeStencil> stencils, std::span<const double> forces,
                         bool clear_whole, std::vector<std::uint8_t>& forced_rows, int threads = 0);
 
+/// compute_stencils (with `fills`, no frame) and then spread_step_forces, with their results, in one
+/// parallel region: a parallel region wakes the threads, which costs tens of microseconds when they sleep
+/// between regions (docs/performance.md, "The immersed boundary"). Throws as they do, a node out of place
+/// before a force that is not finite; then nothing is cleared or spread.
+void place_and_spread_step(Block& block, const FaceFills& fills, DeltaKernel kernel,
+                           std::span<const double> positions, std::span<const double> forces,
+                           std::span<const NodeStencil> previous, std::vector<NodeStencil>& stencils,
+                           bool clear_whole, std::vector<std::uint8_t>& forced_rows, int threads = 0);
+
 /// Interpolates the velocity field (SoA, 3 * cells) at the nodes into `velocities` (3N).
 void interpolate_velocity(const BlockGeometry& geometry, std::span<const NodeStencil> stencils,
                           std::span<const double> velocity_field, std::span<double> velocities,
