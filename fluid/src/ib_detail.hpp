@@ -29,6 +29,7 @@ inline int resolve_threads(int threads) {
 // call crosses a compiled boundary.
 #pragma GCC diagnostic ignored "-Wpsabi"
 using Vec4 = double __attribute__((vector_size(32)));
+using Vec4i = std::int64_t __attribute__((vector_size(32))); // comparisons of Vec4, lane indices
 
 inline Vec4 load4(const double* p) {
     Vec4 v;
@@ -42,16 +43,18 @@ inline void store4(double* p, const Vec4& v) {
 
 /// sin(pi a / 2) and cos(pi a / 2) for a in [0, 1), from Taylor polynomials on |x| <= pi/4 around the
 /// midpoint a = 1/2 (truncation below 5e-17): the library calls would cost more than the rest of the stencil.
-inline void sin_cos_half_pi(double a, double& s, double& c) {
-    const double x = 0.5 * std::numbers::pi * (a - 0.5);
-    const double y = x * x;
-    const double sx =
+/// Real is double or Vec4 (four offsets at once, lane by lane the same operations and so the same bits).
+template <class Real>
+inline void sin_cos_half_pi(Real a, Real& s, Real& c) {
+    const Real x = 0.5 * std::numbers::pi * (a - 0.5);
+    const Real y = x * x;
+    const Real sx =
         x * (1.0 + y * (-1.0 / 6 +
                         y * (1.0 / 120 +
                              y * (-1.0 / 5040 +
                                   y * (1.0 / 362880 + y * (-1.0 / 39916800 + y * (1.0 / 6227020800.0 -
                                                                                   y / 1307674368000.0)))))));
-    const double cx =
+    const Real cx =
         1.0 +
         y * (-0.5 + y * (1.0 / 24 +
                          y * (-1.0 / 720 +
@@ -128,6 +131,14 @@ public:
         return good;
     }
 
+    /// The stencils of nodes [first, first + count) into stencils[first ...], count <= batch; returns the
+    /// first that build() would refuse, or -1. The cosine kernel's weights of a batch are computed lane by
+    /// lane in vectors (the same operations as build(), so the same bits), which makes its sines and cosines
+    /// several times cheaper than one node at a time.
+    static constexpr int batch = 8;
+    std::int64_t build_batch(DeltaKernel kernel, const double* positions, std::int64_t first, int count,
+                             NodeStencil* stencils) const;
+
 private:
     std::array<double, 3> origin_{};
     double spacing_ = 1.0;
@@ -137,6 +148,13 @@ private:
     // Per axis, the index a stencil holds for each cell index -2 ... extent + 1; cell_of_ points at index 0.
     std::array<std::vector<std::int32_t>, 3> cells_;
     std::array<const std::int32_t*, 3> cell_of_{};
+    // The numbers of each axis repeated for the lanes of build_batch (lane a + 3 l: axis a).
+    struct Lanes {
+        alignas(64) double origin[3 * batch];
+        alignas(64) double lowest[3 * batch];
+        alignas(64) double highest[3 * batch];
+        alignas(64) std::int64_t half_open[3 * batch]; // -1 where the axis' range is half-open
+    } lanes_{};
 };
 
 /// Why node n cannot be placed; only called once StencilRules::build has refused it.

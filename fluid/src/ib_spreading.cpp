@@ -263,6 +263,8 @@ void place_and_spread_step(Block& block, const FaceFills& fills, DeltaKernel ker
     stencils.resize(static_cast<std::size_t>(nodes));
     const Density d = density_of(g, forces, stencils.size(), block.force());
     const detail::StencilRules rules(g, fills, nullptr);
+    constexpr int batch = detail::StencilRules::batch;
+    const std::int64_t batches = (nodes + batch - 1) / batch;
     threads = resolve_threads(threads);
     const std::size_t planes = static_cast<std::size_t>(g.extent[2]) + 1;
     std::vector<std::int64_t> counts(static_cast<std::size_t>(threads) * planes, 0); // per thread
@@ -276,21 +278,25 @@ void place_and_spread_step(Block& block, const FaceFills& fills, DeltaKernel ker
 #pragma omp parallel num_threads(threads)
     {
         const int t = omp_get_thread_num();
-        std::int64_t* const count = counts.data() + static_cast<std::size_t>(t) * planes;
+        std::int64_t* const count_of = counts.data() + static_cast<std::size_t>(t) * planes;
 #pragma omp for schedule(static) nowait
         for (std::size_t n = 0; n < previous.size(); ++n) {
             boxes[t].add(previous[n]);
         }
 #pragma omp for schedule(static) reduction(min : bad, bad_force)
-        for (std::int64_t n = 0; n < nodes; ++n) {
-            const double* F = forces.data() + 3 * n;
-            if (!(std::isfinite(F[0]) && std::isfinite(F[1]) && std::isfinite(F[2]))) {
-                bad_force = std::min(bad_force, n);
-            }
-            if (rules.build(kernel, positions.data() + 3 * n, stencils[n])) {
-                ++count[stencils[n].iz[1] + 1];
-            } else {
-                bad = std::min(bad, n);
+        for (std::int64_t b = 0; b < batches; ++b) {
+            const auto count = static_cast<int>(std::min<std::int64_t>(batch, nodes - b * batch));
+            const std::int64_t refused =
+                rules.build_batch(kernel, positions.data(), b * batch, count, stencils.data());
+            bad = refused >= 0 ? std::min(bad, refused) : bad;
+            for (std::int64_t n = b * batch; n < b * batch + count; ++n) {
+                const double* F = forces.data() + 3 * n;
+                if (!(std::isfinite(F[0]) && std::isfinite(F[1]) && std::isfinite(F[2]))) {
+                    bad_force = std::min(bad_force, n);
+                }
+                if (refused < 0) {
+                    ++count_of[stencils[n].iz[1] + 1];
+                }
             }
         }
         // The stencils are all known here (the loop's barrier): the split of the planes by them.

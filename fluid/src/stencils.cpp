@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numbers>
 #include <omp.h>
@@ -126,6 +127,77 @@ StencilRules::StencilRules(const BlockGeometry& g, const FaceFills& fills, const
         }
         cell_of_[a] = cells_[a].data() + half;
     }
+    for (int l = 0; l < 3 * batch; ++l) {
+        lanes_.origin[l] = origin_[l % 3];
+        lanes_.lowest[l] = lowest_[l % 3];
+        lanes_.highest[l] = highest_[l % 3];
+        lanes_.half_open[l] = half_open_[l % 3] ? -1 : 0;
+    }
+}
+
+std::int64_t StencilRules::build_batch(DeltaKernel kernel, const double* positions, std::int64_t first,
+                                       int count, NodeStencil* stencils) const {
+    std::int64_t refused = -1;
+    if (kernel != DeltaKernel::cosine) {
+        for (int l = count - 1; l >= 0; --l) {
+            refused = build(kernel, positions + 3 * (first + l), stencils[first + l]) ? refused : first + l;
+        }
+        return refused;
+    }
+    // Lane a + 3 l holds axis a of node first + l. Lanes beyond `count` repeat the last node; a node out of
+    // place (or NaN) takes the offset of 0.5 in place of its own, so that every lane's floor and
+    // conversion are defined.
+    constexpr int lanes = 3 * batch;
+    alignas(64) double w[4][lanes];
+    alignas(64) std::int32_t base[lanes];
+    alignas(64) std::int32_t inside[lanes];
+    alignas(64) double x[lanes];
+    for (int l = 0; l < lanes; ++l) {
+        x[l] = positions[3 * first + std::min(l, 3 * count - 3 + l % 3)];
+    }
+    // build()'s arithmetic in vectors of four lanes; floor(sn) from the truncation, exact for these
+    // magnitudes (a -0 floor would become +0, which only changes the sign of a zero offset a, and a enters
+    // the weights only through a - 0.5).
+    for (int l = 0; l < lanes; l += 4) {
+        const Vec4 ta = (load4(x + l) - load4(lanes_.origin + l)) / spacing_;
+        const Vec4 highest = load4(lanes_.highest + l);
+        Vec4i open;
+        std::memcpy(&open, lanes_.half_open + l, sizeof open);
+        const Vec4i in = (ta >= load4(lanes_.lowest + l)) & (ta <= highest) & ~((ta == highest) & open);
+        const Vec4 sn = in ? ta - 0.5 : Vec4{0.5, 0.5, 0.5, 0.5};
+        const Vec4 truncated = __builtin_convertvector(__builtin_convertvector(sn, Vec4i), Vec4);
+        const Vec4 fl = sn < truncated ? truncated - 1.0 : truncated;
+        Vec4 sine;
+        Vec4 cosine;
+        sin_cos_half_pi(sn - fl, sine, cosine);
+        store4(w[0] + l, 0.25 * (1.0 - sine));
+        store4(w[1] + l, 0.25 * (1.0 + cosine));
+        store4(w[2] + l, 0.25 * (1.0 + sine));
+        store4(w[3] + l, 0.25 * (1.0 - cosine));
+        const Vec4i b = __builtin_convertvector(fl, Vec4i) - 1;
+        for (int m = 0; m < 4; ++m) {
+            base[l + m] = static_cast<std::int32_t>(b[m]);
+            inside[l + m] = in[m] != 0 ? 1 : 0;
+        }
+    }
+    for (int l = count - 1; l >= 0; --l) {
+        NodeStencil& s = stencils[first + l];
+        bool good = true;
+        for (int a = 0; a < 3; ++a) {
+            std::array<std::int32_t, 4>& idx = a == 0 ? s.ix : (a == 1 ? s.iy : s.iz);
+            std::array<double, 4>& wa = a == 0 ? s.wx : (a == 1 ? s.wy : s.wz);
+            const int lane = a + 3 * l;
+            good = good && inside[lane] != 0;
+            for (int m = 0; m < 4 && good; ++m) {
+                const std::int32_t i = cell_of_[a][base[lane] + m];
+                good = i >= 0;
+                idx[m] = i;
+                wa[m] = w[m][lane];
+            }
+        }
+        refused = good ? refused : first + l;
+    }
+    return refused;
 }
 
 } // namespace detail
@@ -143,11 +215,14 @@ void compute_stencils(const BlockGeometry& g, const FaceFills& fills, DeltaKerne
     const detail::StencilRules rules(g, fills, frame);
     // A node out of place, or one whose cells beyond a face another block owns (with no frame), is `bad`.
     std::int64_t bad = std::numeric_limits<std::int64_t>::max();
+    constexpr int batch = detail::StencilRules::batch;
+    const std::int64_t batches = (nodes + batch - 1) / batch;
 #pragma omp parallel for schedule(static) num_threads(detail::resolve_threads(threads)) reduction(min : bad)
-    for (std::int64_t n = 0; n < nodes; ++n) {
-        if (!rules.build(kernel, positions.data() + 3 * n, stencils[n])) {
-            bad = std::min(bad, n);
-        }
+    for (std::int64_t b = 0; b < batches; ++b) {
+        const auto count = static_cast<int>(std::min<std::int64_t>(batch, nodes - b * batch));
+        const std::int64_t refused =
+            rules.build_batch(kernel, positions.data(), b * batch, count, stencils.data());
+        bad = refused >= 0 ? std::min(bad, refused) : bad;
     }
     if (bad != std::numeric_limits<std::int64_t>::max()) {
         detail::refuse_node(g, fills, positions, bad);
