@@ -11,6 +11,9 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#if defined(__FMA__)
+#include <immintrin.h>
+#endif
 #include <numbers>
 #include <omp.h>
 #include <span>
@@ -39,6 +42,17 @@ inline Vec4 load4(const double* p) {
 
 inline void store4(double* p, const Vec4& v) {
     std::memcpy(p, &v, sizeof v);
+}
+
+/// c + a b as the compiler contracts the scalar `c += a * b` of the sums it stands for: one fused
+/// multiply-add where the target has one. GCC does not contract a loop-carried 256-bit sum on AMD cores
+/// (its tuning avoids such FMA chains), so the vector sums that must match scalar ones say it.
+inline Vec4 multiply_add(const Vec4& a, const Vec4& b, const Vec4& c) {
+#if defined(__FMA__)
+    return _mm256_fmadd_pd(a, b, c);
+#else
+    return c + a * b;
+#endif
 }
 
 /// sin(pi a / 2) and cos(pi a / 2) for a in [0, 1), from Taylor polynomials on |x| <= pi/4 around the

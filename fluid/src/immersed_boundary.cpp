@@ -19,10 +19,6 @@ using detail::load4;
 using detail::resolve_threads;
 using detail::Vec4;
 
-inline double sum4(const Vec4& v) {
-    return (v[0] + v[1]) + (v[2] + v[3]);
-}
-
 } // namespace
 
 namespace {
@@ -92,6 +88,68 @@ void check_forces_finite(std::span<const double> forces) {
 
 namespace {
 
+/// The velocity field's three components and the block's row lengths.
+struct Velocity {
+    const double* ux;
+    const double* uy;
+    const double* uz;
+    std::int64_t nx, ny;
+};
+
+/// A stencil whose x cells are neighbours in memory: its 16 rows, each four neighbouring cells taken as one
+/// vector per component. Each row's three sums (v0 + v1) + (v2 + v3) of the weighted cells come out in one
+/// vector (x, y, z, z) by two rounds of pairwise adds across the three vectors, and U += wyz r adds them
+/// to the three components at once: per component the arithmetic of interpolate_cells' scalar sums.
+Vec4 interpolate_rows(const Velocity& u, const NodeStencil& s) {
+    const Vec4 wx = load4(s.wx.data());
+    Vec4 U{0.0, 0.0, 0.0, 0.0};
+    for (int c = 0; c < 4; ++c) {
+        for (int b = 0; b < 4; ++b) {
+            const std::int64_t cell = (s.iy[b] + u.ny * s.iz[c]) * u.nx + s.ix[0];
+            const double w = s.wy[b] * s.wz[c];
+            const Vec4 wyz{w, w, w, w};
+            const Vec4 px = wx * load4(u.ux + cell);
+            const Vec4 py = wx * load4(u.uy + cell);
+            const Vec4 pz = wx * load4(u.uz + cell);
+            // (px0 + px1, py0 + py1, px2 + px3, py2 + py3) and (pz0 + pz1, pz1 + pz0, pz2 + pz3, pz3 + pz2)
+            const Vec4 xy =
+                __builtin_shufflevector(px, py, 0, 4, 2, 6) + __builtin_shufflevector(px, py, 1, 5, 3, 7);
+            const Vec4 zz = pz + __builtin_shufflevector(pz, pz, 1, 0, 3, 2);
+            const Vec4 r =
+                __builtin_shufflevector(xy, zz, 0, 1, 4, 5) + __builtin_shufflevector(xy, zz, 2, 3, 6, 7);
+            U = detail::multiply_add(wyz, r, U);
+        }
+    }
+    return U;
+}
+
+/// Any stencil (a wrapped one, or one across a frame's x face), cell by cell.
+void interpolate_cells(const Velocity& u, const NodeStencil& s, double* U) {
+    double Ux = 0.0;
+    double Uy = 0.0;
+    double Uz = 0.0;
+    for (int c = 0; c < 4; ++c) {
+        for (int b = 0; b < 4; ++b) {
+            const std::int64_t row = (s.iy[b] + u.ny * s.iz[c]) * u.nx;
+            const double wyz = s.wy[b] * s.wz[c];
+            double rx = 0.0;
+            double ry = 0.0;
+            double rz = 0.0;
+            for (int a = 0; a < 4; ++a) {
+                rx += s.wx[a] * u.ux[row + s.ix[a]];
+                ry += s.wx[a] * u.uy[row + s.ix[a]];
+                rz += s.wx[a] * u.uz[row + s.ix[a]];
+            }
+            Ux += wyz * rx;
+            Uy += wyz * ry;
+            Uz += wyz * rz;
+        }
+    }
+    U[0] = Ux;
+    U[1] = Uy;
+    U[2] = Uz;
+}
+
 template <class Contiguous>
 void interpolate_with(const BlockGeometry& g, std::span<const NodeStencil> stencils,
                       std::span<const double> velocity_field, std::span<double> velocities, int threads,
@@ -108,40 +166,18 @@ void interpolate_with(const BlockGeometry& g, std::span<const NodeStencil> stenc
     const double* const uy = ux + cells;
     const double* const uz = uy + cells;
     const auto nodes = static_cast<std::int64_t>(stencils.size());
+    const Velocity u{ux, uy, uz, nx, ny};
 #pragma omp parallel for schedule(static) num_threads(resolve_threads(threads))
     for (std::int64_t n = 0; n < nodes; ++n) {
         const NodeStencil& s = stencils[n];
-        const bool contiguous = is_contiguous(s);
-        double Ux = 0.0;
-        double Uy = 0.0;
-        double Uz = 0.0;
-        for (int c = 0; c < 4; ++c) {
-            for (int b = 0; b < 4; ++b) {
-                const std::int64_t row = (s.iy[b] + ny * s.iz[c]) * nx;
-                const double wyz = s.wy[b] * s.wz[c];
-                double rx = 0.0;
-                double ry = 0.0;
-                double rz = 0.0;
-                if (contiguous) { // four neighbouring cells as one vector
-                    const Vec4 wx = load4(s.wx.data());
-                    rx = sum4(wx * load4(ux + row + s.ix[0]));
-                    ry = sum4(wx * load4(uy + row + s.ix[0]));
-                    rz = sum4(wx * load4(uz + row + s.ix[0]));
-                } else {
-                    for (int a = 0; a < 4; ++a) {
-                        rx += s.wx[a] * ux[row + s.ix[a]];
-                        ry += s.wx[a] * uy[row + s.ix[a]];
-                        rz += s.wx[a] * uz[row + s.ix[a]];
-                    }
-                }
-                Ux += wyz * rx;
-                Uy += wyz * ry;
-                Uz += wyz * rz;
-            }
+        if (is_contiguous(s)) {
+            const Vec4 U = interpolate_rows(u, s);
+            velocities[3 * n] = U[0];
+            velocities[3 * n + 1] = U[1];
+            velocities[3 * n + 2] = U[2];
+        } else {
+            interpolate_cells(u, s, velocities.data() + 3 * n);
         }
-        velocities[3 * n] = Ux;
-        velocities[3 * n + 1] = Uy;
-        velocities[3 * n + 2] = Uz;
     }
 }
 
