@@ -79,12 +79,16 @@ Density density_of(const BlockGeometry& g, std::span<const double> forces, std::
 /// The calling thread's share of spreading: every (y, z) row of every stencil that lies in planes [lo, hi),
 /// in node order; with `rows`, flags each of those rows (one flag per row j + ny k).
 template <class Contiguous>
-void spread_planes(const Density& d, std::span<const NodeStencil> stencils, const double* forces, int lo,
-                   int hi, Contiguous contiguous, std::uint8_t* rows) {
+void spread_planes(const Density& density, std::span<const NodeStencil> stencils, const double* forces,
+                   int lo, int hi, Contiguous contiguous, std::uint8_t* rows) {
+    // Local copies of the block's numbers and of each stencil: the stores into the field (and the row
+    // flags, which may alias anything) would otherwise make the compiler reload them for every row.
+    const Density d = density;
     const auto nodes = static_cast<std::int64_t>(stencils.size());
     for (std::int64_t n = 0; n < nodes && lo < hi; ++n) {
-        const NodeStencil& s = stencils[n];
+        const NodeStencil s = stencils[n];
         const bool vector = contiguous(s);
+        const double F[3] = {forces[3 * n], forces[3 * n + 1], forces[3 * n + 2]};
         for (int c = 0; c < 4; ++c) {
             if (s.iz[c] < lo || s.iz[c] >= hi) {
                 continue;
@@ -96,9 +100,9 @@ void spread_planes(const Density& d, std::span<const NodeStencil> stencils, cons
                 }
                 const std::int64_t row = row_index * d.nx;
                 const double w = s.wy[b] * s.wz[c] * d.inv_volume;
-                const double Fx = forces[3 * n] * w;
-                const double Fy = forces[3 * n + 1] * w;
-                const double Fz = forces[3 * n + 2] * w;
+                const double Fx = F[0] * w;
+                const double Fy = F[1] * w;
+                const double Fz = F[2] * w;
                 if (vector) { // four neighbouring cells as one vector
                     const Vec4 wx = load4(s.wx.data());
                     double* p = d.fx + row + s.ix[0];
