@@ -1,12 +1,14 @@
 // The immersed-boundary operators (eqs. 5-7): kernel moments, conservation, exactness, adjointness, errors.
 
 #include "capsim/core/error.hpp"
+#include "capsim/fluid/ghost_fill.hpp"
 #include "capsim/fluid/immersed_boundary.hpp"
 #include "capsim/protocol/session.hpp"
 
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstring>
 #include <numbers>
 #include <random>
 
@@ -262,6 +264,55 @@ TEST_CASE("Nodes too close to a wall, outside the block or with bad values are r
     const std::vector<double> short_force = {0, 0, 0};
     CHECK_THROWS_WITH(spread_forces(g, stencils, short_force, field),
                       Catch::Contains("nodal forces have 3 values"));
+}
+
+TEST_CASE("place_and_spread_step gives the stencils, force, rows and refusals of the calls it stands for") {
+    // Bitwise at 1, 2 and 3 threads, both kernels, with stencils across the periodic faces x and y.
+    const BlockGeometry g{{9, 8, 10}, {0, 0, 0}, 1.0};
+    const BlockFaces faces = shear_faces({0, 0, 0}, {0, 0, 0});
+    const FaceFills fills = default_fills(faces);
+    std::mt19937 rng(5);
+    for (const DeltaKernel kernel : {DeltaKernel::cosine, DeltaKernel::peskin4}) {
+        for (int threads = 1; threads <= 3; ++threads) {
+            Block calls(g, faces, 1.0, 1);
+            Block fused(g, faces, 1.0, 1);
+            std::vector<NodeStencil> previous;
+            std::vector<NodeStencil> stencils;
+            std::vector<NodeStencil> fused_stencils;
+            std::vector<std::uint8_t> rows;
+            std::vector<std::uint8_t> fused_rows;
+            for (int step = 0; step < 3; ++step) {
+                const auto X = random_positions(rng, 50 + 30 * step, {0, 0, 2}, {9 - 1e-9, 8 - 1e-9, 8});
+                std::vector<double> F(X.size());
+                for (double& f : F) {
+                    f = std::uniform_real_distribution<double>(-1, 1)(rng);
+                }
+                compute_stencils(g, fills, kernel, X, stencils, threads);
+                spread_step_forces(calls, previous, stencils, F, step == 0, rows, threads);
+                place_and_spread_step(fused, fills, kernel, X, F, previous, fused_stencils, step == 0,
+                                      fused_rows, threads);
+                REQUIRE(fused_stencils.size() == stencils.size());
+                CHECK(std::memcmp(fused_stencils.data(), stencils.data(),
+                                  stencils.size() * sizeof(NodeStencil)) == 0);
+                CHECK(fused_rows == rows);
+                CHECK(std::memcmp(fused.force().data(), calls.force().data(), calls.force().size_bytes()) ==
+                      0);
+                previous = stencils;
+            }
+        }
+    }
+    Block block(g, faces, 1.0, 1);
+    std::vector<NodeStencil> stencils;
+    std::vector<std::uint8_t> rows;
+    const std::vector<double> X = {4, 4, 5, 4, 4, 1.5};
+    const std::vector<double> F = {0, 0, 0, 1, std::numeric_limits<double>::infinity(), 0};
+    CHECK_THROWS_WITH(
+        place_and_spread_step(block, fills, DeltaKernel::cosine, X, F, {}, stencils, false, rows),
+        Catch::Contains("node 1 at (4, 4, 1.5)"));
+    const std::vector<double> in_place = {4, 4, 5, 4, 4, 5};
+    CHECK_THROWS_WITH(
+        place_and_spread_step(block, fills, DeltaKernel::cosine, in_place, F, {}, stencils, false, rows),
+        Catch::Contains("nodal force on immersed-boundary node 1 is (1, inf, 0)"));
 }
 
 TEST_CASE("Every kernel has its names once, and the paper's kernel is the one the protocol expects") {
