@@ -8,6 +8,7 @@
 #include "capsim/protocol/population_precisions.hpp"
 #include "capsim/protocol/role.hpp"
 #include "capsim/protocol/setup_messages.hpp"
+#include "capsim/recording/exchange_recording.hpp"
 
 #include <cmath>
 #include <limits>
@@ -72,13 +73,16 @@ void check_memory(const CaseConfig& config, DerivedParameters& derived, std::opt
     // What the membrane nodes take in the three processes, measured (VmHWM) on a suspension of 83 capsules,
     // 53,286 nodes, against one capsule of 642 in the same box: per node about 1.5 KiB in the coupler (its
     // arrays, the diagnostics, the start-up checks), 2.5 KiB more with the exchange recording's buffers,
-    // 0.5 KiB in capsim's membrane and 0.4 KiB in capsim's fluid (its stencils). The coupler always runs on
-    // this host; a participant of another program is not judged.
+    // 0.5 KiB in capsim's membrane and 0.4 KiB in capsim's fluid (its stencils); and the recording's queue of
+    // steps for its writer thread, at most its bound. The coupler always runs on this host; a participant of
+    // another program is not judged.
     constexpr double kib = 1024.0;
     const double per_node = 1.5 * kib + (config.record.enabled ? 2.5 * kib : 0.0) +
                             (config.membrane.command.empty() ? 0.5 * kib : 0.0) +
                             (config.fluid.command.empty() ? 0.4 * kib : 0.0);
-    const double nodes_need = per_node * static_cast<double>(derived.node_count);
+    const double queue =
+        config.record.enabled ? static_cast<double>(recording::ExchangeRecording::default_queue_bytes) : 0.0;
+    const double nodes_need = per_node * static_cast<double>(derived.node_count) + queue;
     // The launcher starts capsim's fluid on this host whatever the transport (a tcp host that is not loopback
     // only makes the endpoints reachable from elsewhere): its memory is this machine's. Another program in
     // [fluid] command may run anywhere and allocate anything: not judged.
@@ -99,19 +103,23 @@ void check_memory(const CaseConfig& config, DerivedParameters& derived, std::opt
                                     grid);
     }
     const double need = fluid_need + nodes_need;
+    const std::string queue_text = queue > 0
+                                       ? ", with the recording's queue of steps for its writer, at most " +
+                                             std::to_string(static_cast<long>(queue / (kib * kib))) + " MiB"
+                                       : "";
     char text[768];
     std::snprintf(
         text, sizeof text,
         "the fluid needs %.3g GiB for its lattice (%.4g million nodes, %.0f bytes each%s) and the capsules' "
         "%zu "
-        "membrane nodes %.3g GiB (about %.1f KiB each in the coupler and the participants), and this machine "
-        "has %.3g GiB available now (MemAvailable)",
+        "membrane nodes %.3g GiB (about %.1f KiB each in the coupler and the participants%s), and this "
+        "machine has %.3g GiB available now (MemAvailable)",
         fluid_need / gib, (derived.coarse_cells + derived.fine_cells) / 1e6, derived.fluid_bytes_per_node,
         ranks
             ? "; on its ranks with their ghost layers and frames, and the whole lattice again in rank 0 at a "
               "checkpoint"
             : "",
-        derived.node_count, nodes_need / gib, per_node / kib, *available / gib);
+        derived.node_count, nodes_need / gib, per_node / kib, queue_text.c_str(), *available / gib);
     CAPSIM_VERIFY(
         need <= *available,
         text << (fluid_need >= nodes_need

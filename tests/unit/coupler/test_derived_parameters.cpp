@@ -3,6 +3,7 @@
 #include "capsim/coupler/derived_parameters.hpp"
 #include "capsim/fluid/rank_grid.hpp"
 #include "capsim/membrane/mesh.hpp"
+#include "capsim/recording/exchange_recording.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -165,7 +166,10 @@ TEST_CASE("a fluid larger than the memory available is refused before anything i
     c.transport.host = "10.0.0.7";
     CHECK_THROWS_WITH(check_memory(c, d, 0.1 * need), Catch::Contains("the fluid needs"));
     c.fluid.command = "ssh big-host capsim-fluid"; // another program, wherever it runs: not judged
-    CHECK_NOTHROW(check_memory(c, d, 0.1 * need));
+    // (the coupler's own need stays: the nodes, and the recording's queue at its bound)
+    const double queue = static_cast<double>(capsim::recording::ExchangeRecording::default_queue_bytes);
+    CHECK_THROWS_WITH(check_memory(c, d, 0.1 * need), Catch::Contains("at most 32 MiB"));
+    CHECK_NOTHROW(check_memory(c, d, 0.1 * need + queue));
     // The membrane nodes of many capsules: 40 million nodes (a suspension of 15,600 capsules of 2562) need
     // about 190 GiB at the measured 4.9 KiB per node with capsim's membrane and fluid and the recording.
     c.fluid.command.clear();
