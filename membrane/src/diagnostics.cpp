@@ -21,8 +21,12 @@ void verify_arrays(std::span<const double> x, std::span<const std::int32_t> tria
                   "membrane triangles have " << triangles.size() << " indices, not 3 per triangle");
     const auto n = static_cast<std::int64_t>(x.size() / 3);
     // The bounds first (a vectorised pass: the coupler checks every step), the culprit only when they fail.
-    const auto [lowest, highest] = std::minmax_element(triangles.begin(), triangles.end());
-    if (*lowest >= 0 && *highest < n) {
+    std::int32_t lowest = 0, highest = 0;
+    for (const std::int32_t t : triangles) { // values, not positions (minmax_element): a vector loop
+        lowest = std::min(lowest, t);
+        highest = std::max(highest, t);
+    }
+    if (lowest >= 0 && highest < n) {
         return;
     }
     for (std::size_t i = 0; i < triangles.size(); ++i) {
