@@ -1,19 +1,23 @@
-// The coupled step against the bare lattice, in one run, for the default case (two grids,
-// a/dx_f = 8, 2562 nodes) and the paper's sphere case (two grids, a/dx_f = 12, 4098 nodes), at 2 threads:
+// The coupled step at the paper's size and beside it the bare lattice, in one run, for the default case (two
+// grids, a/dx_f = 8, 2562 nodes) and the paper's sphere case (two grids, a/dx_f = 12, 4098 nodes), at 2
+// threads:
 //   - bare: the lattice steps alone (coarse and fine collide-stream, no interface, no forcing);
 //   - fluid: the fluid participant's whole step (ShearFlowSolver::advance: stencils, spreading, both
 //     blocks, the interface, interpolation) with a capsule's nodes and forces, in this process (libgomp's
 //     default: threads spin a while after a region) and in one whose threads sleep at once (PASSIVE, the
 //     launcher's policy for the three processes);
 //   - coupled: the whole coupling step through the real three processes (./capsim run of the case cut to
-//     about 2000 steps), from the run's timing.txt, with its split.
-// Printed in ms per coupling step and MLUPS, beside the goals of docs/performance.md: the coupled step <= 1.3
-// x the bare step, with what stands between them (the parts outside the fluid, the fluid's immersed boundary
-// and interface, its lattice beyond the bare one), and the exchange wait <= 2 x the bare ZeroMQ round trip of
-// the same bytes (bare_zeromq.hpp), measured in this run after each coupled run.
-// Each case in double and in single-precision populations (numerics.precision, docs/fluid.md), with the
-// speed-up of single over double of each of the three.
+//     about 2000 steps, with the paper's case file's diagnostics every 40 steps), from the run's timing.txt,
+//     with its split.
+// The paper's case in double precision carries the goals of docs/performance.md, each part beside its own:
+// the immersed boundary <= 0.30 ms, the interface <= 0.15 ms, the coupler <= 0.10 ms and the exchange wait
+// <= 0.25 ms per step, and the paper's run to kt = 8 (69,120 steps) projected from the coupled step <= 180 s.
+// Beside them, as figures: the bare ZeroMQ round trip of the same bytes (bare_zeromq.hpp), measured after
+// each coupled run, and the coupled step over the bare lattice (a goal no longer: three processes taking
+// turns on two cores cannot reach 1.3 x). Each case in double and in single-precision populations
+// (numerics.precision, docs/fluid.md), with the speed-up of single over double of each of the three.
 
+#include "bare_futex.hpp"
 #include "bare_zeromq.hpp"
 #include "bench_util.hpp"
 #include "capsim_runs.hpp"
@@ -118,6 +122,8 @@ FluidStep fluid_step(const Case& c) {
 /// `tables` after its last one.
 std::string coupled_run(const Case& c, const std::filesystem::path& dir, const std::string& environment = "",
                         const std::string& numerics = "", const std::string& tables = "") {
+    // The paper's case file writes a diagnostics row every 40 steps (cases/two-grids/sphere-nh-G0.05.toml);
+    // its snapshots, every 0.5 and 2 kt, fall outside these 2000 steps.
     std::filesystem::create_directories(dir);
     const double k = shear_rate(c.radius);
     const double kt_end = 2000 * k; // about 2000 coupling steps
@@ -129,7 +135,7 @@ std::string coupled_run(const Case& c, const std::filesystem::path& dir, const s
         << "\ntau = 1.0\nrefinement = [3, 7]\nprecision = \"" << population_precision_name(c.precision)
         << "\"\n"
         << numerics
-        << "\n[output]\ndiagnostics_every = 100\n"
+        << "\n[output]\ndiagnostics_every = 40\n"
            "flush_every = 1000\nsurface_every_kt = 1000\nfluid_every_kt = 1000\n"
            // Not the first 100 steps in exchange.h5 (the default): writing them costs about 0.7 s once per
            // run, which a run of 70,000 steps spreads thinly but these 2000 steps would carry as 0.35 ms
@@ -171,6 +177,33 @@ double fluid_step_passive(int index) {
         pclose(pipe);
     }
     return ms;
+}
+
+constexpr int paper_index = 2;
+static_assert(cases[paper_index].radius == 12 && cases[paper_index].precision == dp,
+              "the goals are the paper's case's, in double precision");
+constexpr double paper_steps = 69120; // kt = 8 at k = Re nu / a^2 = 0.1 (1/6) / 144
+
+/// The goals of the paper's case, each part of its coupled step beside its own (docs/performance.md,
+/// "bench_coupled"), and the whole run to kt = 8 projected from the step.
+void paper_goals(const capsim::bench::StepSplit& split) {
+    auto& goals = capsim::bench::goals();
+    const struct {
+        const char* part;
+        double ms, goal;
+    } parts[] = {{"immersed boundary", split.immersed_boundary, 0.30},
+                 {"interface", split.interface, 0.15},
+                 {"coupler", split.coupler, 0.10},
+                 {"exchange wait (both exchanges)", split.exchange, 0.25}};
+    for (const auto& p : parts) {
+        std::printf("  goal %-31s <= %.2f ms per step: %.3f ms, %s\n", p.part, p.goal, p.ms,
+                    goals.verdict(p.ms <= p.goal));
+    }
+    const double projected = paper_steps * split.total / 1e3;
+    std::printf(
+        "  goal the paper's case to kt 8 (%.0f steps) <= 180 s: projected %.0f s from the step (%.3f ms), "
+        "%s; the snapshots and recorded steps of a whole run are not in it (bench_io prices them)\n",
+        paper_steps, projected, split.total, goals.verdict(projected <= 180.0));
 }
 
 } // namespace
@@ -224,24 +257,21 @@ int main(int argc, char** argv) {
             c.name, c.radius, c.nodes, updates, bare, updates / bare / 1e3, fluid, updates / fluid / 1e3,
             fluid / bare, alone.split.immersed_boundary, alone.split.lattice, alone.split.interface,
             fluid_passive, coupled, updates / coupled / 1e3, timing.c_str());
-        // What stands between the coupled step and the bare lattice, in units of the bare step: the serial
-        // parts outside the fluid (the membrane, the exchanges, the coupler's own work), then the fluid's
-        // immersed boundary and interface, then what the fluid's lattice takes beyond the bare one.
-        const double outside = split->membrane + split->exchange + split->coupler;
         const double exchange = split->exchange / 2; // two exchanges per step: membrane, fluid
         std::printf(
-            "  goal coupled <= 1.3 x bare: %.2f x, %s; beyond the bare lattice: membrane + exchange "
-            "wait + coupler %.3f ms (%.2f x bare), the fluid's immersed boundary + interface %.3f ms "
-            "(%.2f x), its lattice beyond the bare one %.3f ms (%.2f x), the rest of its step %.3f ms\n",
-            coupled / bare, capsim::bench::goals().verdict(coupled / bare <= 1.3), outside, outside / bare,
-            split->immersed_boundary + split->interface, (split->immersed_boundary + split->interface) / bare,
-            split->lattice - bare, (split->lattice - bare) / bare,
-            split->fluid - split->immersed_boundary - split->lattice - split->interface);
-        std::printf(
-            "  goal exchange wait <= 2 x the bare ZeroMQ round trip: %.3f ms per exchange against %.3f "
-            "ms for the same bytes between two idle processes, measured now: %.2f x, %s\n",
-            exchange, round_trip, exchange / round_trip,
-            capsim::bench::goals().verdict(exchange <= 2 * round_trip));
+            "  coupled over the bare lattice %.2f x; exchange wait %.3f ms per exchange against %.3f ms "
+            "for a bare ZeroMQ round trip of the same bytes between two idle processes, measured now\n",
+            coupled / bare, exchange, round_trip);
+        if (index == paper_index) {
+            paper_goals(*split);
+            // What the passing alone costs: four one-way messages a step, each through two I/O threads.
+            const double zeromq = bare_round_trip(scratch / "bare-small", 1);
+            const double futex = 1e3 * capsim::bench::median(capsim::bench::bare_futex_round_trips(2000));
+            std::printf(
+                "  the passing alone, measured now: a ZeroMQ round trip of 48 bytes %.3f ms (two a step: "
+                "%.3f ms), a futex round trip through shared memory %.3f ms\n",
+                zeromq, 2 * zeromq, futex);
+        }
         if (c.precision == sp && last_double[2] > 0) {
             std::printf(
                 "  single over double: bare %.2f x, fluid participant %.2f x, coupled %.2f x faster\n",

@@ -29,8 +29,9 @@ namespace {
 
 // The paper-size coupled step (the sphere of 4098 nodes in its two-grid box) as bench_coupled measured it
 // on the 2-core development VM, in ms: the recording's goal is a share of it. Measure it again with
-// `./capsim bench coupled` when the host or the step changes (docs/performance.md).
-constexpr double paper_coupled_step_ms = 5.1;
+// `./capsim bench coupled` when the host or the step changes (docs/performance.md: 3.0 ms on a quiet
+// machine, 5.1 ms on a slower host the same day).
+constexpr double paper_coupled_step_ms = 3.0;
 // A recorded step may cost the loop at most this share of a coupled step.
 constexpr double recording_share_goal = 0.10;
 
