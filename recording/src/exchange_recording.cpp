@@ -1,5 +1,6 @@
 #include "capsim/recording/exchange_recording.hpp"
 
+#include "copy_buffers.hpp"
 #include "step_writer.hpp"
 #include "writer_queue.hpp"
 
@@ -26,6 +27,8 @@ ExchangeRecording::ExchangeRecording(const std::string& path, RecordSchedule sch
                                      const RecordingInfo& info, std::size_t queue_bytes)
     : writer_(std::make_unique<detail::WriterQueue>(
           std::make_unique<detail::StepWriter>(path, schedule, info), queue_bytes, io::hdf5_thread_safe()))
+    , buffers_(detail::CopyBuffers::make(queue_bytes,
+                                         3 * sizeof(double) * static_cast<std::size_t>(info.node_count)))
     , path_(path)
     , schedule_(schedule) {}
 
@@ -46,7 +49,7 @@ void ExchangeRecording::handshake(const std::string& role, const std::string& na
     if (std::find(roles_.begin(), roles_.end(), role) == roles_.end()) {
         roles_.push_back(role);
     }
-    writer_->handshake(role, name, detail::owned_copy(message));
+    writer_->handshake(role, name, detail::owned_copy(message, *buffers_));
 }
 
 void ExchangeRecording::exchange(const std::string& role, const protocol::Message& request,
@@ -70,11 +73,11 @@ void ExchangeRecording::exchange(const std::string& role, const protocol::Messag
         if (std::find(roles_.begin(), roles_.end(), role) == roles_.end()) {
             roles_.push_back(role);
         }
-        writer_->write({role, detail::owned_copy(request), detail::owned_copy(reply)});
+        writer_->write({role, detail::owned_copy(request, *buffers_), detail::owned_copy(reply, *buffers_)});
         return;
     }
     if (schedule_.enabled && schedule_.last > 0) {
-        last_.push_back({role, detail::owned_copy(request), detail::owned_copy(reply)});
+        last_.push_back({role, detail::owned_copy(request, *buffers_), detail::owned_copy(reply, *buffers_)});
         last_bytes_ += detail::bytes_of(last_.back());
         // record.last steps, and never more than the budget verify_last_steps_fit checked them against (a
         // surface step's tensions add arrays): the memory of the ring is bounded either way.

@@ -1,5 +1,7 @@
 #include "step_writer.hpp"
 
+#include "copy_buffers.hpp"
+
 #include "capsim/core/build_info.hpp"
 #include "capsim/core/error.hpp"
 #include "capsim/recording/layout.hpp"
@@ -45,19 +47,17 @@ std::size_t bytes_of(const RecordedStep& exchange) {
     return bytes_of(exchange.request) + bytes_of(exchange.reply);
 }
 
-protocol::Message owned_copy(const protocol::Message& message) {
+protocol::Message owned_copy(const protocol::Message& message, CopyBuffers& buffers) {
     protocol::Message copy(message.type(), message.step(), message.time());
     for (const auto& [key, value] : message.attributes()) {
         copy.set(key, value);
     }
     for (const protocol::Array& a : message.arrays()) {
-        if (a.dtype() == protocol::Dtype::int32) {
-            copy.add(protocol::Array(a.name(), std::vector<std::int32_t>(a.i32().begin(), a.i32().end()),
-                                     a.rows(), a.cols()));
-        } else {
-            copy.add(protocol::Array(a.name(), std::vector<double>(a.f64().begin(), a.f64().end()), a.rows(),
-                                     a.cols()));
-        }
+        const std::span<const std::byte> bytes = a.bytes();
+        std::shared_ptr<std::vector<std::byte>> buffer = buffers.take(bytes.size());
+        std::copy(bytes.begin(), bytes.end(), buffer->begin());
+        const std::span<const std::byte> kept(buffer->data(), buffer->size());
+        copy.add(protocol::Array(a.name(), a.dtype(), std::move(buffer), kept, a.rows(), a.cols()));
     }
     return copy;
 }

@@ -21,9 +21,12 @@ namespace capsim::recording::detail {
 std::size_t bytes_of(const RecordedStep& step);
 std::size_t bytes_of(const protocol::Message& message);
 
+class CopyBuffers;
+
 /// A copy of `message` whose arrays own their values: a received array may view memory that its
-/// transport lends only until the next step, so what the recording keeps past the step is copied.
-protocol::Message owned_copy(const protocol::Message& message);
+/// transport lends only until the next step, so what the recording keeps past the step is copied, into
+/// buffers of `buffers` (copy_buffers.hpp).
+protocol::Message owned_copy(const protocol::Message& message, CopyBuffers& buffers);
 
 class StepWriter {
 public:

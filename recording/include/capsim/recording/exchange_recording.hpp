@@ -46,6 +46,7 @@ struct RecordedStep {
 
 namespace detail {
 class WriterQueue;
+class CopyBuffers;
 } // namespace detail
 
 class ExchangeRecording {
@@ -85,6 +86,7 @@ public:
 
 private:
     std::unique_ptr<detail::WriterQueue> writer_;
+    std::shared_ptr<detail::CopyBuffers> buffers_; ///< of the steps' copies, lent again when written
     std::string path_;
     RecordSchedule schedule_;
     std::vector<std::string> roles_;
