@@ -123,7 +123,8 @@ FluidStep fluid_step(const Case& c) {
 std::string coupled_run(const Case& c, const std::filesystem::path& dir, const std::string& environment = "",
                         const std::string& numerics = "", const std::string& tables = "") {
     // The paper's case file writes a diagnostics row every 40 steps (cases/two-grids/sphere-nh-G0.05.toml);
-    // its snapshots, every 0.5 and 2 kt, fall outside these 2000 steps.
+    // no snapshots: a whole run spreads its few over 69,120 steps, these 2000 would carry the last step's
+    // blocks (0.3 s, bench_io) as 0.15 ms a step of the coupler's.
     std::filesystem::create_directories(dir);
     const double k = shear_rate(c.radius);
     const double kt_end = 2000 * k; // about 2000 coupling steps
@@ -136,7 +137,7 @@ std::string coupled_run(const Case& c, const std::filesystem::path& dir, const s
         << "\"\n"
         << numerics
         << "\n[output]\ndiagnostics_every = 40\n"
-           "flush_every = 1000\nsurface_every_kt = 1000\nfluid_every_kt = 1000\n"
+           "flush_every = 1000\nsurface_every_kt = 0\nfluid_every_kt = 0\n"
            // Not the first 100 steps in exchange.h5 (the default): writing them costs about 0.7 s once per
            // run, which a run of 70,000 steps spreads thinly but these 2000 steps would carry as 0.35 ms
            // each.
