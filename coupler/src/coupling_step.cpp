@@ -60,17 +60,18 @@ CouplingStep::CouplingStep(std::vector<protocol::ParticipantLink*> membranes,
 }
 
 protocol::Array CouplingStep::fluid_positions(const protocol::Array& positions) const {
-    // The same array, not copied, when every node is inside the periods (the one-capsule run of old sends it
-    // twice); with no periodic axis (two grids, walls), always.
-    bool inside = true;
-    for (std::size_t a = 0; a < 3 && inside; ++a) {
-        const double period = period_[a];
-        for (std::size_t i = a; period != 0.0 && i < positions_.size() && inside; i += 3) {
-            inside = positions_[i] >= 0.0 && positions_[i] < period;
-        }
+    const auto inside = [this](std::size_t i) {
+        const double period = period_[i % 3];
+        return period == 0.0 || (positions_[i] >= 0.0 && positions_[i] < period);
+    };
+    // With no periodic axis (two grids, walls) no node is looked at.
+    const bool periodic = std::any_of(period_.begin(), period_.end(), [](double p) { return p != 0.0; });
+    std::size_t i = 0;
+    while (periodic && i < positions_.size() && inside(i)) {
+        ++i;
     }
-    if (inside) {
-        return positions;
+    if (!periodic || i == positions_.size()) {
+        return positions; // the same array, not copied: the one-capsule run of old sends it twice
     }
     std::vector<double> wrapped(positions_.begin(), positions_.end());
     for (std::size_t k = 0; k < wrapped.size(); ++k) {
