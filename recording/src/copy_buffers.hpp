@@ -14,11 +14,13 @@ namespace capsim::recording::detail {
 class CopyBuffers : public std::enable_shared_from_this<CopyBuffers> {
 public:
     /// Keeps at most `kept_bytes` of returned buffers (the queue's bound: no more are in use at once), and
-    /// starts with that many of `typical_bytes` (a step's N x 3 array; none when 0), their pages touched
-    /// now, before the time loop: in the first recorded steps the writer has returned none yet.
-    static std::shared_ptr<CopyBuffers> make(std::size_t kept_bytes, std::size_t typical_bytes) {
+    /// starts with up to `count` of `typical_bytes` (a step's N x 3 array) within that bound, their pages
+    /// touched now, before the time loop: in the first recorded steps the writer has returned none yet.
+    static std::shared_ptr<CopyBuffers> make(std::size_t kept_bytes, std::size_t typical_bytes,
+                                             std::size_t count) {
         std::shared_ptr<CopyBuffers> buffers(new CopyBuffers(kept_bytes));
-        for (std::size_t held = 0; typical_bytes > 0 && held + typical_bytes <= kept_bytes;
+        for (std::size_t held = 0;
+             typical_bytes > 0 && held + typical_bytes <= kept_bytes && buffers->free_.size() < count;
              held += typical_bytes) {
             buffers->free_.push_back(std::make_unique<std::vector<std::byte>>(typical_bytes));
             buffers->free_bytes_ += buffers->free_.back()->capacity();
@@ -47,6 +49,12 @@ public:
         buffer->resize(bytes);
         return {buffer.release(),
                 [self = shared_from_this()](std::vector<std::byte>* b) { self->give_back(b); }};
+    }
+
+    /// How many buffers wait to be lent.
+    std::size_t kept() {
+        const std::lock_guard lock(mutex_);
+        return free_.size();
     }
 
 private:

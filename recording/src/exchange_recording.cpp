@@ -23,12 +23,33 @@ bool recorded_step(const RecordSchedule& s, std::int64_t step) {
     return step < s.first || (s.every > 0 && step % s.every == 0) || window;
 }
 
+namespace {
+
+/// How many N x 3 copies can wait for the writer at once, at most: none when the caller writes each step
+/// itself (HDF5 not thread-safe), and no more than a run of info.steps records, five a step (the
+/// membrane's positions and forces, the fluid's positions, forces and velocities).
+std::size_t copies_in_flight(const detail::WriterQueue& writer, const RecordingInfo& info) {
+    constexpr std::size_t arrays_per_step = 5;
+    return writer.threaded()
+               ? arrays_per_step * static_cast<std::size_t>(std::max<std::int64_t>(info.steps, 0))
+               : 0;
+}
+
+} // namespace
+
+void ExchangeRecording::note_role(const std::string& role) {
+    if (std::find(roles_.begin(), roles_.end(), role) == roles_.end()) {
+        roles_.push_back(role);
+    }
+}
+
 ExchangeRecording::ExchangeRecording(const std::string& path, RecordSchedule schedule,
                                      const RecordingInfo& info, std::size_t queue_bytes)
     : writer_(std::make_unique<detail::WriterQueue>(
           std::make_unique<detail::StepWriter>(path, schedule, info), queue_bytes, io::hdf5_thread_safe()))
     , buffers_(detail::CopyBuffers::make(queue_bytes,
-                                         3 * sizeof(double) * static_cast<std::size_t>(info.node_count)))
+                                         3 * sizeof(double) * static_cast<std::size_t>(info.node_count),
+                                         copies_in_flight(*writer_, info)))
     , path_(path)
     , schedule_(schedule) {}
 
@@ -46,9 +67,7 @@ bool ExchangeRecording::threaded() const {
 
 void ExchangeRecording::handshake(const std::string& role, const std::string& name,
                                   const protocol::Message& message) {
-    if (std::find(roles_.begin(), roles_.end(), role) == roles_.end()) {
-        roles_.push_back(role);
-    }
+    note_role(role);
     writer_->handshake(role, name, detail::owned_copy(message, *buffers_));
 }
 
@@ -70,9 +89,7 @@ void ExchangeRecording::exchange(const std::string& role, const protocol::Messag
         // run's last, and the file's steps stay in order.
         last_.clear();
         last_bytes_ = 0;
-        if (std::find(roles_.begin(), roles_.end(), role) == roles_.end()) {
-            roles_.push_back(role);
-        }
+        note_role(role);
         writer_->write({role, detail::owned_copy(request, *buffers_), detail::owned_copy(reply, *buffers_)});
         return;
     }

@@ -9,7 +9,8 @@
 using capsim::recording::detail::CopyBuffers;
 
 TEST_CASE("a copy's buffer comes back and is lent again, its pages already touched") {
-    const auto buffers = CopyBuffers::make(1000, 100); // ten buffers of 100 bytes from the start
+    const auto buffers =
+        CopyBuffers::make(1000, 100, 20); // ten buffers of 100 bytes from the start (the bound)
     const std::byte* first = nullptr;
     {
         auto buffer = buffers->take(100);
@@ -24,7 +25,7 @@ TEST_CASE("a copy's buffer comes back and is lent again, its pages already touch
 }
 
 TEST_CASE("the copies' buffers beyond the bound go back to the allocator") {
-    const auto buffers = CopyBuffers::make(250, 100); // two buffers from the start
+    const auto buffers = CopyBuffers::make(250, 100, 5); // two buffers from the start (the bound)
     std::vector<std::shared_ptr<std::vector<std::byte>>> lent;
     for (int i = 0; i < 5; ++i) {
         lent.push_back(buffers->take(100)); // two from the start, three new
@@ -38,4 +39,11 @@ TEST_CASE("the copies' buffers beyond the bound go back to the allocator") {
     CHECK(std::find(addresses.begin(), addresses.end(), a->data()) != addresses.end());
     CHECK(std::find(addresses.begin(), addresses.end(), b->data()) != addresses.end());
     CHECK(a->data() != b->data());
+}
+
+TEST_CASE("the copies' buffers at the start are as many as can be in flight, within the bound") {
+    CHECK(CopyBuffers::make(1000, 100, 20)->kept() == 10); // the bound
+    CHECK(CopyBuffers::make(1000, 100, 3)->kept() == 3);   // a short run, or a writer in the caller: 0
+    CHECK(CopyBuffers::make(1000, 100, 0)->kept() == 0);
+    CHECK(CopyBuffers::make(1000, 0, 20)->kept() == 0); // no nodes known
 }

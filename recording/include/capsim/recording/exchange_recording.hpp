@@ -85,6 +85,9 @@ public:
     bool threaded() const;
 
 private:
+    /// Numbers `role` in the order of its first message (the bound of the last steps counts the roles).
+    void note_role(const std::string& role);
+
     std::unique_ptr<detail::WriterQueue> writer_;
     std::shared_ptr<detail::CopyBuffers> buffers_; ///< of the steps' copies, lent again when written
     std::string path_;
