@@ -175,8 +175,4 @@ private:
 [[noreturn]] void refuse_node(const BlockGeometry& g, const FaceFills& fills, std::span<const double> x,
                               std::int64_t n);
 
-/// z-plane bounds (threads + 1 of them) that balance the number of stencils whose middle plane falls in
-/// each thread's planes; `count[k + 1]` holds the stencils whose middle plane is k (count[0] = 0).
-std::vector<int> plane_bounds(std::vector<std::int64_t>& count, std::int64_t stencils, int threads);
-
 } // namespace capsim::fluid::detail

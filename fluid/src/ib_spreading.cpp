@@ -17,8 +17,17 @@
 
 namespace capsim::fluid {
 
-namespace detail {
+namespace {
 
+using detail::InBlock;
+using detail::load4;
+using detail::resolve_threads;
+using detail::store4;
+using detail::Vec4;
+
+/// z-plane bounds (threads + 1 of them) that balance the number of stencils whose middle plane falls in
+/// each thread's planes; `count[k + 1]` holds the stencils whose middle plane is k (count[0] = 0), and is
+/// summed in place into a running total.
 std::vector<int> plane_bounds(std::vector<std::int64_t>& count, std::int64_t stencils, int threads) {
     const int nz = static_cast<int>(count.size()) - 1;
     for (int k = 0; k < nz; ++k) {
@@ -35,23 +44,13 @@ std::vector<int> plane_bounds(std::vector<std::int64_t>& count, std::int64_t ste
     return bounds;
 }
 
-} // namespace detail
-
-namespace {
-
-using detail::InBlock;
-using detail::load4;
-using detail::resolve_threads;
-using detail::store4;
-using detail::Vec4;
-
 /// z-plane ranges owned by each thread, balanced by the number of stencils whose middle plane falls in them.
 std::vector<int> plane_partition(const BlockGeometry& g, std::span<const NodeStencil> stencils, int threads) {
     std::vector<std::int64_t> count(static_cast<std::size_t>(g.extent[2]) + 1, 0);
     for (const NodeStencil& s : stencils) {
         ++count[s.iz[1] + 1];
     }
-    return detail::plane_bounds(count, static_cast<std::int64_t>(stencils.size()), threads);
+    return plane_bounds(count, static_cast<std::int64_t>(stencils.size()), threads);
 }
 
 /// The force density's three components and what a spreading thread needs of the block.
@@ -222,10 +221,7 @@ void clear_stencil_region(const BlockGeometry& g, std::span<const NodeStencil> s
     if (stencils.empty()) {
         return;
     }
-    CellBox box;
-    for (const NodeStencil& s : stencils) {
-        box.add(s);
-    }
+    const CellBox box = cleared_box(g, stencils, false);
     const int planes = box.hi[2] - box.lo[2] + 1;
 #pragma omp parallel num_threads(resolve_threads(threads))
     {
@@ -314,7 +310,7 @@ void place_and_spread_step(Block& block, const FaceFills& fills, DeltaKernel ker
                 boxes[0].add(boxes[u]);
             }
             counts.resize(planes);
-            bounds = detail::plane_bounds(counts, nodes, team);
+            bounds = plane_bounds(counts, nodes, team);
             box = clear_whole ? whole_box(g) : boxes[0];
         }
         if (bad == none && bad_force == none) {
