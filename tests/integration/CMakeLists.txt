@@ -96,7 +96,7 @@ capsim_integration_tests(contrast_tests.py NAMES contrast_small_deformation
 capsim_integration_tests(capsules_tests.py NAMES capsules_list_of_one capsules_symmetric_pair
     capsules_periodic_crossing capsules_refused)
 capsim_integration_tests(contact_tests.py NAMES capsules_contact capsules_contact_prevents_crossing)
-# Two capsules far apart against one alone: three runs in a 96^3 box, about 5 minutes on 2 cores (label
+# Two capsules far apart against one alone: four runs in a 96^3 box, 3 to 8 minutes on 2 cores (label
 # long: ./capsim test --long).
 capsim_integration_tests(capsules_tests.py NAMES capsules_far_apart
     PROPERTIES LABELS "integration;long" TIMEOUT 1200)

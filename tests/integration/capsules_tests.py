@@ -254,7 +254,7 @@ def test_capsules_refused(runs):
 
 # A 24 a box (96^3 nodes), the capsules on the centre line z = 0, where the flow is at rest, so that they
 # keep their distance. D is steady from kt 4 on (it overshoots at kt 3): kt 6 at Re 0.1 is 5760 steps,
-# about 2 minutes a run on 2 cores (three runs: 6 to 8 minutes).
+# 40 s to 2 minutes a run on 2 cores, as loaded (four runs).
 FAR_FLOW = {"Re": 0.1, "box": 24, "kt_end": 6}
 
 
@@ -264,46 +264,60 @@ def last_quarter_D(columns):
     return D[kt >= 0.75 * kt[-1]].mean()
 
 
-def far_pair(runs, name, half):
-    """Two capsules at x = -+half a: 2 half a apart, and 24 - 2 half a across the periodic face. Returns the
-    last quarter's D of each and the centroids' distance at the end."""
-    folder = run_to_end(capsules_case(runs, name, FAR_FLOW, two(f'name = "left"\ncentre = [-{half}, 0, 0]',
-                                                                f'name = "right"\ncentre = [{half}, 0, 0]')),
+def far_pair(runs, name, half, axis):
+    """Two capsules at -+half a along `axis` ("x", the flow, or "y", the vorticity): 2 half a apart, and
+    24 - 2 half a across the periodic face. Returns the last quarter's D of each and the centroids' distance
+    at the end."""
+    along = {"x": 0, "y": 1}[axis]
+    centres = [[0, 0, 0], [0, 0, 0]]
+    centres[0][along], centres[1][along] = -half, half
+    folder = run_to_end(capsules_case(runs, name, FAR_FLOW, two(f'name = "left"\ncentre = {centres[0]}',
+                                                                f'name = "right"\ncentre = {centres[1]}')),
                       os.path.join(runs, name), timeout=900)
     columns, _ = load_columns(folder)
     return ({capsule: last_quarter_D(columns[capsule]) for capsule in ("left", "right")},
-            columns["right"]["centroid_x"][-1] - columns["left"]["centroid_x"][-1])
+            columns["right"]["centroid_" + axis][-1] - columns["left"]["centroid_" + axis][-1])
 
 
 def test_capsules_far_apart(runs):
-    """Two capsules far apart deform as one capsule alone in the same box at the same resolution: centres
-    12 a apart (both ways round the 24 a period), the mean D over the last quarter of each within 0.5% of
-    the single capsule's. At 8 a (and 16 a across the face) the pair's D is further below the single's, not
-    closer: the capsules' disturbances decay with distance.
+    """Two capsules far apart deform as one capsule alone in the same box at the same resolution: 8 a apart
+    along the vorticity axis y, and 12 a apart along the flow (both ways round the 24 a period), the mean D
+    over the last quarter of each within 0.5% of the single capsule's. 8 a apart along the flow (and 16 a
+    across the face), the pair's D is further below the single's than at 12 a: the disturbances decay with
+    distance.
 
-    Why 12 a and not 8 a for the 0.5%: two deformed capsules disturb each other's strain rate as (a / d)^3
-    (their stresslets). Measured with this mesh and resolution, 8 a apart both ways (a 16 a box) the D of
-    each is 0.88% below a single capsule's in that box; scaled by the sums of (a / d)^3 over the periodic
-    images, that predicts 0.55% for 8 a and 16 a in the 24 a box (measured 0.551%) and 0.27% for 12 a both
-    ways (measured 0.344%). So 8 a is not far enough for 0.5%; 12 a is."""
+    Why the direction matters at 8 a: two deformed capsules disturb each other's strain rate through their
+    stresslets, as (a / d)^3. A tank-treading capsule's stresslet is mostly its shear part S_xz, and on the
+    axis through it along y that part's disturbance has no strain rate at order (a / d)^3 (the stresslet's
+    velocity is x_i (x . S . x) / r^5 and x . S . x = 0 there; its gradient's x_i S_lk x_k term vanishes as
+    S_ly = 0); its normal parts strain the neighbour alike along x and z, which leaves D unchanged at that
+    order. Along the flow the same term is largest: measured with this mesh and resolution, 8 a apart both
+    ways (a 16 a box) the D of each is 0.88% below a single capsule's in that box; scaled by the sums of
+    (a / d)^3 over the periodic images, that predicts 0.55% for 8 a and 16 a along x in the 24 a box
+    (measured 0.551%) and 0.27% for 12 a both ways (measured 0.344%). Along y at 8 a: +0.18%."""
     single = run_to_end(capsules_case(runs, "single", FAR_FLOW, "[capsule]\nG = 0.1\nmesh_level = 2\n"),
                       os.path.join(runs, "single"), timeout=900)
     alone_columns, _ = load_columns(single)
     alone = last_quarter_D(next(iter(alone_columns.values())))  # the one capsule, whatever its name
-    far, far_distance = far_pair(runs, "far", 6)
-    near, near_distance = far_pair(runs, "near", 4)
+    pairs = {"8 a apart along y": far_pair(runs, "across", 4, "y"),
+             "12 a apart along x": far_pair(runs, "far", 6, "x"),
+             "8 a apart along x": far_pair(runs, "near", 4, "x")}
 
     def report(D, distance):
         return "; ".join(f"{c} {D[c]:.6f} ({100 * (D[c] / alone - 1):+.3f}%)" for c in D) + \
             f"; centroids {distance:.3f} spacings apart at the end"
-    text = f"alone {alone:.6f}; 12 a apart: {report(far, far_distance)}; 8 a apart: {report(near, near_distance)}"
+    text = f"alone {alone:.6f}; " + "; ".join(f"{k}: {report(*pair)}" for k, pair in pairs.items())
     print("last quarter's D: " + text)
-    check(all(abs(far[c] / alone - 1) < 0.005 for c in far), "12 a apart, not within 0.5%: " + text)
-    # Each pair is symmetric (a translation by half the period at 12 a, the rotation (x, z) -> (-x, -z) at
-    # 8 a): both capsules' D agree to round-off, 1e-12 as in capsules_symmetric_pair.
-    for D in (far, near):
-        check(abs(D["left"] - D["right"]) < 1e-12, "the capsules of a symmetric pair differ: " + text)
-    check(near["left"] < far["left"] < alone, "the disturbance does not decay with distance: " + text)
+    D = {k: pair[0] for k, pair in pairs.items()}
+    for k in ("8 a apart along y", "12 a apart along x"):
+        check(all(abs(D[k][c] / alone - 1) < 0.005 for c in D[k]), f"{k}, not within 0.5%: " + text)
+    # Each pair is symmetric (the reflection y -> -y along y, a translation by half the period at 12 a along
+    # x, the rotation (x, z) -> (-x, -z) at 8 a along x): both capsules' D agree to round-off, 1e-12 as in
+    # capsules_symmetric_pair.
+    for k in D:
+        check(abs(D[k]["left"] - D[k]["right"]) < 1e-12, f"the capsules of a symmetric pair differ ({k}): " + text)
+    check(D["8 a apart along x"]["left"] < D["12 a apart along x"]["left"] < alone,
+          "the disturbance does not decay with distance: " + text)
 
 
 if __name__ == "__main__":
