@@ -96,6 +96,8 @@ class Membrane:
         if self.law == "neo-hookean":  # W = (E/6) [I1 - log(I2 + 1) + log^2(I2 + 1) / 2]
             L = np.log(I2 + 1)
             return E / 6 * (I1 - L + 0.5 * L * L), np.full_like(I1, E / 6), E / 6 * (L - 1) / (I2 + 1)
+        if self.law == "neo-hookean-bb":  # W = (E/6) [I1 - 1 + 1 / (I2 + 1)]
+            return E / 6 * (I1 - 1 + 1 / (I2 + 1)), np.full_like(I1, E / 6), -E / 6 / (I2 + 1) ** 2
         # Skalak: W = (E/4) [I1^2 / 2 + I1 - I2] + (C E / 8) I2^2
         return (E / 4 * (0.5 * I1 * I1 + I1 - I2) + C * E / 8 * I2 * I2, E / 4 * (I1 + 1),
                 -E / 4 + C * E / 4 * I2)
@@ -148,8 +150,8 @@ def main():
         try:
             if kind == "setup":
                 law = attrs["law"]
-                if law not in ("neo-hookean", "skalak"):
-                    raise ValueError(f"unknown law '{law}' (this membrane has neo-hookean and skalak)")
+                if law not in ("neo-hookean", "neo-hookean-bb", "skalak"):
+                    raise ValueError(f"unknown law '{law}' (this membrane has neo-hookean, neo-hookean-bb and skalak)")
                 membrane = Membrane(arrays["reference_nodes"], arrays["triangles"], law, float(attrs["modulus_E"]),
                                     float(attrs.get("area_ratio_C", 0)))
                 send(sock, "ready", step, t, {"node_count": attrs["node_count"],

@@ -141,13 +141,15 @@ const std::vector<Key>& schema() {
         k.push_back(declare("capsule", "aspect_ratio", &CaseConfig::capsule, &CapsuleConfig::aspect_ratio,
                             "b/a of the oblate spheroid, symmetry axis along z (eq. 3)",
                             Range{0.0, 1.0, true, false}));
-        k.push_back(declare("capsule", "law", &CaseConfig::capsule, &CapsuleConfig::law,
-                            "membrane law: neo-Hookean (eq. 1) or Skalak (eq. 2)", {},
-                            membrane::law_names()));
+        k.push_back(declare(
+            "capsule", "law", &CaseConfig::capsule, &CapsuleConfig::law,
+            "membrane law: neo-Hookean (eq. 1), neo-Hookean in Barthes-Biesel's form (the same E, softer at "
+            "large strain: docs/membrane.md) or Skalak (eq. 2)",
+            {}, membrane::law_names()));
         k.push_back(
             declare("capsule", "C", &CaseConfig::capsule, &CapsuleConfig::C,
                     "Skalak area-dilation to shear modulus ratio; law = \"skalak\" needs it (no default), "
-                    "neo-hookean has none",
+                    "the neo-Hookean laws have none",
                     Range{0.0, 1e5}));
         k.push_back(declare("capsule", "G", &CaseConfig::capsule, &CapsuleConfig::G,
                             "capillary number G = mu k a / E", Range{0.0, 10.0, true, false}));

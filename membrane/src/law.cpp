@@ -19,6 +19,7 @@ struct LawEntry {
 // The one table of laws: adding a law adds its line here.
 constexpr std::array law_table{
     LawEntry{"neo-hookean", &detail::make_neo_hookean},
+    LawEntry{"neo-hookean-bb", &detail::make_neo_hookean_bb},
     LawEntry{"skalak", &detail::make_skalak},
 };
 

@@ -22,6 +22,9 @@ inline void store_densities(int n, double* W, double* dW_dlambda1, double* dW_dl
 /// Neo-Hookean law of Ramanujan & Pozrikidis, eq. 1. Checks its own parameters.
 std::unique_ptr<MembraneLaw> make_neo_hookean(const LawParameters& parameters);
 
+/// Neo-Hookean law in Barthes-Biesel's form (same E, same small-strain moduli). Checks its own parameters.
+std::unique_ptr<MembraneLaw> make_neo_hookean_bb(const LawParameters& parameters);
+
 /// Skalak law, eq. 2. Checks its own parameters.
 std::unique_ptr<MembraneLaw> make_skalak(const LawParameters& parameters);
 

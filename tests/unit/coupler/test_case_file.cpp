@@ -140,7 +140,7 @@ TEST_CASE("an unknown choice is refused with the closest and the allowed values"
     CHECK_THROWS_WITH(
         parse_case("[capsule]\nlaw = \"skalac\"\n", "c.toml"),
         Catch::Contains("'capsule.law': unknown value 'skalac'; did you mean 'skalak'? allowed: "
-                        "neo-hookean, skalak"));
+                        "neo-hookean, neo-hookean-bb, skalak"));
     CHECK_THROWS_WITH(parse_case("[numerics]\nkernel = \"cosine\"\n", "c.toml"),
                       Catch::Contains("'numerics.kernel': unknown value 'cosine'; did you mean 'cosine4'? "
                                       "allowed: cosine4, peskin4, roma3"));
@@ -217,8 +217,10 @@ TEST_CASE("nesting deeper than 32 levels is refused before parsing, naming the f
 TEST_CASE("the reference lists every key with its default and range") {
     const std::string ref = capsim::coupler::case_reference();
     CHECK_THAT(ref, Catch::Contains("| `numerics.tau` | number | `1` | (0.5, 10] |"));
-    CHECK_THAT(ref,
-               Catch::Contains("| `capsule.law` | string | `\"neo-hookean\"` | neo-hookean \\| skalak |"));
+    CHECK_THAT(
+        ref,
+        Catch::Contains(
+            "| `capsule.law` | string | `\"neo-hookean\"` | neo-hookean \\| neo-hookean-bb \\| skalak |"));
 }
 
 TEST_CASE("a participant's command is split into words as a shell would, with nothing expanded") {

@@ -10,9 +10,11 @@
 using namespace capsim::membrane;
 using Catch::Matchers::Contains;
 
-TEST_CASE("the factory knows the two laws of the paper by name") {
-    CHECK(law_names() == std::vector<std::string>{"neo-hookean", "skalak"});
+TEST_CASE("the factory knows the two laws of the paper and Barthes-Biesel's neo-Hookean by name") {
+    CHECK(law_names() == std::vector<std::string>{"neo-hookean", "neo-hookean-bb", "skalak"});
     CHECK(make_law("neo-hookean", {.E = 2.0})->name() == "neo-hookean");
+    CHECK(make_law("neo-hookean-bb", {.E = 2.0})->name() == "neo-hookean-bb");
+    CHECK_THROWS_WITH(make_law("neo-hookean-bb", {.E = 2.0, .C = 1.0}), Contains("'C' must be 0"));
     const auto skalak = make_law("skalak", {.E = 2.0, .C = 100.0});
     CHECK(skalak->name() == "skalak");
     CHECK(skalak->parameters().C == 100.0);
@@ -25,13 +27,16 @@ TEST_CASE("the laws evaluate eqs. 1 and 2 at a known state") {
     const double i2 = l1 * l1 * l2 * l2 - 1.0;
     const double nh = e / 6.0 * (i1 - std::log(i2 + 1.0) + 0.5 * std::pow(std::log(i2 + 1.0), 2));
     const double sk = e / 4.0 * (0.5 * i1 * i1 + i1 - i2) + c * e / 8.0 * i2 * i2;
+    // Barthes-Biesel, Diaz & Dhenin (2002): W = (G_s / 2) [I1 - 1 + 1 / (I2 + 1)], G_s = E / 3.
+    const double bb = e / 3.0 / 2.0 * (i1 - 1.0 + 1.0 / (i2 + 1.0));
     // Rounding of a few operations: 1e-14 relative.
     CHECK(make_law("neo-hookean", {.E = e})->energy_density(l1, l2).W == Approx(nh).epsilon(1e-14));
+    CHECK(make_law("neo-hookean-bb", {.E = e})->energy_density(l1, l2).W == Approx(bb).epsilon(1e-14));
     CHECK(make_law("skalak", {.E = e, .C = c})->energy_density(l1, l2).W == Approx(sk).epsilon(1e-14));
 }
 
 TEST_CASE("law derivatives equal the finite-difference slopes of W, and W is symmetric and zero at rest") {
-    const auto law = GENERATE(as<std::string>{}, "neo-hookean", "skalak");
+    const auto law = GENERATE(as<std::string>{}, "neo-hookean", "neo-hookean-bb", "skalak");
     const auto m = make_law(law, {.E = 1.0, .C = law == "skalak" ? 5.0 : 0.0});
     CHECK(m->energy_density(1.0, 1.0).W == 0.0);
     CHECK(m->energy_density(1.0, 1.0).dW_dlambda1 == Approx(0.0).margin(1e-15));
@@ -51,18 +56,40 @@ TEST_CASE("law derivatives equal the finite-difference slopes of W, and W is sym
 }
 
 TEST_CASE("the linearised moduli follow from the paper's E: G_s = E/3 (NH), E/2 (SK)") {
-    const auto nh = make_law("neo-hookean", {.E = 3.0});
-    CHECK(nh->shear_modulus() == 1.0);
-    CHECK(nh->area_modulus() == 3.0);
+    for (const char* name : {"neo-hookean", "neo-hookean-bb"}) {
+        const auto nh = make_law(name, {.E = 3.0});
+        CHECK(nh->shear_modulus() == 1.0);
+        CHECK(nh->area_modulus() == 3.0);
+    }
     const auto sk = make_law("skalak", {.E = 2.0, .C = 100.0});
     CHECK(sk->shear_modulus() == 1.0);
     CHECK(sk->area_modulus() == 201.0);
 }
 
+TEST_CASE("the two neo-Hookean forms agree to first order in the strain and part at large strain") {
+    // Isotropic stretch l: the tension T = (1 / l) dW/dl1 is E (l^2 - 1 + 4 log l) / (3 l^2) for eq. 1 and
+    // (E/3)(1 - l^-6) for Barthes-Biesel's form (docs/membrane.md, "Laws"); both 2 E e + O(e^2) at l = 1 + e.
+    const auto eq1 = make_law("neo-hookean", {.E = 1.0});
+    const auto bb = make_law("neo-hookean-bb", {.E = 1.0});
+    const auto tension = [](const MembraneLaw& m, double l) {
+        return m.energy_density(l, l).dW_dlambda1 / l;
+    };
+    for (const double l : {1.05, 1.3, 0.9}) {
+        CHECK(tension(*eq1, l) == Approx((l * l - 1.0 + 4.0 * std::log(l)) / (3.0 * l * l)).epsilon(1e-14));
+        CHECK(tension(*bb, l) == Approx((1.0 - std::pow(l, -6.0)) / 3.0).epsilon(1e-14));
+    }
+    CHECK(tension(*bb, 1.3) == Approx(0.2643).margin(1e-4)); // against eq. 1's 0.3431: softer
+    CHECK(tension(*eq1, 1.3) == Approx(0.3431).margin(1e-4));
+    // First order: at e = 1e-4 both are 2 e within O(e^2) (the two forms' second-order terms differ).
+    const double e = 1e-4;
+    CHECK(tension(*eq1, 1.0 + e) == Approx(2.0 * e).epsilon(5.0 * e));
+    CHECK(tension(*bb, 1.0 + e) == Approx(2.0 * e).epsilon(5.0 * e));
+}
+
 TEST_CASE("unknown law names and bad parameters are refused naming the key") {
-    CHECK_THROWS_WITH(
-        make_law("skalac", {.E = 1.0}),
-        Contains("unknown membrane law 'skalac'; did you mean 'skalak'? allowed: neo-hookean, skalak"));
+    CHECK_THROWS_WITH(make_law("skalac", {.E = 1.0}),
+                      Contains("unknown membrane law 'skalac'; did you mean 'skalak'? allowed: neo-hookean, "
+                               "neo-hookean-bb, skalak"));
     CHECK_THROWS_WITH(make_law("mooney", {.E = 1.0}), Contains("unknown membrane law 'mooney'; allowed:"));
     CHECK_THROWS_WITH(make_law("neo-hookean", {.E = -1.0}),
                       Contains("modulus 'E' must be finite and > 0, got -1"));
@@ -77,7 +104,7 @@ TEST_CASE("a law's values for many pairs at once are its values pair by pair") {
     // energy_densities is what the finite elements call, a block of elements at a time; the laws give it
     // a vectorised loop. The same operations on the same values: equal to a few ulps (FMA contraction may
     // differ between the loops), 1e-15 relative. 37 pairs: whole vectors and a tail.
-    const auto law = GENERATE(as<std::string>{}, "neo-hookean", "skalak");
+    const auto law = GENERATE(as<std::string>{}, "neo-hookean", "neo-hookean-bb", "skalak");
     const auto m = make_law(law, {.E = 1.3, .C = law == "skalak" ? 5.0 : 0.0});
     constexpr int n = 37;
     double l1[n], l2[n], W[n], dW1[n], dW2[n];

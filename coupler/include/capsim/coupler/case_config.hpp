@@ -22,7 +22,7 @@ struct CapsuleConfig {
     std::string name;                      ///< unique in the case; empty: "capsule<i>", i from 1
     std::string shape = "sphere";          ///< sphere | oblate | mesh (mesh_file)
     double aspect_ratio = 1.0;             ///< b/a of the oblate spheroid (seed eq. 3)
-    std::string law = "neo-hookean";       ///< neo-hookean (eq. 1) | skalak (eq. 2)
+    std::string law = "neo-hookean";       ///< neo-hookean (eq. 1) | neo-hookean-bb | skalak (eq. 2)
     double C = 0.0;                        ///< Skalak's area-dilation ratio
     double G = 0.05;                       ///< capillary number G = mu k a / E
     std::string mesh_base = "icosahedron"; ///< octahedron | icosahedron, each face split into 4^level

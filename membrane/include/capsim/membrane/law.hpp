@@ -32,7 +32,7 @@ struct StrainEnergyDensity {
 class MembraneLaw {
 public:
     virtual ~MembraneLaw() = default;
-    /// The name make_law() knows the law by ("neo-hookean", "skalak").
+    /// The name make_law() knows the law by ("neo-hookean", "neo-hookean-bb", "skalak").
     virtual std::string_view name() const = 0;
     /// W and its partial derivatives; W is symmetric in its arguments and W(1, 1) = 0.
     /// Requires lambda1 > 0 and lambda2 > 0 (not checked here: the callers guard degenerate elements).
