@@ -20,10 +20,19 @@ public:
         : MembraneLaw(p)
         , e_(p.E) {}
     std::string_view name() const override { return "neo-hookean-bb"; }
+    // W and its slopes are differences of O(1) terms whose first orders cancel; written in u = l - 1 (exact
+    // for l near 1) they keep their relative accuracy at small strain and vanish at the reference:
+    //   W = (E/6) [p1 + p2 - s (2 + s) / J^2],  p = u (2 + u) = l^2 - 1,  s = J - 1 = u1 + u2 + u1 u2,
+    //   dW/dl1 = (E/3) (l1^2 J^2 - 1) / (l1 J^2) = (E/3) t1 (2 + t1) / (l1 J^2),  t1 = l1 J - 1 = p1 + u2 +
+    //   p1 u2.
     StrainEnergyDensity energy_density(double l1, double l2) const override {
-        const double inv_j2 = 1.0 / (l1 * l1 * l2 * l2);
-        return {e_ / 6.0 * (l1 * l1 + l2 * l2 - 3.0 + inv_j2), e_ / 3.0 * (l1 - inv_j2 / l1),
-                e_ / 3.0 * (l2 - inv_j2 / l2)};
+        const double u1 = l1 - 1.0, u2 = l2 - 1.0;
+        const double p1 = u1 * (2.0 + u1), p2 = u2 * (2.0 + u2);
+        const double s = u1 + u2 + u1 * u2;
+        const double inv_j2 = 1.0 / ((1.0 + s) * (1.0 + s));
+        const double t1 = p1 + u2 + p1 * u2, t2 = p2 + u1 + p2 * u1;
+        return {e_ / 6.0 * (p1 + p2 - s * (2.0 + s) * inv_j2), e_ / 3.0 * t1 * (2.0 + t1) * inv_j2 / l1,
+                e_ / 3.0 * t2 * (2.0 + t2) * inv_j2 / l2};
     }
     void energy_densities(int n, const double* l1, const double* l2, double* W, double* dW1,
                           double* dW2) const override {

@@ -32,7 +32,7 @@ TriangleMesh small_mesh(const std::string& shape) {
 } // namespace
 
 TEST_CASE("forces equal minus the gradient of the total energy (central differences)") {
-    const auto law = GENERATE(as<std::string>{}, "neo-hookean", "skalak");
+    const auto law = GENERATE(as<std::string>{}, "neo-hookean", "neo-hookean-bb", "skalak");
     const auto shape = GENERATE(as<std::string>{}, "sphere", "oblate");
     const auto seed = GENERATE(1u, 2u);
     const TriangleMesh mesh = small_mesh(shape);
@@ -64,7 +64,7 @@ TEST_CASE("forces equal minus the gradient of the total energy (central differen
 }
 
 TEST_CASE("the reference shape carries no force and no energy") {
-    const auto law = GENERATE(as<std::string>{}, "neo-hookean", "skalak");
+    const auto law = GENERATE(as<std::string>{}, "neo-hookean", "neo-hookean-bb", "skalak");
     const TriangleMesh mesh = make_oblate_spheroid(BasePolyhedron::octahedron, 3, 12.0, 2.0 / 3.0);
     const FiniteElementMembrane membrane(mesh, law_named(law));
     std::vector<double> forces(mesh.nodes.size());
@@ -76,7 +76,7 @@ TEST_CASE("the reference shape carries no force and no energy") {
 }
 
 TEST_CASE("forces have no resultant and no moment, for any deformation") {
-    const auto law = GENERATE(as<std::string>{}, "neo-hookean", "skalak");
+    const auto law = GENERATE(as<std::string>{}, "neo-hookean", "neo-hookean-bb", "skalak");
     const TriangleMesh mesh = small_mesh("oblate");
     const FiniteElementMembrane membrane(mesh, law_named(law));
     // Offset from the origin so that the moment test is not trivial.
@@ -92,7 +92,7 @@ TEST_CASE("forces have no resultant and no moment, for any deformation") {
 }
 
 TEST_CASE("energy is invariant and forces rotate under a rigid motion") {
-    const auto law = GENERATE(as<std::string>{}, "neo-hookean", "skalak");
+    const auto law = GENERATE(as<std::string>{}, "neo-hookean", "neo-hookean-bb", "skalak");
     const TriangleMesh mesh = small_mesh("sphere");
     const FiniteElementMembrane membrane(mesh, law_named(law));
     const std::vector<double> x = randomly_deformed(mesh.nodes, 0.05, 3u);

@@ -86,6 +86,20 @@ TEST_CASE("the two neo-Hookean forms agree to first order in the strain and part
     CHECK(tension(*bb, 1.0 + e) == Approx(2.0 * e).epsilon(5.0 * e));
 }
 
+TEST_CASE("Barthes-Biesel's form keeps its relative accuracy at small strain and vanishes at rest") {
+    // At l = 1 + u both forms are W = (2E/3)(u1^2 + u1 u2 + u2^2) + O(u^3). Written as l1^2 + l2^2 - 3 +
+    // 1/J^2 the O(1) terms would cancel to an absolute error of about eps E, 1e-4 of W at u ~ 1e-6; the form
+    // in u = l - 1 keeps W to O(u) = 1e-6 relative, which the 1e-5 tolerance asks for.
+    const auto bb = make_law("neo-hookean-bb", {.E = 1.5});
+    const double u1 = 1e-6, u2 = -4e-7;
+    const StrainEnergyDensity w = bb->energy_density(1.0 + u1, 1.0 + u2);
+    CHECK(w.W == Approx(2.0 * 1.5 / 3.0 * (u1 * u1 + u1 * u2 + u2 * u2)).epsilon(1e-5));
+    CHECK(w.dW_dlambda1 == Approx(2.0 * 1.5 / 3.0 * (2.0 * u1 + u2)).epsilon(1e-5));
+    const StrainEnergyDensity rest = bb->energy_density(1.0, 1.0);
+    CHECK(rest.W == 0.0);
+    CHECK(rest.dW_dlambda1 == 0.0);
+}
+
 TEST_CASE("unknown law names and bad parameters are refused naming the key") {
     CHECK_THROWS_WITH(make_law("skalac", {.E = 1.0}),
                       Contains("unknown membrane law 'skalac'; did you mean 'skalak'? allowed: neo-hookean, "
