@@ -2,7 +2,7 @@
 """The trajectory of two capsules crossing in shear: the offsets of their centroids along the flow (dx1) and
 along the shear (dx2), over 2a, from each run's diagnostics.h5, against a published trajectory.
 
-    pair_trajectory.py RUN [RUN ...] [--pair FIRST,SECOND] [--reference CSV] [--plot FILE] [--labels A,B,...]
+    pair_trajectory.py RUN [RUN ...] [--pair FIRST,SECOND] [--reference CSV ...] [--plot FILE] [--labels A,B,...]
 
 dx = centroid(FIRST) - centroid(SECOND), the capsules named by --pair (default: the run's first two); x is
 the flow, z the shear direction (capsim's axes; Lac, Morel & Barthes-Biesel call them x1 and x2). The
@@ -11,7 +11,8 @@ coupler writes the centroids unwrapped across the periodic faces (docs/running.m
 tools/reference/lac2007_fig4b.csv), where each run's dx2 is interpolated at the reference's dx1; or kt,z_over_2a
 (the first capsule's offset from the pair's midpoint along the shear, dx2 / 2, against time, e.g.
 tools/reference/doddi2008_fig8c_re3.csv), where the run's is interpolated at the reference's kt. The
-differences are printed, with the largest, the peak and the last point. Runs of /usr/bin/python3 with
+differences are printed, with the largest, the peak and the last point; --reference given again compares each
+run with each reference (all of one kind) and draws them all. Runs of /usr/bin/python3 with
 Debian's h5py and numpy.
 """
 import argparse
@@ -76,12 +77,33 @@ def compare(label, x, y, ref_x, ref_y, name):
     return worst
 
 
+def plot(curves, references, path):
+    """Writes the runs' curves and the references' points (markers in turn) to the image `path`."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(8, 3.2))
+    for label, x, y in curves:
+        ax.plot(x, y, label=label)
+    for (ref_path, (kind, rx, ry)), marker in zip(references, "osD^v"):
+        ax.plot(rx, ry, "k" + marker, mfc="none", ms=5, label=os.path.basename(ref_path))
+    time_series = bool(references) and references[0][1][0] == "time"
+    ax.set_xlabel("kt" if time_series else "dx1 / 2a (flow)")
+    ax.set_ylabel("z / 2a of the first capsule (shear)" if time_series else "dx2 / 2a (shear)")
+    ax.grid(True)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    print(f"wrote {path}")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("runs", nargs="+")
     parser.add_argument("--pair", help="FIRST,SECOND: the capsules' names (default: the run's first two)")
-    parser.add_argument("--reference", help="CSV of dx1_over_2a,dx2_over_2a (a trajectory) or of kt,z_over_2a (the "
-                                            "first capsule's half of dx2 against time)")
+    parser.add_argument("--reference", action="append", default=[],
+                        help="CSV of dx1_over_2a,dx2_over_2a (a trajectory) or of kt,z_over_2a (the first capsule's "
+                             "half of dx2 against time); given again, each run is compared with each, all of one kind")
     parser.add_argument("--plot", help="write the trajectories to this image")
     parser.add_argument("--labels", help="the runs' names in the output, comma-separated (default: their folders)")
     args = parser.parse_args()
@@ -91,7 +113,11 @@ def main():
     pair = args.pair.split(",") if args.pair else None
     if pair is not None and len(pair) != 2:
         sys.exit("pair_trajectory: --pair takes two names, FIRST,SECOND")
-    reference = read_reference(args.reference) if args.reference else None
+    references = [(path, read_reference(path)) for path in args.reference]
+    if len({ref[0] for _, ref in references}) > 1:
+        sys.exit("pair_trajectory: the references mix a trajectory (dx1, dx2) and a time series (kt, z): "
+                 + ", ".join(f"{path}: {ref[0]}" for path, ref in references))
+    kind = references[0][1][0] if references else "trajectory"
     curves = []
     for folder, label in zip(args.runs, labels):
         kt, dx1, dx2, names = offsets(folder, pair)
@@ -99,31 +125,17 @@ def main():
         print(f"{label}: {names[0]} - {names[1]}, kt {kt[0]:.2f} to {kt[-1]:.2f}: dx2/2a from {dx2[0]:.4f} "
               f"(dx1/2a {dx1[0]:.3f}), peak {dx2[peak]:.4f} at dx1/2a {dx1[peak]:.3f} (kt {kt[peak]:.2f}), "
               f"last {dx2[-1]:.4f} at dx1/2a {dx1[-1]:.3f}")
-        kind = reference[0] if reference is not None else "trajectory"
         x, y, name = (dx1, dx2, "dx1/2a") if kind == "trajectory" else (kt, dx2 / 2, "kt")
-        if reference is not None:
-            worst = compare(label, x, y, reference[1], reference[2], name)
-            ref_peak = int(np.argmax(reference[2]))
-            print(f"  largest |run - reference| {worst:.4f}; the reference's largest {reference[2][ref_peak]:.4f} at "
-                  f"{name} {reference[1][ref_peak]:.3f}, its last {reference[2][-1]:.4f}")
+        for path, (_, rx, ry) in references:
+            if len(references) > 1:
+                print(f"  against {os.path.basename(path)}:")
+            worst = compare(label, x, y, rx, ry, name)
+            ref_peak = int(np.argmax(ry))
+            print(f"  largest |run - reference| {worst:.4f}; the reference's largest {ry[ref_peak]:.4f} at "
+                  f"{name} {rx[ref_peak]:.3f}, its last {ry[-1]:.4f}")
         curves.append((label, x, y))
     if args.plot:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-        fig, ax = plt.subplots(figsize=(8, 3.2))
-        for label, x, y in curves:
-            ax.plot(x, y, label=label)
-        if reference is not None:
-            ax.plot(reference[1], reference[2], "ko", mfc="none", label=os.path.basename(args.reference))
-        time_series = reference is not None and reference[0] == "time"
-        ax.set_xlabel("kt" if time_series else "dx1 / 2a (flow)")
-        ax.set_ylabel("z / 2a of the first capsule (shear)" if time_series else "dx2 / 2a (shear)")
-        ax.grid(True)
-        ax.legend(fontsize=8)
-        fig.tight_layout()
-        fig.savefig(args.plot, dpi=120)
-        print(f"wrote {args.plot}")
+        plot(curves, references, args.plot)
 
 
 if __name__ == "__main__":

@@ -70,6 +70,28 @@ with tempfile.TemporaryDirectory() as folder:
     if done.returncode != 0 or not abs(got - 0.01) < 1e-4:
         print(f"FAILED: the time series gave {got} against 0.01:\n{done.stdout}\n{done.stderr}")
         failures += 1
+    # Two references: the trajectory shifted by 0.05 and the time series; each run is compared with each
+    # reference of one kind, and a mix of kinds is refused naming both files.
+    shifted = os.path.join(folder, "shifted.csv")
+    with open(shifted, "w") as f:
+        f.write("dx1_over_2a,dx2_over_2a\n")
+        f.writelines(f"{x},{curve(x) - 0.05}\n" for x in np.linspace(-3.5, 3.5, 15))
+    exact = os.path.join(folder, "exact.csv")
+    with open(exact, "w") as f:
+        f.write("dx1_over_2a,dx2_over_2a\n")
+        f.writelines(f"{x},{curve(x)}\n" for x in np.linspace(-3.5, 3.5, 15))
+    done = subprocess.run([sys.executable, tool, run, "--reference", shifted, "--reference", exact],
+                          capture_output=True, text=True)
+    got = [float(line.split("largest |run - reference|")[1].split(";")[0])
+           for line in done.stdout.splitlines() if "largest |run - reference|" in line]
+    if done.returncode != 0 or len(got) != 2 or abs(got[0] - 0.05) > 1e-4 or abs(got[1]) > 1e-4:
+        print(f"FAILED: two references gave {got} against [0.05, 0]:\n{done.stdout}\n{done.stderr}")
+        failures += 1
+    done = subprocess.run([sys.executable, tool, run, "--reference", shifted, "--reference", reference],
+                          capture_output=True, text=True)
+    if done.returncode == 0 or "shifted.csv: trajectory" not in done.stderr or "reference.csv: time" not in done.stderr:
+        print(f"FAILED: a trajectory and a time series together were not refused with both: {done.stderr!r}")
+        failures += 1
     # A run without the named capsules is refused with their names.
     done = subprocess.run([sys.executable, tool, run, "--pair", "left,right"], capture_output=True, text=True)
     if done.returncode == 0 or "upper, lower" not in done.stderr:
