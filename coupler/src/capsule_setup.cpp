@@ -343,10 +343,9 @@ protocol::Message membrane_setup(const CaseConfig& config, const DerivedParamete
     // other, in the order of its capsule list (PROTOCOL.md §6: a participant learns its capsules from its
     // setup alone).
     const bool whole = part.capsules.size() == capsules.size();
-    // The membrane's reference is the unstressed shape; the nodes of the first step are the start's.
-    const membrane::TriangleMesh part_reference =
-        whole ? membrane::TriangleMesh{} : capsules.unstressed_of(part.capsules);
-    const membrane::TriangleMesh& reference = whole ? capsules.unstressed_combined() : part_reference;
+    // The membrane's reference is the unstressed shape; the nodes of the first step are the start's. A part's
+    // capsules are in ascending order (membrane_parts), so a part of every capsule gets the combined mesh.
+    const membrane::TriangleMesh reference = capsules.unstressed_of(part.capsules);
     protocol::MembraneSetup setup;
     setup.node_count = static_cast<std::int64_t>(reference.node_count());
     setup.topology_hash = membrane::topology_hash_text(reference);
