@@ -77,17 +77,18 @@ def compare(label, x, y, ref_x, ref_y, name):
     return worst
 
 
-def plot(curves, references, path):
-    """Writes the runs' curves and the references' points (markers in turn) to the image `path`."""
+def plot(curves, references, kind, path):
+    """Writes the runs' curves and the references' points (markers in turn), all of `kind`, to the image
+    `path`."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(8, 3.2))
     for label, x, y in curves:
         ax.plot(x, y, label=label)
-    for (ref_path, (kind, rx, ry)), marker in zip(references, "osD^v"):
+    for (ref_path, (_, rx, ry)), marker in zip(references, "osD^v"):
         ax.plot(rx, ry, "k" + marker, mfc="none", ms=5, label=os.path.basename(ref_path))
-    time_series = bool(references) and references[0][1][0] == "time"
+    time_series = kind == "time"
     ax.set_xlabel("kt" if time_series else "dx1 / 2a (flow)")
     ax.set_ylabel("z / 2a of the first capsule (shear)" if time_series else "dx2 / 2a (shear)")
     ax.grid(True)
@@ -135,7 +136,7 @@ def main():
                   f"{name} {rx[ref_peak]:.3f}, its last {ry[-1]:.4f}")
         curves.append((label, x, y))
     if args.plot:
-        plot(curves, references, args.plot)
+        plot(curves, references, kind, args.plot)
 
 
 if __name__ == "__main__":
