@@ -2,8 +2,8 @@
 """A capsim membrane participant in Python: the template for a solver of your own.
 
 Written from protocol/PROTOCOL.md with Debian's python3, python3-zmq and python3-numpy only. It computes
-the paper's flat-triangle finite-element forces for the neo-Hookean (eq. 1) and the Skalak (eq. 2) laws
-with numpy, and answers the coupler over one ZeroMQ DEALER socket. Use it from a case file:
+the paper's flat-triangle finite-element forces for the neo-Hookean (eq. 1, or in Barthes-Biesel's form)
+and the Skalak (eq. 2) laws with numpy, and answers the coupler over one ZeroMQ DEALER socket. Use it from a case file:
 
     [membrane]
     command = "/usr/bin/python3 examples/python_membrane.py"
@@ -74,6 +74,24 @@ def receive(sock, timeout_s):
 
 
 # ---- the membrane -------------------------------------------------------------------------------------------
+def neo_hookean(I1, I2, E, C):  # W = (E/6) [I1 - log(I2 + 1) + log^2(I2 + 1) / 2]
+    L = np.log(I2 + 1)
+    return E / 6 * (I1 - L + 0.5 * L * L), np.full_like(I1, E / 6), E / 6 * (L - 1) / (I2 + 1)
+
+
+def neo_hookean_bb(I1, I2, E, C):  # W = (E/6) [I1 - 1 + 1 / (I2 + 1)]
+    return E / 6 * (I1 - 1 + 1 / (I2 + 1)), np.full_like(I1, E / 6), -E / 6 / (I2 + 1) ** 2
+
+
+def skalak(I1, I2, E, C):  # W = (E/4) [I1^2 / 2 + I1 - I2] + (C E / 8) I2^2
+    return (E / 4 * (0.5 * I1 * I1 + I1 - I2) + C * E / 8 * I2 * I2, E / 4 * (I1 + 1),
+            -E / 4 + C * E / 4 * I2)
+
+
+# The laws by the names of the setup's `law`: W, dW/dI1 and dW/dI2 per unit reference area.
+LAWS = {"neo-hookean": neo_hookean, "neo-hookean-bb": neo_hookean_bb, "skalak": skalak}
+
+
 class Membrane:
     def __init__(self, nodes, triangles, law, E, C):
         self.tri = triangles.astype(np.int64)
@@ -92,15 +110,7 @@ class Membrane:
 
     def derivatives(self, I1, I2):
         """W, dW/dI1, dW/dI2 per unit reference area."""
-        E, C = self.E, self.C
-        if self.law == "neo-hookean":  # W = (E/6) [I1 - log(I2 + 1) + log^2(I2 + 1) / 2]
-            L = np.log(I2 + 1)
-            return E / 6 * (I1 - L + 0.5 * L * L), np.full_like(I1, E / 6), E / 6 * (L - 1) / (I2 + 1)
-        if self.law == "neo-hookean-bb":  # W = (E/6) [I1 - 1 + 1 / (I2 + 1)]
-            return E / 6 * (I1 - 1 + 1 / (I2 + 1)), np.full_like(I1, E / 6), -E / 6 / (I2 + 1) ** 2
-        # Skalak: W = (E/4) [I1^2 / 2 + I1 - I2] + (C E / 8) I2^2
-        return (E / 4 * (0.5 * I1 * I1 + I1 - I2) + C * E / 8 * I2 * I2, E / 4 * (I1 + 1),
-                -E / 4 + C * E / 4 * I2)
+        return LAWS[self.law](I1, I2, self.E, self.C)
 
     def forces(self, x, tensions=False):
         x0, x1, x2 = (x[self.tri[:, k]] for k in range(3))
@@ -150,8 +160,8 @@ def main():
         try:
             if kind == "setup":
                 law = attrs["law"]
-                if law not in ("neo-hookean", "neo-hookean-bb", "skalak"):
-                    raise ValueError(f"unknown law '{law}' (this membrane has neo-hookean, neo-hookean-bb and skalak)")
+                if law not in LAWS:
+                    raise ValueError(f"unknown law '{law}' (this membrane has {', '.join(LAWS)})")
                 membrane = Membrane(arrays["reference_nodes"], arrays["triangles"], law, float(attrs["modulus_E"]),
                                     float(attrs.get("area_ratio_C", 0)))
                 send(sock, "ready", step, t, {"node_count": attrs["node_count"],

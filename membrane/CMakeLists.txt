@@ -14,8 +14,8 @@ capsim_add_module(capsule
 # The membrane's physics (capsim::membrane: the laws, the finite elements, the spring network) links no
 # ZeroMQ; the participant adapters of both solvers are a target of their own.
 capsim_add_module(membrane
-    SOURCES src/law.cpp src/neo_hookean.cpp src/neo_hookean_bb.cpp src/skalak.cpp src/fem.cpp src/spring_network.cpp src/hinges.cpp
-            src/bending.cpp src/stretching.cpp
+    SOURCES src/law.cpp src/neo_hookean.cpp src/neo_hookean_bb.cpp src/skalak.cpp src/fem.cpp src/spring_network.cpp
+            src/hinges.cpp src/bending.cpp src/stretching.cpp
     PUBLIC_DEPS capsim::core capsim::capsule
     PRIVATE_DEPS Eigen3::Eigen OpenMP::OpenMP_CXX)
 
