@@ -2,12 +2,13 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 # The capsule's geometry (capsim::capsule): meshes, their checks and topology hash, the element kinematics
-# and the shape diagnostics (volume, inertia, stretches from two meshes), with no material law, and the
+# and the shape diagnostics (volume, inertia, stretches from two meshes, the roughness), with no material law, and the
 # contact between capsules and with the walls (docs/contact.md); what the coupler, the membranes and the
 # replay tools share. Its headers are those of this folder.
 capsim_add_module(capsule
     SOURCES src/mesh_generation.cpp src/mesh_equal_areas.cpp src/mesh_checks.cpp src/mesh_io.cpp
             src/element_kinematics.cpp src/diagnostics.cpp src/contact.cpp src/surface_inside.cpp
+            src/hinges.cpp src/roughness.cpp
     PUBLIC_DEPS capsim::core
     PRIVATE_DEPS Eigen3::Eigen)
 
@@ -15,7 +16,7 @@ capsim_add_module(capsule
 # ZeroMQ; the participant adapters of both solvers are a target of their own.
 capsim_add_module(membrane
     SOURCES src/law.cpp src/neo_hookean.cpp src/neo_hookean_bb.cpp src/skalak.cpp src/fem.cpp src/spring_network.cpp
-            src/hinges.cpp src/bending.cpp src/stretching.cpp
+            src/bending.cpp src/stretching.cpp
     PUBLIC_DEPS capsim::core capsim::capsule
     PRIVATE_DEPS Eigen3::Eigen OpenMP::OpenMP_CXX)
 

@@ -6,9 +6,10 @@
 For each run (a row) and each kt asked for (a column, the nearest surface written), the section of the
 membrane by the plane y = y_c through its centre, in the shear plane (x, z), in units of a. --roughness
 plots, against kt, the root mean square change of the dihedral angle between neighbouring triangles since the
-first surface (the reference shape): a smooth deformation changes these angles by a few degrees, wrinkles
-(folds of a few mesh spacings, which a membrane without bending resistance makes where it is compressed) by
-much more. The surfaces are vtk/membrane_<step>.vtp (VTK XML, zlib-compressed appended data), read with numpy
+first surface (the reference shape): a smooth deformation changes these angles by a few tenths of a degree,
+wrinkles (folds of a few mesh spacings, which a membrane without bending resistance makes where it is
+compressed) by much more. It is the diagnostics' roughness column where the run has one (the coupler's,
+membrane/roughness.hpp), else computed here from the surfaces, for runs written before the column. The surfaces are vtk/membrane_<step>.vtp (VTK XML, zlib-compressed appended data), read with numpy
 alone; their times come from vtk/membrane.pvd. Debian's python3 with numpy and matplotlib.
 """
 import argparse
@@ -78,8 +79,17 @@ def dihedrals(points, h):
 
 
 def roughness(run):
-    """The membrane's wrinkling against time: for every surface of the run (kt, and the rms over the hinges
-    of the change of the dihedral angle since the first surface, in degrees)."""
+    """The membrane's wrinkling against time, (kt, rms in degrees): the diagnostics' roughness column at every
+    row, else roughness_from_surfaces."""
+    data, _ = capsim.load_diagnostics(run)
+    if "roughness" in data:
+        return [float(k) for k in data["kt"]], [float(r) for r in data["roughness"]]
+    return roughness_from_surfaces(run)
+
+
+def roughness_from_surfaces(run):
+    """For every surface of the run: (kt, and the rms over the hinges of the change of the dihedral angle since
+    the first surface, in degrees), computed here, apart from the coupler's."""
     series = surfaces(run)
     reference, triangles = read_vtp(series[0][1])
     h = hinges(triangles)

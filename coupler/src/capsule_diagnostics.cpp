@@ -1,6 +1,7 @@
 #include "capsim/coupler/capsule_diagnostics.hpp"
 
 #include "capsim/membrane/diagnostics.hpp"
+#include "capsim/membrane/roughness.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -24,6 +25,7 @@ std::vector<std::string> DiagnosticRow::columns() {
             "pressure_jump",
             "energy",
             "max_stretch",
+            "roughness",
             "centroid_x",
             "centroid_y",
             "centroid_z",
@@ -48,6 +50,7 @@ std::vector<std::string> DiagnosticRow::units() {
             "E/a",
             "rho0 dx^5/dt^2 (lattice units)",
             ratio,
+            "deg (rms over the edges)",
             length,
             length,
             length,
@@ -70,6 +73,7 @@ std::vector<double> DiagnosticRow::values() const {
             pressure_jump,
             energy,
             max_stretch,
+            roughness,
             centroid[0],
             centroid[1],
             centroid[2],
@@ -197,10 +201,14 @@ double unwrap_inclination(double theta, double previous) {
 
 CapsuleDiagnostics::CapsuleDiagnostics(const membrane::TriangleMesh& reference)
     : reference_(reference)
-    , element_change_(reference.triangle_count()) {
+    , element_change_(reference.triangle_count())
+    , hinges_(membrane::mesh_hinges(reference))
+    , reference_angles_(hinges_.size() / 4)
+    , angles_(hinges_.size() / 4) {
     const auto& mesh = reference;
     reference_area_ = membrane::surface_area(mesh.nodes, mesh.triangles);
     reference_volume_ = membrane::enclosed_volume(mesh.nodes, mesh.triangles);
+    membrane::dihedral_angles(mesh.nodes, hinges_, reference_angles_);
 }
 
 DiagnosticRow CapsuleDiagnostics::measure(std::int64_t step, double kt, std::span<const double> x) {
@@ -228,6 +236,8 @@ DiagnosticRow CapsuleDiagnostics::measure(std::int64_t step, double kt, std::spa
         row.max_area_change = std::max(row.max_area_change, std::abs(c));
     }
     row.max_stretch = membrane::max_principal_stretch(reference_, x);
+    membrane::dihedral_angles(x, hinges_, angles_);
+    row.roughness = membrane::rms_angle_change(angles_, reference_angles_) * 180.0 / std::numbers::pi;
     row.centroid = membrane::centroid(x, mesh.triangles);
     return row;
 }

@@ -219,14 +219,13 @@ MotionEvidence classify_run(const std::string& diagnostics_h5, const MotionSetti
     const MotionEvidence motion = classify_motion(kt, table.column("D"), table.column("theta"), settings);
     // A file of the four columns alone (another program's, or a run that wrote nothing else) is classified
     // by its shape; capsim's own diagnostics always hold the membrane's columns too.
-    const auto has = [&table](const char* name) {
-        return std::find(table.columns.begin(), table.columns.end(), name) != table.columns.end();
-    };
-    if (!has("energy") || !has("max_area_change")) {
+    if (!table.has_column("energy") || !table.has_column("max_area_change")) {
         return motion;
     }
-    return with_steadiness(
-        motion, judge_steadiness(kt, table.column("energy"), table.column("max_area_change"), motion));
+    const auto roughness =
+        table.has_column("roughness") ? table.column("roughness") : std::span<const double>{};
+    return with_steadiness(motion, judge_steadiness(kt, table.column("energy"),
+                                                    table.column("max_area_change"), roughness, motion));
 }
 
 } // namespace capsim::coupler

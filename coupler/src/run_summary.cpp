@@ -53,20 +53,26 @@ JsonObject mesh_json(const MeshDrift& d) {
     return mesh;
 }
 
+JsonObject trend_json(const Trend& t) {
+    JsonObject trend;
+    trend.flag("judged", t.judged)
+        .flag("changing", t.changing)
+        .numbers("window_kt", {t.kt_from, t.kt_to})
+        .integer("periods", t.periods)
+        .number("early_mean", t.early)
+        .number("late_mean", t.late)
+        .number("rate_per_kt", t.rate)
+        .number("rate_limit_per_kt", t.limit)
+        .text("note", t.note);
+    return trend;
+}
+
 JsonObject steadiness_json(const Steadiness& s) {
-    const EnergyTrend& e = s.energy;
-    JsonObject energy;
-    energy.flag("judged", e.judged)
-        .flag("changing", e.changing)
-        .numbers("window_kt", {e.kt_from, e.kt_to})
-        .integer("periods", e.periods)
-        .number("early_mean", e.early)
-        .number("late_mean", e.late)
-        .number("rate_per_kt", e.rate)
-        .number("rate_limit_per_kt", e.limit)
-        .text("note", e.note);
     JsonObject steadiness;
-    steadiness.flag("judged", s.judged).flag("steady", s.steady).object("energy", energy);
+    steadiness.flag("judged", s.judged)
+        .flag("steady", s.steady)
+        .object("energy", trend_json(s.energy))
+        .object("roughness", trend_json(s.roughness));
     return steadiness;
 }
 
@@ -100,11 +106,14 @@ CapsuleSummary summarize_capsule(const io::TimeSeriesTable& table, const Capsule
     const auto column = [&](const char* key) {
         return table.column(diagnostic_column_name(key, name, count));
     };
+    // Diagnostics written before the roughness existed have none: judged by the energy and the mesh.
+    const bool has_roughness = table.has_column(diagnostic_column_name("roughness", name, count));
     CapsuleSummary s;
     s.name = name;
     const auto kt = table.column("kt");
     const MotionEvidence motion = classify_motion(kt, column("D"), column("theta"));
-    s.steadiness = judge_steadiness(kt, column("energy"), column("max_area_change"), motion);
+    s.steadiness = judge_steadiness(kt, column("energy"), column("max_area_change"),
+                                    has_roughness ? column("roughness") : std::span<const double>{}, motion);
     s.motion = with_steadiness(motion, s.steadiness);
     s.largest_area_change = largest_magnitude(column("area_change"));
     s.largest_element_area_change = largest_magnitude(column("max_area_change"));

@@ -42,9 +42,9 @@ std::string percent(double fraction) {
 
 } // namespace
 
-EnergyTrend measure_energy_trend(std::span<const double> kt, std::span<const double> energy,
-                                 const MotionEvidence& motion, const EnergyTrendSettings& settings) {
-    EnergyTrend t;
+Trend measure_trend(std::span<const double> kt, std::span<const double> values, const MotionEvidence& motion,
+                    const TrendSettings& settings) {
+    Trend t;
     t.limit = settings.rate_limit;
     const double window = motion.kt_to - motion.kt_from;
     if (!(window > 0.0)) {
@@ -63,10 +63,10 @@ EnergyTrend measure_energy_trend(std::span<const double> kt, std::span<const dou
         t.kt_from = t.kt_to - 0.5 * window;
     }
     const double middle = 0.5 * (t.kt_from + t.kt_to);
-    const HalfMeans m = half_means(kt, energy, t.kt_from, middle, t.kt_to);
+    const HalfMeans m = half_means(kt, values, t.kt_from, middle, t.kt_to);
     if (m.early_rows < settings.min_rows || m.late_rows < settings.min_rows) {
         char text[160];
-        std::snprintf(text, sizeof text, "%d and %d rows with an energy in the halves of kt %.4g .. %.4g",
+        std::snprintf(text, sizeof text, "%d and %d rows with a value in the halves of kt %.4g .. %.4g",
                       m.early_rows, m.late_rows, t.kt_from, t.kt_to);
         t.note = text;
         return t;
@@ -76,39 +76,57 @@ EnergyTrend measure_energy_trend(std::span<const double> kt, std::span<const dou
     t.late = m.late;
     const double mean = 0.5 * (std::abs(m.early) + std::abs(m.late));
     const double centres = middle - t.kt_from;
-    // A membrane without forces (a replayed zero-force stand-in) has no energy: nothing changes.
-    t.rate = mean > 0.0 ? (m.late - m.early) / (mean * centres) : 0.0;
+    // A membrane without forces (a replayed zero-force stand-in) has no energy, a rigid one no roughness:
+    // nothing changes.
+    t.rate = mean > settings.negligible ? (m.late - m.early) / (mean * centres) : 0.0;
     t.changing = !(std::abs(t.rate) <= settings.rate_limit);
     return t;
 }
 
 Steadiness judge_steadiness(std::span<const double> kt, std::span<const double> energy,
-                            std::span<const double> max_area_change, const MotionEvidence& motion) {
+                            std::span<const double> max_area_change, std::span<const double> roughness,
+                            const MotionEvidence& motion) {
     Steadiness s;
-    s.energy = measure_energy_trend(kt, energy, motion);
+    s.energy = measure_trend(kt, energy, motion, energy_trend_settings);
+    if (roughness.empty()) {
+        s.roughness.limit = roughness_trend_settings.rate_limit;
+        s.roughness.note = "no roughness in the diagnostics";
+    } else {
+        s.roughness = measure_trend(kt, roughness, motion, roughness_trend_settings);
+    }
     s.mesh = measure_mesh_drift(kt, max_area_change);
     s.judged = s.energy.judged;
-    s.steady = s.judged && !s.energy.changing && !s.mesh.distorting;
+    s.steady = s.judged && !s.energy.changing && !s.roughness.changing && !s.mesh.distorting;
     return s;
 }
 
 namespace {
 
-/// The energy's figure: "the elastic energy changes +1.0% per unit kt over kt a .. b (limit 0.5%)".
-std::string energy_text(const EnergyTrend& e) {
-    const std::string periods = e.periods > 0 ? ", " + std::to_string(e.periods) + " periods" : "";
+/// A trend's figure: "the elastic energy changes +1.0% per unit kt over kt a .. b (limit 0.5%)".
+std::string trend_text(const char* what, const Trend& t) {
+    const std::string periods = t.periods > 0 ? ", " + std::to_string(t.periods) + " periods" : "";
     char text[256];
-    std::snprintf(
-        text, sizeof text, "the elastic energy changes %s per unit kt over kt %.4g .. %.4g (limit %s%s)",
-        percent(e.rate).c_str(), e.kt_from, e.kt_to, percent(e.limit).substr(1).c_str(), periods.c_str());
+    std::snprintf(text, sizeof text, "%s changes %s per unit kt over kt %.4g .. %.4g (limit %s%s)", what,
+                  percent(t.rate).c_str(), t.kt_from, t.kt_to, percent(t.limit).substr(1).c_str(),
+                  periods.c_str());
     return text;
 }
 
-/// Why a judged run is not steady: the energy's figure, the mesh's distortion, or both.
+constexpr const char* energy_name = "the elastic energy";
+constexpr const char* roughness_name = "the roughness";
+
+/// Why a judged run is not steady: the energy's figure, the roughness's, the mesh's distortion, or several.
 std::string unsteady_reasons(const Steadiness& s) {
-    std::string out = s.energy.changing ? energy_text(s.energy) : "";
+    std::string out;
+    const auto add = [&out](const std::string& reason) { out += (out.empty() ? "" : "; ") + reason; };
+    if (s.energy.changing) {
+        add(trend_text(energy_name, s.energy));
+    }
+    if (s.roughness.changing) {
+        add(trend_text(roughness_name, s.roughness));
+    }
     if (s.mesh.distorting) {
-        out += std::string(s.energy.changing ? "; " : "") + "the mesh distorts";
+        add("the mesh distorts");
     }
     return out;
 }
@@ -128,7 +146,10 @@ std::string describe(const Steadiness& s) {
         return "steadiness: not judged (" + s.energy.note + ")";
     }
     if (s.steady) {
-        return "steadiness: steady: " + energy_text(s.energy) + "; the mesh does not distort";
+        const std::string roughness = s.roughness.judged ? trend_text(roughness_name, s.roughness)
+                                                         : "roughness not judged (" + s.roughness.note + ")";
+        return "steadiness: steady: " + trend_text(energy_name, s.energy) + "; " + roughness +
+               "; the mesh does not distort";
     }
     return "steadiness: not steady: " + unsteady_reasons(s);
 }

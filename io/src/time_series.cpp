@@ -16,6 +16,10 @@ std::span<const double> TimeSeriesTable::column(const std::string& name) const {
     return values[static_cast<std::size_t>(found - columns.begin())];
 }
 
+bool TimeSeriesTable::has_column(const std::string& name) const {
+    return std::find(columns.begin(), columns.end(), name) != columns.end();
+}
+
 std::vector<double> TimeSeriesTable::row(std::size_t r) const {
     CAPSIM_VERIFY(r < row_count(),
                   "row " << r << " requested from a time series of " << row_count() << " rows");

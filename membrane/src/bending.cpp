@@ -6,6 +6,7 @@
 
 #include "capsim/core/error.hpp"
 #include "capsim/core/names.hpp"
+#include "capsim/membrane/roughness.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -142,9 +143,7 @@ HelfrichBending::HelfrichBending(const TriangleMesh& reference, const BendingPar
                   "spontaneous curvature " << p.spontaneous_curvature
                                            << " with the rest reference, whose curvature is the rest "
                                               "shape's: use the flat reference");
-    for (const detail::EdgeHinge& e : detail::edge_hinges(reference)) {
-        hinges_.insert(hinges_.end(), {e.i, e.j, e.k, e.l});
-    }
+    hinges_ = mesh_hinges(reference);
     const std::size_t n = reference.node_count();
     spontaneous_.assign(n, 0.5 * p.spontaneous_curvature);
     if (p.reference == BendingReference::rest) {

@@ -1,7 +1,8 @@
 #pragma once
 // The hinges of a closed triangle mesh and their dihedral angles, shared by the two bending energies of the
 // membrane library: the spring network's (spring_network.hpp, FCK eq. 5) and the Helfrich bending of the
-// finite elements (bending.hpp, Juelicher 1996). Internal to the library.
+// finite elements (bending.hpp, Juelicher 1996), and the roughness of the diagnostics (roughness.hpp).
+// Internal to the libraries.
 
 #include "capsim/membrane/mesh.hpp"
 
@@ -52,12 +53,23 @@ struct Dihedral {
     Vec d_i, d_j, d_k, d_l;
 };
 
+/// phi of the hinge from its vectors A = F x G, B = H x G and G, |G| = g.
+inline double dihedral_phi(const Vec& A, const Vec& B, const Vec& G, double g) {
+    return std::atan2(dot(cross(B, A), G) / g, dot(A, B));
+}
+
+/// The dihedral angle alone, as dihedral's phi.
+inline double dihedral_angle(const Vec& xi, const Vec& xj, const Vec& xk, const Vec& xl) {
+    const Vec F = sub(xi, xj), G = sub(xj, xk), H = sub(xl, xk);
+    return dihedral_phi(cross(F, G), cross(H, G), G, norm(G));
+}
+
 inline Dihedral dihedral(const Vec& xi, const Vec& xj, const Vec& xk, const Vec& xl) {
     const Vec F = sub(xi, xj), G = sub(xj, xk), H = sub(xl, xk);
     const Vec A = cross(F, G), B = cross(H, G);
     const double g = norm(G), aa = dot(A, A), bb = dot(B, B);
     Dihedral d;
-    d.phi = std::atan2(dot(cross(B, A), G) / g, dot(A, B));
+    d.phi = dihedral_phi(A, B, G, g);
     const double fg = dot(F, G) / (aa * g), hg = dot(H, G) / (bb * g);
     for (int c = 0; c < 3; ++c) {
         d.d_i[c] = -g / aa * A[c];

@@ -62,12 +62,17 @@ def read_summary(run, build=None):
 
 def steadiness_of(summary):
     """A summary's verdict on steadiness, as the coupler judged it (coupler/steadiness.hpp): {"steady": "yes",
-    "no" or "not judged", "energy_rate_per_kt": the elastic energy's relative change per unit kt, NaN where not
-    judged}; "-" for a summary written before the verdict existed. `summary` is a run's of one capsule, or one
-    capsule's object under "capsules"."""
+    "no" or "not judged", "energy_rate_per_kt": the elastic energy's relative change per unit kt,
+    "roughness_rate_per_kt": the roughness's, each NaN where not judged}; "-" for a summary written before the
+    verdict existed (and a roughness rate of NaN for one written before the roughness). `summary` is a run's of
+    one capsule, or one capsule's object under "capsules"."""
     verdict = summary.get("steadiness")
     if verdict is None:
-        return {"steady": "-", "energy_rate_per_kt": float("nan")}
+        return {"steady": "-", "energy_rate_per_kt": float("nan"), "roughness_rate_per_kt": float("nan")}
     steady = "yes" if verdict["steady"] else ("no" if verdict["judged"] else "not judged")
-    rate = verdict["energy"]["rate_per_kt"] if verdict["energy"]["judged"] else float("nan")
-    return {"steady": steady, "energy_rate_per_kt": rate}
+
+    def rate(trend):
+        return trend["rate_per_kt"] if trend is not None and trend["judged"] else float("nan")
+
+    return {"steady": steady, "energy_rate_per_kt": rate(verdict["energy"]),
+            "roughness_rate_per_kt": rate(verdict.get("roughness"))}

@@ -102,12 +102,13 @@ capsim_integration_tests(capsules_tests.py NAMES capsules_far_apart
     PROPERTIES LABELS "integration;long" TIMEOUT 1200)
 # A tank-treading membrane steady over kt 8 with Peskin's kernel, and not with the cosine kernel: two runs of
 # the sphere at G = 0.025 (a/dx_f = 8, two grids), about 3 to 7 minutes on 2 cores (label long); the same in
-# the tiny box in about 30 s, and there to kt 20 on edges of 1.2 and 0.6 spacings in about a minute. The
+# the tiny box in about 30 s, and there to kt 20 on edges of 1.2 and 0.6 spacings in about a minute; the
+# roughness column against the surfaces, in the tiny box to kt 2 (a few seconds). The
 # remedies together (long): the sphere at the paper's resolution to kt 20 (8 min), a swinging capsule to kt 40
 # (3.5 min).
 capsim_integration_tests(steadiness_tests.py NAMES steady_energy matched_mesh_to_kt20 matched_mesh_swinging
                          PROPERTIES LABELS "integration;long" TIMEOUT 1800)
-capsim_integration_tests(steadiness_tests.py NAMES steady_energy_proxy steady_to_kt20_proxy)
+capsim_integration_tests(steadiness_tests.py NAMES steady_energy_proxy steady_to_kt20_proxy roughness_column)
 # Bounds a hostile or careless case must not break (docs/running.md, "Hostile input"): the recording's last
 # steps, the 5 s stop bound with a participant that exits at once or never connects, a stop signal at random
 # moments (about 40 s) and during a slow checkpoint; the culprit named for a stranger's bytes on tcp; the

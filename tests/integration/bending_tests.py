@@ -2,8 +2,8 @@
 """Bending against wrinkling in the coupled run (docs/validation.md, "Wrinkles without bending, and none with
 it"): the 3:2 oblate capsule at G = 0.0125 (cases/oblate/oblate-3to2-nh.toml, a/dx_f = 8 on two grids, 2562
 nodes), with the finite elements, without and with membrane.bending, its wrinkling measured by the rms
-change of the dihedral angles between neighbouring triangles (tools/plot_profiles.py, roughness). CTest runs
-one test per invocation:
+change of the dihedral angles between neighbouring triangles (the diagnostics' roughness, read by
+tools/plot_profiles.py, roughness). CTest runs one test per invocation:
 
     bending_tests.py SOURCE_DIR BUILD_DIR TEST_NAME
 """
@@ -31,9 +31,10 @@ def wrinkling(runs, bending, kt_end=20):
 
 def test_wrinkles_need_bending(runs):
     """Without bending the tumbling capsule's membrane wrinkles where it is compressed, at each flip: the rms
-    dihedral change peaks at 2.6 and 4.5 degrees at the flips of kt 10 and 17 (measured), and the test asks
-    for more than 3.5 by kt 20; with bending = 0.01 (kappa / (G_s a^2)) it grows smoothly to 1.0 degrees by
-    kt 20 (measured), and the test asks for less than 2. The two runs are each other's proof that the
+    dihedral change (the diagnostics' roughness, every row) peaks at 2.9 and 4.7 degrees at the flips of kt
+    10.4 and 17.4 (measured; 2.6 and 4.5 in the surfaces every kt), and the test asks for more than 3.5 by kt
+    20; with bending = 0.01 (kappa / (G_s a^2)) it grows smoothly to 1.06 degrees by kt 20 (measured), and
+    the test asks for less than 2. The two runs are each other's proof that the
     measure can tell."""
     without, with_bending = wrinkling(runs, 0.0), wrinkling(runs, 0.01)
     check(without > 3.5, f"no wrinkles without bending: {without:.2f} deg")

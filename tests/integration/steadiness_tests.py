@@ -2,7 +2,7 @@
 """Whether a tank-treading membrane stays steady over a long run (docs/validation.md, "Steady, and how it is
 judged"): the sphere at G = 0.025 with Peskin's 4-point kernel and with the paper's cosine kernel to kt 8,
 judged by the coupler's own verdict (summary.json's steadiness), on two grids at a/dx_f = 8 (long) and in
-the tiny box (a fast proxy); the remedies together (Peskin's kernel, the mesh matched to the lattice) on a
+the tiny box (a fast proxy); the diagnostics' roughness against the same measure from the surfaces; the remedies together (Peskin's kernel, the mesh matched to the lattice) on a
 sphere to kt 20 and a swinging capsule to kt 40 (long). CTest runs one test per invocation:
 
     steadiness_tests.py SOURCE_DIR BUILD_DIR TEST_NAME
@@ -61,6 +61,32 @@ def test_steady_energy_proxy(runs):
     print(text)
     check(peskin["steadiness"]["steady"] and not peskin["mesh"]["distorting"], "Peskin's kernel: " + text)
     check(rate(cosine) > 0.01 and cosine["mesh"]["distorting"], "the cosine kernel's growth is gone: " + text)
+
+
+def test_roughness_column(runs):
+    """The diagnostics' roughness (the coupler's, membrane/roughness.hpp) equals the same measure computed
+    apart, in Python from the run's surfaces (tools/plot_profiles.py, roughness_from_surfaces), at every
+    surface: the tiny box at G = 0.025 on the 642-node mesh to kt 2. The surfaces hold the positions in
+    float64, so the two agree to round-off; the bound, 1e-6 degrees, is far below the roughness itself
+    (tenths of a degree) and above the angles' round-off (1e-12 radians)."""
+    summary, folder = verdict(runs, "peskin4", TINY, PROXY.replace("surface_every_kt = 0", "surface_every_kt = 0.25"),
+                              2, "column")
+    sys.path.insert(0, os.path.join(SOURCE, "tools"))
+    from plot_profiles import roughness_from_surfaces
+    kts, rms = roughness_from_surfaces(folder)
+    with h5py.File(os.path.join(folder, "diagnostics.h5"), "r") as f:
+        kt, column = f["kt"][()], f["roughness"][()]
+    check(len(kts) >= 8, f"{len(kts)} surfaces")
+    worst = 0.0
+    for when, value in zip(kts, rms):
+        row = int(np.argmin(np.abs(kt - when)))
+        check(abs(kt[row] - when) < 1e-9, f"no diagnostics row at the surface of kt {when}")
+        worst = max(worst, abs(column[row] - value))
+    print(f"roughness at kt {kts[-1]:.3g}: {rms[-1]:.4f} deg; largest difference {worst:.2e} deg")
+    check(rms[-1] > 0.1, f"the shape did not move its hinges: {rms[-1]} deg")
+    check(worst < 1e-6, f"the column and the surfaces differ by {worst} deg")
+    check("roughness" in summary["steadiness"] and summary["steadiness"]["roughness"]["judged"],
+          "the verdict did not judge the roughness")
 
 
 def kt_and_energy(folder):

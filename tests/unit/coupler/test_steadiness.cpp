@@ -1,7 +1,8 @@
 // The verdict on steadiness (steadiness.hpp) on synthetic runs: a shape that looks steady while the elastic
-// energy keeps rising is "not steady" in the classifier, the summary's text and summary.json; a swinging
-// capsule's oscillating energy is steady when its cycles repeat and not when they grow; a flat energy and a
-// run too short to judge say so.
+// energy keeps rising, or while the roughness grows, is "not steady" in the classifier, the summary's text
+// and summary.json; a swinging capsule's oscillating energy is steady when its cycles repeat and not when
+// they grow; a flat energy and a run too short to judge say so; diagnostics without a roughness are judged
+// by the energy and the mesh.
 
 #include "capsim/core/temporary_folder.hpp"
 #include "capsim/coupler/capsule_diagnostics.hpp"
@@ -25,11 +26,13 @@ constexpr double pi = std::numbers::pi;
 using Curve = std::function<double(double)>;
 
 struct Rows {
-    std::vector<double> kt, D, theta, energy, max_area_change;
+    std::vector<double> kt, D, theta, energy, max_area_change, roughness;
 };
 
+const Curve flat_roughness = [](double) { return 0.4; };
+
 Rows sample(double kt_end, double dkt, const Curve& D, const Curve& theta, const Curve& energy,
-            const Curve& area) {
+            const Curve& area, const Curve& roughness = flat_roughness) {
     Rows r;
     for (double t = 0.0; t <= kt_end + 1e-12; t += dkt) {
         r.kt.push_back(t);
@@ -37,13 +40,14 @@ Rows sample(double kt_end, double dkt, const Curve& D, const Curve& theta, const
         r.theta.push_back(theta(t));
         r.energy.push_back(energy(t));
         r.max_area_change.push_back(area(t));
+        r.roughness.push_back(roughness(t));
     }
     return r;
 }
 
 Steadiness verdict(const Rows& r, MotionEvidence* motion_out = nullptr) {
     const MotionEvidence motion = classify_motion(r.kt, r.D, r.theta);
-    const Steadiness s = judge_steadiness(r.kt, r.energy, r.max_area_change, motion);
+    const Steadiness s = judge_steadiness(r.kt, r.energy, r.max_area_change, r.roughness, motion);
     if (motion_out != nullptr) {
         *motion_out = with_steadiness(motion, s);
     }
@@ -99,13 +103,57 @@ TEST_CASE("a flat energy is steady, a falling one is not, a short run is not jud
     CHECK(describe(none).rfind("steadiness: not judged", 0) == 0);
 }
 
+TEST_CASE("a steady shape and energy whose roughness grows is not steady; without a roughness, not judged") {
+    // The bending-free sphere at a/dx_f = 24: D, the energy and the mesh settled while wrinkles grow, the
+    // roughness from 0.44 to 1.0 degrees over kt 2 to 4, +63% per kt over kt 3 to 4 (docs/validation.md,
+    // "The grid study with bending"); here +11% per kt, just above the limit.
+    const Curve flat_energy = [](double) { return 0.01; };
+    const Rows wrinkling = sample(8, 0.01, flat_D, flat_theta, flat_energy, flat_area,
+                                  [](double t) { return 0.4 * (1 + 0.5 * t); });
+    MotionEvidence motion;
+    const Steadiness s = verdict(wrinkling, &motion);
+    REQUIRE(s.judged);
+    CHECK_FALSE(s.energy.changing);
+    CHECK(s.roughness.judged);
+    CHECK(s.roughness.rate == Approx(0.5 / (1 + 0.5 * 7)).epsilon(0.01)); // as the energy's straight line
+    CHECK(s.roughness.changing);
+    CHECK_FALSE(s.steady);
+    CHECK(motion.mode == MotionMode::unsteady_tank_treading);
+    CHECK(describe(s).rfind("steadiness: not steady: the roughness changes +11.", 0) == 0);
+    CHECK(describe(s).find("per unit kt over kt 6 .. 8 (limit 10%)") != std::string::npos);
+
+    // A roughness that creeps 4% per kt (the sphere at a/dx_f = 8 on the paper's mesh measured +3.8%):
+    // steady.
+    const Rows creeping = sample(8, 0.01, flat_D, flat_theta, flat_energy, flat_area,
+                                 [](double t) { return 0.4 * (1 + 0.04 * t); });
+    const Steadiness calm = verdict(creeping);
+    CHECK(calm.steady);
+    CHECK(describe(calm).find("; the roughness changes +3.1") != std::string::npos);
+
+    // Round-off on a rigidly moving shape, 1e-12 degrees doubling each kt, is no roughness.
+    const Rows rigid = sample(8, 0.01, flat_D, flat_theta, flat_energy, flat_area,
+                              [](double t) { return 1e-12 * std::exp2(t); });
+    CHECK(verdict(rigid).roughness.rate == 0.0);
+    CHECK(verdict(rigid).steady);
+
+    // Diagnostics written before the roughness existed: judged by the energy and the mesh, and said so.
+    const MotionEvidence classified = classify_motion(wrinkling.kt, wrinkling.D, wrinkling.theta);
+    const Steadiness old =
+        judge_steadiness(wrinkling.kt, wrinkling.energy, wrinkling.max_area_change, {}, classified);
+    CHECK(old.steady);
+    CHECK_FALSE(old.roughness.judged);
+    CHECK(describe(old).find("roughness not judged (no roughness in the diagnostics)") != std::string::npos);
+}
+
 TEST_CASE("a swinging capsule's energy is judged over whole periods") {
     // theta swings with period 3 (paper Fig. 8); the energy oscillates by 30% at twice the frequency.
     const Curve theta = [](double t) { return 0.3 + 0.08 * std::sin(2 * pi * t / 3); };
     const Curve D = [](double t) { return 0.1 + 0.02 * std::cos(4 * pi * t / 3); };
     const Curve area = [](double t) { return 0.25 + 0.1 * std::sin(2 * pi * t / 3); };
+    // The roughness follows the swing, by a third of itself.
     const Rows repeating = sample(
-        40, 0.01, D, theta, [](double t) { return 0.02 * (1 + 0.3 * std::cos(4 * pi * t / 3)); }, area);
+        40, 0.01, D, theta, [](double t) { return 0.02 * (1 + 0.3 * std::cos(4 * pi * t / 3)); }, area,
+        [](double t) { return 0.5 * (1 + 0.3 * std::sin(2 * pi * t / 3)); });
     MotionEvidence motion;
     const Steadiness s = verdict(repeating, &motion);
     REQUIRE(motion.mode == MotionMode::swinging);
@@ -113,6 +161,7 @@ TEST_CASE("a swinging capsule's energy is judged over whole periods") {
     CHECK(s.energy.periods == 6); // 20 kt of window hold 6 whole periods of 3
     CHECK(std::abs(s.energy.rate) < 1e-3);
     CHECK(s.steady);
+    CHECK(s.roughness.periods == 6);
 
     // The same swing with an energy growing 2% per unit kt: not steady, and still swinging.
     const Rows growing = sample(
@@ -137,6 +186,7 @@ TEST_CASE("the summary of a run whose energy grows says not steady, in its text 
             row.inclination = 0.7;
             row.energy = 0.01 * (1 + 0.04 * row.kt);
             row.max_area_change = 0.1;
+            row.roughness = 0.4;
             table.append(row.values());
         }
         table.close();
@@ -149,4 +199,6 @@ TEST_CASE("the summary of a run whose energy grows says not steady, in its text 
     const std::string json = to_json(s);
     CHECK(json.find("\"steady\": false") != std::string::npos);
     CHECK(json.find("\"mode\": \"tank-treading, not steady\"") != std::string::npos);
+    CHECK(json.find("\"roughness\": {\n      \"judged\": true,\n      \"changing\": false") !=
+          std::string::npos);
 }

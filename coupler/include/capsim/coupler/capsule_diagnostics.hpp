@@ -1,8 +1,9 @@
 #pragma once
 // The per-step figures of the capsule (docs/membrane.md, Diagnostics): Taylor deformation D_xz and
 // inclination theta in the shear plane, from the equivalent ellipsoid and from the profile y = y_centroid;
-// area and volume change; energy; maximum stretch; centroid. theta is unwrapped in time so that a tumbling
-// capsule's angle keeps decreasing past -pi/2 instead of jumping by pi.
+// area and volume change; energy; maximum stretch; the node-scale roughness (membrane/roughness.hpp);
+// centroid. theta is unwrapped in time so that a tumbling capsule's angle keeps decreasing past -pi/2 instead
+// of jumping by pi.
 
 #include "capsim/core/state_archive.hpp"
 #include "capsim/membrane/mesh.hpp"
@@ -30,6 +31,7 @@ struct DiagnosticRow {
     double pressure_jump = 0;         ///< Delta p a / E that the membrane forces hold up (volume_budget.hpp)
     double energy = 0;                ///< W_total from the membrane, lattice units
     double max_stretch = 0;           ///< largest principal stretch of any element
+    double roughness = 0;             ///< rms change of the dihedral angles since the start, degrees
     std::array<double, 3> centroid{}; ///< of the enclosed volume, lattice units
     double max_mach = 0;              ///< from the fluid
     double mass_drift = 0;            ///< from the fluid
@@ -101,6 +103,9 @@ private:
     double reference_area_;
     double reference_volume_;
     std::vector<double> element_change_;
+    std::vector<std::int32_t> hinges_;     ///< of the reference mesh, for the roughness
+    std::vector<double> reference_angles_; ///< the dihedral angles of the reference shape
+    std::vector<double> angles_;
     bool first_ = true;
     double last_inclination_ = 0;
     double last_profile_inclination_ = 0;

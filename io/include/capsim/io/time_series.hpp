@@ -37,6 +37,7 @@ struct TimeSeriesTable {
     std::size_t row_count() const { return values.empty() ? 0 : values.front().size(); }
     /// The column called `name`; throws capsim::Error with the closest name and the columns present.
     std::span<const double> column(const std::string& name) const;
+    bool has_column(const std::string& name) const;
     /// The row r, one value per column.
     std::vector<double> row(std::size_t r) const;
 };
