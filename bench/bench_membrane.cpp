@@ -1,6 +1,7 @@
 // Membrane force evaluation on the paper's mesh (octahedron level 5: 8192 elements, 4098 nodes), on 1 and
 // 2 threads. Goal (docs/performance.md): >= 10 million element evaluations per second on one core, i.e. <=
-// 0.85 ms per force evaluation of the 8192 elements.
+// 0.85 ms per force evaluation of the 8192 elements. Beside it, with no goal, the neo-Hookean law with
+// Helfrich bending (bending.hpp, evaluated serially) and the bending alone.
 
 #include "bench_util.hpp"
 
@@ -37,13 +38,15 @@ struct Timing {
     double best;   ///< seconds per call, fastest batch (least disturbed by other load on the machine)
 };
 
-/// Wall time of one compute_forces call over timed batches of calls.
-Timing time_forces(const FiniteElementMembrane& membrane, const std::vector<double>& x, int threads) {
+/// Wall time of one call of `evaluate` (forces into its second argument, returns an energy) over timed
+/// batches of calls.
+template <class Evaluate>
+Timing time_calls(Evaluate&& evaluate, const std::vector<double>& x, int threads) {
     omp_set_num_threads(threads);
     std::vector<double> forces(x.size());
     double sink = 0.0;
     for (int i = 0; i < 50; ++i) { // warm caches and the thread pool
-        sink += membrane.compute_forces(x, forces);
+        sink += evaluate(x, forces);
     }
     constexpr int batches = 21;
     constexpr int calls = 100;
@@ -51,7 +54,7 @@ Timing time_forces(const FiniteElementMembrane& membrane, const std::vector<doub
     for (int b = 0; b < batches; ++b) {
         const auto start = std::chrono::steady_clock::now();
         for (int i = 0; i < calls; ++i) {
-            sink += membrane.compute_forces(x, forces);
+            sink += evaluate(x, forces);
         }
         const std::chrono::duration<double> elapsed = std::chrono::steady_clock::now() - start;
         per_call.push_back(elapsed.count() / calls);
@@ -61,6 +64,41 @@ Timing time_forces(const FiniteElementMembrane& membrane, const std::vector<doub
         std::puts("");
     }
     return {per_call[batches / 2], per_call.front()};
+}
+
+Timing time_forces(const FiniteElementMembrane& membrane, const std::vector<double>& x, int threads) {
+    return time_calls(
+        [&](const std::vector<double>& at, std::vector<double>& f) { return membrane.compute_forces(at, f); },
+        x, threads);
+}
+
+/// The neo-Hookean law with bending (kappa / (E a^2) = 0.0005, its value in the grid study), and the
+/// bending's own add_forces, each on 1 and 2 threads.
+void time_bending(const TriangleMesh& mesh, const std::vector<double>& x) {
+    const BendingParameters bending{.modulus = 0.0005 * 12.0 * 12.0};
+    const FiniteElementMembrane membrane(mesh, make_law("neo-hookean", {.E = 1.0}), bending);
+    for (const int threads : {1, 2}) {
+        const Timing with = time_forces(membrane, x, threads);
+        const Timing alone = time_calls(
+            [&](const std::vector<double>& at, std::vector<double>& f) {
+                std::fill(f.begin(), f.end(), 0.0);
+                return membrane.bending()->add_forces(at, f);
+            },
+            x, threads);
+        std::printf("  %-11s %d thread%s: median %6.3f ms, best %6.3f ms; the bending alone median %6.3f ms, "
+                    "best %6.3f ms\n",
+                    "nh+bending", threads, threads == 1 ? " " : "s", 1e3 * with.median, 1e3 * with.best,
+                    1e3 * alone.median, 1e3 * alone.best);
+    }
+    // The bending's energy and a sum over its forces to the last digit: a change meant to keep the bits
+    // shows here that it did.
+    std::vector<double> forces(x.size(), 0.0);
+    const double energy = membrane.bending()->add_forces(x, forces);
+    double weighted = 0.0;
+    for (std::size_t i = 0; i < forces.size(); ++i) {
+        weighted += forces[i] * static_cast<double>(i % 7 + 1);
+    }
+    std::printf("  bending energy %.17g, weighted force sum %.17g\n", energy, weighted);
 }
 
 } // namespace
@@ -89,5 +127,6 @@ int main(int argc, char** argv) {
                         threads == 1 ? "   goal " : "", verdict);
         }
     }
+    time_bending(mesh, x);
     return capsim::bench::goals().finish();
 }

@@ -29,9 +29,9 @@ using detail::Vec;
 /// triangles, positive where the surface is convex, and its gradient. Blondel & Karplus's phi is pi on a flat
 /// hinge (hinges.hpp) and, with the mesh's orientation, pi + theta on a bent one, so theta = phi - pi, taken
 /// in (-pi, pi] across the jump of phi from pi to -pi; its gradient is phi's.
-double bending_angle(const Dihedral& d) {
+double bending_angle(double phi) {
     const double pi = std::numbers::pi;
-    return d.phi > 0.0 ? d.phi - pi : d.phi + pi;
+    return phi > 0.0 ? phi - pi : phi + pi;
 }
 
 Dihedral hinge_dihedral(std::span<const double> x, const std::int32_t* h) {
@@ -39,7 +39,8 @@ Dihedral hinge_dihedral(std::span<const double> x, const std::int32_t* h) {
 }
 
 /// The vertex areas A_v (a third of each adjacent triangle) and integrated mean curvatures M_v (a quarter of
-/// l_e theta_e of each edge at v) of positions x.
+/// l_e theta_e of each edge at v) of positions x. The angle alone, without its gradient: the same phi, to the
+/// bit, as the force pass's (hinges.hpp, dihedral_phi).
 void vertex_curvatures(std::span<const std::int32_t> hinges, std::span<const std::int32_t> triangles,
                        std::span<const double> x, std::span<double> area, std::span<double> curvature) {
     std::fill(area.begin(), area.end(), 0.0);
@@ -55,7 +56,8 @@ void vertex_curvatures(std::span<const std::int32_t> hinges, std::span<const std
     for (std::size_t e = 0; e < hinges.size(); e += 4) {
         const std::int32_t* h = &hinges[e];
         const double quarter =
-            0.25 * norm(sub(at(x, h[1]), at(x, h[2]))) * bending_angle(hinge_dihedral(x, h));
+            0.25 * norm(sub(at(x, h[1]), at(x, h[2]))) *
+            bending_angle(detail::dihedral_angle(at(x, h[0]), at(x, h[1]), at(x, h[2]), at(x, h[3])));
         curvature[static_cast<std::size_t>(h[1])] += quarter;
         curvature[static_cast<std::size_t>(h[2])] += quarter;
     }
@@ -73,7 +75,7 @@ void add_bending_forces(std::span<const std::int32_t> hinges, std::span<const st
         const Vec edge = sub(at(x, h[1]), at(x, h[2]));
         const double l = norm(edge);
         const Dihedral d = hinge_dihedral(x, h);
-        const double theta = bending_angle(d);
+        const double theta = bending_angle(d.phi);
         // d(l theta) = theta dl + l dtheta, dl/dx_j = edge / l = -dl/dx_k.
         add(forces, h[0], d.d_i, -w * l);
         add(forces, h[3], d.d_l, -w * l);
