@@ -39,8 +39,8 @@ Dihedral hinge_dihedral(std::span<const double> x, const std::int32_t* h) {
 }
 
 /// The vertex areas A_v (a third of each adjacent triangle) and integrated mean curvatures M_v (a quarter of
-/// l_e theta_e of each edge at v) of positions x. The angle alone, without its gradient: the same phi, to the
-/// bit, as the force pass's (hinges.hpp, dihedral_phi).
+/// l_e theta_e of each edge at v) of positions x. The angle alone, without its gradient (hinges.hpp,
+/// hinge_angle): the force pass's phi to round-off, not to the bit.
 void vertex_curvatures(std::span<const std::int32_t> hinges, std::span<const std::int32_t> triangles,
                        std::span<const double> x, std::span<double> area, std::span<double> curvature) {
     std::fill(area.begin(), area.end(), 0.0);
@@ -56,8 +56,7 @@ void vertex_curvatures(std::span<const std::int32_t> hinges, std::span<const std
     for (std::size_t e = 0; e < hinges.size(); e += 4) {
         const std::int32_t* h = &hinges[e];
         const double quarter =
-            0.25 * norm(sub(at(x, h[1]), at(x, h[2]))) *
-            bending_angle(detail::dihedral_angle(at(x, h[0]), at(x, h[1]), at(x, h[2]), at(x, h[3])));
+            0.25 * norm(sub(at(x, h[1]), at(x, h[2]))) * bending_angle(detail::hinge_angle(x, h));
         curvature[static_cast<std::size_t>(h[1])] += quarter;
         curvature[static_cast<std::size_t>(h[2])] += quarter;
     }

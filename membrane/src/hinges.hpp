@@ -58,10 +58,16 @@ inline double dihedral_phi(const Vec& A, const Vec& B, const Vec& G, double g) {
     return std::atan2(dot(cross(B, A), G) / g, dot(A, B));
 }
 
-/// The dihedral angle alone, as dihedral's phi.
+/// The dihedral angle alone, as dihedral's phi (the same formula; the compiler may contract the two into
+/// fused multiply-adds differently, so the two can differ in their last bits).
 inline double dihedral_angle(const Vec& xi, const Vec& xj, const Vec& xk, const Vec& xl) {
     const Vec F = sub(xi, xj), G = sub(xj, xk), H = sub(xl, xk);
     return dihedral_phi(cross(F, G), cross(H, G), G, norm(G));
+}
+
+/// dihedral_angle of the hinge h = (i, j, k, l), 4 node indices, at positions x.
+inline double hinge_angle(std::span<const double> x, const std::int32_t* h) {
+    return dihedral_angle(at(x, h[0]), at(x, h[1]), at(x, h[2]), at(x, h[3]));
 }
 
 inline Dihedral dihedral(const Vec& xi, const Vec& xj, const Vec& xk, const Vec& xl) {

@@ -22,9 +22,7 @@ void dihedral_angles(std::span<const double> x, std::span<const std::int32_t> hi
     CAPSIM_VERIFY(hinges.size() == 4 * angles.size(),
                   hinges.size() << " hinge nodes for " << angles.size() << " angles, not 4 per angle");
     for (std::size_t h = 0; h < angles.size(); ++h) {
-        const std::int32_t* n = &hinges[4 * h];
-        angles[h] = detail::dihedral_angle(detail::at(x, n[0]), detail::at(x, n[1]), detail::at(x, n[2]),
-                                           detail::at(x, n[3]));
+        angles[h] = detail::hinge_angle(x, &hinges[4 * h]);
     }
 }
 
