@@ -222,10 +222,10 @@ MotionEvidence classify_run(const std::string& diagnostics_h5, const MotionSetti
     if (!table.has_column("energy") || !table.has_column("max_area_change")) {
         return motion;
     }
-    const auto roughness =
-        table.has_column("roughness") ? table.column("roughness") : std::span<const double>{};
-    return with_steadiness(motion, judge_steadiness(kt, table.column("energy"),
-                                                    table.column("max_area_change"), roughness, motion));
+    // Diagnostics written before the roughness existed have none: judged by the energy and the mesh.
+    return with_steadiness(motion,
+                           judge_steadiness(kt, table.column("energy"), table.column("max_area_change"),
+                                            table.optional_column("roughness"), motion));
 }
 
 } // namespace capsim::coupler

@@ -106,14 +106,14 @@ CapsuleSummary summarize_capsule(const io::TimeSeriesTable& table, const Capsule
     const auto column = [&](const char* key) {
         return table.column(diagnostic_column_name(key, name, count));
     };
-    // Diagnostics written before the roughness existed have none: judged by the energy and the mesh.
-    const bool has_roughness = table.has_column(diagnostic_column_name("roughness", name, count));
     CapsuleSummary s;
     s.name = name;
     const auto kt = table.column("kt");
     const MotionEvidence motion = classify_motion(kt, column("D"), column("theta"));
-    s.steadiness = judge_steadiness(kt, column("energy"), column("max_area_change"),
-                                    has_roughness ? column("roughness") : std::span<const double>{}, motion);
+    // Diagnostics written before the roughness existed have none: judged by the energy and the mesh.
+    s.steadiness =
+        judge_steadiness(kt, column("energy"), column("max_area_change"),
+                         table.optional_column(diagnostic_column_name("roughness", name, count)), motion);
     s.motion = with_steadiness(motion, s.steadiness);
     s.largest_area_change = largest_magnitude(column("area_change"));
     s.largest_element_area_change = largest_magnitude(column("max_area_change"));

@@ -20,6 +20,10 @@ bool TimeSeriesTable::has_column(const std::string& name) const {
     return std::find(columns.begin(), columns.end(), name) != columns.end();
 }
 
+std::span<const double> TimeSeriesTable::optional_column(const std::string& name) const {
+    return has_column(name) ? column(name) : std::span<const double>{};
+}
+
 std::vector<double> TimeSeriesTable::row(std::size_t r) const {
     CAPSIM_VERIFY(r < row_count(),
                   "row " << r << " requested from a time series of " << row_count() << " rows");

@@ -125,6 +125,11 @@ TEST_CASE("bad CSV input is refused with the column, the line or the path named"
     const auto table = capsim::io::read_csv_time_series(path);
     CHECK_THROWS_WITH(table.column("thetaa"),
                       Catch::Contains("unknown time-series column 'thetaa'; did you mean 'theta'?"));
+    // A column a later version added, read from an older file: asked for as optional, none.
+    CHECK_FALSE(table.has_column("roughness"));
+    CHECK(table.optional_column("roughness").empty());
+    CHECK(table.has_column("theta"));
+    CHECK(table.optional_column("theta").data() == table.column("theta").data());
 }
 
 TEST_CASE("comment lines before the header (the units) are written, skipped on reading and kept on restart") {

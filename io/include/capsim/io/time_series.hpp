@@ -38,6 +38,9 @@ struct TimeSeriesTable {
     /// The column called `name`; throws capsim::Error with the closest name and the columns present.
     std::span<const double> column(const std::string& name) const;
     bool has_column(const std::string& name) const;
+    /// The column called `name`, or an empty span where the table has none (a column added in a later
+    /// version, read from an older file).
+    std::span<const double> optional_column(const std::string& name) const;
     /// The row r, one value per column.
     std::vector<double> row(std::size_t r) const;
 };
