@@ -1,5 +1,6 @@
 #include "capsim/coupler/capsule_diagnostics.hpp"
 
+#include "capsim/core/angles.hpp"
 #include "capsim/membrane/diagnostics.hpp"
 #include "capsim/membrane/roughness.hpp"
 
@@ -237,7 +238,7 @@ DiagnosticRow CapsuleDiagnostics::measure(std::int64_t step, double kt, std::spa
     }
     row.max_stretch = membrane::max_principal_stretch(reference_, x);
     membrane::dihedral_angles(x, hinges_, angles_);
-    row.roughness = membrane::rms_angle_change(angles_, reference_angles_) * 180.0 / std::numbers::pi;
+    row.roughness = degrees(membrane::rms_angle_change(angles_, reference_angles_));
     row.centroid = membrane::centroid(x, mesh.triangles);
     return row;
 }

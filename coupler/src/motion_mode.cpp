@@ -4,6 +4,7 @@
 
 #include "capsim/coupler/motion_mode.hpp"
 
+#include "capsim/core/angles.hpp"
 #include "capsim/core/error.hpp"
 #include "capsim/coupler/steadiness.hpp"
 #include "capsim/io/hdf5.hpp"
@@ -20,10 +21,6 @@ namespace capsim::coupler {
 namespace {
 
 constexpr double pi = std::numbers::pi;
-
-double degrees(double radians) {
-    return radians * 180.0 / pi;
-}
 
 /// theta modulo pi in [-pi/2, pi/2).
 double reduced(double theta) {

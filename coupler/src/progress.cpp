@@ -1,9 +1,10 @@
 #include "capsim/coupler/progress.hpp"
 
+#include "capsim/core/angles.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <iostream>
-#include <numbers>
 
 namespace capsim::coupler {
 
@@ -37,8 +38,7 @@ std::string Progress::line(std::int64_t steps_done, double kt, double taylor_D, 
     std::snprintf(text, sizeof text,
                   "step %lld/%lld  kt %.3f  D %.4f  theta %.1f deg  %.0f steps/s  %.1f MLUPS  ETA %s",
                   static_cast<long long>(steps_done), static_cast<long long>(total_), kt, taylor_D,
-                  inclination * 180.0 / std::numbers::pi, rate, rate * lattice_nodes_ / 1e6,
-                  format_duration(eta).c_str());
+                  degrees(inclination), rate, rate * lattice_nodes_ / 1e6, format_duration(eta).c_str());
     return text;
 }
 

@@ -1,5 +1,6 @@
 #include "run_report.hpp"
 
+#include "capsim/core/angles.hpp"
 #include "capsim/coupler/run_summary.hpp"
 #include "capsim/io/text_file.hpp"
 
@@ -8,7 +9,6 @@
 #include <cstdio>
 #include <exception>
 #include <iostream>
-#include <numbers>
 #include <string>
 
 namespace capsim::coupler::detail {
@@ -50,7 +50,7 @@ void write_run_report(const fs::path& run_dir, const CaseConfig& config, const D
         char text[256];
         std::snprintf(text, sizeof text,
                       "final: kt = %.4f, D = %.4f (ellipsoid), %.4f (profile); theta = %.2f deg", row.kt,
-                      row.taylor_D, row.profile_D, row.inclination * 180.0 / std::numbers::pi);
+                      row.taylor_D, row.profile_D, degrees(row.inclination));
         std::cout << (last_rows.size() > 1 ? capsules.name(c) + " " : std::string()) << text << '\n';
         if (const auto theory = theory_line(config.capsule_list()[c]); !theory.empty()) {
             std::cout << theory << '\n';

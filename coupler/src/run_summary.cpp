@@ -1,5 +1,6 @@
 #include "capsim/coupler/run_summary.hpp"
 
+#include "capsim/core/angles.hpp"
 #include "capsim/core/json.hpp"
 #include "capsim/coupler/capsule_diagnostics.hpp"
 #include "capsim/io/hdf5.hpp"
@@ -7,7 +8,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <numbers>
 
 namespace capsim::coupler {
 
@@ -19,10 +19,6 @@ double largest_magnitude(std::span<const double> values) {
         m = std::max(m, std::abs(v));
     }
     return m;
-}
-
-double degrees(double radians) {
-    return radians * 180.0 / std::numbers::pi;
 }
 
 JsonObject motion_json(const MotionEvidence& e) {
