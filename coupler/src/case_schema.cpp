@@ -354,6 +354,10 @@ const std::vector<Key>& schema() {
                     "ipc: the step arrays go through a shared segment in the run folder (tmp/ipc/) to "
                     "each participant that offers it, ZeroMQ carrying the rest of the message; "
                     "false: inside the messages. tcp always sends them inside"));
+        k.push_back(declare("transport", "doorbell", &CaseConfig::transport, &TransportConfig::doorbell,
+                            "with shared_memory: each step and its reply go whole through the segment, their "
+                            "reader woken by a futex (PROTOCOL.md §2.5), where the participant offers it; "
+                            "false: ZeroMQ carries the rest of each message"));
         k.push_back(declare("transport", "receive_timeout", &CaseConfig::transport,
                             &TransportConfig::receive_timeout,
                             "seconds a receive waits for a peer before the run stops", Range{0.1, 86400.0}));

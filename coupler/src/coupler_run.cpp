@@ -289,13 +289,21 @@ void CouplerRun::Impl::handshake() {
     }
     std::cout << "\n";
     std::string shared;
+    std::string rung;
     for (const protocol::ParticipantLink* link : links_) {
         if (factory->sharing(*link)) {
             shared.append(shared.empty() ? "the " : " and the ").append(link->role());
         }
+        if (factory->ringing(*link)) {
+            rung.append(rung.empty() ? "the " : " and the ").append(link->role());
+        }
     }
     if (!shared.empty()) {
         std::cout << "capsim-coupler: the step arrays of " << shared << " go through shared memory\n";
+    }
+    if (!rung.empty()) {
+        std::cout << "capsim-coupler: the steps of " << rung
+                  << " go whole through their segments, each reader woken by a futex doorbell\n";
     }
     say_how_participants_keep_state();
     std::vector<VolumeBudget> volumes;

@@ -122,13 +122,24 @@ bool ParticipantEndpoints::sharing(const protocol::ParticipantLink& link) const 
            protocol::has_capability(link.identity(), protocol::capability_shared_memory);
 }
 
+bool ParticipantEndpoints::ringing(const protocol::ParticipantLink& link) const {
+    return sharing(link) && transport_.doorbell &&
+           protocol::has_capability(link.identity(), protocol::capability_doorbell);
+}
+
 protocol::Message ParticipantEndpoints::offer_shared_memory(protocol::Message setup,
                                                             const protocol::ParticipantLink& link,
                                                             std::size_t node_count) const {
     if (sharing(link)) {
-        const std::size_t bytes = protocol::SharedSegment::size_for(12 * node_count * sizeof(double), 4);
+        const bool doorbell = ringing(link);
+        const std::size_t bytes =
+            protocol::SharedSegment::size_for(12 * node_count * sizeof(double), 4, doorbell);
         setup.set(std::string(protocol::shared_memory_key), (socket_dir_ / (link.role() + ".shm")).string())
             .set(std::string(protocol::shared_memory_bytes_key), static_cast<std::int64_t>(bytes));
+        if (doorbell) {
+            setup.set(std::string(protocol::shared_memory_doorbell_key),
+                      static_cast<std::int64_t>(protocol::doorbell_mailbox_bytes));
+        }
     }
     return setup;
 }

@@ -39,10 +39,14 @@ public:
     /// Whether the step arrays of `link` go through a shared segment: over ipc (one host), when the case
     /// allows it and the participant offers it (PROTOCOL.md §2.4).
     bool sharing(const protocol::ParticipantLink& link) const;
+    /// Whether the steps of `link` go whole through its segment, rung by a doorbell: where sharing(link),
+    /// the case allows it and the participant offers it (PROTOCOL.md §2.5).
+    bool ringing(const protocol::ParticipantLink& link) const;
 
-    /// `setup` with the shared segment of `link` offered (ipc/<role>.shm), where sharing(link). Each half
-    /// has room for 12 values per node: the fluid's step (positions and forces, 6) and the membrane's reply
-    /// (forces and two tensions per triangle, 7) with room to spare; a message that needs more goes inline.
+    /// `setup` with the shared segment of `link` offered (ipc/<role>.shm), where sharing(link), and its
+    /// doorbell where ringing(link). Each half has room for 12 values per node: the fluid's step (positions
+    /// and forces, 6) and the membrane's reply (forces and two tensions per triangle, 7) with room to spare;
+    /// a message that needs more goes inline.
     protocol::Message offer_shared_memory(protocol::Message setup, const protocol::ParticipantLink& link,
                                           std::size_t node_count) const;
 

@@ -57,6 +57,7 @@ public:
     }
 
     bool sharing(const protocol::ParticipantLink& link) const override { return endpoints_.sharing(link); }
+    bool ringing(const protocol::ParticipantLink& link) const override { return endpoints_.ringing(link); }
 
     void keep_each_other_alive(const std::int64_t* step) override {
         for (protocol::CouplerLink& waiting : links_) {

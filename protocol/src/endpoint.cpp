@@ -1,5 +1,6 @@
 #include "capsim/protocol/endpoint.hpp"
 
+#include "doorbell.hpp"
 #include "zmq_context.hpp"
 
 #include "capsim/core/stop_signal.hpp"
@@ -259,17 +260,40 @@ struct Endpoint::Impl {
             views.emplace_back(static_cast<const std::byte*>(p.data()), p.size());
         }
         try {
-            return decode(views, shared ? shared->half(incoming()) : std::span<std::byte>{}, received);
+            return decode(views, array_area(incoming()), received);
         } catch (const capsim::Error& e) {
             throw PeerError(peer_role + " sent a message this program cannot read: " + e.what(), peer_role);
         }
     }
 
+    /// The message the peer posted through the doorbell, if one is waiting there.
+    std::optional<Message> try_take() {
+        try {
+            std::optional<detail::PostedFrames> posted = doorbell->take();
+            if (!posted) {
+                return std::nullopt;
+            }
+            return decode(posted->frames, array_area(incoming()), posted->storage);
+        } catch (const capsim::Error& e) {
+            throw PeerError(peer_role + " posted a message this program cannot read: " + e.what(), peer_role);
+        }
+    }
+
+    /// Where the arrays of `direction`'s messages may lie in the shared segment: none without one, the
+    /// half without its mailbox with the doorbell.
+    std::span<std::byte> array_area(SharedDirection direction) const {
+        if (!shared) {
+            return {};
+        }
+        return doorbell ? doorbell->arrays(direction) : shared->half(direction);
+    }
+
     std::string address;
     std::string peer_role;
     EndpointOptions options;
-    std::function<void()> idle_task;       // run while receive() waits (set_idle_task)
-    std::shared_ptr<SharedSegment> shared; // the step arrays' data path, once agreed (share())
+    std::function<void()> idle_task;          // run while receive() waits (set_idle_task)
+    std::shared_ptr<SharedSegment> shared;    // the step arrays' data path, once agreed (share())
+    std::optional<detail::Doorbell> doorbell; // the steps' own path through it, once agreed
     bool binds;
     std::string curve_domain; // the ZAP domain of a CURVE server endpoint
     zmq::socket_t socket;
@@ -318,8 +342,13 @@ const EndpointOptions& Endpoint::options() const {
     return impl_->options;
 }
 
-void Endpoint::share(std::shared_ptr<SharedSegment> segment) {
-    impl_->shared = std::move(segment);
+void Endpoint::share(std::shared_ptr<SharedSegment> segment, bool doorbell) {
+    Impl& m = *impl_;
+    m.shared = std::move(segment);
+    m.doorbell.reset();
+    if (doorbell) {
+        m.doorbell.emplace(m.shared, m.outgoing());
+    }
 }
 
 void Endpoint::send(const Message& message, std::chrono::milliseconds timeout) {
@@ -346,7 +375,11 @@ void Endpoint::send(const Message& message) {
     const bool through_segment =
         m.shared && (message.type() == MessageType::step || message.type() == MessageType::step_reply);
     const std::vector<OutFrame> frames =
-        encode(message, through_segment ? m.shared->half(m.outgoing()) : std::span<std::byte>{});
+        encode(message, through_segment ? m.array_area(m.outgoing()) : std::span<std::byte>{});
+    if (through_segment && m.doorbell && m.doorbell->post(frames)) {
+        m.last_send = Clock::now();
+        return;
+    }
     for (std::size_t i = 0; i < frames.size(); ++i) {
         const auto flags = i + 1 < frames.size() ? zmq::send_flags::sndmore : zmq::send_flags::none;
         zmq::message_t part = zero_copy_message(frames[i]);
@@ -373,6 +406,9 @@ void Endpoint::send(const Message& message) {
                                 std::to_string(seconds(m.options.receive_timeout)) + " s: no connection",
                             m.peer_role);
         }
+    }
+    if (m.doorbell && message.type() != MessageType::heartbeat) { // a peer asleep on the bell wakes for it
+        m.doorbell->ring_for_socket_message();
     }
     m.last_send = Clock::now();
 }
@@ -401,13 +437,24 @@ Message Endpoint::receive(std::string_view awaited, std::chrono::milliseconds ti
     auto deadline = Clock::now() + timeout;
     std::optional<Clock::time_point> stop_deadline; // set when this call first sees a stop signal
     while (true) {
+        // Read before looking: a message that comes after the look moves the bell, and the wait below
+        // returns at once.
+        const std::uint32_t bell = m.doorbell ? m.doorbell->bell() : 0;
         m.drain_monitor();
         if (auto message = m.try_read()) {
             if (message->type() == MessageType::heartbeat) {
                 deadline = Clock::now() + timeout;
                 continue;
             }
+            if (m.doorbell) {
+                m.doorbell->count_socket_message();
+            }
             return std::move(*message);
+        }
+        if (m.doorbell) {
+            if (auto message = m.try_take()) {
+                return std::move(*message);
+            }
         }
         if (m.lost && m.connections <= 0) {
             throw PeerError(m.lost_message(awaited), m.peer_role);
@@ -435,6 +482,12 @@ Message Endpoint::receive(std::string_view awaited, std::chrono::milliseconds ti
         auto wait = std::min<Clock::duration>(deadline - now, std::chrono::milliseconds(200));
         if (stop_deadline) {
             wait = std::min<Clock::duration>(wait, *stop_deadline - now);
+        }
+        if (m.doorbell && !m.doorbell->socket_message_due()) {
+            // The next message comes through the mailbox, or over ZeroMQ with a ring after it. A peer that
+            // dies rings nothing: its disconnect is seen by the monitor within one wait.
+            m.doorbell->wait(bell, wait);
+            continue;
         }
         zmq::pollitem_t items[] = {{m.socket.handle(), 0, ZMQ_POLLIN, 0},
                                    {m.monitor.handle(), 0, ZMQ_POLLIN, 0}};

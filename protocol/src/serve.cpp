@@ -1,3 +1,4 @@
+#include "doorbell.hpp"
 #include "session_support.hpp"
 
 #include "capsim/core/stop_signal.hpp"
@@ -13,6 +14,7 @@ namespace capsim::protocol {
 using detail::error_message;
 using detail::last_ack_wait;
 using detail::requested_segment_bytes;
+using detail::verify_doorbell_room;
 
 // ---- participant side -----------------------------------------------------------------------------------
 
@@ -129,13 +131,22 @@ std::optional<int> Server::handshake(const ParticipantIdentity& identity) {
             if (setup.has(shared_memory_key)) {
                 segment = SharedSegment::open(setup.text(shared_memory_key), requested_segment_bytes(setup));
                 ready.set(std::string(shared_memory_key), setup.text(shared_memory_key));
+                if (setup.has(shared_memory_doorbell_key)) {
+                    const std::int64_t mailbox = setup.integer(shared_memory_doorbell_key);
+                    CAPSIM_VERIFY(mailbox == static_cast<std::int64_t>(doorbell_mailbox_bytes),
+                                  "the setup's " << shared_memory_doorbell_key << " asks for mailboxes of "
+                                                 << mailbox << " bytes; this participant's are "
+                                                 << doorbell_mailbox_bytes << " (PROTOCOL.md §2.5)");
+                    verify_doorbell_room(segment->size());
+                    ready.set(std::string(shared_memory_doorbell_key), mailbox);
+                }
             }
         })) {
         return wait_for_end(endpoint_, role_);
     }
     endpoint_.send(ready);
     if (segment) {
-        endpoint_.share(std::move(segment));
+        endpoint_.share(std::move(segment), setup.has(shared_memory_doorbell_key));
     }
     return std::nullopt;
 }
@@ -204,8 +215,10 @@ int Server::serve_requests() {
 
 int serve(Endpoint& endpoint, Participant& participant) {
     ParticipantIdentity identity = participant.identity();
-    if (!has_capability(identity, capability_shared_memory)) { // served here, for every participant
-        identity.capabilities.emplace_back(capability_shared_memory);
+    for (const std::string_view served : {capability_shared_memory, capability_doorbell}) { // for every one
+        if (!has_capability(identity, served)) {
+            identity.capabilities.emplace_back(served);
+        }
     }
     const std::string role = identity.role;
     Server server(endpoint, participant, role);

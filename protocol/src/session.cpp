@@ -39,7 +39,7 @@ bool has_capability(const ParticipantIdentity& identity, std::string_view capabi
 }
 
 bool is_transport_key(std::string_view key) {
-    return key == shared_memory_key || key == shared_memory_bytes_key;
+    return key == shared_memory_key || key == shared_memory_bytes_key || key == shared_memory_doorbell_key;
 }
 
 Message without_transport_keys(const Message& setup) {
@@ -180,6 +180,8 @@ void verify_ready(const Message& setup, const Message& ready, const ParticipantI
                 std::string(default_population_precision));
     // And the shared segment: the steps use it only when the participant has mapped it.
     verify_echo(setup, ready, role, std::string(shared_memory_key), "shared-memory data path", "(none)");
+    verify_echo(setup, ready, role, std::string(shared_memory_doorbell_key), "shared-memory doorbell",
+                "(none)");
 }
 
 // ---- coupler side ---------------------------------------------------------------------------------------
@@ -214,7 +216,7 @@ Message CouplerLink::setup(const Message& setup) {
         refuse(e.what()); // a ready that does not confirm the setup: the participant's fault
     }
     if (segment) {
-        endpoint_.share(std::move(segment));
+        endpoint_.share(std::move(segment), setup.has(shared_memory_doorbell_key));
     }
     return ready;
 }

@@ -96,8 +96,10 @@ std::span<std::byte> SharedSegment::half(SharedDirection direction) {
     return {static_cast<std::byte*>(base_) + half * static_cast<std::size_t>(direction), half};
 }
 
-std::size_t SharedSegment::size_for(std::size_t payload_bytes, std::size_t arrays) {
-    return 2 * round_up(payload_bytes + arrays * shared_array_alignment, shared_array_alignment);
+std::size_t SharedSegment::size_for(std::size_t payload_bytes, std::size_t arrays, bool doorbell) {
+    return 2 *
+           round_up(payload_bytes + arrays * shared_array_alignment + (doorbell ? doorbell_mailbox_bytes : 0),
+                    shared_array_alignment);
 }
 
 } // namespace capsim::protocol

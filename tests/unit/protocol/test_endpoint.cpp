@@ -3,6 +3,7 @@
 #include "capsim/core/stop_signal.hpp"
 #include "capsim/protocol/codec.hpp"
 #include "capsim/protocol/endpoint.hpp"
+#include "capsim/protocol/shared_segment.hpp"
 
 #include <catch2/catch.hpp>
 #include <zmq.hpp>
@@ -253,6 +254,62 @@ TEST_CASE("after a stop request an endpoint with a grace still takes what arrive
     capsim::clear_stop_request();
     CHECK(waited > 0.5);
     CHECK(waited < 1.5);
+}
+
+TEST_CASE("an end asleep on its doorbell still sees heartbeats, ZeroMQ's messages, its peer going away and "
+          "a stop") {
+    // With the doorbell (PROTOCOL.md §2.5) a receive sleeps on a futex, not on the sockets: what does not
+    // ring (a heartbeat, a disconnect, a stop flag) must still reach it within one of its waits.
+    TempDir dir;
+    const auto path = dir.path / "fluid.shm";
+    const std::size_t bytes = SharedSegment::size_for(1024, 2, true);
+    Endpoint coupler = Endpoint::bind("tcp://127.0.0.1:*", "fluid", quick(3000ms));
+    auto fluid = std::make_unique<Endpoint>(Endpoint::connect(coupler.address(), "coupler", quick(3000ms)));
+    fluid->send(Message(MessageType::hello));
+    (void)coupler.receive("its hello");
+    coupler.share(SharedSegment::create(path, bytes), true);
+    fluid->share(SharedSegment::open(path, bytes), true);
+
+    // A step and its reply through the mailboxes; a message over ZeroMQ after them.
+    coupler.send(positions_message(7));
+    const Message step = fluid->receive("step 7");
+    CHECK(step.f64("positions", 1, 3)[2] == 2.0);
+    Message reply(MessageType::step_reply, 7, 7.0);
+    reply.add_f64("velocities", std::vector<double>{4.0, 5.0, 6.0}, 3);
+    fluid->send(reply);
+    CHECK(coupler.receive("step 7").f64("velocities", 1, 3)[1] == 5.0);
+    fluid->send(Message(MessageType::ack, 7, 7.0));
+    CHECK(coupler.receive("the ack").type() == MessageType::ack);
+
+    // Heartbeats ring nothing, yet keep a busy peer alive past three deadlines of 0.4 s.
+    auto busy = std::async(std::launch::async, [&] {
+        const auto start = std::chrono::steady_clock::now();
+        while (seconds_since(start) < 1.2) {
+            fluid->keep_alive(8);
+            std::this_thread::sleep_for(20ms);
+        }
+        fluid->send(Message(MessageType::step_reply, 8, 8.0));
+    });
+    CHECK(coupler.receive("step 8", 400ms).step() == 8);
+    busy.get();
+
+    // A stop flag set by another thread is seen within a wait.
+    auto stopper = std::async(std::launch::async, [] {
+        std::this_thread::sleep_for(100ms);
+        capsim::request_stop(SIGTERM);
+    });
+    auto start = std::chrono::steady_clock::now();
+    CHECK_THROWS_AS(coupler.receive("step 9"), StopRequested);
+    stopper.get();
+    capsim::clear_stop_request();
+    CHECK(seconds_since(start) < 2.0); // before the 3 s deadline, with a loaded machine's slack
+
+    // The peer's socket closes, as when its process dies: named at once, not at the deadline.
+    fluid.reset();
+    start = std::chrono::steady_clock::now();
+    CHECK_THROWS_WITH(coupler.receive("step 9"),
+                      Catch::Contains("fluid disconnected while waiting for step 9"));
+    CHECK(seconds_since(start) < 2.0);
 }
 
 TEST_CASE("tcp with CURVE takes the participant's key and refuses any other, naming where it came from") {

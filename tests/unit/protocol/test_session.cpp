@@ -10,10 +10,12 @@
 
 #include <cmath>
 #include <csignal>
+#include <cstring>
 #include <filesystem>
 #include <future>
 #include <new>
 #include <thread>
+#include <tuple>
 
 using namespace capsim::protocol;
 using namespace std::chrono_literals;
@@ -107,7 +109,8 @@ TEST_CASE("handshake, steps, a control request and shutdown") {
     Session s(doubler);
     const auto& identity = s.link.await_hello(Conventions{});
     CHECK(identity.solver == "doubler");
-    CHECK(identity.capabilities == std::vector<std::string>{"output", "shared_memory"}); // serve() adds it
+    CHECK(identity.capabilities ==
+          std::vector<std::string>{"output", "shared_memory", "doorbell"}); // serve() adds them
     s.link.setup(setup_message());
     for (int n = 0; n < 3; ++n) {
         const Message reply = s.link.step(step_request(n));
@@ -349,6 +352,84 @@ TEST_CASE("with a shared segment agreed, the step arrays go through it and the p
         CHECK(std::filesystem::exists(path));
     }
     CHECK_FALSE(std::filesystem::exists(path)); // the coupler's link made it and removes it
+}
+
+namespace {
+
+/// A field of the doorbell's mailbox at the end of `direction`'s half, at its offset in PROTOCOL.md §2.5.
+template <class T>
+T mailbox_field(SharedSegment& segment, SharedDirection direction, std::size_t offset) {
+    const auto half = segment.half(direction);
+    T value{};
+    std::memcpy(&value, half.data() + half.size() - doorbell_mailbox_bytes + offset, sizeof value);
+    return value;
+}
+
+} // namespace
+
+TEST_CASE("with the doorbell agreed, steps and replies go whole through the mailboxes and ZeroMQ's messages "
+          "ring too") {
+    const capsim::TemporaryFolder folder("capsim-test-doorbell");
+    const auto path = std::filesystem::path(folder.path()) / "membrane.shm";
+    Doubler participant;
+    {
+        Session s(participant);
+        s.link.await_hello(Conventions{});
+        Message setup = setup_message();
+        const std::size_t bytes = SharedSegment::size_for(1024, 2, true);
+        setup.set(std::string(shared_memory_key), path.string())
+            .set(std::string(shared_memory_bytes_key), static_cast<std::int64_t>(bytes))
+            .set(std::string(shared_memory_doorbell_key), static_cast<std::int64_t>(doorbell_mailbox_bytes));
+        const Message ready = s.link.setup(setup);
+        CHECK(ready.integer(std::string(shared_memory_doorbell_key)) ==
+              static_cast<std::int64_t>(doorbell_mailbox_bytes));
+        CHECK(setup_fingerprint(setup) == setup_fingerprint(setup_message()));
+        const auto seen = SharedSegment::open(path, bytes); // a third view of the same file
+        for (int n = 0; n < 3; ++n) {
+            const Message reply = s.link.step(step_request(n));
+            CHECK(reply.step() == n);
+            CHECK(reply.f64("forces", 2, 3)[5] == 12.0);
+        }
+        using Direction = SharedDirection;
+        // Three steps and three replies posted, none of them over ZeroMQ; each rang its reader's bell.
+        CHECK(mailbox_field<std::uint64_t>(*seen, Direction::to_participant, 16) == 3);
+        CHECK(mailbox_field<std::uint64_t>(*seen, Direction::to_coupler, 16) == 3);
+        CHECK(mailbox_field<std::uint64_t>(*seen, Direction::to_participant, 8) == 0);
+        CHECK(mailbox_field<std::uint32_t>(*seen, Direction::to_participant, 0) == 3);
+        // A control request and its ack go over ZeroMQ, and each rings as well.
+        Message output(MessageType::output, 3, 3.0);
+        output.set("path", "images/3");
+        CHECK(s.link.control(output).text("wrote") == "images/3");
+        CHECK(mailbox_field<std::uint64_t>(*seen, Direction::to_participant, 8) == 1);
+        CHECK(mailbox_field<std::uint64_t>(*seen, Direction::to_coupler, 8) == 1);
+        CHECK(mailbox_field<std::uint32_t>(*seen, Direction::to_coupler, 0) == 4);
+        // The arrays still lie at the start of their halves, before the mailbox.
+        CHECK(reinterpret_cast<const double*>(seen->half(Direction::to_coupler).data())[5] == 12.0);
+        CHECK(s.link.step(step_request(3)).f64("forces", 2, 3)[0] == 2.0);
+        s.link.shutdown();
+        CHECK(s.exit_status() == exit_shutdown);
+    }
+    CHECK_FALSE(std::filesystem::exists(path));
+}
+
+TEST_CASE("a doorbell of another mailbox size, or without room for it, is refused before ready") {
+    const capsim::TemporaryFolder folder("capsim-test-doorbell");
+    const auto path = std::filesystem::path(folder.path()) / "membrane.shm";
+    const auto [bytes, mailbox, expected] = GENERATE(
+        std::make_tuple(SharedSegment::size_for(1024, 2, true), std::int64_t{4096},
+                        "asks for mailboxes of 4096"),
+        std::make_tuple(SharedSegment::size_for(1024, 2), static_cast<std::int64_t>(doorbell_mailbox_bytes),
+                        "has no room for the doorbell's mailboxes"));
+    Doubler participant;
+    Session s(participant);
+    s.link.await_hello(Conventions{});
+    Message setup = setup_message();
+    setup.set(std::string(shared_memory_key), path.string())
+        .set(std::string(shared_memory_bytes_key), static_cast<std::int64_t>(bytes))
+        .set(std::string(shared_memory_doorbell_key), mailbox);
+    CHECK_THROWS_WITH(s.link.setup(setup), Catch::Contains(expected) && Catch::Contains("setup_failed"));
+    s.link.abort("setup refused");
+    CHECK(s.exit_status() == exit_failure);
 }
 
 TEST_CASE("a shared segment that cannot be made or mapped is refused with the file and the reason") {

@@ -107,6 +107,7 @@ struct TransportConfig {
     double receive_timeout = 30.0;  ///< seconds a receive waits for a peer
     bool curve = true;              ///< tcp: ZeroMQ CURVE keys per run (false: plain tcp, loopback only)
     bool shared_memory = true;      ///< ipc: step arrays through shared segments, where offered
+    bool doorbell = true;           ///< with shared_memory: steps whole through the segment, a futex bell
 };
 
 struct RoleConfig {

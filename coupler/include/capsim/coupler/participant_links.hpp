@@ -32,6 +32,8 @@ public:
     }
     /// Whether the step arrays of `link` go through shared memory.
     virtual bool sharing(const protocol::ParticipantLink& /*link*/) const { return false; }
+    /// Whether the steps of `link` go whole through its shared segment, rung by its doorbell.
+    virtual bool ringing(const protocol::ParticipantLink& /*link*/) const { return false; }
     /// From now on, while the coupler waits for one link, the others hear that it is alive at `*step`.
     virtual void keep_each_other_alive(const std::int64_t* /*step*/) {}
     /// Before the first step: from now on a stop signal lets the step under way finish and the stop's

@@ -118,8 +118,10 @@ public:
 
     /// From now on, steps and step replies sent carry their arrays in `segment` (the sender's half), and
     /// arrays received may lie in it (shared_segment.hpp). Both ends call it once the handshake agreed on
-    /// the segment; the endpoint keeps it mapped as long as it lives.
-    void share(std::shared_ptr<SharedSegment> segment);
+    /// the segment; the endpoint keeps it mapped as long as it lives. With `doorbell` (agreed too,
+    /// PROTOCOL.md §2.5) steps and step replies travel whole through the segment's mailboxes, each message
+    /// over ZeroMQ rings the peer's bell after it, and receive() sleeps on this end's bell.
+    void share(std::shared_ptr<SharedSegment> segment, bool doorbell = false);
 
     /// A task receive() runs whenever it wakes while waiting (at least every 200 ms), e.g. the coupler's
     /// heartbeats to its other participant, which must not time out while this one computes.

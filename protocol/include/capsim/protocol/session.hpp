@@ -57,17 +57,23 @@ inline constexpr std::string_view capability_stateless = "stateless";
 /// "shared_memory": the participant can take the step arrays through a shared segment (shared_segment.hpp);
 /// serve() offers it for every participant it runs.
 inline constexpr std::string_view capability_shared_memory = "shared_memory";
+/// "doorbell": with a shared segment, the participant can take each step whole through the segment's
+/// mailboxes and a futex bell (PROTOCOL.md §2.5); serve() offers it for every participant it runs.
+inline constexpr std::string_view capability_doorbell = "doorbell";
 /// "capsules": a membrane that computes several capsules from one setup (PROTOCOL.md §6: capsule_sizes,
 /// capsule_laws, capsule_moduli). A membrane without it would read such a setup as one capsule of capsule 0's
 /// law over the whole mesh, so a run of several capsules needs a membrane that lists it.
 inline constexpr std::string_view capability_capsules = "capsules";
 bool has_capability(const ParticipantIdentity& identity, std::string_view capability);
 
-/// The setup keys that agree on the shared-memory data path (PROTOCOL.md §2.4): the segment's file and its
-/// size in bytes. They say how the arrays travel, not what they are: setup_fingerprint and the exchange
-/// recording leave them out, and serve() hands the participant its setup without them.
+/// The setup keys that agree on the shared-memory data path (PROTOCOL.md §2.4, §2.5): the segment's file, its
+/// size in bytes and its doorbell. They say how the arrays travel, not what they are: setup_fingerprint and
+/// the exchange recording leave them out, and serve() hands the participant its setup without them.
 inline constexpr std::string_view shared_memory_key = "shared_memory";
 inline constexpr std::string_view shared_memory_bytes_key = "shared_memory_bytes";
+/// The setup key that agrees on the doorbell (PROTOCOL.md §2.5): the bytes of each half's mailbox, which must
+/// be doorbell_mailbox_bytes.
+inline constexpr std::string_view shared_memory_doorbell_key = "shared_memory_doorbell";
 bool is_transport_key(std::string_view key);
 /// `setup` without its transport keys.
 Message without_transport_keys(const Message& setup);
@@ -100,8 +106,8 @@ void verify_identity(const ParticipantIdentity& identity, const std::string& rol
                      const Conventions& expected);
 
 /// Throws capsim::Error naming the first thing the participant's `ready` does not confirm of `setup`: the
-/// node count and topology hash, and the ib_kernel, precision and shared segment where the setup asks for
-/// them, with both values.
+/// node count and topology hash, and the ib_kernel, precision, shared segment and doorbell where the setup
+/// asks for them, with both values.
 void verify_ready(const Message& setup, const Message& ready, const ParticipantIdentity& identity,
                   const std::string& role);
 

@@ -5,6 +5,9 @@
 // only the header, the attributes and each array's offset. Step and reply alternate (the coupler sends the
 // next step only after the reply, PROTOCOL.md §4), so a half is never written while its reader reads it.
 //
+// With the doorbell agreed (PROTOCOL.md §2.5) each half ends with a mailbox of doorbell_mailbox_bytes,
+// through which a step and its reply travel whole; the arrays fill the rest of the half.
+//
 // The file holds nothing the run needs afterwards: the coupler, which creates it, removes it when the run
 // ends.
 
@@ -15,6 +18,10 @@
 #include <string>
 
 namespace capsim::protocol {
+
+/// The mailbox at the end of each half when the doorbell is agreed: a step's or a reply's header, attributes
+/// and array offsets fit in it many times over.
+inline constexpr std::size_t doorbell_mailbox_bytes = 16384;
 
 /// The two halves of a segment, by the direction of the messages written into them.
 enum class SharedDirection { to_participant = 0, to_coupler = 1 };
@@ -39,8 +46,9 @@ public:
     std::span<std::byte> half(SharedDirection direction);
 
     /// The smallest segment size (a multiple of 128, so that both halves are 64-byte aligned) whose halves
-    /// each hold `payload_bytes` of arrays, each array at a 64-byte boundary.
-    static std::size_t size_for(std::size_t payload_bytes, std::size_t arrays);
+    /// each hold `payload_bytes` of arrays, each array at a 64-byte boundary, and, with `doorbell`, a
+    /// mailbox after them.
+    static std::size_t size_for(std::size_t payload_bytes, std::size_t arrays, bool doorbell = false);
 
 private:
     SharedSegment(std::filesystem::path path, std::size_t bytes, void* base, bool owner);

@@ -1,0 +1,165 @@
+#include "doorbell.hpp"
+
+#include "capsim/core/error.hpp"
+
+#include <atomic>
+#include <cstring>
+#include <ctime>
+#include <linux/futex.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+namespace capsim::protocol::detail {
+
+namespace {
+
+// The mailbox's fields (doorbell.hpp), as offsets from its start.
+constexpr std::size_t bell_offset = 0;
+constexpr std::size_t socket_messages_offset = 8;
+constexpr std::size_t posted_offset = 16;
+constexpr std::size_t record_offset = 64;
+constexpr std::size_t record_capacity = doorbell_mailbox_bytes - record_offset;
+constexpr std::size_t frame_alignment = 8;
+
+SharedDirection other(SharedDirection direction) {
+    return direction == SharedDirection::to_participant ? SharedDirection::to_coupler
+                                                        : SharedDirection::to_participant;
+}
+
+std::byte* mailbox(SharedSegment& segment, SharedDirection direction) {
+    const std::span<std::byte> half = segment.half(direction);
+    return half.data() + half.size() - doorbell_mailbox_bytes;
+}
+
+// The fields are shared with another process through the mapping: each is accessed atomically, in place.
+template <class T>
+std::atomic_ref<T> field(std::byte* box, std::size_t offset) {
+    return std::atomic_ref<T>(*reinterpret_cast<T*>(box + offset));
+}
+
+std::uint32_t* bell_word(std::byte* box) {
+    return reinterpret_cast<std::uint32_t*>(box + bell_offset);
+}
+
+void ring(std::byte* box) {
+    field<std::uint32_t>(box, bell_offset).fetch_add(1, std::memory_order_release);
+    // Not FUTEX_PRIVATE_FLAG: the reader is another process mapping the same file.
+    ::syscall(SYS_futex, bell_word(box), FUTEX_WAKE, 1, nullptr, nullptr, 0);
+}
+
+} // namespace
+
+void verify_doorbell_room(std::size_t segment_bytes) {
+    CAPSIM_VERIFY(segment_bytes / 2 > doorbell_mailbox_bytes,
+                  "a shared segment of " << segment_bytes << " bytes has no room for the doorbell's "
+                                         << "mailboxes of " << doorbell_mailbox_bytes
+                                         << " bytes, one per half");
+}
+
+Doorbell::Doorbell(std::shared_ptr<SharedSegment> segment, SharedDirection outgoing)
+    : segment_(std::move(segment))
+    , outgoing_(outgoing)
+    , incoming_(other(outgoing)) {
+    verify_doorbell_room(segment_->size());
+    // Messages posted before this end agreed on the doorbell are none of its business (a fresh file holds
+    // zeros; a restored run's segment is made anew).
+    posted_taken_ = field<std::uint64_t>(mailbox(*segment_, incoming_), posted_offset).load();
+    socket_messages_read_ =
+        field<std::uint64_t>(mailbox(*segment_, incoming_), socket_messages_offset).load();
+}
+
+std::span<std::byte> Doorbell::arrays(SharedDirection direction) const {
+    return segment_->half(direction).first(segment_->size() / 2 - doorbell_mailbox_bytes);
+}
+
+bool Doorbell::post(const std::vector<OutFrame>& frames) {
+    std::size_t bytes = round_up(sizeof(std::uint32_t) * (1 + frames.size()), frame_alignment);
+    for (const OutFrame& frame : frames) {
+        bytes += round_up(frame.bytes().size(), frame_alignment);
+    }
+    if (bytes > record_capacity || frames.size() > max_arrays_per_message + 2) {
+        return false;
+    }
+    std::byte* box = mailbox(*segment_, outgoing_);
+    std::byte* record = box + record_offset;
+    const auto count = static_cast<std::uint32_t>(frames.size());
+    std::memcpy(record, &count, sizeof count);
+    std::size_t at = round_up(sizeof(std::uint32_t) * (1 + frames.size()), frame_alignment);
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+        const std::span<const std::byte> frame = frames[i].bytes();
+        const auto size = static_cast<std::uint32_t>(frame.size());
+        std::memcpy(record + sizeof(std::uint32_t) * (1 + i), &size, sizeof size);
+        if (!frame.empty()) {
+            std::memcpy(record + at, frame.data(), frame.size());
+        }
+        at += round_up(frame.size(), frame_alignment);
+    }
+    // The release makes the record (and the arrays written before it) visible to a reader that sees the
+    // new count.
+    field<std::uint64_t>(box, posted_offset).fetch_add(1, std::memory_order_release);
+    ring(box);
+    return true;
+}
+
+void Doorbell::ring_for_socket_message() {
+    std::byte* box = mailbox(*segment_, outgoing_);
+    field<std::uint64_t>(box, socket_messages_offset).fetch_add(1, std::memory_order_release);
+    ring(box);
+}
+
+std::uint32_t Doorbell::bell() const {
+    return field<std::uint32_t>(mailbox(*segment_, incoming_), bell_offset).load(std::memory_order_acquire);
+}
+
+std::optional<PostedFrames> Doorbell::take() {
+    std::byte* box = mailbox(*segment_, incoming_);
+    const std::uint64_t posted = field<std::uint64_t>(box, posted_offset).load(std::memory_order_acquire);
+    if (posted == posted_taken_) {
+        return std::nullopt;
+    }
+    CAPSIM_VERIFY(posted == posted_taken_ + 1, "its doorbell's mailbox counts "
+                                                   << posted - posted_taken_
+                                                   << " messages posted since the last one read; steps and "
+                                                      "replies alternate, so one at a time is allowed");
+    posted_taken_ = posted;
+    const std::byte* record = box + record_offset;
+    std::uint32_t count = 0;
+    std::memcpy(&count, record, sizeof count);
+    CAPSIM_VERIFY(count >= 2 && count <= max_arrays_per_message + 2,
+                  "its doorbell's mailbox holds a message of " << count << " frames");
+    std::size_t at = round_up(sizeof(std::uint32_t) * (1 + count), frame_alignment);
+    std::vector<std::uint32_t> sizes(count);
+    std::memcpy(sizes.data(), record + sizeof(std::uint32_t), sizeof(std::uint32_t) * count);
+    std::size_t end = at;
+    for (const std::uint32_t size : sizes) {
+        end += round_up(size, frame_alignment);
+        CAPSIM_VERIFY(end <= record_capacity, "its doorbell's mailbox holds frames that reach past its "
+                                                  << doorbell_mailbox_bytes << " bytes");
+    }
+    // Copied out: the peer writes its mailbox again once this end has answered.
+    auto storage = std::make_shared<std::vector<std::byte>>(record + at, record + end);
+    PostedFrames posted_frames{storage, {}};
+    posted_frames.frames.reserve(count);
+    std::size_t offset = 0;
+    for (const std::uint32_t size : sizes) {
+        posted_frames.frames.emplace_back(storage->data() + offset, size);
+        offset += round_up(size, frame_alignment);
+    }
+    return posted_frames;
+}
+
+bool Doorbell::socket_message_due() const {
+    return field<std::uint64_t>(mailbox(*segment_, incoming_), socket_messages_offset)
+               .load(std::memory_order_acquire) > socket_messages_read_;
+}
+
+void Doorbell::wait(std::uint32_t seen, std::chrono::nanoseconds timeout) const {
+    const auto nanoseconds = std::max<std::int64_t>(timeout.count(), 0);
+    const timespec relative{static_cast<time_t>(nanoseconds / 1'000'000'000),
+                            static_cast<long>(nanoseconds % 1'000'000'000)};
+    // Returns at once when the bell has moved from `seen` (EAGAIN), when woken, at the timeout (ETIMEDOUT)
+    // or on a signal (EINTR): the caller looks at everything again in each case.
+    ::syscall(SYS_futex, bell_word(mailbox(*segment_, incoming_)), FUTEX_WAIT, seen, &relative, nullptr, 0);
+}
+
+} // namespace capsim::protocol::detail
