@@ -16,13 +16,7 @@ VolumeBudget::VolumeBudget(std::vector<std::int32_t> triangles, double reference
 
 void VolumeBudget::add_flux(std::span<const double> positions, std::span<const double> velocities) {
     CAPSIM_ASSERT(positions.size() == velocities.size());
-    gradient_.resize(positions.size());
-    membrane::volume_gradient(positions, triangles_, gradient_);
-    double rate = 0.0;
-    for (std::size_t i = 0; i < positions.size(); ++i) {
-        rate += gradient_[i] * velocities[i];
-    }
-    flux_ += rate;
+    flux_ += membrane::volume_rate(positions, triangles_, velocities);
 }
 
 double VolumeBudget::pressure_jump(std::span<const double> positions, std::span<const double> forces) {

@@ -132,6 +132,26 @@ double volume_with_gradient(std::span<const double> x, std::span<const std::int3
     return volume_pass<true>(x, triangles, gradient.data());
 }
 
+double volume_rate(std::span<const double> x, std::span<const std::int32_t> triangles,
+                   std::span<const double> velocities) {
+    verify_arrays(x, triangles);
+    CAPSIM_VERIFY(velocities.size() == x.size(),
+                  "the volume rate needs " << x.size() << " velocity values, got " << velocities.size());
+    // Each triangle's corners carry the gradient terms of volume_pass, dotted with their velocities in
+    // place: no scattered sums into a gradient array.
+    const Vec3 origin = position(x, triangles[0]);
+    double rate = 0.0;
+    for (std::size_t t = 0; t < triangles.size() / 3; ++t) {
+        const std::int32_t corner[3] = {triangles[3 * t], triangles[3 * t + 1], triangles[3 * t + 2]};
+        const Vec3 p[3] = {position(x, corner[0]) - origin, position(x, corner[1]) - origin,
+                           position(x, corner[2]) - origin};
+        rate += p[1].cross(p[2]).dot(position(velocities, corner[0])) +
+                p[2].cross(p[0]).dot(position(velocities, corner[1])) +
+                p[0].cross(p[1]).dot(position(velocities, corner[2]));
+    }
+    return rate / 6.0;
+}
+
 double enclosed_volume(std::span<const double> x, std::span<const std::int32_t> triangles) {
     verify_arrays(x, triangles);
     return volume_pass<false>(x, triangles, nullptr);

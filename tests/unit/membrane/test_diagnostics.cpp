@@ -169,6 +169,48 @@ TEST_CASE("the volume and its gradient from one pass are those of the two alone,
     CHECK(together == alone);
 }
 
+TEST_CASE("the volume rate is the gradient dotted with the velocities and the derivative of the volume") {
+    const TriangleMesh sphere = make_sphere(BasePolyhedron::octahedron, 3, 1.0);
+    const std::vector<double> x = ellipsoid_nodes(sphere.nodes, {8.0, 5.0, 4.0}, 0.3, {40.0, 41.0, 39.0});
+    // A velocity field with a flux (a dilation) and one without (a rotation), plus a node-by-node part.
+    std::vector<double> u(x.size());
+    for (std::size_t i = 0; i < x.size(); ++i) {
+        u[i] = 0.01 * (x[i] - 40.0) + 0.003 * std::sin(1.7 * static_cast<double>(i));
+    }
+    std::vector<double> gradient(x.size());
+    volume_gradient(x, sphere.triangles, gradient);
+    double dotted = 0.0, scale = 0.0;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+        dotted += gradient[i] * u[i];
+        scale += std::abs(gradient[i] * u[i]);
+    }
+    const double rate = volume_rate(x, sphere.triangles, u);
+    // The same terms summed in another order: round-off of the sum of magnitudes.
+    CHECK(std::abs(rate - dotted) < 1e-14 * scale);
+    // V(X + h U) is cubic in h: the central difference is exact to h^2 |U|^3 area terms and round-off.
+    const double h = 1e-3;
+    std::vector<double> up = x, down = x;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+        up[i] += h * u[i];
+        down[i] -= h * u[i];
+    }
+    const double difference =
+        (enclosed_volume(up, sphere.triangles) - enclosed_volume(down, sphere.triangles)) / (2 * h);
+    CHECK(std::abs(difference - rate) < 1e-8 * scale);
+    // A rigid rotation about the centre carries no flux.
+    std::vector<double> turn(x.size());
+    for (std::size_t n = 0; n < x.size() / 3; ++n) {
+        turn[3 * n] = -(x[3 * n + 1] - 41.0);
+        turn[3 * n + 1] = x[3 * n] - 40.0;
+        turn[3 * n + 2] = 0.0;
+    }
+    double turn_scale = 0.0;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+        turn_scale += std::abs(gradient[i] * turn[i]);
+    }
+    CHECK(std::abs(volume_rate(x, sphere.triangles, turn)) < 1e-14 * turn_scale);
+}
+
 TEST_CASE("a sphere has D = 0") {
     const auto base = GENERATE(BasePolyhedron::octahedron, BasePolyhedron::icosahedron);
     const TriangleMesh sphere = make_sphere(base, 3, 12.0);

@@ -30,6 +30,12 @@ void volume_gradient(std::span<const double> x, std::span<const std::int32_t> tr
 double volume_with_gradient(std::span<const double> x, std::span<const std::int32_t> triangles,
                             std::span<double> gradient);
 
+/// dV/dt = sum_n dV/dX_n . U_n for node velocities U (3N, node-major): the flux of U interpolated linearly
+/// over the flat triangles, from one pass that never forms the gradient (the coupler's volume budget takes it
+/// every step). The sum with volume_gradient up to round-off.
+double volume_rate(std::span<const double> x, std::span<const std::int32_t> triangles,
+                   std::span<const double> velocities);
+
 /// Total area of the flat triangles.
 double surface_area(std::span<const double> x, std::span<const std::int32_t> triangles);
 
