@@ -2,7 +2,7 @@ find_package(cppzmq REQUIRED)
 
 capsim_add_module(protocol
     SOURCES src/message.cpp src/codec.cpp src/endpoint.cpp src/curve.cpp src/session.cpp src/serve.cpp src/participant_main.cpp
-            src/shared_segment.cpp src/doorbell.cpp src/in_process_link.cpp src/step_messages.cpp src/setup_messages.cpp src/control_messages.cpp
+            src/shared_segment.cpp src/doorbell.cpp src/endpoint_refusals.cpp src/in_process_link.cpp src/step_messages.cpp src/setup_messages.cpp src/control_messages.cpp
     PUBLIC_DEPS capsim::core
     PRIVATE_DEPS cppzmq)
 

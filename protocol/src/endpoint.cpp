@@ -1,6 +1,7 @@
 #include "capsim/protocol/endpoint.hpp"
 
 #include "doorbell.hpp"
+#include "endpoint_refusals.hpp"
 #include "zmq_context.hpp"
 
 #include "capsim/core/stop_signal.hpp"
@@ -158,10 +159,11 @@ struct Endpoint::Impl {
                 --connections;
                 lost = true;
                 if (binds && !handshaken) {
-                    refuse_stranger();
+                    detail::refuse_stranger(peer_role, address);
                 }
             } else { // a handshake failed: another key, no key, another mechanism or not ZMTP at all
-                refuse_handshake(id, where.to_string());
+                detail::refuse_handshake({peer_role, address, binds, options.curve.has_value(), curve_domain},
+                                         id, where.to_string());
             }
         }
         if (binds && connections > 1) {
@@ -169,57 +171,6 @@ struct Endpoint::Impl {
                                 "; only one " + peer_role + " may take part",
                             std::string(foreign_peer));
         }
-    }
-
-    /// A connection that closed before any connection of this endpoint completed ZeroMQ's handshake: bytes
-    /// that are not ZMTP (a port scanner, an HTTP client), which libzmq drops without a handshake event. Not
-    /// the participant's doing: it is named as a foreign process (PROTOCOL.md §1).
-    [[noreturn]] void refuse_stranger() const {
-        throw PeerError("a process that does not speak ZeroMQ's protocol connected to the " + peer_role +
-                            " endpoint " + address +
-                            " and was dropped (its bytes are not ZMTP, and were "
-                            "not read); the " +
-                            peer_role + " itself had not connected yet; the run stops",
-                        std::string(foreign_peer));
-    }
-
-    [[noreturn]] void refuse_handshake(std::uint16_t id, const std::string& where) const {
-        std::string who;
-        for (const std::string& refused : curve_domain.empty()
-                                              ? std::vector<std::string>{}
-                                              : detail::take_refused_curve_clients(curve_domain)) {
-            who += (who.empty() ? " (" : "; ") + refused;
-        }
-        who += who.empty() ? "" : ")";
-        const char* why = id == ZMQ_EVENT_HANDSHAKE_FAILED_AUTH ? "its CURVE key is not the expected one"
-                          : id == ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL
-                              ? "it does not speak ZeroMQ's protocol with this endpoint's security"
-                              : "the security handshake failed";
-        if (binds && options.curve && id != ZMQ_EVENT_HANDSHAKE_FAILED_AUTH) {
-            // ZMTP without CURVE: most likely the participant's own command, started without the key file
-            // the launcher passes (--curve-keys): the participant is named.
-            throw PeerError("a process without CURVE tried to connect to the " + peer_role + " endpoint " +
-                                address + who +
-                                " and was refused: it did not complete the CURVE handshake (no key, or "
-                                "ZeroMQ without security) (the " +
-                                peer_role +
-                                " command must take the key file it is given, --curve-keys, PROTOCOL.md §1; "
-                                "or a process that is not the " +
-                                peer_role + "); the run stops",
-                            peer_role);
-        }
-        if (binds) {
-            throw PeerError("a process that is not the " + peer_role + " tried to connect to the " +
-                                peer_role + " endpoint " + address + who + " and was refused: " + why +
-                                (options.curve ? " (tcp with CURVE accepts the participant the coupler made "
-                                                 "the key for, and nothing else)"
-                                               : "") +
-                                "; the run stops",
-                            std::string(foreign_peer));
-        }
-        throw PeerError(
-            "the " + peer_role + " at " + where + " failed the handshake: " + why +
-            (options.curve ? " (it is not the coupler whose public key this participant holds)" : ""));
     }
 
     std::string lost_message(std::string_view awaited) const {
