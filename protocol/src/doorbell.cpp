@@ -61,11 +61,9 @@ Doorbell::Doorbell(std::shared_ptr<SharedSegment> segment, SharedDirection outgo
     , outgoing_(outgoing)
     , incoming_(other(outgoing)) {
     verify_doorbell_room(segment_->size());
-    // Messages posted before this end agreed on the doorbell are none of its business (a fresh file holds
-    // zeros; a restored run's segment is made anew).
-    posted_taken_ = field<std::uint64_t>(mailbox(*segment_, incoming_), posted_offset).load();
-    socket_messages_read_ =
-        field<std::uint64_t>(mailbox(*segment_, incoming_), socket_messages_offset).load();
+    // The counts start from the zeros of the segment the coupler made for this run (create() truncates and
+    // reserves it), not from what the mailbox holds now: the coupler may post its first step between the
+    // participant's ready and the participant's share(), and that step is this end's to read.
 }
 
 std::span<std::byte> Doorbell::arrays(SharedDirection direction) const {

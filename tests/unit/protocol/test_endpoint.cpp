@@ -268,10 +268,11 @@ TEST_CASE("an end asleep on its doorbell still sees heartbeats, ZeroMQ's message
     fluid->send(Message(MessageType::hello));
     (void)coupler.receive("its hello");
     coupler.share(SharedSegment::create(path, bytes), true);
-    fluid->share(SharedSegment::open(path, bytes), true);
-
-    // A step and its reply through the mailboxes; a message over ZeroMQ after them.
+    // A step and its reply through the mailboxes; a message over ZeroMQ after them. The coupler may post
+    // its first step before the participant has called share() (it sends its ready first): that step is
+    // still the participant's to read.
     coupler.send(positions_message(7));
+    fluid->share(SharedSegment::open(path, bytes), true);
     const Message step = fluid->receive("step 7");
     CHECK(step.f64("positions", 1, 3)[2] == 2.0);
     Message reply(MessageType::step_reply, 7, 7.0);
