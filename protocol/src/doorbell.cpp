@@ -3,6 +3,7 @@
 #include "capsim/core/error.hpp"
 
 #include <atomic>
+#include <cerrno>
 #include <cstring>
 #include <ctime>
 #include <linux/futex.h>
@@ -31,7 +32,10 @@ std::byte* mailbox(SharedSegment& segment, SharedDirection direction) {
     return half.data() + half.size() - doorbell_mailbox_bytes;
 }
 
-// The fields are shared with another process through the mapping: each is accessed atomically, in place.
+// The fields are shared with another process through the mapping: each is accessed atomically, in place,
+// which is sound between processes only for atomics that need no lock.
+static_assert(std::atomic_ref<std::uint32_t>::is_always_lock_free);
+static_assert(std::atomic_ref<std::uint64_t>::is_always_lock_free);
 template <class T>
 std::atomic_ref<T> field(std::byte* box, std::size_t offset) {
     return std::atomic_ref<T>(*reinterpret_cast<T*>(box + offset));
@@ -151,13 +155,24 @@ bool Doorbell::socket_message_due() const {
                .load(std::memory_order_acquire) > socket_messages_read_;
 }
 
+void Doorbell::forget_socket_messages() {
+    socket_messages_read_ = field<std::uint64_t>(mailbox(*segment_, incoming_), socket_messages_offset)
+                                .load(std::memory_order_acquire);
+}
+
 void Doorbell::wait(std::uint32_t seen, std::chrono::nanoseconds timeout) const {
     const auto nanoseconds = std::max<std::int64_t>(timeout.count(), 0);
     const timespec relative{static_cast<time_t>(nanoseconds / 1'000'000'000),
                             static_cast<long>(nanoseconds % 1'000'000'000)};
     // Returns at once when the bell has moved from `seen` (EAGAIN), when woken, at the timeout (ETIMEDOUT)
-    // or on a signal (EINTR): the caller looks at everything again in each case.
-    ::syscall(SYS_futex, bell_word(mailbox(*segment_, incoming_)), FUTEX_WAIT, seen, &relative, nullptr, 0);
+    // or on a signal (EINTR): the caller looks at everything again in each case. Any other error (a system
+    // without futexes, a filter that forbids them) would turn the caller's wait into a spin: refused.
+    if (::syscall(SYS_futex, bell_word(mailbox(*segment_, incoming_)), FUTEX_WAIT, seen, &relative, nullptr,
+                  0) != 0) {
+        const int error = errno;
+        CAPSIM_VERIFY(error == EAGAIN || error == ETIMEDOUT || error == EINTR,
+                      "cannot wait on the shared segment's doorbell: " << std::strerror(error));
+    }
 }
 
 } // namespace capsim::protocol::detail

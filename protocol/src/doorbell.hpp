@@ -59,6 +59,9 @@ public:
     void count_socket_message() { ++socket_messages_read_; }
     /// Whether the peer has sent more messages over ZeroMQ than were counted: one is on its way there.
     bool socket_message_due() const;
+    /// Takes every message the peer counts as sent over ZeroMQ as read: after a whole wait in which none
+    /// came, its count is not to be trusted.
+    void forget_socket_messages();
     /// Sleeps until the incoming bell differs from `seen`, `timeout` passes, or a signal arrives.
     void wait(std::uint32_t seen, std::chrono::nanoseconds timeout) const;
 

@@ -443,9 +443,15 @@ Message Endpoint::receive(std::string_view awaited, std::chrono::milliseconds ti
         zmq::pollitem_t items[] = {{m.socket.handle(), 0, ZMQ_POLLIN, 0},
                                    {m.monitor.handle(), 0, ZMQ_POLLIN, 0}};
         try {
-            zmq::poll(items, 2,
-                      std::chrono::duration_cast<std::chrono::milliseconds>(wait) +
-                          std::chrono::milliseconds(1));
+            const int events = zmq::poll(items, 2,
+                                         std::chrono::duration_cast<std::chrono::milliseconds>(wait) +
+                                             std::chrono::milliseconds(1));
+            if (events == 0 && m.doorbell) {
+                // A whole wait for a message the peer counts but that never came: its count is wrong. Take
+                // it as read, so that the mailbox's messages are not each waited for on the socket (a late
+                // message is still read at the top of the loop).
+                m.doorbell->forget_socket_messages();
+            }
         } catch (const zmq::error_t& e) {
             if (e.num() != EINTR) {
                 throw PeerError("waiting for " + std::string(awaited) + " from the " + m.peer_role + ": " +

@@ -210,13 +210,13 @@ Message CouplerLink::setup(const Message& setup) {
     }
     endpoint_.send(setup);
     Message ready = await_reply(setup, MessageType::ready);
+    if (segment) { // before the checks: a participant that shared it hears its refusal ring
+        endpoint_.share(std::move(segment), setup.has(shared_memory_doorbell_key));
+    }
     try {
         verify_ready(setup, ready, identity_, role_);
     } catch (const capsim::Error& e) {
         refuse(e.what()); // a ready that does not confirm the setup: the participant's fault
-    }
-    if (segment) {
-        endpoint_.share(std::move(segment), setup.has(shared_memory_doorbell_key));
     }
     return ready;
 }

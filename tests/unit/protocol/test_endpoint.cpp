@@ -313,6 +313,105 @@ TEST_CASE("an end asleep on its doorbell still sees heartbeats, ZeroMQ's message
     CHECK(seconds_since(start) < 2.0);
 }
 
+namespace {
+
+/// Two ends of a doorbell (PROTOCOL.md §2.5) on loopback tcp, and a third view of their segment.
+struct RungPair {
+    TempDir dir;
+    std::size_t bytes = SharedSegment::size_for(1024, 2, true);
+    Endpoint coupler = Endpoint::bind("tcp://127.0.0.1:*", "fluid", quick(3000ms));
+    Endpoint fluid = Endpoint::connect(coupler.address(), "coupler", quick(3000ms));
+    std::shared_ptr<SharedSegment> seen;
+
+    RungPair() {
+        fluid.send(Message(MessageType::hello));
+        (void)coupler.receive("its hello");
+        coupler.share(SharedSegment::create(dir.path / "fluid.shm", bytes), true);
+        fluid.share(SharedSegment::open(dir.path / "fluid.shm", bytes), true);
+        seen = SharedSegment::open(dir.path / "fluid.shm", bytes);
+    }
+    /// The mailbox of the coupler's half, where its steps are posted.
+    std::byte* steps_mailbox() {
+        const auto half = seen->half(SharedDirection::to_participant);
+        return half.data() + half.size() - doorbell_mailbox_bytes;
+    }
+    template <class T>
+    T field(std::size_t offset) {
+        T value{};
+        std::memcpy(&value, steps_mailbox() + offset, sizeof value);
+        return value;
+    }
+    template <class T>
+    void set(std::size_t offset, T value) {
+        std::memcpy(steps_mailbox() + offset, &value, sizeof value);
+    }
+    /// Steps n .. n + count - 1 and their replies, the fluid answering from a thread of its own and the
+    /// coupler posting each step 1 ms after the last reply, so that the fluid is asleep on its bell when it
+    /// comes; the seconds they took.
+    double round_trips(std::int64_t n, int count) {
+        auto answering = std::async(std::launch::async, [&] {
+            for (std::int64_t k = n; k < n + count; ++k) {
+                const Message step = fluid.receive("a step");
+                fluid.send(Message(MessageType::step_reply, step.step(), step.time()));
+            }
+        });
+        const auto start = std::chrono::steady_clock::now();
+        std::int64_t last = -1;
+        for (std::int64_t k = n; k < n + count; ++k) {
+            std::this_thread::sleep_for(1ms);
+            coupler.send(positions_message(k));
+            last = coupler.receive("a reply").step();
+        }
+        const double seconds = seconds_since(start);
+        answering.get();
+        CHECK(last == n + count - 1);
+        return seconds;
+    }
+};
+
+} // namespace
+
+TEST_CASE("a doorbell wakes its reader for every step: no round trip waits out a 200 ms wait") {
+    RungPair pair;
+    // Each end sleeps on its bell between messages; a lost wake-up would cost the 200 ms of a wait, 20 s
+    // over these 100 round trips. 2 s is the slack of a loaded 2-core machine (1.1 ms each quiet: the 1 ms
+    // pause and the passing).
+    CHECK(pair.round_trips(0, 100) < 2.0);
+    CHECK(pair.field<std::uint64_t>(16) == 100); // all posted, none over ZeroMQ
+    CHECK(pair.field<std::uint64_t>(8) == 0);
+}
+
+TEST_CASE("a step too big for the mailbox goes over ZeroMQ, and a peer's wrong count costs one wait only") {
+    RungPair pair;
+    Message big = positions_message(0);
+    big.set("note", std::string(doorbell_mailbox_bytes, 'x')); // its attributes alone overfill the mailbox
+    pair.coupler.send(big);
+    CHECK(pair.fluid.receive("step 0").text("note").size() == doorbell_mailbox_bytes);
+    CHECK(pair.field<std::uint64_t>(16) == 0);
+    CHECK(pair.field<std::uint64_t>(8) == 1);
+    pair.fluid.send(Message(MessageType::step_reply, 0, 0.0));
+    (void)pair.coupler.receive("step 0");
+    // The coupler's count says 5 ZeroMQ messages more than it sent: the fluid waits for one on the socket
+    // once (200 ms), then no more; waiting on the socket for each step would take 4 s.
+    pair.set<std::uint64_t>(8, 6);
+    CHECK(pair.round_trips(1, 20) < 1.5);
+}
+
+TEST_CASE("a mailbox that counts two posts at once or holds a malformed record is refused, named") {
+    RungPair pair;
+    const auto [what, corrupt] =
+        GENERATE(table<std::string, int>({{"2 messages posted", 0}, {"67 frames", 1}}));
+    pair.coupler.send(positions_message(0));
+    if (corrupt == 0) {
+        pair.set<std::uint64_t>(16, 2);
+    } else {
+        pair.set<std::uint32_t>(64, 67);
+    }
+    CHECK_THROWS_WITH(pair.fluid.receive("step 0"),
+                      Catch::Contains("coupler posted a message this program cannot read") &&
+                          Catch::Contains(what));
+}
+
 TEST_CASE("tcp with CURVE takes the participant's key and refuses any other, naming where it came from") {
     const CurveKeyPair server = make_curve_key_pair();
     const CurveKeyPair participant = make_curve_key_pair();
