@@ -82,8 +82,8 @@ struct NumericsConfig {
     int fluid_threads = 0;               ///< 0: the fluid's OpenMP default
     int membrane_threads = 0;
     /// Two grids: the fluid does the coarse step and the interface pass of an even fine step while it waits
-    /// for its request (the same results). Off by default: on two cores it gained nothing measurable
-    /// (docs/fluid.md), the fluid then taking the cores the membrane needs.
+    /// for its request (the same results). Off by default: on two cores it pays only with the membrane on
+    /// one thread, which would not be the membrane's default elsewhere (docs/fluid.md).
     bool fluid_works_ahead = false;
 };
 
