@@ -298,20 +298,19 @@ int main(int argc, char** argv) {
     // The data path and the threads of each process, paper case (double), coupled step. The step arrays
     // through shared segments (the default over ipc) or inside the ZeroMQ messages; the steps whole through
     // the segment, rung by its futex doorbell (the default), or their headers over ZeroMQ; the fluid doing
-    // the coarse step and the interface pass of its even steps while it waits, or not (the default); the
-    // membrane on one thread (its 4098 nodes take 0.5 ms, and a second thread must be woken for each of its
-    // regions); the fluid's threads spinning a while before they sleep (only the fluid's: the first section
-    // above spins all three processes' threads, and the membrane's then take the fluid's cores).
+    // the coarse step and the interface pass of its even steps while it waits (the default on two grids,
+    // with the membrane then on one thread), or not, or with the membrane on two; the fluid's threads
+    // spinning a while before they sleep (only the fluid's: the first section above spins all three
+    // processes' threads, and the membrane's then take the fluid's cores).
     std::printf("Data path and threads, paper case, coupled step:\n");
     const std::string fluid_program = CAPSIM_BENCH_BUILD_DIR "/bin/capsim-fluid";
-    const std::string one_thread = "membrane_threads = 1\n";
     const std::tuple<const char*, std::string, std::string> layouts[] = {
         {"arrays inside the messages", "", "[transport]\nshared_memory = false\n"},
         {"shared memory, no doorbell", "", "[transport]\ndoorbell = false\n"},
-        {"shared memory, doorbell (default)", "", ""},
-        {"as the default, fluid working ahead", "fluid_works_ahead = true\n", ""},
-        {"shared memory, membrane 1 thread", one_thread, ""},
-        {"as above, fluid spins 10^5", one_thread,
+        {"doorbell, no work ahead", "fluid_works_ahead = false\n", ""},
+        {"work ahead, membrane 2 threads", "membrane_threads = 2\n", ""},
+        {"the default (ahead, membrane 1)", "", ""},
+        {"as the default, fluid spins 10^5", "",
          "[fluid]\ncommand = \"/usr/bin/env OMP_WAIT_POLICY=ACTIVE GOMP_SPINCOUNT=100000 " + fluid_program +
              "\"\n"}};
     for (const auto& [what, numerics, tables] : layouts) {

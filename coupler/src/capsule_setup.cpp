@@ -342,6 +342,19 @@ protocol::Conventions expected_conventions(const CaseConfig& config, const std::
     return conventions;
 }
 
+bool fluid_works_ahead(const CaseConfig& config, const DerivedParameters& derived) {
+    return config.numerics.fluid_works_ahead && derived.refined; // one grid has nothing to do ahead
+}
+
+int membrane_threads(const CaseConfig& config, const DerivedParameters& derived) {
+    // The fluid working ahead computes on every core while the membrane does: a membrane on the same host
+    // (ipc) with a second thread of its own takes a core from it, and the pair is then no faster than
+    // neither working ahead nor one thread alone (docs/performance.md, "The fluid working ahead").
+    const bool beside_working_fluid = fluid_works_ahead(config, derived) && config.transport.kind == "ipc";
+    return config.numerics.membrane_threads == 0 && beside_working_fluid ? 1
+                                                                         : config.numerics.membrane_threads;
+}
+
 protocol::Message membrane_setup(const CaseConfig& config, const DerivedParameters& derived,
                                  const CapsuleSet& capsules, std::int64_t start_step) {
     MembranePart all{protocol::membrane_instance_name(0), config.membrane_solver.solver, {}};
@@ -365,7 +378,7 @@ protocol::Message membrane_setup(const CaseConfig& config, const DerivedParamete
     setup.node_count = static_cast<std::int64_t>(reference.node_count());
     setup.topology_hash = membrane::topology_hash_text(reference);
     setup.start_step = start_step;
-    setup.threads = config.numerics.membrane_threads;
+    setup.threads = membrane_threads(config, derived);
     const std::size_t first_index = part.capsules.front();
     const CapsuleConfig& first = config.capsule_list()[first_index];
     setup.law = first.law;
@@ -421,7 +434,7 @@ protocol::Message fluid_setup(const CaseConfig& config, const DerivedParameters&
     setup.tau = config.numerics.tau;
     setup.shear_rate = derived.shear_rate;
     setup.ib_kernel = config.numerics.kernel;
-    setup.work_ahead = config.numerics.fluid_works_ahead;
+    setup.work_ahead = fluid_works_ahead(config, derived);
     if (config.numerics.precision != protocol::default_population_precision) {
         setup.precision = config.numerics.precision;
     }

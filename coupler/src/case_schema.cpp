@@ -295,8 +295,9 @@ const std::vector<Key>& schema() {
                             &NumericsConfig::fluid_works_ahead,
                             "two grids: the fluid does the coarse step and the interface pass of every even "
                             "fine step while it waits for its request, beside the membrane's work (the "
-                            "same results to the bit; on two cores it pays with membrane_threads = 1: "
-                            "docs/performance.md); false: it starts each step when the request comes"));
+                            "same results to the bit), and a membrane over ipc with membrane_threads = 0 "
+                            "computes on one thread, leaving the fluid the other cores; false: the fluid "
+                            "starts each step when the request comes"));
         k.push_back(declare("output", "diagnostics_every", &CaseConfig::output,
                             &OutputConfig::diagnostics_every, "steps between rows of diagnostics.h5 / .csv",
                             Range{1.0, 1e9}));

@@ -60,7 +60,9 @@ std::string setup_fingerprint(const Message& setup) {
     std::sort(attributes.begin(), attributes.end());
     Fingerprint hash;
     for (const auto& [key, value] : attributes) {
-        if (key != "start_step" && !is_transport_key(key)) {
+        // Whether the fluid works ahead says when it computes, not what (the same bits): left out, as the
+        // rank grid is, so that a checkpoint restarts with it on or off.
+        if (key != "start_step" && key != setup_key::work_ahead && !is_transport_key(key)) {
             hash.add(key).add("=").add(value).add("\n");
         }
     }

@@ -65,15 +65,15 @@ def test_shared_memory_identical(runs):
 
 def test_fluid_works_ahead_identical(runs):
     """The fluid works ahead between requests (the coarse step and the interface pass of every even fine
-    step, while the membrane computes: numerics.fluid_works_ahead = true) or not (the default): every diagnostic
-    column and every recorded velocity is the same to the bit, with the tiny case's fluid outputs between
-    steps, and timing.txt says how much was done ahead only when it was."""
-    folder, _, h5_ahead, u_ahead = two_grid_run(runs, "fluid_works_ahead = true\n", "ahead")
+    step, while the membrane computes: numerics.fluid_works_ahead = true, the default) or not: every
+    diagnostic column and every recorded velocity is the same to the bit, with the tiny case's fluid outputs
+    between steps, and timing.txt says how much was done ahead only when it was."""
+    folder, _, h5_ahead, u_ahead = two_grid_run(runs, "", "ahead")
     with open(os.path.join(folder, "timing.txt")) as f:
         timing_ahead = f.read()
     vti = glob.glob(os.path.join(folder, "vtk", "*.vti"))
     shutil.rmtree(folder)
-    folder, _, h5_plain, u_plain = two_grid_run(runs, "", "plain")
+    folder, _, h5_plain, u_plain = two_grid_run(runs, "fluid_works_ahead = false\n", "plain")
     with open(os.path.join(folder, "timing.txt")) as f:
         timing_plain = f.read()
     check(vti, "the run wrote no fluid output between its steps")

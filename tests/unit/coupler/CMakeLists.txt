@@ -1,6 +1,6 @@
 capsim_add_unit_test(test_coupler_case SOURCES test_case_file.cpp test_derived_parameters.cpp test_case_capsules.cpp test_case_fluid_ranks.cpp test_viscosity_contrast.cpp
                      test_suspension.cpp
-                     test_membrane_participants.cpp test_physical_units.cpp test_stretch_test.cpp
+                     test_membrane_participants.cpp test_physical_units.cpp test_stretch_test.cpp test_work_ahead.cpp
                      DEPS capsim::coupler capsim::fluid)
 # The defaults are compared with the default case, cases/default.toml.
 target_compile_definitions(test_coupler_case PRIVATE CAPSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -272,13 +272,13 @@ TEST_CASE("a participant with a stop signal says so in its replies and exits 128
     CHECK(status == 128 + SIGTERM);
 }
 
-TEST_CASE("the setup's fingerprint ignores its start step and sees any other change") {
+TEST_CASE("the setup's fingerprint ignores its start step and work ahead, and sees any other change") {
     Message a = setup_message();
     a.set("law", "skalak").set("start_step", 0);
     const std::vector<double> nodes{0, 1, 2, 3, 4, 5};
     a.add_f64("reference_nodes", nodes, 3);
     Message b = setup_message();
-    b.set("law", "skalak").set("start_step", 1200);
+    b.set("law", "skalak").set("start_step", 1200).set("work_ahead", 1);
     b.add_f64("reference_nodes", nodes, 3);
     CHECK(setup_fingerprint(a) == setup_fingerprint(b));
     CHECK(setup_fingerprint(a).size() == 16);

@@ -69,6 +69,12 @@ std::optional<membrane::ContactParameters> contact_parameters(const CaseConfig& 
 /// The conventions the coupler expects of each role: the fluid must offer the case's kernel.
 protocol::Conventions expected_conventions(const CaseConfig& config, const std::string& role);
 
+/// Whether the fluid works ahead of its requests: the case's numerics.fluid_works_ahead, on two grids.
+bool fluid_works_ahead(const CaseConfig& config, const DerivedParameters& derived);
+/// The threads the membrane's setup asks for: the case's numerics.membrane_threads, but 1 where it is 0
+/// (the membrane's default) and the fluid works ahead on the same host (ipc).
+int membrane_threads(const CaseConfig& config, const DerivedParameters& derived);
+
 /// The membrane's setup for all `capsules` (PROTOCOL.md §6: several capsules add their sizes, laws and
 /// moduli), computed by [membrane] solver.
 protocol::Message membrane_setup(const CaseConfig& config, const DerivedParameters& derived,

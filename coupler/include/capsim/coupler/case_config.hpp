@@ -82,9 +82,9 @@ struct NumericsConfig {
     int fluid_threads = 0;               ///< 0: the fluid's OpenMP default
     int membrane_threads = 0;
     /// Two grids: the fluid does the coarse step and the interface pass of an even fine step while it waits
-    /// for its request (the same results). Off by default: on two cores it pays only with the membrane on
-    /// one thread, which would not be the membrane's default elsewhere (docs/fluid.md).
-    bool fluid_works_ahead = false;
+    /// for its request (the same results; docs/fluid.md). With it, a membrane on this host left to its
+    /// default threads computes on one (capsule_setup.cpp: membrane_threads).
+    bool fluid_works_ahead = true;
 };
 
 struct OutputConfig {
