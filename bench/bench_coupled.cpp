@@ -186,8 +186,10 @@ static_assert(cases[paper_index].radius == 12 && cases[paper_index].precision ==
 constexpr double paper_steps = 69120; // kt = 8 at k = Re nu / a^2 = 0.1 (1/6) / 144
 
 /// The goals of the paper's case, each part of its coupled step beside its own (docs/performance.md,
-/// "bench_coupled"), and the whole run to kt = 8 projected from the step.
-void paper_goals(const capsim::bench::StepSplit& split) {
+/// "bench_coupled"), from `split`, a run whose fluid does not work ahead (working ahead, part of the fluid's
+/// step is done beside the membrane's, and what is left of it is waited for as exchange); and the whole run
+/// to kt = 8 projected from `as_run`, the step of the case as it runs by default.
+void paper_goals(const capsim::bench::StepSplit& split, const capsim::bench::StepSplit& as_run) {
     auto& goals = capsim::bench::goals();
     const struct {
         const char* part;
@@ -200,11 +202,12 @@ void paper_goals(const capsim::bench::StepSplit& split) {
         std::printf("  goal %-31s <= %.2f ms per step: %.3f ms, %s\n", p.part, p.goal, p.ms,
                     goals.verdict(p.ms <= p.goal));
     }
-    const double projected = paper_steps * split.total / 1e3;
+    const double projected = paper_steps * as_run.total / 1e3;
     std::printf(
-        "  goal the paper's case to kt 8 (%.0f steps) <= 180 s: projected %.0f s from the step (%.3f ms), "
-        "%s; the snapshots and recorded steps of a whole run are not in it (bench_io prices them)\n",
-        paper_steps, projected, split.total, goals.verdict(projected <= 180.0));
+        "  goal the paper's case to kt 8 (%.0f steps) <= 180 s: projected %.0f s from the default's step "
+        "(%.3f ms, the fluid working ahead; %.3f ms not), %s; the snapshots and recorded steps of a whole "
+        "run are not in it (bench_io prices them)\n",
+        paper_steps, projected, as_run.total, split.total, goals.verdict(projected <= 180.0));
 }
 
 } // namespace
@@ -235,7 +238,8 @@ int main(int argc, char** argv) {
         const FluidStep alone = fluid_step(c);
         const double fluid = alone.ms;
         const double fluid_passive = fluid_step_passive(index);
-        const std::string timing = coupled_run(c, scratch / c.name);
+        // Each part alone in the step: the fluid does not work ahead here (the default does, on two grids).
+        const std::string timing = coupled_run(c, scratch / c.name, "", "fluid_works_ahead = false\n");
         const std::optional<capsim::bench::StepSplit> split = capsim::bench::parse_split(timing);
         if (!split) {
             std::printf("%s: the coupled run failed (see %s)\n", c.name,
@@ -264,7 +268,11 @@ int main(int argc, char** argv) {
             "for a bare ZeroMQ round trip of the same bytes between two idle processes, measured now\n",
             coupled / bare, exchange, round_trip);
         if (index == paper_index) {
-            paper_goals(*split);
+            const std::string default_timing = coupled_run(c, scratch / "paper-default");
+            const std::optional<capsim::bench::StepSplit> as_run = capsim::bench::parse_split(default_timing);
+            std::printf("  as it runs by default (the fluid working ahead, the membrane on one thread): %s\n",
+                        default_timing.empty() ? "the run failed" : default_timing.c_str());
+            paper_goals(*split, as_run ? *as_run : *split);
             // What the passing alone costs: four one-way messages a step, each through two I/O threads.
             const double zeromq = bare_round_trip(scratch / "bare-small", 1);
             const double futex = 1e3 * capsim::bench::median(capsim::bench::bare_futex_round_trips(2000));
