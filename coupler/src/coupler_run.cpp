@@ -49,6 +49,18 @@ void write_text(const fs::path& path, const std::string& text) {
     io::write_text_file(path.string(), text); // whole or not at all, a failure named with its reason
 }
 
+/// "the membrane and the fluid": the roles of the links for which `holds` is true; empty for none.
+template <class Predicate>
+std::string roles_where(const std::vector<protocol::ParticipantLink*>& links, Predicate holds) {
+    std::string roles;
+    for (const protocol::ParticipantLink* link : links) {
+        if (holds(*link)) {
+            roles.append(roles.empty() ? "the " : " and the ").append(link->role());
+        }
+    }
+    return roles;
+}
+
 } // namespace
 
 struct CouplerRun::Impl {
@@ -288,16 +300,8 @@ void CouplerRun::Impl::handshake() {
                   << " " << link->identity().version;
     }
     std::cout << "\n";
-    std::string shared;
-    std::string rung;
-    for (const protocol::ParticipantLink* link : links_) {
-        if (factory->sharing(*link)) {
-            shared.append(shared.empty() ? "the " : " and the ").append(link->role());
-        }
-        if (factory->ringing(*link)) {
-            rung.append(rung.empty() ? "the " : " and the ").append(link->role());
-        }
-    }
+    const std::string shared = roles_where(links_, [&](const auto& link) { return factory->sharing(link); });
+    const std::string rung = roles_where(links_, [&](const auto& link) { return factory->ringing(link); });
     if (!shared.empty()) {
         std::cout << "capsim-coupler: the step arrays of " << shared << " go through shared memory\n";
     }

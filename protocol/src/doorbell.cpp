@@ -22,6 +22,11 @@ constexpr std::size_t record_offset = 64;
 constexpr std::size_t record_capacity = doorbell_mailbox_bytes - record_offset;
 constexpr std::size_t frame_alignment = 8;
 
+/// The bytes of a record's frame count and sizes for `frames` frames: where its first frame starts.
+std::size_t frame_table_bytes(std::size_t frames) {
+    return round_up(sizeof(std::uint32_t) * (1 + frames), frame_alignment);
+}
+
 SharedDirection other(SharedDirection direction) {
     return direction == SharedDirection::to_participant ? SharedDirection::to_coupler
                                                         : SharedDirection::to_participant;
@@ -61,10 +66,10 @@ void verify_doorbell_room(std::size_t segment_bytes) {
 }
 
 Doorbell::Doorbell(std::shared_ptr<SharedSegment> segment, SharedDirection outgoing)
-    : segment_(std::move(segment))
-    , outgoing_(outgoing)
-    , incoming_(other(outgoing)) {
+    : segment_(std::move(segment)) {
     verify_doorbell_room(segment_->size());
+    outgoing_box_ = mailbox(*segment_, outgoing);
+    incoming_box_ = mailbox(*segment_, other(outgoing));
     // The counts start from the zeros of the segment the coupler made for this run (create() truncates and
     // reserves it), not from what the mailbox holds now: the coupler may post its first step between the
     // participant's ready and the participant's share(), and that step is this end's to read.
@@ -75,18 +80,18 @@ std::span<std::byte> Doorbell::arrays(SharedDirection direction) const {
 }
 
 bool Doorbell::post(const std::vector<OutFrame>& frames) {
-    std::size_t bytes = round_up(sizeof(std::uint32_t) * (1 + frames.size()), frame_alignment);
+    const std::size_t table = frame_table_bytes(frames.size());
+    std::size_t bytes = table;
     for (const OutFrame& frame : frames) {
         bytes += round_up(frame.bytes().size(), frame_alignment);
     }
     if (bytes > record_capacity || frames.size() > max_arrays_per_message + 2) {
         return false;
     }
-    std::byte* box = mailbox(*segment_, outgoing_);
-    std::byte* record = box + record_offset;
+    std::byte* record = outgoing_box_ + record_offset;
     const auto count = static_cast<std::uint32_t>(frames.size());
     std::memcpy(record, &count, sizeof count);
-    std::size_t at = round_up(sizeof(std::uint32_t) * (1 + frames.size()), frame_alignment);
+    std::size_t at = table;
     for (std::size_t i = 0; i < frames.size(); ++i) {
         const std::span<const std::byte> frame = frames[i].bytes();
         const auto size = static_cast<std::uint32_t>(frame.size());
@@ -98,24 +103,23 @@ bool Doorbell::post(const std::vector<OutFrame>& frames) {
     }
     // The release makes the record (and the arrays written before it) visible to a reader that sees the
     // new count.
-    field<std::uint64_t>(box, posted_offset).fetch_add(1, std::memory_order_release);
-    ring(box);
+    field<std::uint64_t>(outgoing_box_, posted_offset).fetch_add(1, std::memory_order_release);
+    ring(outgoing_box_);
     return true;
 }
 
 void Doorbell::ring_for_socket_message() {
-    std::byte* box = mailbox(*segment_, outgoing_);
-    field<std::uint64_t>(box, socket_messages_offset).fetch_add(1, std::memory_order_release);
-    ring(box);
+    field<std::uint64_t>(outgoing_box_, socket_messages_offset).fetch_add(1, std::memory_order_release);
+    ring(outgoing_box_);
 }
 
 std::uint32_t Doorbell::bell() const {
-    return field<std::uint32_t>(mailbox(*segment_, incoming_), bell_offset).load(std::memory_order_acquire);
+    return field<std::uint32_t>(incoming_box_, bell_offset).load(std::memory_order_acquire);
 }
 
 std::optional<PostedFrames> Doorbell::take() {
-    std::byte* box = mailbox(*segment_, incoming_);
-    const std::uint64_t posted = field<std::uint64_t>(box, posted_offset).load(std::memory_order_acquire);
+    const std::uint64_t posted =
+        field<std::uint64_t>(incoming_box_, posted_offset).load(std::memory_order_acquire);
     if (posted == posted_taken_) {
         return std::nullopt;
     }
@@ -124,12 +128,12 @@ std::optional<PostedFrames> Doorbell::take() {
                                                    << " messages posted since the last one read; steps and "
                                                       "replies alternate, so one at a time is allowed");
     posted_taken_ = posted;
-    const std::byte* record = box + record_offset;
+    const std::byte* record = incoming_box_ + record_offset;
     std::uint32_t count = 0;
     std::memcpy(&count, record, sizeof count);
     CAPSIM_VERIFY(count >= 2 && count <= max_arrays_per_message + 2,
                   "its doorbell's mailbox holds a message of " << count << " frames");
-    std::size_t at = round_up(sizeof(std::uint32_t) * (1 + count), frame_alignment);
+    const std::size_t at = frame_table_bytes(count);
     std::vector<std::uint32_t> sizes(count);
     std::memcpy(sizes.data(), record + sizeof(std::uint32_t), sizeof(std::uint32_t) * count);
     std::size_t end = at;
@@ -151,13 +155,13 @@ std::optional<PostedFrames> Doorbell::take() {
 }
 
 bool Doorbell::socket_message_due() const {
-    return field<std::uint64_t>(mailbox(*segment_, incoming_), socket_messages_offset)
-               .load(std::memory_order_acquire) > socket_messages_read_;
+    return field<std::uint64_t>(incoming_box_, socket_messages_offset).load(std::memory_order_acquire) >
+           socket_messages_read_;
 }
 
 void Doorbell::forget_socket_messages() {
-    socket_messages_read_ = field<std::uint64_t>(mailbox(*segment_, incoming_), socket_messages_offset)
-                                .load(std::memory_order_acquire);
+    socket_messages_read_ =
+        field<std::uint64_t>(incoming_box_, socket_messages_offset).load(std::memory_order_acquire);
 }
 
 void Doorbell::wait(std::uint32_t seen, std::chrono::nanoseconds timeout) const {
@@ -167,8 +171,7 @@ void Doorbell::wait(std::uint32_t seen, std::chrono::nanoseconds timeout) const 
     // Returns at once when the bell has moved from `seen` (EAGAIN), when woken, at the timeout (ETIMEDOUT)
     // or on a signal (EINTR): the caller looks at everything again in each case. Any other error (a system
     // without futexes, a filter that forbids them) would turn the caller's wait into a spin: refused.
-    if (::syscall(SYS_futex, bell_word(mailbox(*segment_, incoming_)), FUTEX_WAIT, seen, &relative, nullptr,
-                  0) != 0) {
+    if (::syscall(SYS_futex, bell_word(incoming_box_), FUTEX_WAIT, seen, &relative, nullptr, 0) != 0) {
         const int error = errno;
         CAPSIM_VERIFY(error == EAGAIN || error == ETIMEDOUT || error == EINTR,
                       "cannot wait on the shared segment's doorbell: " << std::strerror(error));

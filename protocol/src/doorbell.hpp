@@ -66,9 +66,9 @@ public:
     void wait(std::uint32_t seen, std::chrono::nanoseconds timeout) const;
 
 private:
-    std::shared_ptr<SharedSegment> segment_;
-    SharedDirection outgoing_;
-    SharedDirection incoming_;
+    std::shared_ptr<SharedSegment> segment_; // keeps the mailboxes mapped
+    std::byte* outgoing_box_ = nullptr;      // the mailbox this end writes
+    std::byte* incoming_box_ = nullptr;      // the mailbox its peer writes
     std::uint64_t posted_taken_ = 0;
     std::uint64_t socket_messages_read_ = 0;
 };

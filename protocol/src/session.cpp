@@ -31,6 +31,13 @@ bool same_number(double a, double b) {
     return std::abs(a - b) <= 1e-12 * std::max(std::abs(a), std::abs(b));
 }
 
+/// Setup keys that say how the fluid's work is done, not what it computes (the same bits either way): the
+/// fluid's rank grid (a checkpoint of one grid restarts on another: fluid_ranks/rank_team.hpp) and whether it
+/// works ahead. The fingerprint leaves them out, so that a checkpoint restarts with either changed.
+bool says_how_work_is_done(std::string_view key) {
+    return key == setup_key::rank_grid || key == setup_key::work_ahead;
+}
+
 } // namespace
 
 bool has_capability(const ParticipantIdentity& identity, std::string_view capability) {
@@ -60,16 +67,12 @@ std::string setup_fingerprint(const Message& setup) {
     std::sort(attributes.begin(), attributes.end());
     Fingerprint hash;
     for (const auto& [key, value] : attributes) {
-        // Whether the fluid works ahead says when it computes, not what (the same bits): left out, as the
-        // rank grid is, so that a checkpoint restarts with it on or off.
-        if (key != "start_step" && key != setup_key::work_ahead && !is_transport_key(key)) {
+        if (key != "start_step" && !says_how_work_is_done(key) && !is_transport_key(key)) {
             hash.add(key).add("=").add(value).add("\n");
         }
     }
     for (const Array& a : setup.arrays()) {
-        // The fluid's rank grid says how the work is shared, not what is computed (a checkpoint of one
-        // grid restarts on another: fluid_ranks/rank_team.hpp).
-        if (a.name() == setup_key::rank_grid) {
+        if (says_how_work_is_done(a.name())) {
             continue;
         }
         hash.add(a.name())
