@@ -9,7 +9,8 @@
 //   - coupled: the whole coupling step through the real three processes (./capsim run of the case cut to
 //     about 2000 steps, with the paper's case file's diagnostics every 40 steps), from the run's timing.txt,
 //     with its split.
-// The paper's case in double precision carries the goals of docs/performance.md, each part beside its own:
+// The paper's case as capsim-fluid stores it by default (single-precision populations: numerics.precision
+// left to the fluid) carries the goals of docs/performance.md, each part beside its own:
 // the immersed boundary <= 0.30 ms, the interface <= 0.15 ms, the coupler <= 0.10 ms and the exchange wait
 // <= 0.25 ms per step, and the paper's run to kt = 8 (69,120 steps) projected from the coupled step <= 180 s.
 // Beside them, as figures: the bare ZeroMQ round trip of the same bytes (bare_zeromq.hpp), measured after
@@ -180,9 +181,10 @@ double fluid_step_passive(int index) {
     return ms;
 }
 
-constexpr int paper_index = 2;
-static_assert(cases[paper_index].radius == 12 && cases[paper_index].precision == dp,
-              "the goals are the paper's case's, in double precision");
+constexpr int paper_index = 3;
+static_assert(
+    cases[paper_index].radius == 12 && cases[paper_index].precision == sp,
+    "the goals are the paper's case's, in capsim-fluid's own storage (protocol::capsim_fluid_precision)");
 constexpr double paper_steps = 69120; // kt = 8 at k = Re nu / a^2 = 0.1 (1/6) / 144
 
 /// The goals of the paper's case, each part of its coupled step beside its own (docs/performance.md,
@@ -303,11 +305,11 @@ int main(int argc, char** argv) {
             coupled_run(cases[0], scratch / ("policy-" + std::to_string(k++)), environment);
         std::printf("  %-34s %s\n", what, timing.empty() ? "the run failed" : timing.c_str());
     }
-    // The data path and the threads of each process, paper case (double), coupled step. The step arrays
-    // through shared segments (the default over ipc) or inside the ZeroMQ messages; the steps whole through
-    // the segment, rung by its futex doorbell (the default), or their headers over ZeroMQ; the fluid doing
-    // the coarse step and the interface pass of its even steps while it waits (the default on two grids,
-    // with the membrane then on one thread), or not, or with the membrane on two; the fluid's threads
+    // The data path and the threads of each process, paper case (as the goals'), coupled step. The step
+    // arrays through shared segments (the default over ipc) or inside the ZeroMQ messages; the steps whole
+    // through the segment, rung by its futex doorbell (the default), or their headers over ZeroMQ; the fluid
+    // doing the coarse step and the interface pass of its even steps while it waits (the default on two
+    // grids, with the membrane then on one thread), or not, or with the membrane on two; the fluid's threads
     // spinning a while before they sleep (only the fluid's: the first section above spins all three
     // processes' threads, and the membrane's then take the fluid's cores).
     std::printf("Data path and threads, paper case, coupled step:\n");
@@ -322,8 +324,8 @@ int main(int argc, char** argv) {
          "[fluid]\ncommand = \"/usr/bin/env OMP_WAIT_POLICY=ACTIVE GOMP_SPINCOUNT=100000 " + fluid_program +
              "\"\n"}};
     for (const auto& [what, numerics, tables] : layouts) {
-        const std::string timing =
-            coupled_run(cases[2], scratch / ("layout-" + std::to_string(k++)), "", numerics, tables);
+        const std::string timing = coupled_run(
+            cases[paper_index], scratch / ("layout-" + std::to_string(k++)), "", numerics, tables);
         std::printf("  %-34s %s\n", what, timing.empty() ? "the run failed" : timing.c_str());
     }
     std::filesystem::remove_all(scratch);

@@ -6,7 +6,6 @@
 #include "capsim/fluid/refinement.hpp"
 #include "capsim/membrane/contact.hpp"
 #include "capsim/membrane/law.hpp"
-#include "capsim/protocol/population_precisions.hpp"
 #include "capsim/protocol/role.hpp"
 #include "capsim/protocol/setup_messages.hpp"
 #include "capsim/recording/exchange_recording.hpp"
@@ -137,12 +136,9 @@ void check_memory(const CaseConfig& config, DerivedParameters& derived, std::opt
             config.fluid_ranks.rank_grid
                 ? fluid::RankGrid{*config.fluid_ranks.rank_grid}
                 : fluid::choose_rank_grid(config.fluid_ranks.ranks, {derived.nx, derived.ny, derived.nz});
-        fluid_need =
-            fluid::ranks_peak_bytes({derived.nx, derived.ny, derived.nz},
-                                    config.numerics.precision == protocol::single_population_precision
-                                        ? fluid::PopulationPrecision::single_precision
-                                        : fluid::PopulationPrecision::double_precision,
-                                    grid);
+        fluid_need = fluid::ranks_peak_bytes(
+            {derived.nx, derived.ny, derived.nz},
+            fluid::population_precision_from_name(expected_fluid_precision(config)), grid);
     }
     const double need = fluid_need + nodes_need;
     const std::string queue_text = queue > 0
@@ -435,7 +431,7 @@ protocol::Message fluid_setup(const CaseConfig& config, const DerivedParameters&
     setup.shear_rate = derived.shear_rate;
     setup.ib_kernel = config.numerics.kernel;
     setup.work_ahead = fluid_works_ahead(config, derived);
-    if (config.numerics.precision != protocol::default_population_precision) {
+    if (config.numerics.precision != fluid_precision_choice) { // else the fluid chooses, and its ready says
         setup.precision = config.numerics.precision;
     }
     if (derived.refined) {

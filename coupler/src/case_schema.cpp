@@ -274,13 +274,16 @@ const std::vector<Key>& schema() {
                     "kernel or the 3-point kernel of Roma, Peskin & Berger (1999); sent to the fluid, "
                     "which confirms it",
                     {}, {std::begin(protocol::ib_kernel_names), std::end(protocol::ib_kernel_names)}));
-        k.push_back(declare("numerics", "precision", &CaseConfig::numerics, &NumericsConfig::precision,
-                            "storage of the fluid's populations: double, or single precision shifted by "
-                            "the rest equilibrium (half the memory traffic; the arithmetic stays double); "
-                            "sent to the fluid, which confirms it",
-                            {},
-                            {std::begin(protocol::population_precision_names),
-                             std::end(protocol::population_precision_names)}));
+        std::vector<std::string> precisions{std::string(fluid_precision_choice)};
+        precisions.insert(precisions.end(), std::begin(protocol::population_precision_names),
+                          std::end(protocol::population_precision_names));
+        k.push_back(
+            declare("numerics", "precision", &CaseConfig::numerics, &NumericsConfig::precision,
+                    "storage of the fluid's populations: fluid leaves it to the fluid, which reports "
+                    "it (capsim-fluid stores single: 8% faster on the paper's case, D within 0.1%); "
+                    "double, or single precision shifted by the rest equilibrium (half the memory "
+                    "traffic; the arithmetic stays double), are sent to the fluid, which confirms them",
+                    {}, std::move(precisions)));
         k.push_back(
             declare("numerics", "fluid_threads", &CaseConfig::numerics, &NumericsConfig::fluid_threads,
                     "OpenMP threads of the fluid (of each rank, with fluid.ranks > 1); 0: its default; more "

@@ -21,6 +21,7 @@
 #include "capsim/io/text_file.hpp"
 #include "capsim/membrane/diagnostics.hpp"
 #include "capsim/protocol/run_contract.hpp"
+#include "capsim/protocol/setup_messages.hpp"
 #include "capsim/recording/exchange_recording.hpp"
 #include "capsim/recording/last_steps.hpp"
 
@@ -142,6 +143,7 @@ private:
     std::vector<std::unique_ptr<RunObserver>> observers_; ///< in the order they see a step
     detail::StepTimes times_;
     FluidRanks fluid_ranks_;                  ///< as the fluid's ready reports them
+    std::string fluid_precision_;             ///< the populations' storage, as the fluid's ready reports it
     std::string stop_reason_;                 ///< where a stop signal ended the run ("": none did)
     std::optional<fs::path> stop_checkpoint_; ///< the checkpoint written at the stop
 };
@@ -291,6 +293,7 @@ void CouplerRun::Impl::handshake() {
     const protocol::Message ready = fluid.setup(
         factory->transport_setup(fluid_setup(config, derived, *capsules, first_step_), fluid, nodes));
     fluid_ranks_ = checked_fluid_ready(config, fluid, ready);
+    fluid_precision_ = protocol::ParticipantReady::read_precision(ready); // verify_ready has checked it
     if (fluid_ranks_.ranks > 1) {
         std::cout << "capsim-coupler: the fluid runs on " << fluid_ranks_.ranks << " MPI ranks, rank grid "
                   << rank_grid_text(fluid_ranks_) << "\n";
@@ -299,7 +302,8 @@ void CouplerRun::Impl::handshake() {
         std::cout << (link == links_.front() ? "" : "; ") << link->role() << ": " << link->identity().solver
                   << " " << link->identity().version;
     }
-    std::cout << "\n";
+    std::cout << ", its populations in " << fluid_precision_ << " precision"
+              << (config.numerics.precision == fluid_precision_choice ? " (the fluid's choice)\n" : "\n");
     const std::string shared = roles_where(links_, [&](const auto& link) { return factory->sharing(link); });
     const std::string rung = roles_where(links_, [&](const auto& link) { return factory->ringing(link); });
     if (!shared.empty()) {
@@ -379,7 +383,8 @@ void CouplerRun::Impl::make_observers() {
         membranes.push_back(&links_[i]->identity());
     }
     outputs_.emplace(run_dir, detail::run_numbers(config, derived, *capsules, fluid_ranks_),
-                     detail::run_texts(config, *capsules, membranes, links_.back()->identity(), fluid_ranks_),
+                     detail::run_texts(config, *capsules, membranes, links_.back()->identity(), fluid_ranks_,
+                                       fluid_precision_),
                      capsules->names(), resume);
     auto rows = std::make_unique<detail::DiagnosticRows>(*capsules, *outputs_, *step_, derived,
                                                          config.output.diagnostics_every);

@@ -5,6 +5,7 @@
 #include "capsim/fluid/immersed_boundary.hpp"
 #include "capsim/fluid/shear_flow.hpp"
 #include "capsim/membrane/law.hpp"
+#include "capsim/protocol/population_precisions.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -95,6 +96,18 @@ void derive_refinement(const CaseConfig& c, DerivedParameters& d) {
     d.fine_cells = n * n * n;
 }
 
+} // namespace
+
+std::string_view expected_fluid_precision(const CaseConfig& config) {
+    if (config.numerics.precision != fluid_precision_choice) {
+        return config.numerics.precision;
+    }
+    return config.fluid.command.empty() ? protocol::capsim_fluid_precision
+                                        : protocol::default_population_precision;
+}
+
+namespace {
+
 /// The fluid's configuration for the case's derived numbers (what its setup will give it), for its memory.
 fluid::ShearFlowConfig fluid_config(const CaseConfig& c, const DerivedParameters& d) {
     fluid::ShearFlowConfig f;
@@ -103,9 +116,7 @@ fluid::ShearFlowConfig fluid_config(const CaseConfig& c, const DerivedParameters
     f.nz = d.nz;
     f.tau = c.numerics.tau;
     f.shear_rate = d.shear_rate;
-    f.precision = c.numerics.precision == protocol::single_population_precision
-                      ? fluid::PopulationPrecision::single_precision
-                      : fluid::PopulationPrecision::double_precision;
+    f.precision = fluid::population_precision_from_name(expected_fluid_precision(c));
     if (d.refined) {
         fluid::RefinementBox box;
         box.lower = {d.refinement_lower, d.refinement_lower, d.refinement_lower};

@@ -34,7 +34,7 @@ std::vector<std::pair<std::string, double>> run_numbers(const CaseConfig& config
 std::vector<std::pair<std::string, std::string>>
 run_texts(const CaseConfig& config, const CapsuleSet& capsules,
           std::span<const protocol::ParticipantIdentity* const> membranes,
-          const protocol::ParticipantIdentity& f, const FluidRanks& ranks) {
+          const protocol::ParticipantIdentity& f, const FluidRanks& ranks, const std::string& precision) {
     const CapsuleConfig& first = config.capsule_list().front();
     std::string membrane_texts; // of several membrane participants, each one's, "; "-separated
     for (std::size_t i = 0; i < membranes.size(); ++i) {
@@ -53,7 +53,7 @@ run_texts(const CaseConfig& config, const CapsuleSet& capsules,
             {"shape", first.shape},
             {"integrator", config.numerics.integrator},
             {"kernel", config.numerics.kernel},
-            {"precision", config.numerics.precision},
+            {"precision", precision},
             {"keep_volume", first.keep_volume ? "true" : "false"},
             {"membrane_solver", membrane_texts},
             {"fluid_solver", f.solver + " " + f.version},

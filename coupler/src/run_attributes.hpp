@@ -22,10 +22,11 @@ std::vector<std::pair<std::string, double>> run_numbers(const CaseConfig& config
                                                         const CapsuleSet& capsules, const FluidRanks& ranks);
 
 /// The texts: the case, the capsules' names, the numerics' choices and the solvers of the `membranes`
-/// participants (in their order) and of the fluid `f`, and the rank grid the fluid reported.
+/// participants (in their order) and of the fluid `f`, and the rank grid and the storage `precision` the
+/// fluid reported.
 std::vector<std::pair<std::string, std::string>>
 run_texts(const CaseConfig& config, const CapsuleSet& capsules,
           std::span<const protocol::ParticipantIdentity* const> membranes,
-          const protocol::ParticipantIdentity& f, const FluidRanks& ranks);
+          const protocol::ParticipantIdentity& f, const FluidRanks& ranks, const std::string& precision);
 
 } // namespace capsim::coupler::detail

@@ -5,6 +5,7 @@
 #include "capsim/io/state_file.hpp"
 #include "capsim/io/vtk.hpp"
 #include "capsim/protocol/control_messages.hpp"
+#include "capsim/protocol/population_precisions.hpp"
 #include "capsim/protocol/setup_messages.hpp"
 #include "capsim/protocol/step_messages.hpp"
 
@@ -121,9 +122,9 @@ protocol::Message FluidParticipant::setup(const protocol::Message& message) {
     if (setup.ib_kernel) {
         config.kernel = delta_kernel_from_name(*setup.ib_kernel);
     }
-    if (setup.precision) {
-        config.precision = population_precision_from_name(*setup.precision);
-    }
+    // A setup that does not say leaves the storage to the fluid: capsim's stores single (the ready says so).
+    config.precision =
+        population_precision_from_name(setup.precision ? *setup.precision : protocol::capsim_fluid_precision);
     config.threads = static_cast<int>(setup.threads);
     config.inner_liquids = inner_liquids_of(setup);
     works_ahead_ = setup.work_ahead;

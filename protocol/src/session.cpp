@@ -179,10 +179,12 @@ void verify_ready(const Message& setup, const Message& ready, const ParticipantI
         setup.has(setup_key::ib_kernel) && identity.conventions.kernel == setup.text(setup_key::ib_kernel);
     verify_echo(setup, ready, role, std::string(setup_key::ib_kernel), "immersed-boundary kernel",
                 only_kernel ? identity.conventions.kernel : std::string("(none)"));
-    // So must the storage precision asked for: a fluid that leaves it out of ready stores double (the
-    // default, and all a fluid without the option has).
+    // So must the storage precision asked for: a fluid that leaves it out of ready stores double (all a
+    // fluid without the option has). A setup without it leaves the choice to the fluid, whose ready must
+    // still name a precision the protocol knows.
     verify_echo(setup, ready, role, std::string(setup_key::precision), "population precision",
                 std::string(default_population_precision));
+    ParticipantReady::read_precision(ready);
     // And the shared segment: the steps use it only when the participant has mapped it.
     verify_echo(setup, ready, role, std::string(shared_memory_key), "shared-memory data path", "(none)");
     verify_echo(setup, ready, role, std::string(shared_memory_doorbell_key), "shared-memory doorbell",

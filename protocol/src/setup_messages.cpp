@@ -3,6 +3,7 @@
 #include "message_fields.hpp"
 
 #include "capsim/core/error.hpp"
+#include "capsim/protocol/population_precisions.hpp"
 #include "capsim/protocol/session.hpp"
 
 #include <algorithm>
@@ -379,6 +380,23 @@ std::span<const double> ParticipantReady::read_viscosity_ratios(const Message& m
                                                                      << "; a viscosity ratio is > 0");
     }
     return ratios;
+}
+
+std::string ParticipantReady::read_precision(const Message& m) {
+    if (!m.has(k::precision)) {
+        return std::string(default_population_precision);
+    }
+    const std::string& precision = m.text(k::precision);
+    std::string allowed;
+    for (const std::string_view name : population_precision_names) {
+        if (name == precision) {
+            return precision;
+        }
+        allowed.append(allowed.empty() ? "" : " | ").append(name);
+    }
+    CAPSIM_VERIFY(false, m.describe()
+                             << " has " << k::precision << " = " << precision << ", not one of " << allowed);
+    return {};
 }
 
 std::optional<std::array<std::int64_t, 3>> ParticipantReady::read_rank_grid(const Message& m) {

@@ -4,6 +4,7 @@
 #include "capsim/core/temporary_folder.hpp"
 #include "capsim/protocol/role.hpp"
 #include "capsim/protocol/session.hpp"
+#include "capsim/protocol/setup_messages.hpp"
 #include "capsim/recording/recording.hpp"
 
 #include <algorithm>
@@ -96,6 +97,16 @@ int drive(const DriveOptions& options, std::ostream& out, std::ostream& err) {
                                                        << "'");
             setup.set(key, setup.number(key) * factor);
             out << "perturbed: setup " << key << " x " << factor << " = " << setup.text(key) << "\n";
+        }
+        // A fluid's setup that left the populations' storage to it is replayed with what the recorded fluid
+        // stored (its ready's precision; without one, double), so that the fluid now computes as it did,
+        // whatever it would choose (PROTOCOL.md §7).
+        const std::string precision_key(protocol::setup_key::precision);
+        if (options.role == protocol::role_name(protocol::Role::fluid) && !setup.has(precision_key)) {
+            setup.set(precision_key,
+                      protocol::ParticipantReady::read_precision(recording.handshake(options.role, "ready")));
+            out << "the setup asks for the recorded fluid's " << precision_key << " = "
+                << setup.text(precision_key) << "\n";
         }
 
         protocol::EndpointOptions endpoint_options;

@@ -19,6 +19,10 @@ ONE_GRID = """
 radius = 4
 refinement = "none"
 """
+# The same in double precision, for the tests whose bounds are double's round-off (a symmetry of the lattice
+# to 1e-15): single-precision storage rounds every state to a float, and two states equal to 1e-15 round
+# apart at 6e-8 of their deviations (a mirrored pair's D 1.2e-11 apart).
+ONE_GRID_DOUBLE = ONE_GRID + 'precision = "double"\n'
 NO_FILES = {"surface_every_kt": 0, "fluid_every_kt": 0, "checkpoint_every_kt": 0}
 
 

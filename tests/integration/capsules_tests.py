@@ -80,9 +80,10 @@ def plotted_labels(folder):
 def test_capsules_symmetric_pair(runs):
     """Two identical capsules placed point-symmetrically about the box's centre: the shear flow, the walls,
     the periodic lattice and the icosahedral mesh are all symmetric under the rotation (x, z) -> (-x, -z)
-    about y, so both capsules deform alike and their centroids mirror each other. The summary and the plot
-    have both."""
-    folder = run_to_end(capsules_case(runs, "pair", {"Re": 0.05, "box": 12, "kt_end": 0.5}, PAIR),
+    about y, so both capsules deform alike and their centroids mirror each other, to double's round-off (the
+    populations stored in double). The summary and the plot have both."""
+    folder = run_to_end(capsules_case(runs, "pair", {"Re": 0.05, "box": 12, "kt_end": 0.5}, PAIR,
+                                      grid=ONE_GRID_DOUBLE),
                       os.path.join(runs, "runs"))
     data, attrs = load_columns(folder)
     upper, lower = data["upper"], data["lower"]
@@ -136,14 +137,15 @@ def crossing_case(runs, name, x):
     is past the face."""
     return capsules_case(runs, name, {"Re": 0.1, "box": 12, "kt_end": 1.75},
                          f"[capsule]\nG = 0.1\nmesh_level = 2\ncentre = [{x}, 0, 2]\n", {"diagnostics_every": 10},
-                         "\n[record]\nfirst = 0\nevery = 0\nlast = 1\n")
+                         "\n[record]\nfirst = 0\nevery = 0\nlast = 1\n", grid=ONE_GRID_DOUBLE)
 
 
 def test_capsules_periodic_crossing(runs):
     """One capsule on one grid carried across the periodic face x = nx: its centroid (unwrapped) passes nx
     without a jump, the run ends with every node past the face, the fluid got the nodes wrapped into
     [0, nx) (and took them: the run finished), and the capsule deforms exactly as the same capsule started
-    24 spacings (6 a) upstream, which never reaches the face: the crossing changes nothing."""
+    24 spacings (6 a) upstream, which never reaches the face: the crossing changes nothing (to double's
+    round-off, the populations stored in double)."""
     crossing = run_to_end(crossing_case(runs, "crossing", 4.5), os.path.join(runs, "crossing"))
     reference = run_to_end(crossing_case(runs, "reference", -1.5), os.path.join(runs, "reference"))
     c, attrs = h5_datasets(crossing)

@@ -35,11 +35,12 @@ def test_never_connected(runs):
 
 
 def test_fluid_out_of_memory(runs):
-    """A fluid that cannot allocate its lattice (a 160^3 box under a 1 GB address-space limit) answers its
-    setup with an error; the launcher names the fluid and shows the end of its log, which says why."""
+    """A fluid that cannot allocate its lattice (a 200^3 box, 1.2 GB of single-precision populations alone,
+    under a 1 GB address-space limit) answers its setup with an error; the launcher names the fluid and shows
+    the end of its log, which says why."""
     fluid = os.path.join(BUILD, "bin", "capsim-fluid")
     limited = f"[fluid]\ncommand = '''sh -c 'ulimit -v 1000000; exec \"$0\" \"$@\"' {fluid}'''\n"
-    code, out, err = run(make_case(runs, "[flow]\nbox = 40\n" + limited), runs)
+    code, out, err = run(make_case(runs, "[flow]\nbox = 50\n" + limited), runs)
     check(code != 0, f"exit {code}:\n{err}")
     check("fluid failed: fluid reported an error (setup_failed) at setup (step 0): out of memory" in err,
           f"the launcher does not name the fluid's allocation failure:\n{err}")

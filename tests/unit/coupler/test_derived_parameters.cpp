@@ -170,7 +170,7 @@ TEST_CASE("a fluid larger than the memory available is refused before anything i
     // (the coupler's own need stays: the nodes, and the recording's queue at its bound)
     const double queue = static_cast<double>(capsim::recording::ExchangeRecording::default_queue_bytes);
     CHECK_THROWS_WITH(check_memory(c, d, 0.1 * need), Catch::Contains("at most 32 MiB"));
-    CHECK_NOTHROW(check_memory(c, d, 0.1 * need + queue));
+    CHECK_NOTHROW(check_memory(c, d, queue + 2562 * 5.0 * 1024)); // the queue and 5 KiB per node
     // The membrane nodes of many capsules: 40 million nodes (a suspension of 15,600 capsules of 2562) need
     // about 190 GiB at the measured 4.9 KiB per node with capsim's membrane and fluid and the recording.
     c.fluid.command.clear();

@@ -71,13 +71,18 @@ struct FlowConfig {
     double box = 10.0;   ///< side of the cubic box in units of a
 };
 
+/// numerics.precision's value that leaves the storage to the fluid, its default (the other values are the
+/// protocol's population_precision_names).
+inline constexpr std::string_view fluid_precision_choice = "fluid";
+
 struct NumericsConfig {
     double radius = 8.0;                           ///< a / dx_f
     double tau = 1.0;                              ///< BGK relaxation time of the fine grid
     std::string integrator = "euler";              ///< euler (eq. 4) | adams-bashforth-2 | midpoint
     std::string kernel{protocol::paper_ib_kernel}; ///< the immersed-boundary kernel (ib_kernels.hpp)
-    /// Storage of the fluid's populations: double | single (population_precisions.hpp).
-    std::string precision{protocol::default_population_precision};
+    /// Storage of the fluid's populations: double | single (population_precisions.hpp), or the fluid's own
+    /// choice (fluid_precision_choice: the setup does not say; capsim-fluid stores single).
+    std::string precision{fluid_precision_choice};
     Interval refinement{true, 3.0, 7.0}; ///< fine block [lower, upper]^3 in units of a (the paper's); none
     int fluid_threads = 0;               ///< 0: the fluid's OpenMP default
     int membrane_threads = 0;

@@ -129,6 +129,11 @@ DerivedParameters derive_parameters(const CaseConfig& config, const membrane::Tr
 /// names the capsule when there are several.
 DerivedParameters derive_parameters(const CaseConfig& config, std::span<const membrane::TriangleMesh> units);
 
+/// The storage precision (a name of protocol::population_precision_names) the fluid is expected to use
+/// before its ready says, for its memory: the case's numerics.precision; left to the fluid, capsim-fluid's
+/// own (protocol::capsim_fluid_precision) when the launcher starts capsim-fluid, else double, the larger.
+std::string_view expected_fluid_precision(const CaseConfig& config);
+
 /// The start-up report: one "name = value (meaning)" line each, then the warnings.
 std::string describe(const DerivedParameters& derived);
 

@@ -6,12 +6,16 @@
 
 namespace capsim::protocol {
 
-/// Double precision (the default, and what a fluid without the option has) and single precision storage
-/// shifted by the rest equilibrium (docs/fluid.md, "Single-precision populations").
+/// Double precision and single-precision storage shifted by the rest equilibrium (docs/fluid.md,
+/// "Single-precision populations").
 inline constexpr std::string_view population_precision_names[] = {"double", "single"};
-/// The default: what a setup without `precision` means.
+/// What a ready without `precision` reports: double, all that a fluid without the option stores.
 inline constexpr std::string_view default_population_precision = population_precision_names[0];
 /// Single-precision storage, half the bytes of the populations.
 inline constexpr std::string_view single_population_precision = population_precision_names[1];
+/// What capsim-fluid stores when its setup leaves the precision to it: single, 8% faster than double on the
+/// paper's case (docs/performance.md) with the same steady D and theta within 0.1% and 0.05 deg in every kind
+/// of validation case (docs/validation.md, "Single-precision populations against double").
+inline constexpr std::string_view capsim_fluid_precision = single_population_precision;
 
 } // namespace capsim::protocol

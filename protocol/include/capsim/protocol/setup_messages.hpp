@@ -165,6 +165,10 @@ struct ParticipantReady {
     /// The rank grid of a ready message, if it has one.
     static std::optional<std::array<std::int64_t, 3>> read_rank_grid(const Message& ready);
 
+    /// The storage precision a ready reports (without the key: default_population_precision); one not in
+    /// population_precision_names is refused, naming the allowed ones.
+    static std::string read_precision(const Message& ready);
+
     /// A ready answering `setup` (its step and time).
     Message write(const Message& setup) const;
 };
