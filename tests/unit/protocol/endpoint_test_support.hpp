@@ -1,27 +1,16 @@
 #pragma once
-// What the endpoint tests (test_endpoint.cpp) and the doorbell's (test_doorbell.cpp) share: a private
-// temporary folder, short deadlines, a clock, and a step message.
+// What the endpoint tests (test_endpoint.cpp) and the doorbell's (test_doorbell.cpp) share: short deadlines,
+// a clock, and a step message (their private folders are capsim::TemporaryFolder's).
 #include "capsim/protocol/endpoint.hpp"
 #include "capsim/protocol/message.hpp"
 
 #include <chrono>
 #include <cstdint>
-#include <cstdlib>
-#include <filesystem>
 #include <vector>
 
 namespace capsim::protocol::testing {
 
 using namespace std::chrono_literals;
-
-struct TempDir {
-    std::filesystem::path path;
-    TempDir() {
-        char pattern[] = "/tmp/capsim-test-XXXXXX";
-        path = mkdtemp(pattern);
-    }
-    ~TempDir() { std::filesystem::remove_all(path); }
-};
 
 inline EndpointOptions quick(std::chrono::milliseconds timeout) {
     EndpointOptions options;

@@ -4,6 +4,7 @@
 #include "endpoint_test_support.hpp"
 
 #include "capsim/core/stop_signal.hpp"
+#include "capsim/core/temporary_folder.hpp"
 #include "capsim/protocol/endpoint.hpp"
 #include "capsim/protocol/shared_segment.hpp"
 
@@ -11,6 +12,7 @@
 
 #include <csignal>
 #include <cstring>
+#include <filesystem>
 #include <future>
 #include <memory>
 #include <string>
@@ -24,8 +26,8 @@ TEST_CASE("an end asleep on its doorbell still sees heartbeats, ZeroMQ's message
           "a stop") {
     // With the doorbell (PROTOCOL.md §2.5) a receive sleeps on a futex, not on the sockets: what does not
     // ring (a heartbeat, a disconnect, a stop flag) must still reach it within one of its waits.
-    TempDir dir;
-    const auto path = dir.path / "fluid.shm";
+    const capsim::TemporaryFolder dir("capsim-test-");
+    const auto path = std::filesystem::path(dir.path()) / "fluid.shm";
     const std::size_t bytes = SharedSegment::size_for(1024, 2, true);
     Endpoint coupler = Endpoint::bind("tcp://127.0.0.1:*", "fluid", quick(3000ms));
     auto fluid = std::make_unique<Endpoint>(Endpoint::connect(coupler.address(), "coupler", quick(3000ms)));
@@ -81,7 +83,8 @@ namespace {
 
 /// Two ends of a doorbell (PROTOCOL.md §2.5) on loopback tcp, and a third view of their segment.
 struct RungPair {
-    TempDir dir;
+    const capsim::TemporaryFolder dir{"capsim-test-"};
+    const std::filesystem::path path = std::filesystem::path(dir.path()) / "fluid.shm";
     std::size_t bytes = SharedSegment::size_for(1024, 2, true);
     Endpoint coupler = Endpoint::bind("tcp://127.0.0.1:*", "fluid", quick(3000ms));
     Endpoint fluid = Endpoint::connect(coupler.address(), "coupler", quick(3000ms));
@@ -90,9 +93,9 @@ struct RungPair {
     RungPair() {
         fluid.send(Message(MessageType::hello));
         (void)coupler.receive("its hello");
-        coupler.share(SharedSegment::create(dir.path / "fluid.shm", bytes), true);
-        fluid.share(SharedSegment::open(dir.path / "fluid.shm", bytes), true);
-        seen = SharedSegment::open(dir.path / "fluid.shm", bytes);
+        coupler.share(SharedSegment::create(path, bytes), true);
+        fluid.share(SharedSegment::open(path, bytes), true);
+        seen = SharedSegment::open(path, bytes);
     }
     /// The mailbox of the coupler's half, where its steps are posted.
     std::byte* steps_mailbox() {

@@ -3,6 +3,7 @@
 #include "endpoint_test_support.hpp"
 
 #include "capsim/core/stop_signal.hpp"
+#include "capsim/core/temporary_folder.hpp"
 #include "capsim/protocol/codec.hpp"
 #include "capsim/protocol/endpoint.hpp"
 
@@ -25,10 +26,11 @@ using namespace capsim::protocol::testing;
 using namespace std::chrono_literals;
 
 TEST_CASE("messages cross loopback tcp (wildcard port read back) and ipc both ways") {
-    TempDir dir;
+    const capsim::TemporaryFolder dir("capsim-test-");
     const std::string transport = GENERATE(as<std::string>{}, "tcp", "ipc");
-    const std::string address = transport == "tcp" ? std::string("tcp://127.0.0.1:*")
-                                                   : "ipc://" + (dir.path / "membrane.sock").string();
+    const std::string address =
+        transport == "tcp" ? std::string("tcp://127.0.0.1:*")
+                           : "ipc://" + (std::filesystem::path(dir.path()) / "membrane.sock").string();
     Endpoint coupler = Endpoint::bind(address, "membrane", quick(5000ms));
     if (address.rfind("tcp", 0) == 0) {
         CHECK(coupler.address().find('*') == std::string::npos);
@@ -46,10 +48,11 @@ TEST_CASE("an array lent to ZeroMQ outlives its message and is given back once s
     // The array's storage poisons its values (NaN, from the end back) when it is let go. 32 MiB take
     // milliseconds to cross a socket: were the values let go when the message is gone, right after
     // send(), the end of what arrives would be NaN.
-    TempDir dir;
+    const capsim::TemporaryFolder dir("capsim-test-");
     const std::string transport = GENERATE(as<std::string>{}, "tcp", "ipc");
-    const std::string address =
-        transport == "tcp" ? std::string("tcp://127.0.0.1:*") : "ipc://" + (dir.path / "fluid.sock").string();
+    const std::string address = transport == "tcp"
+                                    ? std::string("tcp://127.0.0.1:*")
+                                    : "ipc://" + (std::filesystem::path(dir.path()) / "fluid.sock").string();
     Endpoint coupler = Endpoint::bind(address, "fluid", quick(5000ms));
     Endpoint fluid = Endpoint::connect(coupler.address(), "coupler", quick(5000ms));
     fluid.send(Message(MessageType::hello));
@@ -283,12 +286,12 @@ int run_ack_child(const std::string& address, bool wait) {
 
 /// Of `trials` participant processes that each send an ack and then exit, how many acks the coupler reads.
 int acks_delivered(int trials, bool wait) {
-    TempDir dir;
+    const capsim::TemporaryFolder dir("capsim-test-");
     int delivered = 0;
     for (int t = 0; t < trials; ++t) {
         std::string name = "p"; // appended: GCC 12 reports a false -Wrestrict for "p" + ... + ".sock"
         name.append(std::to_string(t)).append(".sock");
-        const std::string address = "ipc://" + (dir.path / name).string();
+        const std::string address = "ipc://" + (std::filesystem::path(dir.path()) / name).string();
         auto coupler = std::make_unique<Endpoint>(Endpoint::bind(address, "membrane", quick(5000ms)));
         const int pid = run_ack_child(address, wait);
         (void)coupler->receive("its hello");
