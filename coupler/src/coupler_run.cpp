@@ -1,6 +1,7 @@
 #include "capsim/coupler/coupler_run.hpp"
 
 #include "coupling_step.hpp"
+#include "handshake_report.hpp"
 #include "observers/observers.hpp"
 #include "run_attributes.hpp"
 #include "run_inputs.hpp"
@@ -48,18 +49,6 @@ double seconds_between(Clock::time_point a, Clock::time_point b) {
 
 void write_text(const fs::path& path, const std::string& text) {
     io::write_text_file(path.string(), text); // whole or not at all, a failure named with its reason
-}
-
-/// "the membrane and the fluid": the roles of the links for which `holds` is true; empty for none.
-template <class Predicate>
-std::string roles_where(const std::vector<protocol::ParticipantLink*>& links, Predicate holds) {
-    std::string roles;
-    for (const protocol::ParticipantLink* link : links) {
-        if (holds(*link)) {
-            roles.append(roles.empty() ? "the " : " and the ").append(link->role());
-        }
-    }
-    return roles;
 }
 
 } // namespace
@@ -112,7 +101,6 @@ private:
     /// Sets up each membrane participant with its capsules (PROTOCOL.md §6); returns their links.
     std::vector<protocol::ParticipantLink*> setup_membranes();
     void make_observers();
-    void say_how_participants_keep_state() const;
     /// The loop from first_step_ to the end; n is the step under way.
     void loop(std::int64_t& n);
     /// The coupler's state between steps (checkpoints): the nodes, the integrator's history, the volume
@@ -142,8 +130,7 @@ private:
     const detail::DiagnosticRows* rows_ = nullptr;        ///< among observers_
     std::vector<std::unique_ptr<RunObserver>> observers_; ///< in the order they see a step
     detail::StepTimes times_;
-    FluidRanks fluid_ranks_;                  ///< as the fluid's ready reports them
-    std::string fluid_precision_;             ///< the populations' storage, as the fluid's ready reports it
+    detail::HandshakeOutcome agreed_;         ///< what the fluid's ready reports (handshake_report.hpp)
     std::string stop_reason_;                 ///< where a stop signal ended the run ("": none did)
     std::optional<fs::path> stop_checkpoint_; ///< the checkpoint written at the stop
 };
@@ -292,28 +279,11 @@ void CouplerRun::Impl::handshake() {
     const std::size_t nodes = reference().node_count();
     const protocol::Message ready = fluid.setup(
         factory->transport_setup(fluid_setup(config, derived, *capsules, first_step_), fluid, nodes));
-    fluid_ranks_ = checked_fluid_ready(config, fluid, ready);
-    fluid_precision_ = protocol::ParticipantReady::read_precision(ready); // verify_ready has checked it
-    if (fluid_ranks_.ranks > 1) {
-        std::cout << "capsim-coupler: the fluid runs on " << fluid_ranks_.ranks << " MPI ranks, rank grid "
-                  << rank_grid_text(fluid_ranks_) << "\n";
-    }
-    for (const protocol::ParticipantLink* link : links_) { // "membrane: ...; fluid: ..." with one membrane
-        std::cout << (link == links_.front() ? "" : "; ") << link->role() << ": " << link->identity().solver
-                  << " " << link->identity().version;
-    }
-    std::cout << ", its populations in " << fluid_precision_ << " precision"
-              << (config.numerics.precision == fluid_precision_choice ? " (the fluid's choice)\n" : "\n");
-    const std::string shared = roles_where(links_, [&](const auto& link) { return factory->sharing(link); });
-    const std::string rung = roles_where(links_, [&](const auto& link) { return factory->ringing(link); });
-    if (!shared.empty()) {
-        std::cout << "capsim-coupler: the step arrays of " << shared << " go through shared memory\n";
-    }
-    if (!rung.empty()) {
-        std::cout << "capsim-coupler: the steps of " << rung
-                  << " go whole through their segments, each reader woken by a futex doorbell\n";
-    }
-    say_how_participants_keep_state();
+    agreed_.fluid_ranks = checked_fluid_ready(config, fluid, ready);
+    agreed_.fluid_precision = protocol::ParticipantReady::read_precision(ready); // verify_ready checked it
+    agreed_.fluid_chose_precision = config.numerics.precision == fluid_precision_choice;
+    agreed_.restart = restart_.has_value();
+    detail::report_handshake(std::cout, links_, *factory, agreed_);
     std::vector<VolumeBudget> volumes;
     for (std::size_t c = 0; c < capsules->size(); ++c) {
         const membrane::TriangleMesh& mesh = capsules->mesh(c);
@@ -335,19 +305,6 @@ void CouplerRun::Impl::handshake() {
     make_observers();
     if (restart_) {
         restore_checkpoint(*restart_, links_, [this](StateArchive& archive) { serialize(archive); });
-    }
-}
-
-void CouplerRun::Impl::say_how_participants_keep_state() const {
-    for (const protocol::ParticipantLink* link : links_) {
-        const auto& id = link->identity();
-        if (!restart_ && !protocol::has_capability(id, protocol::capability_checkpoint) &&
-            !protocol::has_capability(id, protocol::capability_stateless)) {
-            std::cout << "capsim-coupler: the " << link->role() << " (" << id.solver
-                      << ") neither keeps checkpoints nor says it is stateless: the checkpoints hold the "
-                         "coupler's state and the other participant's, and a restart gives the "
-                      << link->role() << " its setup alone\n";
-        }
     }
 }
 
@@ -382,9 +339,9 @@ void CouplerRun::Impl::make_observers() {
     for (std::size_t i = 0; i + 1 < links_.size(); ++i) { // the fluid's link is the last
         membranes.push_back(&links_[i]->identity());
     }
-    outputs_.emplace(run_dir, detail::run_numbers(config, derived, *capsules, fluid_ranks_),
-                     detail::run_texts(config, *capsules, membranes, links_.back()->identity(), fluid_ranks_,
-                                       fluid_precision_),
+    outputs_.emplace(run_dir, detail::run_numbers(config, derived, *capsules, agreed_.fluid_ranks),
+                     detail::run_texts(config, *capsules, membranes, links_.back()->identity(),
+                                       agreed_.fluid_ranks, agreed_.fluid_precision),
                      capsules->names(), resume);
     auto rows = std::make_unique<detail::DiagnosticRows>(*capsules, *outputs_, *step_, derived,
                                                          config.output.diagnostics_every);
