@@ -3,11 +3,13 @@
 #include "message_fields.hpp"
 
 #include "capsim/core/error.hpp"
+#include "capsim/core/names.hpp"
 #include "capsim/protocol/population_precisions.hpp"
 #include "capsim/protocol/session.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <utility>
 
 namespace capsim::protocol {
@@ -387,16 +389,11 @@ std::string ParticipantReady::read_precision(const Message& m) {
         return std::string(default_population_precision);
     }
     const std::string& precision = m.text(k::precision);
-    std::string allowed;
-    for (const std::string_view name : population_precision_names) {
-        if (name == precision) {
-            return precision;
-        }
-        allowed.append(allowed.empty() ? "" : " | ").append(name);
-    }
-    CAPSIM_VERIFY(false, m.describe()
-                             << " has " << k::precision << " = " << precision << ", not one of " << allowed);
-    return {};
+    const std::vector<std::string> allowed(std::begin(population_precision_names),
+                                           std::end(population_precision_names));
+    CAPSIM_VERIFY(std::find(allowed.begin(), allowed.end(), precision) != allowed.end(),
+                  m.describe() << ": " << unknown_name_message("population precision", precision, allowed));
+    return precision;
 }
 
 std::optional<std::array<std::int64_t, 3>> ParticipantReady::read_rank_grid(const Message& m) {

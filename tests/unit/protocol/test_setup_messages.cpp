@@ -184,3 +184,15 @@ TEST_CASE("a fluid setup's inner liquids that do not describe the nodes are refu
     crossing.viscosity_ratios = two_ratios;
     CHECK_THROWS_WITH(FluidSetup::read(crossing.write()), Catch::Contains("outside the capsule's nodes"));
 }
+
+TEST_CASE("a ready's precision: double without the key, one the protocol names, and no other",
+          "[protocol][setup_messages]") {
+    Message ready(MessageType::ready, 0, 0.0);
+    CHECK(ParticipantReady::read_precision(ready) == "double"); // a fluid without the option
+    ready.set("precision", "single");
+    CHECK(ParticipantReady::read_precision(ready) == "single");
+    ready.set("precision", "half");
+    CHECK_THROWS_WITH(ParticipantReady::read_precision(ready),
+                      Catch::Contains("unknown population precision 'half'") &&
+                          Catch::Contains("allowed: double, single"));
+}
